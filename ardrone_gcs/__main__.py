@@ -1,0 +1,5 @@
+"""Allows ``python -m ardrone_gcs``."""
+
+from ardrone_gcs.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""The autopilot: DiaSpec specification, its runtime, contexts and controller."""

@@ -1,0 +1,103 @@
+"""The ``ardrone-gcs`` command line: the TUI by default, and one subcommand per module here.
+
+Each subcommand lives in its own module of this package, named in ``SUBCOMMANDS``, and provides
+``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``. A module that does not
+exist yet is simply not offered, so the command always shows what exists.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import sys
+from types import ModuleType
+
+from ardrone_gcs import __version__
+from ardrone_gcs.errors import ArdroneError, UserFileError
+
+#: subcommand name -> module under ardrone_gcs.cli
+SUBCOMMANDS: dict[str, str] = {
+    "sim": "sim",            # serve the simulated drone over UDP on a loopback address
+    "fly": "fly",            # fly a plan without the TUI
+    "tags": "tags",          # print tags (PDF/PNG) and write grid tag tables
+    "check": "check",        # validate tag tables and flight plans
+    "inspect": "inspect",    # decode captured navdata / video / images
+    "diaspec": "diaspec",    # check and draw the autopilot's architecture
+    "replay": "replay",      # replay a flight log
+    "report": "report",      # post-flight report of a flight log
+}
+
+DEFAULT_DRONE = "192.168.1.1"
+
+
+def _load(name: str) -> ModuleType | None:
+    full = f"ardrone_gcs.cli.{name}"
+    if importlib.util.find_spec(full) is None:
+        return None
+    return importlib.import_module(full)
+
+
+def add_session_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options that choose what to talk to: a real drone or the built-in simulator."""
+    parser.add_argument("--drone", metavar="ADDR", default=None,
+                        help=f"the drone's address (default {DEFAULT_DRONE}, the AR.Drone's own "
+                             "Wi-Fi address); use --sim to fly the built-in simulator")
+    parser.add_argument("--sim", action="store_true",
+                        help="fly the built-in simulated AR.Drone 1.0 instead of a real drone")
+    parser.add_argument("--sim-config", metavar="FILE", default=None,
+                        help="simulator scenario (YAML: seed, start, wind, odometry_scale, ...)")
+    parser.add_argument("--plan", metavar="FILE", default=None, help="flight plan (plans/*.yaml)")
+    parser.add_argument("--tags", metavar="FILE", default=None,
+                        help="tag table (tag_tables/*.yaml); default: the plan's own table")
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
+    """The argument parser with every subcommand that exists."""
+    parser = argparse.ArgumentParser(
+        prog="ardrone-gcs",
+        description="Ground-control station and autopilot for the Parrot AR.Drone 1.0. "
+                    "Without a subcommand it opens the terminal UI; 'ardrone-gcs --sim' flies "
+                    "the built-in simulator, no drone needed.",
+    )
+    parser.add_argument("--version", action="version", version=f"ardrone-gcs {__version__}")
+    add_session_arguments(parser)
+    modules: dict[str, ModuleType] = {}
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, module_name in SUBCOMMANDS.items():
+        module = _load(module_name)
+        if module is None:
+            continue
+        modules[name] = module
+        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        module.add_arguments(p)
+    return parser, modules
+
+
+def _run_tui(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    if importlib.util.find_spec("ardrone_gcs.ui.app") is None:
+        parser.print_help()
+        print("\nThe terminal UI is not built yet; the subcommands above are what exists.")
+        return 0
+    from ardrone_gcs.ui.app import run_app
+
+    return run_app(args)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``ardrone-gcs`` console script."""
+    parser, modules = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command is None:
+            return _run_tui(args, parser)
+        return int(modules[args.command].run(args) or 0)
+    except UserFileError as exc:
+        for line in exc.lines():
+            print(line, file=sys.stderr)
+        return 1
+    except ArdroneError as exc:
+        print(f"ardrone-gcs: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130

@@ -1,0 +1,1 @@
+"""The only sockets and threads: transports, navdata and video receivers, command sender."""

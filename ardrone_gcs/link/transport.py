@@ -1,0 +1,155 @@
+"""Datagram transports: the interface every worker is given, over UDP or in memory."""
+
+from __future__ import annotations
+
+import queue
+import socket
+import threading
+from typing import Protocol
+
+from ardrone_gcs.errors import LinkError
+
+Address = tuple[str, int]
+
+
+class DatagramTransport(Protocol):
+    """One bound datagram endpoint. Thread-safe: one thread may receive while others send."""
+
+    @property
+    def local_address(self) -> Address:
+        """The (host, port) this endpoint is bound to."""
+        ...
+
+    def send(self, data: bytes, addr: Address) -> None:
+        """Send one datagram to ``addr``; errors of the network are raised as LinkError."""
+        ...
+
+    def recv(self, timeout: float | None) -> tuple[bytes, Address] | None:
+        """The next datagram and its sender, or None after ``timeout`` seconds (or once closed)."""
+        ...
+
+    def close(self) -> None:
+        """Release the endpoint; a blocked ``recv`` returns None soon after."""
+        ...
+
+
+class UdpTransport:
+    """A UDP socket bound to ``bind`` (host, port); port 0 picks a free one."""
+
+    MAX_DATAGRAM = 65535
+
+    def __init__(self, bind: Address, *, reuse: bool = False) -> None:
+        self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        if reuse:
+            self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+        try:
+            self._sock.bind(bind)
+        except OSError as exc:
+            self._sock.close()
+            raise LinkError(f"cannot bind UDP {bind[0]}:{bind[1]}: {exc.strerror or exc}") from exc
+        self._closed = False
+
+    @property
+    def local_address(self) -> Address:
+        host, port = self._sock.getsockname()[:2]
+        return (host, port)
+
+    def send(self, data: bytes, addr: Address) -> None:
+        if self._closed:
+            raise LinkError("send on a closed transport")
+        try:
+            self._sock.sendto(data, addr)
+        except OSError as exc:
+            raise LinkError(f"cannot send to {addr[0]}:{addr[1]}: {exc.strerror or exc}") from exc
+
+    def recv(self, timeout: float | None) -> tuple[bytes, Address] | None:
+        if self._closed:
+            return None
+        try:
+            self._sock.settimeout(timeout)
+            data, addr = self._sock.recvfrom(self.MAX_DATAGRAM)
+        except (socket.timeout, BlockingIOError):
+            return None
+        except OSError:
+            if self._closed:
+                return None
+            raise
+        return data, (addr[0], addr[1])
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self._sock.close()
+
+
+class MemoryNetwork:
+    """A set of in-memory endpoints addressed by (host, port): python-can's VirtualBus for UDP."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._endpoints: dict[Address, MemoryTransport] = {}
+        self._next_port = 40000
+
+    def bind(self, addr: Address) -> "MemoryTransport":
+        """A new endpoint at ``addr`` (port 0 picks a free one)."""
+        with self._lock:
+            host, port = addr
+            if port == 0:
+                while (host, self._next_port) in self._endpoints:
+                    self._next_port += 1
+                port = self._next_port
+                self._next_port += 1
+            if (host, port) in self._endpoints:
+                raise LinkError(f"address in use: {host}:{port}")
+            endpoint = MemoryTransport(self, (host, port))
+            self._endpoints[(host, port)] = endpoint
+            return endpoint
+
+    def _deliver(self, data: bytes, src: Address, dst: Address) -> None:
+        with self._lock:
+            endpoint = self._endpoints.get(dst)
+        if endpoint is not None:           # like UDP: nobody listening, the datagram is lost
+            endpoint._inbox.put((bytes(data), src))
+
+    def _unbind(self, addr: Address) -> None:
+        with self._lock:
+            self._endpoints.pop(addr, None)
+
+
+class MemoryTransport:
+    """An endpoint of a MemoryNetwork; same interface and semantics as UdpTransport."""
+
+    def __init__(self, network: MemoryNetwork, addr: Address) -> None:
+        self._network = network
+        self._addr = addr
+        self._inbox: queue.Queue[tuple[bytes, Address] | None] = queue.Queue()
+        self._closed = False
+
+    @property
+    def local_address(self) -> Address:
+        return self._addr
+
+    def send(self, data: bytes, addr: Address) -> None:
+        if self._closed:
+            raise LinkError("send on a closed transport")
+        self._network._deliver(data, self._addr, addr)
+
+    def recv(self, timeout: float | None) -> tuple[bytes, Address] | None:
+        if self._closed:
+            return None
+        try:
+            item = self._inbox.get(timeout=timeout) if timeout != 0 else self._inbox.get_nowait()
+        except queue.Empty:
+            return None
+        return item
+
+    def pending(self) -> int:
+        """Datagrams waiting to be received (for lockstep loops)."""
+        return self._inbox.qsize()
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self._network._unbind(self._addr)
+            self._inbox.put(None)

@@ -1,0 +1,1 @@
+"""Flight plans and tag tables: YAML in, validated dataclasses out."""

@@ -1,0 +1,1 @@
+"""Real-time position: camera model, position calculator, current data."""

@@ -1,0 +1,1 @@
+"""Sans-I/O codecs: AT commands, navdata, UVLC video (no sockets, threads or clocks)."""

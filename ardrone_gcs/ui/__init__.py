@@ -1,0 +1,1 @@
+"""The Textual terminal UI (reads runtime Snapshots only)."""

@@ -1,0 +1,1 @@
+"""Floor tags: the tag code, drawing, the detector and the ASCII preview."""
