@@ -1,0 +1,71 @@
+"""The one interface of a link to the drone, shared by DroneLink (UDP) and LockstepLink."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable, Protocol
+
+from ardrone_gcs.link.stats import LinkStats
+from ardrone_gcs.messages import DroneCommand, Motion
+
+if TYPE_CHECKING:                      # the codecs are imported lazily by the implementations
+    from ardrone_gcs.protocol.navdata import Navdata
+    from ardrone_gcs.protocol.uvlc import Picture
+
+#: called with each accepted navdata and its receive time; may return a command to send at once
+NavdataCallback = Callable[["Navdata", float], "DroneCommand | None"]
+
+
+@dataclass(frozen=True)
+class Capture:
+    """The latest picture, when it arrived, and the navdata of the moment it was captured.
+
+    ``navdata`` is the accepted navdata whose demo ``num_frames`` equals the picture's
+    ``frame_number`` (the simulator stamps it so), else the navdata received last before the
+    picture arrived; None when no navdata had arrived yet.
+    """
+
+    picture: "Picture"
+    received_at: float
+    navdata: "Navdata | None"
+    navdata_at: float | None
+
+
+class Link(Protocol):
+    """What the runtime owns: a started link, fed with commands, read for latest values."""
+
+    def start(self) -> None:
+        """Open the transports and (real time) start the worker threads."""
+        ...
+
+    def close(self) -> None:
+        """Stop the workers (bounded joins) and release the transports; idempotent."""
+        ...
+
+    def send(self, cmd: DroneCommand) -> None:
+        """Hand a command to the sender: an action (emergency/land go out at once), a motion."""
+        ...
+
+    def set_motion(self, motion: Motion | None) -> None:
+        """The desired motion, repeated every cycle; None = hover (PCMD flag 0)."""
+        ...
+
+    def send_now(self) -> None:
+        """Send one full cycle (REF + PCMD + queued) immediately, off the 30 ms grid."""
+        ...
+
+    def latest_navdata(self) -> "tuple[Navdata, float] | None":
+        """The latest accepted navdata and its receive time."""
+        ...
+
+    def latest_picture(self) -> "tuple[Picture, float] | None":
+        """The latest complete decoded picture and its receive time."""
+        ...
+
+    def latest_capture(self) -> Capture | None:
+        """The latest picture paired with the navdata at its capture time."""
+        ...
+
+    def stats(self) -> LinkStats:
+        """A frozen snapshot of every counter of the link."""
+        ...

@@ -1,0 +1,141 @@
+"""Link statistics: the frozen LinkStats snapshot and the small meters that feed it."""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class NavdataStats:
+    """Counters of the navdata receiver (see NavdataSession)."""
+
+    received: int = 0            # datagrams from the drone's address
+    accepted: int = 0            # decoded, checksum good, sequence newer: published
+    stale: int = 0               # dropped: sequence not newer than the last one
+    bad_checksum: int = 0        # dropped: checksum mismatch
+    malformed: int = 0           # dropped: not decodable (NavdataError)
+    foreign: int = 0             # dropped: sent from another address
+    lost: int = 0                # packets never seen, from gaps in accepted sequence numbers
+    triggers: int = 0            # trigger datagrams sent
+    rate_hz: float = 0.0         # accepted packets per second (last 2 s)
+    age_s: float | None = None   # time since the latest accepted packet
+    bootstrap: bool = False      # the latest accepted packet was in bootstrap mode
+    latency_s: float | None = None   # excess one-way delay (time option), None without it
+
+
+@dataclass(frozen=True)
+class VideoStats:
+    """Counters of the video receiver (see VideoSession)."""
+
+    received: int = 0            # datagrams from the drone's address
+    decoded: int = 0             # complete pictures published
+    dropped: int = 0             # pictures lost (frame-number gaps) or skipped (a newer waited)
+    damaged: int = 0             # partial pictures (decoded, not published)
+    malformed: int = 0           # not decodable at all (VideoError)
+    foreign: int = 0             # dropped: sent from another address
+    triggers: int = 0
+    rate_hz: float = 0.0         # pictures published per second (last 2 s)
+    decode_ms_mean: float | None = None   # mean decode time (last 30 pictures)
+    age_s: float | None = None   # time since the latest published picture arrived
+
+
+@dataclass(frozen=True)
+class SenderStats:
+    """Counters of the command sender (see CommandSender)."""
+
+    datagrams: int = 0           # AT datagrams sent
+    commands: int = 0            # AT commands sent (each numbered)
+    last_seq: int = 0            # sequence number of the latest command
+    link_ok: bool = False        # navdata fresher than the loss threshold
+    link_losses: int = 0         # ok -> lost transitions
+    motions_refused: int = 0     # set_motion calls ignored while the link was lost
+    comwdg_sent: int = 0
+    configs_done: int = 0
+    configs_failed: int = 0      # gave up after the retries
+    ack_rtt_s: float | None = None   # CONFIG -> ACK bit seen, of the latest handshake
+    emergency_pending: bool = False
+    land_pending: bool = False
+    cadence_ms_mean: float | None = None      # periodic sends (real time only)
+    cadence_ms_p99_jitter: float | None = None
+
+
+@dataclass(frozen=True)
+class LinkStats:
+    """One frozen snapshot of the whole link, for the runtime, the UI and the recorder."""
+
+    navdata: NavdataStats
+    video: VideoStats
+    sender: SenderStats
+    errors: int = 0              # exceptions caught in worker loops (never fatal)
+    last_error: str | None = None
+
+    @property
+    def link_ok(self) -> bool:
+        """True while navdata arrives within the loss threshold."""
+        return self.sender.link_ok
+
+
+class RateMeter:
+    """Events per second over a sliding window, time as an argument."""
+
+    def __init__(self, window_s: float = 2.0) -> None:
+        self._window = window_s
+        self._times: deque[float] = deque()
+
+    def mark(self, now: float) -> None:
+        """Record one event at ``now``."""
+        self._times.append(now)
+        self._trim(now)
+
+    def rate(self, now: float) -> float:
+        """Events per second in the window ending at ``now``."""
+        self._trim(now)
+        return len(self._times) / self._window
+
+    def _trim(self, now: float) -> None:
+        limit = now - self._window
+        while self._times and self._times[0] < limit:
+            self._times.popleft()
+
+
+class IntervalMeter:
+    """Intervals between periodic events: mean and p99 deviation from the nominal period."""
+
+    def __init__(self, period_s: float, keep: int = 2000) -> None:
+        self._period = period_s
+        self._last: float | None = None
+        self._intervals: deque[float] = deque(maxlen=keep)
+
+    def mark(self, t: float) -> None:
+        """Record one event at ``t``."""
+        if self._last is not None:
+            self._intervals.append(t - self._last)
+        self._last = t
+
+    def intervals(self) -> list[float]:
+        """The recorded intervals, in seconds, oldest first."""
+        return list(self._intervals)
+
+    def mean_ms(self) -> float | None:
+        """Mean interval in milliseconds (None before two events)."""
+        if not self._intervals:
+            return None
+        return 1000.0 * sum(self._intervals) / len(self._intervals)
+
+    def p99_jitter_ms(self) -> float | None:
+        """99th percentile of |interval - period|, in milliseconds."""
+        if not self._intervals:
+            return None
+        return 1000.0 * percentile([abs(i - self._period) for i in self._intervals], 99.0)
+
+
+def percentile(values: list[float], q: float) -> float:
+    """The q-th percentile (0..100) by linear interpolation; values must not be empty."""
+    ordered = sorted(values)
+    if len(ordered) == 1:
+        return ordered[0]
+    pos = (len(ordered) - 1) * q / 100.0
+    low = int(pos)
+    high = min(low + 1, len(ordered) - 1)
+    return ordered[low] + (ordered[high] - ordered[low]) * (pos - low)
