@@ -1,0 +1,147 @@
+"""A tag fix: the drone's world position and yaw from the tag circles seen in one picture.
+
+Each circle centre in the picture is a ray; with the altitude and the tilt (roll, pitch) of the
+moment the picture was taken, the ray meets the floor at an offset from the point under the
+camera, expressed in the drone's *heading frame* (x right, y forward, level). The table gives
+the same circles in the world frame. A 2-D rigid fit (yaw and x, y; least squares over every
+circle point of every tag in view) then gives the drone's pose; with exact inputs it is exact
+for any yaw and tilt. The navdata heading is not used: the fix is what corrects it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from ardrone_gcs.position import camera
+
+#: circle centres in the tag frame (mm from the tag centre; shared/spec/tags.md): A black
+#: top-left, B top-right, C bottom-left, D bottom-right; the order of TagSighting.circles
+CIRCLE_OFFSETS_MM: tuple[tuple[float, float], ...] = ((-50.0, 50.0), (50.0, 50.0), (-50.0, -50.0), (50.0, -50.0))
+#: a tag's fit residual above this (mm RMS) marks the tag as inconsistent with the others
+TAG_RESIDUAL_LIMIT_MM = 40.0
+
+
+class SightingLike(Protocol):
+    """What the fix needs of ``vision.detector.TagSighting``."""
+
+    value: int
+    center: tuple[float, float]
+    circles: Sequence[tuple[float, float]]
+
+
+@dataclass(frozen=True, slots=True)
+class TagFix:
+    """The drone pose a picture gives: world x, y (mm) and yaw (deg, clockwise from +Y)."""
+
+    x: float
+    y: float
+    yaw_deg: float
+    residual_mm: float         # RMS distance between fitted and table circle points
+    points: int                # circle points used
+    tags: tuple[int, ...]      # tag values used
+    sigma_xy_mm: float         # one-sigma of x and y (each) from pixel noise and residual
+    sigma_yaw_deg: float
+
+
+def heading_offsets(pixels: np.ndarray, altitude_mm: float, roll_deg: float, pitch_deg: float) -> np.ndarray:
+    """Floor offsets (N x 2, mm, heading frame: right, forward) seen at ``pixels`` (N x 2)."""
+    if altitude_mm <= 0:
+        raise ValueError(f"altitude must be positive for a tag fix (got {altitude_mm} mm)")
+    rot = camera.world_from_camera(roll_deg, pitch_deg, 0.0)
+    rays = np.column_stack([(pixels[:, 0] - camera.CX) / camera.FX,
+                            (pixels[:, 1] - camera.CY) / camera.FY,
+                            np.ones(len(pixels))]) @ rot.T
+    if np.any(rays[:, 2] >= 0):
+        raise ValueError("a circle ray does not meet the floor")
+    t = -altitude_mm / rays[:, 2]
+    return rays[:, :2] * t[:, None]
+
+
+def rigid_fit(local: np.ndarray, world: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """Least-squares yaw and translation with world ~= R(yaw) @ local + t.
+
+    ``yaw`` is in radians, clockwise (the heading convention): R(yaw) maps (right, forward) to
+    (X, Y). Returns (yaw, t, residuals per point in mm).
+    """
+    lc = local.mean(axis=0)
+    wc = world.mean(axis=0)
+    a, b = local - lc, world - wc
+    dot = float(np.sum(a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]))
+    cross = float(np.sum(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]))
+    ccw = math.atan2(cross, dot)
+    c, s = math.cos(ccw), math.sin(ccw)
+    rot = np.array([[c, -s], [s, c]])
+    t = wc - rot @ lc
+    resid = np.linalg.norm(local @ rot.T + t - world, axis=1)
+    return -ccw, t, resid
+
+
+def wrap_deg(angle: float) -> float:
+    """An angle in degrees wrapped to (-180, 180]."""
+    a = math.fmod(angle, 360.0)
+    if a <= -180.0:
+        a += 360.0
+    elif a > 180.0:
+        a -= 360.0
+    return a
+
+
+def _points(sightings: Sequence[SightingLike], table: Mapping[int, tuple[float, float]]
+            ) -> tuple[list[int], np.ndarray, np.ndarray]:
+    values: list[int] = []
+    pix: list[tuple[float, float]] = []
+    world: list[tuple[float, float]] = []
+    for s in sightings:
+        where = table.get(int(s.value))
+        if where is None or len(s.circles) != 4:
+            continue
+        values.append(int(s.value))
+        for (u, v), (ox, oy) in zip(s.circles, CIRCLE_OFFSETS_MM):
+            pix.append((float(u), float(v)))
+            world.append((where[0] + ox, where[1] + oy))
+    return values, np.array(pix, dtype=float).reshape(-1, 2), np.array(world, dtype=float).reshape(-1, 2)
+
+
+def solve_fix(sightings: Sequence[SightingLike], table: Mapping[int, tuple[float, float]],
+              altitude_mm: float, roll_deg: float, pitch_deg: float,
+              pixel_sigma: float = 0.5) -> TagFix | None:
+    """The pose from every known tag in ``sightings`` (None if none is in ``table``).
+
+    With several tags, a tag whose own residual exceeds ``TAG_RESIDUAL_LIMIT_MM`` (a misread
+    value, a tag moved on the floor) is dropped and the fit redone without it.
+    """
+    values, pix, world = _points(sightings, table)
+    if not values:
+        return None
+    local = heading_offsets(pix, altitude_mm, roll_deg, pitch_deg)
+    while True:
+        yaw, t, resid = rigid_fit(local, world)
+        if len(values) == 1:
+            break
+        per_tag = np.sqrt(np.mean(resid.reshape(-1, 4) ** 2, axis=1))
+        worst = int(np.argmax(per_tag))
+        if per_tag[worst] <= TAG_RESIDUAL_LIMIT_MM:
+            break
+        keep = np.ones(len(values), dtype=bool)
+        keep[worst] = False
+        values = [v for v, k in zip(values, keep) if k]
+        mask = np.repeat(keep, 4)
+        local, world = local[mask], world[mask]
+    n = len(local)
+    rms = float(np.sqrt(np.mean(resid ** 2)))
+    # per-point noise: pixel noise at this altitude, or the misfit if larger (dof-corrected)
+    mm_per_px = altitude_mm / camera.FX
+    dof = max(1, 2 * n - 3)
+    point_sigma = max(pixel_sigma * mm_per_px, rms * math.sqrt(2 * n / dof) / math.sqrt(2))
+    spread = float(np.sqrt(np.sum((local - local.mean(axis=0)) ** 2)))
+    sigma_yaw = math.degrees(point_sigma / max(spread, 1e-6))
+    # the drone point lies |mean offset| from the points' centroid: yaw error moves it too
+    lever = float(np.linalg.norm(local.mean(axis=0)))
+    sigma_xy = math.hypot(point_sigma / math.sqrt(n), lever * math.radians(sigma_yaw))
+    return TagFix(x=float(t[0]), y=float(t[1]), yaw_deg=wrap_deg(math.degrees(yaw)), residual_mm=rms,
+                  points=n, tags=tuple(values), sigma_xy_mm=sigma_xy, sigma_yaw_deg=sigma_yaw)
