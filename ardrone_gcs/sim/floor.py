@@ -1,0 +1,164 @@
+"""The simulator's floor and bottom camera: a textured floor raster with tags, seen through a pinhole.
+
+``FloorRenderer(table, texture, seed)`` builds, once, a world-aligned floor raster (textures
+"plain", "wood", "carpet", generated from ``seed``) with every tag of ``table`` drawn at its
+position by ``vision.draw``, and a Gaussian pyramid of it. ``render(pose)`` gives the 176x144 BGR
+picture of the bottom camera at ``pose``: the homography of ``position.camera`` applied with
+``cv2.warpPerspective`` to the pyramid level that matches the picture's ground resolution (so
+that the picture is not aliased), then a lighting gain and Gaussian sensor noise. Outside the
+raster the floor is plain.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import cv2
+import numpy as np
+
+from ardrone_gcs.position.camera import FX, FY, HEIGHT, WIDTH, CameraPose, floor_to_image_homography
+from ardrone_gcs.vision import tagcode
+from ardrone_gcs.vision.draw import draw_tag
+
+TEXTURES = ("plain", "wood", "carpet")
+#: BGR of each texture's mean colour (also the floor outside the raster)
+BASE_COLOUR: dict[str, tuple[int, int, int]] = {
+    "plain": (128, 140, 152),
+    "wood": (62, 104, 150),
+    "carpet": (112, 104, 98),
+}
+DEFAULT_NOISE_SIGMA = 2.0
+FLOOR_MARGIN_MM = 2000.0        # floor drawn around the tags' bounding box
+FINEST_MM_PER_PX = 2.0
+MAX_RASTER_SIDE = 4096
+
+
+def _tags_of(table: Any) -> dict[int, tuple[float, float]]:
+    if table is None:
+        return {}
+    tags = table.tags if hasattr(table, "tags") else table
+    if not isinstance(tags, Mapping):
+        raise TypeError("table must be a TagTable or a mapping value -> (x, y)")
+    return {int(v): (float(p[0]), float(p[1])) for v, p in tags.items()}
+
+
+def _smooth_noise(rng: np.random.Generator, shape: tuple[int, int], cell_px: float) -> np.ndarray:
+    """Zero-mean, unit-ish band-limited noise with features about ``cell_px`` pixels wide."""
+    h, w = shape
+    sh, sw = max(2, int(h / cell_px) + 2), max(2, int(w / cell_px) + 2)
+    small = rng.standard_normal((sh, sw)).astype(np.float32)
+    return cv2.resize(small, (w, h), interpolation=cv2.INTER_CUBIC)
+
+
+def _texture(kind: str, shape: tuple[int, int], mm_per_px: float, rng: np.random.Generator) -> np.ndarray:
+    h, w = shape
+    base = np.array(BASE_COLOUR[kind], np.float32)
+    if kind == "plain":
+        shade = 1.0 + 0.03 * _smooth_noise(rng, shape, 600 / mm_per_px)
+        img = shade[..., None] * base
+    elif kind == "wood":
+        plank_px = 150.0 / mm_per_px
+        rows = np.arange(h, dtype=np.float32)
+        plank = np.floor(rows / plank_px).astype(np.int64)
+        n_planks = int(plank.max()) + 1
+        tone = 1.0 + 0.12 * rng.standard_normal(n_planks).astype(np.float32)
+        phase = rng.uniform(0, 2 * np.pi, n_planks).astype(np.float32)
+        warp = 6.0 * _smooth_noise(rng, shape, 250 / mm_per_px)
+        cols = np.arange(w, dtype=np.float32)[None, :]
+        grain = np.sin((rows[:, None] * mm_per_px / 7.0) + phase[plank][:, None] + warp + 0.002 * cols)
+        shade = tone[plank][:, None] * (1.0 + 0.10 * grain)
+        shade = shade + 0.04 * _smooth_noise(rng, shape, 40 / mm_per_px)
+        seam = (rows % plank_px) < max(1.0, 2.0 / mm_per_px)
+        shade[seam, :] *= 0.55
+        img = shade[..., None] * base
+    elif kind == "carpet":
+        fine = rng.standard_normal(shape).astype(np.float32)
+        fine = cv2.GaussianBlur(fine, (0, 0), 0.8)
+        blot = _smooth_noise(rng, shape, 60 / mm_per_px)
+        shade = 1.0 + 0.18 * fine + 0.07 * blot
+        tint = np.stack([_smooth_noise(rng, shape, 300 / mm_per_px) for _ in range(3)], axis=-1)
+        img = shade[..., None] * base * (1.0 + 0.04 * tint)
+    else:
+        raise ValueError(f"unknown floor texture {kind!r}; choose one of {', '.join(TEXTURES)}")
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
+class FloorRenderer:
+    """The floor under the simulated drone and the picture its bottom camera takes."""
+
+    def __init__(self, table: Any = None, texture: str = "plain", seed: int = 0) -> None:
+        if texture not in TEXTURES:
+            raise ValueError(f"unknown floor texture {texture!r}; choose one of {', '.join(TEXTURES)}")
+        self.texture = texture
+        self.seed = int(seed)
+        self.tags = _tags_of(table)
+        self.background = BASE_COLOUR[texture]
+        self._rng = np.random.default_rng(self.seed + 1)
+        xs = [p[0] for p in self.tags.values()] or [0.0]
+        ys = [p[1] for p in self.tags.values()] or [0.0]
+        x0, x1 = min(xs) - FLOOR_MARGIN_MM, max(xs) + FLOOR_MARGIN_MM
+        y0, y1 = min(ys) - FLOOR_MARGIN_MM, max(ys) + FLOOR_MARGIN_MM
+        s = max(FINEST_MM_PER_PX, (x1 - x0) / MAX_RASTER_SIDE, (y1 - y0) / MAX_RASTER_SIDE)
+        w, h = int(math.ceil((x1 - x0) / s)) + 1, int(math.ceil((y1 - y0) / s)) + 1
+        self.mm_per_px = s
+        self.origin = (x0, y1)          # world (X, Y) of raster pixel (0, 0), the top-left one
+        raster = _texture(texture, (h, w), s, np.random.default_rng(self.seed))
+        for value, (x, y) in self.tags.items():
+            draw_tag(raster, value, ((x - x0) / s, (y1 - y) / s), 1.0 / s)
+        self.raster = raster
+        self._levels: list[tuple[np.ndarray, np.ndarray]] = []
+        level, scale = raster, 1
+        while True:
+            off = s * (scale - 1) / 2
+            m = np.array([[s * scale, 0.0, x0 + off], [0.0, -s * scale, y1 - off], [0.0, 0.0, 1.0]])
+            self._levels.append((level, m))
+            if min(level.shape[:2]) < 64 or len(self._levels) >= 6:
+                break
+            level = cv2.pyrDown(level)
+            scale *= 2
+
+    def level_for(self, pose: CameraPose) -> int:
+        """The pyramid level whose resolution best matches the picture's at ``pose``."""
+        tilt = math.cos(math.radians(pose.roll_deg)) * math.cos(math.radians(pose.pitch_deg))
+        mm_per_px = max(pose.altitude, 1.0) / (min(FX, FY) * max(tilt, 0.2))
+        ratio = mm_per_px / self.mm_per_px
+        level = int(math.floor(math.log2(max(ratio, 1.0) / 1.2))) if ratio > 1.2 else 0
+        return max(0, min(level, len(self._levels) - 1))
+
+    def render(self, pose: CameraPose, *, gain: float = 1.0, noise_sigma: float = DEFAULT_NOISE_SIGMA,
+               rng: np.random.Generator | None = None) -> np.ndarray:
+        """The bottom camera's BGR picture (144, 176, 3) uint8 at ``pose``, lit by ``gain``, noisy."""
+        if pose.altitude <= 0:
+            raise ValueError("the camera must be above the floor (altitude > 0)")
+        src, m = self._levels[self.level_for(pose)]
+        h = floor_to_image_homography(pose) @ m
+        img = cv2.warpPerspective(src, h, (WIDTH, HEIGHT), flags=cv2.INTER_LINEAR,
+                                  borderMode=cv2.BORDER_CONSTANT, borderValue=self.background)
+        if gain == 1.0 and noise_sigma <= 0:
+            return img
+        out = img.astype(np.float32)
+        if gain != 1.0:
+            out *= np.float32(gain)
+        if noise_sigma > 0:
+            gen = rng if rng is not None else self._rng
+            out += gen.standard_normal(out.shape, dtype=np.float32) * np.float32(noise_sigma)
+        return np.clip(out, 0, 255, out=out).astype(np.uint8)
+
+    def tag_in_view(self, value: int, pose: CameraPose, *, margin_px: float = 0.0) -> bool:
+        """Whether the whole 200 mm square of tag ``value`` is in the picture at ``pose``."""
+        from ardrone_gcs.position.camera import floor_to_pixel
+
+        if value not in self.tags:
+            return False
+        x, y = self.tags[value]
+        half = tagcode.TAG_SIZE_MM / 2
+        for dx, dy in ((-half, -half), (half, -half), (half, half), (-half, half)):
+            try:
+                u, v = floor_to_pixel(x + dx, y + dy, pose)
+            except ValueError:
+                return False
+            if not (margin_px - 0.5 <= u <= WIDTH - 0.5 - margin_px and margin_px - 0.5 <= v <= HEIGHT - 0.5 - margin_px):
+                return False
+        return True
