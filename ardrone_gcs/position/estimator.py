@@ -1,0 +1,261 @@
+"""The position calculator: odometry and tag fixes blended by an extended Kalman filter.
+
+State: world position x, y (mm), the heading offset b = true heading - navdata psi (rad, the
+seed's "AxisDifference") and the odometry scale k (true distance / reported distance). Each
+navdata moves the state by k * R(psi + b) * v * dt; each tag fix (seed 4.2.1, from
+``tagfix.solve_fix``) measures x, y and b. Pictures are late: a fix is applied at its capture
+time on the stored history and the later odometry is replayed up to now. A fix whose innovation
+is far outside its uncertainty is refused and counted (several refusals in a row re-anchor the
+filter: then the estimate, not the tags, was wrong). Pure: time is an argument everywhere.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ardrone_gcs.position.current import CurrentData, control_major, is_flying
+from ardrone_gcs.position.odometry import NavSample, Odometer, mean_angle_deg, sample_from_navdata
+from ardrone_gcs.position.tagfix import SightingLike, TagFix, solve_fix, wrap_deg
+
+
+@dataclass(frozen=True, slots=True)
+class EstimatorConfig:
+    """Noise model and limits of the position filter (defaults suit the AR.Drone 1.0)."""
+
+    velocity_sigma_mm_s: float = 25.0      # odometry velocity noise (white)
+    heading_walk_deg_sqrt_s: float = 0.6   # random walk of the heading offset b
+    scale_walk_per_sqrt_s: float = 0.002   # random walk of the odometry scale k
+    initial_scale: float = 1.0
+    initial_scale_sigma: float = 0.15
+    fix_xy_floor_mm: float = 8.0           # tilt/altitude errors the pixel noise does not show
+    fix_yaw_floor_deg: float = 0.4
+    pixel_sigma: float = 0.5
+    gate: float = 30.0                     # Mahalanobis d^2 above which a fix is refused
+    reanchor_after: int = 8                # consecutive refusals that re-anchor on the tags
+    history_s: float = 2.0                 # how late a picture may be
+    max_step_s: float = 0.5                # longer navdata gaps are not integrated
+    link_timeout_s: float = 0.5
+
+
+@dataclass(slots=True)
+class _Entry:
+    """The filter at one navdata instant: the sample, the state after odometry, after fixes."""
+
+    sample: NavSample
+    prior: np.ndarray
+    prior_cov: np.ndarray
+    post: np.ndarray
+    post_cov: np.ndarray
+    fixes: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    anchor: tuple[np.ndarray, np.ndarray] | None = None     # (state, cov) set by a re-anchoring fix
+
+
+class PositionEstimator:
+    """Our position calculator: ``on_navdata``, ``on_sightings``, ``current``."""
+
+    def __init__(self, table: Mapping[int, tuple[float, float]] | Any,
+                 config: EstimatorConfig | None = None) -> None:
+        self.tags: Mapping[int, tuple[float, float]] = getattr(table, "tags", table)
+        self.config = config or EstimatorConfig()
+        self.odometer = Odometer(self.config.max_step_s)
+        self._history: list[_Entry] = []
+        self._anchored = False
+        self.last_fix_t: float | None = None
+        self.last_fix: TagFix | None = None
+        self.accepted = 0
+        self.rejected = 0
+        self.too_late = 0
+        self.unusable = 0
+        self._refused_in_row = 0
+        c = self.config
+        self._x0 = np.array([0.0, 0.0, 0.0, c.initial_scale])
+        self._p0 = np.diag([1e8, 1e8, math.pi ** 2, c.initial_scale_sigma ** 2])
+
+    # -- odometry ----------------------------------------------------------------------------
+    def on_navdata(self, nav: Any, now: float) -> None:
+        """Integrate one decoded navdata received at ``now`` (packets with a bad checksum are ignored)."""
+        if getattr(nav, "checksum_ok", True) is False:
+            return
+        sample = sample_from_navdata(nav, now)
+        if sample is not None:
+            self.on_sample(sample)
+
+    def on_sample(self, sample: NavSample) -> None:
+        """Integrate one navdata sample (the unit of ``on_navdata``)."""
+        if self._history and sample.t <= self._history[-1].sample.t:
+            return                                   # duplicate or out of order: ignored
+        self.odometer.update(sample)
+        if not self._history:
+            x, p = self._x0.copy(), self._p0.copy()
+        else:
+            last = self._history[-1]
+            x, p = self._propagate(last.sample, sample, last.post, last.post_cov)
+        self._history.append(_Entry(sample, x, p, x.copy(), p.copy()))
+        horizon = sample.t - self.config.history_s
+        while len(self._history) > 2 and self._history[1].sample.t < horizon:
+            self._history.pop(0)
+
+    def _propagate(self, prev: NavSample, cur: NavSample, x: np.ndarray, p: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+        c = self.config
+        dt = cur.t - prev.t
+        if not 0.0 < dt <= c.max_step_s:
+            return x.copy(), p + np.diag([0.0, 0.0, (math.radians(c.heading_walk_deg_sqrt_s)) ** 2 * max(dt, 0.0), 0.0])
+        vf = (prev.vx + cur.vx) / 2.0
+        vr = (prev.vy + cur.vy) / 2.0
+        h = math.radians(mean_angle_deg(prev.psi_deg, cur.psi_deg)) + x[2]
+        ch, sh = math.cos(h), math.sin(h)
+        wx, wy = vr * ch + vf * sh, -vr * sh + vf * ch        # reported world velocity
+        k = x[3]
+        xn = x.copy()
+        xn[0] += k * wx * dt
+        xn[1] += k * wy * dt
+        f = np.eye(4)
+        f[0, 2] = k * dt * (-vr * sh + vf * ch)
+        f[1, 2] = k * dt * (-vr * ch - vf * sh)
+        f[0, 3] = wx * dt
+        f[1, 3] = wy * dt
+        q = np.diag([(c.velocity_sigma_mm_s * dt) ** 2] * 2
+                    + [math.radians(c.heading_walk_deg_sqrt_s) ** 2 * dt, c.scale_walk_per_sqrt_s ** 2 * dt])
+        return xn, f @ p @ f.T + q
+
+    # -- tag fixes ---------------------------------------------------------------------------
+    def on_sightings(self, sightings: Sequence[SightingLike], nav_at_capture: Any | None,
+                     t_capture: float, now: float) -> TagFix | None:
+        """Apply the tags of a picture taken at ``t_capture`` (seen at ``now``); the fix, or None.
+
+        ``nav_at_capture`` is the navdata of the capture instant (its tilt, altitude and
+        heading are used); when None, the stored sample nearest ``t_capture`` is used.
+        Returns the fix when it was accepted, None when there was nothing usable or it was refused.
+        """
+        del now                                    # the state is propagated by navdata only
+        if not sightings or not self._history:
+            return None
+        i = self._index_at(t_capture)
+        if i is None:
+            self.too_late += 1
+            return None
+        sample = sample_from_navdata(nav_at_capture, t_capture) if nav_at_capture is not None else None
+        if sample is None:
+            sample = self._history[i].sample
+        try:
+            fix = solve_fix(sightings, self.tags, sample.altitude_mm, sample.phi_deg, sample.theta_deg,
+                            self.config.pixel_sigma)
+        except ValueError:
+            fix = None
+        if fix is None:
+            self.unusable += 1
+            return None
+        return fix if self._apply_fix(i, fix, sample.psi_deg, t_capture) else None
+
+    def _index_at(self, t: float) -> int | None:
+        times = [e.sample.t for e in self._history]
+        if t < times[0] - 1e-9:
+            return None
+        return max(0, bisect.bisect_right(times, t + 1e-9) - 1)
+
+    def _apply_fix(self, i: int, fix: TagFix, psi_capture_deg: float, t_capture: float) -> bool:
+        c = self.config
+        z = np.array([fix.x, fix.y, math.radians(wrap_deg(fix.yaw_deg - psi_capture_deg))])
+        sxy = math.hypot(fix.sigma_xy_mm, c.fix_xy_floor_mm)
+        syaw = math.radians(math.hypot(fix.sigma_yaw_deg, c.fix_yaw_floor_deg))
+        r = np.diag([sxy ** 2, sxy ** 2, syaw ** 2])
+        entry = self._history[i]
+        if not self._anchored or self._refused_in_row + 1 >= c.reanchor_after:
+            self._anchor(i, z, r)
+        else:
+            innov, s = self._innovation(entry.post, entry.post_cov, z, r)
+            d2 = float(innov @ np.linalg.solve(s, innov))
+            if d2 > c.gate:
+                self.rejected += 1
+                self._refused_in_row += 1
+                return False
+            entry.fixes.append((z, r))
+            self._replay(i)
+        self._refused_in_row = 0
+        self.accepted += 1
+        if self.last_fix_t is None or t_capture >= self.last_fix_t:
+            self.last_fix_t = t_capture
+            self.last_fix = fix
+        return True
+
+    def _anchor(self, i: int, z: np.ndarray, r: np.ndarray) -> None:
+        """Set position and heading offset from a fix, forgetting their correlations."""
+        entry = self._history[i]
+        x = entry.post.copy()
+        x[:3] = z
+        p = np.zeros((4, 4))
+        p[:3, :3] = r
+        p[3, 3] = entry.post_cov[3, 3]
+        entry.anchor, entry.fixes = (x, p), []
+        self._anchored = True
+        self._replay(i)
+
+    @staticmethod
+    def _innovation(x: np.ndarray, p: np.ndarray, z: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        innov = z - x[:3]
+        innov[2] = math.atan2(math.sin(innov[2]), math.cos(innov[2]))
+        return innov, p[:3, :3] + r
+
+    def _update(self, x: np.ndarray, p: np.ndarray, z: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        innov, s = self._innovation(x, p, z, r)
+        gain = p[:, :3] @ np.linalg.inv(s)
+        xn = x + gain @ innov
+        xn[2] = math.atan2(math.sin(xn[2]), math.cos(xn[2]))
+        h = np.zeros((3, 4))
+        h[:, :3] = np.eye(3)
+        ikh = np.eye(4) - gain @ h
+        pn = ikh @ p @ ikh.T + gain @ r @ gain.T                 # Joseph form: stays symmetric
+        return xn, pn
+
+    def _replay(self, i: int) -> None:
+        """Recompute entry ``i``'s posterior from its prior and fixes, then every later entry."""
+        for j in range(i, len(self._history)):
+            e = self._history[j]
+            if j > i:
+                prev = self._history[j - 1]
+                e.prior, e.prior_cov = self._propagate(prev.sample, e.sample, prev.post, prev.post_cov)
+            x, p = e.anchor if e.anchor is not None else (e.prior, e.prior_cov)
+            for z, r in e.fixes:
+                x, p = self._update(x, p, z, r)
+            e.post, e.post_cov = x, p
+
+    # -- output ------------------------------------------------------------------------------
+    @property
+    def anchored(self) -> bool:
+        """True once a tag fix tied the estimate to the world frame."""
+        return self._anchored
+
+    def current(self, now: float) -> CurrentData:
+        """The current data at ``now`` (the state of the last navdata; ages measured to ``now``)."""
+        from ardrone_gcs.position.current import unknown_current_data
+        if not self._history:
+            return unknown_current_data(now)
+        e = self._history[-1]
+        s, x, p = e.sample, e.post, e.post_cov
+        heading = s.psi_deg + math.degrees(x[2])
+        vx, vy = _world_velocity(s, heading, x[3])
+        nav_age = now - s.t
+        return CurrentData(
+            battery_pct=s.battery_pct, control_state=control_major(s.ctrl_state),
+            flying=is_flying(s.ctrl_state), emergency=s.emergency,
+            x=float(x[0]), y=float(x[1]), yaw_deg=wrap_deg(heading), altitude_mm=s.altitude_mm,
+            vx=vx, vy=vy, vz=s.vz,
+            fix_age_s=None if self.last_fix_t is None else max(0.0, now - self.last_fix_t),
+            sigma_xy_mm=math.sqrt(max(0.0, (p[0, 0] + p[1, 1]) / 2.0)),
+            sigma_yaw_deg=math.degrees(math.sqrt(max(0.0, p[2, 2]))),
+            odometry_x=self.odometer.x, odometry_y=self.odometer.y, odometry_yaw_deg=self.odometer.yaw_deg,
+            link_ok=nav_age <= self.config.link_timeout_s, time_s=now, odometry_scale=float(x[3]),
+            fixes_accepted=self.accepted, fixes_rejected=self.rejected, navdata_age_s=nav_age)
+
+
+def _world_velocity(s: NavSample, heading_deg: float, scale: float) -> tuple[float, float]:
+    h = math.radians(heading_deg)
+    c, sn = math.cos(h), math.sin(h)
+    return (scale * (s.vy * c + s.vx * sn), scale * (-s.vy * sn + s.vx * c))
