@@ -1,0 +1,54 @@
+"""The pre-flight checklist: the conditions the autopilot's start respects."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ardrone_gcs.runtime.snapshot import CheckItem
+
+
+@dataclass(frozen=True)
+class ChecklistInput:
+    """What the checklist looks at, gathered by the runtime at one instant."""
+
+    battery_pct: int | None
+    emergency: bool | None
+    navdata_age_s: float | None
+    picture_age_s: float | None
+    tag_age_s: float | None
+    plan_ok: bool
+    plan_detail: str
+    table_ok: bool
+    table_detail: str
+
+
+def evaluate(inp: ChecklistInput, *, battery_floor: int, silence_s: float,
+             video_silence_s: float, tag_recent_s: float) -> tuple[CheckItem, ...]:
+    """The checklist items, in the order a pilot reads them."""
+    items = []
+    if inp.battery_pct is None:
+        items.append(CheckItem("battery", False, "no navdata yet"))
+    else:
+        ok = inp.battery_pct >= battery_floor
+        items.append(CheckItem("battery", ok, f"{inp.battery_pct}% (floor {battery_floor}%)"))
+    if inp.emergency is None:
+        items.append(CheckItem("emergency clear", False, "no navdata yet"))
+    else:
+        items.append(CheckItem("emergency clear", not inp.emergency,
+                               "EMERGENCY bit set" if inp.emergency else "clear"))
+    items.append(_flow("navdata flowing", inp.navdata_age_s, silence_s))
+    items.append(_flow("video flowing", inp.picture_age_s, video_silence_s))
+    if inp.tag_age_s is None:
+        items.append(CheckItem("tag in view", False, "no tag seen yet"))
+    else:
+        ok = inp.tag_age_s <= tag_recent_s
+        items.append(CheckItem("tag in view", ok, f"last seen {inp.tag_age_s:.1f} s ago"))
+    items.append(CheckItem("plan valid", inp.plan_ok, inp.plan_detail))
+    items.append(CheckItem("table valid", inp.table_ok, inp.table_detail))
+    return tuple(items)
+
+
+def _flow(name: str, age: float | None, limit: float) -> CheckItem:
+    if age is None:
+        return CheckItem(name, False, "nothing received")
+    return CheckItem(name, age <= limit, f"last {age:.1f} s ago")

@@ -1,0 +1,400 @@
+"""Runtime: builds, starts and stops the pipeline in real time or lockstep; makes Snapshots."""
+
+from __future__ import annotations
+
+import argparse
+import threading
+from pathlib import Path
+from typing import Any, Callable
+
+from ardrone_gcs.clock import Clock, ManualClock, MonotonicClock
+from ardrone_gcs.errors import InternalError, UserFileError
+from ardrone_gcs.messages import Action, DroneCommand, Motion
+from ardrone_gcs.runtime import checklist
+from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
+from ardrone_gcs.runtime.events import EventLog
+from ardrone_gcs.runtime.parts import PartsFactory, autopilot_status, autopilot_switch
+from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, decode
+from ardrone_gcs.runtime.snapshot import (AutopilotView, LinkView, SightingView, Snapshot)
+from ardrone_gcs.runtime.views import command_text, navdata_view, plan_view, table_view
+
+
+class Runtime:
+    """Owns the link (or simulator), decoder, detector, estimator and autopilot.
+
+    Real time: ``start()`` starts the link and a worker thread that runs the pipeline whenever
+    navdata or a picture arrives. Lockstep: ``step(dt)`` advances a ManualClock, the in-process
+    simulator and the pipeline; nothing else moves. Operator methods are thread-safe.
+    """
+
+    def __init__(self, config: RuntimeConfig, factory: PartsFactory | None = None) -> None:
+        self.config = config
+        self.factory = factory or PartsFactory()
+        self.events = EventLog(config.event_len)
+        self._lock = threading.RLock()
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._started = False
+        self._closed = False
+        if config.mode == "lockstep":
+            self.clock: Clock = ManualClock()
+            bundle = self.factory.make_lockstep_link(config.sim_config, config.seed, self.clock)
+        else:
+            self.clock = MonotonicClock()
+            address = config.sim_address if config.sim else config.drone
+            bundle = self.factory.make_realtime_link(address, config.sim, config.sim_config)
+        self._t0 = self.clock.now()
+        self.pipe = Pipeline(config, self.factory, bundle, self.events)
+        self._load_files(config.plan, config.tags)
+
+    # -- construction helpers --------------------------------------------------------------
+    @classmethod
+    def lockstep(cls, plan: str | Path | None = None, tags: str | Path | None = None,
+                 sim_config: str | Path | None = None, seed: int | None = None,
+                 factory: PartsFactory | None = None, **options: Any) -> "Runtime":
+        """A started lockstep runtime with the simulator in-process (deterministic with a seed)."""
+        config = RuntimeConfig(mode="lockstep", sim=True, plan=_path(plan), tags=_path(tags),
+                               sim_config=_path(sim_config), seed=seed, **options)
+        runtime = cls(config, factory)
+        runtime.start()
+        return runtime
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace, *, mode: str = "realtime",
+                  factory: PartsFactory | None = None) -> "Runtime":
+        """A runtime (not started) from the command line's session options."""
+        return cls(config_from_args(args, mode=mode), factory)
+
+    def _load_files(self, plan_path: Path | None, tags_path: Path | None) -> None:
+        p = self.pipe
+        now = self.time_s()
+        p.plan = p.queue = None
+        p.plan_error = p.table_error = None
+        if plan_path is not None:
+            try:
+                p.plan = self.factory.load_plan(plan_path)
+                self.events.info(now, f"plan {plan_path}: {len(p.plan.waypoints)} waypoints")
+            except UserFileError as exc:
+                p.plan_error = exc.lines()[0]
+                for line in exc.lines():
+                    self.events.error(now, line)
+        else:
+            p.plan_error = "no plan (use --plan FILE)"
+        table = None
+        if tags_path is not None:
+            try:
+                table = self.factory.load_table(tags_path)
+            except UserFileError as exc:
+                p.table_error = exc.lines()[0]
+                for line in exc.lines():
+                    self.events.error(now, line)
+        elif p.plan is not None:
+            table = getattr(p.plan, "table", None)
+        if table is None and p.table_error is None:
+            p.table_error = "no tag table"
+        p.table = table
+        p.reached, p.current_index = 0, None
+        p.estimator = self.factory.make_estimator(table if table is not None else {})
+        if p.plan is not None:
+            p.queue = self.factory.make_queue(p.plan)
+            p.autopilot = self.factory.make_autopilot(p.queue, table)
+        else:
+            p.autopilot = None
+
+    # -- life cycle ------------------------------------------------------------------------
+    def start(self) -> None:
+        """Start the link (and in real time the worker thread); idempotent."""
+        with self._lock:
+            if self._started:
+                return
+            if self._closed:
+                raise InternalError("a closed runtime cannot start again")
+            self._started = True
+            self.pipe.bundle.link.start()
+            self.events.info(self.time_s(), f"started: {self.config.target}")
+        if self.config.mode == "realtime":
+            self._thread = threading.Thread(target=self._run, name="runtime-pipeline", daemon=True)
+            self._thread.start()
+
+    def close(self) -> None:
+        """Stop the worker, the link and the simulator server; idempotent, bounded in time."""
+        self._stop.set()
+        self._wake.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+            self._thread = None
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            bundle = self.pipe.bundle
+            for closer in (bundle.link.close, getattr(bundle.server, "close", None)):
+                if closer is None:
+                    continue
+                try:
+                    closer()
+                except Exception as exc:        # closing must go on with the rest
+                    self.events.error(self.time_s(), f"close: {type(exc).__name__}: {exc}")
+
+    def __enter__(self) -> "Runtime":
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def threads(self) -> tuple[threading.Thread, ...]:
+        """The runtime's own live threads (the link and server have theirs)."""
+        return tuple(t for t in (self._thread,) if t is not None and t.is_alive())
+
+    def time_s(self) -> float:
+        """Seconds since the runtime was built, on its clock."""
+        return self.clock.now() - self._t0
+
+    # -- running ---------------------------------------------------------------------------
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            self._wake.wait(0.005)
+            self._wake.clear()
+            if self._stop.is_set():
+                break
+            try:
+                self._cycle()
+            except Exception as exc:                # the loop never dies of one bad cycle
+                self.pipe.errors += 1
+                self.events.error(self.time_s(), f"runtime: {type(exc).__name__}: {exc}")
+
+    def _cycle(self) -> None:
+        token = self.pipe.wants_picture()
+        decoded: Decoded | None = None
+        if token is not None:
+            decoded = decode(self.factory, token, self.time_s())
+        with self._lock:
+            self.pipe.tick(self.time_s(), decoded)
+
+    def step(self, dt: float) -> None:
+        """Lockstep only: advance simulated time by ``dt`` seconds, in ticks of ``tick_s``."""
+        if self.config.mode != "lockstep":
+            raise InternalError("step() is for a lockstep runtime")
+        if not self._started:
+            self.start()
+        clock = self.clock
+        assert isinstance(clock, ManualClock)
+        remaining = float(dt)
+        while remaining > 1e-12:
+            h = min(self.config.tick_s, remaining)
+            remaining -= h
+            with self._lock:
+                now = clock.advance(h)
+                if self.pipe.bundle.advance is not None:
+                    self.pipe.bundle.advance(now)
+                self._cycle()
+
+    def run_until(self, predicate: Callable[[Snapshot], bool], *, timeout_s: float,
+                  dt: float = 0.1) -> Snapshot:
+        """Lockstep: step until ``predicate(snapshot)`` holds or ``timeout_s`` of sim time pass."""
+        end = self.time_s() + timeout_s
+        snap = self.snapshot()
+        while not predicate(snap):
+            if self.time_s() >= end:
+                raise TimeoutError(f"condition not met after {timeout_s:.1f} s of simulated time")
+            self.step(dt)
+            snap = self.snapshot()
+        return snap
+
+    # -- the operator ----------------------------------------------------------------------
+    def start_autopilot(self) -> bool:
+        """Engage the autopilot if the pre-flight checklist holds; False (and an event) if not."""
+        with self._lock:
+            now = self.time_s()
+            if self.pipe.autopilot is None:
+                self.events.warning(now, "autopilot: no valid plan loaded")
+                return False
+            failed = [i for i in self._checklist(now) if not i.ok]
+            if failed:
+                self.events.warning(now, "autopilot not started: " +
+                                    "; ".join(f"{i.name} ({i.detail})" for i in failed))
+                return False
+            self.pipe.manual = None
+            self.pipe.engaged = True
+            autopilot_switch(self.pipe.autopilot, True)
+            self.events.info(now, "autopilot ON")
+        self._wake.set()
+        return True
+
+    def stop_autopilot(self) -> None:
+        """Disengage the autopilot and hover."""
+        with self._lock:
+            self._disengage("autopilot OFF")
+            self.pipe.send(DroneCommand())
+        self._wake.set()
+
+    def _disengage(self, why: str) -> None:
+        if self.pipe.engaged:
+            self.pipe.engaged = False
+            if self.pipe.autopilot is not None:
+                autopilot_switch(self.pipe.autopilot, False)
+            self.events.info(self.time_s(), why)
+
+    def _operator(self, action: Action | None, text: str) -> None:
+        with self._lock:
+            self._disengage(f"autopilot OFF ({text})")
+            self.pipe.manual = None
+            self.pipe.send(DroneCommand(action=action))
+            self.events.info(self.time_s(), f"operator: {text}")
+        self._wake.set()
+
+    def takeoff(self) -> None:
+        """Take off (the autopilot stays off)."""
+        self._operator(Action.TAKEOFF, "take off")
+
+    def land(self) -> None:
+        """Land now; the autopilot is switched off."""
+        self._operator(Action.LAND, "land")
+
+    def hover(self) -> None:
+        """Hold position; the autopilot is switched off."""
+        self._operator(Action.HOVER, "hover")
+
+    def flat_trim(self) -> None:
+        """Calibrate the horizontal plane (on the ground)."""
+        self._operator(Action.FLAT_TRIM, "flat trim")
+
+    def emergency(self) -> None:
+        """Cut the motors at once, from any state (does nothing more while already in emergency)."""
+        with self._lock:
+            nav = self.pipe.nav
+            if nav is not None and int(nav.state) & (1 << 31):
+                self.events.warning(self.time_s(), "emergency: already in emergency (motors cut)")
+                return
+        self._operator(Action.EMERGENCY, "EMERGENCY")
+
+    def reset_emergency(self) -> None:
+        """Leave the emergency state (only when the drone reports it)."""
+        with self._lock:
+            nav = self.pipe.nav
+            if nav is None or not int(nav.state) & (1 << 31):
+                self.events.info(self.time_s(), "reset emergency: not in emergency")
+                return
+        self._operator(Action.EMERGENCY, "reset emergency")
+
+    def manual(self, motion: Motion) -> None:
+        """Fly by hand: takes over from the autopilot; falls back to hover unless renewed."""
+        with self._lock:
+            self._disengage("autopilot OFF (manual)")
+            motion = motion.clipped()
+            self.pipe.manual = motion
+            self.pipe.manual_deadline = self.time_s() + self.config.deadman_s
+            self.pipe.send(DroneCommand(motion=motion))
+        self._wake.set()
+
+    def load_plan(self, path: str | Path, tags: str | Path | None = None) -> bool:
+        """Load another plan (and table); refused while the autopilot is engaged. True if valid."""
+        with self._lock:
+            if self.pipe.engaged:
+                self.events.warning(self.time_s(), "load plan: stop the autopilot first")
+                return False
+            self._load_files(Path(path), _path(tags) or self.config.tags)
+            return self.pipe.plan is not None and self.pipe.plan_error is None
+
+    # -- what the UI sees ------------------------------------------------------------------
+    def _checklist(self, now: float) -> tuple[checklist.CheckItem, ...]:
+        p = self.pipe
+        demo = getattr(p.nav, "demo", None) if p.nav is not None else None
+        inp = checklist.ChecklistInput(
+            battery_pct=int(demo.battery_pct) if demo is not None else None,
+            emergency=bool(int(p.nav.state) & (1 << 31)) if p.nav is not None else None,
+            navdata_age_s=p.nav_rate.age(now), picture_age_s=p.decode_rate.age(now),
+            tag_age_s=None if p.last_tag_time is None else now - p.last_tag_time,
+            plan_ok=p.plan is not None and p.plan_error is None,
+            plan_detail=p.plan_error or (f"{p.plan.name}: {len(p.plan.waypoints)} waypoints"
+                                         if p.plan is not None else "none"),
+            table_ok=p.table is not None and p.table_error is None,
+            table_detail=p.table_error or (f"{len(p.table.tags)} tags" if p.table is not None
+                                           else "none"))
+        c = self.config
+        return checklist.evaluate(inp, battery_floor=c.takeoff_battery_pct, silence_s=c.silence_s,
+                                  video_silence_s=c.video_silence_s, tag_recent_s=c.tag_recent_s)
+
+    def snapshot(self) -> Snapshot:
+        """Everything the UI shows, frozen now."""
+        with self._lock:
+            return self._snapshot(self.time_s())
+
+    def _snapshot(self, now: float) -> Snapshot:
+        p = self.pipe
+        stats = _stats(p.bundle.link)
+        connected = p.nav_time is not None and now - p.nav_time <= self.config.silence_s
+        if connected:
+            status = "ok"
+        elif p.nav_time is None:
+            status = f"no answer from {self.config.target}: still trying"
+        else:
+            status = f"navdata lost {now - p.nav_time:.1f} s ago: still trying"
+        link = LinkView(
+            connected=connected, status=status, navdata_hz=p.nav_rate.rate(now),
+            video_fps=p.pic_rate.rate(now), decode_fps=p.decode_rate.rate(now),
+            navdata_loss_pct=p.loss.loss_pct(), latency_ms=_num(stats, "latency_ms"),
+            picture_age_s=p.pic_rate.age(now), commands_hz=_num(stats, "commands_hz"),
+            decode_errors=p.decode_errors, extra=tuple(sorted(stats.items())))
+        if p.autopilot is not None:
+            state, monitor, failsafes = autopilot_status(p.autopilot)
+        else:
+            state, monitor, failsafes = "-", "no plan", ()
+        manual = p.manual if p.manual is not None and now <= p.manual_deadline else None
+        ap = AutopilotView(engaged=p.engaged, state=state, monitor=monitor, failsafes=failsafes,
+                           command=command_text(p.last_sent), manual=manual)
+        sightings = tuple(
+            SightingView(value=int(s.value), rotation_deg=float(s.rotation_deg),
+                         center=(float(s.center[0]), float(s.center[1])),
+                         confidence=float(getattr(s, "confidence", 1.0)), age_s=now - t,
+                         known=known, preview=preview)
+            for t, s, preview, known in p.sightings)
+        truth = None
+        if p.bundle.truth is not None:
+            truth = _truth_tuple(p.bundle.truth(self.clock.now()))
+        return Snapshot(
+            time_s=now, mode=self.config.mode, target=self.config.target,
+            running=self._started and not self._closed,
+            navdata=navdata_view(p.nav, now - (p.nav_time or now)) if p.nav is not None else None,
+            link=link, current=p.current, autopilot=ap,
+            plan=plan_view(p.plan, p.reached, p.current_index) if p.plan is not None else None,
+            table=table_view(p.table) if p.table is not None else None,
+            sightings=sightings, trail=tuple(p.trail), odometry_trail=tuple(p.odo_trail),
+            events=self.events.events(), checklist=self._checklist(now), last_command=p.last_sent,
+            truth=truth, errors=p.errors)
+
+
+def _path(value: str | Path | None) -> Path | None:
+    return None if value is None else Path(value)
+
+
+def _stats(link: Any) -> dict[str, Any]:
+    try:
+        stats = link.stats()
+    except Exception:
+        return {}
+    if isinstance(stats, dict):
+        return dict(stats)
+    if hasattr(stats, "__dataclass_fields__"):
+        return {k: getattr(stats, k) for k in stats.__dataclass_fields__}
+    return {}
+
+
+def _num(stats: dict[str, Any], key: str) -> float | None:
+    value = stats.get(key)
+    return float(value) if isinstance(value, (int, float)) else None
+
+
+def _truth_tuple(truth: Any) -> tuple[float, float, float, float] | None:
+    if truth is None:
+        return None
+    if isinstance(truth, tuple):
+        return tuple(float(v) for v in truth[:4])  # type: ignore[return-value]
+    return (float(truth.x), float(truth.y), float(getattr(truth, "z", 0.0)),
+            float(getattr(truth, "yaw_deg", getattr(truth, "psi_deg", 0.0))))
+
+
+__all__ = ["Runtime"]

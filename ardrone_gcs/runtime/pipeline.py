@@ -1,0 +1,251 @@
+"""Pipeline: one cycle of navdata -> position -> autopilot -> command, and video -> tags -> position."""
+
+from __future__ import annotations
+
+import collections
+from dataclasses import dataclass, replace
+from typing import Any
+
+from ardrone_gcs.messages import DroneCommand, Motion
+from ardrone_gcs.runtime.config import RuntimeConfig
+from ardrone_gcs.runtime.events import EventLog
+from ardrone_gcs.runtime.meters import RateMeter, SequenceLoss
+from ardrone_gcs.runtime.parts import LinkBundle, PartsFactory, autopilot_status
+from ardrone_gcs.runtime.views import EMERGENCY_BIT, control_name
+
+
+@dataclass(frozen=True)
+class Decoded:
+    """A picture decoded and searched for tags outside the runtime's lock."""
+
+    token: Any                    # the link's picture object (identity tells new from old)
+    t_capture: float | None       # when it arrived (runtime time), None: when it is handled
+    sightings: tuple[Any, ...]
+    previews: tuple[tuple[str, ...], ...]
+    error: str | None = None
+
+
+def picture_bytes(obj: Any) -> bytes | None:
+    """The encoded bytes of what ``latest_picture()`` returned (bytes or an object holding them)."""
+    if obj is None:
+        return None
+    if isinstance(obj, (bytes, bytearray, memoryview)):
+        return bytes(obj)
+    for name in ("data", "payload", "raw"):
+        value = getattr(obj, name, None)
+        if isinstance(value, (bytes, bytearray)):
+            return bytes(value)
+    return None
+
+
+def decode(factory: PartsFactory, token: Any, t_capture: float | None = None) -> Decoded:
+    """Decode one picture, detect its tags and draw their previews (pure, may run unlocked)."""
+    try:
+        data = picture_bytes(token)
+        picture = factory.decode_picture(data) if data is not None else token
+        bgr = factory.to_bgr(picture)
+        sightings = tuple(factory.detect_tags(bgr))
+        previews = []
+        for s in sightings:
+            try:
+                previews.append(tuple(factory.preview(bgr, s)))
+            except Exception:                     # a preview is decoration, never fatal
+                previews.append(())
+        return Decoded(token, t_capture, sightings, tuple(previews))
+    except Exception as exc:
+        return Decoded(token, t_capture, (), (), f"{type(exc).__name__}: {exc}")
+
+
+class Pipeline:
+    """The runtime's mutable state and the cycle that moves it; callers hold the runtime lock."""
+
+    def __init__(self, config: RuntimeConfig, factory: PartsFactory, bundle: LinkBundle,
+                 events: EventLog) -> None:
+        self.config = config
+        self.factory = factory
+        self.bundle = bundle
+        self.events = events
+        self.estimator: Any = None
+        self.autopilot: Any = None
+        self.plan: Any = None
+        self.queue: Any = None
+        self.table: Any = None
+        self.plan_error: str | None = None
+        self.table_error: str | None = None
+        self.reached = 0
+        self.current_index: int | None = None
+        self.nav: Any = None
+        self.nav_time: float | None = None
+        self.nav_rate = RateMeter()
+        self.loss = SequenceLoss()
+        self.pic_token: Any = None
+        self.pic_rate = RateMeter()
+        self.decode_rate = RateMeter()
+        self.decode_errors = 0
+        self.sightings: collections.deque[tuple[float, Any, tuple[str, ...], bool]] = \
+            collections.deque(maxlen=config.sightings_len)
+        self.last_tag_time: float | None = None
+        self.trail: collections.deque[tuple[float, float]] = collections.deque(maxlen=config.trail_len)
+        self.odo_trail: collections.deque[tuple[float, float]] = collections.deque(maxlen=config.trail_len)
+        self.last_trail_t = -1e9
+        self.current: Any = None
+        self.engaged = False
+        self.manual: Motion | None = None
+        self.manual_deadline = 0.0
+        self.last_sent: DroneCommand | None = None
+        self.last_step_t = -1e9
+        self.errors = 0
+        self._prev: dict[str, Any] = {}
+
+    # -- one cycle -------------------------------------------------------------------------
+    def tick(self, now: float, decoded: Decoded | None) -> None:
+        """Take what the link received, update position, run the autopilot, send a command."""
+        try:
+            new_nav = self._take_navdata(now)
+            if decoded is not None:
+                self._take_picture(now, decoded)
+            self._update_current(now)
+            self._update_queue()
+            if self.manual is not None and now > self.manual_deadline:
+                self.manual = None
+                self.send(DroneCommand())
+                self.events.info(now, "manual released: hover")
+            if self.engaged and self.autopilot is not None and self.current is not None \
+                    and (new_nav or now - self.last_step_t >= 0.1):
+                self.last_step_t = now
+                cmd = self.autopilot.step(self.current, now)
+                if cmd is not None and cmd != self.last_sent:
+                    self.send(cmd)
+            self._watch(now)
+        except Exception as exc:                    # counted and reported, never fatal
+            self.errors += 1
+            self.events.error(now, f"pipeline: {type(exc).__name__}: {exc}")
+
+    def send(self, cmd: DroneCommand) -> None:
+        """Hand one command to the link's command sender."""
+        self.bundle.link.send(cmd)
+        self.last_sent = cmd
+
+    def wants_picture(self) -> Any:
+        """The link's latest picture if it is one this pipeline has not handled yet."""
+        token = self.bundle.link.latest_picture()
+        if token is None or token is self.pic_token:
+            return None
+        return token
+
+    def _take_navdata(self, now: float) -> bool:
+        nav = self.bundle.link.latest_navdata()
+        if nav is None or nav is self.nav:
+            return False
+        self.nav = nav
+        self.nav_time = now
+        self.nav_rate.mark(now)
+        self.loss.see(int(nav.sequence))
+        if self.estimator is not None:
+            self.estimator.on_navdata(nav, now)
+        return True
+
+    def _take_picture(self, now: float, decoded: Decoded) -> None:
+        self.pic_token = decoded.token
+        if decoded.t_capture is None:
+            decoded = replace(decoded, t_capture=now)
+        self.pic_rate.mark(now)
+        if decoded.error is not None:
+            self.decode_errors += 1
+            if self.decode_errors in (1, 10, 100) or self.decode_errors % 1000 == 0:
+                self.events.warning(now, f"video: {decoded.error} ({self.decode_errors} so far)")
+            return
+        self.decode_rate.mark(now)
+        if not decoded.sightings:
+            return
+        self.last_tag_time = now
+        known = set(self.table.tags) if self.table is not None else set()
+        for s, preview in zip(decoded.sightings, decoded.previews):
+            self.sightings.appendleft((now, s, preview, int(s.value) in known))
+        if self.estimator is not None and self.nav is not None:
+            self.estimator.on_sightings(list(decoded.sightings), None, decoded.t_capture, now)
+
+    def _update_current(self, now: float) -> None:
+        if self.estimator is None or self.nav is None:
+            return
+        self.current = self.estimator.current(now)
+        if now - self.last_trail_t >= self.config.trail_every_s:
+            self.last_trail_t = now
+            c = self.current
+            self.trail.append((float(c.x), float(c.y)))
+            self.odo_trail.append((float(c.odometry_x), float(c.odometry_y)))
+
+    def _update_queue(self) -> None:
+        if self.queue is None or self.plan is None:
+            self.current_index = None
+            return
+        index = queue_index(self.queue, self.plan)
+        if index != self.current_index:
+            self.reached = max(self.reached, index if index is not None else len(self.plan.waypoints))
+            self.current_index = index
+
+    # -- state changes become events -------------------------------------------------------
+    def _changed(self, key: str, value: Any) -> bool:
+        old = self._prev.get(key, _UNSET)
+        self._prev[key] = value
+        return old is not _UNSET and old != value
+
+    def _watch(self, now: float) -> None:
+        connected = self.nav_time is not None and now - self.nav_time <= self.config.silence_s
+        if self._changed("connected", connected) or (not connected and "warned" not in self._prev
+                                                     and now >= self.config.silence_s):
+            self._prev["warned"] = True
+            if connected:
+                self.events.info(now, f"navdata from {self.config.target}")
+            else:
+                self.events.warning(now, f"no answer from {self.config.target}: still trying")
+        if self.nav is not None:
+            state = int(self.nav.state)
+            demo = getattr(self.nav, "demo", None)
+            if demo is not None:
+                ctrl = control_name(demo.ctrl_state)
+                old = self._prev.get("ctrl")
+                if self._changed("ctrl", ctrl):
+                    self.events.info(now, f"drone {old} -> {ctrl}")
+                low = demo.battery_pct < self.config.takeoff_battery_pct
+                if self._changed("low", low) and low:
+                    self.events.warning(now, f"battery low: {demo.battery_pct}%")
+            emergency = bool(state & EMERGENCY_BIT)
+            if self._changed("emergency", emergency) or (emergency and "em0" not in self._prev):
+                self._prev["em0"] = True
+                if emergency:
+                    self.events.error(now, "EMERGENCY: motors cut")
+                else:
+                    self.events.info(now, "emergency cleared")
+        video = self.pic_rate.age(now) is not None and self.pic_rate.age(now) <= self.config.video_silence_s
+        if self._changed("video", video):
+            self.events.info(now, "video flowing") if video else self.events.warning(now, "video stopped")
+        if self.autopilot is not None:
+            state, _monitor, failsafes = autopilot_status(self.autopilot)
+            old = self._prev.get("ap")
+            if self._changed("ap", state):
+                self.events.info(now, f"autopilot {old} -> {state}")
+            if self._changed("fs", failsafes) and failsafes:
+                self.events.warning(now, "failsafe: " + ", ".join(failsafes))
+        if self.plan is not None and self._changed("reached", self.reached) and self.reached:
+            i = min(self.reached, len(self.plan.waypoints)) - 1
+            wp = self.plan.waypoints[i]
+            self.events.info(now, f"waypoint {i + 1} reached ({wp.x:.0f}, {wp.y:.0f})")
+
+
+_UNSET = object()
+
+
+def queue_index(queue: Any, plan: Any) -> int | None:
+    """Index in ``plan.waypoints`` of the queue's current destination, None when it is empty."""
+    index = getattr(queue, "index", None)
+    if isinstance(index, int):
+        return index if index < len(plan.waypoints) else None
+    current = queue.current
+    current = current() if callable(current) else current
+    if current is None:
+        return None
+    for i, wp in enumerate(plan.waypoints):
+        if wp is current:
+            return i
+    return None

@@ -1,0 +1,153 @@
+"""The frozen Snapshot: everything the UI (or a lockstep test) can see of a running Runtime."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ardrone_gcs.messages import DroneCommand, Motion
+
+
+@dataclass(frozen=True, slots=True)
+class NavdataView:
+    """The last navdata packet, summarised: drone mode, state flags, attitude, speeds."""
+
+    sequence: int
+    battery_pct: int
+    control_state: str          # "LANDED", "FLYING", "HOVERING", "TRANS_TAKEOFF", ... or "?N"
+    flags: tuple[str, ...]      # names of the NavdataState bits that are set
+    emergency: bool
+    flying: bool                # the FLY bit
+    altitude_mm: int
+    theta_deg: float            # pitch
+    phi_deg: float              # roll
+    psi_deg: float              # yaw as the drone reports it
+    vx_mm_s: float
+    vy_mm_s: float
+    vz_mm_s: float
+    age_s: float                # time since it arrived
+
+
+@dataclass(frozen=True, slots=True)
+class LinkView:
+    """The health of the link, as the runtime measures it (plus what the link reports)."""
+
+    connected: bool             # navdata arrived in the last ``silence_s``
+    status: str                 # one line for a human: "ok", "no answer from 192.168.1.1 ..."
+    navdata_hz: float
+    video_fps: float
+    decode_fps: float           # pictures decoded per second
+    navdata_loss_pct: float     # sequence gaps over the last window
+    latency_ms: float | None    # from the link's stats when it measures it
+    picture_age_s: float | None
+    commands_hz: float | None   # from the link's stats
+    decode_errors: int
+    extra: tuple[tuple[str, Any], ...] = ()   # the link's own stats(), as (name, value) pairs
+
+
+@dataclass(frozen=True, slots=True)
+class AutopilotView:
+    """The autopilot as the pilot sees it."""
+
+    engaged: bool               # the operator's ON/OFF switch
+    state: str                  # state-machine state ("-" when off)
+    monitor: str                # the monitor's status line
+    failsafes: tuple[str, ...]  # active failsafes
+    command: str                # the command last sent to the drone, readable
+    manual: Motion | None       # the pilot's manual motion while it is held, else None
+
+
+@dataclass(frozen=True, slots=True)
+class WaypointView:
+    """One waypoint of the plan and where the queue stands with it."""
+
+    index: int
+    x: float
+    y: float
+    z: float | None
+    status: str                 # "reached", "current", "next" or "pending"
+
+
+@dataclass(frozen=True, slots=True)
+class PlanView:
+    """The flight plan and its queue."""
+
+    name: str
+    path: str
+    waypoints: tuple[WaypointView, ...]
+    current: int | None         # index of the current destination
+    next: int | None            # index of the one after it
+
+
+@dataclass(frozen=True, slots=True)
+class TableView:
+    """The tag table: tag value -> position on the floor (mm)."""
+
+    name: str
+    path: str
+    tags: tuple[tuple[int, float, float], ...]   # (value, x, y), sorted by value
+
+
+@dataclass(frozen=True, slots=True)
+class SightingView:
+    """A recent tag sighting, with its ASCII preview."""
+
+    value: int
+    rotation_deg: float
+    center: tuple[float, float]
+    confidence: float
+    age_s: float
+    known: bool                 # the value is in the tag table
+    preview: tuple[str, ...]    # lines of the ASCII preview (may be empty)
+
+
+@dataclass(frozen=True, slots=True)
+class Event:
+    """One line of the event log."""
+
+    time_s: float               # runtime time (seconds since start)
+    level: str                  # "info", "warning" or "error"
+    text: str
+
+
+@dataclass(frozen=True, slots=True)
+class CheckItem:
+    """One item of the pre-flight checklist."""
+
+    name: str
+    ok: bool
+    detail: str
+
+
+@dataclass(frozen=True, slots=True)
+class Snapshot:
+    """Everything the UI shows, frozen at one instant of the runtime's clock."""
+
+    time_s: float                                 # seconds since the runtime started
+    mode: str                                     # "lockstep" or "realtime"
+    target: str                                   # "simulator (lockstep)", "sim 127.0.0.2", "192.168.1.1"
+    running: bool
+    navdata: NavdataView | None
+    link: LinkView
+    current: Any | None                           # position.CurrentData (frozen) or None
+    autopilot: AutopilotView
+    plan: PlanView | None
+    table: TableView | None
+    sightings: tuple[SightingView, ...]           # newest first
+    trail: tuple[tuple[float, float], ...]        # past corrected (x, y), oldest first
+    odometry_trail: tuple[tuple[float, float], ...]
+    events: tuple[Event, ...]                     # oldest first, bounded
+    checklist: tuple[CheckItem, ...]
+    last_command: DroneCommand | None
+    truth: tuple[float, float, float, float] | None = None   # simulator's true (x, y, z, yaw); lockstep only
+    errors: int = 0                               # pipeline errors caught so far
+
+    @property
+    def ready(self) -> bool:
+        """Every item of the pre-flight checklist holds."""
+        return all(item.ok for item in self.checklist)
+
+    @property
+    def failed_checks(self) -> tuple[str, ...]:
+        """Names of the checklist items that do not hold."""
+        return tuple(item.name for item in self.checklist if not item.ok)
