@@ -1,0 +1,250 @@
+"""Test-only placeholders behind the runtime's interfaces: a tiny drone, estimator, autopilot."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ardrone_gcs.clock import ManualClock
+from ardrone_gcs.messages import Action, DroneCommand
+from ardrone_gcs.position.current import CurrentData
+from ardrone_gcs.protocol.navdata import ControlState, Demo, Navdata
+from ardrone_gcs.runtime.parts import LinkBundle, PartsFactory
+
+EMERGENCY = 1 << 31
+FLY = 1 << 0
+VIDEO = 1 << 1
+
+
+class FakeLink:
+    """A drone that takes off in 1 s, flies at 1 m/s per unit of tilt, lands in 1 s."""
+
+    def __init__(self, *, battery: int = 90, answers: bool = True) -> None:
+        self.answers = answers
+        self.state = ControlState.LANDED
+        self.emergency = False
+        self.x = self.y = self.alt = self.psi = 0.0
+        self.vx = self.vy = 0.0
+        self.battery = battery
+        self.motion = None
+        self.sent: list[DroneCommand] = []
+        self._t = 0.0
+        self._trans_until = 0.0
+        self._seq = 0
+        self._next_nav = 0.0
+        self._next_pic = 0.0
+        self._nav: Navdata | None = None
+        self._pic: bytes | None = None
+        self.started = self.closed = False
+
+    def start(self) -> None:
+        self.started = True
+
+    def close(self) -> None:
+        self.closed = True
+
+    def stats(self) -> dict[str, Any]:
+        return {"commands_sent": len(self.sent), "latency_ms": 2.0}
+
+    def latest_navdata(self) -> Navdata | None:
+        return self._nav
+
+    def latest_picture(self) -> bytes | None:
+        return self._pic
+
+    def send(self, cmd: DroneCommand) -> None:
+        self.sent.append(cmd)
+        if cmd.action is Action.EMERGENCY:
+            self.emergency = not self.emergency
+            if self.emergency:
+                self.state, self.alt, self.motion = ControlState.DEFAULT, 0.0, None
+            else:
+                self.state = ControlState.LANDED
+        elif self.emergency:
+            return
+        elif cmd.action is Action.TAKEOFF and self.state == ControlState.LANDED:
+            self.state, self._trans_until = ControlState.TRANS_TAKEOFF, self._t + 1.0
+        elif cmd.action is Action.LAND and self.state in (ControlState.FLYING, ControlState.HOVERING):
+            self.state, self._trans_until = ControlState.TRANS_LANDING, self._t + 1.0
+        self.motion = cmd.motion
+
+    def advance(self, now: float) -> None:
+        dt, self._t = now - self._t, now
+        if self.state == ControlState.TRANS_TAKEOFF and now >= self._trans_until:
+            self.state, self.alt = ControlState.HOVERING, 800.0
+        if self.state == ControlState.TRANS_LANDING and now >= self._trans_until:
+            self.state, self.alt = ControlState.LANDED, 0.0
+        airborne = self.state in (ControlState.FLYING, ControlState.HOVERING)
+        m = self.motion if airborne else None
+        fwd, right = (-m.pitch * 1000.0, m.roll * 1000.0) if m else (0.0, 0.0)
+        if airborne:
+            self.state = ControlState.FLYING if m else ControlState.HOVERING
+            self.psi += (m.yaw * 90.0 if m else 0.0) * dt
+        r = math.radians(self.psi)
+        self.vx, self.vy = fwd, right
+        self.x += (fwd * math.sin(r) + right * math.cos(r)) * dt
+        self.y += (fwd * math.cos(r) - right * math.sin(r)) * dt
+        if not self.answers:
+            return
+        if now >= self._next_nav:
+            self._next_nav += 1 / 15
+            self._seq += 1
+            state = VIDEO | (EMERGENCY if self.emergency else 0) | (FLY if airborne else 0)
+            demo = Demo(ctrl_state=int(self.state) << 16, battery_pct=self.battery,
+                        psi_mdeg=self.psi * 1000, altitude_mm=int(self.alt),
+                        vx_mm_s=self.vx, vy_mm_s=self.vy)
+            self._nav = Navdata(state, self._seq, 0, demo, None, {}, 0, True)
+        if now >= self._next_pic:
+            self._next_pic += 1 / 15
+            self._pic = b"pic%d" % self._seq
+
+
+@dataclass(frozen=True)
+class FakeSighting:
+    value: int
+    center: tuple[float, float]
+    rotation_deg: float
+    confidence: float = 1.0
+
+
+class FakeEstimator:
+    """Reads the fake drone's position straight from its link (a perfect estimate)."""
+
+    def __init__(self, link: FakeLink) -> None:
+        self.link = link
+        self.nav = None
+
+    def on_navdata(self, nav: Navdata, now: float) -> None:
+        self.nav = nav
+
+    def on_sightings(self, sightings: list[Any], nav: Any, t_capture: float, now: float) -> None:
+        pass
+
+    def current(self, now: float) -> CurrentData:
+        d, link = self.nav.demo, self.link
+        return CurrentData(
+            battery_pct=d.battery_pct, control_state=d.ctrl_state >> 16,
+            flying=link.state not in (ControlState.LANDED, ControlState.DEFAULT),
+            emergency=link.emergency, x=link.x, y=link.y, yaw_deg=link.psi,
+            altitude_mm=link.alt, vx=0.0, vy=0.0, fix_age_s=0.1, sigma_xy_mm=10.0,
+            sigma_yaw_deg=1.0, odometry_x=link.x * 0.9, odometry_y=link.y * 0.9,
+            odometry_yaw_deg=link.psi, link_ok=True)
+
+
+@dataclass(frozen=True)
+class FakeWaypoint:
+    x: float
+    y: float
+    z: float | None = None
+
+
+@dataclass(frozen=True)
+class FakePlan:
+    name: str
+    path: str
+    waypoints: tuple[FakeWaypoint, ...]
+    table: Any
+
+
+class FakeQueue:
+    def __init__(self, plan: FakePlan) -> None:
+        self.plan, self.index = plan, 0
+
+    @property
+    def current(self) -> FakeWaypoint | None:
+        return self.plan.waypoints[self.index] if self.index < len(self.plan.waypoints) else None
+
+
+@dataclass(frozen=True)
+class FakeStatus:
+    state: str
+    monitor: str
+    failsafes: tuple[str, ...] = ()
+
+
+class FakeAutopilot:
+    """Takes off, flies to each waypoint (nose along +Y), lands when the queue is empty."""
+
+    def __init__(self, queue: FakeQueue) -> None:
+        self.queue, self.on, self.state = queue, False, "IDLE"
+
+    def set_enabled(self, on: bool) -> None:
+        self.on = on
+
+    def status(self) -> FakeStatus:
+        return FakeStatus(self.state if self.on else "OFF", "on" if self.on else "off")
+
+    def step(self, c: CurrentData, now: float) -> DroneCommand:
+        wp = self.queue.current
+        if wp is None:
+            self.state = "LANDING" if c.flying else "DONE"
+            return DroneCommand(action=Action.LAND)
+        if not c.flying:
+            self.state = "TAKEOFF"
+            return DroneCommand(action=Action.TAKEOFF)
+        if c.altitude_mm < 500:
+            self.state = "TAKEOFF"
+            return DroneCommand(action=Action.TAKEOFF)
+        dx, dy = wp.x - c.x, wp.y - c.y
+        if math.hypot(dx, dy) < 60:
+            self.queue.index += 1
+            self.state = "ARRIVED"
+            return DroneCommand()
+        self.state = "GOTO"
+        from ardrone_gcs.messages import Motion
+        return DroneCommand(motion=Motion(roll=max(-0.3, min(0.3, dx / 500)),
+                                          pitch=-max(-0.3, min(0.3, dy / 500))))
+
+
+TABLE = {1: (0.0, 0.0), 2: (800.0, 0.0), 3: (800.0, 800.0), 4: (0.0, 800.0)}
+
+
+class FakeFactory(PartsFactory):
+    """Every part a placeholder; the plan file name picks nothing, the square is built in."""
+
+    def __init__(self, **link_options: Any) -> None:
+        self.link = FakeLink(**link_options)
+
+    def load_plan(self, path: Path) -> FakePlan:
+        from ardrone_gcs.errors import UserFileError
+
+        if "bad" in str(path):
+            raise UserFileError.single(str(path), 3, "waypoints[0]: x is missing")
+        from ardrone_gcs.plan.tag_table import TagTable
+
+        wps = (FakeWaypoint(0, 800), FakeWaypoint(800, 800), FakeWaypoint(800, 0), FakeWaypoint(0, 0))
+        return FakePlan("square", str(path), wps, TagTable("fake", dict(TABLE), None))
+
+    def make_queue(self, plan: FakePlan) -> FakeQueue:
+        return FakeQueue(plan)
+
+    def make_estimator(self, table: Any) -> FakeEstimator:
+        return FakeEstimator(self.link)
+
+    def make_autopilot(self, queue: FakeQueue, table: Any) -> FakeAutopilot:
+        return FakeAutopilot(queue)
+
+    def decode_picture(self, data: bytes) -> bytes:
+        return data
+
+    def to_bgr(self, picture: Any) -> Any:
+        return picture
+
+    def detect_tags(self, bgr: Any) -> list[FakeSighting]:
+        link = self.link
+        for value, (tx, ty) in TABLE.items():
+            if math.hypot(link.x - tx, link.y - ty) < 250:
+                return [FakeSighting(value, (88.0, 72.0), -link.psi)]
+        return []
+
+    def preview(self, bgr: Any, sighting: Any) -> tuple[str, ...]:
+        return ("#..#", ".##.", "#..#")
+
+    def make_lockstep_link(self, sim_config: Any, seed: Any, clock: ManualClock) -> LinkBundle:
+        link = self.link
+        return LinkBundle(link=link, advance=link.advance, truth=lambda now: (link.x, link.y, link.alt, link.psi))
+
+    def make_realtime_link(self, address: str, sim: bool, sim_config: Any) -> LinkBundle:
+        return LinkBundle(link=self.link)

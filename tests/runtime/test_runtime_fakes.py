@@ -1,0 +1,154 @@
+"""The runtime's own logic (checklist, commands, dead-man, events, snapshot) on placeholder parts."""
+
+from __future__ import annotations
+
+import pytest
+
+from ardrone_gcs.errors import InternalError
+from ardrone_gcs.messages import Action, DroneCommand, Motion
+from ardrone_gcs.runtime import Runtime, RuntimeConfig
+
+from runtime.fakes import FakeFactory
+
+
+def make(**options):
+    factory = FakeFactory(**{k: options.pop(k) for k in ("battery", "answers") if k in options})
+    rt = Runtime.lockstep(plan="plans/square.yaml", factory=factory, **options)
+    return rt, factory.link
+
+
+def test_snapshot_before_and_after_navdata():
+    """Before the first step nothing is known; after 1 s navdata, video and the plan are shown."""
+    rt, _ = make()
+    s0 = rt.snapshot()
+    assert s0.navdata is None and not s0.link.connected and s0.mode == "lockstep"
+    rt.step(1.0)
+    s = rt.snapshot()
+    assert s.navdata is not None and s.navdata.control_state == "LANDED"
+    assert s.link.connected and 13.0 <= s.link.navdata_hz <= 17.0
+    assert 13.0 <= s.link.decode_fps <= 17.0
+    assert [w.status for w in s.plan.waypoints] == ["current", "next", "pending", "pending"]
+    assert s.table is not None and len(s.table.tags) == 4
+    assert s.sightings and s.sightings[0].value == 1 and s.sightings[0].known
+    assert abs(s.time_s - 1.0) < 1e-9
+
+
+def test_checklist_refuses_low_battery_then_allows():
+    """start_autopilot is refused (with an event) below the battery floor, accepted above."""
+    rt, link = make(battery=10)
+    rt.step(1.0)
+    assert not rt.start_autopilot()
+    s = rt.snapshot()
+    assert "battery" in s.failed_checks and not s.autopilot.engaged
+    assert any("autopilot not started" in e.text for e in s.events)
+    link.battery = 80
+    rt.step(0.2)
+    assert rt.snapshot().ready
+    assert rt.start_autopilot()
+
+
+def test_autopilot_flies_the_plan_and_lands():
+    """Engaged, the (placeholder) autopilot takes off, reaches all waypoints and lands."""
+    rt, link = make()
+    rt.step(1.0)
+    assert rt.start_autopilot()
+    seen = set()
+
+    def done(s):
+        seen.add(s.navdata.control_state if s.navdata else None)
+        return s.plan.current is None and s.navdata.control_state == "LANDED"
+
+    s = rt.run_until(done, timeout_s=60)
+    assert {"TRANS_TAKEOFF", "FLYING", "TRANS_LANDING"} <= seen
+    assert [w.status for w in s.plan.waypoints] == ["reached"] * 4
+    texts = [e.text for e in s.events]
+    assert "waypoint 4 reached (0, 0)" in texts
+    assert s.truth is not None and abs(s.truth[0]) < 100 and abs(s.truth[1]) < 100
+
+
+def test_emergency_from_flight_cuts_motors_and_is_not_toggled_back():
+    """Emergency disengages the autopilot and sends EMERGENCY once; pressing again sends nothing."""
+    rt, link = make()
+    rt.step(1.0)
+    rt.start_autopilot()
+    rt.step(3.0)
+    assert rt.snapshot().navdata.flying
+    rt.emergency()
+    rt.step(0.2)
+    s = rt.snapshot()
+    assert s.navdata.emergency and not s.autopilot.engaged and not s.navdata.flying
+    n = len(link.sent)
+    rt.emergency()
+    rt.step(0.2)
+    assert link.sent[n:] == [] and link.emergency
+    rt.reset_emergency()
+    rt.step(0.2)
+    assert not rt.snapshot().navdata.emergency
+
+
+def test_manual_deadman_falls_back_to_hover():
+    """A manual motion not renewed within deadman_s is replaced by hover."""
+    rt, link = make()
+    rt.step(0.5)
+    rt.takeoff()
+    rt.step(1.5)
+    rt.manual(Motion(pitch=-0.5))
+    assert link.sent[-1] == DroneCommand(motion=Motion(pitch=-0.5))
+    rt.step(0.2)
+    assert rt.snapshot().autopilot.manual == Motion(pitch=-0.5)
+    rt.step(0.3)
+    assert link.sent[-1] == DroneCommand()
+    assert rt.snapshot().autopilot.manual is None
+    assert any(e.text == "manual released: hover" for e in rt.snapshot().events)
+
+
+def test_manual_takes_over_from_the_autopilot():
+    """A manual command switches the autopilot off at once."""
+    rt, link = make()
+    rt.step(1.0)
+    rt.start_autopilot()
+    rt.step(0.5)
+    rt.manual(Motion(roll=0.2))
+    assert not rt.snapshot().autopilot.engaged
+    assert link.sent[-1].motion == Motion(roll=0.2)
+
+
+def test_silent_drone_is_reported_and_retried():
+    """No navdata: the link status says the address does not answer, and the checklist fails."""
+    rt, _ = make(answers=False)
+    rt.step(2.0)
+    s = rt.snapshot()
+    assert not s.link.connected and "no answer" in s.link.status
+    assert any(e.level == "warning" and "no answer" in e.text for e in s.events)
+    assert not rt.start_autopilot()
+
+
+def test_bad_plan_is_reported_with_its_line():
+    """A plan that does not load leaves plan invalid and logs path:line: message."""
+    rt, _ = make()
+    assert not rt.load_plan("plans/bad.yaml")
+    s = rt.snapshot()
+    assert s.plan is None and "plan valid" in s.failed_checks
+    assert any(e.text == "plans/bad.yaml:3: waypoints[0]: x is missing" for e in s.events)
+    assert rt.load_plan("plans/square.yaml")
+
+
+def test_step_refused_in_real_time_and_close_is_idempotent():
+    """step() belongs to lockstep; close() twice is harmless and stops the worker thread."""
+    factory = FakeFactory()
+    rt = Runtime(RuntimeConfig(mode="realtime", sim=True, plan=None), factory)
+    rt.start()
+    assert rt.threads
+    with pytest.raises(InternalError):
+        rt.step(0.1)
+    rt.close()
+    rt.close()
+    assert not rt.threads and factory.link.closed
+
+
+def test_snapshot_is_frozen():
+    """A Snapshot cannot be changed by its reader."""
+    rt, _ = make()
+    s = rt.snapshot()
+    with pytest.raises(Exception):
+        s.time_s = 3.0  # type: ignore[misc]
