@@ -1,0 +1,268 @@
+"""DroneLink: the three streams in real time over UDP, one named thread each, errors counted."""
+
+from __future__ import annotations
+
+import sys
+import threading
+from dataclasses import dataclass, replace
+from typing import Any, Callable
+
+from ardrone_gcs.clock import Clock, MonotonicClock
+from ardrone_gcs.link.interface import Capture, NavdataCallback
+from ardrone_gcs.link.navdata_session import NavdataSession
+from ardrone_gcs.link.sender import CommandSender, LinkOptions
+from ardrone_gcs.link.stats import IntervalMeter, LinkStats
+from ardrone_gcs.link.transport import DatagramTransport, UdpTransport
+from ardrone_gcs.link.video_session import Decoder, VideoSession
+from ardrone_gcs.messages import DroneCommand, Motion
+
+#: how long a receive blocks before the loop looks at its stop event again
+_RECV_TIMEOUT_S = 0.05
+#: the longest a backlog drained in one go by the video thread
+_MAX_BACKLOG = 64
+
+
+@dataclass(frozen=True)
+class DronePorts:
+    """The three UDP ports (navdata, video, AT); 0 = any free port (local side only)."""
+
+    navdata: int = 5554
+    video: int = 5555
+    at: int = 5556
+
+
+class DroneLink:
+    """The real-time link: navdata rx, video rx+decode and the 30 ms sender on their own threads.
+
+    ``transports`` (navdata, video, at) may be given (tests, MemoryNetwork); otherwise UDP
+    sockets are bound on ``local_host`` at ``local_ports`` when ``start()`` runs. The GIL
+    switch interval is lowered to ``switch_interval_s`` while the link runs (restored by
+    ``close``), so that pure-Python video decoding delays the sender by at most about that.
+    """
+
+    def __init__(self, drone_host: str = "192.168.1.1", *, ports: DronePorts = DronePorts(),
+                 local_host: str = "0.0.0.0", local_ports: DronePorts = DronePorts(5554, 5555, 0),
+                 options: LinkOptions | None = None, on_navdata: NavdataCallback | None = None,
+                 clock: Clock | None = None, decode: Decoder | None = None,
+                 transports: tuple[DatagramTransport, DatagramTransport, DatagramTransport]
+                 | None = None, switch_interval_s: float | None = 0.001) -> None:
+        self.options = options or LinkOptions()
+        self._drone_host = drone_host
+        self._ports = ports
+        self._local_host = local_host
+        self._local_ports = local_ports
+        self._clock = clock or MonotonicClock()
+        self._on_navdata = on_navdata
+        self._transports = transports
+        self._switch = switch_interval_s
+        self._old_switch: float | None = None
+        self.navdata = NavdataSession((drone_host, ports.navdata), trigger_s=self.options.trigger_s)
+        self.video = VideoSession((drone_host, ports.video), trigger_s=self.options.trigger_s,
+                                  decode=decode)
+        self.sender = CommandSender(self.options)
+        self.cadence = IntervalMeter(self.options.period_s)
+        self._lock = threading.Lock()          # sender state + AT transport (keeps seq order)
+        self._nav_lock = threading.Lock()      # navdata session (the video thread pairs on it)
+        self._stop = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self._capture: Capture | None = None
+        self._errors = 0
+        self._last_error: str | None = None
+        self._started = False
+        self._closed = False
+
+    @classmethod
+    def from_config(cls, cfg: Any, **kwargs: Any) -> "DroneLink":
+        """A link built from a GcsConfig-like object (``drone_host``, ``link_period_s``...)."""
+        options = LinkOptions(
+            period_s=getattr(cfg, "at_period_s", LinkOptions.period_s),
+            link_timeout_s=getattr(cfg, "link_timeout_s", LinkOptions.link_timeout_s))
+        return cls(getattr(cfg, "drone_host", "192.168.1.1"), options=options, **kwargs)
+
+    # ---- life cycle ---------------------------------------------------------------------
+
+    def start(self) -> None:
+        """Bind the transports and start the three threads."""
+        if self._started:
+            return
+        if self._transports is None:
+            host, lp = self._local_host, self._local_ports
+            self._transports = (UdpTransport((host, lp.navdata)), UdpTransport((host, lp.video)),
+                                UdpTransport((host, lp.at)))
+        self._started = True
+        if self._switch is not None:
+            self._old_switch = sys.getswitchinterval()
+            sys.setswitchinterval(self._switch)
+        for name, target in (("link-navdata", self._navdata_loop),
+                             ("link-video", self._video_loop), ("link-sender", self._sender_loop)):
+            thread = threading.Thread(target=target, name=name, daemon=True)
+            self._threads.append(thread)
+            thread.start()
+
+    def close(self, timeout_s: float = 1.0) -> bool:
+        """Stop the threads (joined within ``timeout_s`` in all) and close the transports.
+
+        Returns True when every thread has stopped. Idempotent.
+        """
+        if self._closed:
+            return not self.alive_threads()
+        self._closed = True
+        self._stop.set()
+        deadline = self._clock.now() + timeout_s
+        for thread in self._threads:
+            thread.join(max(0.0, deadline - self._clock.now()))
+        if self._transports is not None:
+            for transport in self._transports:
+                transport.close()
+        if self._old_switch is not None:
+            sys.setswitchinterval(self._old_switch)
+        return not self.alive_threads()
+
+    def alive_threads(self) -> list[str]:
+        """Names of the link's threads still running."""
+        return [t.name for t in self._threads if t.is_alive()]
+
+    def __enter__(self) -> "DroneLink":
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ---- commands -----------------------------------------------------------------------
+
+    def send(self, cmd: DroneCommand) -> None:
+        """Apply a command; land and emergency leave at once from the calling thread."""
+        with self._lock:
+            self._send_all(self.sender.send(cmd, self._clock.now()))
+
+    def set_motion(self, motion: Motion | None) -> None:
+        """The motion repeated every cycle; None = hover."""
+        with self._lock:
+            self.sender.set_motion(motion, self._clock.now())
+
+    def send_now(self) -> None:
+        """One full cycle now (off the 30 ms grid)."""
+        with self._lock:
+            self._send_all(self.sender.send_now(self._clock.now()))
+
+    def configure(self, key: str, value: str | bool | int | float) -> None:
+        """AT*CONFIG ``key`` = ``value`` with the ACK handshake."""
+        with self._lock:
+            self.sender.configure(key, value)
+
+    def led(self, anim: int, freq_hz: float, duration_s: int) -> None:
+        """One LED animation (AT*LED)."""
+        with self._lock:
+            self.sender.led(anim, freq_hz, duration_s)
+
+    # ---- latest values ------------------------------------------------------------------
+
+    def latest_navdata(self) -> tuple[Any, float] | None:
+        """The latest accepted navdata and its receive time."""
+        return self.navdata.latest()
+
+    def latest_picture(self) -> tuple[Any, float] | None:
+        """The latest complete picture and its receive time."""
+        return self.video.latest()
+
+    def latest_capture(self) -> Capture | None:
+        """The latest picture with the navdata of its capture."""
+        return self._capture
+
+    def stats(self) -> LinkStats:
+        """A frozen snapshot of the link's counters."""
+        now = self._clock.now()
+        with self._nav_lock:
+            nav = self.navdata.stats(now)
+        video = self.video.stats(now)
+        with self._lock:
+            sender = self.sender.stats(now)
+        sender = replace(sender, cadence_ms_mean=self.cadence.mean_ms(),
+                         cadence_ms_p99_jitter=self.cadence.p99_jitter_ms())
+        return LinkStats(nav, video, sender, errors=self._errors, last_error=self._last_error)
+
+    # ---- threads ------------------------------------------------------------------------
+
+    def _send_all(self, datagrams: list[bytes]) -> None:
+        """Send AT datagrams (caller holds ``_lock``, so numbers leave in order)."""
+        assert self._transports is not None
+        target = (self._drone_host, self._ports.at)
+        for data in datagrams:
+            self._transports[2].send(data, target)
+
+    def _guard(self, step: Callable[[], None]) -> None:
+        try:
+            step()
+        except Exception as exc:            # counted, never fatal to the loop
+            self._errors += 1
+            self._last_error = f"{threading.current_thread().name}: {type(exc).__name__}: {exc}"
+            self._stop.wait(0.01)
+
+    def _navdata_loop(self) -> None:
+        assert self._transports is not None
+        transport = self._transports[0]
+
+        def step() -> None:
+            item = transport.recv(_RECV_TIMEOUT_S)
+            now = self._clock.now()
+            if item is not None:
+                with self._nav_lock:
+                    nav = self.navdata.on_datagram(item[0], item[1], now)
+                if nav is not None:
+                    with self._lock:
+                        self.sender.on_navdata(nav, now)
+                    if self._on_navdata is not None:
+                        cmd = self._on_navdata(nav, now)
+                        if cmd is not None:
+                            with self._lock:
+                                t = self._clock.now()
+                                urgent = self.sender.send(cmd, t)
+                                self._send_all(urgent or self.sender.send_now(t))
+            with self._nav_lock:
+                triggers = self.navdata.poll(now)
+            for data, addr in triggers:
+                transport.send(data, addr)
+
+        while not self._stop.is_set():
+            self._guard(step)
+
+    def _video_loop(self) -> None:
+        assert self._transports is not None
+        transport = self._transports[1]
+
+        def step() -> None:
+            item = transport.recv(_RECV_TIMEOUT_S)
+            if item is not None:
+                batch = [item]
+                while len(batch) < _MAX_BACKLOG:
+                    more = transport.recv(0)
+                    if more is None:
+                        break
+                    batch.append(more)
+                now = self._clock.now()
+                picture = self.video.on_datagrams(batch, now)
+                if picture is not None:
+                    with self._nav_lock:
+                        paired = self.navdata.at_frame(int(getattr(picture, "frame_number", -1)),
+                                                       now)
+                    self._capture = Capture(picture, now, paired[0] if paired else None,
+                                            paired[1] if paired else None)
+            for data, addr in self.video.poll(self._clock.now()):
+                transport.send(data, addr)
+
+        while not self._stop.is_set():
+            self._guard(step)
+
+    def _sender_loop(self) -> None:
+        def step() -> None:
+            with self._lock:
+                datagrams = self.sender.poll(self._clock.now())
+                self._send_all(datagrams)
+                deadline = self.sender.next_deadline
+            if datagrams:
+                self.cadence.mark(self._clock.now())
+            self._stop.wait(max(0.0, deadline - self._clock.now()))
+
+        while not self._stop.is_set():
+            self._guard(step)

@@ -1,0 +1,126 @@
+"""The navdata receiver (the seed's Navigation Data Receiver), sans-thread: trigger, filter, publish.
+
+Spec 2 and 3.4: a 4-byte trigger ``01 00 00 00`` is sent to the drone's navdata port at the
+start and again after every ``trigger_s`` of silence (which also resets the sequence tracking);
+a datagram is accepted only from the drone's host, when it decodes, its checksum matches and
+its sequence number is newer than the last one (``last`` resets on the COM_WATCHDOG bit). The
+latest accepted packet is published with its receive time.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+from ardrone_gcs.errors import NavdataError
+from ardrone_gcs.link.stats import NavdataStats, RateMeter
+from ardrone_gcs.link.transport import Address
+from ardrone_gcs.protocol.navdata import Navdata, NavdataState, decode_navdata, split_time
+
+#: int32 1 = unicast (spec 2, step 2)
+TRIGGER = b"\x01\x00\x00\x00"
+
+
+class NavdataSession:
+    """Navdata from one drone: ``on_datagram`` for what arrives, ``poll`` for triggers to send."""
+
+    def __init__(self, drone: Address, *, trigger_s: float = 1.0, keep_frames: int = 64) -> None:
+        self.drone = drone                       # (host, navdata port) of the drone
+        self._trigger_s = trigger_s
+        self._last_seq = 0
+        self._last_rx: float | None = None      # any datagram from the drone
+        self._last_trigger: float | None = None
+        self._latest: tuple[Navdata, float] | None = None
+        self._by_frame: deque[tuple[int, Navdata, float]] = deque(maxlen=keep_frames)
+        self._rate = RateMeter()
+        self._min_offset: float | None = None   # min(receive time - drone time): latency base
+        self._latency: float | None = None
+        self.received = 0
+        self.accepted = 0
+        self.stale = 0
+        self.bad_checksum = 0
+        self.malformed = 0
+        self.foreign = 0
+        self.lost = 0
+        self.triggers = 0
+
+    def poll(self, now: float) -> list[tuple[bytes, Address]]:
+        """The trigger to send now (at the start and after each ``trigger_s`` of silence)."""
+        quiet_since = max(t for t in (self._last_rx, self._last_trigger, -1e18) if t is not None)
+        if self._last_trigger is not None and now - quiet_since < self._trigger_s:
+            return []
+        if self._last_trigger is not None:
+            self._last_seq = 0                   # a receive timeout resets the tracking (3.4)
+        self._last_trigger = now
+        self.triggers += 1
+        return [(TRIGGER, self.drone)]
+
+    def on_datagram(self, data: bytes, addr: Address, now: float) -> Navdata | None:
+        """Process one datagram; return the Navdata when it is accepted, else None."""
+        if addr[0] != self.drone[0]:
+            self.foreign += 1
+            return None
+        self.received += 1
+        self._last_rx = now
+        try:
+            nav = decode_navdata(data)
+        except NavdataError:
+            self.malformed += 1
+            return None
+        if nav.state & NavdataState.COM_WATCHDOG:
+            self._last_seq = 0                   # the drone may restart its count (3.4)
+        previous = self._last_seq
+        self._last_seq = nav.sequence            # advances for every packet with a valid header
+        if nav.sequence <= previous:
+            self.stale += 1
+            return None
+        if not nav.checksum_ok:
+            self.bad_checksum += 1
+            return None
+        if previous and nav.sequence > previous + 1:
+            self.lost += nav.sequence - previous - 1
+        self.accepted += 1
+        self._rate.mark(now)
+        self._latest = (nav, now)
+        if nav.demo is not None:
+            self._by_frame.append((nav.demo.num_frames, nav, now))
+        self._track_latency(nav, now)
+        return nav
+
+    def latest(self) -> tuple[Navdata, float] | None:
+        """The latest accepted navdata and its receive time."""
+        return self._latest
+
+    def at_frame(self, frame_number: int, before: float) -> tuple[Navdata, float] | None:
+        """The navdata stamped with ``frame_number`` (demo num_frames), else the last one
+        received at or before ``before``; None when there is none."""
+        fallback = None
+        for num, nav, t in reversed(self._by_frame):
+            if num == frame_number and nav.demo is not None:
+                return nav, t
+            if fallback is None and t <= before:
+                fallback = (nav, t)
+        if fallback is None and self._latest is not None and self._latest[1] <= before:
+            fallback = self._latest
+        return fallback
+
+    def stats(self, now: float) -> NavdataStats:
+        """Counters at ``now``."""
+        latest = self._latest
+        return NavdataStats(
+            received=self.received, accepted=self.accepted, stale=self.stale,
+            bad_checksum=self.bad_checksum, malformed=self.malformed, foreign=self.foreign,
+            lost=self.lost, triggers=self.triggers, rate_hz=self._rate.rate(now),
+            age_s=None if latest is None else now - latest[1],
+            bootstrap=bool(latest and latest[0].state & NavdataState.NAVDATA_BOOTSTRAP),
+            latency_s=self._latency)
+
+    def _track_latency(self, nav: Navdata, now: float) -> None:
+        """Excess delay over the fastest packet seen: receive time minus drone time option."""
+        if nav.time_us is None:
+            return
+        seconds, micros = split_time(nav.time_us)
+        offset = now - (seconds + micros * 1e-6)
+        if self._min_offset is None or offset < self._min_offset \
+                or offset - self._min_offset > 10.0:          # the drone clock restarted
+            self._min_offset = offset
+        self._latency = offset - self._min_offset

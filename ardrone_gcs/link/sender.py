@@ -1,0 +1,225 @@
+"""The command sender (the seed's Drone Controller): numbered AT datagrams on a drift-free grid.
+
+Sans-thread, time is an argument. Every ``period_s`` (on the grid ``deadline += period``)
+``poll(now)`` returns one cycle: queued one-shot commands (FTRIM, LED, CONFIG handshake, CTRL,
+COMWDG), then AT*REF (the take-off bit is level: sent every cycle) and AT*PCMD repeating the
+latest motion. Supervision: when navdata has been silent for ``link_timeout_s`` the motion is
+forgotten and hover (PCMD flag 0) is sent; motions set during the loss are refused, so a stale
+motion is never replayed. Land and emergency go out at once (``send`` returns the datagrams)
+and stay asserted until navdata confirms them.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import Callable
+
+from ardrone_gcs.errors import InternalError
+from ardrone_gcs.link.config_ack import ConfigQueue, SeqSource
+from ardrone_gcs.link.stats import SenderStats
+from ardrone_gcs.messages import Action, DroneCommand, Motion
+from ardrone_gcs.protocol import at
+from ardrone_gcs.protocol.navdata import ControlState, Navdata, NavdataState
+
+
+@dataclass(frozen=True)
+class LinkOptions:
+    """Timing and behaviour of the link (defaults from spec 2, 4.6-4.7)."""
+
+    period_s: float = 0.03           # AT cadence, 0.02-0.03 s
+    link_timeout_s: float = 0.5      # navdata silence that means "link lost" -> hover
+    trigger_s: float = 1.0           # resend the navdata/video trigger after this silence
+    navdata_demo: bool = True        # bootstrap exit into demo (True) or full navdata
+    config_retries: int = 10
+    config_timeout_s: float = 0.5    # no ACK within this: resend the CONFIG
+    emergency_hold_s: float = 2.0    # keep the emergency bit at most this long unconfirmed
+
+    def __post_init__(self) -> None:
+        if not 0.02 <= self.period_s <= 0.03:
+            raise InternalError(f"AT period must be 20-30 ms, not {self.period_s * 1000:.1f} ms")
+        if self.link_timeout_s <= self.period_s:
+            raise InternalError("link_timeout_s must exceed the AT period")
+
+
+_LANDED_STATES = {int(ControlState.LANDED), int(ControlState.DEFAULT), int(ControlState.INIT)}
+
+
+class CommandSender:
+    """Queue of commands + latest motion -> numbered AT datagrams, on time."""
+
+    def __init__(self, options: LinkOptions | None = None, *, start: float = 0.0) -> None:
+        self.options = options or LinkOptions()
+        self._seq = SeqSource()
+        self._deadline = start
+        self._queue: deque[Callable[[int], bytes]] = deque()   # one-shot: seq -> command
+        self.configs = ConfigQueue(retries=self.options.config_retries,
+                                   timeout_s=self.options.config_timeout_s)
+        self._takeoff = False
+        self._motion: Motion | None = None
+        self._emergency_until: float | None = None   # emergency bit asserted until confirmed
+        self._emergency_target: bool | None = None
+        self._land_pending = False
+        self._comwdg_due = False
+        self._last_nav_t: float | None = None
+        self._nav_emergency: bool | None = None
+        self._link_ok = False
+        self._losses = 0
+        self._refused = 0
+        self._comwdg_sent = 0
+        self._datagrams = 0
+        self._commands = 0
+
+    # ---- inputs -------------------------------------------------------------------------
+
+    @property
+    def next_deadline(self) -> float:
+        """When the next periodic cycle is due."""
+        return self._deadline
+
+    def link_ok(self, now: float) -> bool:
+        """True while the latest navdata is fresher than ``link_timeout_s``."""
+        return self._last_nav_t is not None and now - self._last_nav_t <= self.options.link_timeout_s
+
+    def set_motion(self, motion: Motion | None, now: float) -> None:
+        """The motion to repeat every cycle (None = hover); refused while the link is lost."""
+        self._supervise(now)
+        if motion is not None and not self._link_ok:
+            self._refused += 1
+            return
+        if motion is not None and (self._land_pending or self._emergency_until is not None):
+            self._refused += 1               # landing / emergency in progress: stay put
+            return
+        self._motion = motion.clipped() if motion is not None else None
+
+    def send(self, cmd: DroneCommand, now: float) -> list[bytes]:
+        """Apply a command; returns datagrams to send at once (land, emergency), else []."""
+        urgent = False
+        if cmd.action is Action.TAKEOFF:
+            self._takeoff = True
+            self._land_pending = False
+        elif cmd.action is Action.LAND:
+            self._takeoff = False
+            self._land_pending = True
+            self._motion = None
+            urgent = True
+        elif cmd.action is Action.EMERGENCY:
+            self._takeoff = False
+            self._motion = None
+            self._emergency_target = not bool(self._nav_emergency)
+            self._emergency_until = now + self.options.emergency_hold_s
+            urgent = True
+        elif cmd.action is Action.FLAT_TRIM:
+            self._queue.append(at.ftrim)
+        elif cmd.action is Action.HOVER:
+            self._motion = None
+        if cmd.motion is not None:
+            self.set_motion(cmd.motion, now)
+        elif cmd.action is None:
+            self._motion = None                            # neither field: hover
+        return self.send_now(now) if urgent else []
+
+    def configure(self, key: str, value: str | bool | int | float) -> None:
+        """Queue AT*CONFIG ``key`` = ``value``, acknowledged with the ACK handshake."""
+        self.configs.put(key, value)
+
+    def led(self, anim: int, freq_hz: float, duration_s: int) -> None:
+        """Queue one AT*LED animation."""
+        self._queue.append(lambda seq: at.led(seq, anim, freq_hz, duration_s))
+
+    def on_navdata(self, nav: Navdata, now: float) -> None:
+        """Feed every accepted navdata: supervision, COMWDG, ACK handshake, confirmations."""
+        self._last_nav_t = now
+        flags = NavdataState(nav.state)
+        bootstrap = NavdataState.NAVDATA_BOOTSTRAP in flags
+        if NavdataState.COM_WATCHDOG in flags and not bootstrap:
+            self._comwdg_due = True
+        self.configs.on_ack_bit(NavdataState.COMMAND in flags, now)
+        if bootstrap and not self.configs.pending("general:navdata_demo"):
+            self.configs.put("general:navdata_demo", self.options.navdata_demo)
+        emergency = NavdataState.EMERGENCY in flags
+        self._nav_emergency = emergency
+        if self._emergency_until is not None and emergency == self._emergency_target:
+            self._emergency_until = None                   # confirmed: release the bit
+        if self._land_pending and _landed(nav):
+            self._land_pending = False
+        self._supervise(now)
+
+    # ---- outputs ------------------------------------------------------------------------
+
+    def poll(self, now: float) -> list[bytes]:
+        """The cycle's datagrams when the periodic deadline has come, else []."""
+        if now < self._deadline:
+            return []
+        period = self.options.period_s
+        self._deadline += period
+        if self._deadline <= now:                          # late by whole periods: skip them,
+            missed = int((now - self._deadline) / period) + 1   # keeping the grid's phase
+            self._deadline += missed * period
+        return self._cycle(now)
+
+    def send_now(self, now: float) -> list[bytes]:
+        """One full cycle now, off the grid (the grid itself does not move)."""
+        return self._cycle(now)
+
+    def stats(self, now: float) -> SenderStats:
+        """Counters of the sender at ``now``."""
+        self._supervise(now)
+        return SenderStats(
+            datagrams=self._datagrams, commands=self._commands, last_seq=self._seq.last,
+            link_ok=self._link_ok, link_losses=self._losses, motions_refused=self._refused,
+            comwdg_sent=self._comwdg_sent, configs_done=self.configs.done,
+            configs_failed=self.configs.failed, ack_rtt_s=self.configs.last_rtt_s,
+            emergency_pending=self._emergency_until is not None, land_pending=self._land_pending)
+
+    @property
+    def motion(self) -> Motion | None:
+        """The motion currently repeated (None = hover)."""
+        return self._motion
+
+    @property
+    def takeoff(self) -> bool:
+        """The level of the REF take-off bit."""
+        return self._takeoff
+
+    # ---- internals ----------------------------------------------------------------------
+
+    def _supervise(self, now: float) -> None:
+        ok = self.link_ok(now)
+        if self._link_ok and not ok:
+            self._losses += 1
+            self._motion = None                            # never replay it after the loss
+        self._link_ok = ok
+
+    def _cycle(self, now: float) -> list[bytes]:
+        self._supervise(now)
+        seq = self._seq
+        cmds: list[bytes] = []
+        while self._queue:
+            cmds.append(self._queue.popleft()(seq()))
+        if self._comwdg_due:
+            cmds.append(at.comwdg(seq()))
+            self._comwdg_due = False
+            self._comwdg_sent += 1
+        cmds.extend(self.configs.commands(seq, now))
+        emergency = False
+        if self._emergency_until is not None:
+            if now <= self._emergency_until:
+                emergency = True
+            else:
+                self._emergency_until = None               # unconfirmed: give up holding it
+        cmds.append(at.ref(seq(), takeoff=self._takeoff, emergency=emergency))
+        motion = self._motion if self._link_ok else None
+        cmds.append(at.pcmd(seq(), motion))
+        datagrams = at.pack(cmds)
+        self._datagrams += len(datagrams)
+        self._commands += len(cmds)
+        return datagrams
+
+
+def _landed(nav: Navdata) -> bool:
+    if NavdataState.FLY in NavdataState(nav.state):
+        return False
+    if nav.demo is None:
+        return True
+    return (nav.demo.ctrl_state >> 16) in _LANDED_STATES

@@ -1,0 +1,210 @@
+"""Unit tests of the command sender: cadence, numbering, repetition, supervision, urgency."""
+
+from __future__ import annotations
+
+import pytest
+
+from ardrone_gcs.errors import InternalError
+from ardrone_gcs.link.sender import CommandSender, LinkOptions
+from ardrone_gcs.messages import Action, DroneCommand, Motion
+from ardrone_gcs.protocol.navdata import ControlState, NavdataState, decode_navdata
+
+from .helpers import BOOTSTRAP_STATE, DEMO_STATE, commands, names, navbytes, pcmd_of, ref_of
+
+FLYING = DEMO_STATE | int(NavdataState.FLY)
+
+
+def nav(seq: int, state: int = DEMO_STATE, ctrl: ControlState = ControlState.LANDED):
+    return decode_navdata(navbytes(seq, state, ctrl=ctrl))
+
+
+def live_sender(now: float = 0.0) -> CommandSender:
+    sender = CommandSender(start=now)
+    sender.on_navdata(nav(1), now)
+    return sender
+
+
+def test_poll_is_due_every_period_on_a_drift_free_grid():
+    """Cycles leave at start + k*period however late each poll is (deadline += period)."""
+    sender = CommandSender(start=10.0)
+    sent_at = []
+    t = 10.0
+    while t < 13.0:
+        if sender.poll(t):
+            sent_at.append(t)
+        t = round(t + 0.0007, 7)             # a poller that is always up to 0.7 ms late
+    assert len(sent_at) == 100
+    for k, when in enumerate(sent_at):
+        assert 10.0 + 0.03 * k <= when < 10.0 + 0.03 * k + 0.0008
+
+
+def test_a_late_poll_skips_missed_cycles_but_keeps_the_phase():
+    """After a 100 ms stall one cycle is sent, and the next is due on the original grid."""
+    sender = CommandSender(start=0.0)
+    assert sender.poll(0.0)
+    assert sender.poll(0.1)
+    assert sender.next_deadline == pytest.approx(0.12)
+    assert not sender.poll(0.119)
+
+
+def test_commands_are_numbered_from_one_and_increase_by_one():
+    """Sequence numbers start at 1 and go up by one per command, across datagrams."""
+    sender = live_sender()
+    seqs = [c.seq for t in (0.0, 0.03, 0.06) for c in commands(sender.poll(t))]
+    assert seqs == list(range(1, len(seqs) + 1))
+
+
+def test_every_cycle_has_ref_and_pcmd_repeating_the_last_motion():
+    """With no new command, each cycle repeats REF and the last motion."""
+    sender = live_sender()
+    sender.set_motion(Motion(pitch=-0.5), 0.0)
+    for t in (0.0, 0.03, 0.06, 0.09):
+        sender.on_navdata(nav(int(t * 100) + 2), t)
+        cycle = sender.poll(t)
+        assert names(cycle)[-2:] == ["REF", "PCMD"]
+        assert pcmd_of(cycle).motion == Motion(pitch=-0.5)
+
+
+def test_takeoff_bit_is_level_and_land_clears_it_at_once():
+    """TAKEOFF sets REF bit 9 on every cycle; LAND sends a REF without it immediately."""
+    sender = live_sender()
+    assert sender.send(DroneCommand(Action.TAKEOFF), 0.0) == []
+    assert ref_of(sender.poll(0.0)).takeoff
+    assert ref_of(sender.poll(0.03)).takeoff
+    urgent = sender.send(DroneCommand(Action.LAND), 0.04)
+    assert urgent and not ref_of(urgent).takeoff and pcmd_of(urgent).motion is None
+    assert sender.stats(0.04).land_pending
+
+
+def test_land_is_pending_until_navdata_shows_landed():
+    """The land stays pending (motions refused) until a navdata says landed."""
+    sender = live_sender()
+    sender.send(DroneCommand(Action.TAKEOFF), 0.0)
+    sender.on_navdata(nav(2, FLYING, ControlState.FLYING), 0.01)
+    sender.send(DroneCommand(Action.LAND), 0.02)
+    sender.set_motion(Motion(roll=0.125), 0.03)
+    assert sender.motion is None
+    sender.on_navdata(nav(3, FLYING, ControlState.TRANS_LANDING), 0.1)
+    assert sender.stats(0.1).land_pending
+    sender.on_navdata(nav(4, DEMO_STATE, ControlState.LANDED), 0.2)
+    assert not sender.stats(0.2).land_pending
+
+
+def test_emergency_is_sent_at_once_and_held_until_confirmed():
+    """EMERGENCY: immediate REF with bit 8, held on every cycle until the EMERGENCY bit shows."""
+    sender = live_sender()
+    sender.send(DroneCommand(Action.TAKEOFF), 0.0)
+    sender.set_motion(Motion(yaw=0.5), 0.0)
+    urgent = sender.send(DroneCommand(Action.EMERGENCY), 0.01)
+    assert ref_of(urgent).emergency and not ref_of(urgent).takeoff
+    assert pcmd_of(urgent).motion is None
+    assert ref_of(sender.poll(0.03)).emergency
+    sender.on_navdata(nav(2, DEMO_STATE | int(NavdataState.EMERGENCY)), 0.05)
+    assert not ref_of(sender.poll(0.06)).emergency
+
+
+def test_unconfirmed_emergency_is_released_after_the_hold_time():
+    """Without confirmation the emergency bit is held emergency_hold_s, then released."""
+    sender = live_sender()
+    sender.send(DroneCommand(Action.EMERGENCY), 0.0)
+    assert ref_of(sender.poll(1.98)).emergency
+    assert not ref_of(sender.poll(2.01)).emergency
+
+
+def test_navdata_silence_forgets_the_motion_and_sends_hover():
+    """After link_timeout_s of silence PCMD is hover, and the old motion never comes back."""
+    sender = live_sender()
+    sender.set_motion(Motion(roll=0.375), 0.0)
+    assert pcmd_of(sender.poll(0.0)).motion == Motion(roll=0.375)
+    assert pcmd_of(sender.poll(0.51)).motion is None
+    assert sender.stats(0.51).link_losses == 1 and not sender.stats(0.51).link_ok
+    sender.set_motion(Motion(roll=0.875), 1.0)              # refused: the link is down
+    sender.on_navdata(nav(5), 3.0)                         # link back
+    cycle = sender.poll(3.0)
+    assert pcmd_of(cycle).motion is None
+    assert sender.stats(3.0).motions_refused == 1
+    sender.set_motion(Motion(gaz=0.25), 3.01)               # a new motion after the return
+    assert pcmd_of(sender.poll(sender.next_deadline)).motion == Motion(gaz=0.25)
+
+
+def test_link_loss_does_not_change_the_takeoff_bit():
+    """A loss and a return keep REF take-off as it was: no stray land or take-off."""
+    sender = live_sender()
+    sender.send(DroneCommand(Action.TAKEOFF), 0.0)
+    refs = [ref_of(sender.poll(t)) for t in (0.0, 0.6, 1.2)]
+    sender.on_navdata(nav(9), 1.3)
+    refs.append(ref_of(sender.poll(1.3)))
+    assert all(r.takeoff and not r.emergency for r in refs)
+
+
+def test_command_with_neither_field_is_hover():
+    """DroneCommand() (and Action.HOVER) forget the motion: PCMD flag 0."""
+    sender = live_sender()
+    sender.set_motion(Motion(roll=0.375), 0.0)
+    sender.send(DroneCommand(), 0.0)
+    assert pcmd_of(sender.poll(0.0)).motion is None
+    sender.send(DroneCommand(motion=Motion(pitch=0.125)), 0.01)
+    assert pcmd_of(sender.poll(0.03)).motion == Motion(pitch=0.125)
+    sender.send(DroneCommand(Action.HOVER), 0.04)
+    assert pcmd_of(sender.poll(0.06)).motion is None
+
+
+def test_comwdg_answers_the_watchdog_bit_outside_bootstrap():
+    """Bit 30 outside bootstrap puts one AT*COMWDG in the next cycle; in bootstrap none."""
+    sender = live_sender()
+    sender.on_navdata(nav(2, DEMO_STATE | int(NavdataState.COM_WATCHDOG)), 0.0)
+    assert names(sender.poll(0.0)).count("COMWDG") == 1
+    assert "COMWDG" not in names(sender.poll(0.03))
+    sender.on_navdata(nav(1, BOOTSTRAP_STATE), 0.04)
+    assert "COMWDG" not in names(sender.poll(0.06))
+
+
+def test_bootstrap_exit_and_ack_handshake():
+    """Bootstrap -> CONFIG_IDS + CONFIG navdata_demo TRUE; ACK bit -> CTRL 5 until it clears."""
+    sender = CommandSender(start=0.0)
+    sender.on_navdata(nav(1, BOOTSTRAP_STATE), 0.0)
+    cycle = commands(sender.poll(0.0))
+    assert [c.name for c in cycle[:2]] == ["CONFIG_IDS", "CONFIG"]
+    assert cycle[1].str_arg(0) == "general:navdata_demo" and cycle[1].str_arg(1) == "TRUE"
+    sender.on_navdata(nav(1, BOOTSTRAP_STATE), 0.01)   # no second CONFIG while one is pending
+    ack = DEMO_STATE | int(NavdataState.COMMAND)
+    sender.on_navdata(nav(2, ack), 0.05)
+    cycle = commands(sender.poll(0.06))
+    assert [c.name for c in cycle] == ["CTRL", "REF", "PCMD"]
+    assert (cycle[0].int_arg(0), cycle[0].int_arg(1)) == (5, 0)
+    sender.on_navdata(nav(3, ack), 0.07)
+    assert names(sender.poll(0.09))[0] == "CTRL"
+    sender.on_navdata(nav(4), 0.1)
+    assert names(sender.poll(0.12)) == ["REF", "PCMD"]
+    stats = sender.stats(0.12)
+    assert stats.configs_done == 1 and stats.ack_rtt_s == pytest.approx(0.05)
+
+
+def test_config_without_ack_is_retried_then_given_up():
+    """No ACK within config_timeout_s: the CONFIG is resent, config_retries times, then failed."""
+    sender = CommandSender(LinkOptions(config_retries=2, config_timeout_s=0.1), start=0.0)
+    sender.configure("control:altitude_max", 2000)
+    sent = 0
+    t = 0.0
+    while t < 1.0:
+        sent += names(sender.poll(t)).count("CONFIG")
+        t = round(t + 0.03, 6)
+    assert sent == 3
+    assert sender.stats(1.0).configs_failed == 1
+
+
+def test_flat_trim_and_led_are_sent_once():
+    """FLAT_TRIM and led() each add one command to the next cycle only."""
+    sender = live_sender()
+    sender.send(DroneCommand(Action.FLAT_TRIM), 0.0)
+    sender.led(2, 5.0, 3)
+    first = commands(sender.poll(0.0))
+    assert [c.name for c in first] == ["FTRIM", "LED", "REF", "PCMD"]
+    assert first[1].int_arg(0) == 2 and first[1].float_arg(1) == 5.0 and first[1].int_arg(2) == 3
+    assert names(sender.poll(0.03)) == ["REF", "PCMD"]
+
+
+def test_period_outside_20_30_ms_is_refused():
+    """The AT period is 20-30 ms (spec 4.6)."""
+    with pytest.raises(InternalError):
+        LinkOptions(period_s=0.05)
