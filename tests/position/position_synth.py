@@ -1,0 +1,59 @@
+"""Synthetic inputs for the position tests: exact sightings from a known pose, navdata values."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ardrone_gcs.position import camera
+from ardrone_gcs.position.tagfix import CIRCLE_OFFSETS_MM
+from ardrone_gcs.protocol.navdata import ControlState, Demo, Navdata
+
+FLYING = int(ControlState.FLYING) << 16
+
+
+@dataclass(frozen=True)
+class Sighting:
+    """The fields of vision.detector.TagSighting the position layer reads."""
+
+    value: int
+    center: tuple[float, float]
+    rotation_deg: float
+    circles: tuple[tuple[float, float], ...]
+    radius_px: float = 5.5
+    confidence: float = 1.0
+
+
+def sighting(value: int, tag_xy: tuple[float, float], pose: camera.CameraPose) -> Sighting:
+    """The exact sighting of tag ``value`` lying at ``tag_xy`` seen from ``pose``."""
+    circles = tuple(camera.floor_to_pixel(tag_xy[0] + ox, tag_xy[1] + oy, pose) for ox, oy in CIRCLE_OFFSETS_MM)
+    center = camera.floor_to_pixel(tag_xy[0], tag_xy[1], pose)
+    return Sighting(value, center, -pose.yaw_deg, circles)
+
+
+def in_picture(s: Sighting, margin: float = 4.0) -> bool:
+    """True when every circle of ``s`` lies inside the 176x144 picture (with a margin in px)."""
+    return all(margin <= u <= camera.WIDTH - 1 - margin and margin <= v <= camera.HEIGHT - 1 - margin
+               for u, v in s.circles)
+
+
+def visible(tags: dict[int, tuple[float, float]], pose: camera.CameraPose) -> list[Sighting]:
+    """Exact sightings of every tag of ``tags`` wholly inside the picture seen from ``pose``."""
+    out = []
+    for value, xy in tags.items():
+        try:
+            s = sighting(value, xy, pose)
+        except ValueError:
+            continue
+        if in_picture(s):
+            out.append(s)
+    return out
+
+
+def navdata(psi: float = 0.0, theta: float = 0.0, phi: float = 0.0, altitude: float = 1000.0,
+            vx: float = 0.0, vy: float = 0.0, vz: float = 0.0, ctrl_state: int = FLYING,
+            battery: int = 80, state: int = 0, checksum_ok: bool = True, demo: bool = True) -> Navdata:
+    """A decoded navdata with a demo option holding these values (angles in degrees)."""
+    d = Demo(ctrl_state=ctrl_state, battery_pct=battery, theta_mdeg=theta * 1000.0, phi_mdeg=phi * 1000.0,
+             psi_mdeg=psi * 1000.0, altitude_mm=int(round(altitude)), vx_mm_s=vx, vy_mm_s=vy, vz_mm_s=vz)
+    return Navdata(state=state, sequence=0, vision_defined=0, demo=d if demo else None, time_us=None,
+                   options={}, checksum=0, checksum_ok=checksum_ok)
