@@ -1,0 +1,246 @@
+"""The UVLC picture decoder: one datagram in, one ``Picture`` out (spec 5.2-5.11), SDK-exact.
+
+Design: ``Bitstream`` decodes every code at every bit position with numpy; a short Python walk
+over macroblocks then only jumps (one lookup skips a block's whole AC list); the coefficients
+of all blocks are gathered pair index by pair index for all blocks at once; dequantisation and
+the integer IDCT run as one batched numpy computation over every block of the picture.
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_right
+
+import numpy as np
+
+from ardrone_gcs.errors import VideoError
+from ardrone_gcs.protocol.uvlc.bits import Bitstream
+from ardrone_gcs.protocol.uvlc.idct import idct_blocks
+from ardrone_gcs.protocol.uvlc.picture import Picture
+from ardrone_gcs.protocol.uvlc.tables import (
+    END_GOB, START_CODE, ZIGZAG, effective_quant, layout, picture_size, quant_factor_rows)
+
+HEADER_BITS = 67
+
+
+class _GobError(Exception):
+    """A GOB that cannot be decoded (internal: the walk resynchronises on the next GOB)."""
+
+
+class _Walk:
+    """The sequential part: picture header, GOB headers, macroblock headers and block bounds."""
+
+    def __init__(self, bs: Bitstream, gobs: int, mbs: int) -> None:
+        self.bs = bs
+        self.win = memoryview(bs.win)
+        self.end = memoryview(bs.chain_end)
+        self.jump = memoryview(bs.jump)
+        self.run_len = memoryview(bs.run_len)
+        self.gobs, self.mbs = gobs, mbs
+        self.dc = np.zeros(gobs * mbs * 6, dtype=np.int32)
+        self.mb_quant = np.zeros(gobs * mbs, dtype=np.int32)
+        self.ac_starts: list[int] = []
+        self.ac_slots: list[int] = []
+        self._starts: list[int] | None = None
+
+    def gob(self, gob: int, p: int, quant: int) -> int:
+        """Decode the macroblocks of GOB ``gob`` starting at bit ``p``; return the end position."""
+        win, end, jump, run_len = self.win, self.end, self.jump, self.run_len
+        nbits = self.bs.nbits
+        starts, slots = self.ac_starts, self.ac_slots
+        n_ac = len(starts)
+        dcs: list[int] = []
+        q = effective_quant(quant)
+        qs: list[int] = []
+        slot = gob * self.mbs * 6
+        try:
+            for _mb in range(self.mbs):
+                if p >= nbits:
+                    raise _GobError("datagram ends inside a GOB")
+                w = win[p]
+                if w >> 31:                       # MBC = 1: not coded, all-zero macroblock
+                    p += 1
+                    dcs.extend((0, 0, 0, 0, 0, 0))
+                    qs.append(q)
+                    slot += 6
+                    continue
+                desc = (w >> 23) & 0xFF
+                p += 9
+                if desc & 0x40:                   # MBDIFF: the SDK's broken delta (spec 5.15)
+                    q += (desc << 2) | ((w >> 21) & 3)
+                    p += 2
+                qs.append(q)
+                for blk in range(6):
+                    dcs.append(win[p] >> 22)
+                    p += 10
+                    if (desc >> blk) & 1:
+                        t = end[p]
+                        if t >= nbits or jump[t] != t:
+                            raise _GobError("AC list without a valid end of block")
+                        starts.append(p)
+                        slots.append(slot)
+                        p = t + run_len[t] + 2
+                    slot += 1
+            if p > nbits:
+                raise _GobError("datagram ends inside a GOB")
+        except _GobError:
+            del starts[n_ac:], slots[n_ac:]
+            raise
+        first = gob * self.mbs
+        self.dc[first * 6:first * 6 + len(dcs)] = dcs
+        self.mb_quant[first:first + len(qs)] = qs
+        return p
+
+    def start_code(self, p: int) -> tuple[int, int] | None:
+        """At byte-aligned ``p``, skip zero bytes to a start code: (gob number, position after)."""
+        win, nbits = self.win, self.bs.nbits
+        while p + 22 <= nbits:
+            w = win[p]
+            if (w >> 15) == 1:
+                return (w >> 10) & 0x1F, p + 22
+            if w >> 24:
+                return None
+            p += 8
+        return None
+
+    def resync(self, p: int) -> int | None:
+        """The first byte-aligned start-code prefix after bit ``p`` (for damaged GOBs)."""
+        if self._starts is None:
+            w = np.asarray(self.bs.win[0:self.bs.nbits:8])
+            self._starts = (np.flatnonzero((w >> 15) == 1) * 8).tolist()
+        i = bisect_right(self._starts, p)
+        return self._starts[i] if i < len(self._starts) else None
+
+
+def _header(bs: Bitstream) -> tuple[int, int, int, int, int]:
+    """(start position, width, height, PQUANT, PFRAME) of the picture layer (spec 5.4)."""
+    win, nbits = bs.win, bs.nbits
+    p = 0
+    while p + HEADER_BITS <= nbits and int(win[p]) >> 24 == 0 and int(win[p]) >> 10 != START_CODE:
+        p += 8                                    # tolerate stray zero bytes before the PSC
+    if p + HEADER_BITS > nbits:
+        raise VideoError(f"datagram too short for a UVLC picture header ({nbits // 8} bytes)")
+    w = int(win[p])
+    if w >> 10 != START_CODE:
+        raise VideoError(f"no UVLC picture start code (first word 0x{w:08x})")
+    fmt, res, quant = (w >> 8) & 3, (w >> 5) & 7, (w & 3) << 3 | int(win[p + 32]) >> 29
+    size = picture_size(fmt, res)
+    if size is None:
+        raise VideoError(f"undefined picture format {fmt} / resolution {res}")
+    gobs = layout(*size)[0]
+    if gobs > END_GOB or gobs == 0:
+        raise VideoError(f"picture size {size[0]}x{size[1]} has {gobs} GOBs: not representable")
+    frame = int(win[p + 35])
+    return p + HEADER_BITS, size[0], size[1], quant, frame
+
+
+def decode_picture(data: bytes) -> Picture:
+    """Decode one UVLC datagram; raise ``VideoError`` when no GOB of it can be decoded.
+
+    Damaged GOBs are skipped (the walk resynchronises at the next byte-aligned start code)
+    and the picture is then returned with ``complete=False``.
+    """
+    bs = Bitstream(bytes(data))
+    p, width, height, pquant, frame = _header(bs)
+    gobs, mbs = layout(width, height)
+    walk = _Walk(bs, gobs, mbs)
+    done = [False] * gobs
+    quants = [0] * gobs
+    damaged = False
+    gob, quant = 0, pquant
+    ended = False
+    while True:
+        try:
+            gob_start = p
+            p = walk.gob(gob, p, quant)
+            done[gob], quants[gob] = True, quant
+            found = walk.start_code((p + 7) & ~7)
+            if found is None:
+                raise _GobError("no start code after a GOB")
+        except _GobError:
+            damaged = True
+            nxt = walk.resync(gob_start)
+            found = None
+            while nxt is not None:
+                found = walk.start_code(nxt)
+                if found is not None:
+                    break
+                nxt = walk.resync(nxt)
+            if found is None:
+                break
+        gob, p = found
+        if gob == END_GOB:
+            ended = True
+            break
+        if gob == 0 or gob >= gobs:               # a new picture, or a GOB that cannot exist
+            damaged = True
+            break
+        if p + 5 > bs.nbits:
+            damaged = True
+            break
+        quant = int(bs.win[p]) >> 27
+        p += 5
+    if not any(done):
+        raise VideoError("no GOB of the picture could be decoded")
+    planes, bad_gobs = _reconstruct(walk, done)
+    for g in bad_gobs:
+        done[g] = False
+    complete = ended and not damaged and all(done)
+    y, cb, cr = planes
+    return Picture(y=y, cb=cb, cr=cr, width=width, height=height, frame_number=frame,
+                   quant=pquant, complete=complete, gobs=tuple(done), gob_quants=tuple(quants))
+
+
+def _gather(walk: _Walk, nslots: int) -> tuple[np.ndarray, np.ndarray]:
+    """All AC levels into (nslots * 64) raster-order int32; and the slots whose list overflowed."""
+    bs = walk.bs
+    coef = np.zeros(nslots * 64, dtype=np.int32)
+    if not walk.ac_starts:
+        return coef, np.zeros(0, dtype=np.int64)
+    jump, run, pair_lev = bs.jump, bs.run, bs.pair_lev
+    cur = np.array(walk.ac_starts, dtype=np.int64)
+    slot = np.array(walk.ac_slots, dtype=np.int64)
+    zz = np.zeros(cur.size, dtype=np.int64)
+    got_slot, got_zz, got_lev = [], [], []
+    while cur.size:
+        nxt = jump[cur]
+        live = nxt != cur
+        if not live.all():
+            cur, slot, zz, nxt = cur[live], slot[live], zz[live], nxt[live]
+            if not cur.size:
+                break
+        zz = zz + run[cur] + 1
+        got_slot.append(slot)
+        got_zz.append(zz)
+        got_lev.append(pair_lev[cur])
+        cur = nxt
+    s = np.concatenate(got_slot)
+    z = np.concatenate(got_zz)
+    lev = np.concatenate(got_lev)
+    over = z > 63
+    bad = np.unique(s[over]) if over.any() else np.zeros(0, dtype=np.int64)
+    ok = ~over
+    coef[s[ok] * 64 + ZIGZAG[z[ok]]] = lev[ok]
+    return coef, bad
+
+
+def _reconstruct(walk: _Walk, done: list[bool]) -> tuple[tuple[np.ndarray, ...], list[int]]:
+    """Dequantise, IDCT, clamp and place every block; return the planes and overflowed GOBs."""
+    gobs, mbs = walk.gobs, walk.mbs
+    nslots = gobs * mbs * 6
+    coef, bad_slots = _gather(walk, nslots)
+    coef = coef.reshape(nslots, 64)
+    coef[:, 0] = walk.dc
+    factors = quant_factor_rows(np.repeat(walk.mb_quant, 6))
+    coef = (coef * factors).astype(np.int16).astype(np.int32)
+    pix = np.clip(idct_blocks(coef), 0, 255).astype(np.uint8).reshape(gobs, mbs, 6, 8, 8)
+    bad_gobs = sorted({int(s) // (mbs * 6) for s in bad_slots})
+    y = pix[:, :, :4].reshape(gobs, mbs, 2, 2, 8, 8).transpose(0, 2, 4, 1, 3, 5)
+    y = y.reshape(gobs * 16, mbs * 16)
+    cb = pix[:, :, 4].transpose(0, 2, 1, 3).reshape(gobs * 8, mbs * 8)
+    cr = pix[:, :, 5].transpose(0, 2, 1, 3).reshape(gobs * 8, mbs * 8)
+    for g, ok in enumerate(done):
+        if not ok or g in bad_gobs:
+            y[g * 16:(g + 1) * 16] = 0
+            cb[g * 8:(g + 1) * 8] = 128
+            cr[g * 8:(g + 1) * 8] = 128
+    return (y, cb, cr), bad_gobs

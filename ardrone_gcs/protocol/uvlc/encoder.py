@@ -1,0 +1,168 @@
+"""The UVLC picture encoder (spec 5.14): planes or a BGR image in, one datagram out.
+
+Batched: the forward DCT and quantisation run over all blocks at once; every code's length
+and value is computed with numpy, bit offsets come from cumulative sums, and the codes are
+packed into 32-bit words with two ``bincount`` calls (codes never overlap, so sums are ORs).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ardrone_gcs.errors import VideoError
+from ardrone_gcs.protocol.uvlc.color import bgr_to_ycbcr
+from ardrone_gcs.protocol.uvlc.idct import fdct_blocks
+from ardrone_gcs.protocol.uvlc.tables import (
+    END_GOB, START_CODE, ZIGZAG, format_of_size, layout, quant_factors)
+
+MAX_LEVEL = 127           #: python-ardrone's limit; keeps every pair <= 27 bits
+MAX_DC = 1023
+EOB_CODE, EOB_LEN = 0b101, 3
+
+#: number of bits of 0..1023
+_BITLEN = np.array([int(v).bit_length() for v in range(1024)], dtype=np.int64)
+
+
+def _blocks(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, gobs: int, mbs: int) -> np.ndarray:
+    """(gobs * mbs * 6, 8, 8) blocks in stream order: per macroblock Y0, Y1, Y2, Y3, Cb, Cr."""
+    ys = y[:gobs * 16, :mbs * 16].reshape(gobs, 2, 8, mbs, 2, 8).transpose(0, 3, 1, 4, 2, 5)
+    ys = ys.reshape(gobs, mbs, 4, 8, 8)
+    cbs = cb[:gobs * 8, :mbs * 8].reshape(gobs, 8, mbs, 8).transpose(0, 2, 1, 3)
+    crs = cr[:gobs * 8, :mbs * 8].reshape(gobs, 8, mbs, 8).transpose(0, 2, 1, 3)
+    out = np.concatenate((ys, cbs[:, :, None], crs[:, :, None]), axis=2)
+    return out.reshape(gobs * mbs * 6, 8, 8)
+
+
+def quantise(blocks: np.ndarray, quant: int) -> np.ndarray:
+    """Intra quantisation of spec 5.14: zig-zag ordered int64 levels, shape (n, 64).
+
+    level = F / Q truncated toward zero (C division) on the rounded coefficient; DC forced
+    to 1..1023; AC clipped to +-127.
+    """
+    f = np.rint(fdct_blocks(blocks).reshape(-1, 64)).astype(np.int64)
+    q = quant_factors(quant).astype(np.int64)
+    lev = np.sign(f) * (np.abs(f) // q)
+    lev = lev[:, ZIGZAG]
+    lev[:, 0] = np.clip(lev[:, 0], 1, MAX_DC)
+    lev[:, 1:] = np.clip(lev[:, 1:], -MAX_LEVEL, MAX_LEVEL)
+    return lev
+
+
+class _Packer:
+    """Collects (bit offset, length, value) codes and packs them into LE 32-bit words."""
+
+    def __init__(self) -> None:
+        self.offsets: list[np.ndarray] = []
+        self.lengths: list[np.ndarray] = []
+        self.values: list[np.ndarray] = []
+
+    def add(self, offsets: object, lengths: object, values: object) -> None:
+        self.offsets.append(np.atleast_1d(np.asarray(offsets, dtype=np.int64)))
+        self.lengths.append(np.atleast_1d(np.asarray(lengths, dtype=np.int64)))
+        self.values.append(np.atleast_1d(np.asarray(values, dtype=np.int64)))
+
+    def pack(self, nbits: int) -> bytes:
+        off = np.concatenate(self.offsets)
+        length = np.concatenate(self.lengths)
+        val = np.concatenate(self.values).astype(np.uint64)
+        nwords = (nbits + 31) // 32
+        word = off >> 5
+        shift = (64 - (off & 31) - length).astype(np.uint64)
+        v = val << shift
+        hi = (v >> np.uint64(32)).astype(np.float64)
+        lo = (v & np.uint64(0xFFFFFFFF)).astype(np.float64)
+        words = np.bincount(word, weights=hi, minlength=nwords + 1)
+        words += np.bincount(word + 1, weights=lo, minlength=nwords + 1)
+        return words[:nwords].astype(np.uint32).astype("<u4").tobytes()
+
+
+def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int,
+                  quant: int = 31) -> bytes:
+    """Build the datagram from zig-zag levels (n_blocks, 64) in stream order (spec 5.14)."""
+    fmt_res = format_of_size(width, height)
+    gobs, mbs = layout(width, height)
+    if fmt_res is None or gobs * 16 != height or mbs * 16 != width:
+        raise VideoError(f"cannot encode a {width}x{height} picture (sides must be multiples "
+                         "of 16 and a UVLC picture size)")
+    if not 0 <= quant <= 31:
+        raise VideoError(f"quantiser {quant} outside 0..31")
+    nblk = gobs * mbs * 6
+    ac = levels[:, 1:]
+    rows, cols = np.nonzero(ac)
+    pos = cols + 1                                 # zig-zag position of each coded AC
+    mag = np.abs(ac[rows, cols])
+    sign = (ac[rows, cols] < 0).astype(np.int64)
+    count = np.bincount(rows, minlength=nblk)
+    first = np.cumsum(count) - count
+    prev = np.empty_like(pos)
+    if pos.size:
+        prev[0] = 0
+        prev[1:] = pos[:-1]
+        prev[first[count > 0]] = 0
+    run = pos - prev - 1
+    zr = _BITLEN[run]
+    run_len = np.where(run == 0, 1, 2 * zr)
+    zl = _BITLEN[mag]
+    lev_len = np.where(mag == 1, 2, 2 * zl + 1)
+    lev_val = np.where(mag == 1, 2, mag << 1) | sign
+    pair_len = run_len + lev_len
+    pair_val = (np.where(run == 0, 1, run) << lev_len) | lev_val
+    has_ac = count > 0
+    pair_bits = np.bincount(rows, weights=pair_len, minlength=nblk).astype(np.int64)
+    block_len = 10 + pair_bits + EOB_LEN * has_ac
+    # per macroblock: 9 header bits then its six blocks
+    units = np.empty((gobs * mbs, 7), dtype=np.int64)
+    units[:, 0] = 9
+    units[:, 1:] = block_len.reshape(-1, 6)
+    units = units.reshape(gobs, mbs * 7)
+    body = units.sum(axis=1)
+    gob_start = np.empty(gobs, dtype=np.int64)
+    pk = _Packer()
+    head = START_CODE << 8 | fmt_res[0] << 6 | fmt_res[1] << 3       # PSC, format, res, PTYPE 0
+    pk.add([0, 30, 35], [30, 5, 32], [head, quant, frame_number & 0xFFFFFFFF])
+    pos_bits = 67
+    for g in range(gobs):
+        if g:
+            pos_bits = (pos_bits + 7) & ~7
+            pk.add(pos_bits, 27, (START_CODE | g) << 5 | quant)
+            pos_bits += 27
+        gob_start[g] = pos_bits
+        pos_bits += int(body[g])
+    pos_bits = (pos_bits + 7) & ~7
+    pk.add(pos_bits, 22, START_CODE | END_GOB)
+    total = ((pos_bits + 22 + 31) // 32) * 32
+    unit_off = (np.cumsum(units, axis=1) - units) + gob_start[:, None]
+    unit_off = unit_off.reshape(gobs * mbs, 7)
+    mb_off = unit_off[:, 0]
+    blk_off = unit_off[:, 1:].reshape(-1)
+    desc = 0x80 | (has_ac.reshape(-1, 6) << np.arange(6)).sum(axis=1)
+    pk.add(mb_off, np.full(mb_off.size, 9), desc)
+    pk.add(blk_off, np.full(nblk, 10), levels[:, 0])
+    if pos.size:
+        cs = np.cumsum(pair_len) - pair_len
+        pk.add(blk_off[rows] + 10 + cs - cs[first[rows]], pair_len, pair_val)
+        ends = np.flatnonzero(has_ac)
+        pk.add(blk_off[ends] + 10 + pair_bits[ends], np.full(ends.size, EOB_LEN),
+               np.full(ends.size, EOB_CODE))
+    return pk.pack(total)
+
+
+def encode_picture(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: int,
+                   quant: int = 31) -> bytes:
+    """Encode YCbCr 4:2:0 planes (uint8; chroma half size) as one UVLC datagram."""
+    y, cb, cr = np.asarray(y), np.asarray(cb), np.asarray(cr)
+    height, width = y.shape
+    if cb.shape != (height // 2, width // 2) or cr.shape != cb.shape:
+        raise VideoError(f"chroma planes {cb.shape}/{cr.shape} do not match luma {y.shape}")
+    gobs, mbs = layout(width, height)
+    levels = quantise(_blocks(y, cb, cr, gobs, mbs), quant)
+    return encode_levels(levels, width, height, frame_number, quant)
+
+
+def encode_bgr(bgr: np.ndarray, frame_number: int, quant: int = 31) -> bytes:
+    """Encode a BGR image (H x W x 3 uint8, OpenCV order) as one UVLC datagram."""
+    try:
+        y, cb, cr = bgr_to_ycbcr(bgr)
+    except ValueError as exc:
+        raise VideoError(str(exc)) from None
+    return encode_picture(y, cb, cr, frame_number, quant)

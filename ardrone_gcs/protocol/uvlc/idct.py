@@ -1,0 +1,86 @@
+"""The SDK's exact integer inverse DCT (spec 5.10), batched over many blocks, and a matching FDCT."""
+
+from __future__ import annotations
+
+import numpy as np
+
+C0298, C0390, C0541, C0765 = 2446, 3196, 4433, 6270
+C0899, C1175, C1501, C1847 = 7373, 9633, 12299, 15137
+C1961, C2053, C2562, C3072 = 16069, 16819, 20995, 25172
+
+
+def _kernel(x: np.ndarray) -> list[np.ndarray]:
+    """The 1-D LL&M kernel K of spec 5.10 on x[0..7] (each an int32 array), 32-bit wrapping."""
+    x0, x1, x2, x3, x4, x5, x6, x7 = x
+    z1 = (x2 + x6) * C0541
+    t2 = z1 - x6 * C1847
+    t3 = z1 + x2 * C0765
+    t0 = (x0 + x4) << 13
+    t1 = (x0 - x4) << 13
+    t10 = t0 + t3
+    t13 = t0 - t3
+    t11 = t1 + t2
+    t12 = t1 - t2
+    a0, a1, a2, a3 = x7, x5, x3, x1
+    z1 = a0 + a3
+    z2 = a1 + a2
+    z3 = a0 + a2
+    z4 = a1 + a3
+    z5 = (z3 + z4) * C1175
+    a0 = a0 * C0298
+    a1 = a1 * C2053
+    a2 = a2 * C3072
+    a3 = a3 * C1501
+    z1 = z1 * -C0899
+    z2 = z2 * -C2562
+    z3 = z3 * -C1961 + z5
+    z4 = z4 * -C0390 + z5
+    a0 = a0 + z1 + z3
+    a1 = a1 + z2 + z4
+    a2 = a2 + z2 + z3
+    a3 = a3 + z1 + z4
+    return [t10 + a3, t11 + a2, t12 + a1, t13 + a0, t13 - a0, t12 - a1, t11 - a2, t10 - a3]
+
+
+def idct_blocks(coef: np.ndarray) -> np.ndarray:
+    """Integer IDCT of n blocks: coef (n, 64) raster order, int32 (already int16-wrapped).
+
+    Returns (n, 8, 8) int32 samples before clamping. Pass 1 runs the kernel on columns with
+    (y + 2048) >> 12, pass 2 on rows with y >> 17. The SDK's all-zero-AC column shortcut
+    (x0 << 1) is what the kernel gives for such a column, so it needs no special case.
+    """
+    n = coef.shape[0]
+    # pass 1 input: x_k = row k of every block, laid out (8 rows, n blocks, 8 columns)
+    f = np.ascontiguousarray(coef.reshape(n, 8, 8).transpose(1, 0, 2)).reshape(8, n * 8)
+    ys = _kernel(f)
+    w = np.empty((8, n, 8), dtype=np.int32)
+    for k in range(8):
+        w[k] = ((ys[k] + 2048) >> 12).reshape(n, 8)
+    # pass 2 input: x_k = column k of w, laid out (8 columns, n blocks, 8 rows)
+    g = np.ascontiguousarray(w.transpose(2, 1, 0)).reshape(8, n * 8)
+    ys = _kernel(g)
+    out = np.empty((n, 8, 8), dtype=np.int32)
+    for k in range(8):
+        out[:, :, k] = (ys[k] >> 17).reshape(n, 8)
+    return out
+
+
+def _dct_matrix() -> np.ndarray:
+    u = np.arange(8)[:, None]
+    x = np.arange(8)[None, :]
+    c = np.where(u == 0, 1.0 / np.sqrt(2.0), 1.0)
+    return (0.5 * c * np.cos((2 * x + 1) * u * np.pi / 16)).astype(np.float32)
+
+
+_D = _dct_matrix()
+_DT = np.ascontiguousarray(_D.T)
+
+
+def fdct_blocks(blocks: np.ndarray) -> np.ndarray:
+    """Float forward DCT matching the IDCT's scale: (n, 8, 8) samples -> (n, 8, 8) float32.
+
+    F(u, v) = 1/4 C(u) C(v) sum f(x, y) cos((2x+1)u pi/16) cos((2y+1)v pi/16), so DC = 8 x mean,
+    the scale of the SDK's integer FDCT (spec 5.10).
+    """
+    b = blocks.astype(np.float32)
+    return np.matmul(np.matmul(_D, b), _DT)
