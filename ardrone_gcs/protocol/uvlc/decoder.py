@@ -133,61 +133,87 @@ def _header(bs: Bitstream) -> tuple[int, int, int, int, int]:
     return p + HEADER_BITS, size[0], size[1], quant, frame
 
 
+class _Parsed:
+    """The result of the sequential walk over one datagram."""
+
+    def __init__(self, data: bytes) -> None:
+        bs = Bitstream(bytes(data))
+        p, self.width, self.height, self.pquant, self.frame = _header(bs)
+        gobs, mbs = layout(self.width, self.height)
+        walk = self.walk = _Walk(bs, gobs, mbs)
+        self.done = done = [False] * gobs
+        self.quants = quants = [0] * gobs
+        self.damaged = False
+        self.ended = False
+        gob, quant = 0, self.pquant
+        while True:
+            try:
+                gob_start = p
+                p = walk.gob(gob, p, quant)
+                done[gob], quants[gob] = True, quant
+                found = walk.start_code((p + 7) & ~7)
+                if found is None:
+                    raise _GobError("no start code after a GOB")
+            except _GobError:
+                self.damaged = True
+                found = self._resync(gob_start)
+                if found is None:
+                    break
+            gob, p = found
+            if gob == END_GOB:
+                self.ended = True
+                break
+            if gob == 0 or gob >= gobs or p + 5 > bs.nbits:
+                self.damaged = True              # a new picture, or a GOB that cannot exist
+                break
+            quant = int(bs.win[p]) >> 27
+            p += 5
+        if not any(done):
+            raise VideoError("no GOB of the picture could be decoded")
+
+    def _resync(self, after: int) -> tuple[int, int] | None:
+        nxt = self.walk.resync(after)
+        while nxt is not None:
+            found = self.walk.start_code(nxt)
+            if found is not None:
+                return found
+            nxt = self.walk.resync(nxt)
+        return None
+
+
 def decode_picture(data: bytes) -> Picture:
     """Decode one UVLC datagram; raise ``VideoError`` when no GOB of it can be decoded.
 
     Damaged GOBs are skipped (the walk resynchronises at the next byte-aligned start code)
     and the picture is then returned with ``complete=False``.
     """
-    bs = Bitstream(bytes(data))
-    p, width, height, pquant, frame = _header(bs)
-    gobs, mbs = layout(width, height)
-    walk = _Walk(bs, gobs, mbs)
-    done = [False] * gobs
-    quants = [0] * gobs
-    damaged = False
-    gob, quant = 0, pquant
-    ended = False
-    while True:
-        try:
-            gob_start = p
-            p = walk.gob(gob, p, quant)
-            done[gob], quants[gob] = True, quant
-            found = walk.start_code((p + 7) & ~7)
-            if found is None:
-                raise _GobError("no start code after a GOB")
-        except _GobError:
-            damaged = True
-            nxt = walk.resync(gob_start)
-            found = None
-            while nxt is not None:
-                found = walk.start_code(nxt)
-                if found is not None:
-                    break
-                nxt = walk.resync(nxt)
-            if found is None:
-                break
-        gob, p = found
-        if gob == END_GOB:
-            ended = True
-            break
-        if gob == 0 or gob >= gobs:               # a new picture, or a GOB that cannot exist
-            damaged = True
-            break
-        if p + 5 > bs.nbits:
-            damaged = True
-            break
-        quant = int(bs.win[p]) >> 27
-        p += 5
-    if not any(done):
-        raise VideoError("no GOB of the picture could be decoded")
-    planes, bad_gobs = _reconstruct(walk, done)
+    parsed = _Parsed(data)
+    done = parsed.done
+    planes, bad_gobs = _reconstruct(parsed.walk, done)
     for g in bad_gobs:
         done[g] = False
-    complete = ended and not damaged and all(done)
+    complete = parsed.ended and not parsed.damaged and all(done)
     y, cb, cr = planes
-    return Picture(y=y, cb=cb, cr=cr, width=width, height=height, frame_number=frame,
-                   quant=pquant, complete=complete, gobs=tuple(done), gob_quants=tuple(quants))
+    return Picture(y=y, cb=cb, cr=cr, width=parsed.width, height=parsed.height,
+                   frame_number=parsed.frame, quant=parsed.pquant, complete=complete,
+                   gobs=tuple(done), gob_quants=tuple(parsed.quants))
+
+
+def decode_levels(data: bytes) -> tuple[np.ndarray, list[bool]]:
+    """The quantised levels of a datagram before dequantisation: (n_blocks, 64) zig-zag order.
+
+    Blocks in stream order (per macroblock Y0..Y3, Cb, Cr), DC at index 0; and which GOBs
+    were decoded. For tests and tools; ``decode_picture`` is the fast path.
+    """
+    parsed = _Parsed(data)
+    nslots = parsed.walk.gobs * parsed.walk.mbs * 6
+    coef, bad = _gather(parsed.walk, nslots)
+    coef = coef.reshape(nslots, 64)
+    coef[:, 0] = parsed.walk.dc
+    done = list(parsed.done)
+    for s in bad:
+        done[int(s) // (parsed.walk.mbs * 6)] = False
+    return coef[:, ZIGZAG], done
 
 
 def _gather(walk: _Walk, nslots: int) -> tuple[np.ndarray, np.ndarray]:

@@ -7,6 +7,8 @@ packed into 32-bit words with two ``bincount`` calls (codes never overlap, so su
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from ardrone_gcs.errors import VideoError
@@ -33,14 +35,16 @@ def _blocks(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, gobs: int, mbs: int) 
     return out.reshape(gobs * mbs * 6, 8, 8)
 
 
-def quantise(blocks: np.ndarray, quant: int) -> np.ndarray:
+def quantise(blocks: np.ndarray, quants: Sequence[int]) -> np.ndarray:
     """Intra quantisation of spec 5.14: zig-zag ordered int64 levels, shape (n, 64).
 
+    ``quants`` holds the quantiser field of each GOB (blocks split evenly between GOBs).
     level = F / Q truncated toward zero (C division) on the rounded coefficient; DC forced
     to 1..1023; AC clipped to +-127.
     """
     f = np.rint(fdct_blocks(blocks).reshape(-1, 64)).astype(np.int64)
-    q = quant_factors(quant).astype(np.int64)
+    per_gob = np.stack([quant_factors(q) for q in quants]).astype(np.int64)
+    q = np.repeat(per_gob, f.shape[0] // len(quants), axis=0)
     lev = np.sign(f) * (np.abs(f) // q)
     lev = lev[:, ZIGZAG]
     lev[:, 0] = np.clip(lev[:, 0], 1, MAX_DC)
@@ -76,16 +80,33 @@ class _Packer:
         return words[:nwords].astype(np.uint32).astype("<u4").tobytes()
 
 
-def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int,
-                  quant: int = 31) -> bytes:
-    """Build the datagram from zig-zag levels (n_blocks, 64) in stream order (spec 5.14)."""
+def _check(width: int, height: int, quant: int,
+           gob_quants: Sequence[int] | None) -> tuple[tuple[int, int], list[int]]:
+    """(PFORMAT, PRESOLUTION) and the quantiser of every GOB; VideoError if not encodable."""
     fmt_res = format_of_size(width, height)
     gobs, mbs = layout(width, height)
     if fmt_res is None or gobs * 16 != height or mbs * 16 != width:
         raise VideoError(f"cannot encode a {width}x{height} picture (sides must be multiples "
                          "of 16 and a UVLC picture size)")
-    if not 0 <= quant <= 31:
-        raise VideoError(f"quantiser {quant} outside 0..31")
+    quants = [quant] * gobs if gob_quants is None else [int(q) for q in gob_quants]
+    if len(quants) != gobs:
+        raise VideoError(f"{len(quants)} GOB quantisers for {gobs} GOBs")
+    if quants[0] != quant:
+        raise VideoError("GOB 0 uses PQUANT: gob_quants[0] must equal quant")
+    if not all(1 <= q <= 31 for q in quants):
+        raise VideoError(f"quantisers must be 1..31, got {quants}")
+    return fmt_res, quants
+
+
+def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int,
+                  quant: int = 31, gob_quants: Sequence[int] | None = None) -> bytes:
+    """Build the datagram from zig-zag levels (n_blocks, 64) in stream order (spec 5.14).
+
+    ``gob_quants`` (one per GOB, the first equal to ``quant``) are written as GQUANT; by
+    default every GOB uses ``quant``.
+    """
+    fmt_res, quants = _check(width, height, quant, gob_quants)
+    gobs, mbs = layout(width, height)
     nblk = gobs * mbs * 6
     ac = levels[:, 1:]
     rows, cols = np.nonzero(ac)
@@ -124,7 +145,7 @@ def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int
     for g in range(gobs):
         if g:
             pos_bits = (pos_bits + 7) & ~7
-            pk.add(pos_bits, 27, (START_CODE | g) << 5 | quant)
+            pk.add(pos_bits, 27, (START_CODE | g) << 5 | quants[g])
             pos_bits += 27
         gob_start[g] = pos_bits
         pos_bits += int(body[g])
@@ -148,15 +169,20 @@ def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int
 
 
 def encode_picture(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: int,
-                   quant: int = 31) -> bytes:
-    """Encode YCbCr 4:2:0 planes (uint8; chroma half size) as one UVLC datagram."""
+                   quant: int = 31, gob_quants: Sequence[int] | None = None) -> bytes:
+    """Encode YCbCr 4:2:0 planes (uint8; chroma half size) as one UVLC datagram.
+
+    PQUANT = GQUANT = ``quant`` (31: the drone's table mode), unless ``gob_quants`` gives
+    one quantiser per GOB (bit-rate control emulation; the first must equal ``quant``).
+    """
     y, cb, cr = np.asarray(y), np.asarray(cb), np.asarray(cr)
     height, width = y.shape
     if cb.shape != (height // 2, width // 2) or cr.shape != cb.shape:
         raise VideoError(f"chroma planes {cb.shape}/{cr.shape} do not match luma {y.shape}")
+    _fmt, quants = _check(width, height, quant, gob_quants)
     gobs, mbs = layout(width, height)
-    levels = quantise(_blocks(y, cb, cr, gobs, mbs), quant)
-    return encode_levels(levels, width, height, frame_number, quant)
+    levels = quantise(_blocks(y, cb, cr, gobs, mbs), quants)
+    return encode_levels(levels, width, height, frame_number, quant, quants)
 
 
 def encode_bgr(bgr: np.ndarray, frame_number: int, quant: int = 31) -> bytes:
