@@ -15,8 +15,9 @@ from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.parts import PartsFactory, autopilot_status, autopilot_switch
 from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, decode
-from ardrone_gcs.runtime.snapshot import (AutopilotView, LinkView, SightingView, Snapshot)
-from ardrone_gcs.runtime.views import command_text, navdata_view, plan_view, table_view
+from ardrone_gcs.runtime.snapshot import AutopilotView, SightingView, Snapshot
+from ardrone_gcs.runtime.views import (command_text, link_view, navdata_view, plan_view,
+                                       table_view)
 
 
 class Runtime:
@@ -37,16 +38,23 @@ class Runtime:
         self._thread: threading.Thread | None = None
         self._started = False
         self._closed = False
-        if config.mode == "lockstep":
-            self.clock: Clock = ManualClock()
-            bundle = self.factory.make_lockstep_link(config.sim_config, config.seed, self.clock)
-        else:
-            self.clock = MonotonicClock()
-            address = config.sim_address if config.sim else config.drone
-            bundle = self.factory.make_realtime_link(address, config.sim, config.sim_config)
+        self.clock: Clock = ManualClock() if config.mode == "lockstep" else MonotonicClock()
         self._t0 = self.clock.now()
-        self.pipe = Pipeline(config, self.factory, bundle, self.events)
+        self.pipe = Pipeline(config, self.factory, self.events, self._t0)
         self._load_files(config.plan, config.tags)
+        first = self.pipe.plan.waypoints[0] if self.pipe.plan is not None and \
+            self.pipe.plan.waypoints else None
+        start = (first.x, first.y) if first is not None else None
+        scenario = None
+        if config.mode == "lockstep" or config.sim:
+            scenario = self.factory.load_scenario(config.sim_config, config.seed, start)
+        if config.mode == "lockstep":
+            assert isinstance(self.clock, ManualClock)
+            self.pipe.bundle = self.factory.make_lockstep_link(scenario, self.clock)
+        else:
+            address = config.sim_address if config.sim else config.drone
+            self.pipe.bundle = self.factory.make_realtime_link(
+                address, scenario, on_navdata=lambda nav, t: self._wake.set())
 
     # -- construction helpers --------------------------------------------------------------
     @classmethod
@@ -94,7 +102,7 @@ class Runtime:
         if table is None and p.table_error is None:
             p.table_error = "no tag table"
         p.table = table
-        p.reached, p.current_index = 0, None
+        p.reached = 0
         p.estimator = self.factory.make_estimator(table if table is not None else {})
         if p.plan is not None:
             p.queue = self.factory.make_queue(p.plan)
@@ -168,9 +176,7 @@ class Runtime:
 
     def _cycle(self) -> None:
         token = self.pipe.wants_picture()
-        decoded: Decoded | None = None
-        if token is not None:
-            decoded = decode(self.factory, token, self.time_s())
+        decoded: Decoded | None = decode(self.factory, token) if token is not None else None
         with self._lock:
             self.pipe.tick(self.time_s(), decoded)
 
@@ -306,7 +312,7 @@ class Runtime:
         inp = checklist.ChecklistInput(
             battery_pct=int(demo.battery_pct) if demo is not None else None,
             emergency=bool(int(p.nav.state) & (1 << 31)) if p.nav is not None else None,
-            navdata_age_s=p.nav_rate.age(now), picture_age_s=p.decode_rate.age(now),
+            navdata_age_s=p.nav_rate.age(now), picture_age_s=p.detect_rate.age(now),
             tag_age_s=None if p.last_tag_time is None else now - p.last_tag_time,
             plan_ok=p.plan is not None and p.plan_error is None,
             plan_detail=p.plan_error or (f"{p.plan.name}: {len(p.plan.waypoints)} waypoints"
@@ -325,20 +331,7 @@ class Runtime:
 
     def _snapshot(self, now: float) -> Snapshot:
         p = self.pipe
-        stats = _stats(p.bundle.link)
-        connected = p.nav_time is not None and now - p.nav_time <= self.config.silence_s
-        if connected:
-            status = "ok"
-        elif p.nav_time is None:
-            status = f"no answer from {self.config.target}: still trying"
-        else:
-            status = f"navdata lost {now - p.nav_time:.1f} s ago: still trying"
-        link = LinkView(
-            connected=connected, status=status, navdata_hz=p.nav_rate.rate(now),
-            video_fps=p.pic_rate.rate(now), decode_fps=p.decode_rate.rate(now),
-            navdata_loss_pct=p.loss.loss_pct(), latency_ms=_num(stats, "latency_ms"),
-            picture_age_s=p.pic_rate.age(now), commands_hz=_num(stats, "commands_hz"),
-            decode_errors=p.decode_errors, extra=tuple(sorted(stats.items())))
+        link = link_view(p, now, self.config)
         if p.autopilot is not None:
             state, monitor, failsafes = autopilot_status(p.autopilot)
         else:
@@ -360,7 +353,7 @@ class Runtime:
             running=self._started and not self._closed,
             navdata=navdata_view(p.nav, now - (p.nav_time or now)) if p.nav is not None else None,
             link=link, current=p.current, autopilot=ap,
-            plan=plan_view(p.plan, p.reached, p.current_index) if p.plan is not None else None,
+            plan=plan_view(p.plan, p.queue) if p.plan is not None else None,
             table=table_view(p.table) if p.table is not None else None,
             sightings=sightings, trail=tuple(p.trail), odometry_trail=tuple(p.odo_trail),
             events=self.events.events(), checklist=self._checklist(now), last_command=p.last_sent,
@@ -369,23 +362,6 @@ class Runtime:
 
 def _path(value: str | Path | None) -> Path | None:
     return None if value is None else Path(value)
-
-
-def _stats(link: Any) -> dict[str, Any]:
-    try:
-        stats = link.stats()
-    except Exception:
-        return {}
-    if isinstance(stats, dict):
-        return dict(stats)
-    if hasattr(stats, "__dataclass_fields__"):
-        return {k: getattr(stats, k) for k in stats.__dataclass_fields__}
-    return {}
-
-
-def _num(stats: dict[str, Any], key: str) -> float | None:
-    value = stats.get(key)
-    return float(value) if isinstance(value, (int, float)) else None
 
 
 def _truth_tuple(truth: Any) -> tuple[float, float, float, float] | None:

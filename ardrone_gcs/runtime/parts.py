@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -39,7 +39,7 @@ class PartsFactory:
     def make_queue(self, plan: Any) -> Any:
         from ardrone_gcs.plan.flight_plan import FlightPlanQueue
 
-        return FlightPlanQueue(plan)
+        return FlightPlanQueue.from_plan(plan)
 
     # -- the pipeline ----------------------------------------------------------------------
     def make_estimator(self, table: Any) -> Any:
@@ -51,11 +51,6 @@ class PartsFactory:
         from ardrone_gcs.autopilot import Autopilot
 
         return Autopilot(queue)
-
-    def decode_picture(self, data: bytes) -> Any:
-        from ardrone_gcs.protocol.uvlc import decode_picture
-
-        return decode_picture(data)
 
     def to_bgr(self, picture: Any) -> Any:
         from ardrone_gcs.protocol.uvlc import to_bgr
@@ -76,30 +71,51 @@ class PartsFactory:
         return tuple(sighting_preview(bgr, sighting))
 
     # -- links -----------------------------------------------------------------------------
-    def make_lockstep_link(self, sim_config: Path | None, seed: int | None,
-                           clock: ManualClock) -> LinkBundle:
+    def load_scenario(self, sim_config: Path | None, seed: int | None,
+                      start: tuple[float, float] | None) -> Any:
+        """The simulator's scenario; without a file, the drone starts at ``start`` (x, y)."""
+        from ardrone_gcs.sim.scenario import Scenario, load_scenario
+
+        if sim_config is not None:
+            scenario = load_scenario(sim_config)
+        else:
+            scenario = Scenario()
+            if start is not None:
+                scenario = replace(scenario, start_x=float(start[0]), start_y=float(start[1]))
+        if seed is not None:
+            scenario = replace(scenario, seed=int(seed))
+        return scenario
+
+    def make_lockstep_link(self, scenario: Any, clock: ManualClock) -> LinkBundle:
         from ardrone_gcs.link.lockstep import LockstepLink
-        from ardrone_gcs.sim import SimDrone, load_scenario
+        from ardrone_gcs.sim import SimDrone
 
-        scenario = load_scenario(sim_config, seed=seed)
         drone = SimDrone(scenario)
-        link = LockstepLink(drone, clock)
-        return LinkBundle(link=link, advance=link.advance, truth=drone.truth)
+        link = LockstepLink(drone)
+        return LinkBundle(link=link, advance=link.step, truth=drone.truth)
 
-    def make_realtime_link(self, address: str, sim: bool, sim_config: Path | None) -> LinkBundle:
-        from ardrone_gcs.link import DroneLink
+    def make_realtime_link(self, address: str, scenario: Any | None,
+                           on_navdata: Callable[[Any, float], None] | None = None) -> LinkBundle:
+        """A DroneLink to ``address``; with a scenario, first the UDP simulator served there."""
+        from ardrone_gcs.link.drone_link import DroneLink, DronePorts
+
+        def callback(nav: Any, t: float) -> None:
+            if on_navdata is not None:
+                on_navdata(nav, t)
+            return None
 
         server = None
-        if sim:
-            from ardrone_gcs.sim import SimServer, load_scenario
+        if scenario is None:
+            return LinkBundle(link=DroneLink(address, on_navdata=callback))
+        from ardrone_gcs.sim.server import SimServer
 
-            server = SimServer(load_scenario(sim_config), bind=address)
-            server.start()
+        server = SimServer(scenario, host=address)
+        server.start()
         try:
-            link = DroneLink(address)
+            link = DroneLink(address, local_host="127.0.0.1", local_ports=DronePorts(0, 0, 0),
+                             on_navdata=callback)
         except BaseException:
-            if server is not None:
-                server.close()
+            server.close()
             raise
         return LinkBundle(link=link, server=server)
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import collections
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 from ardrone_gcs.messages import DroneCommand, Motion
@@ -16,33 +16,24 @@ from ardrone_gcs.runtime.views import EMERGENCY_BIT, control_name
 
 @dataclass(frozen=True)
 class Decoded:
-    """A picture decoded and searched for tags outside the runtime's lock."""
+    """A picture searched for tags outside the runtime's lock."""
 
-    token: Any                    # the link's picture object (identity tells new from old)
-    t_capture: float | None       # when it arrived (runtime time), None: when it is handled
+    token: Any                    # the link's Capture (identity tells new from old)
+    t_capture: float | None       # link time of the capture (its navdata), None: unknown
     sightings: tuple[Any, ...]
     previews: tuple[tuple[str, ...], ...]
     error: str | None = None
+    nav: Any = None               # the navdata of the capture instant, if the link paired one
 
 
-def picture_bytes(obj: Any) -> bytes | None:
-    """The encoded bytes of what ``latest_picture()`` returned (bytes or an object holding them)."""
-    if obj is None:
-        return None
-    if isinstance(obj, (bytes, bytearray, memoryview)):
-        return bytes(obj)
-    for name in ("data", "payload", "raw"):
-        value = getattr(obj, name, None)
-        if isinstance(value, (bytes, bytearray)):
-            return bytes(value)
-    return None
-
-
-def decode(factory: PartsFactory, token: Any, t_capture: float | None = None) -> Decoded:
-    """Decode one picture, detect its tags and draw their previews (pure, may run unlocked)."""
+def decode(factory: PartsFactory, capture: Any) -> Decoded:
+    """Convert one captured picture, detect its tags, draw their previews (pure, unlocked)."""
+    picture = getattr(capture, "picture", capture)
+    t = getattr(capture, "navdata_at", None)
+    if t is None:
+        t = getattr(capture, "received_at", None)
+    nav = getattr(capture, "navdata", None)
     try:
-        data = picture_bytes(token)
-        picture = factory.decode_picture(data) if data is not None else token
         bgr = factory.to_bgr(picture)
         sightings = tuple(factory.detect_tags(bgr))
         previews = []
@@ -51,19 +42,20 @@ def decode(factory: PartsFactory, token: Any, t_capture: float | None = None) ->
                 previews.append(tuple(factory.preview(bgr, s)))
             except Exception:                     # a preview is decoration, never fatal
                 previews.append(())
-        return Decoded(token, t_capture, sightings, tuple(previews))
+        return Decoded(capture, t, sightings, tuple(previews), None, nav)
     except Exception as exc:
-        return Decoded(token, t_capture, (), (), f"{type(exc).__name__}: {exc}")
+        return Decoded(capture, t, (), (), f"{type(exc).__name__}: {exc}", nav)
 
 
 class Pipeline:
     """The runtime's mutable state and the cycle that moves it; callers hold the runtime lock."""
 
-    def __init__(self, config: RuntimeConfig, factory: PartsFactory, bundle: LinkBundle,
-                 events: EventLog) -> None:
+    def __init__(self, config: RuntimeConfig, factory: PartsFactory, events: EventLog,
+                 t0: float) -> None:
         self.config = config
         self.factory = factory
-        self.bundle = bundle
+        self.bundle = LinkBundle(link=None)
+        self.t0 = t0                  # link times minus t0 = runtime times
         self.events = events
         self.estimator: Any = None
         self.autopilot: Any = None
@@ -73,15 +65,15 @@ class Pipeline:
         self.plan_error: str | None = None
         self.table_error: str | None = None
         self.reached = 0
-        self.current_index: int | None = None
         self.nav: Any = None
         self.nav_time: float | None = None
         self.nav_rate = RateMeter()
         self.loss = SequenceLoss()
         self.pic_token: Any = None
         self.pic_rate = RateMeter()
-        self.decode_rate = RateMeter()
-        self.decode_errors = 0
+        self.detect_rate = RateMeter()
+        self.detect_errors = 0
+        self.last_detect_error: str | None = None
         self.sightings: collections.deque[tuple[float, Any, tuple[str, ...], bool]] = \
             collections.deque(maxlen=config.sightings_len)
         self.last_tag_time: float | None = None
@@ -127,35 +119,37 @@ class Pipeline:
         self.last_sent = cmd
 
     def wants_picture(self) -> Any:
-        """The link's latest picture if it is one this pipeline has not handled yet."""
-        token = self.bundle.link.latest_picture()
+        """The link's latest capture if it is one this pipeline has not handled yet."""
+        token = self.bundle.link.latest_capture()
         if token is None or token is self.pic_token:
             return None
         return token
 
     def _take_navdata(self, now: float) -> bool:
-        nav = self.bundle.link.latest_navdata()
-        if nav is None or nav is self.nav:
+        latest = self.bundle.link.latest_navdata()
+        if latest is None or latest[0] is self.nav:
             return False
+        nav, t = latest
+        t = min(now, t - self.t0)
         self.nav = nav
-        self.nav_time = now
-        self.nav_rate.mark(now)
+        self.nav_time = t
+        self.nav_rate.mark(t)
         self.loss.see(int(nav.sequence))
         if self.estimator is not None:
-            self.estimator.on_navdata(nav, now)
+            self.estimator.on_navdata(nav, t)
         return True
 
     def _take_picture(self, now: float, decoded: Decoded) -> None:
         self.pic_token = decoded.token
-        if decoded.t_capture is None:
-            decoded = replace(decoded, t_capture=now)
+        t_capture = now if decoded.t_capture is None else min(now, decoded.t_capture - self.t0)
         self.pic_rate.mark(now)
         if decoded.error is not None:
-            self.decode_errors += 1
-            if self.decode_errors in (1, 10, 100) or self.decode_errors % 1000 == 0:
-                self.events.warning(now, f"video: {decoded.error} ({self.decode_errors} so far)")
+            self.detect_errors += 1
+            self.last_detect_error = decoded.error
+            if self.detect_errors in (1, 10, 100) or self.detect_errors % 1000 == 0:
+                self.events.warning(now, f"tags: {decoded.error} ({self.detect_errors} so far)")
             return
-        self.decode_rate.mark(now)
+        self.detect_rate.mark(now)
         if not decoded.sightings:
             return
         self.last_tag_time = now
@@ -163,7 +157,7 @@ class Pipeline:
         for s, preview in zip(decoded.sightings, decoded.previews):
             self.sightings.appendleft((now, s, preview, int(s.value) in known))
         if self.estimator is not None and self.nav is not None:
-            self.estimator.on_sightings(list(decoded.sightings), None, decoded.t_capture, now)
+            self.estimator.on_sightings(list(decoded.sightings), decoded.nav, t_capture, now)
 
     def _update_current(self, now: float) -> None:
         if self.estimator is None or self.nav is None:
@@ -176,13 +170,7 @@ class Pipeline:
             self.odo_trail.append((float(c.odometry_x), float(c.odometry_y)))
 
     def _update_queue(self) -> None:
-        if self.queue is None or self.plan is None:
-            self.current_index = None
-            return
-        index = queue_index(self.queue, self.plan)
-        if index != self.current_index:
-            self.reached = max(self.reached, index if index is not None else len(self.plan.waypoints))
-            self.current_index = index
+        self.reached = len(self.queue.state().reached) if self.queue is not None else 0
 
     # -- state changes become events -------------------------------------------------------
     def _changed(self, key: str, value: Any) -> bool:
@@ -227,25 +215,12 @@ class Pipeline:
                 self.events.info(now, f"autopilot {old} -> {state}")
             if self._changed("fs", failsafes) and failsafes:
                 self.events.warning(now, "failsafe: " + ", ".join(failsafes))
-        if self.plan is not None and self._changed("reached", self.reached) and self.reached:
-            i = min(self.reached, len(self.plan.waypoints)) - 1
-            wp = self.plan.waypoints[i]
-            self.events.info(now, f"waypoint {i + 1} reached ({wp.x:.0f}, {wp.y:.0f})")
+        if self.queue is not None and self._changed("reached", self.reached) and self.reached:
+            state = self.queue.state()
+            wp = state.reached[-1]
+            left = len(state.remaining)
+            self.events.info(now, f"waypoint {self.reached} reached ({wp.x:.0f}, {wp.y:.0f}), "
+                                  f"{left} to go")
 
 
 _UNSET = object()
-
-
-def queue_index(queue: Any, plan: Any) -> int | None:
-    """Index in ``plan.waypoints`` of the queue's current destination, None when it is empty."""
-    index = getattr(queue, "index", None)
-    if isinstance(index, int):
-        return index if index < len(plan.waypoints) else None
-    current = queue.current
-    current = current() if callable(current) else current
-    if current is None:
-        return None
-    for i, wp in enumerate(plan.waypoints):
-        if wp is current:
-            return i
-    return None

@@ -30,19 +30,21 @@ class NavdataView:
 
 @dataclass(frozen=True, slots=True)
 class LinkView:
-    """The health of the link, as the runtime measures it (plus what the link reports)."""
+    """The health of the link: the link's own counters plus what the runtime measures."""
 
     connected: bool             # navdata arrived in the last ``silence_s``
     status: str                 # one line for a human: "ok", "no answer from 192.168.1.1 ..."
-    navdata_hz: float
-    video_fps: float
-    decode_fps: float           # pictures decoded per second
-    navdata_loss_pct: float     # sequence gaps over the last window
-    latency_ms: float | None    # from the link's stats when it measures it
+    navdata_hz: float           # navdata packets handled per second
+    video_fps: float            # pictures the link decoded and published per second
+    detect_fps: float           # pictures the runtime searched for tags per second
+    navdata_loss_pct: float     # sequence gaps
+    video_dropped: int          # pictures lost or skipped by the link
+    latency_ms: float | None    # one-way excess delay, when the link measures it
     picture_age_s: float | None
-    commands_hz: float | None   # from the link's stats
-    decode_errors: int
-    extra: tuple[tuple[str, Any], ...] = ()   # the link's own stats(), as (name, value) pairs
+    decode_ms: float | None     # the link's mean UVLC decode time
+    commands: int               # AT commands sent so far
+    errors: int                 # errors caught by the link's workers and the detector
+    last_error: str | None = None
 
 
 @dataclass(frozen=True, slots=True)

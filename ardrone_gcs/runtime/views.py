@@ -6,7 +6,7 @@ import math
 from typing import Any
 
 from ardrone_gcs.messages import DroneCommand
-from ardrone_gcs.runtime.snapshot import NavdataView, PlanView, TableView, WaypointView
+from ardrone_gcs.runtime.snapshot import LinkView, NavdataView, PlanView, TableView, WaypointView
 
 _CONTROL_NAMES = {0: "DEFAULT", 1: "INIT", 2: "LANDED", 3: "FLYING", 4: "HOVERING", 5: "TEST",
                   6: "TRANS_TAKEOFF", 7: "TRANS_GOTOFIX", 8: "TRANS_LANDING"}
@@ -62,24 +62,52 @@ def navdata_view(nav: Any, age_s: float) -> NavdataView:
         age_s=age_s)
 
 
-def plan_view(plan: Any, reached: int, current: int | None) -> PlanView:
-    """The plan with each waypoint's status: ``reached`` waypoints are done, then current, next."""
-    nxt = None if current is None or current + 1 >= len(plan.waypoints) else current + 1
+def plan_view(plan: Any, queue: Any) -> PlanView:
+    """The plan as the queue holds it: reached waypoints, then current, next and pending."""
+    state = queue.state() if queue is not None else None
+    reached = tuple(state.reached) if state is not None else ()
+    remaining = tuple(state.remaining) if state is not None else tuple(plan.waypoints)
     items = []
-    for i, wp in enumerate(plan.waypoints):
-        if current is not None and i == current:
-            status = "current"
-        elif nxt is not None and i == nxt:
-            status = "next"
-        elif i < reached:
-            status = "reached"
-        else:
-            status = "pending"
+    for i, wp in enumerate(reached + remaining):
+        k = i - len(reached)
+        status = "reached" if k < 0 else "current" if k == 0 else "next" if k == 1 else "pending"
         z = getattr(wp, "z", None)
         items.append(WaypointView(i, float(wp.x), float(wp.y), None if z is None else float(z),
                                   status))
+    current = len(reached) if remaining else None
+    nxt = len(reached) + 1 if len(remaining) > 1 else None
     return PlanView(name=str(getattr(plan, "name", "")), path=str(getattr(plan, "path", "")),
                     waypoints=tuple(items), current=current, next=nxt)
+
+
+def link_view(pipe: Any, now: float, config: Any) -> LinkView:
+    """The LinkView of a pipeline at ``now`` (runtime time), from its meters and link stats."""
+    try:
+        stats = pipe.bundle.link.stats()
+    except Exception:
+        stats = None
+    connected = pipe.nav_time is not None and now - pipe.nav_time <= config.silence_s
+    if connected:
+        status = "ok"
+    elif pipe.nav_time is None:
+        status = f"no answer from {config.target}: still trying"
+    else:
+        status = f"navdata lost {now - pipe.nav_time:.1f} s ago: still trying"
+    nav, video = getattr(stats, "navdata", None), getattr(stats, "video", None)
+    sender = getattr(stats, "sender", None)
+    latency = getattr(nav, "latency_s", None)
+    accepted, lost = getattr(nav, "accepted", 0), getattr(nav, "lost", 0)
+    loss = 100.0 * lost / (accepted + lost) if accepted + lost else pipe.loss.loss_pct()
+    errors = int(getattr(stats, "errors", 0)) + pipe.detect_errors
+    return LinkView(
+        connected=connected, status=status, navdata_hz=pipe.nav_rate.rate(now),
+        video_fps=float(getattr(video, "rate_hz", pipe.pic_rate.rate(now))),
+        detect_fps=pipe.detect_rate.rate(now), navdata_loss_pct=loss,
+        video_dropped=int(getattr(video, "dropped", 0)),
+        latency_ms=None if latency is None else 1000.0 * float(latency),
+        picture_age_s=pipe.pic_rate.age(now), decode_ms=getattr(video, "decode_ms_mean", None),
+        commands=int(getattr(sender, "commands", 0)), errors=errors,
+        last_error=getattr(stats, "last_error", None) or pipe.last_detect_error)
 
 
 def table_view(table: Any) -> TableView:

@@ -8,6 +8,8 @@ from pathlib import Path
 from typing import Any
 
 from ardrone_gcs.clock import ManualClock
+from ardrone_gcs.link.interface import Capture
+from ardrone_gcs.link.stats import LinkStats, NavdataStats, SenderStats, VideoStats
 from ardrone_gcs.messages import Action, DroneCommand
 from ardrone_gcs.position.current import CurrentData
 from ardrone_gcs.protocol.navdata import ControlState, Demo, Navdata
@@ -26,6 +28,7 @@ class FakeLink:
         self.state = ControlState.LANDED
         self.emergency = False
         self.x = self.y = self.alt = self.psi = 0.0
+        self._nav_t = 0.0
         self.vx = self.vy = 0.0
         self.battery = battery
         self.motion = None
@@ -45,13 +48,14 @@ class FakeLink:
     def close(self) -> None:
         self.closed = True
 
-    def stats(self) -> dict[str, Any]:
-        return {"commands_sent": len(self.sent), "latency_ms": 2.0}
+    def stats(self) -> LinkStats:
+        return LinkStats(NavdataStats(accepted=self._seq, latency_s=0.002),
+                         VideoStats(rate_hz=15.0, decode_ms_mean=3.0), SenderStats(commands=len(self.sent)))
 
-    def latest_navdata(self) -> Navdata | None:
-        return self._nav
+    def latest_navdata(self) -> tuple[Navdata, float] | None:
+        return None if self._nav is None else (self._nav, self._nav_t)
 
-    def latest_picture(self) -> bytes | None:
+    def latest_capture(self) -> Capture | None:
         return self._pic
 
     def send(self, cmd: DroneCommand) -> None:
@@ -96,9 +100,10 @@ class FakeLink:
                         psi_mdeg=self.psi * 1000, altitude_mm=int(self.alt),
                         vx_mm_s=self.vx, vy_mm_s=self.vy)
             self._nav = Navdata(state, self._seq, 0, demo, None, {}, 0, True)
+            self._nav_t = now
         if now >= self._next_pic:
             self._next_pic += 1 / 15
-            self._pic = b"pic%d" % self._seq
+            self._pic = Capture(b"pic%d" % self._seq, now, self._nav, self._nav_t)
 
 
 @dataclass(frozen=True)
@@ -134,30 +139,6 @@ class FakeEstimator:
 
 
 @dataclass(frozen=True)
-class FakeWaypoint:
-    x: float
-    y: float
-    z: float | None = None
-
-
-@dataclass(frozen=True)
-class FakePlan:
-    name: str
-    path: str
-    waypoints: tuple[FakeWaypoint, ...]
-    table: Any
-
-
-class FakeQueue:
-    def __init__(self, plan: FakePlan) -> None:
-        self.plan, self.index = plan, 0
-
-    @property
-    def current(self) -> FakeWaypoint | None:
-        return self.plan.waypoints[self.index] if self.index < len(self.plan.waypoints) else None
-
-
-@dataclass(frozen=True)
 class FakeStatus:
     state: str
     monitor: str
@@ -167,7 +148,7 @@ class FakeStatus:
 class FakeAutopilot:
     """Takes off, flies to each waypoint (nose along +Y), lands when the queue is empty."""
 
-    def __init__(self, queue: FakeQueue) -> None:
+    def __init__(self, queue: Any) -> None:
         self.queue, self.on, self.state = queue, False, "IDLE"
 
     def set_enabled(self, on: bool) -> None:
@@ -189,7 +170,7 @@ class FakeAutopilot:
             return DroneCommand(action=Action.TAKEOFF)
         dx, dy = wp.x - c.x, wp.y - c.y
         if math.hypot(dx, dy) < 60:
-            self.queue.index += 1
+            self.queue.advance()
             self.state = "ARRIVED"
             return DroneCommand()
         self.state = "GOTO"
@@ -198,43 +179,31 @@ class FakeAutopilot:
                                           pitch=-max(-0.3, min(0.3, dy / 500))))
 
 
-TABLE = {1: (0.0, 0.0), 2: (800.0, 0.0), 3: (800.0, 800.0), 4: (0.0, 800.0)}
-
-
 class FakeFactory(PartsFactory):
-    """Every part a placeholder; the plan file name picks nothing, the square is built in."""
+    """Placeholder link, estimator, autopilot and detector; real plans, tables and queue."""
 
     def __init__(self, **link_options: Any) -> None:
         self.link = FakeLink(**link_options)
+        self.table: dict[int, tuple[float, float]] = {}
 
-    def load_plan(self, path: Path) -> FakePlan:
-        from ardrone_gcs.errors import UserFileError
-
-        if "bad" in str(path):
-            raise UserFileError.single(str(path), 3, "waypoints[0]: x is missing")
-        from ardrone_gcs.plan.tag_table import TagTable
-
-        wps = (FakeWaypoint(0, 800), FakeWaypoint(800, 800), FakeWaypoint(800, 0), FakeWaypoint(0, 0))
-        return FakePlan("square", str(path), wps, TagTable("fake", dict(TABLE), None))
-
-    def make_queue(self, plan: FakePlan) -> FakeQueue:
-        return FakeQueue(plan)
+    def load_scenario(self, sim_config: Any, seed: Any, start: Any) -> Any:
+        if start is not None:
+            self.link.x, self.link.y = start
+        return None
 
     def make_estimator(self, table: Any) -> FakeEstimator:
         return FakeEstimator(self.link)
 
-    def make_autopilot(self, queue: FakeQueue, table: Any) -> FakeAutopilot:
+    def make_autopilot(self, queue: Any, table: Any) -> FakeAutopilot:
+        self.table = dict(getattr(table, "tags", {}) or {})
         return FakeAutopilot(queue)
-
-    def decode_picture(self, data: bytes) -> bytes:
-        return data
 
     def to_bgr(self, picture: Any) -> Any:
         return picture
 
     def detect_tags(self, bgr: Any) -> list[FakeSighting]:
         link = self.link
-        for value, (tx, ty) in TABLE.items():
+        for value, (tx, ty) in self.table.items():
             if math.hypot(link.x - tx, link.y - ty) < 250:
                 return [FakeSighting(value, (88.0, 72.0), -link.psi)]
         return []
@@ -242,9 +211,9 @@ class FakeFactory(PartsFactory):
     def preview(self, bgr: Any, sighting: Any) -> tuple[str, ...]:
         return ("#..#", ".##.", "#..#")
 
-    def make_lockstep_link(self, sim_config: Any, seed: Any, clock: ManualClock) -> LinkBundle:
+    def make_lockstep_link(self, scenario: Any, clock: ManualClock) -> LinkBundle:
         link = self.link
         return LinkBundle(link=link, advance=link.advance, truth=lambda now: (link.x, link.y, link.alt, link.psi))
 
-    def make_realtime_link(self, address: str, sim: bool, sim_config: Any) -> LinkBundle:
+    def make_realtime_link(self, address: str, scenario: Any, on_navdata: Any = None) -> LinkBundle:
         return LinkBundle(link=self.link)

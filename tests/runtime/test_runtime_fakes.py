@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from ardrone_gcs.errors import InternalError
@@ -10,10 +12,13 @@ from ardrone_gcs.runtime import Runtime, RuntimeConfig
 
 from runtime.fakes import FakeFactory
 
+ROOT = Path(__file__).resolve().parents[2]
+SQUARE = ROOT / "plans" / "square.yaml"
+
 
 def make(**options):
     factory = FakeFactory(**{k: options.pop(k) for k in ("battery", "answers") if k in options})
-    rt = Runtime.lockstep(plan="plans/square.yaml", factory=factory, **options)
+    rt = Runtime.lockstep(plan=SQUARE, factory=factory, **options)
     return rt, factory.link
 
 
@@ -26,10 +31,10 @@ def test_snapshot_before_and_after_navdata():
     s = rt.snapshot()
     assert s.navdata is not None and s.navdata.control_state == "LANDED"
     assert s.link.connected and 13.0 <= s.link.navdata_hz <= 17.0
-    assert 13.0 <= s.link.decode_fps <= 17.0
-    assert [w.status for w in s.plan.waypoints] == ["current", "next", "pending", "pending"]
-    assert s.table is not None and len(s.table.tags) == 4
-    assert s.sightings and s.sightings[0].value == 1 and s.sightings[0].known
+    assert 13.0 <= s.link.detect_fps <= 17.0
+    assert [w.status for w in s.plan.waypoints] == ["current", "next"] + ["pending"] * 3
+    assert s.table is not None and len(s.table.tags) == 16
+    assert s.sightings and s.sightings[0].value == 5 and s.sightings[0].known
     assert abs(s.time_s - 1.0) < 1e-9
 
 
@@ -60,10 +65,11 @@ def test_autopilot_flies_the_plan_and_lands():
 
     s = rt.run_until(done, timeout_s=60)
     assert {"TRANS_TAKEOFF", "FLYING", "TRANS_LANDING"} <= seen
-    assert [w.status for w in s.plan.waypoints] == ["reached"] * 4
+    assert [w.status for w in s.plan.waypoints] == ["reached"] * 5
     texts = [e.text for e in s.events]
-    assert "waypoint 4 reached (0, 0)" in texts
-    assert s.truth is not None and abs(s.truth[0]) < 100 and abs(s.truth[1]) < 100
+    assert "waypoint 2 reached (3000, 1000), 3 to go" in texts
+    assert "waypoint 5 reached (1000, 1000), 0 to go" in texts
+    assert s.truth is not None and abs(s.truth[0] - 1000) < 100 and abs(s.truth[1] - 1000) < 100
 
 
 def test_emergency_from_flight_cuts_motors_and_is_not_toggled_back():
@@ -123,14 +129,17 @@ def test_silent_drone_is_reported_and_retried():
     assert not rt.start_autopilot()
 
 
-def test_bad_plan_is_reported_with_its_line():
+def test_bad_plan_is_reported_with_its_line(tmp_path):
     """A plan that does not load leaves plan invalid and logs path:line: message."""
     rt, _ = make()
-    assert not rt.load_plan("plans/bad.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"name: bad\ntags: {ROOT / 'tag_tables' / 'demo.yaml'}\nwaypoints:\n  - {{y: 1000}}\n")
+    assert not rt.load_plan(bad)
     s = rt.snapshot()
     assert s.plan is None and "plan valid" in s.failed_checks
-    assert any(e.text == "plans/bad.yaml:3: waypoints[0]: x is missing" for e in s.events)
-    assert rt.load_plan("plans/square.yaml")
+    assert any(e.level == "error" and e.text.startswith(f"{bad}:4: ") for e in s.events)
+    assert rt.load_plan(SQUARE)
+    assert rt.snapshot().ready is False and "plan valid" not in rt.snapshot().failed_checks
 
 
 def test_step_refused_in_real_time_and_close_is_idempotent():
