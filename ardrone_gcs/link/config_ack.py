@@ -34,7 +34,7 @@ class ConfigQueue:
 
     The sender asks ``commands(seq_source, now)`` for what to add to a cycle and feeds every
     accepted navdata to ``on_ack_bit(bit6, now)``. An attempt that sees no ACK within
-    ``timeout_s`` is resent, up to ``retries`` times, then given up (``failed``).
+    ``timeout_s`` is resent; after ``retries`` attempts in all it is given up (``failed``).
     """
 
     def __init__(self, *, retries: int = 10, timeout_s: float = 0.5,
@@ -74,7 +74,7 @@ class ConfigQueue:
         key, value = self._queue[0]
         if self._phase is _Phase.WAIT_ACK and self._sent_at is not None \
                 and now - self._sent_at >= self._timeout:
-            if self._attempts > self._retries:
+            if self._attempts >= self._retries:
                 self._finish(False)
                 return out + self.commands(next_seq, now)
             self._phase = _Phase.SEND                # no ACK in time: send again

@@ -57,7 +57,8 @@ class DroneLink:
         self._switch = switch_interval_s
         self._old_switch: float | None = None
         self.navdata = NavdataSession((drone_host, ports.navdata), trigger_s=self.options.trigger_s)
-        self.video = VideoSession((drone_host, ports.video), trigger_s=self.options.trigger_s,
+        self.video = VideoSession((drone_host, ports.video),
+                                  trigger_s=self.options.video_trigger_s,
                                   decode=decode)
         self.sender = CommandSender(self.options)
         self.cadence = IntervalMeter(self.options.period_s)
@@ -73,11 +74,19 @@ class DroneLink:
 
     @classmethod
     def from_config(cls, cfg: Any, **kwargs: Any) -> "DroneLink":
-        """A link built from a GcsConfig-like object (``drone_host``, ``link_period_s``...)."""
+        """A link built from a ``config.GcsConfig`` (addresses, ports, timings, start-up CONFIG)."""
         options = LinkOptions(
-            period_s=getattr(cfg, "at_period_s", LinkOptions.period_s),
-            link_timeout_s=getattr(cfg, "link_timeout_s", LinkOptions.link_timeout_s))
-        return cls(getattr(cfg, "drone_host", "192.168.1.1"), options=options, **kwargs)
+            period_s=cfg.command_period_s, link_timeout_s=cfg.navdata_silence_s,
+            trigger_s=cfg.navdata_trigger_s, video_trigger_s=cfg.video_trigger_s,
+            navdata_demo=bool(cfg.drone.navdata_demo), config_retries=cfg.config_retries,
+            config_timeout_s=cfg.config_ack_timeout_s,
+            ids=(cfg.session_id, cfg.user_id, cfg.application_id),
+            startup=tuple(cfg.startup_settings()))
+        ports = DronePorts(cfg.navdata_port, cfg.video_port, cfg.at_port)
+        local = ports if cfg.bind_equal_ports else DronePorts(0, 0, 0)
+        kwargs.setdefault("options", options)
+        return cls(cfg.drone_address, ports=ports, local_host=cfg.bind_address,
+                   local_ports=local, **kwargs)
 
     # ---- life cycle ---------------------------------------------------------------------
 

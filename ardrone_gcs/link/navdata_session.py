@@ -91,13 +91,13 @@ class NavdataSession:
         return self._latest
 
     def at_frame(self, frame_number: int, before: float) -> tuple[Navdata, float] | None:
-        """The navdata stamped with ``frame_number`` (demo num_frames), else the last one
-        received at or before ``before``; None when there is none."""
+        """The first navdata stamped with ``frame_number`` (demo num_frames: the one of the
+        capture), else the last one received at or before ``before``; None when none is."""
         fallback = None
-        for num, nav, t in reversed(self._by_frame):
-            if num == frame_number and nav.demo is not None:
+        for num, nav, t in self._by_frame:
+            if num == frame_number:
                 return nav, t
-            if fallback is None and t <= before:
+            if t <= before:
                 fallback = (nav, t)
         if fallback is None and self._latest is not None and self._latest[1] <= before:
             fallback = self._latest

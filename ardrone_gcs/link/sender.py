@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ardrone_gcs.errors import InternalError
-from ardrone_gcs.link.config_ack import ConfigQueue, SeqSource
+from ardrone_gcs.link.config_ack import DEFAULT_IDS, ConfigQueue, SeqSource
 from ardrone_gcs.link.stats import SenderStats
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.protocol import at
@@ -29,11 +29,14 @@ class LinkOptions:
 
     period_s: float = 0.03           # AT cadence, 0.02-0.03 s
     link_timeout_s: float = 0.5      # navdata silence that means "link lost" -> hover
-    trigger_s: float = 1.0           # resend the navdata/video trigger after this silence
+    trigger_s: float = 1.0           # resend the navdata trigger after this silence
+    video_trigger_s: float = 1.0     # resend the video trigger after this silence
     navdata_demo: bool = True        # bootstrap exit into demo (True) or full navdata
-    config_retries: int = 10
+    config_retries: int = 10         # attempts per CONFIG before giving up (SDK: 10)
     config_timeout_s: float = 0.5    # no ACK within this: resend the CONFIG
     emergency_hold_s: float = 2.0    # keep the emergency bit at most this long unconfirmed
+    ids: tuple[str, str, str] = DEFAULT_IDS          # AT*CONFIG_IDS session, user, application
+    startup: tuple[tuple[str, str], ...] = ()       # CONFIG (key, value) queued at start
 
     def __post_init__(self) -> None:
         if not 0.02 <= self.period_s <= 0.03:
@@ -54,7 +57,9 @@ class CommandSender:
         self._deadline = start
         self._queue: deque[Callable[[int], bytes]] = deque()   # one-shot: seq -> command
         self.configs = ConfigQueue(retries=self.options.config_retries,
-                                   timeout_s=self.options.config_timeout_s)
+                                   timeout_s=self.options.config_timeout_s, ids=self.options.ids)
+        for key, value in self.options.startup:
+            self.configs.put(key, value)
         self._takeoff = False
         self._motion: Motion | None = None
         self._emergency_until: float | None = None   # emergency bit asserted until confirmed

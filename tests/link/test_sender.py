@@ -181,7 +181,7 @@ def test_bootstrap_exit_and_ack_handshake():
 
 
 def test_config_without_ack_is_retried_then_given_up():
-    """No ACK within config_timeout_s: the CONFIG is resent, config_retries times, then failed."""
+    """No ACK within config_timeout_s: the CONFIG is resent; after config_retries attempts, failed."""
     sender = CommandSender(LinkOptions(config_retries=2, config_timeout_s=0.1), start=0.0)
     sender.configure("control:altitude_max", 2000)
     sent = 0
@@ -189,7 +189,7 @@ def test_config_without_ack_is_retried_then_given_up():
     while t < 1.0:
         sent += names(sender.poll(t)).count("CONFIG")
         t = round(t + 0.03, 6)
-    assert sent == 3
+    assert sent == 2
     assert sender.stats(1.0).configs_failed == 1
 
 

@@ -1,0 +1,225 @@
+"""DroneLink on an in-memory network: threads, triggers, bring-up, pairing, errors, close."""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass
+
+import pytest
+
+from ardrone_gcs.errors import VideoError
+from ardrone_gcs.link.drone_link import DroneLink, DronePorts
+from ardrone_gcs.link.navdata_session import TRIGGER
+from ardrone_gcs.link.transport import MemoryNetwork
+from ardrone_gcs.messages import Action, DroneCommand, Motion
+from ardrone_gcs.protocol.navdata import NavdataState
+
+from .helpers import BOOTSTRAP_STATE, DEMO_STATE, commands, navbytes
+
+DRONE = "127.0.0.2"
+
+
+@dataclass(frozen=True)
+class FakePicture:
+    frame_number: int
+    complete: bool = True
+
+
+def fake_decode(data: bytes) -> FakePicture:
+    """b"PIC<n>" -> picture n; b"BAD<n>" -> partial picture n; anything else -> VideoError."""
+    if data.startswith(b"PIC"):
+        return FakePicture(int(data[3:]))
+    if data.startswith(b"BAD"):
+        return FakePicture(int(data[3:]), complete=False)
+    raise VideoError("not a picture")
+
+
+class Rig:
+    """A DroneLink wired to three in-memory drone endpoints that the test drives."""
+
+    def __init__(self, decode=fake_decode, **kwargs) -> None:
+        self.net = MemoryNetwork()
+        self.nav = self.net.bind((DRONE, 5554))
+        self.vid = self.net.bind((DRONE, 5555))
+        self.at = self.net.bind((DRONE, 5556))
+        transports = (self.net.bind(("127.0.0.1", 0)), self.net.bind(("127.0.0.1", 0)),
+                      self.net.bind(("127.0.0.1", 0)))
+        self.link = DroneLink(DRONE, ports=DronePorts(), transports=transports, decode=decode,
+                              **kwargs)
+        self.client_nav = transports[0].local_address
+        self.client_vid = transports[1].local_address
+
+    def at_until(self, predicate, timeout: float = 1.0) -> list:
+        """AT commands received until one satisfies ``predicate`` (fails on timeout)."""
+        got = []
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            item = self.at.recv(0.05)
+            if item is None:
+                continue
+            for cmd in commands([item[0]]):
+                got.append(cmd)
+                if predicate(cmd):
+                    return got
+        raise AssertionError(f"no matching AT command in {timeout} s: {got[-5:]}")
+
+
+@pytest.fixture
+def rig():
+    r = Rig()
+    yield r
+    r.link.close()
+
+
+def wait_for(predicate, timeout: float = 1.0) -> None:
+    end = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > end:
+            raise AssertionError("condition not met in time")
+        time.sleep(0.005)
+
+
+def test_triggers_and_the_three_named_threads(rig):
+    """start() sends both triggers from the receiving endpoints and runs three named threads."""
+    rig.link.start()
+    assert rig.nav.recv(1.0) == (TRIGGER, rig.client_nav)
+    assert rig.vid.recv(1.0) == (TRIGGER, rig.client_vid)
+    names = {t.name for t in threading.enumerate()}
+    assert {"link-navdata", "link-video", "link-sender"} <= names
+
+
+def test_bootstrap_bring_up_through_the_threads(rig):
+    """Bootstrap navdata -> CONFIG navdata_demo TRUE; ACK bit -> CTRL 5; then demo navdata."""
+    rig.link.start()
+    rig.nav.send(navbytes(1, BOOTSTRAP_STATE), rig.client_nav)
+    got = rig.at_until(lambda c: c.name == "CONFIG")
+    assert got[-1].str_arg(0) == "general:navdata_demo" and got[-1].str_arg(1) == "TRUE"
+    assert got[-2].name == "CONFIG_IDS"
+    rig.nav.send(navbytes(2, DEMO_STATE | int(NavdataState.COMMAND)), rig.client_nav)
+    got = rig.at_until(lambda c: c.name == "CTRL")
+    assert (got[-1].int_arg(0), got[-1].int_arg(1)) == (5, 0)
+    rig.nav.send(navbytes(3), rig.client_nav)
+    wait_for(lambda: rig.link.stats().sender.configs_done == 1)
+    nav, t = rig.link.latest_navdata()
+    assert nav.sequence == 3 and not rig.link.stats().navdata.bootstrap
+
+
+def test_motion_is_repeated_every_30_ms(rig):
+    """With live navdata, the motion set once comes back on every cycle."""
+    rig.link.start()
+    rig.nav.send(navbytes(1), rig.client_nav)
+    wait_for(lambda: rig.link.latest_navdata() is not None)
+    rig.link.set_motion(Motion(pitch=-0.5))
+    pcmds = []
+    end = time.monotonic() + 0.3
+    while time.monotonic() < end:
+        rig.nav.send(navbytes(len(pcmds) + 2), rig.client_nav)
+        pcmds += [c for c in rig.at_until(lambda c: c.name == "PCMD") if c.name == "PCMD"]
+    assert len(pcmds) >= 6
+    assert all(p.motion == Motion(pitch=-0.5) for p in pcmds[2:])
+
+
+def test_land_goes_out_at_once(rig):
+    """send(LAND) leaves from the calling thread, before the next 30 ms tick could."""
+    rig.link.start()
+    rig.link.send(DroneCommand(Action.TAKEOFF))
+    rig.at_until(lambda c: c.name == "REF" and c.takeoff)
+    while rig.at.recv(0) is not None:
+        pass
+    time.sleep(0.005)
+    rig.link.send(DroneCommand(Action.LAND))
+    item = rig.at.recv(0)                     # already there: no waiting for a tick
+    assert item is not None
+    refs = [c for c in commands([item[0]]) if c.name == "REF"]
+    assert refs and not refs[0].takeoff
+
+
+def test_pictures_latest_damaged_malformed_and_pairing(rig):
+    """Complete pictures are published and paired with the navdata of their frame number."""
+    rig.link.start()
+    rig.nav.send(navbytes(1, num_frames=7), rig.client_nav)
+    rig.nav.send(navbytes(2, num_frames=8), rig.client_nav)
+    wait_for(lambda: rig.link.stats().navdata.accepted == 2)
+    rig.vid.send(b"PIC7", rig.client_vid)
+    wait_for(lambda: rig.link.latest_picture() is not None)
+    capture = rig.link.latest_capture()
+    assert capture.picture.frame_number == 7 and capture.navdata.sequence == 1
+    rig.vid.send(b"BAD8", rig.client_vid)
+    wait_for(lambda: rig.link.stats().video.damaged == 1)
+    rig.vid.send(b"junk", rig.client_vid)
+    wait_for(lambda: rig.link.stats().video.malformed == 1)
+    rig.vid.send(b"PIC10", rig.client_vid)
+    wait_for(lambda: rig.link.latest_picture()[0].frame_number == 10)
+    v = rig.link.stats().video
+    assert v.decoded == 2 and v.dropped == 1          # frame 9 never came
+
+
+def test_a_backlog_of_pictures_is_skipped_to_the_newest():
+    """Pictures that queued up while decoding are not decoded: only the newest is."""
+    def slow(data: bytes):
+        time.sleep(0.1)
+        return fake_decode(data)
+
+    r = Rig(decode=slow)
+    try:
+        r.link.start()
+        r.vid.send(b"PIC1", r.client_vid)
+        time.sleep(0.03)                          # PIC1 is being decoded now
+        for n in range(2, 7):
+            r.vid.send(b"PIC%d" % n, r.client_vid)
+        wait_for(lambda: (r.link.latest_picture() or (FakePicture(0), 0))[0].frame_number == 6)
+        v = r.link.stats().video
+        assert v.decoded == 2 and v.dropped == 4 and v.received == 6
+    finally:
+        r.link.close()
+
+
+def test_worker_errors_are_counted_and_not_fatal():
+    """A decoder that raises an unexpected error is counted; the thread keeps going."""
+    def broken(data: bytes):
+        if data == b"boom":
+            raise RuntimeError("decoder bug")
+        return fake_decode(data)
+
+    r = Rig(decode=broken)
+    try:
+        r.link.start()
+        r.vid.send(b"boom", r.client_vid)
+        wait_for(lambda: r.link.stats().errors == 1)
+        assert "decoder bug" in r.link.stats().last_error
+        r.vid.send(b"PIC1", r.client_vid)
+        wait_for(lambda: r.link.latest_picture() is not None)
+        assert "link-video" in r.link.alive_threads()
+    finally:
+        r.link.close()
+
+
+def test_all_threads_stop_within_one_second_of_close(rig):
+    """close() joins the three threads in under a second, even with a decoder busy."""
+    def slow(data: bytes):
+        time.sleep(0.3)
+        return fake_decode(data)
+
+    r = Rig(decode=slow)
+    r.link.start()
+    r.vid.send(b"PIC1", r.client_vid)
+    time.sleep(0.05)
+    t0 = time.monotonic()
+    assert r.link.close() is True
+    assert time.monotonic() - t0 < 1.0
+    assert r.link.alive_threads() == []
+    assert not {"link-navdata", "link-video", "link-sender"} & {
+        t.name for t in threading.enumerate() if t.is_alive()}
+    assert r.link.close() is True              # idempotent
+
+
+def test_close_restores_the_switch_interval():
+    """The lowered GIL switch interval is restored by close()."""
+    import sys
+    before = sys.getswitchinterval()
+    r = Rig(switch_interval_s=0.0005)
+    r.link.start()
+    assert sys.getswitchinterval() == pytest.approx(0.0005)
+    r.link.close()
+    assert sys.getswitchinterval() == pytest.approx(before)
