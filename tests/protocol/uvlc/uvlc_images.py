@@ -1,0 +1,45 @@
+"""Natural-looking test images for the UVLC codec tests (numpy/cv2), and PSNR."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+
+def gradient(w: int, h: int) -> np.ndarray:
+    """A smooth colour gradient (BGR)."""
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    b = 40 + 170 * xx / w
+    g = 60 + 150 * yy / h
+    r = 128 + 90 * np.sin(xx / 23.0) * np.cos(yy / 17.0)
+    return np.clip(np.stack((b, g, r), -1), 0, 255).astype(np.uint8)
+
+
+def texture(w: int, h: int, seed: int = 1) -> np.ndarray:
+    """A carpet/wood-like texture: blurred noise at two scales plus grain (BGR)."""
+    rng = np.random.default_rng(seed)
+    coarse = cv2.resize(rng.normal(0, 1, (h // 8, w // 8)).astype(np.float32), (w, h),
+                        interpolation=cv2.INTER_CUBIC)
+    fine = cv2.GaussianBlur(rng.normal(0, 1, (h, w)).astype(np.float32), (0, 0), 1.2)
+    lum = 120 + 25 * coarse + 18 * fine
+    img = np.stack((lum * 0.8, lum * 0.95, lum * 1.1), -1)
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
+def floor_with_tags(w: int, h: int, seed: int = 2) -> np.ndarray:
+    """A textured floor with a tag-like white square carrying four coloured discs (BGR)."""
+    img = texture(w, h, seed)
+    cx, cy, half = w // 2, h // 2, int(min(w, h) * 0.3)
+    cv2.rectangle(img, (cx - half, cy - half), (cx + half, cy + half), (245, 245, 245), -1)
+    r = int(half * 0.3)
+    off = int(half * 0.5)
+    colours = [(0, 0, 0), (40, 40, 220), (40, 200, 40), (220, 120, 30)]
+    for (dx, dy), col in zip([(-off, -off), (off, -off), (-off, off), (off, off)], colours):
+        cv2.circle(img, (cx + dx, cy + dy), r, col, -1, lineType=cv2.LINE_AA)
+    return cv2.GaussianBlur(img, (0, 0), 0.7)
+
+
+def psnr(a: np.ndarray, b: np.ndarray) -> float:
+    """Peak signal-to-noise ratio in dB of two uint8 planes."""
+    mse = float(np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2))
+    return float("inf") if mse == 0 else 10.0 * np.log10(255.0 ** 2 / mse)
