@@ -1,0 +1,113 @@
+"""The simulated drone's two cameras: the bottom one over the tag floor, the front one's scene.
+
+Bottom camera (channel 1): ``sim/floor.py``'s pinhole view of the floor from the TRUE pose,
+tilt included, under slowly changing light (a gain that wanders by ``lighting``) with sensor
+noise. Front camera (channel 0): a cheap QVGA scene, a 360-degree panorama of walls turned by
+the heading and moved by the pitch, enough to stream and to be looked at. Channels 2 and 3
+(picture in picture) are served as the bottom and the front picture. ``encode`` turns a BGR
+picture into a UVLC datagram with the project's encoder.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+import numpy as np
+
+from ardrone_gcs.position.camera import HEIGHT, WIDTH, CameraPose
+
+FRONT_WIDTH, FRONT_HEIGHT = 320, 240
+FRONT_PX_PER_DEG = 320 / 93.0           # the front camera's 93 deg horizontal aperture
+MIN_CAMERA_ALTITUDE_MM = 40.0           # the bottom camera's height over the floor when landed
+PLAIN_GREY = (128, 128, 128)
+
+
+def encode(bgr: np.ndarray, frame_number: int) -> bytes:
+    """One UVLC picture datagram (the project's encoder, spec 5.14)."""
+    from ardrone_gcs.protocol.uvlc import encode_bgr
+
+    return encode_bgr(bgr, frame_number)
+
+
+class Lighting:
+    """A slowly wandering light gain around 1, the same for a seed."""
+
+    def __init__(self, amplitude: float, rng: random.Random) -> None:
+        self.amplitude = amplitude
+        self._phase = (rng.uniform(0, 2 * math.pi), rng.uniform(0, 2 * math.pi))
+
+    def gain(self, now: float) -> float:
+        """The light gain at time ``now``."""
+        a, (p1, p2) = self.amplitude, self._phase
+        return 1.0 + a * (0.7 * math.sin(2 * math.pi * now / 23.0 + p1)
+                          + 0.3 * math.sin(2 * math.pi * now / 7.3 + p2))
+
+
+class BottomCamera:
+    """The 176x144 bottom camera over the scenario's floor and tags."""
+
+    def __init__(self, tags: dict[int, tuple[float, float]], texture: str, seed: int,
+                 noise_sigma: float) -> None:
+        self.tags = dict(tags)
+        self.texture = texture
+        self.seed = seed
+        self.noise_sigma = noise_sigma
+        self._renderer: object | None = None
+        self._rng = np.random.default_rng(seed + 7)
+
+    def _floor(self) -> object | None:
+        if self._renderer is None:
+            try:
+                from ardrone_gcs.sim.floor import FloorRenderer
+            except ImportError:           # the floor renderer is another part; grey until then
+                return None
+            self._renderer = FloorRenderer(self.tags, self.texture, self.seed)
+        return self._renderer
+
+    def render(self, pose: CameraPose, gain: float) -> np.ndarray:
+        """The BGR picture (144, 176, 3) seen from ``pose`` (altitude floored at 40 mm)."""
+        if pose.altitude < MIN_CAMERA_ALTITUDE_MM:
+            pose = CameraPose(pose.x, pose.y, MIN_CAMERA_ALTITUDE_MM, pose.yaw_deg,
+                              pose.roll_deg, pose.pitch_deg)
+        floor = self._floor()
+        if floor is None:
+            return np.full((HEIGHT, WIDTH, 3), PLAIN_GREY, np.uint8)
+        return floor.render(pose, gain=gain, noise_sigma=self.noise_sigma,  # type: ignore[attr-defined]
+                            rng=self._rng)
+
+
+class FrontCamera:
+    """The 320x240 front camera: a panorama of coloured walls, turned by the heading."""
+
+    def __init__(self, seed: int, noise_sigma: float) -> None:
+        rng = np.random.default_rng(seed + 11)
+        width = int(round(360 * FRONT_PX_PER_DEG))
+        sky = np.linspace(235, 170, FRONT_HEIGHT // 2, dtype=np.float32)
+        ground = np.linspace(120, 60, FRONT_HEIGHT - FRONT_HEIGHT // 2, dtype=np.float32)
+        column = np.concatenate([sky, ground])
+        pano = np.repeat(column[:, None, None], width, axis=1).repeat(3, axis=2)
+        x = 0
+        while x < width:               # boxes and posts standing on the horizon
+            w = int(rng.integers(20, 90))
+            h = int(rng.integers(30, 100))
+            colour = rng.integers(30, 230, size=3).astype(np.float32)
+            top = FRONT_HEIGHT // 2 - h
+            pano[top:FRONT_HEIGHT // 2 + 10, x:min(width, x + w)] = colour
+            x += w + int(rng.integers(10, 80))
+        self._pano = np.clip(pano, 0, 255).astype(np.uint8)
+        self.noise_sigma = noise_sigma
+        self._rng = rng
+
+    def render(self, yaw_deg: float, pitch_deg: float, gain: float) -> np.ndarray:
+        """The BGR picture (240, 320, 3) for a heading and a pitch (nose down = scene up)."""
+        width = self._pano.shape[1]
+        start = int(round((yaw_deg % 360.0) * FRONT_PX_PER_DEG))
+        cols = (np.arange(FRONT_WIDTH) + start - FRONT_WIDTH // 2) % width
+        shift = int(round(-pitch_deg * FRONT_PX_PER_DEG))
+        rows = np.clip(np.arange(FRONT_HEIGHT) + shift, 0, FRONT_HEIGHT - 1)
+        img = self._pano[rows][:, cols].astype(np.float32)
+        img *= np.float32(gain)
+        if self.noise_sigma > 0:
+            img += self._rng.standard_normal(img.shape, dtype=np.float32) * np.float32(self.noise_sigma)
+        return np.clip(img, 0, 255).astype(np.uint8)

@@ -1,0 +1,328 @@
+"""``SimDrone``: the simulated AR.Drone 1.0 as a sans-I/O core, stepped in time.
+
+Datagrams to the drone's ports go in with ``on_datagram(port, data, src, now)``; ``advance(now)``
+runs the 200 Hz control loop (firmware, dynamics, sensors, cameras) up to ``now``; ``outgoing()``
+hands over what the drone sent since, as ``(src_port, data, dst)``. Nothing here reads a clock,
+opens a socket or draws an unseeded random number: the same calls give the same bytes.
+
+Wire behaviour: any datagram to 5554 (1 or 4 bytes, or anything) makes the drone stream navdata
+to its source address and port, any datagram to 5555 starts the video to its source; AT
+datagrams to 5556 are accepted from any source (CR or LF, several per datagram). Navdata goes
+out in bootstrap and demo mode on each camera tick (15 Hz, ``video:camif_fps``), in full mode
+on every control tick (200 Hz). Pictures are captured at 15 fps on a
+control tick; ``Demo.num_frames`` carries the number of the latest picture, and the first
+navdata packet that carries number N is measured on the very tick picture N was captured.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import random
+from collections import deque
+from dataclasses import dataclass
+
+from ardrone_gcs.errors import ATError
+from ardrone_gcs.position.camera import CameraPose
+from ardrone_gcs.protocol.at import ATCommand, ATSequenceFilter, decode_datagram
+from ardrone_gcs.sim import telemetry
+from ardrone_gcs.sim.camera import BottomCamera, FrontCamera, Lighting, encode
+from ardrone_gcs.sim.dynamics import Body, DynamicsParams, Setpoint, step
+from ardrone_gcs.sim.firmware import Firmware, Pcmd
+from ardrone_gcs.sim.scenario import Scenario
+from ardrone_gcs.sim.sensors import Sensors, SensorParams
+from ardrone_gcs.sim.settings import Settings
+
+NAVDATA_PORT, VIDEO_PORT, AT_PORT = 5554, 5555, 5556
+TICK_S = 0.005                       # the firmware's 200 Hz control loop
+FRAME_S = 1.0 / 15.0                 # video:camif_fps
+MAX_CLIENTS = 4
+Address = tuple[str, int]
+
+
+@dataclass(frozen=True, slots=True)
+class Truth:
+    """The true state of the simulated drone (for tests and reports, never the autopilot)."""
+
+    time_s: float
+    x: float
+    y: float
+    z: float
+    yaw_deg: float
+    roll_deg: float
+    pitch_deg: float
+    vx: float
+    vy: float
+    vz: float
+    on_ground: bool
+    flying: bool
+    emergency: bool
+    control_state: int
+    battery_pct: float
+    frame_number: int
+
+
+@dataclass(frozen=True, slots=True)
+class Capture:
+    """One picture the drone took: its number, time, channel and the true camera pose."""
+
+    frame_number: int
+    time_s: float
+    channel: int
+    pose: CameraPose
+    navdata_sequence: int      # the navdata packet measured on the same tick (0 if none)
+    sent: bool                 # encoded and sent to at least one video client
+
+
+class SimDrone:
+    """The simulated drone: firmware + dynamics + sensors + cameras behind its three ports."""
+
+    def __init__(self, scenario: Scenario | None = None, *, start_time: float = 0.0,
+                 params: DynamicsParams | None = None) -> None:
+        sc = scenario if scenario is not None else Scenario()
+        self.scenario = sc
+        self.params = params or DynamicsParams()
+        self.settings = Settings()
+        self.firmware = Firmware(self.settings, self.params, sc.battery, now=start_time)
+        self.sensors = Sensors(SensorParams(odometry_scale=sc.odometry_scale,
+                                            yaw_drift_deg_s=sc.yaw_drift_deg_s),
+                               random.Random(sc.seed * 7919 + 1))
+        self._loss_rng = random.Random(sc.seed * 7919 + 2)
+        self.lighting = Lighting(sc.lighting, random.Random(sc.seed * 7919 + 3))
+        self.bottom = BottomCamera(sc.tag_positions(), sc.floor, sc.seed, sc.image_noise)
+        self._front: FrontCamera | None = None
+        self.body = Body(x=sc.start_x, y=sc.start_y, yaw_deg=sc.start_yaw)
+        self.setpoint = Setpoint()
+        self._t0 = start_time
+        self._ticks = 0
+        self._latency = sc.latency_ms / 1000.0
+        self._order = 0
+        self._inbox: list[tuple[float, int, int, bytes, Address]] = []
+        self._delayed: list[tuple[float, int, int, bytes, Address]] = []
+        self._out: list[tuple[int, bytes, Address]] = []
+        self.navdata_clients: list[Address] = []
+        self.video_clients: list[Address] = []
+        self._at_filter = ATSequenceFilter()
+        self._at_source: Address | None = None
+        self._nav_seq = 0
+        self.frame_number = 0
+        self._next_frame = start_time
+        self._frame_size = 0
+        self._ref_seq = 0
+        self._ref_times: deque[float] = deque(maxlen=16)
+        self.captures: deque[Capture] = deque(maxlen=64)
+        self.counters = {"at_datagrams": 0, "at_commands": 0, "at_rejected_seq": 0,
+                         "at_unknown": 0, "at_malformed": 0, "navdata_sent": 0,
+                         "navdata_lost": 0, "video_sent": 0, "video_lost": 0,
+                         "video_errors": 0, "ignored": 0}
+
+    # ---- time --------------------------------------------------------------------------
+    @property
+    def now(self) -> float:
+        """Time of the last control tick."""
+        return self._t0 + self._ticks * TICK_S
+
+    def next_event_time(self) -> float:
+        """When ``advance`` should next be called for the drone to send on time."""
+        nxt = self._next_frame
+        if not self.firmware.bootstrap and not self.settings.get("general:navdata_demo"):
+            nxt = self.now + TICK_S
+        for queue in (self._inbox, self._delayed):
+            if queue:
+                nxt = min(nxt, queue[0][0])
+        return max(nxt, self.now + TICK_S)
+
+    def advance(self, now: float) -> None:
+        """Run the control loop up to time ``now`` (never backward)."""
+        while self._t0 + (self._ticks + 1) * TICK_S <= now + 1e-9:
+            self._ticks += 1
+            self._tick(self.now)
+        self._release(now)
+
+    # ---- datagrams in and out --------------------------------------------------------------
+    def on_datagram(self, port: int, data: bytes, src: Address, now: float) -> None:
+        """A datagram from ``src`` to the drone's ``port`` (5554, 5555 or 5556) at ``now``."""
+        self._order += 1
+        heapq.heappush(self._inbox, (now + self._latency, self._order, port, bytes(data),
+                                     (src[0], int(src[1]))))
+
+    def outgoing(self) -> list[tuple[int, bytes, Address]]:
+        """What the drone sent since the last call: (its source port, data, destination)."""
+        out, self._out = self._out, []
+        return out
+
+    def forget_client(self, addr: Address) -> None:
+        """Stop streaming to ``addr`` (the server calls this when sending to it fails)."""
+        for clients in (self.navdata_clients, self.video_clients):
+            if addr in clients:
+                clients.remove(addr)
+
+    def truth(self, now: float | None = None) -> Truth:
+        """The true state at the last tick (``now`` is accepted for symmetry and ignored)."""
+        b, fw = self.body, self.firmware
+        return Truth(self.now, b.x, b.y, b.z, b.yaw_deg, b.roll_deg, b.pitch_deg, b.vx, b.vy,
+                     b.vz, b.on_ground, fw.flying, fw.emergency, fw.major, fw.battery_pct,
+                     self.frame_number)
+
+    def config_dump(self) -> str:
+        """The configuration as TCP 5559 would send it (``key = value`` lines, NUL-ended)."""
+        return self.settings.dump()
+
+    def _send(self, port: int, data: bytes, dst: Address, t: float) -> None:
+        if self._latency > 0:
+            self._order += 1
+            heapq.heappush(self._delayed, (t + self._latency, self._order, port, data, dst))
+        else:
+            self._out.append((port, data, dst))
+
+    def _release(self, now: float) -> None:
+        while self._delayed and self._delayed[0][0] <= now + 1e-9:
+            _, _, port, data, dst = heapq.heappop(self._delayed)
+            self._out.append((port, data, dst))
+
+    # ---- one control tick -------------------------------------------------------------------
+    def _tick(self, t: float) -> None:
+        while self._inbox and self._inbox[0][0] <= t + 1e-9:
+            _, _, port, data, src = heapq.heappop(self._inbox)
+            self._receive(port, data, src, t)
+        self._release(t)
+        sp = self.firmware.update(self.body, t, TICK_S)
+        self.setpoint = sp
+        wind = (self.scenario.wind_x, self.scenario.wind_y)
+        self.body = step(self.body, sp, TICK_S, self.params, wind)
+        self.sensors.update(self.body, t, TICK_S)
+        captured = t + 1e-9 >= self._next_frame
+        if captured:
+            self._next_frame += FRAME_S
+            if self._next_frame <= t:
+                self._next_frame = t + FRAME_S
+            self.frame_number += 1
+        full = not self.firmware.bootstrap and not self.settings.get("general:navdata_demo")
+        seq = self._navdata(t) if (captured or full) else 0
+        if captured:
+            self._capture(t, seq)
+
+    def _receive(self, port: int, data: bytes, src: Address, t: float) -> None:
+        if port == NAVDATA_PORT:
+            self._add_client(self.navdata_clients, src)
+        elif port == VIDEO_PORT:
+            self._add_client(self.video_clients, src)
+        elif port == AT_PORT:
+            self._at(data, src, t)
+        else:
+            self.counters["ignored"] += 1
+
+    @staticmethod
+    def _add_client(clients: list[Address], src: Address) -> None:
+        if src in clients:
+            return
+        clients.append(src)
+        del clients[:-MAX_CLIENTS]
+
+    def _at(self, data: bytes, src: Address, t: float) -> None:
+        c = self.counters
+        try:
+            batch = decode_datagram(data)
+        except ATError:
+            c["at_malformed"] += 1
+            return
+        c["at_datagrams"] += 1
+        c["at_unknown"] += batch.unknown
+        c["at_malformed"] += batch.malformed
+        if not batch.commands:
+            return
+        if src != self._at_source:          # a new client: its numbering starts afresh
+            self._at_source = src
+            self._at_filter.reset()
+        self.firmware.on_input(t)
+        for command in batch.commands:
+            if not self._at_filter.accept(command.seq):
+                c["at_rejected_seq"] += 1
+                continue
+            c["at_commands"] += 1
+            try:
+                self._execute(command, t)
+            except (ValueError, ATError, IndexError):
+                c["at_malformed"] += 1
+
+    def _execute(self, cmd: ATCommand, t: float) -> None:
+        fw, name = self.firmware, cmd.name
+        if name == "REF":
+            fw.on_ref(cmd.int_arg(0), self.body)
+            self._ref_seq = cmd.seq
+            self._ref_times.append(t)
+        elif name in ("PCMD", "PCMD_MAG"):
+            values = [cmd.float_arg(i) for i in range(1, 5)]
+            if all(math.isfinite(v) for v in values):
+                fw.on_pcmd(Pcmd(cmd.int_arg(0), *values))
+            else:
+                self.counters["at_malformed"] += 1
+        elif name == "FTRIM":
+            if fw.on_ftrim(self.body):
+                self.sensors.flat_trim()
+        elif name == "CONFIG":
+            fw.on_config(cmd.str_arg(0), cmd.str_arg(1))
+        elif name == "CTRL":
+            fw.on_ctrl(cmd.int_arg(0))
+        elif name == "COMWDG":
+            fw.on_comwdg()
+        elif name == "ZAP":
+            fw.on_zap(cmd.int_arg(0))
+        elif name == "MISC":
+            fw.on_misc()
+        # CONFIG_IDS, PMODE, LED, ANIM, CALIB: accepted, nothing to simulate
+
+    def _telemetry(self, t: float) -> telemetry.Telemetry:
+        fw, sp = self.firmware, self.setpoint
+        demo_mode = bool(self.settings.get("general:navdata_demo"))
+        mask = int(self.settings.get("general:navdata_options")) | 1 if demo_mode else telemetry.FULL_MASK  # type: ignore[arg-type]
+        gaps = [b - a for a, b in zip(self._ref_times, list(self._ref_times)[1:])]
+        gap_ms = int(1000 * sum(gaps) / len(gaps)) if gaps else 0
+        return telemetry.Telemetry(
+            state=fw.state_bits(), sequence=self._nav_seq, vision_defined=fw.vision_defined,
+            bootstrap=fw.bootstrap, mask=mask, ctrl_state=fw.ctrl_state,
+            battery_pct=fw.battery_pct, num_frames=self.frame_number, time_s=t - self._t0,
+            ref_theta_mdeg=sp.pitch_deg * 1000, ref_phi_mdeg=sp.roll_deg * 1000,
+            ref_yaw_mdeg_s=sp.yaw_rate_deg_s * 1000, altitude_ref_mm=fw._z_ref,
+            frame_size=self._frame_size, ref_seq=self._ref_seq, ref_gap_ms=gap_ms)
+
+    def _navdata(self, t: float) -> int:
+        self._nav_seq += 1
+        if not self.navdata_clients:
+            return self._nav_seq
+        reading = None if self.firmware.bootstrap else self.sensors.read(self.body)
+        data = telemetry.packet(self._telemetry(t), reading)
+        for dst in self.navdata_clients:
+            if self.scenario.navdata_loss and self._loss_rng.random() < self.scenario.navdata_loss:
+                self.counters["navdata_lost"] += 1
+                continue
+            self.counters["navdata_sent"] += 1
+            self._send(NAVDATA_PORT, data, dst, t)
+        return self._nav_seq
+
+    def _capture(self, t: float, seq: int) -> None:
+        b, channel = self.body, self.firmware.video_channel
+        pose = CameraPose(b.x, b.y, b.z, b.yaw_deg, b.roll_deg, b.pitch_deg)
+        streaming = bool(self.video_clients) and bool(self.settings.get("general:video_enable"))
+        if streaming:
+            gain = self.lighting.gain(t)
+            try:
+                if channel in (1, 3):
+                    bgr = self.bottom.render(pose, gain)
+                else:
+                    if self._front is None:
+                        self._front = FrontCamera(self.scenario.seed, self.scenario.image_noise)
+                    bgr = self._front.render(b.yaw_deg, b.pitch_deg, gain)
+                data = encode(bgr, self.frame_number)
+            except (ImportError, ValueError):
+                self.counters["video_errors"] += 1
+                streaming = False
+            else:
+                self._frame_size = len(data)
+                for dst in self.video_clients:
+                    if self.scenario.video_loss and self._loss_rng.random() < self.scenario.video_loss:
+                        self.counters["video_lost"] += 1
+                        continue
+                    self.counters["video_sent"] += 1
+                    self._send(VIDEO_PORT, data, dst, t)
+        self.captures.append(Capture(self.frame_number, t, channel, pose, seq, streaming))

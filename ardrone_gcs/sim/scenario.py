@@ -1,0 +1,160 @@
+"""Simulator scenarios: the frozen ``Scenario`` and its YAML file (``--sim-config FILE``).
+
+A scenario file is a mapping with any of these keys (all optional)::
+
+    seed: 7                      # noise, losses, lighting: same seed, same run
+    start: {x: 0, y: 0, yaw: 0}  # mm, mm, deg (heading 0 = +Y, clockwise)
+    wind: {x: 0, y: 0}           # mm/s, world frame
+    odometry_scale: 0.87         # vx/vy read this fraction of the true speed
+    yaw_drift_deg_s: 0.02        # psi drift
+    navdata_loss: 0.0            # fraction of navdata datagrams lost
+    video_loss: 0.0              # fraction of pictures lost
+    latency_ms: 0                # one-way delay, each direction
+    battery: 100                 # percent at start
+    floor: plain                 # plain | wood | carpet
+    tags: tags.yaml              # tag table, relative to this file (default tag_tables/demo.yaml)
+    lighting: 0.15               # amplitude of the slow light changes (fraction of gain)
+    image_noise: 2.0             # sensor noise of the cameras (grey levels, sigma)
+
+Unknown keys and bad values are reported as ``path:line: message`` (UserFileError), all at once.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from ardrone_gcs.errors import UserFileError
+from ardrone_gcs.yamlfile import YamlDoc, load_yaml, parse_yaml
+
+FLOORS = ("plain", "wood", "carpet")
+#: the demo table shipped with the project (tag_tables/ beside the package)
+DEFAULT_TAGS = Path(__file__).resolve().parents[2] / "tag_tables" / "demo.yaml"
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything that makes one simulated flight differ from another."""
+
+    seed: int = 0
+    start_x: float = 0.0
+    start_y: float = 0.0
+    start_yaw: float = 0.0
+    wind_x: float = 0.0
+    wind_y: float = 0.0
+    odometry_scale: float = 0.87
+    yaw_drift_deg_s: float = 0.02
+    navdata_loss: float = 0.0
+    video_loss: float = 0.0
+    latency_ms: float = 0.0
+    battery: float = 100.0
+    floor: str = "plain"
+    tags_path: Path | None = DEFAULT_TAGS
+    lighting: float = 0.15
+    image_noise: float = 2.0
+    tags: dict[int, tuple[float, float]] | None = field(default=None, compare=False)
+
+    def tag_positions(self) -> dict[int, tuple[float, float]]:
+        """The tags on the floor (value -> centre in mm), loading the table if not given."""
+        if self.tags is not None:
+            return dict(self.tags)
+        if self.tags_path is None or not Path(self.tags_path).is_file():
+            return {}
+        from ardrone_gcs.plan.tag_table import load_tag_table
+
+        return dict(load_tag_table(self.tags_path).tags)
+
+
+_NUMBERS = {  # key -> (field, lowest, highest)
+    "odometry_scale": ("odometry_scale", 0.1, 2.0),
+    "yaw_drift_deg_s": ("yaw_drift_deg_s", -10.0, 10.0),
+    "navdata_loss": ("navdata_loss", 0.0, 1.0),
+    "video_loss": ("video_loss", 0.0, 1.0),
+    "latency_ms": ("latency_ms", 0.0, 5000.0),
+    "battery": ("battery", 0.0, 100.0),
+    "lighting": ("lighting", 0.0, 0.9),
+    "image_noise": ("image_noise", 0.0, 50.0),
+}
+_PAIRS = {"start": ("x", "y", "yaw"), "wind": ("x", "y")}
+
+
+def _number(value: Any) -> float | None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    return float(value) if math.isfinite(float(value)) else None
+
+
+def scenario_from_doc(doc: YamlDoc) -> Scenario:
+    """The Scenario a parsed YAML document describes; every problem raised at once."""
+    data = doc.data if doc.data is not None else {}
+    problems: list[tuple[int | None, str]] = []
+    if not isinstance(data, dict):
+        raise UserFileError.single(doc.path, doc.line(), "a scenario is a mapping of keys")
+    values: dict[str, Any] = {}
+    for key, value in data.items():
+        line = doc.line(key)
+        if key == "seed":
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                problems.append((line, f"seed: expected a whole number >= 0, got {value!r}"))
+            else:
+                values["seed"] = value
+        elif key in _PAIRS:
+            if not isinstance(value, dict):
+                problems.append((line, f"{key}: expected a mapping of {', '.join(_PAIRS[key])}"))
+                continue
+            for sub, subval in value.items():
+                if sub not in _PAIRS[key]:
+                    problems.append((doc.line(key, sub), f"{key}: unknown key {sub!r} "
+                                     f"(expected {', '.join(_PAIRS[key])})"))
+                elif _number(subval) is None:
+                    problems.append((doc.line(key, sub), f"{key}.{sub}: expected a number, "
+                                     f"got {subval!r}"))
+                else:
+                    values[f"{key}_{sub}"] = _number(subval)
+        elif key in _NUMBERS:
+            name, lo, hi = _NUMBERS[key]
+            num = _number(value)
+            if num is None or not lo <= num <= hi:
+                problems.append((line, f"{key}: expected a number in {lo:g}..{hi:g}, got {value!r}"))
+            else:
+                values[name] = num
+        elif key == "floor":
+            if value not in FLOORS:
+                problems.append((line, f"floor: expected one of {', '.join(FLOORS)}, got {value!r}"))
+            else:
+                values["floor"] = value
+        elif key == "tags":
+            if not isinstance(value, str) or not value:
+                problems.append((line, f"tags: expected a path to a tag table, got {value!r}"))
+            else:
+                path = (Path(doc.path).parent / value) if doc.path != "<string>" else Path(value)
+                if not path.is_file():
+                    problems.append((line, f"tags: no such file: {path}"))
+                else:
+                    values["tags_path"] = path
+        else:
+            problems.append((line, f"unknown key {key!r} (expected seed, start, wind, "
+                             f"{', '.join(_NUMBERS)}, floor, tags)"))
+    if problems:
+        raise UserFileError(doc.path, problems)
+    return Scenario(**values)
+
+
+def load_scenario(path: str | Path | None = None, seed: int | None = None) -> Scenario:
+    """Read a scenario file (None: the defaults), ``seed`` overriding its seed.
+
+    Its tag table is loaded too, so that the table's errors surface now.
+    """
+    scenario = scenario_from_doc(load_yaml(path)) if path is not None else Scenario()
+    if seed is not None:
+        scenario = replace(scenario, seed=int(seed))
+    if scenario.tags_path is not None and Path(scenario.tags_path).is_file():
+        scenario = replace(scenario, tags=scenario.tag_positions())
+    return scenario
+
+
+def parse_scenario(text: str, path: str = "<string>") -> Scenario:
+    """A Scenario from YAML text (tests); the tag table stays unloaded until needed."""
+    return scenario_from_doc(parse_yaml(text, path))

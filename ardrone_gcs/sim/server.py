@@ -1,0 +1,156 @@
+"""``SimServer``: the simulated drone served in real time over UDP on a loopback address.
+
+Three UDP endpoints (navdata, video, AT; ports configurable, 0 = pick a free one) bound on
+``bind`` (default 127.0.0.2: loopback, never all interfaces unless asked for). One receiver
+thread per endpoint queues what arrives; the ``sim-loop`` thread feeds it to the ``SimDrone``
+core, advances it on the monotonic clock and sends what it emits from the matching endpoint to
+the client's own address and port. ``start()``/``close()``; a context manager too.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+from collections.abc import Callable
+
+from ardrone_gcs.clock import Clock, MonotonicClock
+from ardrone_gcs.errors import LinkError
+from ardrone_gcs.link.transport import Address, DatagramTransport, UdpTransport
+from ardrone_gcs.sim.drone import AT_PORT, NAVDATA_PORT, VIDEO_PORT, SimDrone, Truth
+from ardrone_gcs.sim.scenario import Scenario
+
+DEFAULT_BIND = "127.0.0.2"
+MAX_WAIT_S = 0.05
+Item = tuple[int, bytes, Address, float]
+
+
+class SimServer:
+    """A ``SimDrone`` behind real UDP sockets, running in real time in its own threads."""
+
+    def __init__(self, scenario: Scenario | None = None, *, bind: str = DEFAULT_BIND,
+                 navdata_port: int = NAVDATA_PORT, video_port: int = VIDEO_PORT,
+                 at_port: int = AT_PORT, clock: Clock | None = None,
+                 transport_factory: Callable[[Address], DatagramTransport] | None = None,
+                 host: str | None = None) -> None:
+        bind = host if host is not None else bind          # ``host=`` is accepted as an alias
+        self.clock = clock or MonotonicClock()
+        self.drone = SimDrone(scenario, start_time=self.clock.now())
+        factory = transport_factory or (lambda addr: UdpTransport(addr))
+        self._transports: dict[int, DatagramTransport] = {}
+        try:
+            for logical, port in ((NAVDATA_PORT, navdata_port), (VIDEO_PORT, video_port),
+                                  (AT_PORT, at_port)):
+                self._transports[logical] = factory((bind, port))
+        except LinkError:
+            self._close_transports()
+            raise
+        self.host = bind
+        self._queue: queue.Queue[Item | None] = queue.Queue()
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self.errors = 0
+        self.last_error: str | None = None
+
+    @property
+    def ports(self) -> dict[str, int]:
+        """The bound ports: {"navdata": ..., "video": ..., "at": ...}."""
+        return {name: self._transports[p].local_address[1]
+                for name, p in (("navdata", NAVDATA_PORT), ("video", VIDEO_PORT), ("at", AT_PORT))}
+
+    def address(self, name: str) -> Address:
+        """(host, port) of the "navdata", "video" or "at" endpoint."""
+        return (self.host, self.ports[name])
+
+    def truth(self) -> Truth:
+        """The simulated drone's true state now (tests and reports only)."""
+        with self._lock:
+            return self.drone.truth()
+
+    def counters(self) -> dict[str, int]:
+        """A copy of the core's counters plus the server's error count."""
+        with self._lock:
+            return dict(self.drone.counters, server_errors=self.errors)
+
+    def start(self) -> "SimServer":
+        """Start the receiver threads and the simulation loop."""
+        if self._threads:
+            return self
+        for logical, transport in self._transports.items():
+            t = threading.Thread(target=self._receive, args=(logical, transport),
+                                 name=f"sim-rx-{logical}", daemon=True)
+            self._threads.append(t)
+        self._threads.append(threading.Thread(target=self._loop, name="sim-loop", daemon=True))
+        for t in self._threads:
+            t.start()
+        return self
+
+    def close(self) -> None:
+        """Stop the threads (bounded join) and release the sockets; idempotent."""
+        self._stop.set()
+        self._queue.put(None)
+        self._close_transports()
+        for t in self._threads:
+            t.join(timeout=1.0)
+        self._threads = []
+
+    def __enter__(self) -> "SimServer":
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _close_transports(self) -> None:
+        for transport in self._transports.values():
+            transport.close()
+
+    def _receive(self, logical: int, transport: DatagramTransport) -> None:
+        while not self._stop.is_set():
+            try:
+                got = transport.recv(0.5)
+            except Exception as exc:  # noqa: BLE001 - a worker loop never dies of one error
+                if self._stop.is_set():
+                    return
+                self._error(exc)
+                continue
+            if got is not None:
+                self._queue.put((logical, got[0], got[1], self.clock.now()))
+
+    def _loop(self) -> None:
+        while not self._stop.is_set():
+            try:
+                self._cycle()
+            except Exception as exc:  # noqa: BLE001
+                self._error(exc)
+
+    def _cycle(self) -> None:
+        with self._lock:
+            wait = self.drone.next_event_time() - self.clock.now()
+        items: list[Item] = []
+        try:
+            item = self._queue.get(timeout=min(max(wait, 0.0), MAX_WAIT_S))
+            while item is not None:
+                items.append(item)
+                item = self._queue.get_nowait()
+        except queue.Empty:
+            pass
+        if self._stop.is_set():
+            return
+        with self._lock:
+            for port, data, src, at in items:
+                self.drone.on_datagram(port, data, src, at)
+            self.drone.advance(self.clock.now())
+            out = self.drone.outgoing()
+        for port, data, dst in out:
+            try:
+                self._transports[port].send(data, dst)
+            except LinkError as exc:
+                if self._stop.is_set():
+                    return
+                with self._lock:
+                    self.drone.forget_client(dst)
+                self._error(exc)
+
+    def _error(self, exc: BaseException) -> None:
+        self.errors += 1
+        self.last_error = f"{type(exc).__name__}: {exc}"
