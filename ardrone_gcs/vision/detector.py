@@ -32,6 +32,8 @@ DARK_MIN = 24                   # ... and by at least this many grey levels
 MIN_AREA, MAX_AREA = 7, 900     # circle areas in px (2.5 m .. 0.4 m)
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
 SIDE_PER_RADIUS = SIDE_MM / CIRCLE_RADIUS_MM
+OPEN_MASK = True
+_CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 _KERNEL = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * BACKGROUND_HALF + 1, 2 * BACKGROUND_HALF + 1))
 
 
@@ -54,17 +56,31 @@ class _Blob:
     y: float
     r: float
     area: float
+    label: int
+    box: tuple[int, int, int, int]
 
 
-def find_circles(gray: np.ndarray) -> tuple[list[_Blob], np.ndarray]:
-    """Disk-like dark blobs of ``gray`` (uint8) and the local-background image."""
+@dataclass
+class _Frame:
+    """One picture's working images: grey, local background, dark mask labels."""
+
+    gray: np.ndarray
+    bg: np.ndarray
+    labels: np.ndarray
+
+
+def find_circles(gray: np.ndarray) -> tuple[list[_Blob], _Frame]:
+    """Disk-like dark blobs of ``gray`` (uint8, binary centroids) and the working images."""
     bg = cv2.dilate(gray, _KERNEL)
     lim = cv2.multiply(bg, DARK_RATIO, dtype=cv2.CV_8U)
     lim = cv2.min(lim, cv2.subtract(bg, DARK_MIN))
     mask = cv2.compare(gray, lim, cv2.CMP_LT)
+    if OPEN_MASK:
+        mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _CROSS)
     n, labels, stats, cent = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    frame = _Frame(gray, bg, labels)
     if n <= 1:
-        return [], bg
+        return [], frame
     st = stats[1:]
     x, y, w, h, area = st[:, 0], st[:, 1], st[:, 2], st[:, 3], st[:, 4]
     hgt, wid = gray.shape
@@ -73,34 +89,32 @@ def find_circles(gray: np.ndarray) -> tuple[list[_Blob], np.ndarray]:
     ok &= (w <= 2 * h + 1) & (h <= 2 * w + 1)
     fill = area / (w * h).astype(np.float64)
     ok &= (fill > 0.5) & (fill < 0.98)
-    blobs = []
-    for i in np.flatnonzero(ok):
-        x0, y0, ww, hh = int(x[i]), int(y[i]), int(w[i]), int(h[i])
-        blobs.append(_refine(gray, bg, labels, i + 1, x0, y0, ww, hh, float(area[i])))
-    return blobs, bg
+    idx = np.flatnonzero(ok)
+    rad = np.sqrt(area[idx] / math.pi)
+    return [_Blob(float(cent[i + 1, 0]), float(cent[i + 1, 1]), float(r), float(area[i]), int(i + 1),
+                  (int(x[i]), int(y[i]), int(w[i]), int(h[i])))
+            for i, r in zip(idx, rad)], frame
 
 
-def _refine(gray: np.ndarray, bg: np.ndarray, labels: np.ndarray, label: int,
-            x0: int, y0: int, w: int, h: int, area: float) -> _Blob:
+def refine(frame: _Frame, blob: _Blob) -> _Blob:
     """Sub-pixel centre: darkness-weighted centroid over the blob and a one-pixel ring."""
+    gray, bg, labels = frame.gray, frame.bg, frame.labels
+    x0, y0, w, h = blob.box
     hgt, wid = gray.shape
     xa, ya, xb, yb = max(x0 - 1, 0), max(y0 - 1, 0), min(x0 + w + 1, wid), min(y0 + h + 1, hgt)
     lab = labels[ya:yb, xa:xb]
     g = gray[ya:yb, xa:xb].astype(np.float32)
-    b = bg[ya:yb, xa:xb].astype(np.float32)
-    inside = lab == label
-    paper = float(np.median(b[inside])) if inside.any() else float(b.max())
-    dark = float(np.min(g[inside])) if inside.any() else float(g.min())
-    wgt = np.clip((paper - g) / max(paper - dark, 1.0), 0.0, 1.0)
-    wgt[(lab != label) & (lab != 0)] = 0.0
-    wgt = np.where(wgt > 0.15, wgt, 0.0)
-    s = float(wgt.sum())
-    if s <= 0:
-        return _Blob(x0 + w / 2 - 0.5, y0 + h / 2 - 0.5, math.sqrt(area / math.pi), area)
-    ys, xs = np.mgrid[ya:yb, xa:xb]
-    cx = float((wgt * xs).sum() / s)
-    cy = float((wgt * ys).sum() / s)
-    return _Blob(cx, cy, math.sqrt(s / math.pi), area)
+    inside = lab == blob.label
+    paper = float(bg[ya:yb, xa:xb][inside].mean())
+    dark = float(g[inside].min())
+    wgt = (paper - g) * np.float32(1.0 / max(paper - dark, 1.0))
+    np.clip(wgt, 0.0, 1.0, out=wgt)
+    wgt[(wgt < 0.15) | ((lab != blob.label) & (lab != 0))] = 0.0
+    m = cv2.moments(wgt)
+    if m["m00"] <= 0:
+        return blob
+    return _Blob(xa + m["m10"] / m["m00"], ya + m["m01"] / m["m00"], math.sqrt(m["m00"] / math.pi),
+                 blob.area, blob.label, blob.box)
 
 
 def _close(a: float, b: float, tol: float) -> bool:
@@ -192,10 +206,14 @@ def detect_tags(bgr: np.ndarray) -> list[TagSighting]:
     if bgr.ndim != 3 or bgr.shape[2] != 3 or bgr.dtype != np.uint8:
         raise ValueError("detect_tags needs a BGR uint8 picture")
     gray = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY)
-    blobs, _ = find_circles(gray)
+    blobs, frame = find_circles(gray)
     out = []
+    refined: dict[int, _Blob] = {}
     for quad in find_squares(blobs):
-        s = _sighting(bgr, [blobs[i] for i in quad])
+        for i in quad:
+            if i not in refined:
+                refined[i] = refine(frame, blobs[i])
+        s = _sighting(bgr, [refined[i] for i in quad])
         if s is not None:
             out.append(s)
     out.sort(key=lambda s: -s.confidence)
