@@ -29,7 +29,9 @@ class _GobError(Exception):
 class _Walk:
     """The sequential part: picture header, GOB headers, macroblock headers and block bounds."""
 
-    def __init__(self, bs: Bitstream, gobs: int, mbs: int) -> None:
+    def __init__(self, bs: Bitstream, width: int, height: int) -> None:
+        gobs, mbs = layout(width, height)
+        self.width, self.height = width, height
         self.bs = bs
         self.win = memoryview(bs.win)
         self.end = memoryview(bs.chain_end)
@@ -111,36 +113,47 @@ class _Walk:
         return self._starts[i] if i < len(self._starts) else None
 
 
-def _header(bs: Bitstream) -> tuple[int, int, int, int, int]:
-    """(start position, width, height, PQUANT, PFRAME) of the picture layer (spec 5.4)."""
-    win, nbits = bs.win, bs.nbits
-    p = 0
-    while p + HEADER_BITS <= nbits and int(win[p]) >> 24 == 0 and int(win[p]) >> 10 != START_CODE:
-        p += 8                                    # tolerate stray zero bytes before the PSC
-    if p + HEADER_BITS > nbits:
-        raise VideoError(f"datagram too short for a UVLC picture header ({nbits // 8} bytes)")
-    w = int(win[p])
-    if w >> 10 != START_CODE:
-        raise VideoError(f"no UVLC picture start code (first word 0x{w:08x})")
-    fmt, res, quant = (w >> 8) & 3, (w >> 5) & 7, (w & 3) << 3 | int(win[p + 32]) >> 29
+def _reading_order(data: bytes, nbytes: int) -> bytes:
+    """The first ``nbytes`` bytes in bit-reading order (each 32-bit LE word byte-reversed)."""
+    head = bytes(data[:nbytes + 3]).ljust(((min(len(data), nbytes) + 3) // 4) * 4, b"\0")
+    return b"".join(head[i:i + 4][::-1] for i in range(0, len(head) - 3, 4))[:nbytes]
+
+
+def _header(data: bytes) -> tuple[int, int, int, int, int]:
+    """(bit position after it, width, height, PQUANT, PFRAME) of the picture layer (spec 5.4).
+
+    Read from the raw bytes before any numpy work, so that garbage is refused cheaply.
+    Stray zero bytes before the picture start code are skipped.
+    """
+    order = _reading_order(data, 64)
+    skip = 0
+    while order[skip:skip + 1] == b"\0" and not (order[skip + 1:skip + 2] == b"\0"
+                                                and order[skip + 2:skip + 3] >= b"\x80"):
+        skip += 1
+    if 8 * (len(data) - skip) < HEADER_BITS:
+        raise VideoError(f"datagram too short for a UVLC picture header ({len(data)} bytes)")
+    bits = int.from_bytes(order[skip:skip + 9].ljust(9, b"\0"), "big")   # 72 bits
+    if bits >> 50 != START_CODE:
+        raise VideoError(f"no UVLC picture start code (first bytes {bytes(data[:4]).hex()})")
+    fmt, res = (bits >> 48) & 3, (bits >> 45) & 7
+    quant, frame = (bits >> 37) & 0x1F, (bits >> 5) & 0xFFFFFFFF
     size = picture_size(fmt, res)
     if size is None:
         raise VideoError(f"undefined picture format {fmt} / resolution {res}")
     gobs = layout(*size)[0]
-    if gobs > END_GOB or gobs == 0:
+    if gobs > END_GOB:
         raise VideoError(f"picture size {size[0]}x{size[1]} has {gobs} GOBs: not representable")
-    frame = int(win[p + 35])
-    return p + HEADER_BITS, size[0], size[1], quant, frame
+    return 8 * skip + HEADER_BITS, size[0], size[1], quant, frame
 
 
 class _Parsed:
     """The result of the sequential walk over one datagram."""
 
     def __init__(self, data: bytes) -> None:
+        p, self.width, self.height, self.pquant, self.frame = _header(data)
         bs = Bitstream(bytes(data))
-        p, self.width, self.height, self.pquant, self.frame = _header(bs)
         gobs, mbs = layout(self.width, self.height)
-        walk = self.walk = _Walk(bs, gobs, mbs)
+        walk = self.walk = _Walk(bs, self.width, self.height)
         self.done = done = [False] * gobs
         self.quants = quants = [0] * gobs
         self.damaged = False
@@ -269,4 +282,14 @@ def _reconstruct(walk: _Walk, done: list[bool]) -> tuple[tuple[np.ndarray, ...],
             y[g * 16:(g + 1) * 16] = 0
             cb[g * 8:(g + 1) * 8] = 128
             cr[g * 8:(g + 1) * 8] = 128
+    if (walk.width, walk.height) != (mbs * 16, gobs * 16):
+        y, cb, cr = _embed(y, walk.width, walk.height, 0), _embed(cb, walk.width // 2,
+                           walk.height // 2, 128), _embed(cr, walk.width // 2, walk.height // 2, 128)
     return (y, cb, cr), bad_gobs
+
+
+def _embed(plane: np.ndarray, width: int, height: int, fill: int) -> np.ndarray:
+    """A width x height plane with ``plane`` at its top left; the uncovered border black."""
+    out = np.full((height, width), fill, dtype=np.uint8)
+    out[:plane.shape[0], :plane.shape[1]] = plane
+    return out

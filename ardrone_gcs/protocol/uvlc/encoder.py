@@ -85,9 +85,9 @@ def _check(width: int, height: int, quant: int,
     """(PFORMAT, PRESOLUTION) and the quantiser of every GOB; VideoError if not encodable."""
     fmt_res = format_of_size(width, height)
     gobs, mbs = layout(width, height)
-    if fmt_res is None or gobs * 16 != height or mbs * 16 != width:
-        raise VideoError(f"cannot encode a {width}x{height} picture (sides must be multiples "
-                         "of 16 and a UVLC picture size)")
+    if fmt_res is None or not 0 < gobs <= END_GOB:
+        raise VideoError(f"cannot encode a {width}x{height} picture: not a UVLC picture size "
+                         "(176x144, 320x240, ...)")
     quants = [quant] * gobs if gob_quants is None else [int(q) for q in gob_quants]
     if len(quants) != gobs:
         raise VideoError(f"{len(quants)} GOB quantisers for {gobs} GOBs")
