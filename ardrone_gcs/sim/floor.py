@@ -88,7 +88,8 @@ def _texture(kind: str, shape: tuple[int, int], mm_per_px: float, rng: np.random
 class FloorRenderer:
     """The floor under the simulated drone and the picture its bottom camera takes."""
 
-    def __init__(self, table: Any = None, texture: str = "plain", seed: int = 0) -> None:
+    def __init__(self, table: Any = None, texture: str = "plain", seed: int = 0, *,
+                 margin_mm: float = FLOOR_MARGIN_MM) -> None:
         if texture not in TEXTURES:
             raise ValueError(f"unknown floor texture {texture!r}; choose one of {', '.join(TEXTURES)}")
         self.texture = texture
@@ -98,8 +99,8 @@ class FloorRenderer:
         self._rng = np.random.default_rng(self.seed + 1)
         xs = [p[0] for p in self.tags.values()] or [0.0]
         ys = [p[1] for p in self.tags.values()] or [0.0]
-        x0, x1 = min(xs) - FLOOR_MARGIN_MM, max(xs) + FLOOR_MARGIN_MM
-        y0, y1 = min(ys) - FLOOR_MARGIN_MM, max(ys) + FLOOR_MARGIN_MM
+        x0, x1 = min(xs) - margin_mm, max(xs) + margin_mm
+        y0, y1 = min(ys) - margin_mm, max(ys) + margin_mm
         s = max(FINEST_MM_PER_PX, (x1 - x0) / MAX_RASTER_SIDE, (y1 - y0) / MAX_RASTER_SIDE)
         w, h = int(math.ceil((x1 - x0) / s)) + 1, int(math.ceil((y1 - y0) / s)) + 1
         self.mm_per_px = s
