@@ -46,7 +46,8 @@ BATTERY_FLOOR_PCT = 20.0
 BATTERY_LAND_PCT = 10.0
 FLIGHT_DRAIN_PCT_S = 100.0 / 720.0        # 100 % in 12 minutes of flight
 IDLE_DRAIN_PCT_S = 100.0 / 7200.0         # electronics only: 2 hours
-ALT_GAIN = 0.6                            # 1/s: altitude hold and limits
+ALT_KP = 1.25                             # 1/s   } altitude hold and limits: critically damped
+ALT_KD = 1.5                              # -     } with the 1.25 s climb lag (omega 1 rad/s)
 HOVER_GAIN = 3.0                          # braking: tilt = gain x speed / speed_per_deg
 
 
@@ -59,6 +60,11 @@ class Pcmd:
     pitch: float = 0.0
     gaz: float = 0.0
     yaw: float = 0.0
+
+
+def _hold(target_mm: float, body: Body) -> float:
+    """The climb rate that brings the altitude to ``target_mm`` without overshoot."""
+    return ALT_KP * (target_mm - body.z) - ALT_KD * body.vz
 
 
 def _clip(x: float, lo: float, hi: float) -> float:
@@ -255,15 +261,15 @@ class Firmware:
             vz = -_clip(0.8 * body.z, 300.0, vz_max)
             return Setpoint(True, roll, pitch, rate, vz)
         if self.major == TRANS_TAKEOFF:
-            vz = min(vz_max, ALT_GAIN * (self._z_ref - body.z))
+            vz = min(vz_max, _hold(self._z_ref, body))
             return Setpoint(True, roll, pitch, rate, vz)
         if gaz != 0.0:
             vz = gaz * vz_max
             self._z_ref = body.z
         else:
-            vz = _clip(ALT_GAIN * (self._z_ref - body.z), -vz_max, vz_max)
+            vz = _clip(_hold(self._z_ref, body), -vz_max, vz_max)
         alt_max = float(self.settings.get("control:altitude_max"))  # type: ignore[arg-type]
         alt_min = float(self.settings.get("control:altitude_min"))  # type: ignore[arg-type]
-        vz = min(vz, ALT_GAIN * (alt_max - body.z))
-        vz = max(vz, ALT_GAIN * (alt_min - body.z))
+        vz = min(vz, _hold(alt_max, body))
+        vz = max(vz, _hold(alt_min, body))
         return Setpoint(True, roll, pitch, rate, vz)
