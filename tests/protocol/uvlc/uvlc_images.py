@@ -43,3 +43,24 @@ def psnr(a: np.ndarray, b: np.ndarray) -> float:
     """Peak signal-to-noise ratio in dB of two uint8 planes."""
     mse = float(np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2))
     return float("inf") if mse == 0 else 10.0 * np.log10(255.0 ** 2 / mse)
+
+
+def busy_scene(w: int, h: int, seed: int = 3) -> np.ndarray:
+    """A photo-like scene: many overlapping shapes and lines over textured ground, with grain."""
+    rng = np.random.default_rng(seed)
+    img = texture(w, h, seed)
+    for _ in range(w * h // 900):
+        col = tuple(int(c) for c in rng.integers(0, 256, 3))
+        x, y = int(rng.integers(0, w)), int(rng.integers(0, h))
+        kind = rng.integers(0, 3)
+        if kind == 0:
+            cv2.circle(img, (x, y), int(rng.integers(3, w // 8)), col, -1, cv2.LINE_AA)
+        elif kind == 1:
+            cv2.rectangle(img, (x, y), (x + int(rng.integers(4, w // 5)),
+                                        y + int(rng.integers(4, h // 5))), col, -1)
+        else:
+            cv2.line(img, (x, y), (int(rng.integers(0, w)), int(rng.integers(0, h))), col,
+                     int(rng.integers(1, 4)), cv2.LINE_AA)
+    grain = rng.normal(0, 6, img.shape)
+    img = cv2.GaussianBlur(np.clip(img + grain, 0, 255).astype(np.uint8), (0, 0), 0.6)
+    return img
