@@ -1,0 +1,214 @@
+"""GcsApp: the Textual ground station (composition, key bindings, snapshot polling) and run_app."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+from pathlib import Path
+from typing import Iterable
+
+from textual.app import App, ComposeResult, SystemCommand
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import Screen
+from textual.widgets import Footer
+
+from ardrone_gcs.messages import Motion
+from ardrone_gcs.runtime import Runtime
+from ardrone_gcs.ui.autopilot import AutopilotPanel
+from ardrone_gcs.ui.checklist import ChecklistPanel
+from ardrone_gcs.ui.events import EventPanel
+from ardrone_gcs.ui.map import MapPanel
+from ardrone_gcs.ui.panel import Panel
+from ardrone_gcs.ui.position import PositionPanel
+from ardrone_gcs.ui.screens import HelpScreen, LoadPlanScreen
+from ardrone_gcs.ui.status import StatusBar
+from ardrone_gcs.ui.tags import TagsPanel
+from ardrone_gcs.ui.telemetry import TelemetryPanel
+from ardrone_gcs.ui.waypoints import WaypointPanel
+
+MANUAL_STEP = 0.1          # each key press (or key repeat) adds this much to its axis
+MANUAL_MAX = 0.5           # a manual axis never goes beyond this fraction
+MANUAL_HOLD_S = 0.5        # presses further apart than this start again from one step
+
+
+class GcsApp(App[int]):
+    """Shows Snapshots of a Runtime ~10 times a second and turns keys into operator commands."""
+
+    CSS_PATH = "app.tcss"
+    TITLE = "ardrone-gcs"
+    BINDINGS = [
+        Binding("space", "emergency", "EMERGENCY", priority=True),
+        Binding("p", "autopilot", "autopilot"),
+        Binding("t", "takeoff", "take off"),
+        Binding("l", "land", "land"),
+        Binding("h", "hover", "hover"),
+        Binding("o", "load_plan", "plan"),
+        Binding("question_mark,f1", "help", "help"),
+        Binding("f", "flat_trim", "flat trim", show=False),
+        Binding("r", "reset_emergency", "reset emergency", show=False),
+        Binding("up", "manual('pitch', -1)", "forward", show=False),
+        Binding("down", "manual('pitch', 1)", "back", show=False),
+        Binding("left", "manual('roll', -1)", "left", show=False),
+        Binding("right", "manual('roll', 1)", "right", show=False),
+        Binding("w", "manual('gaz', 1)", "climb", show=False),
+        Binding("s", "manual('gaz', -1)", "descend", show=False),
+        Binding("a", "manual('yaw', -1)", "turn left", show=False),
+        Binding("d", "manual('yaw', 1)", "turn right", show=False),
+    ]
+
+    def __init__(self, runtime: Runtime, *, poll_s: float = 0.1,
+                 drive_lockstep: float | None = None) -> None:
+        """``drive_lockstep``: step a lockstep runtime by this many simulated seconds per real one."""
+        super().__init__()
+        self.runtime = runtime
+        self.poll_s = poll_s
+        self.drive_lockstep = drive_lockstep
+        self._axes: dict[str, tuple[float, float]] = {}
+        self.polls = 0
+
+    # -- composition and polling -----------------------------------------------------------
+    def compose(self) -> ComposeResult:
+        yield StatusBar(id="status")
+        with Horizontal(id="body"):
+            with Vertical(classes="column"):
+                yield TelemetryPanel(id="telemetry")
+                yield PositionPanel(id="position")
+            with Vertical(classes="column"):
+                yield AutopilotPanel(id="autopilot")
+                yield WaypointPanel(id="waypoints")
+                yield ChecklistPanel(id="checklist")
+            with Vertical(classes="column", id="map-column"):
+                yield MapPanel(id="map")
+                yield TagsPanel(id="tags")
+        yield EventPanel(id="events")
+        yield Footer(compact=True)
+
+    def on_mount(self) -> None:
+        self._adapt(self.size.width, self.size.height)
+        self.set_interval(self.poll_s, self.poll)
+        self.poll()
+
+    def on_resize(self, event: object) -> None:
+        self._adapt(self.size.width, self.size.height)
+
+    def _adapt(self, width: int, height: int) -> None:
+        screen = self.screen if isinstance(self.screen, Screen) else None
+        if screen is None:
+            return
+        screen.set_class(width >= 120, "-wide")
+        screen.set_class(height >= 40, "-tall")
+
+    def poll(self) -> None:
+        """Step (when driving a lockstep runtime), take a snapshot, redraw every panel."""
+        if self.drive_lockstep is not None:
+            self.runtime.step(self.drive_lockstep * self.poll_s)
+        self.refresh_panels()
+
+    def refresh_panels(self) -> None:
+        """Redraw every panel from a fresh snapshot (keys call this for an immediate effect)."""
+        snap = self.runtime.snapshot()
+        self.polls += 1
+        for panel in self.query(Panel):
+            panel.show(snap)
+
+    # -- operator actions ------------------------------------------------------------------
+    def action_emergency(self) -> None:
+        self.runtime.emergency()
+        self.refresh_panels()
+
+    def action_reset_emergency(self) -> None:
+        self.runtime.reset_emergency()
+        self.refresh_panels()
+
+    def action_autopilot(self) -> None:
+        if self.runtime.snapshot().autopilot.engaged:
+            self.runtime.stop_autopilot()
+        elif not self.runtime.start_autopilot():
+            failed = ", ".join(self.runtime.snapshot().failed_checks) or "no plan"
+            self.notify(f"autopilot not started: {failed}", severity="warning", timeout=4)
+        self.refresh_panels()
+
+    def action_takeoff(self) -> None:
+        self.runtime.takeoff()
+        self.refresh_panels()
+
+    def action_land(self) -> None:
+        self.runtime.land()
+        self.refresh_panels()
+
+    def action_hover(self) -> None:
+        self._axes.clear()
+        self.runtime.hover()
+        self.refresh_panels()
+
+    def action_flat_trim(self) -> None:
+        self.runtime.flat_trim()
+        self.refresh_panels()
+
+    def action_manual(self, axis: str, sign: int) -> None:
+        """Progressive manual flight: repeated presses grow the axis; the runtime's dead-man
+        falls back to hover when the presses stop."""
+        now = self.runtime.time_s()
+        value, last = self._axes.get(axis, (0.0, -1e9))
+        if now - last <= MANUAL_HOLD_S and value * sign > 0:
+            value = sign * min(MANUAL_MAX, abs(value) + MANUAL_STEP)
+        else:
+            value = sign * MANUAL_STEP
+        self._axes[axis] = (value, now)
+        self._axes = {k: v for k, v in self._axes.items() if now - v[1] <= MANUAL_HOLD_S}
+        motion = Motion(**{k: v for k, (v, _) in self._axes.items()})
+        self.runtime.manual(motion)
+        self.refresh_panels()
+
+    def action_help(self) -> None:
+        if not isinstance(self.screen, HelpScreen):
+            self.push_screen(HelpScreen())
+
+    def action_load_plan(self) -> None:
+        plan = self.runtime.snapshot().plan
+        self.push_screen(LoadPlanScreen(plan.path if plan is not None else ""), self._load_plan)
+
+    def _load_plan(self, path: Path | None) -> None:
+        if path is None:
+            return
+        if self.runtime.load_plan(path):
+            self.notify(f"plan loaded: {path}", timeout=3)
+        else:
+            self.notify(f"plan not loaded: {path} (see the events)", severity="error", timeout=5)
+        self.refresh_panels()
+
+    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        yield from super().get_system_commands(screen)
+        yield SystemCommand("EMERGENCY", "cut the motors now (key: space)", self.action_emergency)
+        yield SystemCommand("Autopilot on/off", "start (checklist permitting) or stop (key: p)",
+                            self.action_autopilot)
+        yield SystemCommand("Take off", "take off, autopilot off (key: t)", self.action_takeoff)
+        yield SystemCommand("Land", "land now, autopilot off (key: l)", self.action_land)
+        yield SystemCommand("Hover", "hold position, autopilot off (key: h)", self.action_hover)
+        yield SystemCommand("Flat trim", "calibrate level, on the ground (key: f)",
+                            self.action_flat_trim)
+        yield SystemCommand("Reset emergency", "leave the emergency state (key: r)",
+                            self.action_reset_emergency)
+        yield SystemCommand("Load plan", "load another flight plan (key: o)", self.action_load_plan)
+        yield SystemCommand("Keys", "the help page (key: ?)", self.action_help)
+
+
+def run_app(args: argparse.Namespace) -> int:
+    """``ardrone-gcs`` without a subcommand: build the runtime, run the TUI, stop everything."""
+    runtime = Runtime.from_args(args)
+    try:
+        runtime.start()
+        app = GcsApp(runtime)
+        app.run()
+        code = app.return_code or 0
+    finally:
+        runtime.close()
+    left = [t.name for t in threading.enumerate()
+            if t is not threading.main_thread() and t.is_alive() and not t.daemon]
+    if left:
+        print(f"ardrone-gcs: threads still running after close: {', '.join(left)}",
+              file=sys.stderr)
+        return code or 1
+    return code

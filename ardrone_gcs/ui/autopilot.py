@@ -1,0 +1,33 @@
+"""AutopilotPanel: the operator's switch, state-machine state, monitor, command, failsafes."""
+
+from __future__ import annotations
+
+from rich.text import Text
+
+from ardrone_gcs.runtime.snapshot import Snapshot
+from ardrone_gcs.ui.panel import Panel
+
+
+class AutopilotPanel(Panel):
+    """What the autopilot is doing, and whether the pilot is flying by hand."""
+
+    TITLE = "Autopilot"
+
+    def render_snapshot(self, snap: Snapshot) -> Text:
+        t = Text(no_wrap=True, overflow="crop")
+        ap = snap.autopilot
+        if ap.manual is not None:
+            t.append("MANUAL ", "bold black on yellow")
+        elif ap.engaged:
+            t.append(" ON ", "bold black on green")
+        else:
+            t.append(" OFF ", "bold white on grey37")
+        t.append(f" {ap.state}\n", "bold cyan")
+        t.append(f"{ap.monitor}\n", "")
+        t.append("cmd ", "dim")
+        t.append(f"{ap.command}\n")
+        if ap.failsafes:
+            t.append("FS " + ", ".join(ap.failsafes), "bold red")
+        else:
+            t.append("no failsafe", "dim")
+        return t

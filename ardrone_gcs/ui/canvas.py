@@ -1,0 +1,117 @@
+"""Canvas: a braille-dot drawing surface with glyph overlays, rendered to Rich Text (pure)."""
+
+from __future__ import annotations
+
+import math
+
+from rich.text import Text
+
+#: bit of each braille dot, indexed [row][column] within a 2x4 cell (Unicode U+2800 layout)
+_DOT_BITS = ((0x01, 0x08), (0x02, 0x10), (0x04, 0x20), (0x40, 0x80))
+_ARROWS = "↑↗→↘↓↙←↖"
+
+
+def heading_arrow(yaw_deg: float) -> str:
+    """An arrow for a heading (0 = +Y up the page, clockwise positive)."""
+    return _ARROWS[int(round((yaw_deg % 360.0) / 45.0)) % 8]
+
+
+class Canvas:
+    """``width`` x ``height`` character cells showing a world rectangle with square dots.
+
+    Each cell has 2x4 dots in layers (later layers win the colour) and may carry a glyph that
+    replaces the dots. World: x right, y up; mm.
+    """
+
+    def __init__(self, width: int, height: int,
+                 bounds: tuple[float, float, float, float]) -> None:
+        self.width = max(1, width)
+        self.height = max(1, height)
+        x0, y0, x1, y1 = bounds
+        dots_w, dots_h = 2 * self.width, 4 * self.height
+        span_x = max(x1 - x0, 1.0)
+        span_y = max(y1 - y0, 1.0)
+        self.scale = min((dots_w - 1) / span_x, (dots_h - 1) / span_y)   # dots per mm
+        # centre the world rectangle in the dot grid
+        self.ox = x0 - ((dots_w - 1) / self.scale - span_x) / 2.0
+        self.oy = y0 - ((dots_h - 1) / self.scale - span_y) / 2.0
+        self._dots: dict[tuple[int, int], tuple[int, str]] = {}
+        self._glyphs: dict[tuple[int, int], tuple[str, str]] = {}
+
+    def to_dot(self, x: float, y: float) -> tuple[int, int]:
+        """World (x, y) in mm -> dot (column, row), row 0 at the top."""
+        col = int(round((x - self.ox) * self.scale))
+        row = int(round((4 * self.height - 1) - (y - self.oy) * self.scale))
+        return col, row
+
+    def to_cell(self, x: float, y: float) -> tuple[int, int]:
+        """World (x, y) -> character cell (column, row)."""
+        col, row = self.to_dot(x, y)
+        return col // 2, row // 4
+
+    def dot(self, x: float, y: float, style: str) -> None:
+        """Set the dot nearest the world point (ignored outside the canvas)."""
+        col, row = self.to_dot(x, y)
+        self._set(col, row, style)
+
+    def _set(self, col: int, row: int, style: str) -> None:
+        if not (0 <= col < 2 * self.width and 0 <= row < 4 * self.height):
+            return
+        key = (col // 2, row // 4)
+        bits, _ = self._dots.get(key, (0, style))
+        self._dots[key] = (bits | _DOT_BITS[row % 4][col % 2], style)
+
+    def line(self, a: tuple[float, float], b: tuple[float, float], style: str) -> None:
+        """A dotted straight line between two world points."""
+        c0, r0 = self.to_dot(*a)
+        c1, r1 = self.to_dot(*b)
+        n = max(abs(c1 - c0), abs(r1 - r0), 1)
+        for i in range(n + 1):
+            self._set(round(c0 + (c1 - c0) * i / n), round(r0 + (r1 - r0) * i / n), style)
+
+    def polyline(self, points: list[tuple[float, float]] | tuple[tuple[float, float], ...],
+                 style: str) -> None:
+        """Consecutive points joined by lines."""
+        for a, b in zip(points, points[1:]):
+            self.line(a, b, style)
+        if len(points) == 1:
+            self.dot(*points[0], style)
+
+    def glyph(self, x: float, y: float, char: str, style: str) -> None:
+        """Put one character at the cell of a world point (replaces the dots there)."""
+        col, row = self.to_cell(x, y)
+        if 0 <= col < self.width and 0 <= row < self.height:
+            self._glyphs[(col, row)] = (char[:1], style)
+
+    def render(self) -> Text:
+        """The canvas as Rich Text, ``height`` lines of ``width`` cells."""
+        text = Text(no_wrap=True, overflow="crop")
+        for row in range(self.height):
+            for col in range(self.width):
+                if (col, row) in self._glyphs:
+                    char, style = self._glyphs[(col, row)]
+                    text.append(char, style)
+                elif (col, row) in self._dots:
+                    bits, style = self._dots[(col, row)]
+                    text.append(chr(0x2800 + bits), style)
+                else:
+                    text.append(" ")
+            if row < self.height - 1:
+                text.append("\n")
+        return text
+
+
+def bounds_of(points: list[tuple[float, float]], margin: float = 300.0,
+              minimum: float = 1000.0) -> tuple[float, float, float, float]:
+    """A world rectangle around ``points`` with a margin (at least ``minimum`` mm wide)."""
+    if not points:
+        return (-minimum / 2, -minimum / 2, minimum / 2, minimum / 2)
+    xs = [p[0] for p in points if math.isfinite(p[0])]
+    ys = [p[1] for p in points if math.isfinite(p[1])]
+    if not xs or not ys:
+        return (-minimum / 2, -minimum / 2, minimum / 2, minimum / 2)
+    x0, x1, y0, y1 = min(xs), max(xs), min(ys), max(ys)
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    half_w = max((x1 - x0) / 2 + margin, minimum / 2)
+    half_h = max((y1 - y0) / 2 + margin, minimum / 2)
+    return (cx - half_w, cy - half_h, cx + half_w, cy + half_h)

@@ -1,0 +1,42 @@
+"""MapPanel: a live top-down map of the tag table, the plan, the estimate and its trail."""
+
+from __future__ import annotations
+
+from rich.text import Text
+
+from ardrone_gcs.runtime.snapshot import Snapshot
+from ardrone_gcs.ui.canvas import Canvas, bounds_of, heading_arrow
+from ardrone_gcs.ui.panel import Panel
+
+
+class MapPanel(Panel):
+    """Braille dots for lines and trail; glyphs for tags (·), waypoints (digits), the drone (arrow)."""
+
+    TITLE = "Map"
+
+    def render_snapshot(self, snap: Snapshot) -> Text:
+        points: list[tuple[float, float]] = []
+        if snap.table is not None:
+            points += [(x, y) for _, x, y in snap.table.tags]
+        if snap.plan is not None:
+            points += [(w.x, w.y) for w in snap.plan.waypoints]
+        if not points and snap.current is not None:
+            points.append((snap.current.x, snap.current.y))
+        canvas = Canvas(self.inner_width, self.inner_height, bounds_of(points))
+        if snap.plan is not None:
+            canvas.polyline([(w.x, w.y) for w in snap.plan.waypoints], "grey50")
+        if snap.trail:
+            canvas.polyline(list(snap.trail), "cyan")
+        if snap.table is not None:
+            for _, x, y in snap.table.tags:
+                canvas.glyph(x, y, "·", "grey62")
+        if snap.plan is not None:
+            for w in snap.plan.waypoints:
+                style = {"reached": "green", "current": "bold black on cyan",
+                         "next": "bold cyan"}.get(w.status, "white")
+                canvas.glyph(w.x, w.y, str((w.index + 1) % 10), style)
+        c = snap.current
+        if c is not None:
+            canvas.glyph(c.x, c.y, heading_arrow(c.yaw_deg), "bold yellow")
+        text = canvas.render()
+        return text

@@ -1,0 +1,54 @@
+"""Panel: the base of every snapshot widget (a Static that redraws only when its text changes)."""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual.widgets import Static
+
+from ardrone_gcs.runtime.snapshot import Snapshot
+
+
+class Panel(Static):
+    """A bordered box showing one part of a Snapshot; subclasses implement ``render_snapshot``."""
+
+    TITLE = ""
+
+    def __init__(self, *, id: str | None = None) -> None:
+        super().__init__("", id=id, classes="panel")
+        self.border_title = self.TITLE
+        self._last: str | None = None
+        self.snapshot: Snapshot | None = None
+
+    def show(self, snap: Snapshot) -> None:
+        """Redraw from ``snap`` (no-op when nothing visible changed)."""
+        self.snapshot = snap
+        text = self.render_snapshot(snap)
+        key = text.plain + "|" + repr(text.spans)
+        if key != self._last:
+            self._last = key
+            self.update(text)
+
+    def on_resize(self) -> None:
+        if self.snapshot is not None:
+            self._last = None
+            self.show(self.snapshot)
+
+    def render_snapshot(self, snap: Snapshot) -> Text:
+        raise NotImplementedError
+
+    @property
+    def inner_width(self) -> int:
+        """Columns available for content (at least 10 before the first layout)."""
+        return max(10, self.content_size.width or 24)
+
+    @property
+    def inner_height(self) -> int:
+        """Rows available for content (at least 3 before the first layout)."""
+        return max(3, self.content_size.height or 6)
+
+
+def fmt(value: float | None, spec: str = ".0f", none: str = "-") -> str:
+    """A number formatted with ``spec``, or ``none`` for None / NaN / infinity."""
+    if value is None or value != value or value in (float("inf"), float("-inf")):
+        return none
+    return format(value, spec)

@@ -1,0 +1,62 @@
+"""Modal screens: the help page and the load-another-plan prompt."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Input, Static
+
+HELP = """\
+[b]ardrone-gcs[/b]: keys (also in the command palette, ctrl+p)
+
+  [b reverse] space [/]  EMERGENCY: cut the motors (always active)
+  [b]r[/]      reset the emergency state (on the ground)
+  [b]p[/]      autopilot on / off (on: only when the pre-flight checklist holds)
+  [b]t[/]      take off          [b]l[/]  land          [b]h[/]  hover
+  [b]f[/]      flat trim (on the ground, level)
+  [b]↑ ↓ ← →[/]  fly by hand: forward, back, left, right
+  [b]w s[/]    climb / descend   [b]a d[/]  turn left / right
+           hold the key: the command grows; release: the drone hovers (dead-man)
+  [b]o[/]      load another flight plan
+  [b]?[/] [b]F1[/]   this help         [b]ctrl+q[/]  quit
+
+Any manual key or take-off/land/hover switches the autopilot off at once.
+Press escape to close."""
+
+
+class HelpScreen(ModalScreen[None]):
+    """The keys and what they do."""
+
+    BINDINGS = [Binding("escape,q,question_mark,f1", "dismiss", "close")]
+
+    def compose(self) -> ComposeResult:
+        yield Static(HELP, id="help-text")
+
+    def action_dismiss(self) -> None:        # type: ignore[override]
+        self.dismiss(None)
+
+
+class LoadPlanScreen(ModalScreen[Path | None]):
+    """Asks for a plan file; returns its path, or None when cancelled."""
+
+    BINDINGS = [Binding("escape", "cancel", "cancel")]
+
+    def __init__(self, initial: str = "") -> None:
+        super().__init__()
+        self._initial = initial
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="load-box"):
+            yield Static("Flight plan file (enter to load, escape to cancel):")
+            yield Input(value=self._initial, placeholder="plans/square.yaml", id="plan-input")
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        value = event.value.strip()
+        self.dismiss(Path(value) if value else None)
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)
