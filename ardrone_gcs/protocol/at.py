@@ -199,6 +199,8 @@ SIGNATURES: dict[str, str] = {
     "CONFIG_IDS": "sss", "CTRL": "ii", "COMWDG": "", "LED": "ifi", "ANIM": "ii", "ZAP": "i",
     "PMODE": "i", "MISC": "iiii", "CALIB": "i",
 }
+#: trailing arguments a client may leave out, filled in with these texts (AT*CTRL=seq,mode)
+DEFAULTS: dict[str, tuple[str, ...]] = {"CTRL": ("0",)}
 
 
 @dataclass(frozen=True, slots=True)
@@ -292,6 +294,9 @@ def _decode_one(text: str) -> ATCommand | str:
         parts.pop()
     seq_text, args = parts[0], parts[1:]
     signature = SIGNATURES[name]
+    missing = len(signature) - len(args)
+    if 0 < missing <= len(DEFAULTS.get(name, ())):
+        args += list(DEFAULTS[name][-missing:])
     if not _is_int(seq_text, 0, _SEQ_MAX) or len(args) != len(signature):
         return "malformed"
     if not all(_valid(a, k) for a, k in zip(args, signature)):

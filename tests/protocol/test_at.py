@@ -104,6 +104,13 @@ def test_decode_accepts_cr_lf_and_trailing_commas():
     assert (batch.unknown, batch.malformed) == (0, 0)
 
 
+def test_decode_ctrl_without_its_argument():
+    """AT*CTRL=seq,mode (argument left out, as some clients send it) reads as argument 0."""
+    (c,) = at.decode_datagram(b"AT*CTRL=4,5\r").commands
+    assert (c.name, c.int_arg(0), c.int_arg(1)) == ("CTRL", 5, 0)
+    assert at.decode_datagram(b"AT*CTRL=4\r").malformed == 1
+
+
 def test_decode_ref_with_or_without_constant_bits():
     """REF is read from bits 8 and 9 alone: 512 means take-off, 256 emergency, 0 land."""
     batch = at.decode_datagram(b"AT*REF=1,512\rAT*REF=2,256\rAT*REF=3,0\rAT*REF=4,290717696\r")
