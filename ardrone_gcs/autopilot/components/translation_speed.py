@@ -1,0 +1,128 @@
+"""Translation Speed: the seed's acceleration limiter (figures 5.2, 5.3) and the tilt it needs.
+
+Per drone axis (forward, right), with ``d`` the distance to the current destination along the
+axis and ``v`` the drone's velocity along it:
+
+* figure 5.2 (``seed_acceleration``): ``base = a_max * sign(d) * min(1, |d| / nearDistance)``,
+  ``decrement = a_max * v / v_max``, ``a = base - decrement``. The seed writes
+  ``if (distance < nearDistance)``; we read it as ``|d|`` (a destination behind is as near as
+  one ahead), otherwise a far destination behind would ask an unbounded acceleration.
+* figure 5.3 (``seed_stop_acceleration``), used in Normal_Rotation: ``a = -v / v_max * a_max``.
+* the profile limiter (``profile_acceleration``, the default, "then better"): the velocity the
+  drone should have at distance ``d`` so that it can still stop at ``0.8 a_max`` (capped by
+  ``v_max`` and by ``gain * |d|`` at the very end), reached with a first-order velocity loop;
+  the result is bounded by ``a_max``, and by ``2 a_max`` only when it opposes the current
+  velocity (the seed: "accelerations above the max value are only permitted to stop the
+  drone").
+
+From acceleration to tilt command: a drag-free body tilted by theta accelerates at
+``g * tan(theta)`` (``drag_free_tilt_deg``). The AR.Drone does not: its velocity follows the tilt
+with a lag, ``dv/dt = (K * cmd - v) / tau`` (K = steady-state speed at full command, tau the
+horizontal lag), so a zero tilt already decelerates it at ``v / tau``. We therefore use the
+first-order model: to get ``a`` at velocity ``v``, command ``cmd = (v + tau * a) / K``
+(``tilt_command``), clipped to ``max_tilt_cmd``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ardrone_gcs.autopilot.config import AutopilotConfig
+from ardrone_gcs.autopilot.datatypes import CommandType, NavigationCommand, TranslationCommand, Velocity
+from ardrone_gcs.autopilot.diaspec.runtime import Context, Discover
+
+G_MM_S2 = 9806.65
+
+
+def seed_acceleration(distance: float, velocity: float, cfg: AutopilotConfig) -> float:
+    """Figure 5.2 for one axis (mm, mm/s -> mm/s^2)."""
+    base = math.copysign(cfg.max_acceleration, distance) if distance else 0.0
+    if abs(distance) < cfg.near_distance_mm:
+        base = cfg.max_acceleration * (distance / cfg.near_distance_mm)
+    decrement = cfg.max_acceleration * (velocity / cfg.max_velocity)
+    return base - decrement
+
+
+def seed_stop_acceleration(velocity: float, cfg: AutopilotConfig) -> float:
+    """Figure 5.3 for one axis: always against the velocity."""
+    return (-velocity / cfg.max_velocity) * cfg.max_acceleration
+
+
+def bound_acceleration(a: float, velocity: float, cfg: AutopilotConfig) -> float:
+    """``a_max``, or ``2 a_max`` when braking (``a`` opposes ``velocity``)."""
+    limit = cfg.max_acceleration * (2.0 if a * velocity < 0 else 1.0)
+    return max(-limit, min(limit, a))
+
+
+def profile_speed(distance: float, cfg: AutopilotConfig) -> float:
+    """The signed velocity wanted at ``distance`` from the destination along one axis."""
+    d = abs(distance)
+    speed = min(cfg.max_velocity, math.sqrt(2.0 * 0.8 * cfg.max_acceleration * d), cfg.profile_gain * d)
+    return math.copysign(speed, distance) if d else 0.0
+
+
+def profile_acceleration(distance: float, velocity: float, cfg: AutopilotConfig) -> float:
+    """The profile limiter for one axis."""
+    a = (profile_speed(distance, cfg) - velocity) / cfg.velocity_tau_s
+    return bound_acceleration(a, velocity, cfg)
+
+
+def profile_stop_acceleration(velocity: float, cfg: AutopilotConfig) -> float:
+    """The profile limiter's brake: velocity to zero, bounded like any braking."""
+    return bound_acceleration(-velocity / cfg.velocity_tau_s, velocity, cfg)
+
+
+def tilt_command(acceleration: float, velocity: float, cfg: AutopilotConfig) -> float:
+    """Tilt command fraction giving ``acceleration`` at ``velocity`` under the first-order model."""
+    cmd = (velocity + cfg.horizontal_tau_s * acceleration) / cfg.speed_per_tilt_mm_s
+    return max(-cfg.max_tilt_cmd, min(cfg.max_tilt_cmd, cmd))
+
+
+def drag_free_tilt_deg(acceleration: float) -> float:
+    """The tilt (deg) at which a drag-free body accelerates at ``acceleration``: atan(a / g)."""
+    return math.degrees(math.atan(acceleration / G_MM_S2))
+
+
+def body_velocity(vel: Velocity, psi_deg: float) -> tuple[float, float]:
+    """World velocity -> (forward, right) in the drone frame (psi clockwise from +Y)."""
+    s, c = math.sin(math.radians(psi_deg)), math.cos(math.radians(psi_deg))
+    return vel.vx * s + vel.vy * c, vel.vx * c - vel.vy * s
+
+
+def translation(cmd: NavigationCommand, vel: Velocity, psi_deg: float,
+                cfg: AutopilotConfig) -> TranslationCommand:
+    """Accelerations and tilt commands for one navigation command."""
+    if cmd.type is CommandType.HOVER:
+        return TranslationCommand(type=cmd.type, tick=cmd.tick)
+    v_fwd, v_right = body_velocity(vel, psi_deg)
+    seed = cfg.limiter == "seed"
+    if cmd.brake or cmd.type is CommandType.ROTATE:
+        stop = seed_stop_acceleration if seed else profile_stop_acceleration
+        a_fwd, a_right = stop(v_fwd, cfg), stop(v_right, cfg)
+    else:
+        limit = seed_acceleration if seed else profile_acceleration
+        a_fwd, a_right = limit(cmd.forward, v_fwd, cfg), limit(cmd.right, v_right, cfg)
+    climb = max(-cfg.max_gaz, min(cfg.max_gaz, cfg.vertical_gain * cmd.vertical / cfg.control_vz_mm_s))
+    return TranslationCommand(
+        type=cmd.type,
+        roll=tilt_command(a_right, v_right, cfg),           # + = bank right
+        pitch=-tilt_command(a_fwd, v_fwd, cfg),             # - = nose down = forward
+        gaz=climb,
+        forward_acc=a_fwd,
+        right_acc=a_right,
+        tick=cmd.tick,
+    )
+
+
+class TranslationSpeed(Context):
+    """Activated by the state machine's command; pulls the velocity and the heading."""
+
+    spec_name = "TranslationSpeed"
+
+    def __init__(self, cfg: AutopilotConfig) -> None:
+        self.cfg = cfg
+
+    def on_command(self, cmd: NavigationCommand, discover: Discover) -> TranslationCommand:
+        vel = discover.source("velXYZ", "Drone")
+        psi = discover.source("psi", "Drone")
+        return translation(cmd, vel, psi, self.cfg)

@@ -1,0 +1,58 @@
+"""The autopilot's constants: the seed's thresholds and limits, the failsafe timers, the drone model."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+
+@dataclass(frozen=True)
+class AutopilotConfig:
+    """Every number the autopilot uses (mm, mm/s, mm/s^2, degrees, seconds).
+
+    The defaults are the seed's values where the seed gives one (chapter 5): 30 deg heading
+    threshold (E1), 0.5 m near distance (E3 and the limiter's ``nearDistance``), 300 mm/s^2 and
+    700 mm/s (figure 5.2). Two thresholds are tighter than the seed's so that the issue's
+    100 mm landing criterion holds: ``final_mm`` (the seed's E7 range is 250 mm, see ``seed()``)
+    and the profile limiter (``limiter="profile"``; ``"seed"`` runs figure 5.2 verbatim).
+    """
+
+    # state machine (seed 5.1.1)
+    heading_threshold_deg: float = 30.0      # E1: |angleDifference| > 30 deg
+    aligned_deg: float = 6.0                 # E2/E4: "angleDifference == 0" within this
+    near_mm: float = 500.0                   # isNearDestination (E1, E3)
+    final_mm: float = 60.0                   # isInDestinationRange (E7); the seed says 250
+    low_velocity_mm_s: float = 60.0          # lowVelocity (E7); the seed gives no number
+    # acceleration limiter (seed 5.1.2, figures 5.2 and 5.3)
+    max_acceleration: float = 300.0          # mm/s^2
+    max_velocity: float = 700.0              # mm/s
+    near_distance_mm: float = 500.0          # limiter's nearDistance
+    limiter: str = "profile"                 # "seed" (figure 5.2 verbatim) or "profile"
+    profile_gain: float = 1.0                # 1/s: profile's velocity-to-distance slope at the end
+    velocity_tau_s: float = 0.45             # s: profile's velocity error -> acceleration
+    # conversion from an acceleration to a tilt command (first-order horizontal model)
+    horizontal_tau_s: float = 1.7            # s: velocity lag behind the tilt
+    speed_per_tilt_mm_s: float = 2500.0      # mm/s: steady-state speed at full tilt (cmd 1.0)
+    max_tilt_cmd: float = 0.6                # |roll|, |pitch| command bound
+    # rotation
+    yaw_gain: float = 2.5                    # 1/s: yaw rate = gain * heading error
+    max_yaw_rate_deg_s: float = 80.0         # deg/s
+    control_yaw_deg_s: float = 100.0         # deg/s at yaw command 1.0 (firmware default)
+    # vertical
+    vertical_gain: float = 1.0               # 1/s: climb rate = gain * height error
+    control_vz_mm_s: float = 700.0           # mm/s at gaz 1.0 (firmware default)
+    max_gaz: float = 0.5
+    # monitor
+    battery_low_pct: int = 20                # Status Verifier: below this, land / no take-off
+    retry_s: float = 2.0                     # resend take-off / land when not confirmed
+    # failsafes
+    no_fix_land_s: float = 8.0               # no tag fix yet after take-off: land after this
+    fix_stale_s: float = 4.0                 # fix older than this: hover until a tag is seen
+    fix_fresh_s: float = 0.5                 # ...and resume once a fix is this recent
+    stale_land_s: float = 30.0               # still stale after hovering this long: land
+    link_land_s: float = 2.0                 # navdata lost this long: land
+    geofence_margin_mm: float = 500.0        # outside the tag table's area by more: hover, land
+    geofence_land_s: float = 1.0             # hover this long outside the fence, then land
+
+    def seed(self) -> "AutopilotConfig":
+        """The seed's own numbers: E7 at 250 mm and figure 5.2's limiter verbatim."""
+        return replace(self, final_mm=250.0, limiter="seed", low_velocity_mm_s=100.0)

@@ -1,0 +1,288 @@
+"""The DiaSpec runtime: wires implementations to a checked Spec and dispatches published values.
+
+Devices publish sources (``Device.publish``); each publication activates the subscribed
+contracts, whose callbacks get the value and a ``Discover`` object that reaches only what the
+contract's ``get`` and ``do`` clauses name. Dispatch is synchronous and deterministic: pending
+publications are processed by the publisher's rank in the ``when provided`` graph (devices 0,
+a context one more than its deepest input), then in publication order; subscribers of one
+value run in declaration order. Time is an argument: ``Application.cycle(now)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import heapq
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any, ClassVar
+
+from ardrone_gcs.autopilot.diaspec.checker import check, check_implementation, provided_edges
+from ardrone_gcs.autopilot.diaspec.model import (
+    Contract, ContractError, Input, Spec, TypeRef, callback_name, snake,
+)
+
+
+class Device:
+    """Base of a device implementation; ``spec_name`` names its ``device`` declaration."""
+
+    spec_name: ClassVar[str] = ""
+
+    def __init__(self) -> None:
+        self._app: Application | None = None
+        self._values: dict[str, Any] = {}
+
+    def publish(self, source: str, value: Any) -> None:
+        """Push a value of one of this device's sources to its subscribers."""
+        if self._app is None:
+            raise ContractError(f"{self.spec_name} is not attached to an application")
+        self._app.publish_source(self, source, value)
+
+    def get(self, source: str) -> Any:
+        """Answer a pull of ``source`` (default: the last published value)."""
+        if source not in self._values:
+            raise ContractError(f"{self.spec_name}.{source} was pulled before any value was published")
+        return self._values[source]
+
+
+class Component:
+    """Base of contexts and controllers; ``spec_name`` names the declaration it implements."""
+
+    spec_name: ClassVar[str] = ""
+    last_value: Any = None
+
+
+class Context(Component):
+    """A context: callbacks ``on_<input>`` return the value to publish (or None)."""
+
+
+class Controller(Component):
+    """A controller: callbacks ``on_<context>`` act on devices through ``discover.action``."""
+
+
+class ActionProxy:
+    """The methods of one action interface on one device, and nothing else."""
+
+    def __init__(self, device: Device, methods: set[str], label: str) -> None:
+        self._device = device
+        self._methods = methods
+        self._label = label
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_") or name not in self._methods:
+            raise ContractError(f"{self._label} has no method {name!r}")
+        return getattr(self._device, name)
+
+
+class Discover:
+    """What one activation may reach: the inputs of its ``get`` clause and its ``do`` actions."""
+
+    def __init__(self, app: "Application", owner: Component, contract: Contract, now: float) -> None:
+        self._app = app
+        self._owner = owner
+        self._contract = contract
+        self.now = now
+
+    def _allowed(self, key: tuple[str, str | None]) -> Input:
+        for inp in self._contract.gets:
+            if inp.key == key:
+                self._app.reads.add((self._owner.spec_name, id(self._contract), key))
+                return inp
+        what = f"{key[0]} from {key[1]}" if key[1] else key[0]
+        raise ContractError(f"{self._owner.spec_name}: the contract at {self._contract.loc} does not "
+                            f"declare 'get {what}'")
+
+    def source(self, source: str, device: str) -> Any:
+        """The current value of a device source named in the contract's ``get``."""
+        self._allowed((source, device))
+        return self._app.device(device).get(source)
+
+    def context(self, name: str) -> Any:
+        """Pull a context named in the contract's ``get`` (its ``when required`` contract)."""
+        self._allowed((name, None))
+        return self._app.pull(name, self.now)
+
+    def action(self, action: str, device: str) -> ActionProxy:
+        """The device's action interface, when the contract's ``do`` names it."""
+        for a, d in self._contract.actions:
+            if a.name == action and d.name == device:
+                methods = {snake(m.name) for m in self._app.spec.actions[action].methods}
+                return ActionProxy(self._app.device(device), methods, f"{action} on {device}")
+        raise ContractError(f"{self._owner.spec_name}: the contract at {self._contract.loc} does not "
+                            f"declare 'do {action} on {device}'")
+
+
+class Application:
+    """A checked spec with its implementations, ready to dispatch."""
+
+    def __init__(self, spec: Spec, devices: list[Device], components: list[Component]) -> None:
+        result = check(spec)
+        impls: dict[str, object] = {d.spec_name: d for d in devices}
+        impls.update({c.spec_name: c for c in components})
+        more = check_implementation(spec, impls)
+        result.errors.extend(more.errors)
+        result.raise_errors()
+        self.spec = spec
+        self.warnings = result.warnings
+        self._devices = {d.spec_name: d for d in devices}
+        self._components = {c.spec_name: c for c in components}
+        for d in devices:
+            d._app = self
+        self._subs: dict[tuple[str, str | None], list[tuple[Component, Contract]]] = {}
+        for decl in list(spec.contexts.values()) + list(spec.controllers.values()):
+            for c in decl.contracts:
+                if c.input is not None:
+                    self._subs.setdefault(c.input.key, []).append((self._components[decl.name], c))
+        self.rank = _ranks(spec)
+        self.reads: set[tuple[str, int, tuple[str, str | None]]] = set()
+        self._queue: list[tuple[int, int, tuple[str, str | None], Any]] = []
+        self._seq = 0
+        self._depth = 0
+        self._now = 0.0
+        self._due: dict[int, float] = {}
+        self.activations = 0
+
+    def device(self, name: str) -> Device:
+        return self._devices[name]
+
+    @contextmanager
+    def cycle(self, now: float) -> Iterator[None]:
+        """Publications inside the block are dispatched together, at time ``now``, on exit."""
+        self._now = now
+        self._depth += 1
+        try:
+            yield
+        finally:
+            self._depth -= 1
+        if self._depth == 0:
+            self._drain()
+
+    def publish_source(self, device: Device, source: str, value: Any) -> None:
+        sources = self.spec.device_sources(device.spec_name)
+        if source not in sources:
+            raise ContractError(f"device {device.spec_name} has no source {source!r}")
+        check_value(self.spec, sources[source].type, value, f"{device.spec_name}.{source}")
+        device._values[source] = value
+        self._push(0, (source, device.spec_name), value)
+
+    def _push(self, rank: int, key: tuple[str, str | None], value: Any) -> None:
+        self._seq += 1
+        heapq.heappush(self._queue, (rank, self._seq, key, value))
+        if self._depth == 0:
+            self._drain()
+
+    def _drain(self) -> None:
+        self._depth += 1
+        try:
+            while self._queue:
+                _, _, key, value = heapq.heappop(self._queue)
+                for component, contract in self._subs.get(key, ()):
+                    self._activate(component, contract, value)
+        finally:
+            self._depth -= 1
+
+    def _activate(self, component: Component, contract: Contract, value: Any) -> None:
+        self.activations += 1
+        discover = Discover(self, component, contract, self._now)
+        result = getattr(component, callback_name(contract))(value, discover)
+        if isinstance(component, Controller) or contract.publish == "no":
+            if result is not None:
+                raise ContractError(f"{component.spec_name}.{callback_name(contract)} returned a value "
+                                    "but its contract publishes nothing")
+            return
+        if result is None:
+            if contract.publish == "always":
+                raise ContractError(f"{component.spec_name}.{callback_name(contract)} returned None "
+                                    "but its contract says 'always publish'")
+            return
+        decl = self.spec.contexts[component.spec_name]
+        check_value(self.spec, decl.type, result, component.spec_name)
+        component.last_value = result
+        self._push(self.rank[component.spec_name], (component.spec_name, None), result)
+
+    def pull(self, name: str, now: float) -> Any:
+        """A context's value on demand, from its ``when required`` contract."""
+        decl = self.spec.contexts[name]
+        component = self._components[name]
+        contract = next(c for c in decl.contracts if c.kind == "required")
+        value = component.get_value(Discover(self, component, contract, now))  # type: ignore[attr-defined]
+        check_value(self.spec, decl.type, value, name)
+        return value
+
+    def tick(self, now: float) -> None:
+        """Run the ``when periodic`` contracts that are due at ``now``."""
+        with self.cycle(now):
+            for decl in self.spec.contexts.values():
+                for c in decl.contracts:
+                    if c.kind != "periodic" or c.input is None or c.period_s is None:
+                        continue
+                    if now >= self._due.get(id(c), now):
+                        self._due[id(c)] = now + c.period_s
+                        value = self.device(c.input.device or "").get(c.input.name)
+                        self._activate(self._components[decl.name], c, value)
+
+    def unused_inputs(self) -> list[str]:
+        """Declared ``get`` inputs that no activation has read so far."""
+        out = []
+        for decl in list(self.spec.contexts.values()) + list(self.spec.controllers.values()):
+            for c in decl.contracts:
+                for g in c.gets:
+                    if (decl.name, id(c), g.key) not in self.reads:
+                        out.append(f"{g.loc}: {decl.name} never read 'get {g}'")
+        return out
+
+
+def _ranks(spec: Spec) -> dict[str, int]:
+    edges = provided_edges(spec)
+    rank = {n: 1 for n in edges}
+    changed = True
+    for _ in range(len(edges) + 1):
+        if not changed:
+            break
+        changed = False
+        for n, outs in edges.items():
+            for m in outs:
+                if rank[m] < rank[n] + 1:
+                    rank[m] = rank[n] + 1
+                    changed = True
+    return rank
+
+
+def check_value(spec: Spec, t: TypeRef, value: Any, where: str) -> None:
+    """Raise ContractError unless ``value`` has the declared type (structurally)."""
+    if t.is_list:
+        if not isinstance(value, (list, tuple)):
+            raise ContractError(f"{where}: expected a list of {t.name}, got {type(value).__name__}")
+        for i, item in enumerate(value):
+            check_value(spec, TypeRef(t.name, False, t.loc), item, f"{where}[{i}]")
+        return
+    ok: bool
+    if t.name == "Integer":
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif t.name == "Float":
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    elif t.name == "Boolean":
+        ok = isinstance(value, bool)
+    elif t.name == "String":
+        ok = isinstance(value, str)
+    elif t.name == "Binary":
+        ok = isinstance(value, (bytes, bytearray))
+    elif t.name in spec.enumerations:
+        ok = isinstance(value, enum.Enum) and value.name in spec.enumerations[t.name].literals
+    elif t.name in spec.structures:
+        fields = spec.structures[t.name].fields
+        if dataclasses.is_dataclass(value):
+            names = {f.name for f in dataclasses.fields(value)}
+            expected = {snake(f.name) for f in fields}
+            if names != expected:
+                raise ContractError(f"{where}: {type(value).__name__} has fields {sorted(names)}, "
+                                    f"structure {t.name} has {sorted(expected)}")
+        for f in fields:
+            if not hasattr(value, snake(f.name)):
+                raise ContractError(f"{where}: {type(value).__name__} lacks field {snake(f.name)}")
+            check_value(spec, f.type, getattr(value, snake(f.name)), f"{where}.{snake(f.name)}")
+        return
+    else:
+        raise ContractError(f"{where}: unknown type {t.name}")
+    if not ok:
+        raise ContractError(f"{where}: expected {t}, got {type(value).__name__} {value!r}")
