@@ -20,6 +20,7 @@ class ChecklistInput:
     plan_detail: str
     table_ok: bool
     table_detail: str
+    airborne: bool = False
 
 
 def evaluate(inp: ChecklistInput, *, battery_floor: int, silence_s: float,
@@ -38,11 +39,16 @@ def evaluate(inp: ChecklistInput, *, battery_floor: int, silence_s: float,
                                "EMERGENCY bit set" if inp.emergency else "clear"))
     items.append(_flow("navdata flowing", inp.navdata_age_s, silence_s))
     items.append(_flow("video flowing", inp.picture_age_s, video_silence_s))
-    if inp.tag_age_s is None:
+    recent = inp.tag_age_s is not None and inp.tag_age_s <= tag_recent_s
+    if recent:
+        items.append(CheckItem("tag in view", True, f"last seen {inp.tag_age_s:.1f} s ago"))
+    elif not inp.airborne:
+        # landed, the bottom camera is a few cm above the floor: no tag can fit in its view
+        items.append(CheckItem("tag in view", True, "on the ground: checked once airborne"))
+    elif inp.tag_age_s is None:
         items.append(CheckItem("tag in view", False, "no tag seen yet"))
     else:
-        ok = inp.tag_age_s <= tag_recent_s
-        items.append(CheckItem("tag in view", ok, f"last seen {inp.tag_age_s:.1f} s ago"))
+        items.append(CheckItem("tag in view", False, f"last seen {inp.tag_age_s:.1f} s ago"))
     items.append(CheckItem("plan valid", inp.plan_ok, inp.plan_detail))
     items.append(CheckItem("table valid", inp.table_ok, inp.table_detail))
     return tuple(items)

@@ -16,8 +16,8 @@ from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.parts import PartsFactory, autopilot_status, autopilot_switch
 from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, decode
 from ardrone_gcs.runtime.snapshot import AutopilotView, SightingView, Snapshot
-from ardrone_gcs.runtime.views import (command_text, link_view, navdata_view, plan_view,
-                                       table_view)
+from ardrone_gcs.runtime.views import (command_text, control_name, is_airborne, link_view,
+                                       navdata_view, plan_view, table_view)
 
 
 class Runtime:
@@ -319,7 +319,8 @@ class Runtime:
                                          if p.plan is not None else "none"),
             table_ok=p.table is not None and p.table_error is None,
             table_detail=p.table_error or (f"{len(p.table.tags)} tags" if p.table is not None
-                                           else "none"))
+                                           else "none"),
+            airborne=demo is not None and is_airborne(control_name(demo.ctrl_state)))
         c = self.config
         return checklist.evaluate(inp, battery_floor=c.takeoff_battery_pct, silence_s=c.silence_s,
                                   video_silence_s=c.video_silence_s, tag_recent_s=c.tag_recent_s)

@@ -153,7 +153,7 @@ class GcsApp(App[int]):
         now = self.runtime.time_s()
         value, last = self._axes.get(axis, (0.0, -1e9))
         if now - last <= MANUAL_HOLD_S and value * sign > 0:
-            value = sign * min(MANUAL_MAX, abs(value) + MANUAL_STEP)
+            value = sign * round(min(MANUAL_MAX, abs(value) + MANUAL_STEP), 3)
         else:
             value = sign * MANUAL_STEP
         self._axes[axis] = (value, now)

@@ -18,11 +18,13 @@ class Panel(Static):
         self.border_title = self.TITLE
         self._last: str | None = None
         self.snapshot: Snapshot | None = None
+        self.text = Text()              # what the panel shows now (tests read ``text.plain``)
 
     def show(self, snap: Snapshot) -> None:
         """Redraw from ``snap`` (no-op when nothing visible changed)."""
         self.snapshot = snap
         text = self.render_snapshot(snap)
+        self.text = text
         key = text.plain + "|" + repr(text.spans)
         if key != self._last:
             self._last = key

@@ -1,0 +1,134 @@
+"""The app's keys and panels, driven with Pilot against a lockstep runtime on placeholder parts."""
+
+from __future__ import annotations
+
+import pytest
+
+from ardrone_gcs.messages import Action, Motion
+from ardrone_gcs.ui.app import GcsApp
+
+pytestmark = pytest.mark.ui
+
+
+def text(app, panel_id: str) -> str:
+    return app.query_one(f"#{panel_id}").text.plain
+
+
+async def step(app, pilot, seconds: float, dt: float = 0.5) -> None:
+    t = 0.0
+    while t < seconds - 1e-9:
+        app.runtime.step(dt)
+        t += dt
+    app.refresh_panels()
+    await pilot.pause()
+
+
+async def test_autopilot_key_flies_the_plan_through_the_widgets(fake_runtime):
+    """p starts the autopilot; the widgets show take-off, each waypoint ticked, landing."""
+    app = GcsApp(fake_runtime)
+    async with app.run_test(size=(80, 24)) as pilot:
+        assert "LANDED" in text(app, "status")
+        await pilot.press("p")
+        assert " ON " in text(app, "autopilot")
+        await step(app, pilot, 0.5)
+        assert "TRANS_TAKEOFF" in text(app, "status")
+        await step(app, pilot, 1.5)
+        assert "FLYING" in text(app, "telemetry") or "HOVERING" in text(app, "telemetry")
+        ticks = []
+        for _ in range(120):
+            await step(app, pilot, 0.5)
+            ticks.append(text(app, "waypoints").count("✓"))
+            if "LANDED" in text(app, "status") and "plan done" in text(app, "waypoints"):
+                break
+        assert "plan done" in text(app, "waypoints")
+        assert "LANDED" in text(app, "status")
+        assert ticks == sorted(ticks) and len(set(ticks)) >= 4    # ticked one after another
+        assert "waypoint 5 reached" in " ".join(e.text for e in app.runtime.snapshot().events)
+
+
+@pytest.mark.parametrize("when", ["landed", "takeoff", "flying", "landing"])
+async def test_emergency_key_cuts_the_motors_from_any_state(fake_runtime, when):
+    """space sends EMERGENCY from every state; the status bar confirms the motors are cut."""
+    app = GcsApp(fake_runtime)
+    link = fake_runtime.fake_link
+    async with app.run_test(size=(80, 24)) as pilot:
+        if when != "landed":
+            await pilot.press("t")
+            await step(app, pilot, 0.3 if when == "takeoff" else 2.0, dt=0.1)
+        if when == "flying":
+            await pilot.press("p")
+            await step(app, pilot, 1.0, dt=0.1)
+            assert "FLYING" in text(app, "status")
+        if when == "landing":
+            await pilot.press("l")
+            await step(app, pilot, 0.3, dt=0.1)
+            assert "TRANS_LANDING" in text(app, "status")
+        await pilot.press("space")
+        assert link.sent[-1].action is Action.EMERGENCY
+        await step(app, pilot, 0.2, dt=0.1)
+        assert "EMERGENCY: MOTORS CUT" in text(app, "status")
+        assert " OFF " in text(app, "autopilot")
+        assert not app.runtime.snapshot().navdata.flying
+
+
+async def test_manual_keys_are_progressive_with_a_deadman(fake_runtime):
+    """Repeated arrow presses grow the motion; when they stop the runtime falls back to hover."""
+    app = GcsApp(fake_runtime)
+    link = fake_runtime.fake_link
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("t")
+        await step(app, pilot, 2.0, dt=0.1)
+        for _ in range(3):
+            await pilot.press("up")
+            app.runtime.step(0.1)
+        assert link.sent[-1].motion == Motion(pitch=-0.3)
+        assert "MANUAL" in text(app, "autopilot")
+        await pilot.press("right")
+        assert link.sent[-1].motion == Motion(pitch=-0.3, roll=0.1)
+        await step(app, pilot, 1.0, dt=0.1)
+        assert link.sent[-1].motion is None and link.sent[-1].action is None
+        assert "MANUAL" not in text(app, "autopilot")
+
+
+async def test_refused_start_names_the_failed_checks(fake_runtime):
+    """With the battery under the floor, p does not engage, and the checklist shows why."""
+    fake_runtime.fake_link.battery = 12
+    app = GcsApp(fake_runtime)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await step(app, pilot, 0.2, dt=0.1)
+        await pilot.press("p")
+        assert " OFF " in text(app, "autopilot")
+        assert "✗bat" in text(app, "checklist")
+        assert "12%" in text(app, "telemetry")
+
+
+async def test_help_and_load_plan_screens(fake_runtime, tmp_path):
+    """? opens the help and escape closes it; o loads another plan, a bad one is reported."""
+    app = GcsApp(fake_runtime)
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("question_mark")
+        assert app.screen.__class__.__name__ == "HelpScreen"
+        await pilot.press("escape")
+        assert app.screen.__class__.__name__ != "HelpScreen"
+        bad = tmp_path / "bad.yaml"
+        bad.write_text("name: x\nwaypoints: 3\n")
+        await pilot.press("o")
+        inp = app.screen.query_one("#plan-input")
+        inp.value = str(bad)
+        await pilot.press("enter")
+        await pilot.pause()
+        assert "no plan" in text(app, "waypoints")
+        assert any(e.level == "error" and str(bad) in e.text
+                   for e in app.runtime.snapshot().events)
+
+
+async def test_emergency_key_works_inside_a_modal(fake_runtime):
+    """space is a priority binding: it cuts the motors even with the help screen open."""
+    app = GcsApp(fake_runtime)
+    link = fake_runtime.fake_link
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("t")
+        await step(app, pilot, 2.0, dt=0.1)
+        await pilot.press("question_mark")
+        await pilot.press("space")
+        assert link.sent[-1].action is Action.EMERGENCY
