@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ardrone_gcs.position.current import CurrentData, control_major, is_flying
+from ardrone_gcs.position.current import CurrentData, control_major, is_flying, unknown_current_data
 from ardrone_gcs.position.odometry import NavSample, Odometer, mean_angle_deg, sample_from_navdata
 from ardrone_gcs.position.tagfix import SightingLike, TagFix, solve_fix, wrap_deg
 
@@ -41,6 +41,7 @@ class EstimatorConfig:
     history_s: float = 2.0                 # how late a picture may be
     max_step_s: float = 0.5                # longer navdata gaps are not integrated
     link_timeout_s: float = 0.5
+    extrapolate_s: float = 0.2             # current(now) predicts this far past the last navdata
 
 
 @dataclass(slots=True)
@@ -233,20 +234,26 @@ class PositionEstimator:
         return self._anchored
 
     def current(self, now: float) -> CurrentData:
-        """The current data at ``now`` (the state of the last navdata; ages measured to ``now``)."""
-        from ardrone_gcs.position.current import unknown_current_data
+        """The current data at ``now``: the state of the last navdata, predicted to ``now``
+        (at most ``extrapolate_s`` ahead) with its velocity and turn rate."""
         if not self._history:
             return unknown_current_data(now)
         e = self._history[-1]
         s, x, p = e.sample, e.post, e.post_cov
-        heading = s.psi_deg + math.degrees(x[2])
-        vx, vy = _world_velocity(s, heading, x[3])
+        ahead = min(max(now - s.t, 0.0), self.config.extrapolate_s)
+        rate = 0.0
+        if len(self._history) > 1:
+            prev = self._history[-2].sample
+            if 0.0 < s.t - prev.t <= self.config.max_step_s:
+                rate = wrap_deg(s.psi_deg - prev.psi_deg) / (s.t - prev.t)
+        heading = s.psi_deg + math.degrees(x[2]) + rate * ahead
+        vx, vy = _world_velocity(s, heading - rate * ahead / 2.0, x[3])
         nav_age = now - s.t
         return CurrentData(
             battery_pct=s.battery_pct, control_state=control_major(s.ctrl_state),
             flying=is_flying(s.ctrl_state), emergency=s.emergency,
-            x=float(x[0]), y=float(x[1]), yaw_deg=wrap_deg(heading), altitude_mm=s.altitude_mm,
-            vx=vx, vy=vy, vz=s.vz,
+            x=float(x[0]) + vx * ahead, y=float(x[1]) + vy * ahead, yaw_deg=wrap_deg(heading),
+            altitude_mm=s.altitude_mm + s.vz * ahead, vx=vx, vy=vy, vz=s.vz,
             fix_age_s=None if self.last_fix_t is None else max(0.0, now - self.last_fix_t),
             sigma_xy_mm=math.sqrt(max(0.0, (p[0, 0] + p[1, 1]) / 2.0)),
             sigma_yaw_deg=math.degrees(math.sqrt(max(0.0, p[2, 2]))),
