@@ -87,6 +87,10 @@ class Autopilot:
         """Turn it off: the state machine stops and the drone hovers (the pilot takes over)."""
         self._ui.set_on(False)
 
+    def set_enabled(self, on: bool) -> None:
+        """The ON/OFF switch as one call (what the runtime uses)."""
+        self._ui.set_on(bool(on))
+
     def set_pilot_stop(self, active: bool = True) -> None:
         """The pilot's stop: hover while active; the plan resumes when released."""
         self._ui.stop = active
