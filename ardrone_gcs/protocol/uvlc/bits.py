@@ -1,12 +1,13 @@
-"""Bit-level view of a UVLC datagram, with every variable-length code decoded at every position.
+"""Bit-level view of a UVLC datagram, with the (run, level) pair decoded at every bit position.
 
 The datagram is read as little-endian 32-bit words, each MSB first (spec 5.3). Instead of a
-bit reader, ``Bitstream`` computes with numpy, for every bit position p at once: the 32-bit
-window starting at p, the run code and the level code starting there (spec 5.7), and the
-position of the next (run, level) pair, ``jump[p]`` (``jump[p] == p`` when the pair at p is an
-EOB; ``sentinel`` when the codes at p are invalid). Pointer doubling then gives ``chain_end[p]``:
-the EOB pair reached after at most 64 pairs, so that the macroblock walk can skip a block's
-whole AC list in one lookup.
+bit reader, ``Bitstream`` computes with numpy, for every bit position p at once, the pair
+(run code + level code, spec 5.7) that would start there: ``packed[p]`` holds its length, run
+and level, and ``jump[p]`` the position of the next pair (``jump[p] == p`` when the pair at p
+is an EOB, ``sentinel`` when the codes at p are invalid). Most pairs fit in 16 bits and come
+from one table lookup on the 16 bits at p; the few longer ones are decoded separately. Pointer
+doubling then gives ``chain_end[p]``, the position reached after 16 pairs (an EOB absorbs), so
+that the macroblock walk skips a block's whole AC list in one or two lookups.
 """
 
 from __future__ import annotations
@@ -14,37 +15,63 @@ from __future__ import annotations
 import numpy as np
 
 PAD_WORDS = 8        #: zero words appended, so that every read near the end stays in range
-INVALID_LEN = 33     #: code length marking an invalid code: a pair is then > 32 bits
+ROUNDS = 4           #: pointer-doubling rounds: ``chain_end`` skips up to 2**4 pairs
+UNKNOWN = 255        #: ``packed`` value of a position whose pair is not in the 16-bit table
+TAIL = 64            #: extra jump entries past the sentinel (pairs are at most 43 bits)
 
 
-def _build_tables() -> tuple[np.ndarray, ...]:
-    """Tables indexed by the 16 bits at a position: run code and level code (if <= 16 bits)."""
-    h = np.arange(1 << 16, dtype=np.int64)
+def pack(length: np.ndarray, run: np.ndarray, level: np.ndarray) -> np.ndarray:
+    """Pair record: bits 0-7 length (0 for an EOB), 8-15 run (EOB: its length), 16+ level."""
+    return length | (run << 8) | (level << 16)
+
+
+def _clz16(h: np.ndarray) -> np.ndarray:
+    """Leading zeros of 16-bit values (16 for 0)."""
     z = np.full(h.shape, 16, dtype=np.int64)
-    for bit in range(16):                           # leading-zero count of a 16-bit value
-        z = np.where((h >> (15 - bit)) & 1 & (z == 16), bit, z)
-    clz = z.astype(np.uint8)
-    # run code: z zeros, a 1, z-1 bits -> run = the 2z-bit value; z = 0: run 0 in 1 bit
-    zr = np.clip(z, 1, 7)
-    run = np.where(z == 0, 0, (h >> np.clip(16 - 2 * zr, 0, 15)) & ((1 << zr) - 1))
-    run_len = np.where(z == 0, 1, 2 * z)
-    run_len = np.where(z <= 6, run_len, INVALID_LEN)
-    run = np.where(z <= 6, run, 0)
-    # level code: z = 0: '1s'; z = 1: EOB '01'; 2 <= z <= 7: z zeros, 1, z-1 bits, sign
-    lev_len = np.where(z <= 1, 2, 2 * z + 1)
-    mag = np.where(z == 0, 1, (h >> np.clip(16 - 2 * zr, 0, 15)) & ((1 << zr) - 1))
-    sign = (h >> np.clip(16 - lev_len, 0, 15)) & 1
-    lev = np.where(sign == 1, -mag, mag)
-    lev = np.where(z == 1, 0, lev)
-    lev_len = np.where(z <= 7, lev_len, 0)       # 0: longer than 16 bits, see _long_levels
-    lev = np.where(z <= 7, lev, 0)
-    return (clz, run.astype(np.int16), run_len.astype(np.int32),
-            lev.astype(np.int32), lev_len.astype(np.int32))
+    for bit in range(16):                      # the highest set bit is written last
+        z = np.where((h >> bit) & 1, 15 - bit, z)
+    return z
 
 
-CLZ16, RUN16, RUN_LEN16, LEV16, LEV_LEN16 = _build_tables()
+def _level_code(w: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Level codes at the top of ``bits``-bit values w: (length, level, ok); level 0 = EOB."""
+    z = _clz16(w >> (bits - 16)) if bits == 16 else _clz32(w)
+    zc = np.clip(z, 2, 15)
+    length = np.where(z <= 1, 2, 2 * zc + 1)
+    mag = np.where(z == 0, 1, (w >> np.clip(bits - 2 * zc, 0, bits - 1)) & ((1 << zc) - 1))
+    sign = (w >> np.clip(bits - length, 0, bits - 1)) & 1
+    level = np.where(z == 1, 0, np.where(sign == 1, -mag, mag))
+    return length, level, (z <= 15) & (length <= bits)
 
-#: per-pair-index stride table for the 32-bit windows (shift of the 64-bit word pair)
+
+def _run_code(w: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Run codes at the top of ``bits``-bit values w: (length, run, ok); run <= 63 is valid."""
+    z = _clz16(w >> (bits - 16))
+    zc = np.clip(z, 1, 6)
+    length = np.where(z == 0, 1, 2 * zc)
+    run = np.where(z == 0, 0, (w >> (bits - 2 * zc)) & ((1 << zc) - 1))
+    return length, run, z <= 6
+
+
+def _clz32(w: np.ndarray) -> np.ndarray:
+    hi = _clz16(w >> 16)
+    return np.where(hi == 16, 16 + _clz16(w & 0xFFFF), hi)
+
+
+def _build_pair_table() -> np.ndarray:
+    """``packed`` for every 16-bit prefix whose whole pair fits in it, else UNKNOWN."""
+    h = np.arange(1 << 16, dtype=np.int64)
+    rl, run, ok_r = _run_code(h, 16)
+    rest = (h << rl) & 0xFFFF
+    ll, lev, ok_l = _level_code(rest, 16)
+    fits = ok_r & ok_l & (rl + ll <= 16) & (_clz16(rest) < 16 - rl)
+    eob = lev == 0
+    rec = np.where(eob, pack(0, rl + 2, 0), pack(rl + ll, run, lev))
+    return np.where(fits, rec, UNKNOWN).astype(np.intp)
+
+
+PAIR16 = _build_pair_table()
+
 _SHIFTS = (32 - np.arange(32, dtype=np.uint64)).astype(np.uint64)
 
 
@@ -55,59 +82,47 @@ def windows(data: bytes) -> tuple[np.ndarray, int]:
     """
     n = len(data)
     nwords = (n + 3) // 4
-    buf = bytearray(data)
-    buf.extend(bytes(4 * (nwords + PAD_WORDS) - n))
-    words = np.frombuffer(bytes(buf), dtype="<u4").astype(np.uint64)
+    buf = bytes(data) + bytes(4 * (nwords + PAD_WORDS) - n)
+    words = np.frombuffer(buf, dtype="<u4").astype(np.uint64)
     pairs = (words[:-1] << np.uint64(32)) | words[1:]
     win = (pairs[:, None] >> _SHIFTS[None, :]).astype(np.uint32).reshape(-1)
     return win, 8 * n
 
 
-def _long_levels(win: np.ndarray, where: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Level and length of the level codes longer than 16 bits (z >= 8) at positions ``where``."""
+def _long_pairs(win: np.ndarray, where: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(packed, valid) of the pairs at positions ``where`` that the 16-bit table cannot give."""
     w = win[where].astype(np.int64)
-    hi = CLZ16[w >> 16].astype(np.int64)
-    lo = CLZ16[w & 0xFFFF].astype(np.int64)
-    z = np.where(hi == 16, 16 + lo, hi)
-    ok = (z >= 2) & (z <= 15)                      # 2z + 1 <= 31 bits; longer is invalid
-    zc = np.clip(z, 2, 15)
-    length = 2 * zc + 1
-    mag = (w >> (32 - 2 * zc)) & ((1 << zc) - 1)
-    sign = (w >> (32 - length)) & 1
-    lev = np.where(sign == 1, -mag, mag)
-    return np.where(ok, lev, 0).astype(np.int32), np.where(ok, length, INVALID_LEN).astype(np.int32)
+    rl, run, ok_r = _run_code(w, 32)
+    rl = np.where(ok_r, rl, 1)
+    ll, lev, ok_l = _level_code(win[where + rl].astype(np.int64), 32)
+    eob = lev == 0
+    rec = np.where(eob, pack(0, rl + 2, 0), pack(rl + ll, run, lev))
+    return rec, ok_r & ok_l
 
 
 class Bitstream:
-    """Every code of a datagram decoded at every bit position (see the module docstring)."""
+    """Every pair of a datagram decoded at every bit position (see the module docstring)."""
 
-    def __init__(self, data: bytes) -> None:
+    def __init__(self, data: bytes, rounds: int = ROUNDS) -> None:
         win, nbits = windows(data)
         self.nbits = nbits
         self.win = win
         npos = nbits + 64                           # pair starts considered (tail is padding)
         self.sentinel = npos
-        h = win >> 16
-        run_len = RUN_LEN16[h]
-        lev_len = LEV_LEN16[h]
-        lev = LEV16[h]
-        longs = np.flatnonzero(lev_len == 0)
+        # ``take`` with intp indexes and same-dtype intp arithmetic are numpy's fast paths
+        h = win[:npos].view(np.uint16)[1::2].astype(np.intp)
+        packed = PAIR16.take(h)
+        jump = np.empty(npos + TAIL, dtype=np.intp)
+        jump[npos:] = npos
+        np.add(np.arange(npos, dtype=np.intp), packed & 0xFF, out=jump[:npos])
+        longs = np.flatnonzero(packed == UNKNOWN)
         if longs.size:
-            lev[longs], lev_len[longs] = _long_levels(win, longs)
-        pos = np.arange(npos, dtype=np.int32)
-        rl = run_len[:npos]
-        q = pos + rl
-        pair_len = rl + lev_len[q]
-        pair_lev = lev[q]
-        jump = np.empty(npos + 1, dtype=np.int32)
-        jump[:npos] = np.where(pair_lev == 0, pos, pos + pair_len)
-        jump[:npos][pair_len > 32] = npos
-        jump[npos] = npos
-        self.run = RUN16[h[:npos]]
-        self.run_len = rl
-        self.pair_lev = pair_lev
+            rec, ok = _long_pairs(win, longs)
+            packed[longs] = rec
+            jump[longs] = np.where(ok, longs + (rec & 0xFF), npos)
+        self.packed = packed
         self.jump = jump
         end = jump
-        for _ in range(6):                           # 64 pairs: more than a block can hold
-            end = end[end]
+        for _ in range(rounds):
+            end = end.take(end)
         self.chain_end = end

@@ -36,7 +36,7 @@ class _Walk:
         self.win = memoryview(bs.win)
         self.end = memoryview(bs.chain_end)
         self.jump = memoryview(bs.jump)
-        self.run_len = memoryview(bs.run_len)
+        self.packed = memoryview(bs.packed)
         self.gobs, self.mbs = gobs, mbs
         self.dc = np.zeros(gobs * mbs * 6, dtype=np.int32)
         self.mb_quant = np.zeros(gobs * mbs, dtype=np.int32)
@@ -46,7 +46,7 @@ class _Walk:
 
     def gob(self, gob: int, p: int, quant: int) -> int:
         """Decode the macroblocks of GOB ``gob`` starting at bit ``p``; return the end position."""
-        win, end, jump, run_len = self.win, self.end, self.jump, self.run_len
+        win, end, jump, packed = self.win, self.end, self.jump, self.packed
         nbits = self.bs.nbits
         starts, slots = self.ac_starts, self.ac_slots
         n_ac = len(starts)
@@ -76,11 +76,15 @@ class _Walk:
                     p += 10
                     if (desc >> blk) & 1:
                         t = end[p]
+                        if jump[t] != t:          # more than 16 pairs: jump again
+                            t = end[t]
+                            if jump[t] != t:
+                                t = end[end[t]]
                         if t >= nbits or jump[t] != t:
                             raise _GobError("AC list without a valid end of block")
                         starts.append(p)
                         slots.append(slot)
-                        p = t + run_len[t] + 2
+                        p = t + ((packed[t] >> 8) & 0xFF)
                     slot += 1
             if p > nbits:
                 raise _GobError("datagram ends inside a GOB")
@@ -235,26 +239,27 @@ def _gather(walk: _Walk, nslots: int) -> tuple[np.ndarray, np.ndarray]:
     coef = np.zeros(nslots * 64, dtype=np.int32)
     if not walk.ac_starts:
         return coef, np.zeros(0, dtype=np.int64)
-    jump, run, pair_lev = bs.jump, bs.run, bs.pair_lev
-    cur = np.array(walk.ac_starts, dtype=np.int64)
-    slot = np.array(walk.ac_slots, dtype=np.int64)
-    zz = np.zeros(cur.size, dtype=np.int64)
-    got_slot, got_zz, got_lev = [], [], []
+    jump, packed = bs.jump, bs.packed
+    cur = np.array(walk.ac_starts, dtype=np.intp)
+    slot = np.array(walk.ac_slots, dtype=np.intp)
+    zz = np.zeros(cur.size, dtype=np.intp)
+    got_slot, got_zz, got_rec = [], [], []
     while cur.size:
-        nxt = jump[cur]
+        nxt = jump.take(cur)
         live = nxt != cur
         if not live.all():
             cur, slot, zz, nxt = cur[live], slot[live], zz[live], nxt[live]
             if not cur.size:
                 break
-        zz = zz + run[cur] + 1
+        rec = packed.take(cur)
+        zz = zz + ((rec >> 8) & 0xFF) + 1
         got_slot.append(slot)
         got_zz.append(zz)
-        got_lev.append(pair_lev[cur])
+        got_rec.append(rec)
         cur = nxt
     s = np.concatenate(got_slot)
     z = np.concatenate(got_zz)
-    lev = np.concatenate(got_lev)
+    lev = np.concatenate(got_rec) >> 16
     over = z > 63
     bad = np.unique(s[over]) if over.any() else np.zeros(0, dtype=np.int64)
     ok = ~over
