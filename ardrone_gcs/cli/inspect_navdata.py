@@ -3,8 +3,8 @@
 The output names every state flag, gives the demo fields with their units in the key names
 (``_mdeg`` milli-degrees, ``_deg`` degrees, ``_mm`` millimetres, ``_mm_s`` mm/s, ``_pct``
 percent), splits the time option into seconds and microseconds, lists every option with
-its tag, name and size (SDK 1.8 fields decoded, other options as hex), and says whether
-the checksum is valid.
+its tag, name and size (SDK 1.8 fields under ``fields``, other options as ``raw_hex``; what an
+AR.Drone 2.0 adds, under ``fields_2_0``), and says whether the checksum is valid.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from ardrone_gcs.protocol.navdata import (
     ControlState, Navdata, checksum, decode_navdata, split_time,
 )
 from ardrone_gcs.protocol.navdata_options import decode_option, option_name
+from ardrone_gcs.protocol.navdata_options_v2 import decode_option_v2, option_name_v2
 
 HELP = "decode a captured navdata datagram (UDP 5554 payload) and print it as JSON"
 
@@ -80,12 +81,16 @@ def describe(nav: Navdata, data: bytes, *, options: bool = True) -> dict[str, An
     if options:
         listed = []
         for tag, payload in nav.options.items():
-            item: dict[str, Any] = {"tag": tag, "name": option_name(tag), "size": len(payload) + 4}
+            name = option_name_v2(tag) or option_name(tag)
+            item: dict[str, Any] = {"tag": tag, "name": name, "size": len(payload) + 4}
             fields = decode_option(tag, payload)
             if fields is None:
                 item["raw_hex"] = payload.hex()
             else:
                 item["fields"] = fields
+            v2 = decode_option_v2(tag, payload)
+            if v2 is not None:
+                item["fields_2_0"] = v2
             listed.append(item)
         out["options"] = listed
     block = len(data) - 8

@@ -90,8 +90,11 @@ LAYOUTS: dict[int, tuple[str, list[Field]]] = {
 TAGS: dict[str, int] = {name: tag for tag, (name, _) in LAYOUTS.items()}
 
 
-def _compile(fields: list[Field]) -> list[tuple[str, struct.Struct, int, int]]:
-    out = []
+Compiled = list[tuple[str, struct.Struct, int, int]]      # (name, Struct, count, offset)
+
+
+def _compile(fields: list[Field]) -> Compiled:
+    out: Compiled = []
     offset = 0
     for name, code, count in fields:
         s = struct.Struct(f"<{count}{code}")
@@ -114,6 +117,21 @@ def option_name(tag: int) -> str:
     return LAYOUTS[tag][0] if tag in LAYOUTS else ("checksum" if tag == 0xFFFF else f"tag_{tag}")
 
 
+def _decode(compiled: Compiled, payload: bytes) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for name, s, count, offset in compiled:
+        if offset + s.size > len(payload):
+            break
+        values = s.unpack_from(payload, offset)
+        out[name] = values[0] if count == 1 else tuple(values)
+    return out
+
+
+def decode_fields(fields: list[Field], payload: bytes) -> dict[str, Any]:
+    """The whole fields of a layout ``fields`` that ``payload`` holds, in order."""
+    return _decode(_compile(fields), payload)
+
+
 def decode_option(tag: int, payload: bytes) -> dict[str, Any] | None:
     """The fields of an SDK 1.8 option held by ``payload``; None for a tag the table lacks.
 
@@ -121,15 +139,7 @@ def decode_option(tag: int, payload: bytes) -> dict[str, Any] | None:
     left out, never padded.
     """
     fields = _COMPILED.get(tag)
-    if fields is None:
-        return None
-    out: dict[str, Any] = {}
-    for name, s, count, offset in fields:
-        if offset + s.size > len(payload):
-            break
-        values = s.unpack_from(payload, offset)
-        out[name] = values[0] if count == 1 else tuple(values)
-    return out
+    return None if fields is None else _decode(fields, payload)
 
 
 def encode_option(tag: int, values: dict[str, Any]) -> bytes:

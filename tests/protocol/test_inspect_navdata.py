@@ -38,7 +38,12 @@ def test_inspect_node_fixture(capsys, shared_dir):
     assert opts[17]["fields"] == {"watchdog": 4822}
     assert (opts[19]["fields"]["frame_size"], opts[19]["fields"]["frame_number"]) == (4597, 46105)
     assert opts[10]["fields"]["altitude_vision"] == 243
-    assert "raw_hex" in opts[21] and opts[21]["name"] == "tag_21"
+    assert "raw_hex" in opts[21] and opts[21]["name"] == "pressure_raw"
+    assert opts[21]["fields_2_0"] == {"up": 39148, "ut": 32556, "temperature_meas": 435,
+                                      "pressure_meas": 101586}
+    assert opts[2]["fields_2_0"]["sum_echo"] == 3539193 and "fields_2_0" not in opts[17]
+    gps = opts[27]["fields_2_0"]
+    assert (gps["latitude"], gps["longitude"], gps["nb_satellites"]) == (34.0905016, -118.2766877, 9)
     assert j["checksum"] == {"stored": 46179, "valid": True, "computed": 46179}
 
 

@@ -106,3 +106,18 @@ def test_gps(v2):
     assert channels == [(10, 26), (5, 21), (8, 27), (3, 17), (13, 18), (7, 32), (9, 23), (27, 9),
                         (19, 19), (28, 29), (30, 26), (138, 0)]
     assert g[56:61] == (1, 73, 0, 0, 1)                 # plugged, ephemeris, vx/vy traj, firmware
+
+
+def test_v2_table_agrees_with_the_hand_layouts(v2):
+    """navdata_options_v2 (used by inspect) reads the same values as the struct strings above."""
+    from ardrone_gcs.protocol.navdata_options_v2 import decode_option_v2
+
+    o, nav = v2
+    for tag in V2_LAYOUTS:
+        flat = []
+        for value in decode_option_v2(tag, nav.options[tag]).values():
+            flat.extend(value if isinstance(value, tuple) else (value,))
+        assert tuple(flat) == o[tag], tag
+    assert decode_option_v2(2, nav.options[2])["sum_echo"] == 3539193
+    assert decode_option_v2(17, nav.options[17]) is None
+    assert decode_option_v2(19, nav.options[19][:25]) is None        # a 1.0-sized block
