@@ -41,6 +41,10 @@ def _command():
         return at.config(seq, key, value), \
             lambda c: (c.name, c.seq, c.str_arg(0), c.str_arg(1)) == ("CONFIG", seq, key, value)
 
+    def ids_case(seq, a, b, c):
+        return at.config_ids(seq, a, b, c), lambda cmd: (cmd.name, cmd.seq, cmd.str_arg(0), cmd.str_arg(1),
+                                                         cmd.str_arg(2)) == ("CONFIG_IDS", seq, a, b, c)
+
     def led_case(seq, a, freq, d):
         return at.led(seq, a, freq, d), lambda c: (c.name, c.int_arg(0), c.float_arg(1), c.int_arg(2)) == \
             ("LED", a, freq, d)
@@ -61,6 +65,7 @@ def _command():
         st.builds(ref_case, SEQ, st.booleans(), st.booleans()),
         st.builds(pcmd_case, SEQ, motion),
         st.builds(config_case, SEQ, KEY, TEXT),
+        st.builds(ids_case, SEQ, TEXT, TEXT, TEXT),
         st.builds(led_case, SEQ, st.integers(0, 20), F32, st.integers(0, 100)),
         st.builds(simple_case, SEQ, st.sampled_from(["FTRIM", "COMWDG"])),
         st.builds(ints_case, SEQ, st.sampled_from(["CTRL", "ANIM", "MISC", "PMODE", "ZAP"]),
