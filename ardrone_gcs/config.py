@@ -169,7 +169,7 @@ class GcsConfig:
     command_period_s: float = 0.030          # AT*REF + AT*PCMD cadence (20-30 ms)
     navdata_trigger_s: float = 1.0           # resend the navdata trigger after this silence
     video_trigger_s: float = 1.0             # resend the video trigger after this silence
-    navdata_silence_s: float = 0.5           # no valid navdata this long: link reported lost
+    navdata_silence_s: float = 1.0           # no valid navdata this long: link reported lost
     config_ack_timeout_s: float = 1.0        # wait for the ACK bit per AT*CONFIG attempt
     config_retries: int = 10                 # attempts per AT*CONFIG (SDK: 10)
     session_id: str = "00000000"             # AT*CONFIG_IDS
@@ -189,7 +189,7 @@ class GcsConfig:
 _GCS_CHECKS: dict[str, Callable[[Any], str | None]] = {
     "navdata_port": _between(1, 65535), "video_port": _between(1, 65535),
     "at_port": _between(1, 65535), "control_port": _between(1, 65535),
-    "command_period_s": lambda v: None if 0.005 <= v <= 0.1 else "must be 0.005..0.1 s (20-30 ms advised)",
+    "command_period_s": lambda v: None if 0.02 <= v <= 0.03 else "must be 0.02..0.03 s (the AT cadence)",
     "navdata_trigger_s": _positive_max(10.0), "video_trigger_s": _positive_max(10.0),
     "navdata_silence_s": _positive_max(10.0), "config_ack_timeout_s": _positive_max(10.0),
     "config_retries": _between(1, 100),

@@ -109,6 +109,7 @@ def test_gcs_yaml_errors_name_file_line_and_key():
     ("- a\n- b\n", "must be a mapping"),
     ("drone: 3\n", "drone must be a mapping"),
     ("drone:\n  altitude_min: 4000\n", "altitude_min' must be below"),
+    ("command_period_s: 0.1\n", "must be 0.02..0.03 s"),
     ("a: [\n", "YAML syntax error"),
 ])
 def test_gcs_yaml_structure_errors(text, fragment):
