@@ -50,7 +50,8 @@ class PartsFactory:
     def make_autopilot(self, queue: Any, table: Any) -> Any:
         from ardrone_gcs.autopilot import Autopilot
 
-        return Autopilot(queue)
+        bounds = table.bounds() if table is not None and getattr(table, "tags", None) else None
+        return Autopilot(queue, geofence=bounds)
 
     def to_bgr(self, picture: Any) -> Any:
         from ardrone_gcs.protocol.uvlc import to_bgr
@@ -91,33 +92,52 @@ class PartsFactory:
         from ardrone_gcs.sim import SimDrone
 
         drone = SimDrone(scenario)
-        link = LockstepLink(drone)
+        link = LockstepLink(drone, options=link_options())
         return LinkBundle(link=link, advance=link.step, truth=drone.truth)
 
     def make_realtime_link(self, address: str, scenario: Any | None,
                            on_navdata: Callable[[Any, float], None] | None = None) -> LinkBundle:
         """A DroneLink to ``address``; with a scenario, first the UDP simulator served there."""
-        from ardrone_gcs.link.drone_link import DroneLink, DronePorts
+        from ardrone_gcs.link.drone_link import DroneLink
 
         def callback(nav: Any, t: float) -> None:
             if on_navdata is not None:
                 on_navdata(nav, t)
             return None
 
+        from ardrone_gcs.config import GcsConfig
+
         server = None
         if scenario is None:
-            return LinkBundle(link=DroneLink(address, on_navdata=callback))
+            cfg = replace(GcsConfig(), drone_address=address)
+            return LinkBundle(link=DroneLink.from_config(cfg, on_navdata=callback))
         from ardrone_gcs.sim.server import SimServer
 
         server = SimServer(scenario, host=address)
         server.start()
         try:
-            link = DroneLink(address, local_host="127.0.0.1", local_ports=DronePorts(0, 0, 0),
-                             on_navdata=callback)
+            cfg = replace(GcsConfig(), drone_address=address, bind_address="127.0.0.1",
+                          bind_equal_ports=False)
+            link = DroneLink.from_config(cfg, on_navdata=callback)
         except BaseException:
             server.close()
             raise
         return LinkBundle(link=link, server=server)
+
+
+def link_options(cfg: Any = None) -> Any:
+    """The link's options from a ``GcsConfig`` (start-up CONFIG: navdata demo, bottom camera)."""
+    from ardrone_gcs.config import GcsConfig
+    from ardrone_gcs.link.sender import LinkOptions
+
+    cfg = cfg or GcsConfig()
+    return LinkOptions(
+        period_s=cfg.command_period_s, link_timeout_s=cfg.navdata_silence_s,
+        trigger_s=cfg.navdata_trigger_s, video_trigger_s=cfg.video_trigger_s,
+        navdata_demo=bool(cfg.drone.navdata_demo), config_retries=cfg.config_retries,
+        config_timeout_s=cfg.config_ack_timeout_s,
+        ids=(cfg.session_id, cfg.user_id, cfg.application_id),
+        startup=tuple(cfg.startup_settings()))
 
 
 def autopilot_switch(autopilot: Any, on: bool) -> None:
