@@ -139,13 +139,13 @@ class FloorRenderer:
                                   borderMode=cv2.BORDER_CONSTANT, borderValue=self.background)
         if gain == 1.0 and noise_sigma <= 0:
             return img
-        out = img.astype(np.float32)
-        if gain != 1.0:
-            out *= np.float32(gain)
-        if noise_sigma > 0:
-            gen = rng if rng is not None else self._rng
-            out += gen.standard_normal(out.shape, dtype=np.float32) * np.float32(noise_sigma)
-        return np.clip(out, 0, 255, out=out).astype(np.uint8)
+        if noise_sigma <= 0:
+            return cv2.convertScaleAbs(img, alpha=float(gain))
+        gen = rng if rng is not None else self._rng
+        cv2.setRNGSeed(int(gen.integers(1 << 31)))      # OpenCV's RNG is per thread
+        noise = np.empty((HEIGHT, WIDTH * 3), np.float32)           # one channel: randn's scalars
+        cv2.randn(noise, 0.0, float(noise_sigma))
+        return cv2.addWeighted(img, float(gain), noise.reshape(img.shape), 1.0, 0.0, dtype=cv2.CV_8U)
 
     def tag_in_view(self, value: int, pose: CameraPose, *, margin_px: float = 0.0) -> bool:
         """Whether the whole 200 mm square of tag ``value`` is in the picture at ``pose``."""
