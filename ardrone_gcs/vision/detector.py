@@ -32,7 +32,7 @@ DARK_MIN = 24                   # ... and by at least this many grey levels
 MIN_AREA, MAX_AREA = 7, 900     # circle areas in px (2.5 m .. 0.4 m)
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
 SIDE_PER_RADIUS = SIDE_MM / CIRCLE_RADIUS_MM
-OPEN_MASK = True
+CORE_RATIO = 0.45              # second pass: the cores of the dark circles
 _CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 _KERNEL = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * BACKGROUND_HALF + 1, 2 * BACKGROUND_HALF + 1))
 
@@ -58,32 +58,27 @@ class _Blob:
     area: float
     label: int
     box: tuple[int, int, int, int]
+    layer: int = 0
 
 
 @dataclass
 class _Frame:
-    """One picture's working images: grey, local background, dark mask labels."""
+    """One picture's working images: grey, local background, the labels of each dark mask."""
 
     gray: np.ndarray
     bg: np.ndarray
-    labels: np.ndarray
+    labels: list[np.ndarray]
 
 
-def find_circles(gray: np.ndarray) -> tuple[list[_Blob], _Frame]:
-    """Disk-like dark blobs of ``gray`` (uint8, binary centroids) and the working images."""
-    bg = cv2.dilate(gray, _KERNEL)
-    lim = cv2.multiply(bg, DARK_RATIO, dtype=cv2.CV_8U)
-    lim = cv2.min(lim, cv2.subtract(bg, DARK_MIN))
-    mask = cv2.compare(gray, lim, cv2.CMP_LT)
-    if OPEN_MASK:
-        mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _CROSS)
+def _components(mask: np.ndarray, layer: int, frame: _Frame) -> list[_Blob]:
+    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _CROSS)
     n, labels, stats, cent = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    frame = _Frame(gray, bg, labels)
+    frame.labels.append(labels)
     if n <= 1:
-        return [], frame
+        return []
     st = stats[1:]
     x, y, w, h, area = st[:, 0], st[:, 1], st[:, 2], st[:, 3], st[:, 4]
-    hgt, wid = gray.shape
+    hgt, wid = mask.shape
     ok = (area >= MIN_AREA) & (area <= MAX_AREA)
     ok &= (x > 0) & (y > 0) & (x + w < wid) & (y + h < hgt)
     ok &= (w <= 2 * h + 1) & (h <= 2 * w + 1)
@@ -92,13 +87,33 @@ def find_circles(gray: np.ndarray) -> tuple[list[_Blob], _Frame]:
     idx = np.flatnonzero(ok)
     rad = np.sqrt(area[idx] / math.pi)
     return [_Blob(float(cent[i + 1, 0]), float(cent[i + 1, 1]), float(r), float(area[i]), int(i + 1),
-                  (int(x[i]), int(y[i]), int(w[i]), int(h[i])))
-            for i, r in zip(idx, rad)], frame
+                  (int(x[i]), int(y[i]), int(w[i]), int(h[i])), layer)
+            for i, r in zip(idx, rad)]
+
+
+def find_circles(gray: np.ndarray) -> tuple[list[_Blob], _Frame]:
+    """Disk-like dark blobs of ``gray`` (uint8, binary centroids) and the working images.
+
+    Two thresholds: "darker than the paper" finds every circle, and "much darker" finds the
+    cores of the dark circles (black, blue, red) when their blurred edge touches the floor.
+    """
+    bg = cv2.dilate(gray, _KERNEL)
+    frame = _Frame(gray, bg, [])
+    floor_lim = cv2.subtract(bg, DARK_MIN)
+    blobs: list[_Blob] = []
+    for layer, ratio in enumerate((DARK_RATIO, CORE_RATIO)):
+        lim = cv2.min(cv2.multiply(bg, ratio, dtype=cv2.CV_8U), floor_lim)
+        found = _components(cv2.compare(gray, lim, cv2.CMP_LT), layer, frame)
+        if layer == 0:
+            blobs = found
+        else:
+            blobs += [b for b in found if all(abs(b.x - o.x) + abs(b.y - o.y) > 2.0 for o in blobs)]
+    return blobs, frame
 
 
 def refine(frame: _Frame, blob: _Blob) -> _Blob:
     """Sub-pixel centre: darkness-weighted centroid over the blob and a one-pixel ring."""
-    gray, bg, labels = frame.gray, frame.bg, frame.labels
+    gray, bg, labels = frame.gray, frame.bg, frame.labels[blob.layer]
     x0, y0, w, h = blob.box
     hgt, wid = gray.shape
     xa, ya, xb, yb = max(x0 - 1, 0), max(y0 - 1, 0), min(x0 + w + 1, wid), min(y0 + h + 1, hgt)
@@ -131,7 +146,7 @@ def find_squares(blobs: list[_Blob]) -> list[tuple[int, int, int, int]]:
     d = np.hypot(pts[:, None, 0] - pts[None, :, 0], pts[:, None, 1] - pts[None, :, 1])
     rm = (rad[:, None] + rad[None, :]) / 2
     rr = np.maximum(rad[:, None], rad[None, :]) / np.minimum(rad[:, None], rad[None, :])
-    near = (d > 2.2 * rm) & (d < 5.0 * rm) & (rr < 1.7)
+    near = (d > 1.8 * rm) & (d < 7.0 * rm) & (rr < 2.4)
     found: set[frozenset[int]] = set()
     out = []
     for i in range(n):
@@ -151,23 +166,23 @@ def find_squares(blobs: list[_Blob]) -> list[tuple[int, int, int, int]]:
                 if quad in found:
                     continue
                 found.add(quad)
-                if _is_square(d, rad, (i, j, m, k)):
-                    out.append((i, j, m, k))
+                out.append((i, j, m, k))
     return out
 
 
-def _is_square(d: np.ndarray, rad: np.ndarray, q: tuple[int, int, int, int]) -> bool:
-    """Appendix B on the ordered corners q (a, b, c, d around), plus equal areas and tag scale."""
-    a, b, c, e = q
-    sides = [d[a, b], d[b, c], d[c, e], d[e, a]]
-    diags = [d[a, c], d[b, e]]
+def is_square(quad: list[_Blob]) -> bool:
+    """Appendix B on corners in order around (four sides and two diagonals about equal, mean
+    diagonal longer than the mean side), plus about equal radii and the tag's side/radius ratio."""
+    pts = [(b.x, b.y) for b in quad]
+    sides = [math.dist(pts[i], pts[(i + 1) % 4]) for i in range(4)]
+    diags = [math.dist(pts[0], pts[2]), math.dist(pts[1], pts[3])]
     if min(sides) <= 0 or max(sides) > 1.3 * min(sides) or not _close(diags[0], diags[1], 1.25):
         return False
     mean_side, mean_diag = sum(sides) / 4, sum(diags) / 2
     if mean_diag <= 1.2 * mean_side:
         return False
-    r = [rad[i] for i in q]
-    if max(r) > 1.5 * min(r):
+    r = [b.r for b in quad]
+    if max(r) > 1.45 * min(r):
         return False
     ratio = mean_side / (sum(r) / 4)
     return 0.72 * SIDE_PER_RADIUS < ratio < 1.4 * SIDE_PER_RADIUS
@@ -213,7 +228,8 @@ def detect_tags(bgr: np.ndarray) -> list[TagSighting]:
         for i in quad:
             if i not in refined:
                 refined[i] = refine(frame, blobs[i])
-        s = _sighting(bgr, [refined[i] for i in quad])
+        corners = [refined[i] for i in quad]
+        s = _sighting(bgr, corners) if is_square(corners) else None
         if s is not None:
             out.append(s)
     out.sort(key=lambda s: -s.confidence)
