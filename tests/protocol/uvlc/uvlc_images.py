@@ -64,3 +64,37 @@ def busy_scene(w: int, h: int, seed: int = 3) -> np.ndarray:
     grain = rng.normal(0, 6, img.shape)
     img = cv2.GaussianBlur(np.clip(img + grain, 0, 255).astype(np.uint8), (0, 0), 0.6)
     return img
+
+
+def to_bits(data: bytes) -> str:
+    """A datagram as its bit string in reading order (LE 32-bit words, MSB first)."""
+    padded = data + bytes(-len(data) % 4)
+    return "".join(f"{int.from_bytes(padded[i:i + 4], 'little'):032b}"
+                   for i in range(0, len(padded), 4))
+
+
+def from_bits(bits: str) -> bytes:
+    """A bit string in reading order back to a datagram, zero-padded to a 4-byte multiple."""
+    bits += "0" * (-len(bits) % 32)
+    return b"".join(int(bits[i:i + 32], 2).to_bytes(4, "little") for i in range(0, len(bits), 32))
+
+
+def gob_segments(data: bytes, gobs: int) -> tuple[str, list[str], str]:
+    """Split an encoder datagram into (header + GOB 0, [GOB 1 .. GOB n-1], end code + padding).
+
+    Each GOB segment starts at its byte-aligned start code; found by searching for the exact
+    22-bit code of GOB 1, 2, ... in order (the test images do not contain them by chance:
+    the decode of the reassembled stream is checked by the callers).
+    """
+    bits = to_bits(data)
+    starts = []
+    at = 0
+    for g in list(range(1, gobs)) + [31]:
+        code = "0" * 16 + "1" + f"{g:05b}"
+        at = bits.index(code, at + 1)
+        while at % 8:
+            at = bits.index(code, at + 1)
+        starts.append(at)
+    head = bits[:starts[0]]
+    segs = [bits[starts[i]:starts[i + 1]] for i in range(gobs - 1)]
+    return head, segs, bits[starts[-1]:starts[-1] + 22]
