@@ -1,0 +1,149 @@
+"""What real clients send is accepted, as the drone does; sensors report the drone's faults."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from ardrone_gcs.messages import Motion
+from ardrone_gcs.protocol import at
+from ardrone_gcs.protocol.navdata import ControlState, NavdataState as S
+
+HOVER = (lambda s: at.ref(s, takeoff=True), lambda s: at.pcmd(s, None))
+
+
+def major(nav) -> int:
+    return nav.demo.ctrl_state >> 16
+
+
+def test_lf_terminators_trailing_commas_and_bare_ref_bits(make_client):
+    """LF-terminated commands, trailing commas and REF=512 (no constant bits) take off and land."""
+    c = make_client()
+    c.boot()
+    for i in range(200):
+        s = 100 + 2 * i
+        c.raw_at(f"AT*REF={s},512,\nAT*PCMD={s + 1},0,0,0,0,0\n".encode())
+        c.wait(0.03)
+    assert major(c.last) == ControlState.HOVERING
+    for i in range(200):
+        s = 600 + i
+        c.raw_at(f"AT*REF={s},0\r".encode())
+        c.wait(0.03)
+    assert major(c.last) == ControlState.LANDED
+
+
+def test_sequence_numbers_old_ones_ignored_one_resets(make_client):
+    """A command numbered below the last one is ignored; number 1 restarts the count."""
+    c = make_client()
+    c.boot()
+    c.raw_at(b"AT*REF=500,290717696\r")
+    c.raw_at(b"AT*REF=20,290718208\r")               # older: ignored
+    c.wait(0.5)
+    assert major(c.last) == ControlState.LANDED
+    c.raw_at(b"AT*REF=1,290718208\r")                # 1 resets the counter: taken
+    c.wait(0.2)
+    assert major(c.last) == ControlState.TRANS_TAKEOFF
+    assert c.drone.counters["at_rejected_seq"] >= 1
+
+
+def test_garbage_and_unknown_commands_are_counted_not_fatal(make_client):
+    """Unknown commands, malformed ones and binary junk are counted; the next command still works."""
+    c = make_client()
+    c.boot()
+    c.raw_at(b"AT*FOO=5,1\rAT*PCMD=6,1,x\r\xff\xfe\x00junk")
+    c.raw_at(b"AT*REF=7,290718208\r")
+    c.wait(0.2)
+    assert c.drone.counters["at_unknown"] >= 1 and c.drone.counters["at_malformed"] >= 2
+    assert major(c.last) == ControlState.TRANS_TAKEOFF
+
+
+def test_sdk_start_up_sequence_with_pmode_misc_and_config_ids(make_client):
+    """PMODE, MISC, CONFIG_IDS + CONFIG in one datagram as the SDK sends them are accepted."""
+    c = make_client()
+    c.trigger()
+    c.wait(0.2)
+    c.send(lambda s: at.pmode(s, 2), lambda s: at.misc(s, 2, 20, 2000, 3000),
+           lambda s: at.config_ids(s, "00000000", "00000000", "00000000"),
+           lambda s: at.config(s, "general:navdata_demo", True))
+    nav = c.wait_until(lambda n: n.has(S.COMMAND), 0.5)
+    assert nav.vision_defined == 1 and nav.has(S.NAVDATA_DEMO)
+
+
+def test_several_clients_each_get_navdata_at_their_own_port(make_client):
+    """Every address that triggers 5554 receives the stream at its own address and port."""
+    c = make_client()
+    c.drone.on_datagram(5554, b"\x01", ("127.0.0.1", 40001), 0.0)
+    c.drone.on_datagram(5554, b"\x01\x00\x00\x00", ("127.0.0.5", 40002), 0.0)
+    c.drone.advance(0.5)
+    dsts = {dst for port, _, dst in c.drone.outgoing() if port == 5554}
+    assert dsts == {("127.0.0.1", 40001), ("127.0.0.5", 40002)}
+
+
+def test_psi_drifts_slowly(make_client):
+    """The heading read drifts at yaw_drift_deg_s while the true heading does not move."""
+    c = make_client(yaw_drift_deg_s=0.05, start_yaw=30.0)
+    c.boot()
+    c.every = HOVER
+    c.wait(100.0, period=0.1)
+    assert c.drone.truth().yaw_deg == pytest.approx(30.0, abs=1e-6)
+    assert c.last.demo.psi_mdeg / 1000 == pytest.approx(30.0 + 0.05 * c.t, abs=0.3)
+
+
+def test_odometry_reads_a_flown_distance_short(make_client):
+    """Integrating navdata vx over a flight of ~1.5 m gives ~1.3 m (odometry_scale 0.87)."""
+    c = make_client(seed=9)
+    c.boot()
+    c.every = HOVER
+    c.wait(6.0)
+    y0, n0 = c.drone.truth().y, len(c.navdata)
+    c.every = (lambda s: at.ref(s, takeoff=True), lambda s: at.pcmd(s, Motion(pitch=-0.3)))
+    while c.drone.truth().y - y0 < 1200:
+        c.wait(0.03)
+    c.every = HOVER
+    c.wait(4.0)
+    flown = c.drone.truth().y - y0
+    samples = c.navdata[n0:]
+    read = sum(n.demo.vx_mm_s * (t1 - t0) for (t0, n), (t1, _) in zip(samples, samples[1:]))
+    assert 1400 < flown < 1700
+    assert read / flown == pytest.approx(0.87, abs=0.03)
+
+
+def test_body_frame_velocities(make_client):
+    """Heading 90 (nose to +X), flying forward: vx (forward) > 0, vy (right) ~ 0; roll right: vy > 0."""
+    c = make_client(start_yaw=90.0)
+    c.boot()
+    c.every = HOVER
+    c.wait(6.0)
+    c.every = (lambda s: at.ref(s, takeoff=True), lambda s: at.pcmd(s, Motion(pitch=-0.5)))
+    c.wait(2.0)
+    t = c.drone.truth()
+    assert t.vx > 500 and abs(t.vy) < 50
+    assert c.last.demo.vx_mm_s > 400 and abs(c.last.demo.vy_mm_s) < 80
+    c.every = (lambda s: at.ref(s, takeoff=True), lambda s: at.pcmd(s, Motion(roll=0.5)))
+    c.wait(4.0)
+    assert c.last.demo.vy_mm_s > 400 and c.drone.truth().vy < -400   # right of +X is -Y
+
+
+def test_yaw_command_turns_clockwise(make_client):
+    """PCMD yaw +0.5 turns at ~50 deg/s clockwise (psi increases)."""
+    c = make_client()
+    c.boot()
+    c.every = HOVER
+    c.wait(6.0)
+    c.every = (lambda s: at.ref(s, takeoff=True), lambda s: at.pcmd(s, Motion(yaw=0.5)))
+    c.wait(1.0)
+    a = c.drone.truth().yaw_deg
+    c.wait(1.0)
+    assert (c.drone.truth().yaw_deg - a) == pytest.approx(50.0, abs=2.0)
+
+
+def test_wind_pushes_a_hovering_drone_only_a_little(make_client):
+    """Hovering in a 300 mm/s wind the firmware leans into it; the drift stays well below the wind."""
+    c = make_client(wind_x=300.0)
+    c.boot()
+    c.every = HOVER
+    c.wait(10.0, period=0.1)
+    t = c.drone.truth()
+    assert 0 < t.vx < 120 and t.roll_deg < -0.5                   # leaning left, into the wind
+    assert math.isfinite(t.x)
