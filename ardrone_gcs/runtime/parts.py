@@ -122,7 +122,7 @@ class PartsFactory:
         except BaseException:
             server.close()
             raise
-        return LinkBundle(link=link, server=server)
+        return LinkBundle(link=link, server=server, truth=lambda now: server.truth())
 
 
 def link_options(cfg: Any = None) -> Any:

@@ -163,11 +163,15 @@ class Pipeline:
         if self.estimator is None or self.nav is None:
             return
         self.current = self.estimator.current(now)
+        c = self.current
         if now - self.last_trail_t >= self.config.trail_every_s:
             self.last_trail_t = now
-            c = self.current
-            self.trail.append((float(c.x), float(c.y)))
             self.odo_trail.append((float(c.odometry_x), float(c.odometry_y)))
+            if c.fix_age_s is not None:        # before a first fix x, y are not world coordinates
+                self.trail.append((float(c.x), float(c.y)))
+        if c.fix_age_s is not None and "fixed" not in self._prev:
+            self._prev["fixed"] = True
+            self.events.info(now, f"first tag fix: x {c.x:.0f} y {c.y:.0f} yaw {c.yaw_deg:.1f}")
 
     def _update_queue(self) -> None:
         self.reached = len(self.queue.state().reached) if self.queue is not None else 0

@@ -37,6 +37,7 @@ class MapPanel(Panel):
                 canvas.glyph(w.x, w.y, str((w.index + 1) % 10), style)
         c = snap.current
         if c is not None:
-            canvas.glyph(c.x, c.y, heading_arrow(c.yaw_deg), "bold yellow")
+            fixed = c.fix_age_s is not None
+            canvas.glyph(c.x, c.y, heading_arrow(c.yaw_deg), "bold yellow" if fixed else "dim yellow")
         text = canvas.render()
         return text

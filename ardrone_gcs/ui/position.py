@@ -29,4 +29,13 @@ class PositionPanel(Panel):
             t.append("no fix", "bold yellow")
         else:
             t.append(f"fix {c.fix_age_s:.1f}s", "green" if c.fix_age_s < 2 else "yellow")
+        extra = []
+        if snap.truth is not None:
+            x, y, _z, yaw = snap.truth
+            err = ((c.x - x) ** 2 + (c.y - y) ** 2) ** 0.5
+            extra.append((f"sim truth {x:.0f} {y:.0f} ψ{yaw:.1f} (err {err:.0f}mm)", "magenta"))
+        extra.append((f"fixes {c.fixes_accepted} ok {c.fixes_rejected} refused", "dim"))
+        extra.append((f"odometry scale {c.odometry_scale:.3f}", "dim"))
+        for line, style in extra[: max(0, self.inner_height - 5)]:
+            t.append("\n" + line, style)
         return t

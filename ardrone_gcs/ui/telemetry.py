@@ -8,8 +8,10 @@ from ardrone_gcs.runtime.snapshot import Snapshot
 from ardrone_gcs.ui.panel import Panel, fmt
 
 #: state flags worth a pilot's eye (abnormal ones in red)
-_ALARMS = ("EMERGENCY", "VBAT_LOW", "COM_LOST", "CUTOUT", "ANGLES_OUT_OF_RANGE", "ULTRASOUND",
-           "MOTORS", "COM_WATCHDOG", "CTRL_WATCHDOG", "ADC_WATCHDOG")
+_ALARMS = ("EMERGENCY", "VBAT_LOW", "COM_LOST", "CUTOUT", "ANGLES_OUT_OF_RANGE", "MOTORS")
+_WARNINGS = ("ULTRASOUND", "COM_WATCHDOG", "CTRL_WATCHDOG", "ADC_WATCHDOG")
+_SHORT = {"ANGLES_OUT_OF_RANGE": "ANGLES", "COM_WATCHDOG": "COM_WDG", "CTRL_WATCHDOG": "CTRL_WDG",
+          "ADC_WATCHDOG": "ADC_WDG", "ULTRASOUND": "US_DEAF"}
 
 
 def battery_style(pct: int, floor: int = 30) -> str:
@@ -43,8 +45,14 @@ class TelemetryPanel(Panel):
             t.append(f"{nav.control_state:<13}", "bold cyan")
             t.append("FLY " if nav.flying else "    ", "bold green")
             t.append("\n")
-            alarms = [f for f in nav.flags if f in _ALARMS]
-            t.append(" ".join(alarms) if alarms else "flags ok", "bold red" if alarms else "dim")
+            alarms = [_SHORT.get(f, f) for f in nav.flags if f in _ALARMS]
+            warnings = [_SHORT.get(f, f) for f in nav.flags if f in _WARNINGS]
+            if alarms:
+                t.append(" ".join(alarms) + " ", "bold red")
+            if warnings:
+                t.append(" ".join(warnings), "yellow")
+            if not alarms and not warnings:
+                t.append("flags ok", "dim")
             t.append("\n")
             t.append(f"Alt {nav.altitude_mm:5d} mm\n")
             t.append(f"θ{nav.theta_deg:+5.1f} φ{nav.phi_deg:+5.1f} ψ{nav.psi_deg:+6.1f}\n")
