@@ -29,6 +29,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ardrone_gcs.errors import VideoError
 from ardrone_gcs.messages import Motion
 from ardrone_gcs.plan.tag_table import load_tag_table
 from ardrone_gcs.position.estimator import PositionEstimator
@@ -70,15 +71,16 @@ class Errors:
 class Follower:
     """Steers the drone along ROUTE on the truth (the flight, not the thing measured)."""
 
-    def __init__(self) -> None:
+    def __init__(self, route: list[tuple[float, float, float, float]] | None = None) -> None:
+        self.route = route if route is not None else ROUTE
         self.i = 0
         self.hold_until: float | None = None
 
     def done(self) -> bool:
-        return self.i >= len(ROUTE)
+        return self.i >= len(self.route)
 
     def motion(self, truth, now: float, speed: float = 450.0) -> Motion:
-        x, y, yaw, hold = ROUTE[min(self.i, len(ROUTE) - 1)]
+        x, y, yaw, hold = self.route[min(self.i, len(self.route) - 1)]
         ex, ey = x - truth.x, y - truth.y
         eyaw = wrap_deg(yaw - truth.yaw_deg)
         dist = math.hypot(ex, ey)
@@ -103,9 +105,9 @@ class Follower:
 class Flight:
     """One lockstep flight feeding both methods and scoring them."""
 
-    def __init__(self, seed: int, delay_s: float, table) -> None:
+    def __init__(self, seed: int, delay_s: float, table, **faults: float) -> None:
         sc = Scenario(seed=seed, start_x=1000.0, start_y=1000.0, start_yaw=0.0, odometry_scale=0.87,
-                      yaw_drift_deg_s=0.3, tags=dict(table.tags))
+                      yaw_drift_deg_s=0.3, tags=dict(table.tags), **faults)
         self.drone = SimDrone(sc)
         self.t = 0.0
         self.seq = 0
@@ -166,7 +168,11 @@ class Flight:
         self._score_gap()
 
     def _picture(self, data: bytes) -> None:
-        pic = decode_picture(data)
+        try:
+            pic = decode_picture(data)
+        except VideoError:
+            self.stats["bad_pictures"] = self.stats.get("bad_pictures", 0) + 1
+            return
         self.pictures += 1
         paired = self.nav_by_frame.get(pic.frame_number)
         if paired is None:
@@ -215,7 +221,7 @@ class Flight:
             return cd.x, cd.y, cd.yaw_deg
         return m.x, m.y, m.yaw_deg
 
-    def run(self, max_s: float = 150.0) -> None:
+    def run(self, max_s: float = 150.0, route: list[tuple[float, float, float, float]] | None = None) -> None:
         self.drone.on_datagram(5554, b"\x01\x00\x00\x00", NAV, self.t)
         self.drone.on_datagram(5555, b"\x01\x00\x00\x00", VID, self.t)
         self.step()
@@ -227,7 +233,7 @@ class Flight:
         self.send(lambda s: at.ctrl(s, 5), lambda s: at.ftrim(s))
         while self.t < 8.0 and not (self.drone.firmware.flying and self.drone.truth().z > 900):
             self.step(lambda s: at.ref(s, takeoff=True), lambda s: at.pcmd(s, None))
-        follower = Follower()
+        follower = Follower(route)
         while not follower.done() and self.t < max_s:
             motion = follower.motion(self.drone.truth(), self.t)
             self.step(lambda s: at.ref(s, takeoff=True), lambda s, m=motion: at.pcmd(s, m))
@@ -242,14 +248,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1, help="seed of the first flight")
     ap.add_argument("--delay-ms", type=float, default=100.0, help="picture processing delay")
     ap.add_argument("--table", default=str(ROOT / "tag_tables" / "demo.yaml"))
+    ap.add_argument("--navdata-loss", type=float, default=0.0, help="fraction of navdata lost")
+    ap.add_argument("--video-loss", type=float, default=0.0, help="fraction of pictures lost")
+    ap.add_argument("--latency-ms", type=float, default=0.0, help="one-way network latency")
+    ap.add_argument("--wind", type=float, default=0.0, help="wind along +X, mm/s")
     args = ap.parse_args(argv)
+    faults = {"navdata_loss": args.navdata_loss, "video_loss": args.video_loss,
+              "latency_ms": args.latency_ms, "wind_x": args.wind}
     table = load_tag_table(args.table)
     total = {"ours": Errors(), "seed": Errors()}
     started = time.perf_counter()
     flown = 0.0
     pictures = detections = rejected = 0
     for k in range(args.flights):
-        f = Flight(args.seed + k, args.delay_ms / 1000.0, table)
+        f = Flight(args.seed + k, args.delay_ms / 1000.0, table, **faults)
         f.run()
         flown += f.t
         pictures += f.pictures
@@ -263,7 +275,7 @@ def main(argv: list[str] | None = None) -> int:
                     "odometry_scale": 0.87, "yaw_drift_deg_s": 0.3, "simulated_s": round(flown, 1),
                     "pictures": pictures, "pictures_with_tags": detections,
                     "wall_s": round(time.perf_counter() - started, 1),
-                    "ours_fixes_rejected": rejected}
+                    "ours_fixes_rejected": rejected, **faults}
     if args.json:
         print(json.dumps(out))
         return 0

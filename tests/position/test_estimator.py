@@ -206,3 +206,22 @@ def test_raw_odometry_is_kept_apart() -> None:
     assert (cd.odometry_x, cd.odometry_y) == pytest.approx((300 * math.sin(math.radians(-30)),
                                                             300 * math.cos(math.radians(-30))), abs=1e-6)
     assert f.error(cd) < 1.0
+
+
+def test_current_is_predicted_to_now_within_a_limit() -> None:
+    """current(now) moves the last navdata's state on by its velocity and turn rate, up to
+    extrapolate_s past that navdata, never further."""
+    est = PositionEstimator(LINE)
+    f = Flight(1000.0, 0.0, 90.0)
+    f.vx_world = 500.0
+    f.yaw_rate = 30.0
+    est.on_navdata(f.nav(), f.t)
+    est.on_sightings(visible(LINE, f.pose()), f.nav(), f.t, f.t)
+    est.on_navdata(f.step(DT), f.t)
+    at_nav = est.current(f.t)
+    later = est.current(f.t + 0.1)
+    assert later.x - at_nav.x == pytest.approx(50.0, abs=3.0)
+    assert wrap_deg(later.yaw_deg - at_nav.yaw_deg) == pytest.approx(3.0, abs=0.01)
+    far = est.current(f.t + 5.0)
+    assert far.x - at_nav.x == pytest.approx(500.0 * est.config.extrapolate_s, abs=5.0)
+    assert not far.link_ok and far.navdata_age_s == pytest.approx(5.0)
