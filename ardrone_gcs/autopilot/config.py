@@ -29,6 +29,8 @@ class AutopilotConfig:
     limiter: str = "profile"                 # "seed" (figure 5.2 verbatim) or "profile"
     profile_gain: float = 1.0                # 1/s: profile's velocity-to-distance slope at the end
     velocity_tau_s: float = 0.45             # s: profile's velocity error -> acceleration
+    integral_gain: float = 0.2               # 1/s^2: profile's integral of the position error
+    integral_max_mm_s: float = 300.0         # bound of the integral's velocity (a wind)
     # conversion from an acceleration to a tilt command (first-order horizontal model)
     horizontal_tau_s: float = 1.7            # s: velocity lag behind the tilt
     speed_per_tilt_mm_s: float = 2500.0      # mm/s: steady-state speed at full tilt (cmd 1.0)

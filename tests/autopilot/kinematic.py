@@ -1,5 +1,6 @@
 """A simple kinematic drone for the autopilot's unit tests: first-order velocity, yaw rate, modes.
 
+Velocities are relative to the air, odometry reports them over the ground (+ wind).
 Not the simulator: no protocol, no sensors, perfect position unless told otherwise. Body
 velocity follows ``K * tilt command`` with the lag ``tau`` (the autopilot's own model), yaw
 follows the yaw-rate command, take-off and landing take ``transition_s``.
@@ -83,11 +84,18 @@ class KinematicDrone:
         elif self.fix_age is not None:
             self.fix_age += dt
 
+    @property
+    def ground(self) -> tuple[float, float]:
+        """Velocity over the ground (what odometry measures): air velocity + wind."""
+        if self.mode not in (FLYING, HOVERING):
+            return (0.0, 0.0)
+        return (self.vx + self.wind[0], self.vy + self.wind[1])
+
     def current(self) -> CurrentData:
         return CurrentData(
             battery_pct=self.battery, control_state=self.mode,
             flying=self.mode in (FLYING, HOVERING, TAKEOFF, LANDING), emergency=self.emergency,
-            x=self.x, y=self.y, yaw_deg=self.yaw, altitude_mm=self.alt, vx=self.vx, vy=self.vy,
+            x=self.x, y=self.y, yaw_deg=self.yaw, altitude_mm=self.alt, vx=self.ground[0], vy=self.ground[1],
             fix_age_s=self.fix_age, sigma_xy_mm=10.0, sigma_yaw_deg=1.0,
             odometry_x=self.x, odometry_y=self.y, odometry_yaw_deg=self.yaw, link_ok=self.link_ok,
             time_s=self.t,

@@ -61,9 +61,10 @@ def profile_speed(distance: float, cfg: AutopilotConfig) -> float:
     return math.copysign(speed, distance) if d else 0.0
 
 
-def profile_acceleration(distance: float, velocity: float, cfg: AutopilotConfig) -> float:
-    """The profile limiter for one axis."""
-    a = (profile_speed(distance, cfg) - velocity) / cfg.velocity_tau_s
+def profile_acceleration(distance: float, velocity: float, cfg: AutopilotConfig,
+                         bias: float = 0.0) -> float:
+    """The profile limiter for one axis (``bias``: the integral term's velocity, mm/s)."""
+    a = (profile_speed(distance, cfg) + bias - velocity) / cfg.velocity_tau_s
     return bound_acceleration(a, velocity, cfg)
 
 
@@ -89,9 +90,18 @@ def body_velocity(vel: Velocity, psi_deg: float) -> tuple[float, float]:
     return vel.vx * s + vel.vy * c, vel.vx * c - vel.vy * s
 
 
-def translation(cmd: NavigationCommand, vel: Velocity, psi_deg: float,
-                cfg: AutopilotConfig) -> TranslationCommand:
-    """Accelerations and tilt commands for one navigation command."""
+def body_to_world(forward: float, right: float, psi_deg: float) -> tuple[float, float]:
+    """A drone-frame (forward, right) vector in world X, Y."""
+    s, c = math.sin(math.radians(psi_deg)), math.cos(math.radians(psi_deg))
+    return forward * s + right * c, forward * c - right * s
+
+
+def translation(cmd: NavigationCommand, vel: Velocity, psi_deg: float, cfg: AutopilotConfig,
+                bias: tuple[float, float] = (0.0, 0.0)) -> TranslationCommand:
+    """Accelerations and tilt commands for one navigation command.
+
+    ``bias`` is the profile's integral velocity term in the drone frame (forward, right).
+    """
     if cmd.type is CommandType.HOVER:
         return TranslationCommand(type=cmd.type, tick=cmd.tick)
     v_fwd, v_right = body_velocity(vel, psi_deg)
@@ -100,8 +110,12 @@ def translation(cmd: NavigationCommand, vel: Velocity, psi_deg: float,
         stop = seed_stop_acceleration if seed else profile_stop_acceleration
         a_fwd, a_right = stop(v_fwd, cfg), stop(v_right, cfg)
     else:
-        limit = seed_acceleration if seed else profile_acceleration
-        a_fwd, a_right = limit(cmd.forward, v_fwd, cfg), limit(cmd.right, v_right, cfg)
+        if seed:
+            a_fwd = seed_acceleration(cmd.forward, v_fwd, cfg)
+            a_right = seed_acceleration(cmd.right, v_right, cfg)
+        else:
+            a_fwd = profile_acceleration(cmd.forward, v_fwd, cfg, bias[0])
+            a_right = profile_acceleration(cmd.right, v_right, cfg, bias[1])
     climb = max(-cfg.max_gaz, min(cfg.max_gaz, cfg.vertical_gain * cmd.vertical / cfg.control_vz_mm_s))
     return TranslationCommand(
         type=cmd.type,
@@ -114,6 +128,34 @@ def translation(cmd: NavigationCommand, vel: Velocity, psi_deg: float,
     )
 
 
+class PositionIntegral:
+    """The profile's integral term (world frame): removes the steady offset a wind leaves.
+
+    Integrates the position error while within ``near_mm`` of the destination and translating;
+    the velocity it adds, ``integral_gain * integral``, is bounded by ``integral_max_mm_s`` and
+    kept while far (the wind does not stop between destinations).
+    """
+
+    def __init__(self, cfg: AutopilotConfig) -> None:
+        self.cfg = cfg
+        self.ix = self.iy = 0.0
+        self.last_t: float | None = None
+
+    def update(self, cmd: NavigationCommand, psi_deg: float, now: float) -> tuple[float, float]:
+        """Integrate this command's error; returns the bias in the drone frame (forward, right)."""
+        cfg = self.cfg
+        dt = 0.0 if self.last_t is None else max(0.0, min(0.2, now - self.last_t))
+        self.last_t = now
+        moving = cmd.type in (CommandType.TRANSLATE, CommandType.TRANSLATE_AND_ROTATE) and not cmd.brake
+        if moving and math.hypot(cmd.forward, cmd.right) < cfg.near_mm:
+            ex, ey = body_to_world(cmd.forward, cmd.right, psi_deg)
+            limit = cfg.integral_max_mm_s / cfg.integral_gain if cfg.integral_gain else 0.0
+            self.ix = max(-limit, min(limit, self.ix + ex * dt))
+            self.iy = max(-limit, min(limit, self.iy + ey * dt))
+        bx, by = cfg.integral_gain * self.ix, cfg.integral_gain * self.iy
+        return body_velocity(Velocity(bx, by), psi_deg)
+
+
 class TranslationSpeed(Context):
     """Activated by the state machine's command; pulls the velocity and the heading."""
 
@@ -121,8 +163,10 @@ class TranslationSpeed(Context):
 
     def __init__(self, cfg: AutopilotConfig) -> None:
         self.cfg = cfg
+        self.integral = PositionIntegral(cfg)
 
     def on_command(self, cmd: NavigationCommand, discover: Discover) -> TranslationCommand:
         vel = discover.source("velXYZ", "Drone")
         psi = discover.source("psi", "Drone")
-        return translation(cmd, vel, psi, self.cfg)
+        bias = self.integral.update(cmd, psi, discover.now) if self.cfg.limiter != "seed" else (0.0, 0.0)
+        return translation(cmd, vel, psi, self.cfg, bias)
