@@ -10,7 +10,6 @@ current and next one, their validity, and listeners told of every change.
 from __future__ import annotations
 
 import math
-import threading
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -182,10 +181,13 @@ Listener = Callable[[PlanState], None]
 
 
 class FlightPlanQueue:
-    """The queue of destinations (seed 4.4); every change is told to the listeners."""
+    """The queue of destinations (seed 4.4); every change is told to the listeners.
+
+    Not thread-safe on purpose (plan/ holds no threads): its owner, the runtime, serialises
+    the calls. Readers that live elsewhere take ``state()``, a frozen value.
+    """
 
     def __init__(self, waypoints: Iterable[Waypoint] = (), name: str = "") -> None:
-        self._lock = threading.RLock()
         self._pending: list[Waypoint] = list(waypoints)
         self._reached: list[Waypoint] = []
         self._listeners: list[Listener] = []
@@ -202,22 +204,19 @@ class FlightPlanQueue:
     # -- listeners ---------------------------------------------------------------------------
     def add_listener(self, listener: Listener) -> Callable[[], None]:
         """Call ``listener(state)`` after every change; returns a function that removes it."""
-        with self._lock:
-            self._listeners.append(listener)
+        self._listeners.append(listener)
         return lambda: self.remove_listener(listener)
 
     def remove_listener(self, listener: Listener) -> None:
         """Stop telling ``listener`` (no error if it was not there)."""
-        with self._lock:
-            if listener in self._listeners:
-                self._listeners.remove(listener)
+        if listener in self._listeners:
+            self._listeners.remove(listener)
 
     def _changed(self, reason: str) -> PlanState:
-        with self._lock:
-            self._version += 1
-            state = self._state(reason)
-            listeners = list(self._listeners)
-        for listener in listeners:              # outside the lock: a listener may read the queue
+        self._version += 1
+        state = self._state(reason)
+        listeners = list(self._listeners)
+        for listener in listeners:              # a copy: a listener may add or remove listeners
             try:
                 listener(state)
             except Exception as exc:            # counted and kept, never fatal to the queue
@@ -234,8 +233,7 @@ class FlightPlanQueue:
 
     def state(self) -> PlanState:
         """A frozen view of the queue now."""
-        with self._lock:
-            return self._state()
+        return self._state()
 
     @property
     def current(self) -> Waypoint | None:
@@ -250,51 +248,43 @@ class FlightPlanQueue:
     @property
     def reached(self) -> tuple[Waypoint, ...]:
         """The destinations reached so far, in order."""
-        with self._lock:
-            return tuple(self._reached)
+        return tuple(self._reached)
 
     def __len__(self) -> int:
-        with self._lock:
-            return len(self._pending)
+        return len(self._pending)
 
     # -- changing ----------------------------------------------------------------------------
     def advance(self) -> Waypoint | None:
         """Mark the current destination reached and move on; returns the new current one."""
-        with self._lock:
-            if not self._pending:
-                return None
-            self._reached.append(self._pending.pop(0))
+        if not self._pending:
+            return None
+        self._reached.append(self._pending.pop(0))
         return self._changed("advance").current
 
     def append(self, waypoint: Waypoint) -> None:
         """Add a destination at the end."""
-        with self._lock:
-            self._pending.append(waypoint)
+        self._pending.append(waypoint)
         self._changed("append")
 
     def insert(self, index: int, waypoint: Waypoint) -> None:
         """Add a destination before the pending one at ``index`` (0 = make it current)."""
-        with self._lock:
-            self._pending.insert(index, waypoint)
+        self._pending.insert(index, waypoint)
         self._changed("insert")
 
     def remove(self, index: int) -> Waypoint:
         """Remove the pending destination at ``index`` (IndexError if there is none)."""
-        with self._lock:
-            wp = self._pending.pop(index)
+        wp = self._pending.pop(index)
         self._changed("remove")
         return wp
 
     def replace(self, waypoints: Iterable[Waypoint], name: str = "") -> None:
         """Load a new list of destinations, forgetting the old ones and the reached ones."""
-        with self._lock:
-            self._pending = list(waypoints)
-            self._reached = []
-            self.name = name
+        self._pending = list(waypoints)
+        self._reached = []
+        self.name = name
         self._changed("replace")
 
     def clear(self) -> None:
         """Drop every pending destination (the reached ones are kept)."""
-        with self._lock:
-            self._pending = []
+        self._pending = []
         self._changed("clear")
