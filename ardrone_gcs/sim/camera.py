@@ -56,6 +56,11 @@ class BottomCamera:
         self._renderer: object | None = None
         self._rng = np.random.default_rng(seed + 7)
 
+    def prepare(self) -> None:
+        """Build the floor raster now (about a second for the demo table) rather than at the
+        first picture."""
+        self._floor()
+
     def _floor(self) -> object | None:
         if self._renderer is None:
             try:

@@ -117,6 +117,10 @@ class SimServer:
                 self._queue.put((logical, got[0], got[1], self.clock.now()))
 
     def _loop(self) -> None:
+        try:
+            self.drone.bottom.prepare()      # the floor raster, before the first picture is due
+        except Exception as exc:  # noqa: BLE001
+            self._error(exc)
         while not self._stop.is_set():
             try:
                 self._cycle()

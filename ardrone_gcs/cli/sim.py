@@ -1,0 +1,74 @@
+"""``ardrone-gcs sim``: serve the simulated AR.Drone 1.0 over UDP on a loopback address."""
+
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import sys
+import time
+
+from ardrone_gcs.errors import ArdroneError
+
+HELP = "serve the simulated AR.Drone 1.0 over UDP (navdata, video, AT) on a loopback address"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--bind", metavar="ADDR", default="127.0.0.2",
+                        help="address to serve on (default 127.0.0.2, loopback); any address "
+                             "outside 127.0.0.0/8 needs --allow-non-loopback")
+    parser.add_argument("--allow-non-loopback", action="store_true",
+                        help="permit --bind outside loopback (e.g. 0.0.0.0: every interface)")
+    parser.add_argument("--navdata-port", type=int, default=5554, metavar="PORT",
+                        help="navdata port (default 5554; 0 picks a free one)")
+    parser.add_argument("--video-port", type=int, default=5555, metavar="PORT",
+                        help="video port (default 5555; 0 picks a free one)")
+    parser.add_argument("--at-port", type=int, default=5556, metavar="PORT",
+                        help="AT command port (default 5556; 0 picks a free one)")
+    parser.add_argument("--sim-config", metavar="FILE", default=argparse.SUPPRESS,
+                        help="scenario (YAML: seed, start, wind, odometry_scale, ...)")
+    parser.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    parser.add_argument("--duration", type=float, default=None, metavar="S",
+                        help="stop after S seconds (default: run until Ctrl-C)")
+    parser.add_argument("--status", type=float, default=0.0, metavar="S",
+                        help="print the true state every S seconds (default: never)")
+
+
+def _check_bind(addr: str, allowed: bool) -> None:
+    try:
+        ip = ipaddress.ip_address(addr)
+    except ValueError:
+        raise ArdroneError(f"--bind {addr!r} is not an IP address") from None
+    if not ip.is_loopback and not allowed:
+        raise ArdroneError(f"--bind {addr} is not a loopback address; the simulator serves "
+                           "loopback only unless --allow-non-loopback is given")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ardrone_gcs.sim import SimServer, load_scenario
+
+    _check_bind(args.bind, args.allow_non_loopback)
+    scenario = load_scenario(getattr(args, "sim_config", None), seed=args.seed)
+    server = SimServer(scenario, bind=args.bind, navdata_port=args.navdata_port,
+                       video_port=args.video_port, at_port=args.at_port)
+    ports = server.ports
+    print(f"simulated AR.Drone 1.0 on {args.bind}: navdata {ports['navdata']}, "
+          f"video {ports['video']}, AT {ports['at']} (seed {scenario.seed})", flush=True)
+    server.start()
+    start = time.monotonic()
+    next_status = start + args.status if args.status > 0 else None
+    try:
+        while args.duration is None or time.monotonic() - start < args.duration:
+            time.sleep(0.05)
+            if next_status is not None and time.monotonic() >= next_status:
+                next_status += args.status
+                t = server.truth()
+                print(f"t={t.time_s - start:7.1f}s x={t.x:7.0f} y={t.y:7.0f} z={t.z:5.0f} "
+                      f"yaw={t.yaw_deg:6.1f} state={t.control_state} "
+                      f"battery={t.battery_pct:5.1f}%", flush=True)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.close()
+    if server.errors:
+        print(f"{server.errors} errors, last: {server.last_error}", file=sys.stderr)
+    return 0
