@@ -38,3 +38,12 @@ def pytest_pyfunc_call(pyfuncitem):
         asyncio.run(pyfuncitem.obj(**{n: pyfuncitem.funcargs[n] for n in names}))
         return True
     return None
+
+
+@pytest.fixture
+def sim_runtime():
+    """A lockstep runtime on the real simulator, link, estimator and autopilot (seed 1), 1 s in."""
+    rt = Runtime.lockstep(plan=SQUARE, seed=1)
+    rt.step(1.0)
+    yield rt
+    rt.close()
