@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from ardrone_gcs.position.estimator import EstimatorConfig, PositionEstimator
 from ardrone_gcs.position.tagfix import wrap_deg
@@ -225,3 +227,28 @@ def test_current_is_predicted_to_now_within_a_limit() -> None:
     far = est.current(f.t + 5.0)
     assert far.x - at_nav.x == pytest.approx(500.0 * est.config.extrapolate_s, abs=5.0)
     assert not far.link_ok and far.navdata_age_s == pytest.approx(5.0)
+
+
+GRID = {v: (500.0 * (v % 3), 500.0 * (v // 3)) for v in range(9)}      # 3x3, 500 mm apart
+
+
+@settings(max_examples=60, deadline=None)
+@given(yaw=st.floats(-180, 180), roll=st.floats(-12, 12), pitch=st.floats(-12, 12),
+       dx=st.floats(-200, 200), dy=st.floats(-200, 200), alt=st.floats(900, 2200),
+       offset=st.floats(-180, 180))
+def test_estimator_recovers_exact_poses_from_one_or_several_tags(yaw: float, roll: float, pitch: float,
+                                                                 dx: float, dy: float, alt: float,
+                                                                 offset: float) -> None:
+    """Through the estimator (first fix, then a second fix as a filter update), exact sightings
+    of one or several tags give x, y within 1 mm and yaw within 0.1 deg, any yaw, tilt <= 12 deg."""
+    f = Flight(500.0 + dx, 500.0 + dy, yaw, altitude=alt, psi_offset=offset)
+    f.roll, f.pitch = roll, pitch
+    seen = visible(GRID, f.pose())
+    assume(seen)
+    est = PositionEstimator(GRID)
+    est.on_navdata(f.nav(), 0.0)
+    assert est.on_sightings(seen, f.nav(), 0.0, 0.0) is not None
+    est.on_navdata(f.step(DT), f.t)
+    assert est.on_sightings(seen, f.nav(), f.t, f.t) is not None        # hovering: same view
+    cd = est.current(f.t)
+    assert f.error(cd) < 1.0 and abs(wrap_deg(cd.yaw_deg - yaw)) < 0.1
