@@ -28,6 +28,8 @@ HELP = "decode a captured navdata datagram (UDP 5554 payload) and print it as JS
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", metavar="FILE", help="the raw datagram (e.g. a capture's UDP payload)")
+    parser.add_argument("--hex", action="store_true",
+                        help="FILE is a hex dump (spaces, colons and line breaks ignored), not raw bytes")
     parser.add_argument("--no-options", action="store_true",
                         help="leave out the option list (header, flags, demo, time, checksum only)")
 
@@ -108,6 +110,14 @@ def run(args: argparse.Namespace) -> int:
         raise UserFileError.single(str(path), None, "file not found") from None
     except OSError as exc:
         raise UserFileError.single(str(path), None, f"cannot read: {exc}") from None
+    if args.hex:
+        text = data.decode("ascii", "replace")
+        digits = "".join(text.split()).replace(":", "")
+        try:
+            data = bytes.fromhex(digits)
+        except ValueError:
+            raise UserFileError.single(str(path), None, "not a hex dump (only hex digits, "
+                                       "spaces, colons and line breaks allowed)") from None
     nav = decode_navdata(data)
     result = {"file": str(path), **describe(nav, data, options=not args.no_options)}
     json.dump(result, sys.stdout, indent=2)

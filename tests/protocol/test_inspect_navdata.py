@@ -75,3 +75,15 @@ def test_inspect_broken_or_missing_file_fails_cleanly(capsys, tmp_path):
     assert err.startswith("ardrone-gcs: error:") and "header" in err
     assert main(["inspect", "navdata", str(tmp_path / "missing.bin")]) == 1
     assert capsys.readouterr().err.strip() == f"{tmp_path / 'missing.bin'}: file not found"
+
+
+def test_inspect_hex_dump(capsys, shared_dir, tmp_path):
+    """--hex reads a hex dump (as quoted in a forum post) and decodes the same datagram."""
+    raw = (shared_dir / "fixtures/navdata/ardrone1-fw1.7.11-bootstrap.bin").read_bytes()
+    dump = raw.hex(" ")
+    (tmp_path / "boot.txt").write_text(dump[:30] + "\n" + dump[30:] + "\n")
+    j = run_json(capsys, tmp_path / "boot.txt", "--hex")
+    assert (j["state"], j["sequence"], j["checksum"]["valid"]) == ("0x4F800C10", 1, True)
+    (tmp_path / "bad.txt").write_text("88 77 zz")
+    assert main(["inspect", "navdata", "--hex", str(tmp_path / "bad.txt")]) == 1
+    assert "not a hex dump" in capsys.readouterr().err
