@@ -25,21 +25,28 @@ def pack(length: np.ndarray, run: np.ndarray, level: np.ndarray) -> np.ndarray:
     return length | (run << 8) | (level << 16)
 
 
-def _clz16(h: np.ndarray) -> np.ndarray:
-    """Leading zeros of 16-bit values (16 for 0)."""
-    z = np.full(h.shape, 16, dtype=np.int64)
+def _clz16_slow(h: np.ndarray) -> np.ndarray:
+    z = np.full(h.shape, 16, dtype=np.intp)
     for bit in range(16):                      # the highest set bit is written last
         z = np.where((h >> bit) & 1, 15 - bit, z)
     return z
 
 
+CLZ16 = _clz16_slow(np.arange(1 << 16))       #: leading zeros of every 16-bit value
+
+
+def _clz16(h: np.ndarray) -> np.ndarray:
+    """Leading zeros of 16-bit values (16 for 0)."""
+    return CLZ16.take(h)
+
+
 def _level_code(w: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Level codes at the top of ``bits``-bit values w: (length, level, ok); level 0 = EOB."""
     z = _clz16(w >> (bits - 16)) if bits == 16 else _clz32(w)
-    zc = np.clip(z, 2, 15)
+    zc = np.minimum(np.maximum(z, 2), 15)
     length = np.where(z <= 1, 2, 2 * zc + 1)
-    mag = np.where(z == 0, 1, (w >> np.clip(bits - 2 * zc, 0, bits - 1)) & ((1 << zc) - 1))
-    sign = (w >> np.clip(bits - length, 0, bits - 1)) & 1
+    mag = np.where(z == 0, 1, (w >> np.maximum(bits - 2 * zc, 0)) & ((1 << zc) - 1))
+    sign = (w >> np.maximum(bits - length, 0)) & 1
     level = np.where(z == 1, 0, np.where(sign == 1, -mag, mag))
     return length, level, (z <= 15) & (length <= bits)
 
@@ -47,7 +54,7 @@ def _level_code(w: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray, np.nd
 def _run_code(w: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Run codes at the top of ``bits``-bit values w: (length, run, ok); run <= 63 is valid."""
     z = _clz16(w >> (bits - 16))
-    zc = np.clip(z, 1, 6)
+    zc = np.minimum(np.maximum(z, 1), 6)
     length = np.where(z == 0, 1, 2 * zc)
     run = np.where(z == 0, 0, (w >> (bits - 2 * zc)) & ((1 << zc) - 1))
     return length, run, z <= 6

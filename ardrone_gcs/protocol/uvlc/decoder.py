@@ -257,6 +257,8 @@ def _gather(walk: _Walk, nslots: int) -> tuple[np.ndarray, np.ndarray]:
         got_zz.append(zz)
         got_rec.append(rec)
         cur = nxt
+    if not got_slot:                              # every AC list was a bare EOB
+        return coef, np.zeros(0, dtype=np.intp)
     s = np.concatenate(got_slot)
     z = np.concatenate(got_zz)
     lev = np.concatenate(got_rec) >> 16
@@ -276,7 +278,7 @@ def _reconstruct(walk: _Walk, done: list[bool]) -> tuple[tuple[np.ndarray, ...],
     coef[:, 0] = walk.dc
     factors = quant_factor_rows(np.repeat(walk.mb_quant, 6))
     coef = (coef * factors).astype(np.int16).astype(np.int32)
-    pix = np.clip(idct_blocks(coef), 0, 255).astype(np.uint8).reshape(gobs, mbs, 6, 8, 8)
+    pix = np.minimum(np.maximum(idct_blocks(coef), 0), 255).astype(np.uint8).reshape(gobs, mbs, 6, 8, 8)
     bad_gobs = sorted({int(s) // (mbs * 6) for s in bad_slots})
     y = pix[:, :, :4].reshape(gobs, mbs, 2, 2, 8, 8).transpose(0, 2, 4, 1, 3, 5)
     y = y.reshape(gobs * 16, mbs * 16)

@@ -1,0 +1,62 @@
+"""``ardrone-gcs inspect video FILE``: decode one captured UVLC picture, print its header as JSON.
+
+With ``--png PATH`` the picture is written as a colour PNG (the SDK's YCbCr -> RGB of spec
+5.12), with ``--yuv PATH`` as planar I420 (Y, Cb, Cr: the layout of the reference
+``*.sdk.yuv`` files). A damaged picture is still written (its lost GOBs black) and reported
+with ``"complete": false``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+from ardrone_gcs.errors import UserFileError
+from ardrone_gcs.protocol.uvlc import decode_picture, to_bgr
+
+HELP = "decode a captured UVLC video picture (UDP 5555 payload), print its header as JSON"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", metavar="FILE", help="one video datagram (e.g. a .uvlc file)")
+    parser.add_argument("--png", metavar="PATH", default=None,
+                        help="also write the decoded picture as a PNG image")
+    parser.add_argument("--yuv", metavar="PATH", default=None,
+                        help="also write the decoded picture as planar I420 (Y, Cb, Cr)")
+
+
+def _write(path: str, data: bytes) -> None:
+    try:
+        Path(path).write_bytes(data)
+    except OSError as exc:
+        raise UserFileError.single(path, None, f"cannot write: {exc}") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    path = Path(args.file)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise UserFileError.single(str(path), None, "file not found") from None
+    except OSError as exc:
+        raise UserFileError.single(str(path), None, f"cannot read: {exc}") from None
+    pic = decode_picture(data)                  # VideoError: reported by the CLI's main
+    header = {"file": str(path), "bytes": len(data),
+              "sha256": hashlib.sha256(data).hexdigest(), **pic.header()}
+    if args.yuv:
+        _write(args.yuv, pic.i420())
+        header["yuv"] = args.yuv
+    if args.png:
+        import cv2                              # only the CLI needs OpenCV
+
+        ok, png = cv2.imencode(".png", to_bgr(pic))
+        if not ok:                              # pragma: no cover - OpenCV failure
+            raise UserFileError.single(args.png, None, "cannot encode the PNG")
+        _write(args.png, png.tobytes())
+        header["png"] = args.png
+    json.dump(header, sys.stdout, indent=2)
+    sys.stdout.write("\n")
+    return 0
