@@ -43,6 +43,10 @@ class AutopilotConfig:
     vertical_gain: float = 1.0               # 1/s: climb rate = gain * height error
     control_vz_mm_s: float = 700.0           # mm/s at gaz 1.0 (firmware default)
     max_gaz: float = 0.5
+    # the drone's own manoeuvres, for the ideal flight time (measured on the simulator,
+    # lockstep: TRANS_TAKEOFF lasted 4.07 s, TRANS_LANDING 3.0 s)
+    takeoff_s: float = 4.1
+    landing_s: float = 3.0
     # monitor
     battery_low_pct: int = 20                # Status Verifier: below this, land / no take-off
     retry_s: float = 2.0                     # resend take-off / land when not confirmed

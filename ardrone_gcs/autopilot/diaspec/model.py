@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass, field
 
@@ -200,6 +201,7 @@ class Spec:
         return out
 
 
+@functools.lru_cache(maxsize=None)
 def snake(name: str) -> str:
     """``CartesianDifference`` -> ``cartesian_difference``, ``velXYZ`` -> ``vel_xyz``."""
     s = re.sub(r"([A-Z]+)([A-Z][a-z])", r"\1_\2", name)

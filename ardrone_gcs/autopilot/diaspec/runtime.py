@@ -248,6 +248,9 @@ def _ranks(spec: Spec) -> dict[str, int]:
     return rank
 
 
+_CHECKED_CLASSES: set[tuple[type, str]] = set()
+
+
 def check_value(spec: Spec, t: TypeRef, value: Any, where: str) -> None:
     """Raise ContractError unless ``value`` has the declared type (structurally)."""
     if t.is_list:
@@ -271,12 +274,13 @@ def check_value(spec: Spec, t: TypeRef, value: Any, where: str) -> None:
         ok = isinstance(value, enum.Enum) and value.name in spec.enumerations[t.name].literals
     elif t.name in spec.structures:
         fields = spec.structures[t.name].fields
-        if dataclasses.is_dataclass(value):
+        if (type(value), t.name) not in _CHECKED_CLASSES and dataclasses.is_dataclass(value):
             names = {f.name for f in dataclasses.fields(value)}
             expected = {snake(f.name) for f in fields}
             if names != expected:
                 raise ContractError(f"{where}: {type(value).__name__} has fields {sorted(names)}, "
                                     f"structure {t.name} has {sorted(expected)}")
+            _CHECKED_CLASSES.add((type(value), t.name))
         for f in fields:
             if not hasattr(value, snake(f.name)):
                 raise ContractError(f"{where}: {type(value).__name__} lacks field {snake(f.name)}")

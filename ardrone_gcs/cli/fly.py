@@ -1,0 +1,215 @@
+"""``ardrone-gcs fly PLAN``: fly a plan without the TUI, print progress, write a JSON report.
+
+The pipeline is the runtime's (``ardrone_gcs.runtime.Runtime``): ``--fast`` runs it in lockstep
+with the simulator in-process; ``--sim`` alone serves the simulator over UDP on loopback and flies
+it in real time; without ``--sim`` it flies the real drone at ``--drone``. ``run_mission`` is
+also what the scenario tests and ``benchmarks/missions.py`` call.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from ardrone_gcs.autopilot import Autopilot, AutopilotConfig
+from ardrone_gcs.autopilot.ideal import ideal_flight
+from ardrone_gcs.errors import ArdroneError
+from ardrone_gcs.runtime import Runtime
+from ardrone_gcs.runtime.config import RuntimeConfig
+from ardrone_gcs.runtime.parts import PartsFactory
+
+HELP = "fly a flight plan without the TUI (progress lines, --report JSON); tests always pass --sim"
+
+
+class FlyFactory(PartsFactory):
+    """The runtime's parts, with a given scenario, an autopilot config and the table's geofence."""
+
+    def __init__(self, scenario: Any = None, config: AutopilotConfig | None = None) -> None:
+        self.scenario = scenario
+        self.config = config
+
+    def load_scenario(self, sim_config: Path | None, seed: int | None,
+                      start: tuple[float, float] | None) -> Any:
+        if self.scenario is not None:
+            return self.scenario
+        return super().load_scenario(sim_config, seed, start)
+
+    def make_autopilot(self, queue: Any, table: Any) -> Any:
+        bounds = table.bounds() if table is not None and getattr(table, "tags", None) else None
+        return Autopilot(queue, self.config, geofence=bounds)
+
+
+@dataclass
+class _Track:
+    """What the mission loop measures as it goes."""
+
+    closest: dict[int, float] = field(default_factory=dict)
+    reached_t: dict[int, float] = field(default_factory=dict)
+    est_sq: list[float] = field(default_factory=list)
+    yaw_sq: list[float] = field(default_factory=list)
+
+
+def _truth(rt: Runtime) -> Any:
+    bundle = rt.pipe.bundle
+    if bundle.truth is not None:
+        return bundle.truth(rt.clock.now())
+    server = getattr(bundle, "server", None)
+    return server.truth() if server is not None and hasattr(server, "truth") else None
+
+
+def _wrap(a: float) -> float:
+    return (a + 180.0) % 360.0 - 180.0
+
+
+def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
+                sim_config: str | Path | None = None, scenario: Any = None, seed: int | None = None,
+                timeout_s: float = 300.0, config: AutopilotConfig | None = None,
+                drone: str | None = None, progress: Callable[[str], None] | None = None,
+                runtime_hook: Callable[[Runtime], None] | None = None) -> dict[str, Any]:
+    """Fly ``plan`` to the end (or ``timeout_s``) and return the report as a dict."""
+    cfg = config or AutopilotConfig()
+    factory = FlyFactory(scenario, cfg)
+    options: dict[str, Any] = dict(plan=Path(plan), sim_config=Path(sim_config) if sim_config else None,
+                                   seed=seed)
+    if fast:
+        rt = Runtime(RuntimeConfig(mode="lockstep", sim=True, **options), factory)
+    else:
+        extra = {"drone": drone} if drone else {}
+        rt = Runtime(RuntimeConfig(mode="realtime", sim=sim, **options, **extra), factory)
+    say = progress or (lambda line: None)
+    try:
+        rt.start()
+        return _fly(rt, fast, timeout_s, cfg, say, runtime_hook)
+    finally:
+        rt.close()
+
+
+def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
+         say: Callable[[str], None], hook: Callable[[Runtime], None] | None) -> dict[str, Any]:
+    pipe = rt.pipe
+    if pipe.plan is None or pipe.queue is None:
+        raise ArdroneError(pipe.plan_error or "no plan")
+    waypoints = list(pipe.plan.waypoints)
+    seen_events = 0
+    track = _Track()
+    start_pose = None
+    t_start = t_end = None
+    flown = landed = False
+    deadline = rt.time_s() + timeout_s
+
+    def wait(dt: float) -> None:
+        if fast:
+            rt.step(dt)
+        else:
+            time.sleep(dt)
+
+    while rt.time_s() < deadline:
+        wait(0.05)
+        snap = rt.snapshot()
+        for e in snap.events[seen_events:] if len(snap.events) >= seen_events else snap.events:
+            say(f"{e.time_s:7.2f} s  {e.level:7s} {e.text}")
+        seen_events = len(snap.events)
+        truth = _truth(rt)
+        if t_start is None:
+            if start_pose is None and truth is not None:
+                start_pose = (truth.x, truth.y, truth.yaw_deg)
+            if rt.start_autopilot():
+                t_start = rt.time_s()
+            continue
+        if hook is not None:
+            hook(rt)
+        state = pipe.queue.state()
+        k = len(state.reached)
+        for i in range(len(track.reached_t), min(k, len(waypoints))):
+            track.reached_t[i] = rt.time_s() - t_start
+        ctrl = snap.navdata.control_state if snap.navdata is not None else "?"
+        airborne = ctrl in ("FLYING", "HOVERING", "TRANS_GOTOFIX")
+        flown = flown or airborne
+        if truth is not None and state.current is not None and k < len(waypoints):
+            d = math.hypot(truth.x - state.current.x, truth.y - state.current.y)
+            track.closest[k] = min(track.closest.get(k, math.inf), d)
+        c = snap.current
+        if truth is not None and c is not None and airborne and c.fix_age_s is not None:
+            track.est_sq.append((c.x - truth.x) ** 2 + (c.y - truth.y) ** 2)
+            track.yaw_sq.append(_wrap(c.yaw_deg - truth.yaw_deg) ** 2)
+        if flown and ctrl == "LANDED":
+            landed = True
+            t_end = rt.time_s()
+            break
+        if snap.navdata is not None and snap.navdata.emergency and flown:
+            break
+    truth = _truth(rt)
+    reached = len(pipe.queue.state().reached)
+    last = waypoints[-1]
+    final_error = math.hypot(truth.x - last.x, truth.y - last.y) if truth is not None else None
+    start_pose = start_pose or (0.0, 0.0, 0.0)
+    ideal = ideal_flight(start_pose, waypoints, cfg, cfg.takeoff_s, cfg.landing_s)
+    duration = (t_end if t_end is not None else rt.time_s()) - (t_start if t_start is not None else 0.0)
+    ap = pipe.autopilot.status() if pipe.autopilot is not None else None
+    report: dict[str, Any] = {
+        "plan": str(pipe.plan.path),
+        "success": landed and reached == len(waypoints),
+        "landed": landed,
+        "reached": reached,
+        "duration_s": round(duration, 3),
+        "ideal_duration_s": round(ideal.total_s, 3),
+        "time_ratio": round(duration / ideal.total_s, 3) if ideal.total_s > 0 else None,
+        "waypoints": [
+            {"x": wp.x, "y": wp.y, "reached": i < reached,
+             "t_s": round(track.reached_t[i], 3) if i in track.reached_t else None,
+             "error_mm": round(track.closest[i], 1) if i in track.closest else None}
+            for i, wp in enumerate(waypoints)],
+        "final_error_mm": round(final_error, 1) if final_error is not None else None,
+        "estimate_rms_error_mm": _rms(track.est_sq),
+        "heading_rms_error_deg": _rms(track.yaw_sq),
+        "monitor": ap.monitor if ap is not None else None,
+        "failsafes": list(ap.failsafes) if ap is not None else [],
+        "start": {"x": start_pose[0], "y": start_pose[1], "yaw": start_pose[2]},
+        "mode": "lockstep" if fast else "realtime",
+    }
+    return report
+
+
+def _rms(values: list[float]) -> float | None:
+    return round(math.sqrt(sum(values) / len(values)), 2) if values else None
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("plan_file", metavar="PLAN", help="the flight plan (plans/*.yaml)")
+    parser.add_argument("--sim", dest="fly_sim", action="store_true",
+                        help="fly the built-in simulator (UDP on loopback; lockstep with --fast)")
+    parser.add_argument("--fast", action="store_true",
+                        help="lockstep: the simulator in-process, in simulated time (needs --sim)")
+    parser.add_argument("--sim-config", dest="fly_sim_config", metavar="FILE", default=None,
+                        help="simulator scenario YAML (seed, start, wind, odometry_scale, ...)")
+    parser.add_argument("--seed", type=int, default=None, help="simulator seed (overrides the scenario's)")
+    parser.add_argument("--report", metavar="FILE", default=None, help="write the JSON report here")
+    parser.add_argument("--timeout", type=float, default=300.0, metavar="S",
+                        help="give up after S seconds (simulated with --fast; default 300)")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def run(args: argparse.Namespace) -> int:
+    sim = bool(args.fly_sim or getattr(args, "sim", False))
+    sim_config = args.fly_sim_config or getattr(args, "sim_config", None)
+    if args.fast and not sim:
+        print("ardrone-gcs fly: --fast needs --sim (lockstep flies only the simulator)", file=sys.stderr)
+        return 2
+    say = None if args.quiet else (lambda line: print(line, flush=True))
+    report = run_mission(args.plan_file, fast=args.fast, sim=sim, sim_config=sim_config,
+                         seed=args.seed, timeout_s=args.timeout, drone=getattr(args, "drone", None),
+                         progress=say)
+    text = json.dumps(report, indent=2)
+    if args.report:
+        Path(args.report).write_text(text + "\n", encoding="utf-8")
+    verdict = "success" if report["success"] else "FAILED"
+    print(f"{verdict}: {report['reached']}/{len(report['waypoints'])} waypoints, "
+          f"landed={report['landed']}, {report['duration_s']:.1f} s "
+          f"(ideal {report['ideal_duration_s']:.1f} s), final error {report['final_error_mm']} mm")
+    return 0 if report["success"] else 1
