@@ -40,7 +40,9 @@ def evaluate(inp: ChecklistInput, *, battery_floor: int, silence_s: float,
     items.append(_flow("navdata flowing", inp.navdata_age_s, silence_s))
     items.append(_flow("video flowing", inp.picture_age_s, video_silence_s))
     recent = inp.tag_age_s is not None and inp.tag_age_s <= tag_recent_s
-    if recent:
+    if inp.battery_pct is None:
+        items.append(CheckItem("tag in view", False, "no navdata yet"))
+    elif recent:
         items.append(CheckItem("tag in view", True, f"last seen {inp.tag_age_s:.1f} s ago"))
     elif not inp.airborne:
         # landed, the bottom camera is a few cm above the floor: no tag can fit in its view

@@ -161,3 +161,39 @@ def test_snapshot_is_frozen():
     s = rt.snapshot()
     with pytest.raises(Exception):
         s.time_s = 3.0  # type: ignore[misc]
+
+
+def test_a_drone_that_starts_answering_late_is_picked_up():
+    """Silence is reported, then the first navdata flips the link to ok with an event."""
+    rt, link = make(answers=False)
+    rt.step(2.0)
+    assert not rt.snapshot().link.connected
+    link.answers = True
+    rt.step(0.5)
+    s = rt.snapshot()
+    assert s.link.connected and s.link.status == "ok"
+    assert s.events[-1].text.startswith("navdata from") or \
+        any(e.text.startswith("navdata from") for e in s.events)
+    link.answers = False
+    rt.step(2.0)
+    s = rt.snapshot()
+    assert not s.link.connected and "navdata lost" in s.link.status
+
+
+def test_checklist_items_and_tag_rule():
+    """Landed, the tag check passes (the camera is too close to the floor); airborne it needs a tag."""
+    from ardrone_gcs.runtime.checklist import ChecklistInput, evaluate
+
+    base = dict(battery_pct=80, emergency=False, navdata_age_s=0.1, picture_age_s=0.1,
+                tag_age_s=None, plan_ok=True, plan_detail="p", table_ok=True, table_detail="t")
+    limits = dict(battery_floor=30, silence_s=1.0, video_silence_s=1.5, tag_recent_s=1.0)
+    on_ground = evaluate(ChecklistInput(**base), **limits)
+    assert all(i.ok for i in on_ground)
+    airborne = evaluate(ChecklistInput(**base, airborne=True), **limits)
+    assert [i.name for i in airborne if not i.ok] == ["tag in view"]
+    stale = evaluate(ChecklistInput(**{**base, "navdata_age_s": 3.0, "emergency": True,
+                                       "battery_pct": 29}), **limits)
+    assert [i.name for i in stale if not i.ok] == ["battery", "emergency clear", "navdata flowing"]
+    nothing = evaluate(ChecklistInput(**{**base, "battery_pct": None, "emergency": None,
+                                         "navdata_age_s": None, "picture_age_s": None}), **limits)
+    assert not any(i.ok for i in nothing[:5])
