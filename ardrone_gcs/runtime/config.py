@@ -70,6 +70,7 @@ def config_from_args(args: argparse.Namespace, *, mode: str = "realtime") -> Run
         mode=mode,
         sim=sim,
         drone=getattr(args, "drone", None) or DEFAULT_DRONE,
+        sim_address=getattr(args, "sim_address", None) or SIM_ADDRESS,
         sim_config=Path(sim_config) if sim_config else None,
         plan=plan_path,
         tags=Path(tags) if tags else None,

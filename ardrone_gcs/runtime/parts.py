@@ -113,11 +113,13 @@ class PartsFactory:
             return LinkBundle(link=DroneLink.from_config(cfg, on_navdata=callback))
         from ardrone_gcs.sim.server import SimServer
 
-        server = SimServer(scenario, host=address)
+        server = SimServer(scenario, host=address, navdata_port=0, video_port=0, at_port=0)
         server.start()
         try:
+            ports = server.ports            # free ports: never in the way of another simulator
             cfg = replace(GcsConfig(), drone_address=address, bind_address="127.0.0.1",
-                          bind_equal_ports=False)
+                          bind_equal_ports=False, navdata_port=ports["navdata"],
+                          video_port=ports["video"], at_port=ports["at"])
             link = DroneLink.from_config(cfg, on_navdata=callback)
         except BaseException:
             server.close()

@@ -1,0 +1,51 @@
+"""Real time with --sim: the UDP simulator in-process on loopback, a DroneLink to it, bounded runs."""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from ardrone_gcs.runtime import Runtime, RuntimeConfig
+
+pytestmark = pytest.mark.integration
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def wait_for(rt, predicate, timeout_s):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        snap = rt.snapshot()
+        if predicate(snap):
+            return snap
+        time.sleep(0.05)
+    raise AssertionError(f"not within {timeout_s} s: last snapshot {rt.snapshot().link}")
+
+
+def test_sim_runtime_flows_takes_off_and_closes_every_thread():
+    """Navdata and video flow over loopback UDP, take-off is obeyed, close() stops all threads."""
+    before = set(threading.enumerate())
+    config = RuntimeConfig(mode="realtime", sim=True, sim_address="127.0.0.2",
+                           plan=ROOT / "plans" / "square.yaml")
+    rt = Runtime(config)
+    try:
+        rt.start()
+        snap = wait_for(rt, lambda s: s.link.connected and s.link.video_fps > 10
+                        and s.link.detect_fps > 10, 8.0)
+        assert snap.navdata.control_state == "LANDED" and snap.target == "simulator on 127.0.0.2"
+        assert 12.0 <= snap.link.navdata_hz <= 18.0
+        rt.takeoff()
+        wait_for(rt, lambda s: s.navdata.control_state in ("TRANS_TAKEOFF", "HOVERING"), 3.0)
+        rt.emergency()
+        snap = wait_for(rt, lambda s: s.navdata.emergency, 3.0)
+        assert snap.truth is not None
+    finally:
+        t0 = time.monotonic()
+        rt.close()
+        closing = time.monotonic() - t0
+    time.sleep(0.1)
+    left = [t.name for t in set(threading.enumerate()) - before if t.is_alive()]
+    assert left == [], f"threads left after close ({closing:.2f} s): {left}"
