@@ -213,7 +213,7 @@ class Flight:
 
     @staticmethod
     def _anchored(m) -> bool:
-        return m.anchored if isinstance(m, PositionEstimator) else m._fix is not None
+        return bool(m.anchored)
 
     def _estimate(self, m) -> tuple[float, float, float]:
         if isinstance(m, PositionEstimator):

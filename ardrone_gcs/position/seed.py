@@ -57,6 +57,11 @@ class SeedPositionCalculator:
         self.yaw_deg = 0.0
         self._fix: tuple[float, float, float, float, float, float] | None = None  # X, Y, yaw, ox, oy, psi
 
+    @property
+    def anchored(self) -> bool:
+        """True once a tag fix was made (before, x, y, yaw are the raw odometry)."""
+        return self._fix is not None
+
     def on_navdata(self, nav: Any, now: float) -> None:
         """Integrate the drone's odometry and, after a first fix, move the estimate with it."""
         sample = sample_from_navdata(nav, now)
