@@ -6,7 +6,7 @@ import socket
 
 import pytest
 
-from conftest import OutsideAddressError, _originals, check_address
+from netguard import OutsideAddressError, _originals, check_address
 
 OUTSIDE = [("192.0.2.1", 5556), ("8.8.8.8", 53), ("10.1.2.3", 1), ("::ffff:192.0.2.1", 9),
            ("2001:db8::1", 9), ("example.com", 80)]
@@ -47,3 +47,11 @@ def test_guarded_connect_refuses_outside(monkeypatch):
         with pytest.raises(OutsideAddressError):
             sock.connect(("192.0.2.1", 5559))
     assert calls == []
+
+
+def test_guard_is_installed_for_the_whole_suite():
+    """conftest installs the guard: every socket of every test goes through it."""
+    import netguard
+
+    assert socket.socket.sendto is netguard._guarded_sendto
+    assert socket.socket.connect is netguard._guarded_connect
