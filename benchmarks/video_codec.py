@@ -1,0 +1,192 @@
+"""UVLC codec throughput: decoded and encoded pictures per second on one core, per stage.
+
+Workloads: the four SDK reference vectors of ``shared/fixtures/video/synthetic`` and pictures
+as the simulator renders them (``ardrone_gcs.sim.floor.FloorRenderer``: textured floor with
+tags, seen from a drone drifting at 0.8-2.5 m; QVGA: the same pictures resized to 320x240 with
+fresh sensor noise, as a stand-in for the front camera). Each figure is the best of several
+rounds (the machine is shared): wall-clock, with the process CPU time beside it.
+
+    python benchmarks/video_codec.py            # a table, next to the anchors
+    python benchmarks/video_codec.py --json     # one JSON object
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")                       # one core
+
+import argparse                                            # noqa: E402
+import json                                                # noqa: E402
+import sys                                                 # noqa: E402
+import time                                                # noqa: E402
+from collections.abc import Callable                       # noqa: E402
+from pathlib import Path                                   # noqa: E402
+
+import cv2                                                 # noqa: E402
+import numpy as np                                         # noqa: E402
+
+from ardrone_gcs.protocol.uvlc import bgr_to_ycbcr, decode_picture, encode_bgr  # noqa: E402
+from ardrone_gcs.protocol.uvlc import decoder as dec                           # noqa: E402
+from ardrone_gcs.protocol.uvlc import encoder as enc                           # noqa: E402
+from ardrone_gcs.protocol.uvlc.bits import Bitstream                           # noqa: E402
+from ardrone_gcs.protocol.uvlc.idct import idct_blocks                         # noqa: E402
+
+cv2.setNumThreads(1)
+
+ANCHORS = {"python-ardrone (pure Python)": {"qcif": 25.0, "qvga": 9.5},
+           "SDK 1.8 C decoder": {"qcif": 3000.0, "qvga": 1300.0}}
+TARGET = {"decode_qcif": 250.0, "decode_qvga": 95.0, "encode_qcif": 60.0}
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+
+
+def rate(fn: Callable[[object], object], items: list, rounds: int) -> tuple[float, float]:
+    """(best wall fps, best CPU fps) of ``fn`` over ``items``, best of ``rounds`` rounds."""
+    best_wall = best_cpu = float("inf")
+    for _ in range(rounds):
+        w0, c0 = time.perf_counter(), time.process_time()
+        for item in items:
+            fn(item)
+        best_wall = min(best_wall, time.perf_counter() - w0)
+        best_cpu = min(best_cpu, time.process_time() - c0)
+    return len(items) / best_wall, len(items) / max(best_cpu, 1e-9)
+
+
+def per_call_ms(fn: Callable[[], object], rounds: int, reps: int = 10) -> float:
+    """Best mean wall time of one call in milliseconds."""
+    best = float("inf")
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / reps)
+    return best * 1e3
+
+
+def sim_pictures(n: int, seed: int = 7) -> list[np.ndarray]:
+    """Bottom-camera pictures of a textured floor with tags, as the simulator renders them."""
+    from ardrone_gcs.position.camera import CameraPose
+    from ardrone_gcs.sim.floor import FloorRenderer
+
+    tags = {v: (x, y) for v, (x, y) in enumerate(
+        [(0, 0), (600, 0), (0, 600), (600, 600), (1200, 300), (-600, 300)], start=1)}
+    rng = np.random.default_rng(seed)
+    out = []
+    renderers = [FloorRenderer(tags, texture, seed) for texture in ("carpet", "wood", "plain")]
+    for i in range(n):
+        pose = CameraPose(x=float(rng.uniform(-300, 900)), y=float(rng.uniform(-300, 900)),
+                          altitude=float(rng.uniform(800, 2500)), yaw_deg=float(rng.uniform(-180, 180)),
+                          roll_deg=float(rng.normal(0, 3)), pitch_deg=float(rng.normal(0, 3)))
+        out.append(renderers[i % 3].render(pose, rng=rng))
+    return out
+
+
+def to_qvga(bgr: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A QCIF picture resized to 320x240 with fresh sensor noise (front-camera stand-in)."""
+    big = cv2.resize(bgr, (320, 240), interpolation=cv2.INTER_LINEAR).astype(np.float32)
+    return np.clip(big + rng.normal(0, 2.0, big.shape), 0, 255).astype(np.uint8)
+
+
+def decode_stages(data: bytes, rounds: int) -> dict[str, float]:
+    """Milliseconds per stage of decoding one datagram (stages measured separately)."""
+    parsed = dec._Parsed(data)
+    walk = parsed.walk
+    nslots = walk.gobs * walk.mbs * 6
+    total = per_call_ms(lambda: decode_picture(data), rounds)
+    bits = per_call_ms(lambda: Bitstream(data), rounds)
+    parse = per_call_ms(lambda: dec._Parsed(data), rounds)
+    gather = per_call_ms(lambda: dec._gather(walk, nslots), rounds)
+    recon = per_call_ms(lambda: dec._reconstruct(walk, list(parsed.done)), rounds)
+    coef = np.zeros((nslots, 64), np.int32)
+    idct = per_call_ms(lambda: idct_blocks(coef), rounds)
+    return {"total": total, "bit_tables_and_doubling": bits, "macroblock_walk": parse - bits,
+            "coefficient_gather": gather, "idct": idct,
+            "dequant_clamp_place": max(recon - gather - idct, 0.0)}
+
+
+def encode_stages(bgr: np.ndarray, rounds: int) -> dict[str, float]:
+    """Milliseconds per stage of encoding one BGR picture."""
+    h, w = bgr.shape[:2]
+    y, cb, cr = bgr_to_ycbcr(bgr)
+    gobs, mbs = h // 16, w // 16
+    blocks = enc._blocks(y, cb, cr, gobs, mbs)
+    levels = enc.quantise(blocks, [31] * gobs)
+    return {"total": per_call_ms(lambda: encode_bgr(bgr, 1), rounds),
+            "bgr_to_ycbcr": per_call_ms(lambda: bgr_to_ycbcr(bgr), rounds),
+            "blocks_fdct_quantise": per_call_ms(lambda: enc.quantise(enc._blocks(y, cb, cr, gobs, mbs),
+                                                                     [31] * gobs), rounds),
+            "bitstream": per_call_ms(lambda: enc.encode_levels(levels, w, h, 1), rounds)}
+
+
+def run(rounds: int, n: int) -> dict[str, object]:
+    rng = np.random.default_rng(3)
+    qcif_bgr = sim_pictures(n)
+    qvga_bgr = [to_qvga(p, rng) for p in qcif_bgr]
+    qcif = [encode_bgr(p, i) for i, p in enumerate(qcif_bgr)]
+    qvga = [encode_bgr(p, i) for i, p in enumerate(qvga_bgr)]
+    refs = {}
+    base = SHARED / "fixtures" / "video" / "synthetic"
+    for path in sorted(base.glob("*.uvlc")):
+        refs[path.stem] = path.read_bytes()
+    result: dict[str, object] = {}
+    dq, dq_cpu = rate(decode_picture, qcif, rounds)
+    dv, dv_cpu = rate(decode_picture, qvga, rounds)
+    eq, eq_cpu = rate(lambda p: encode_bgr(p, 1), qcif_bgr, rounds)
+    ev, ev_cpu = rate(lambda p: encode_bgr(p, 1), qvga_bgr, rounds)
+    result["decode_fps"] = {"qcif": round(dq, 1), "qvga": round(dv, 1)}
+    result["encode_fps"] = {"qcif": round(eq, 1), "qvga": round(ev, 1)}
+    result["cpu_fps"] = {"decode_qcif": round(dq_cpu, 1), "decode_qvga": round(dv_cpu, 1),
+                         "encode_qcif": round(eq_cpu, 1), "encode_qvga": round(ev_cpu, 1)}
+    result["sim_picture_bytes"] = {"qcif_mean": round(float(np.mean([len(d) for d in qcif]))),
+                                   "qvga_mean": round(float(np.mean([len(d) for d in qvga])))}
+    result["reference_decode_fps"] = {
+        name: round(rate(decode_picture, [data] * 10, rounds)[0], 1) for name, data in refs.items()}
+    result["stages_ms"] = {
+        "decode_qcif_sim": decode_stages(qcif[0], rounds),
+        "decode_qvga_sim": decode_stages(qvga[0], rounds),
+        "decode_qvga_q31_random": decode_stages(refs["uvlc_qvga_q31_random"], rounds),
+        "encode_qcif_sim": encode_stages(qcif_bgr[0], rounds),
+    }
+    for stages in result["stages_ms"].values():
+        for k, v in stages.items():
+            stages[k] = round(v, 3)
+    result["anchors_decode_fps"] = ANCHORS
+    result["targets"] = TARGET
+    result["method"] = (f"best of {rounds} rounds over {n} simulator pictures per workload; "
+                        "wall clock, one thread; cpu_fps from process CPU time")
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds per figure (best is kept)")
+    parser.add_argument("--pictures", type=int, default=30, help="simulator pictures per workload")
+    args = parser.parse_args(argv)
+    res = run(args.rounds, args.pictures)
+    if args.json:
+        print(json.dumps(res))
+        return 0
+    d, e = res["decode_fps"], res["encode_fps"]
+    print(f"UVLC codec, pictures per second on one core ({res['method']})\n")
+    print(f"{'':34s}{'QCIF':>10s}{'QVGA':>10s}")
+    print(f"{'decode, simulator pictures':34s}{d['qcif']:10.1f}{d['qvga']:10.1f}   "
+          f"(target {TARGET['decode_qcif']:.0f} / {TARGET['decode_qvga']:.0f})")
+    print(f"{'encode, simulator pictures':34s}{e['qcif']:10.1f}{e['qvga']:10.1f}   "
+          f"(target QCIF {TARGET['encode_qcif']:.0f})")
+    for name, anchor in ANCHORS.items():
+        print(f"{'decode, ' + name:34s}{anchor['qcif']:10.1f}{anchor['qvga']:10.1f}   (anchor)")
+    print(f"\nCPU-time rates: {res['cpu_fps']}")
+    print(f"mean datagram size: {res['sim_picture_bytes']}")
+    print("\ndecode of the reference vectors (fps):")
+    for name, fps in res["reference_decode_fps"].items():
+        print(f"  {name:34s}{fps:10.1f}")
+    print("\nper-stage milliseconds (one picture):")
+    for name, stages in res["stages_ms"].items():
+        print(f"  {name}: " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
