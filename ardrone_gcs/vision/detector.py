@@ -29,11 +29,15 @@ from ardrone_gcs.vision.tagcode import CIRCLE_RADIUS_MM, SIDE_MM, value_of
 BACKGROUND_HALF = 12
 DARK_RATIO = 0.74               # darker than this fraction of the local background ...
 DARK_MIN = 24                   # ... and by at least this many grey levels
-MIN_AREA, MAX_AREA = 7, 900     # circle areas in px (2.5 m .. 0.4 m)
+MIN_AREA, MAX_AREA = 4, 900     # circle areas in px after the opening (2.5 m .. 0.4 m)
+WHITE_RATIO = 0.85             # the white centre: at least this fraction of the local background
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
 SIDE_PER_RADIUS = SIDE_MM / CIRCLE_RADIUS_MM
 CORE_RATIO = 0.45              # second pass: the cores of the dark circles
 _CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+_SQUARE3 = cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3))
+#: (threshold ratio, opening kernel) of each pass; later passes only add blobs not yet found
+_LAYERS = ((DARK_RATIO, _CROSS), (CORE_RATIO, _CROSS), (DARK_RATIO, _SQUARE3))
 _KERNEL = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * BACKGROUND_HALF + 1, 2 * BACKGROUND_HALF + 1))
 
 
@@ -70,8 +74,8 @@ class _Frame:
     labels: list[np.ndarray]
 
 
-def _components(mask: np.ndarray, layer: int, frame: _Frame) -> list[_Blob]:
-    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _CROSS)
+def _components(mask: np.ndarray, layer: int, frame: _Frame, kernel: np.ndarray) -> list[_Blob]:
+    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel)
     n, labels, stats, cent = cv2.connectedComponentsWithStats(mask, connectivity=8)
     frame.labels.append(labels)
     if n <= 1:
@@ -101,9 +105,12 @@ def find_circles(gray: np.ndarray) -> tuple[list[_Blob], _Frame]:
     frame = _Frame(gray, bg, [])
     floor_lim = cv2.subtract(bg, DARK_MIN)
     blobs: list[_Blob] = []
-    for layer, ratio in enumerate((DARK_RATIO, CORE_RATIO)):
-        lim = cv2.min(cv2.multiply(bg, ratio, dtype=cv2.CV_8U), floor_lim)
-        found = _components(cv2.compare(gray, lim, cv2.CMP_LT), layer, frame)
+    masks: dict[float, np.ndarray] = {}
+    for layer, (ratio, kernel) in enumerate(_LAYERS):
+        if ratio not in masks:
+            lim = cv2.min(cv2.multiply(bg, ratio, dtype=cv2.CV_8U), floor_lim)
+            masks[ratio] = cv2.compare(gray, lim, cv2.CMP_LT)
+        found = _components(masks[ratio], layer, frame, kernel)
         if layer == 0:
             blobs = found
         else:
@@ -185,7 +192,7 @@ def is_square(quad: list[_Blob]) -> bool:
     if max(r) > 1.45 * min(r):
         return False
     ratio = mean_side / (sum(r) / 4)
-    return 0.72 * SIDE_PER_RADIUS < ratio < 1.4 * SIDE_PER_RADIUS
+    return 0.8 * SIDE_PER_RADIUS < ratio < 1.3 * SIDE_PER_RADIUS
 
 
 def _intersection(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, p4: np.ndarray) -> np.ndarray:
@@ -229,7 +236,7 @@ def detect_tags(bgr: np.ndarray) -> list[TagSighting]:
             if i not in refined:
                 refined[i] = refine(frame, blobs[i])
         corners = [refined[i] for i in quad]
-        s = _sighting(bgr, corners) if is_square(corners) else None
+        s = _sighting(bgr, corners, frame) if is_square(corners) else None
         if s is not None:
             out.append(s)
     out.sort(key=lambda s: -s.confidence)
@@ -244,7 +251,7 @@ def _drop_overlaps(sightings: list[TagSighting]) -> list[TagSighting]:
     return kept
 
 
-def _sighting(bgr: np.ndarray, quad: list[_Blob]) -> TagSighting | None:
+def _sighting(bgr: np.ndarray, quad: list[_Blob], frame: _Frame) -> TagSighting | None:
     pts = [(b.x, b.y) for b in quad]
     radius = sum(b.r for b in quad) / 4
     patch = max(1.0, radius * 0.9)
@@ -255,6 +262,9 @@ def _sighting(bgr: np.ndarray, quad: list[_Blob]) -> TagSighting | None:
     lum = [luma(c) for c in cols]
     black = int(np.argmin(lum))
     lw, lb = luma(white), lum[black]
+    cu, cv = int(round(float(centre[0]))), int(round(float(centre[1])))
+    if not (0 <= cu < frame.bg.shape[1] and 0 <= cv < frame.bg.shape[0]) or lw < WHITE_RATIO * frame.bg[cv, cu]:
+        return None                             # the centre is not the paper's white
     for i in range(4):                          # paper between neighbouring circles
         mid = (arr[i] + arr[(i + 1) % 4]) / 2
         if luma(sample(bgr, (float(mid[0]), float(mid[1])), 1)) < lb + PAPER_RATIO * (lw - lb):
