@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import random
+import threading
 
 import numpy as np
 
@@ -54,6 +55,7 @@ class BottomCamera:
         self.seed = seed
         self.noise_sigma = noise_sigma
         self._renderer: object | None = None
+        self._build = threading.Lock()     # the server builds the floor in a helper thread
         self._rng = np.random.default_rng(seed + 7)
 
     def prepare(self) -> None:
@@ -62,13 +64,14 @@ class BottomCamera:
         self._floor()
 
     def _floor(self) -> object | None:
-        if self._renderer is None:
-            try:
-                from ardrone_gcs.sim.floor import FloorRenderer
-            except ImportError:           # the floor renderer is another part; grey until then
-                return None
-            self._renderer = FloorRenderer(self.tags, self.texture, self.seed)
-        return self._renderer
+        with self._build:
+            if self._renderer is None:
+                try:
+                    from ardrone_gcs.sim.floor import FloorRenderer
+                except ImportError:       # the floor renderer is another part; grey until then
+                    return None
+                self._renderer = FloorRenderer(self.tags, self.texture, self.seed)
+            return self._renderer
 
     def render(self, pose: CameraPose, gain: float) -> np.ndarray:
         """The BGR picture (144, 176, 3) seen from ``pose`` (altitude floored at 40 mm)."""

@@ -81,6 +81,7 @@ class SimServer:
                                  name=f"sim-rx-{logical}", daemon=True)
             self._threads.append(t)
         self._threads.append(threading.Thread(target=self._loop, name="sim-loop", daemon=True))
+        self._threads.append(threading.Thread(target=self._prepare, name="sim-floor", daemon=True))
         for t in self._threads:
             t.start()
         return self
@@ -116,11 +117,13 @@ class SimServer:
             if got is not None:
                 self._queue.put((logical, got[0], got[1], self.clock.now()))
 
-    def _loop(self) -> None:
+    def _prepare(self) -> None:
         try:
-            self.drone.bottom.prepare()      # the floor raster, before the first picture is due
+            self.drone.bottom.prepare()      # the floor raster, before a bottom picture is due
         except Exception as exc:  # noqa: BLE001
             self._error(exc)
+
+    def _loop(self) -> None:
         while not self._stop.is_set():
             try:
                 self._cycle()
