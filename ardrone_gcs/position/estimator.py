@@ -39,7 +39,8 @@ class EstimatorConfig:
     gate: float = 30.0                     # Mahalanobis d^2 above which a fix is refused
     reanchor_after: int = 8                # consecutive refusals that re-anchor on the tags
     history_s: float = 2.0                 # how late a picture may be
-    max_step_s: float = 0.5                # longer navdata gaps are not integrated
+    max_step_s: float = 0.5                # longer navdata gaps: integrated, but with ...
+    gap_velocity_sigma_mm_s: float = 400.0  # ... this velocity noise
     link_timeout_s: float = 0.5
     extrapolate_s: float = 0.2             # current(now) predicts this far past the last navdata
 
@@ -106,8 +107,8 @@ class PositionEstimator:
                    ) -> tuple[np.ndarray, np.ndarray]:
         c = self.config
         dt = cur.t - prev.t
-        if not 0.0 < dt <= c.max_step_s:
-            return x.copy(), p + np.diag([0.0, 0.0, (math.radians(c.heading_walk_deg_sqrt_s)) ** 2 * max(dt, 0.0), 0.0])
+        if dt <= 0.0:
+            return x.copy(), p.copy()
         vf = (prev.vx + cur.vx) / 2.0
         vr = (prev.vy + cur.vy) / 2.0
         h = math.radians(mean_angle_deg(prev.psi_deg, cur.psi_deg)) + x[2]
@@ -122,7 +123,9 @@ class PositionEstimator:
         f[1, 2] = k * dt * (-vr * ch - vf * sh)
         f[0, 3] = wx * dt
         f[1, 3] = wy * dt
-        q = np.diag([(c.velocity_sigma_mm_s * dt) ** 2] * 2
+        # a navdata gap longer than max_step_s: the speed in between is a guess
+        v_sigma = c.velocity_sigma_mm_s if dt <= c.max_step_s else c.gap_velocity_sigma_mm_s
+        q = np.diag([(v_sigma * dt) ** 2] * 2
                     + [math.radians(c.heading_walk_deg_sqrt_s) ** 2 * dt, c.scale_walk_per_sqrt_s ** 2 * dt])
         return xn, f @ p @ f.T + q
 

@@ -252,3 +252,21 @@ def test_estimator_recovers_exact_poses_from_one_or_several_tags(yaw: float, rol
     assert est.on_sightings(seen, f.nav(), f.t, f.t) is not None        # hovering: same view
     cd = est.current(f.t)
     assert f.error(cd) < 1.0 and abs(wrap_deg(cd.yaw_deg - yaw)) < 0.1
+
+
+def test_a_navdata_gap_widens_the_uncertainty() -> None:
+    """After a 2 s silence of the navdata, the position is less certain than after 2 s of
+    regular navdata (the speed in between was not measured)."""
+    def run(gap: bool) -> float:
+        est = PositionEstimator(LINE)
+        f = Flight(1000.0, 0.0, 0.0)
+        f.vy_world = 300.0
+        est.on_navdata(f.nav(), f.t)
+        est.on_sightings(visible(LINE, f.pose()), f.nav(), f.t, f.t)
+        for i in range(60):
+            nav = f.step(DT)
+            if not gap or i == 59:
+                est.on_navdata(nav, f.t)
+        assert f.error(est.current(f.t)) < 1.0           # the speed did not change: still exact
+        return est.current(f.t).sigma_xy_mm
+    assert run(gap=True) > 3 * run(gap=False)
