@@ -147,3 +147,27 @@ def test_wind_pushes_a_hovering_drone_only_a_little(make_client):
     t = c.drone.truth()
     assert 0 < t.vx < 120 and t.roll_deg < -0.5                   # leaning left, into the wind
     assert math.isfinite(t.x)
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from([5554, 5555, 5556, 5557]),
+                          st.one_of(st.binary(max_size=200),
+                                    st.text(alphabet="AT*REFPCMD=0123456789,-\r\n\"",
+                                            max_size=120).map(str.encode))),
+                max_size=12))
+def test_no_datagram_breaks_the_drone(datagrams):
+    """Whatever arrives on any port, the core keeps running and keeps sending valid navdata."""
+    from ardrone_gcs.protocol.navdata import decode_navdata
+    from ardrone_gcs.sim import Scenario, SimDrone
+
+    drone = SimDrone(Scenario(tags={}))
+    drone.on_datagram(5554, b"\x01", ("127.0.0.1", 9), 0.0)
+    for i, (port, data) in enumerate(datagrams):
+        drone.on_datagram(port, data, ("127.0.0.1", 10 + i % 3), 0.01 * i)
+        drone.advance(0.01 * (i + 1))
+    drone.advance(0.01 * len(datagrams) + 0.1)
+    sent = [d for p, d, _ in drone.outgoing() if p == 5554]
+    assert sent and all(decode_navdata(d).checksum_ok for d in sent)
