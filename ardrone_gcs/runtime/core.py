@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ardrone_gcs.clock import Clock, ManualClock, MonotonicClock
-from ardrone_gcs.errors import InternalError, UserFileError
+from ardrone_gcs.errors import ArdroneError, InternalError, UserFileError
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.runtime import checklist
 from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
@@ -104,11 +104,15 @@ class Runtime:
         p.table = table
         p.reached = 0
         p.estimator = self.factory.make_estimator(table if table is not None else {})
+        p.autopilot = None
         if p.plan is not None:
             p.queue = self.factory.make_queue(p.plan)
-            p.autopilot = self.factory.make_autopilot(p.queue, table)
-        else:
-            p.autopilot = None
+            try:
+                p.autopilot = self.factory.make_autopilot(p.queue, table)
+                p.autopilot_error = None
+            except ArdroneError as exc:     # fly by hand (and cut the motors) without it
+                p.autopilot_error = str(exc).splitlines()[0]
+                self.events.error(now, f"autopilot unavailable: {p.autopilot_error}")
 
     # -- life cycle ------------------------------------------------------------------------
     def start(self) -> None:
@@ -216,7 +220,8 @@ class Runtime:
         with self._lock:
             now = self.time_s()
             if self.pipe.autopilot is None:
-                self.events.warning(now, "autopilot: no valid plan loaded")
+                why = self.pipe.autopilot_error or "no valid plan loaded"
+                self.events.warning(now, f"autopilot not started: {why}")
                 return False
             failed = [i for i in self._checklist(now) if not i.ok]
             if failed:
@@ -336,7 +341,7 @@ class Runtime:
         if p.autopilot is not None:
             state, monitor, failsafes = autopilot_status(p.autopilot)
         else:
-            state, monitor, failsafes = "-", "no plan", ()
+            state, monitor, failsafes = "-", p.autopilot_error or "no plan", ()
         manual = p.manual if p.manual is not None and now <= p.manual_deadline else None
         ap = AutopilotView(engaged=p.engaged, state=state, monitor=monitor, failsafes=failsafes,
                            command=command_text(p.last_sent), manual=manual)

@@ -59,6 +59,7 @@ class Pipeline:
         self.events = events
         self.estimator: Any = None
         self.autopilot: Any = None
+        self.autopilot_error: str | None = None
         self.plan: Any = None
         self.queue: Any = None
         self.table: Any = None

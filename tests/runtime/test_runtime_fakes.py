@@ -197,3 +197,25 @@ def test_checklist_items_and_tag_rule():
     nothing = evaluate(ChecklistInput(**{**base, "battery_pct": None, "emergency": None,
                                          "navdata_age_s": None, "picture_age_s": None}), **limits)
     assert not any(i.ok for i in nothing[:5])
+
+
+def test_an_autopilot_that_cannot_be_built_leaves_manual_flight():
+    """A broken autopilot is an event and a refused start; take-off and emergency still work."""
+    from ardrone_gcs.errors import UserFileError
+
+    class Broken(FakeFactory):
+        def make_autopilot(self, queue, table):
+            raise UserFileError.single("autopilot.diaspec", 124, "WindEstimate has no implementation")
+
+    factory = Broken()
+    rt = Runtime.lockstep(plan=SQUARE, factory=factory)
+    rt.step(1.0)
+    assert not rt.start_autopilot()
+    s = rt.snapshot()
+    assert "WindEstimate" in s.autopilot.monitor
+    assert any(e.level == "error" and "autopilot unavailable" in e.text for e in s.events)
+    rt.takeoff()
+    rt.step(2.0)
+    rt.emergency()
+    rt.step(0.2)
+    assert rt.snapshot().navdata.emergency

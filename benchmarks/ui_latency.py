@@ -1,0 +1,153 @@
+"""Key to visible effect in a real terminal: ``ardrone-gcs --sim`` in tmux, video at 15 fps.
+
+The TUI runs in a detached tmux session (default 80x24) against the in-process UDP simulator,
+so that navdata (15 Hz) and bottom-camera video (15 fps) are received, UVLC-decoded and searched
+for tags the whole time. The script presses keys with ``tmux send-keys`` and polls
+``tmux capture-pane`` until the screen shows the key's effect:
+
+* ``h`` / ``f`` alternately (hover / flat trim, on the ground): the newest ``operator:`` line of
+  the event log changes (the runtime path: key -> Runtime -> Snapshot -> panel -> terminal);
+* ``?`` twice: the help page appears / disappears (the UI path alone; escape also closes it,
+  but a lone escape waits for the terminal's escape-sequence timeout, so it is not timed);
+* with ``--fly``, after the autopilot has taken off: ``w`` / ``s`` alternately (manual climb /
+  descend): the autopilot panel's command line shows ``gaz +0.10`` / ``gaz -0.10``.
+
+The time runs from just before ``tmux send-keys`` is spawned to the first capture that shows the
+effect, so it includes two process spawns and tmux's own parsing: an upper bound of what a pilot
+sees. Usage: ``python benchmarks/ui_latency.py [--presses 30] [--size 80x24] [--fly] [--json]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+
+SESSION = f"gcs-latency-{os.getpid()}"
+
+
+def tmux(*args: str) -> str:
+    return subprocess.run(["tmux", *args], check=True, capture_output=True, text=True).stdout
+
+
+def pane() -> str:
+    return tmux("capture-pane", "-p", "-t", SESSION)
+
+
+def wait_for(predicate, timeout_s: float, poll_s: float = 0.002) -> float | None:
+    """Seconds until ``predicate(pane_text)`` holds, None on timeout."""
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < timeout_s:
+        if predicate(pane()):
+            return time.perf_counter() - t0
+        time.sleep(poll_s)
+    return None
+
+
+def last_operator(text: str) -> str:
+    lines = [line for line in text.splitlines() if "operator:" in line]
+    return lines[-1].split("operator:")[1].strip(" │") if lines else ""
+
+
+def press(key: str, predicate, timeout_s: float = 2.0) -> float | None:
+    t0 = time.perf_counter()
+    tmux("send-keys", "-t", SESSION, key)
+    while time.perf_counter() - t0 < timeout_s:
+        if predicate(pane()):
+            return time.perf_counter() - t0
+        time.sleep(0.002)
+    return None
+
+
+def summary(samples: list[float]) -> dict[str, float]:
+    ms = sorted(1000.0 * s for s in samples)
+    p95 = ms[min(len(ms) - 1, int(round(0.95 * (len(ms) - 1))))]
+    return {"n": len(ms), "min_ms": round(ms[0], 1), "median_ms": round(statistics.median(ms), 1),
+            "p95_ms": round(p95, 1), "max_ms": round(ms[-1], 1)}
+
+
+def video_fps(text: str) -> float:
+    for line in text.splitlines():
+        if "vid" in line and "fps" in line:
+            try:
+                return float(line.split("vid")[1].split("fps")[0])
+            except ValueError:
+                pass
+    return 0.0
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--presses", type=int, default=30)
+    parser.add_argument("--size", default="80x24")
+    parser.add_argument("--fly", action="store_true", help="also measure in flight (autopilot)")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    if shutil.which("tmux") is None:
+        print("tmux is needed", file=sys.stderr)
+        return 2
+    w, h = args.size.split("x")
+    cmd = f"{sys.executable} -m ardrone_gcs --sim"
+    tmux("new-session", "-d", "-s", SESSION, "-x", w, "-y", h, cmd)
+    results: dict[str, object] = {"size": args.size}
+    try:
+        if wait_for(lambda t: video_fps(t) >= 14.0, 20.0, 0.1) is None:
+            raise SystemExit(f"video never reached 14 fps:\n{pane()}")
+        fps_seen = []
+        operator, help_open, help_close = [], [], []
+        for i in range(args.presses):
+            key, want = ("h", "hover") if i % 2 == 0 else ("f", "flat trim")
+            dt = press(key, lambda t, want=want: last_operator(t) == want)
+            fps_seen.append(video_fps(pane()))
+            if dt is not None:
+                operator.append(dt)
+            time.sleep(0.15)
+        for i in range(args.presses // 2):
+            dt = press("?", lambda t: "Press escape to close" in t)
+            if dt is not None:
+                help_open.append(dt)
+            time.sleep(0.1)
+            # "?" closes it too; escape would add the terminal's escape-sequence wait (~100 ms)
+            dt = press("?", lambda t: "Press escape to close" not in t)
+            if dt is not None:
+                help_close.append(dt)
+            time.sleep(0.1)
+        results["operator_key"] = summary(operator) | {"missed": args.presses - len(operator)}
+        results["help_open"] = summary(help_open)
+        results["help_close"] = summary(help_close)
+        results["video_fps_on_screen"] = {"min": min(fps_seen), "max": max(fps_seen)}
+        if args.fly:
+            tmux("send-keys", "-t", SESSION, "p")
+            if wait_for(lambda t: "FLYING" in t.splitlines()[0], 30.0, 0.1) is None:
+                raise SystemExit(f"the autopilot did not fly:\n{pane()}")
+            time.sleep(3.0)
+            manual = []
+            for i in range(args.presses):
+                key, want = ("w", "gaz +0.10") if i % 2 == 0 else ("s", "gaz -0.10")
+                dt = press(key, lambda t, want=want: f"cmd {want}" in t)
+                if dt is not None:
+                    manual.append(dt)
+                time.sleep(0.6)        # let the dead-man release between presses
+            results["manual_key_in_flight"] = summary(manual) | {"missed": args.presses - len(manual)}
+            results["video_fps_in_flight"] = video_fps(pane())
+    finally:
+        try:
+            tmux("send-keys", "-t", SESSION, "C-q")
+            time.sleep(1.0)
+        finally:
+            subprocess.run(["tmux", "kill-session", "-t", SESSION], capture_output=True)
+    if args.json:
+        print(json.dumps(results))
+    else:
+        for name, value in results.items():
+            print(f"{name}: {value}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
