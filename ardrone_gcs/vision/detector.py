@@ -35,9 +35,8 @@ PAPER_RATIO = 0.7              # paper between circles: this far from black to w
 SIDE_PER_RADIUS = SIDE_MM / CIRCLE_RADIUS_MM
 CORE_RATIO = 0.45              # second pass: the cores of the dark circles
 _CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
-_SQUARE3 = cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3))
 #: (threshold ratio, opening kernel) of each pass; later passes only add blobs not yet found
-_LAYERS = ((DARK_RATIO, _CROSS), (CORE_RATIO, _CROSS), (DARK_RATIO, _SQUARE3))
+_LAYERS = ((DARK_RATIO, _CROSS), (CORE_RATIO, _CROSS))
 _KERNEL = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * BACKGROUND_HALF + 1, 2 * BACKGROUND_HALF + 1))
 
 
@@ -114,7 +113,13 @@ def find_circles(gray: np.ndarray) -> tuple[list[_Blob], _Frame]:
         if layer == 0:
             blobs = found
         else:
-            blobs += [b for b in found if all(abs(b.x - o.x) + abs(b.y - o.y) > 2.0 for o in blobs)]
+            if blobs and found:
+                old = np.array([(o.x, o.y) for o in blobs])
+                new = np.array([(b.x, b.y) for b in found])
+                far = np.abs(new[:, None, :] - old[None, :, :]).sum(axis=2).min(axis=1) > 2.0
+                blobs += [b for b, keep in zip(found, far) if keep]
+            else:
+                blobs += found
     return blobs, frame
 
 
