@@ -31,6 +31,11 @@ class AutopilotConfig:
     velocity_tau_s: float = 0.45             # s: profile's velocity error -> acceleration
     integral_gain: float = 0.2               # 1/s^2: profile's integral of the position error
     integral_max_mm_s: float = 300.0         # bound of the integral's velocity (a wind)
+    # wind: estimated while slow, used to hold the last destination upwind before landing
+    wind_tau_s: float = 2.0                  # s: low-pass of the wind estimate
+    wind_learn_mm_s: float = 250.0           # learn only below this ground speed
+    landing_drift_s: float = 0.6             # s: drift during the landing = wind x this
+                                             # (identified on the simulator: 124 mm at 200 mm/s)
     # conversion from an acceleration to a tilt command (first-order horizontal model)
     horizontal_tau_s: float = 1.7            # s: velocity lag behind the tilt
     speed_per_tilt_mm_s: float = 2500.0      # mm/s: steady-state speed at full tilt (cmd 1.0)

@@ -49,18 +49,20 @@ def test_seed_numbers_also_fly_the_square():
     assert math.hypot(d.x, d.y) < 260.0
 
 
-def test_wind_is_rejected():
-    """With a 200 mm/s side wind the square is still flown, every point within the final range."""
+def test_wind_is_rejected_and_the_last_point_held_upwind():
+    """200 mm/s side wind: every point passed; the last one held wind x landing_drift_s upwind."""
     arrived = []
     q = FlightPlanQueue(SQUARE)
-    q.add_listener(lambda state: arrived.append(math.hypot(d.x - state.reached[-1].x,
-                                                           d.y - state.reached[-1].y)))
+    q.add_listener(lambda state: arrived.append((d.x - state.reached[-1].x, d.y - state.reached[-1].y)))
     ap = Autopilot(q)
     ap.switch_on()
     d = KinematicDrone(wind=(0.0, 200.0))
     fly(ap, d, 120.0, until=lambda dr: not len(q))
     assert len(q.reached) == 4
-    assert max(arrived[:3]) < 500.0 and arrived[3] < AutopilotConfig().final_mm
+    assert max(math.hypot(*e) for e in arrived[:3]) < 500.0
+    cfg = AutopilotConfig()
+    ex, ey = arrived[3]
+    assert math.hypot(ex, ey + 200.0 * cfg.landing_drift_s) < cfg.final_mm + 15.0
 
 
 def test_first_command_is_takeoff_only_when_on_with_a_plan():

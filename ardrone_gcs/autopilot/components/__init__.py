@@ -16,6 +16,7 @@ from ardrone_gcs.autopilot.components.safety import Bounds, Safety
 from ardrone_gcs.autopilot.components.status_verifier import StatusVerifier
 from ardrone_gcs.autopilot.components.to_polar_coordinates import ToPolarCoordinates
 from ardrone_gcs.autopilot.components.translation_speed import TranslationSpeed
+from ardrone_gcs.autopilot.components.wind_estimate import WindEstimate
 from ardrone_gcs.autopilot.config import AutopilotConfig
 from ardrone_gcs.autopilot.diaspec.runtime import Component, Device
 
@@ -30,6 +31,6 @@ def build(cfg: AutopilotConfig, geofence: Bounds | None = None) -> tuple[list[De
     components: list[Component] = [
         StatusVerifier(cfg), Safety(cfg, geofence), DroneMonitor(cfg), CartesianDifference(),
         ToPolarCoordinates(), AngleDifference(), Command(cfg), DestinationReached(),
-        TranslationSpeed(cfg), RotationSpeed(cfg), CompleteCommand(), DroneController(),
+        TranslationSpeed(cfg), WindEstimate(cfg), RotationSpeed(cfg), CompleteCommand(), DroneController(),
     ]
     return devices, components

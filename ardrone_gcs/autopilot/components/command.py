@@ -19,12 +19,12 @@ One transition at most per activation, so each is visible.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ardrone_gcs.autopilot.config import AutopilotConfig
 from ardrone_gcs.autopilot.datatypes import (
-    CommandType, MonitorDecision, NavigationCommand, NavigationState as S, RelativeDifferences,
-    Target, Velocity,
+    CommandType, MonitorDecision, NavigationCommand, NavigationState as S, Relative,
+    RelativeDifferences, Target, Velocity,
 )
 from ardrone_gcs.autopilot.diaspec.runtime import Context, Discover
 
@@ -70,12 +70,20 @@ class StateMachine:
         if self.state is S.WAITING and d.wake_up and d.engaged:
             self._go(now, "E6", S.NORMAL)
 
-    def step(self, rel: RelativeDifferences, vel: Velocity, now: float) -> NavigationCommand | None:
-        """One activation: maybe a transition, then the command of the (new) state."""
+    def step(self, rel: RelativeDifferences, vel: Velocity, now: float,
+             wind: Velocity | None = None, psi_deg: float = 0.0) -> NavigationCommand | None:
+        """One activation: maybe a transition, then the command of the (new) state.
+
+        ``wind`` (world, mm/s): near the last destination the drone aims ``wind *
+        landing_drift_s`` upwind of it, so that the landing's drift brings it back.
+        """
         if not self.engaged:
             return None
         self.tick += 1
         cfg = self.cfg
+        if wind is not None and rel.current_valid and not rel.next_valid \
+                and rel.current.distance < cfg.near_mm and cfg.landing_drift_s > 0:
+            rel = upwind(rel, wind, psi_deg, cfg.landing_drift_s)
         cur, nxt = rel.current, rel.next
         if self.hold:
             return self._command(self.state, CommandType.HOVER, rel, Target.NONE)
@@ -128,6 +136,18 @@ class StateMachine:
         )
 
 
+def upwind(rel: RelativeDifferences, wind: Velocity, psi_deg: float, drift_s: float) -> RelativeDifferences:
+    """The current destination moved by ``-wind * drift_s`` (world), seen from the nose."""
+    cur = rel.current
+    rad = math.radians(cur.angle)
+    fwd, right = cur.distance * math.cos(rad), cur.distance * math.sin(rad)
+    ox, oy = -wind.vx * drift_s, -wind.vy * drift_s
+    s, c = math.sin(math.radians(psi_deg)), math.cos(math.radians(psi_deg))
+    fwd, right = fwd + ox * s + oy * c, right + ox * c - oy * s
+    moved = Relative(math.hypot(fwd, right), math.degrees(math.atan2(right, fwd)), cur.dz)
+    return replace(rel, current=moved)
+
+
 class Command(Context):
     """The state machine as a context: stores the monitor's decision, steps on each position."""
 
@@ -140,4 +160,6 @@ class Command(Context):
         self.machine.on_decision(decision, discover.now)
 
     def on_angle_difference(self, rel: RelativeDifferences, discover: Discover) -> NavigationCommand | None:
-        return self.machine.step(rel, discover.source("velXYZ", "Drone"), discover.now)
+        wind = discover.context("WindEstimate")
+        psi = discover.source("psi", "Drone")
+        return self.machine.step(rel, discover.source("velXYZ", "Drone"), discover.now, wind, psi)

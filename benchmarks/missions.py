@@ -1,0 +1,118 @@
+"""Scenario suite: every shipped plan crossed with the disturbances, flown in lockstep.
+
+Usage: ``python3 benchmarks/missions.py [--plans plans/*.yaml] [--only NAME] [--json]``.
+Prints one line per mission and the summary: success rate, final true error, closest pass of
+the intermediate destinations, and flight time over the ideal. A mission *meets the bar* when
+it succeeds (every destination reached, landed), lands within 100 mm of the last destination,
+passes every intermediate one within 500 mm and takes at most 1.5 x the ideal time.
+``--json`` prints one object: ``missions``, ``success_rate``, ``final_error_mm_max``,
+``time_ratio_max`` (and more).
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import random
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from ardrone_gcs.cli.fly import run_mission  # noqa: E402
+from ardrone_gcs.plan.flight_plan import load_flight_plan  # noqa: E402
+from ardrone_gcs.sim.scenario import Scenario  # noqa: E402
+
+
+def disturbances(plan_path: Path, seed: int) -> list[tuple[str, Scenario]]:
+    """The named scenarios for one plan: each disturbance alone, then all of them at once."""
+    plan = load_flight_plan(plan_path)
+    first = plan.waypoints[0]
+    tags = sorted(plan.table.tags.items())
+    rng = random.Random(seed)
+    base = Scenario(seed=seed, start_x=first.x, start_y=first.y, tags_path=Path(plan.table.path))
+
+    def anywhere() -> dict[str, float]:
+        _, (x, y) = rng.choice(tags)
+        return {"start_x": x, "start_y": y, "start_yaw": rng.uniform(-180.0, 180.0)}
+
+    return [
+        ("calm", base),
+        ("wind-200-x", replace(base, wind_x=200.0)),
+        ("wind-200-diag", replace(base, wind_x=-141.0, wind_y=141.0)),
+        ("odometry-0.85", replace(base, odometry_scale=0.85)),
+        ("odometry-1.15", replace(base, odometry_scale=1.15)),
+        ("yaw-drift-0.5", replace(base, yaw_drift_deg_s=0.5)),
+        ("navdata-loss-5%", replace(base, navdata_loss=0.05)),
+        ("video-loss-20%", replace(base, video_loss=0.20)),
+        ("start-anywhere", replace(base, **anywhere())),
+        ("all-at-once", replace(base, wind_x=140.0, wind_y=-140.0, odometry_scale=0.85,
+                                yaw_drift_deg_s=0.5, navdata_loss=0.05, video_loss=0.20,
+                                **anywhere())),
+    ]
+
+
+def meets_bar(report: dict) -> bool:
+    """Success, landed within 100 mm, intermediates within 500 mm, at most 1.5 x the ideal time."""
+    inter = [w["error_mm"] for w in report["waypoints"][:-1]]
+    return bool(report["success"] and report["final_error_mm"] is not None
+                and report["final_error_mm"] <= 100.0
+                and all(e is not None and e <= 500.0 for e in inter)
+                and report["time_ratio"] is not None and report["time_ratio"] <= 1.5)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--plans", nargs="*", default=sorted(glob.glob(str(ROOT / "plans" / "*.yaml"))))
+    parser.add_argument("--only", default=None, help="run only the disturbances whose name contains this")
+    parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--timeout", type=float, default=400.0)
+    parser.add_argument("--json", action="store_true", help="print one JSON object at the end")
+    args = parser.parse_args(argv)
+    out = sys.stderr if args.json else sys.stdout
+    rows = []
+    t0 = time.perf_counter()
+    for plan in args.plans:
+        for name, scenario in disturbances(Path(plan), args.seed):
+            if args.only and args.only not in name:
+                continue
+            t = time.perf_counter()
+            r = run_mission(plan, scenario=scenario, timeout_s=args.timeout)
+            inter = [w["error_mm"] or 0.0 for w in r["waypoints"][:-1]]
+            ok = meets_bar(r)
+            rows.append((Path(plan).stem, name, r, ok))
+            print(f"{Path(plan).stem:8s} {name:16s} {'ok ' if ok else 'BAD'} success={r['success']!s:5s} "
+                  f"final={r['final_error_mm']} mm pass_max={max(inter, default=0):.0f} mm "
+                  f"ratio={r['time_ratio']} est_rms={r['estimate_rms_error_mm']} "
+                  f"yaw_rms={r['heading_rms_error_deg']} ({time.perf_counter() - t:.1f} s wall) "
+                  f"{'' if r['success'] else r['monitor']}", file=out, flush=True)
+    n = len(rows)
+    finals = [r["final_error_mm"] for _, _, r, _ in rows if r["final_error_mm"] is not None]
+    ratios = [r["time_ratio"] for _, _, r, _ in rows if r["time_ratio"] is not None]
+    passes = [w["error_mm"] or 0.0 for _, _, r, _ in rows for w in r["waypoints"][:-1]]
+    summary = {
+        "missions": n,
+        "success_rate": sum(1 for *_, r, _ in rows if r["success"]) / n if n else 0.0,
+        "meets_bar_rate": sum(1 for *_, ok in rows if ok) / n if n else 0.0,
+        "final_error_mm_max": max(finals, default=None),
+        "final_error_mm_mean": round(sum(finals) / len(finals), 1) if finals else None,
+        "intermediate_pass_mm_max": max(passes, default=None),
+        "time_ratio_max": max(ratios, default=None),
+        "time_ratio_mean": round(sum(ratios) / len(ratios), 3) if ratios else None,
+        "failed": [f"{p}/{d}" for p, d, _, ok in rows if not ok],
+        "wall_s": round(time.perf_counter() - t0, 1),
+    }
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        for key, value in summary.items():
+            print(f"{key}: {value}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
