@@ -24,6 +24,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="video port (default 5555; 0 picks a free one)")
     parser.add_argument("--at-port", type=int, default=5556, metavar="PORT",
                         help="AT command port (default 5556; 0 picks a free one)")
+    parser.add_argument("--control-port", type=int, default=None, metavar="PORT",
+                        help="TCP control port of the configuration dump (default 5559 with "
+                             "the default UDP ports, else a free one)")
     parser.add_argument("--sim-config", metavar="FILE", default=argparse.SUPPRESS,
                         help="scenario (YAML: seed, start, wind, odometry_scale, ...)")
     parser.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
@@ -49,10 +52,12 @@ def run(args: argparse.Namespace) -> int:
     _check_bind(args.bind, args.allow_non_loopback)
     scenario = load_scenario(getattr(args, "sim_config", None), seed=args.seed)
     server = SimServer(scenario, bind=args.bind, navdata_port=args.navdata_port,
-                       video_port=args.video_port, at_port=args.at_port)
+                       video_port=args.video_port, at_port=args.at_port,
+                       control_port=args.control_port)
     ports = server.ports
     print(f"simulated AR.Drone 1.0 on {args.bind}: navdata {ports['navdata']}, "
-          f"video {ports['video']}, AT {ports['at']} (seed {scenario.seed})", flush=True)
+          f"video {ports['video']}, AT {ports['at']}, control {ports.get('control', '-')} "
+          f"(seed {scenario.seed})", flush=True)
     server.start()
     start = time.monotonic()
     next_status = start + args.status if args.status > 0 else None

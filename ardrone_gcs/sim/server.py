@@ -1,7 +1,8 @@
 """``SimServer``: the simulated drone served in real time over UDP on a loopback address.
 
 Three UDP endpoints (navdata, video, AT; ports configurable, 0 = pick a free one) bound on
-``bind`` (default 127.0.0.2: loopback, never all interfaces unless asked for). One receiver
+``bind`` (default 127.0.0.2: loopback, never all interfaces unless asked for), and the TCP
+control port for the configuration dump (5559 with the default ports, else a free one). One receiver
 thread per endpoint queues what arrives; the ``sim-loop`` thread feeds it to the ``SimDrone``
 core, advances it on the monotonic clock and sends what it emits from the matching endpoint to
 the client's own address and port. ``start()``/``close()``; a context manager too.
@@ -16,10 +17,12 @@ from collections.abc import Callable
 from ardrone_gcs.clock import Clock, MonotonicClock
 from ardrone_gcs.errors import LinkError
 from ardrone_gcs.link.transport import Address, DatagramTransport, UdpTransport
+from ardrone_gcs.sim.control import ControlPort
 from ardrone_gcs.sim.drone import AT_PORT, NAVDATA_PORT, VIDEO_PORT, SimDrone, Truth
 from ardrone_gcs.sim.scenario import Scenario
 
 DEFAULT_BIND = "127.0.0.2"
+CONTROL_PORT = 5559
 MAX_WAIT_S = 0.05
 Item = tuple[int, bytes, Address, float]
 
@@ -29,7 +32,8 @@ class SimServer:
 
     def __init__(self, scenario: Scenario | None = None, *, bind: str = DEFAULT_BIND,
                  navdata_port: int = NAVDATA_PORT, video_port: int = VIDEO_PORT,
-                 at_port: int = AT_PORT, clock: Clock | None = None,
+                 at_port: int = AT_PORT, control_port: int | None = None,
+                 clock: Clock | None = None,
                  transport_factory: Callable[[Address], DatagramTransport] | None = None,
                  host: str | None = None) -> None:
         bind = host if host is not None else bind          # ``host=`` is accepted as an alias
@@ -45,18 +49,30 @@ class SimServer:
             self._close_transports()
             raise
         self.host = bind
+        self.errors = 0
+        self.last_error: str | None = None
+        if control_port is None:
+            defaults = (navdata_port, video_port, at_port) == (NAVDATA_PORT, VIDEO_PORT, AT_PORT)
+            control_port = CONTROL_PORT if defaults else 0
+        self.control: ControlPort | None = None
+        try:
+            self.control = ControlPort(bind, control_port)
+        except OSError as exc:            # the UDP drone works without it; say why
+            self._error(exc)
+        self._dumps = 0
         self._queue: queue.Queue[Item | None] = queue.Queue()
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
-        self.errors = 0
-        self.last_error: str | None = None
 
     @property
     def ports(self) -> dict[str, int]:
-        """The bound ports: {"navdata": ..., "video": ..., "at": ...}."""
-        return {name: self._transports[p].local_address[1]
-                for name, p in (("navdata", NAVDATA_PORT), ("video", VIDEO_PORT), ("at", AT_PORT))}
+        """The bound ports: {"navdata", "video", "at"} and "control" (TCP) when it is open."""
+        ports = {name: self._transports[p].local_address[1]
+                 for name, p in (("navdata", NAVDATA_PORT), ("video", VIDEO_PORT), ("at", AT_PORT))}
+        if self.control is not None:
+            ports["control"] = self.control.port
+        return ports
 
     def address(self, name: str) -> Address:
         """(host, port) of the "navdata", "video" or "at" endpoint."""
@@ -84,6 +100,8 @@ class SimServer:
         self._threads.append(threading.Thread(target=self._prepare, name="sim-floor", daemon=True))
         for t in self._threads:
             t.start()
+        if self.control is not None:
+            self.control.start()
         return self
 
     def close(self) -> None:
@@ -104,6 +122,8 @@ class SimServer:
     def _close_transports(self) -> None:
         for transport in self._transports.values():
             transport.close()
+        if getattr(self, "control", None) is not None:
+            self.control.close()  # type: ignore[union-attr]
 
     def _receive(self, logical: int, transport: DatagramTransport) -> None:
         while not self._stop.is_set():
@@ -148,6 +168,12 @@ class SimServer:
                 self.drone.on_datagram(port, data, src, at)
             self.drone.advance(self.clock.now())
             out = self.drone.outgoing()
+            dump = None
+            if self.drone.firmware.dump_requests > self._dumps:
+                self._dumps = self.drone.firmware.dump_requests
+                dump = self.drone.config_dump()
+        if dump is not None and self.control is not None:
+            self.control.send_dump(dump)
         for port, data, dst in out:
             try:
                 self._transports[port].send(data, dst)

@@ -155,3 +155,32 @@ def test_lockstep_runs_with_one_seed_are_identical():
     c, _ = fly_lockstep(seed=12, video=False, until=6.0)
     d, _ = fly_lockstep(seed=11, video=False, until=6.0)
     assert c.digest.hexdigest() != d.digest.hexdigest()
+
+
+@pytest.mark.integration
+def test_configuration_dump_on_the_tcp_control_port():
+    """AT*CTRL=4 makes the drone send its configuration to the TCP control port, NUL-ended."""
+    import socket
+
+    with SimServer(Scenario(tags={}), bind="127.0.0.2", navdata_port=0, video_port=0,
+                   at_port=0) as server:
+        assert server.ports["control"] not in (0, 5559)          # free port beside free ports
+        cmd = UdpTransport(("127.0.0.1", 0))
+        conn = socket.create_connection(server.address("control"), timeout=5)
+        try:
+            time.sleep(0.3)                                      # let the listener take it
+            cmd.send(at.config(1, "control:altitude_max", 2500), server.address("at"))
+            cmd.send(at.ctrl(2, at.CTRL_CFG_GET), server.address("at"))
+            data = b""
+            while not data.endswith(b"\0"):
+                chunk = conn.recv(65536)
+                assert chunk, "connection closed before the NUL"
+                data += chunk
+        finally:
+            conn.close()
+            cmd.close()
+    text = data[:-1].decode()
+    lines = dict(line.split(" = ", 1) for line in text.splitlines())
+    assert lines["control:altitude_max"] == "2500"
+    assert lines["general:navdata_demo"] == "FALSE" and lines["video:camif_fps"] == "15"
+    assert lines["control:euler_angle_max"] == "0.209440"
