@@ -119,6 +119,8 @@ class Flight:
         self.last_seen_capture: float | None = None
         self.gap_scored = True
         self.fresh_fix = False
+        self.cpu = {name: [0.0, 0.0] for name in self.methods}     # seconds in on_navdata, on_sightings
+        self.fix_calls = 0
         self.pictures = self.detections = 0
         self.stats = {"nav": 0, "unpaired": 0}
 
@@ -157,8 +159,10 @@ class Flight:
             return
         self.stats["nav"] += 1
         self.nav_by_frame.setdefault(nav.demo.num_frames, (self.t, nav))
-        for m in self.methods.values():
+        for name, m in self.methods.items():
+            t0 = time.perf_counter()
             m.on_navdata(nav, self.t)
+            self.cpu[name][0] += time.perf_counter() - t0
         if len(self.nav_by_frame) > 64:
             for k in sorted(self.nav_by_frame)[:-32]:
                 del self.nav_by_frame[k]
@@ -185,8 +189,11 @@ class Flight:
             self.pending.append((t_capture + self.delay_s, sightings, nav, t_capture))
 
     def _apply(self, _ready: float, sightings: list, nav, t_capture: float) -> None:
-        for m in self.methods.values():
+        for name, m in self.methods.items():
+            t0 = time.perf_counter()
             m.on_sightings(sightings, nav, t_capture, self.t)
+            self.cpu[name][1] += time.perf_counter() - t0
+        self.fix_calls += 1
         self.last_seen_capture = t_capture
         self.gap_scored = False
         self.fresh_fix = True
@@ -260,6 +267,8 @@ def main(argv: list[str] | None = None) -> int:
     started = time.perf_counter()
     flown = 0.0
     pictures = detections = rejected = 0
+    cpu = {"ours": [0.0, 0.0], "seed": [0.0, 0.0]}
+    navs = fixes = 0
     for k in range(args.flights):
         f = Flight(args.seed + k, args.delay_ms / 1000.0, table, **faults)
         f.run()
@@ -267,10 +276,18 @@ def main(argv: list[str] | None = None) -> int:
         pictures += f.pictures
         detections += f.detections
         rejected += f.methods["ours"].rejected
+        navs += f.stats["nav"]
+        fixes += f.fix_calls
+        for name in cpu:
+            cpu[name][0] += f.cpu[name][0]
+            cpu[name][1] += f.cpu[name][1]
         for name in total:
             for attr in ("in_view", "yaw_in_view", "after_gap"):
                 getattr(total[name], attr).extend(getattr(f.errors[name], attr))
     out = {name: e.summary() for name, e in total.items()}
+    for name in cpu:
+        out[name]["us_per_navdata"] = round(1e6 * cpu[name][0] / max(navs, 1), 1)
+        out[name]["us_per_picture"] = round(1e6 * cpu[name][1] / max(fixes, 1), 1)
     out["setup"] = {"flights": args.flights, "first_seed": args.seed, "delay_ms": args.delay_ms,
                     "odometry_scale": 0.87, "yaw_drift_deg_s": 0.3, "simulated_s": round(flown, 1),
                     "pictures": pictures, "pictures_with_tags": detections,
@@ -280,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(out))
         return 0
     keys = ("rms_in_view_mm", "yaw_rms_in_view_deg", "error_after_3s_gap_mm", "max_in_view_mm",
-            "samples_in_view", "gaps")
+            "samples_in_view", "gaps", "us_per_navdata", "us_per_picture")
     print(f"localisation over {args.flights} lockstep flight(s), {flown:.0f} s simulated, "
           f"{detections}/{pictures} pictures with a tag, picture delay {args.delay_ms:g} ms")
     print(f"{'figure':28s} {'ours':>10s} {'seed':>10s}")
