@@ -13,7 +13,8 @@ from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.runtime import checklist
 from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
 from ardrone_gcs.runtime.events import EventLog
-from ardrone_gcs.runtime.parts import PartsFactory, autopilot_status, autopilot_switch
+from ardrone_gcs.runtime.parts import (PartsFactory, autopilot_extra, autopilot_status,
+                                       autopilot_switch)
 from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, decode
 from ardrone_gcs.runtime.snapshot import AutopilotView, SightingView, Snapshot
 from ardrone_gcs.runtime.views import (command_text, control_name, is_airborne, link_view,
@@ -228,6 +229,10 @@ class Runtime:
                 self.events.warning(now, "autopilot not started: " +
                                     "; ".join(f"{i.name} ({i.detail})" for i in failed))
                 return False
+            queue, plan = self.pipe.queue, self.pipe.plan
+            if queue is not None and plan is not None and queue.state().current is None:
+                queue.replace(plan.waypoints, plan.name)
+                self.events.info(now, f"plan {plan.name} queued again from its first waypoint")
             self.pipe.manual = None
             self.pipe.engaged = True
             autopilot_switch(self.pipe.autopilot, True)
@@ -338,13 +343,16 @@ class Runtime:
     def _snapshot(self, now: float) -> Snapshot:
         p = self.pipe
         link = link_view(p, now, self.config)
+        target = distance = None
         if p.autopilot is not None:
             state, monitor, failsafes = autopilot_status(p.autopilot)
+            _on, target, distance = autopilot_extra(p.autopilot)
         else:
             state, monitor, failsafes = "-", p.autopilot_error or "no plan", ()
         manual = p.manual if p.manual is not None and now <= p.manual_deadline else None
         ap = AutopilotView(engaged=p.engaged, state=state, monitor=monitor, failsafes=failsafes,
-                           command=command_text(p.last_sent), manual=manual)
+                           command=command_text(p.last_sent), manual=manual, target=target,
+                           distance_mm=distance)
         sightings = tuple(
             SightingView(value=int(s.value), rotation_deg=float(s.rotation_deg),
                          center=(float(s.center[0]), float(s.center[1])),

@@ -154,3 +154,14 @@ def autopilot_status(autopilot: Any) -> tuple[str, str, tuple[str, ...]]:
     monitor = str(getattr(status, "monitor", ""))
     failsafes = tuple(str(f) for f in getattr(status, "failsafes", ()) or ())
     return state, monitor, failsafes
+
+
+def autopilot_extra(autopilot: Any) -> tuple[bool | None, tuple[float, float] | None, float | None]:
+    """(on, target, distance_mm) from ``autopilot.status()`` when it reports them."""
+    status = autopilot.status()
+    on = getattr(status, "on", None)
+    target = getattr(status, "target", None)
+    distance = getattr(status, "distance_mm", None)
+    return (None if on is None else bool(on),
+            None if target is None else (float(target[0]), float(target[1])),
+            None if distance is None else float(distance))

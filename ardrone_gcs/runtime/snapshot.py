@@ -57,6 +57,8 @@ class AutopilotView:
     failsafes: tuple[str, ...]  # active failsafes
     command: str                # the command last sent to the drone, readable
     manual: Motion | None       # the pilot's manual motion while it is held, else None
+    target: tuple[float, float] | None = None   # the destination it flies to (mm)
+    distance_mm: float | None = None            # estimated distance to it
 
 
 @dataclass(frozen=True, slots=True)

@@ -24,6 +24,9 @@ class AutopilotPanel(Panel):
             t.append(" OFF ", "bold white on grey37")
         t.append(f" {ap.state}\n", "bold cyan")
         t.append(f"{ap.monitor}\n", "")
+        if ap.target is not None and self.inner_height >= 5:
+            dist = "" if ap.distance_mm is None else f" {ap.distance_mm:.0f} mm"
+            t.append(f"to ({ap.target[0]:.0f},{ap.target[1]:.0f}){dist}\n", "cyan")
         t.append("cmd ", "dim")
         t.append(f"{ap.command}\n")
         if ap.failsafes:
