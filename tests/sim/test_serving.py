@@ -88,7 +88,7 @@ def test_udp_loopback_flight_with_bytes_only():
     with SimServer(Scenario(tags={}, seed=1), bind="127.0.0.2", navdata_port=0, video_port=0,
                    at_port=0) as server:
         ports = server.ports
-        assert all(p > 0 for p in ports.values()) and len(set(ports.values())) == 3
+        assert all(p > 0 for p in ports.values()) and len(set(ports.values())) == 4
         transports = [UdpTransport(("127.0.0.1", 0)) for _ in range(3)]
         try:
             client = WireClient(*transports, drone={k: server.address(k) for k in ports})
