@@ -167,6 +167,7 @@ class PositionEstimator:
     def _apply_fix(self, i: int, fix: TagFix, psi_capture_deg: float, t_capture: float) -> bool:
         c = self.config
         z = np.array([fix.x, fix.y, math.radians(wrap_deg(fix.yaw_deg - psi_capture_deg))])
+        z[:2] -= self._odometry_since(i, t_capture)
         sxy = math.hypot(fix.sigma_xy_mm, c.fix_xy_floor_mm)
         syaw = math.radians(math.hypot(fix.sigma_yaw_deg, c.fix_yaw_floor_deg))
         r = np.diag([sxy ** 2, sxy ** 2, syaw ** 2])
@@ -188,6 +189,15 @@ class PositionEstimator:
             self.last_fix_t = t_capture
             self.last_fix = fix
         return True
+
+    def _odometry_since(self, i: int, t: float) -> np.ndarray:
+        """The odometry displacement from entry ``i`` to ``t`` (a capture between two navdata)."""
+        if i + 1 >= len(self._history):
+            return np.zeros(2)
+        a, b = self._history[i], self._history[i + 1]
+        span = b.sample.t - a.sample.t
+        frac = min(max((t - a.sample.t) / span, 0.0), 1.0) if span > 0 else 0.0
+        return (b.prior[:2] - a.post[:2]) * frac
 
     def _anchor(self, i: int, z: np.ndarray, r: np.ndarray) -> None:
         """Set position and heading offset from a fix, forgetting their correlations."""

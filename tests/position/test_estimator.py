@@ -270,3 +270,22 @@ def test_a_navdata_gap_widens_the_uncertainty() -> None:
         assert f.error(est.current(f.t)) < 1.0           # the speed did not change: still exact
         return est.current(f.t).sigma_xy_mm
     assert run(gap=True) > 3 * run(gap=False)
+
+
+def test_a_capture_between_two_navdata_is_placed_in_time() -> None:
+    """A picture taken between two navdata packets (no navdata of its own) is moved back to the
+    earlier packet by the odometry of the fraction of the interval: still exact."""
+    est = PositionEstimator(LINE)
+    f = Flight(1000.0, 0.0, 90.0)
+    f.vx_world = 600.0
+    est.on_navdata(f.nav(), f.t)
+    for _ in range(3):
+        est.on_navdata(f.step(DT), f.t)
+    t_prev = f.t
+    f.step(DT / 3)                                              # the capture instant, no navdata
+    seen, t_c = visible(LINE, f.pose()), f.t
+    est.on_navdata(f.step(2 * DT / 3), f.t)
+    est.on_navdata(f.step(DT), f.t)
+    assert t_prev < t_c < f.t
+    assert est.on_sightings(seen, None, t_c, f.t) is not None
+    assert f.error(est.current(f.t)) < 1.0
