@@ -1,0 +1,129 @@
+"""``ardrone-gcs tags``: print tags (PDF to stdout, or PNGs) and write grid tag tables (YAML).
+
+    ardrone-gcs tags --print 0-63 > tags.pdf
+    ardrone-gcs tags --print 0-7,12,40-43 --paper letter --table tag_tables/demo.yaml > t.pdf
+    ardrone-gcs tags --print 0-15 --png out/
+    ardrone-gcs tags --grid 4x4 --spacing 1000 --origin 0,0 --first 0 > tag_tables/room.yaml
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ardrone_gcs.vision.tagcode import VALUE_COUNT
+
+HELP = "print floor tags (PDF to stdout or PNG files) and write grid tag tables"
+
+
+def parse_values(text: str) -> list[int]:
+    """Values from a list of numbers and ranges: '0-7,12,40-43' (sorted, each once)."""
+    out: set[int] = set()
+    for part in text.replace(" ", "").split(","):
+        if not part:
+            continue
+        lo_s, sep, hi_s = part.partition("-")
+        try:
+            lo = int(lo_s)
+            hi = int(hi_s) if sep else lo
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{part!r} is not a value or a range like 0-7") from None
+        if lo > hi:
+            raise argparse.ArgumentTypeError(f"range {part!r} runs backwards")
+        if lo < 0 or hi >= VALUE_COUNT:
+            raise argparse.ArgumentTypeError(f"{part!r}: tag values are 0..{VALUE_COUNT - 1}")
+        out.update(range(lo, hi + 1))
+    if not out:
+        raise argparse.ArgumentTypeError("no values given")
+    return sorted(out)
+
+
+def _grid(text: str) -> tuple[int, int]:
+    cols, sep, rows = text.lower().partition("x")
+    try:
+        c, r = int(cols), int(rows)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected COLSxROWS, like 4x4") from None
+    if not sep or c < 1 or r < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected COLSxROWS, like 4x4")
+    return c, r
+
+
+def _point(text: str) -> tuple[float, float]:
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected X,Y in mm, like 0,0") from None
+    return x, y
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    what = parser.add_mutually_exclusive_group(required=True)
+    what.add_argument("--print", dest="values", type=parse_values, metavar="VALUES",
+                      help="tags to print: numbers and ranges, like 0-63 or 0-7,12,40-43")
+    what.add_argument("--grid", type=_grid, metavar="COLSxROWS",
+                      help="write a tag table (YAML, to stdout) for a grid of tags, like 4x4")
+    parser.add_argument("--paper", choices=("a4", "letter"), default="a4", help="paper size (default a4)")
+    parser.add_argument("--table", metavar="FILE", help="tag table: print each tag's world position")
+    parser.add_argument("--png", metavar="DIR", help="write tag_NN.png pictures into DIR instead of a PDF")
+    parser.add_argument("--spacing", type=float, default=1000.0, metavar="MM",
+                        help="grid: distance between neighbouring tags in mm (default 1000, minimum 400)")
+    parser.add_argument("--origin", type=_point, default=(0.0, 0.0), metavar="X,Y",
+                        help="grid: position of the first tag in mm (default 0,0)")
+    parser.add_argument("--first", type=int, default=0, metavar="N", help="grid: first value (default 0)")
+    parser.add_argument("--name", default=None, help="grid: the table's name (default grid-COLSxROWS)")
+
+
+def _run_grid(args: argparse.Namespace) -> int:
+    from ardrone_gcs.plan.tag_table import grid_tags, table_yaml
+
+    cols, rows = args.grid
+    try:
+        tags = grid_tags(cols, rows, args.spacing, args.origin, args.first)
+    except ValueError as exc:
+        print(f"ardrone-gcs tags: {exc}", file=sys.stderr)
+        return 2
+    name = args.name or f"grid-{cols}x{rows}"
+    comment = (f"{cols}x{rows} grid, {args.spacing:g} mm spacing, values {args.first}.."
+               f"{args.first + cols * rows - 1}, first at ({args.origin[0]:g}, {args.origin[1]:g}) mm")
+    sys.stdout.write(table_yaml(name, tags, comment))
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.grid is not None:
+        return _run_grid(args)
+    from ardrone_gcs.vision import printing
+
+    table = None
+    if args.table:
+        from ardrone_gcs.plan.tag_table import load_tag_table
+
+        table = load_tag_table(args.table)
+    if args.png:
+        for path in printing.write_pngs(args.values, args.png, table=table):
+            print(path)
+        return 0
+    out = sys.stdout
+    if out.isatty():
+        print("ardrone-gcs tags: refusing to write a PDF to the terminal; redirect it to a file:\n"
+              f"    ardrone-gcs tags --print {_values_text(args.values)} > tags.pdf\n"
+              "or write PNG pictures with --png DIR", file=sys.stderr)
+        return 2
+    data = printing.tags_pdf(args.values, args.paper, table)
+    out.flush()
+    out.buffer.write(data)
+    out.buffer.flush()
+    return 0
+
+
+def _values_text(values: list[int]) -> str:
+    parts, start, prev = [], values[0], values[0]
+    for v in values[1:] + [None]:          # type: ignore[list-item]
+        if v is not None and v == prev + 1:
+            prev = v
+            continue
+        parts.append(str(start) if start == prev else f"{start}-{prev}")
+        if v is not None:
+            start = prev = v
+    return ",".join(parts)

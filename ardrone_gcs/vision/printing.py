@@ -1,0 +1,141 @@
+"""Printable tags: one tag a page at true scale (PDF, fpdf2) or as PNG pictures.
+
+A page carries what shared/spec/tags.md asks: the 200 mm tag centred, cut marks at its square,
+the value, the colour names and the six bits, the X and Y axis arrows, a 100 mm scale bar and,
+with a tag table, the tag's world position. Everything but the circles stays in the tag's outer
+20 mm band or outside the square, thin and light.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ardrone_gcs.vision import tagcode
+from ardrone_gcs.vision.draw import tag_image
+
+#: paper sizes (width, height) in mm
+PAPERS: dict[str, tuple[float, float]] = {"a4": (210.0, 297.0), "letter": (215.9, 279.4)}
+NOTE_GREY = 150                 # annotations inside the tag band: light grey, thin
+CUT_MARK_MM = 6.0
+
+
+def _caption(value: int) -> str:
+    b, c, d = tagcode.colours(value)
+    s = tagcode.bits(value)
+    return f"tag {value}   B {b}, C {c}, D {d}   bits {s[0:2]} {s[2:4]} {s[4:6]}"
+
+
+def _where(value: int, table: object | None) -> str | None:
+    if table is None:
+        return None
+    pos = getattr(table, "tags", {}).get(value)
+    name = getattr(table, "name", "?")
+    if pos is None:
+        return f"not in tag table {name}"
+    return f"world position x = {pos[0]:g} mm, y = {pos[1]:g} mm (tag table {name})"
+
+
+def tags_pdf(values: list[int], paper: str = "a4", table: object | None = None) -> bytes:
+    """A PDF with one page per value, each tag at 1:1 scale."""
+    from fpdf import FPDF
+
+    if paper not in PAPERS:
+        raise ValueError(f"unknown paper {paper!r}; choose one of {', '.join(PAPERS)}")
+    pw, ph = PAPERS[paper]
+    pdf = FPDF(unit="mm", format=(pw, ph))
+    pdf.set_auto_page_break(False)
+    pdf.set_margins(0, 0, 0)
+    pdf.set_title("ardrone-gcs floor tags")
+    pdf.set_creator("ardrone-gcs tags")
+    half = tagcode.TAG_SIZE_MM / 2
+    for value in values:
+        tagcode.check_value(value)
+        pdf.add_page()
+        cx, cy = pw / 2, ph / 2            # page y goes down; tag y goes up
+        x0, y0, x1, y1 = cx - half, cy - half, cx + half, cy + half
+        # cut marks: short lines just outside each corner of the 200 mm square
+        pdf.set_draw_color(0, 0, 0)
+        pdf.set_line_width(0.2)
+        g = 1.5
+        for x, sx in ((x0, -1), (x1, 1)):
+            for y, sy in ((y0, -1), (y1, 1)):
+                pdf.line(x + sx * g, y, x + sx * (g + CUT_MARK_MM), y)
+                pdf.line(x, y + sy * g, x, y + sy * (g + CUT_MARK_MM))
+        # the four circles
+        r = tagcode.CIRCLE_RADIUS_MM
+        for k in tagcode.circles(value):
+            pdf.set_fill_color(*k.rgb)
+            pdf.ellipse(cx + k.x_mm - r, cy - k.y_mm - r, 2 * r, 2 * r, style="F")
+        # in the band: the value, colours and bits along the top edge (light, small)
+        pdf.set_text_color(NOTE_GREY, NOTE_GREY, NOTE_GREY)
+        pdf.set_font("Helvetica", size=8)
+        pdf.text(x0 + 8, y0 + 7, _caption(value))
+        # axes in the bottom-left corner of the band: X right, Y up (world axes)
+        pdf.set_draw_color(NOTE_GREY, NOTE_GREY, NOTE_GREY)
+        pdf.set_line_width(0.3)
+        ox, oy = x0 + 6, y1 - 6
+        pdf.line(ox, oy, ox + 12, oy)
+        pdf.line(ox + 12, oy, ox + 9.5, oy - 1.2)
+        pdf.line(ox + 12, oy, ox + 9.5, oy + 1.2)
+        pdf.line(ox, oy, ox, oy - 12)
+        pdf.line(ox, oy - 12, ox - 1.2, oy - 9.5)
+        pdf.line(ox, oy - 12, ox + 1.2, oy - 9.5)
+        pdf.set_font("Helvetica", size=6)
+        pdf.text(ox + 13, oy + 1, "X")
+        pdf.text(ox - 1, oy - 13, "Y")
+        # outside the square: big value and names above, position, scale bar below
+        pdf.set_text_color(0, 0, 0)
+        pdf.set_font("Helvetica", style="B", size=16)
+        pdf.text(x0 + 10, y0 - 12, f"Tag {value}")
+        pdf.set_font("Helvetica", size=9)
+        pdf.text(x0 + 40, y0 - 12, _caption(value))
+        where = _where(value, table)
+        if where:
+            pdf.text(x0 + 10, y0 - 5, where)
+        by, bx = y1 + 14, x0 + 10
+        pdf.set_draw_color(0, 0, 0)
+        pdf.set_line_width(0.4)
+        pdf.line(bx, by, bx + 100, by)
+        for t in (0, 50, 100):
+            pdf.line(bx + t, by - 2, bx + t, by + 2)
+        pdf.set_font("Helvetica", size=8)
+        pdf.text(bx + 104, by + 1, "100 mm: check the print scale with a ruler")
+        pdf.text(bx, by + 8, "Lay the tag with its X and Y arrows along the world X and Y axes. "
+                             "Cut along the marks.")
+    return bytes(pdf.output())
+
+
+def tag_png(value: int, px_per_mm: float = 4.0, table: object | None = None) -> np.ndarray:
+    """A BGR picture of the tag with a 25 mm white border carrying its value and colours."""
+    border = 25.0
+    img = tag_image(value, px_per_mm, border_mm=border)
+    n = img.shape[0]
+    edge = int(round(border * px_per_mm))
+    grey = (180, 180, 180)
+    # the 200 mm square's outline, light, for cutting
+    cv2.rectangle(img, (edge, edge), (n - 1 - edge, n - 1 - edge), grey, 1)
+    scale = px_per_mm / 8
+    cv2.putText(img, _caption(value), (edge, int(edge * 0.6)), cv2.FONT_HERSHEY_SIMPLEX, scale,
+                (60, 60, 60), 1, cv2.LINE_AA)
+    where = _where(value, table)
+    if where:
+        cv2.putText(img, where, (edge, n - int(edge * 0.35)), cv2.FONT_HERSHEY_SIMPLEX, scale * 0.8,
+                    (60, 60, 60), 1, cv2.LINE_AA)
+    return img
+
+
+def write_pngs(values: list[int], directory: str | Path, px_per_mm: float = 4.0,
+               table: object | None = None) -> list[Path]:
+    """Write ``tag_NN.png`` for each value into ``directory`` (made if missing); the paths."""
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    out = []
+    for v in values:
+        p = d / f"tag_{v:02d}.png"
+        if not cv2.imwrite(str(p), tag_png(v, px_per_mm, table)):
+            raise OSError(f"cannot write {p}")
+        out.append(p)
+    return out
