@@ -32,6 +32,7 @@ class WireClient:
         self.navdata: list[Navdata] = []
         self.video: list[bytes] = []
         self.digest = hashlib.sha256()
+        self.sources: set[tuple[str, tuple[str, int]]] = set()
 
     def send(self, *makers) -> None:
         data = b""
@@ -47,6 +48,7 @@ class WireClient:
                 if got is None:
                     break
                 self.digest.update(got[0])
+                self.sources.add(("navdata" if sink is self.navdata else "video", got[1]))
                 sink.append(decode_navdata(got[0]) if sink is self.navdata else got[0])
 
     def step(self, t: float) -> None:
@@ -106,6 +108,8 @@ def test_udp_loopback_flight_with_bytes_only():
             client.drain()
             check_flight(client, server.truth())
             assert len(client.video) > 100              # 15 fps front camera alongside
+            assert client.sources == {("navdata", server.address("navdata")),
+                                      ("video", server.address("video"))}   # from its own ports
             assert server.errors == 0, server.last_error
         finally:
             for tr in transports:
