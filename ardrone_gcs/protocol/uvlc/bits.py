@@ -20,9 +20,27 @@ UNKNOWN = 255        #: ``packed`` value of a position whose pair is not in the 
 TAIL = 64            #: extra jump entries past the sentinel (pairs are at most 43 bits)
 
 
-def pack(length: np.ndarray, run: np.ndarray, level: np.ndarray) -> np.ndarray:
-    """Pair record: bits 0-7 length (0 for an EOB), 8-15 run (EOB: its length), 16+ level."""
-    return length | (run << 8) | (level << 16)
+def pack(length: np.ndarray, run: np.ndarray, level: np.ndarray,
+         eob_len: np.ndarray | int = 0) -> np.ndarray:
+    """A pair record (int64): bits 0-7 the jump (pair length), 8-15 run + 1, 16-23 the EOB
+    length, 24+ the signed level. An EOB has jump 0, run + 1 = 0 and level 0, so that it
+    absorbs: a chain stays on it and adds nothing."""
+    return length | ((run + 1) << 8) | (eob_len << 16) | (level << 24)
+
+
+def eob_record(eob_len: np.ndarray) -> np.ndarray:
+    """The record of an EOB whose run code plus '01' is ``eob_len`` bits."""
+    return eob_len << 16
+
+
+def rec_inc(rec: np.ndarray) -> np.ndarray:
+    """Zig-zag advance of records: run + 1 (0 for an EOB)."""
+    return (rec >> 8) & 0xFF
+
+
+def rec_level(rec: np.ndarray) -> np.ndarray:
+    """Signed levels of records (0 for an EOB)."""
+    return rec >> 24
 
 
 def _clz16_slow(h: np.ndarray) -> np.ndarray:
@@ -73,7 +91,7 @@ def _build_pair_table() -> np.ndarray:
     ll, lev, ok_l = _level_code(rest, 16)
     fits = ok_r & ok_l & (rl + ll <= 16) & (_clz16(rest) < 16 - rl)
     eob = lev == 0
-    rec = np.where(eob, pack(0, rl + 2, 0), pack(rl + ll, run, lev))
+    rec = np.where(eob, eob_record(rl + 2), pack(rl + ll, run, lev))
     return np.where(fits, rec, UNKNOWN).astype(np.intp)
 
 
@@ -96,15 +114,44 @@ def windows(data: bytes) -> tuple[np.ndarray, int]:
     return win, 8 * n
 
 
-def _long_pairs(win: np.ndarray, where: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(packed, valid) of the pairs at positions ``where`` that the 16-bit table cannot give."""
-    w = win[where].astype(np.int64)
-    rl, run, ok_r = _run_code(w, 32)
-    rl = np.where(ok_r, rl, 1)
-    ll, lev, ok_l = _level_code(win[where + rl].astype(np.int64), 32)
-    eob = lev == 0
-    rec = np.where(eob, pack(0, rl + 2, 0), pack(rl + ll, run, lev))
-    return rec, ok_r & ok_l
+def _long_pairs(win: np.ndarray, h: np.ndarray,
+                where: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(record, valid) of the pairs at positions ``where`` that the 16-bit table cannot give.
+
+    The run code (<= 12 bits) comes from the 16 bits at p, the level code from the 16 bits
+    after it when it fits there (|level| <= 127), else from the 32 bits after it.
+    """
+    hw = h.take(where)
+    rl = RUN_LEN16.take(hw)
+    q = where + rl
+    hq = h.take(q, mode="clip")
+    ll = LEV_LEN16.take(hq)
+    lev = LEV16.take(hq)
+    longer = np.flatnonzero(ll == 0)
+    if longer.size:
+        ll2, lev2, ok2 = _level_code(win.take(q.take(longer), mode="clip").astype(np.int64), 32)
+        ll[longer] = np.where(ok2, ll2, INVALID)
+        lev[longer] = np.where(ok2, lev2, 1)
+    ok = (rl < INVALID) & (ll < INVALID)
+    rec = np.where(lev == 0, eob_record(rl + 2), pack(rl + ll, RUN16.take(hw), lev))
+    return rec, ok
+
+
+def _level_table() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Run code (length, run) and level code (length, level) of every 16-bit prefix.
+
+    Invalid run codes (run > 63) have length INVALID; level codes longer than 16 bits have
+    length 0 (decoded from 32 bits instead).
+    """
+    h = np.arange(1 << 16, dtype=np.int64)
+    rl, run, ok_r = _run_code(h, 16)
+    ll, lev, ok_l = _level_code(h, 16)
+    return (np.where(ok_r, rl, INVALID).astype(np.intp), np.where(ok_r, run, 0).astype(np.intp),
+            np.where(ok_l, ll, 0).astype(np.intp), np.where(ok_l, lev, 0).astype(np.intp))
+
+
+INVALID = 1 << 12    #: length of an invalid code (the position is then refused)
+RUN_LEN16, RUN16, LEV_LEN16, LEV16 = _level_table()
 
 
 class Bitstream:
@@ -124,7 +171,7 @@ class Bitstream:
         np.add(np.arange(npos, dtype=np.intp), packed & 0xFF, out=jump[:npos])
         longs = np.flatnonzero(packed == UNKNOWN)
         if longs.size:
-            rec, ok = _long_pairs(win, longs)
+            rec, ok = _long_pairs(win, h, longs)
             packed[longs] = rec
             jump[longs] = np.where(ok, longs + (rec & 0xFF), npos)
         self.packed = packed

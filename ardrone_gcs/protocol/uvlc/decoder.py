@@ -20,6 +20,7 @@ from ardrone_gcs.protocol.uvlc.tables import (
     END_GOB, START_CODE, ZIGZAG, effective_quant, layout, picture_size, quant_factor_rows)
 
 HEADER_BITS = 67
+_RASTER_TO_ZZ = np.argsort(ZIGZAG)        #: raster index -> zig-zag index
 
 
 class _GobError(Exception):
@@ -84,7 +85,7 @@ class _Walk:
                             raise _GobError("AC list without a valid end of block")
                         starts.append(p)
                         slots.append(slot)
-                        p = t + ((packed[t] >> 8) & 0xFF)
+                        p = t + ((packed[t] >> 16) & 0xFF)
                     slot += 1
             if p > nbits:
                 raise _GobError("datagram ends inside a GOB")
@@ -234,11 +235,44 @@ def decode_levels(data: bytes) -> tuple[np.ndarray, list[bool]]:
 
 
 def _gather(walk: _Walk, nslots: int) -> tuple[np.ndarray, np.ndarray]:
-    """All AC levels into (nslots * 64) raster-order int32; and the slots whose list overflowed."""
+    """All AC levels into (nslots * 64) raster-order int32; and the slots whose list overflowed.
+
+    Pair index by pair index, for every AC block at once. EOB records absorb (the chain stays
+    on them, adding nothing), so blocks that ended need no removal at every step; every 8
+    steps the finished ones are dropped. Levels are summed into place with ``bincount``.
+    """
+    bs = walk.bs
+    if not walk.ac_starts:
+        return np.zeros(nslots * 64, dtype=np.int32), np.zeros(0, dtype=np.intp)
+    jump, packed = bs.jump, bs.packed
+    cur = np.array(walk.ac_starts, dtype=np.intp)
+    base = np.array(walk.ac_slots, dtype=np.intp) * 64
+    key = base
+    keys, recs = [], []
+    for _ in range(9):                          # 9 x 8 steps > 63 pairs + EOB
+        for _ in range(8):
+            rec = packed.take(cur)
+            key = key + ((rec >> 8) & 0xFF)
+            keys.append(key)
+            recs.append(rec)
+            cur = jump.take(cur)
+        if int((key - base).max()) > 63:        # a list runs past coefficient 63
+            return _gather_checked(walk, nslots)
+        live = jump.take(cur) != cur
+        if not live.any():
+            break
+        cur, key, base = cur[live], key[live], base[live]
+    k = np.concatenate(keys)
+    lev = np.concatenate(recs) >> 24
+    zz = np.bincount(k, weights=lev, minlength=nslots * 64)
+    coef = zz.reshape(nslots, 64).take(_RASTER_TO_ZZ, axis=1).astype(np.int32)
+    return coef.reshape(-1), np.zeros(0, dtype=np.intp)
+
+
+def _gather_checked(walk: _Walk, nslots: int) -> tuple[np.ndarray, np.ndarray]:
+    """The slow path of ``_gather`` for damaged streams: drops the blocks that overflow."""
     bs = walk.bs
     coef = np.zeros(nslots * 64, dtype=np.int32)
-    if not walk.ac_starts:
-        return coef, np.zeros(0, dtype=np.int64)
     jump, packed = bs.jump, bs.packed
     cur = np.array(walk.ac_starts, dtype=np.intp)
     slot = np.array(walk.ac_slots, dtype=np.intp)
@@ -247,24 +281,19 @@ def _gather(walk: _Walk, nslots: int) -> tuple[np.ndarray, np.ndarray]:
     while cur.size:
         nxt = jump.take(cur)
         live = nxt != cur
-        if not live.all():
-            cur, slot, zz, nxt = cur[live], slot[live], zz[live], nxt[live]
-            if not cur.size:
-                break
+        cur, slot, zz, nxt = cur[live], slot[live], zz[live], nxt[live]
         rec = packed.take(cur)
-        zz = zz + ((rec >> 8) & 0xFF) + 1
+        zz = zz + ((rec >> 8) & 0xFF)
         got_slot.append(slot)
         got_zz.append(zz)
         got_rec.append(rec)
         cur = nxt
-    if not got_slot:                              # every AC list was a bare EOB
-        return coef, np.zeros(0, dtype=np.intp)
     s = np.concatenate(got_slot)
     z = np.concatenate(got_zz)
-    lev = np.concatenate(got_rec) >> 16
+    lev = np.concatenate(got_rec) >> 24
     over = z > 63
-    bad = np.unique(s[over]) if over.any() else np.zeros(0, dtype=np.int64)
-    ok = ~over
+    bad = np.unique(s[over])
+    ok = ~np.isin(s, bad)
     coef[s[ok] * 64 + ZIGZAG[z[ok]]] = lev[ok]
     return coef, bad
 

@@ -42,23 +42,60 @@ def _kernel(x: np.ndarray) -> list[np.ndarray]:
     return [t10 + a3, t11 + a2, t12 + a1, t13 + a0, t13 - a0, t12 - a1, t11 - a2, t10 - a3]
 
 
+def _kernel_matrix() -> np.ndarray:
+    """K as an exact integer matrix: K is linear (adds, constant products, << 13)."""
+    cols = [_kernel([np.array([int(i == j)], dtype=np.int64) for i in range(8)]) for j in range(8)]
+    return np.array([[int(cols[j][i][0]) for j in range(8)] for i in range(8)], dtype=np.float64)
+
+
+#: y = K(x) = _K @ x. Products of int16 inputs stay below 2**53, so a float64 matrix product
+#: (BLAS) is exact; wrapping its result to int32 then equals the SDK's int32 arithmetic,
+#: which is arithmetic modulo 2**32 up to the shifts that separate the passes.
+_K = _kernel_matrix()
+_KT = np.ascontiguousarray(_K.T)
+
+
+def _wrap32(y: np.ndarray) -> np.ndarray:
+    return y.astype(np.int64).astype(np.int32)
+
+
 def idct_blocks(coef: np.ndarray) -> np.ndarray:
     """Integer IDCT of n blocks: coef (n, 64) raster order, int32 (already int16-wrapped).
 
-    Returns (n, 8, 8) int32 samples before clamping. Pass 1 runs the kernel on columns with
-    (y + 2048) >> 12, pass 2 on rows with y >> 17. The SDK's all-zero-AC column shortcut
-    (x0 << 1) is what the kernel gives for such a column, so it needs no special case.
+    Returns (n, 8, 8) int32 samples before clamping: pass 1 runs K on the columns with
+    (y + 2048) >> 12, pass 2 on the rows with y >> 17 (spec 5.10). The SDK's all-zero-AC
+    column shortcut (x0 << 1) is exactly what K gives for such a column, so it needs no case.
     """
     n = coef.shape[0]
-    # pass 1 input: x_k = row k of every block, laid out (8 rows, n blocks, 8 columns)
+    if n <= CHUNK:
+        return _idct_chunk(coef)
+    out = np.empty((n, 8, 8), dtype=np.int32)
+    for i in range(0, n, CHUNK):                         # cache-sized pieces are faster
+        out[i:i + CHUNK] = _idct_chunk(coef[i:i + CHUNK])
+    return out
+
+
+CHUNK = 256
+
+
+def _idct_chunk(coef: np.ndarray) -> np.ndarray:
+    n = coef.shape[0]
+    f = coef.reshape(n, 8, 8).transpose(1, 0, 2).astype(np.float64).reshape(8, n * 8)
+    w = (_wrap32(_K @ f) + 2048) >> 12                   # (8 rows, n blocks x 8 columns)
+    w = w.reshape(8, n, 8).transpose(1, 0, 2).astype(np.float64).reshape(n * 8, 8)
+    return (_wrap32(w @ _KT) >> 17).reshape(n, 8, 8)     # rows of every block times K^T
+
+
+def idct_blocks_reference(coef: np.ndarray) -> np.ndarray:
+    """The same IDCT computed step by step with int32 numpy arithmetic (slow; for tests)."""
+    n = coef.shape[0]
     f = np.ascontiguousarray(coef.reshape(n, 8, 8).transpose(1, 0, 2)).reshape(8, n * 8)
-    ys = _kernel(f)
+    ys = _kernel(list(f.astype(np.int32)))
     w = np.empty((8, n, 8), dtype=np.int32)
     for k in range(8):
         w[k] = ((ys[k] + 2048) >> 12).reshape(n, 8)
-    # pass 2 input: x_k = column k of w, laid out (8 columns, n blocks, 8 rows)
     g = np.ascontiguousarray(w.transpose(2, 1, 0)).reshape(8, n * 8)
-    ys = _kernel(g)
+    ys = _kernel(list(g))
     out = np.empty((n, 8, 8), dtype=np.int32)
     for k in range(8):
         out[:, :, k] = (ys[k] >> 17).reshape(n, 8)

@@ -55,7 +55,7 @@ def sources(vectors) -> list[bytes]:
     """Small and QCIF encoder pictures (most of the work) and the four reference vectors."""
     small = [encode_bgr(f(88, 72), i) for i, f in enumerate((gradient, texture, busy_scene))]
     qcif = [encode_bgr(floor_with_tags(176, 144), 7), encode_bgr(busy_scene(176, 144), 8)]
-    return small * 6 + qcif * 2 + [v[0] for v in vectors.values()]
+    return small * 12 + qcif * 2 + [v[0] for v in vectors.values()]
 
 
 def test_fuzz_damaged_datagrams(sources):
