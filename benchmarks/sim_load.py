@@ -10,7 +10,8 @@ counts what it receives.
 Usage: ``python benchmarks/sim_load.py [--seconds 10] [--runs 3] [--full] [--front] [--json]``.
 ``--full``: 200 Hz full navdata instead of 15 Hz demo; ``--front``: the QVGA front camera
 instead of the bottom one. The best (lowest) run is reported, with all runs listed: other
-engineers load the machine.
+engineers load the machine. ``--lockstep`` instead measures how many times faster than real
+time the lockstep core runs a 60 s hover-and-turn flight, with and without bottom video.
 """
 
 from __future__ import annotations
@@ -101,6 +102,36 @@ def one_run(seconds: float, full: bool, front: bool) -> dict[str, float]:
             "picture_bytes": counts["video_bytes"] / max(1, counts["video"])}
 
 
+def lockstep_speed(video: bool, seconds: float = 60.0) -> float:
+    """Simulated seconds per wall second of a lockstep flight driven through the codecs."""
+    from ardrone_gcs.sim import SimDrone, load_scenario
+
+    drone = SimDrone(load_scenario(seed=1))
+    if video:
+        drone.bottom.prepare()
+    start = time.perf_counter()
+    nav, vid, cmd = ("127.0.0.1", 1), ("127.0.0.1", 2), ("127.0.0.1", 3)
+    drone.on_datagram(5554, b"\x01", nav, 0.0)
+    seq, t = 0, 0.0
+    if video:
+        drone.on_datagram(5555, b"\x01", vid, 0.0)
+        seq += 1
+        drone.on_datagram(5556, at.config(seq, "video:video_channel", 1), cmd, 0.0)
+    seq += 1
+    drone.on_datagram(5556, at.config(seq, "general:navdata_demo", True), cmd, 0.0)
+    while t < seconds:
+        t = round(t + 0.03, 6)
+        motion = Motion(pitch=-0.1, yaw=0.2) if t > 6.0 else None
+        data = at.ref(seq + 1, takeoff=True) + at.pcmd(seq + 2, motion)
+        seq += 2
+        drone.on_datagram(5556, data, cmd, t)
+        drone.advance(t)
+        for port, payload, _ in drone.outgoing():
+            if port == 5554:
+                decode_navdata(payload)
+    return seconds / (time.perf_counter() - start)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=10.0)
@@ -108,7 +139,18 @@ def main() -> int:
     parser.add_argument("--full", action="store_true", help="200 Hz full navdata")
     parser.add_argument("--front", action="store_true", help="QVGA front camera")
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--lockstep", action="store_true", help="lockstep speed instead")
     args = parser.parse_args()
+    if args.lockstep:
+        speeds = {f"{'video' if v else 'no_video'}": max(lockstep_speed(v) for _ in range(args.runs))
+                  for v in (False, True)}
+        if args.json:
+            print(json.dumps({"lockstep_x_real_time": speeds}))
+        else:
+            print(f"lockstep, 60 s flight, best of {args.runs}: "
+                  f"{speeds['no_video']:.0f}x real time without video, "
+                  f"{speeds['video']:.1f}x with 15 fps bottom video (render + UVLC encode)")
+        return 0
     runs = [one_run(args.seconds, args.full, args.front) for _ in range(args.runs)]
     best = min(runs, key=lambda r: r["cpu_fraction"])
     result = {"mode": ("full" if args.full else "demo") + ("+front" if args.front else "+bottom"),
