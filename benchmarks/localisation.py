@@ -16,6 +16,7 @@ the navdata was measured. Simulator defaults but the
 yaw drift: odometry scale 0.87, yaw drift 0.3 deg/s (the issue's figures).
 
     python benchmarks/localisation.py [--json] [--flights N] [--seed S] [--delay-ms D]
+        [--navdata-loss F] [--video-loss F] [--latency-ms L [--tell-latency]] [--wind V]
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from pathlib import Path
 from ardrone_gcs.errors import VideoError
 from ardrone_gcs.messages import Motion
 from ardrone_gcs.plan.tag_table import load_tag_table
-from ardrone_gcs.position.estimator import PositionEstimator
+from ardrone_gcs.position.estimator import EstimatorConfig, PositionEstimator
 from ardrone_gcs.position.seed import SeedPositionCalculator
 from ardrone_gcs.position.tagfix import wrap_deg
 from ardrone_gcs.protocol import at
@@ -105,14 +106,15 @@ class Follower:
 class Flight:
     """One lockstep flight feeding both methods and scoring them."""
 
-    def __init__(self, seed: int, delay_s: float, table, **faults: float) -> None:
+    def __init__(self, seed: int, delay_s: float, table, config: EstimatorConfig | None = None,
+                 **faults: float) -> None:
         sc = Scenario(seed=seed, start_x=1000.0, start_y=1000.0, start_yaw=0.0, odometry_scale=0.87,
                       yaw_drift_deg_s=0.3, tags=dict(table.tags), **faults)
         self.drone = SimDrone(sc)
         self.t = 0.0
         self.seq = 0
         self.delay_s = delay_s
-        self.methods = {"ours": PositionEstimator(table), "seed": SeedPositionCalculator(table)}
+        self.methods = {"ours": PositionEstimator(table, config), "seed": SeedPositionCalculator(table)}
         self.errors = {name: Errors() for name in self.methods}
         self.nav_by_frame: dict[int, tuple[float, object]] = {}
         self.pending: deque[tuple[float, list, object, float]] = deque()
@@ -259,7 +261,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--video-loss", type=float, default=0.0, help="fraction of pictures lost")
     ap.add_argument("--latency-ms", type=float, default=0.0, help="one-way network latency")
     ap.add_argument("--wind", type=float, default=0.0, help="wind along +X, mm/s")
+    ap.add_argument("--tell-latency", action="store_true",
+                    help="give our estimator the link latency (EstimatorConfig.navdata_latency_s)")
     args = ap.parse_args(argv)
+    config = EstimatorConfig(navdata_latency_s=args.latency_ms / 1000.0) if args.tell_latency else None
     faults = {"navdata_loss": args.navdata_loss, "video_loss": args.video_loss,
               "latency_ms": args.latency_ms, "wind_x": args.wind}
     table = load_tag_table(args.table)
@@ -270,7 +275,7 @@ def main(argv: list[str] | None = None) -> int:
     cpu = {"ours": [0.0, 0.0], "seed": [0.0, 0.0]}
     navs = fixes = 0
     for k in range(args.flights):
-        f = Flight(args.seed + k, args.delay_ms / 1000.0, table, **faults)
+        f = Flight(args.seed + k, args.delay_ms / 1000.0, table, config, **faults)
         f.run()
         flown += f.t
         pictures += f.pictures
@@ -292,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
                     "odometry_scale": 0.87, "yaw_drift_deg_s": 0.3, "simulated_s": round(flown, 1),
                     "pictures": pictures, "pictures_with_tags": detections,
                     "wall_s": round(time.perf_counter() - started, 1),
-                    "ours_fixes_rejected": rejected, **faults}
+                    "ours_fixes_rejected": rejected, "told_latency": bool(args.tell_latency), **faults}
     if args.json:
         print(json.dumps(out))
         return 0

@@ -43,6 +43,7 @@ class EstimatorConfig:
     gap_velocity_sigma_mm_s: float = 400.0  # ... this velocity noise
     link_timeout_s: float = 0.5
     extrapolate_s: float = 0.2             # current(now) predicts this far past the last navdata
+    navdata_latency_s: float = 0.0         # known link delay: a navdata received at t was measured at t - this
 
 
 @dataclass(slots=True)
@@ -84,7 +85,7 @@ class PositionEstimator:
         """Integrate one decoded navdata received at ``now`` (packets with a bad checksum are ignored)."""
         if getattr(nav, "checksum_ok", True) is False:
             return
-        sample = sample_from_navdata(nav, now)
+        sample = sample_from_navdata(nav, now - self.config.navdata_latency_s)
         if sample is not None:
             self.on_sample(sample)
 
@@ -141,6 +142,7 @@ class PositionEstimator:
         del now                                    # the state is propagated by navdata only
         if not sightings or not self._history:
             return None
+        t_capture -= self.config.navdata_latency_s   # the capture time is that of its navdata
         i = self._index_at(t_capture)
         if i is None:
             self.too_late += 1
@@ -253,7 +255,7 @@ class PositionEstimator:
             return unknown_current_data(now)
         e = self._history[-1]
         s, x, p = e.sample, e.post, e.post_cov
-        ahead = min(max(now - s.t, 0.0), self.config.extrapolate_s)
+        ahead = min(max(now - s.t, 0.0), self.config.extrapolate_s + self.config.navdata_latency_s)
         rate = 0.0
         if len(self._history) > 1:
             prev = self._history[-2].sample
@@ -261,7 +263,7 @@ class PositionEstimator:
                 rate = wrap_deg(s.psi_deg - prev.psi_deg) / (s.t - prev.t)
         heading = s.psi_deg + math.degrees(x[2]) + rate * ahead
         vx, vy = _world_velocity(s, heading - rate * ahead / 2.0, x[3])
-        nav_age = now - s.t
+        nav_age = now - s.t - self.config.navdata_latency_s
         return CurrentData(
             battery_pct=s.battery_pct, control_state=control_major(s.ctrl_state),
             flying=is_flying(s.ctrl_state), emergency=s.emergency,

@@ -289,3 +289,20 @@ def test_a_capture_between_two_navdata_is_placed_in_time() -> None:
     assert t_prev < t_c < f.t
     assert est.on_sightings(seen, None, t_c, f.t) is not None
     assert f.error(est.current(f.t)) < 1.0
+
+
+def test_a_known_link_latency_is_compensated() -> None:
+    """With navdata_latency_s set, a navdata received at t counts as measured at t - latency,
+    and current(t) is predicted over the latency: the estimate is of now, not 40 ms ago."""
+    lat = 0.04
+    est = PositionEstimator(LINE, EstimatorConfig(navdata_latency_s=lat))
+    f = Flight(1000.0, 0.0, 90.0)
+    f.vx_world = 500.0
+    est.on_navdata(f.nav(), f.t + lat)
+    est.on_sightings(visible(LINE, f.pose()), f.nav(), f.t + lat, f.t + lat)
+    for _ in range(10):
+        est.on_navdata(f.step(DT), f.t + lat)
+    cd = est.current(f.t + lat)
+    assert cd.x == pytest.approx(f.x + 500.0 * lat, abs=1.0)
+    assert cd.fix_age_s == pytest.approx(10 * DT + lat, abs=1e-6)
+    assert cd.navdata_age_s == pytest.approx(0.0, abs=1e-9)
