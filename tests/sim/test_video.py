@@ -13,7 +13,7 @@ from ardrone_gcs.protocol.uvlc import decode_picture, to_bgr
 from ardrone_gcs.sim import Scenario, SimDrone
 from ardrone_gcs.sim.camera import Lighting
 
-from conftest import CoreClient
+from .client import CoreClient
 
 HOVER = (lambda s: at.ref(s, takeoff=True), lambda s: at.pcmd(s, None))
 
