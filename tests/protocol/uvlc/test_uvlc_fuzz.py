@@ -9,7 +9,8 @@ from ardrone_gcs.errors import VideoError
 from ardrone_gcs.protocol.uvlc import decode_picture, encode_bgr
 from uvlc_images import busy_scene, floor_with_tags, gradient, texture
 
-CASES = 20_000
+CASES = 20_000                 #: in all, of which
+VECTOR_CASES = 1_000           #: mutations of the (large, slow to decode) reference vectors
 
 
 def _mutate(rng: np.random.Generator, data: bytes, other: bytes) -> bytes:
@@ -51,18 +52,18 @@ def _mutate(rng: np.random.Generator, data: bytes, other: bytes) -> bytes:
 
 
 @pytest.fixture(scope="module")
-def sources(vectors) -> list[bytes]:
-    """Small and QCIF encoder pictures (most of the work) and the four reference vectors."""
+def encoder_output() -> list[bytes]:
+    """Encoder pictures: 88x72 (most of the work: cheap to decode) and QCIF."""
     small = [encode_bgr(f(88, 72), i) for i, f in enumerate((gradient, texture, busy_scene))]
     qcif = [encode_bgr(floor_with_tags(176, 144), 7), encode_bgr(busy_scene(176, 144), 8)]
-    return small * 12 + qcif * 2 + [v[0] for v in vectors.values()]
+    return small * 8 + qcif
 
 
-def test_fuzz_damaged_datagrams(sources):
-    """Every mutated datagram decodes to a well-formed Picture or raises VideoError."""
-    rng = np.random.default_rng(20240613)
+def _fuzz(sources: list[bytes], cases: int, seed: int) -> dict[str, int]:
+    """Decode ``cases`` mutations of ``sources``; fail on anything but a Picture or VideoError."""
+    rng = np.random.default_rng(seed)
     outcomes = {"complete": 0, "partial": 0, "error": 0}
-    for case in range(CASES):
+    for case in range(cases):
         src = sources[int(rng.integers(0, len(sources)))]
         data = _mutate(rng, src, sources[int(rng.integers(0, len(sources)))])
         try:
@@ -78,5 +79,16 @@ def test_fuzz_damaged_datagrams(sources):
         assert len(pic.gobs) == h // 16
         assert not pic.complete or all(pic.gobs)
         outcomes["complete" if pic.complete else "partial"] += 1
-    # the mutations must really exercise all three outcomes
-    assert min(outcomes.values()) > CASES // 20, outcomes
+    return outcomes
+
+
+def test_fuzz_encoder_output(encoder_output):
+    """19,000 mutations of encoder pictures: a well-formed Picture or VideoError, all outcomes seen."""
+    outcomes = _fuzz(encoder_output, CASES - VECTOR_CASES, seed=20240613)
+    assert min(outcomes.values()) > (CASES - VECTOR_CASES) // 20, outcomes
+
+
+def test_fuzz_reference_vectors(vectors):
+    """1,000 mutations of the four SDK reference vectors (QVGA and QCIF, levels up to 158)."""
+    outcomes = _fuzz([v[0] for v in vectors.values()], VECTOR_CASES, seed=1306)
+    assert min(outcomes.values()) > VECTOR_CASES // 20, outcomes
