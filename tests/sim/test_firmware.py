@@ -253,3 +253,19 @@ def test_flat_trim_removes_the_attitude_bias_when_landed(make_client):
     c.send(lambda s: at.ftrim(s))
     c.wait(0.1)
     assert c.drone.firmware.flat_trims == 1
+
+
+def test_navdata_options_select_the_demo_mode_options(make_client):
+    """general:navdata_options picks the demo-mode options; video_stream repeats num_frames."""
+    from ardrone_gcs.protocol.navdata_options import decode_option
+
+    c = make_client()
+    c.boot(video=True)
+    c.send(lambda s: at.config(s, "general:navdata_options", (1 << 0) | (1 << 1) | (1 << 19)))
+    c.wait(0.5)
+    assert set(c.last.options) == {0, 1, 19} and c.last.has(S.NAVDATA_DEMO)
+    video = decode_option(19, c.last.options[19])
+    assert video["frame_number"] == c.last.demo.num_frames and video["quant"] == 31
+    assert video["frame_size"] == len(c.video[-1][1])
+    seconds = c.last.time_us >> 21
+    assert seconds == int(c.t) or seconds == int(c.t) - 1
