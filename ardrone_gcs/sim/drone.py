@@ -275,7 +275,8 @@ class SimDrone:
     def _telemetry(self, t: float) -> telemetry.Telemetry:
         fw, sp = self.firmware, self.setpoint
         demo_mode = bool(self.settings.get("general:navdata_demo"))
-        mask = int(self.settings.get("general:navdata_options")) | 1 if demo_mode else telemetry.FULL_MASK  # type: ignore[arg-type]
+        options = int(self.settings.get("general:navdata_options"))  # type: ignore[arg-type]
+        mask = options if demo_mode else telemetry.FULL_MASK
         gaps = [b - a for a, b in zip(self._ref_times, list(self._ref_times)[1:])]
         gap_ms = int(1000 * sum(gaps) / len(gaps)) if gaps else 0
         return telemetry.Telemetry(
@@ -283,7 +284,7 @@ class SimDrone:
             bootstrap=fw.bootstrap, mask=mask, ctrl_state=fw.ctrl_state,
             battery_pct=fw.battery_pct, num_frames=self.frame_number, time_s=t - self._t0,
             ref_theta_mdeg=sp.pitch_deg * 1000, ref_phi_mdeg=sp.roll_deg * 1000,
-            ref_yaw_mdeg_s=sp.yaw_rate_deg_s * 1000, altitude_ref_mm=fw._z_ref,
+            ref_yaw_mdeg_s=sp.yaw_rate_deg_s * 1000, altitude_ref_mm=fw.altitude_ref_mm,
             frame_size=self._frame_size, ref_seq=self._ref_seq, ref_gap_ms=gap_ms)
 
     def _navdata(self, t: float) -> int:

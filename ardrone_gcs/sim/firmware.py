@@ -178,6 +178,11 @@ class Firmware:
         return not self.emergency and self.major in (TRANS_TAKEOFF, HOVERING, FLYING, TRANS_LANDING)
 
     @property
+    def altitude_ref_mm(self) -> float:
+        """The altitude the hold loop aims at (the navdata altitude option's altitude_ref)."""
+        return self._z_ref
+
+    @property
     def ctrl_state(self) -> int:
         """The demo option's ctrl_state: major << 16 | minor."""
         return (self.major << 16) | self.minor
