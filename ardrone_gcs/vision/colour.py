@@ -35,7 +35,7 @@ def sample(bgr: np.ndarray, point: tuple[float, float], size: float) -> np.ndarr
     """Mean BGR of a ``size``-pixel square patch centred at the sub-pixel ``point``."""
     n = max(1, int(round(size)))
     patch = cv2.getRectSubPix(bgr, (n, n), (float(point[0]), float(point[1])))
-    return patch.reshape(-1, 3).mean(axis=0).astype(np.float64)
+    return np.array(cv2.mean(patch)[:3])
 
 
 def luma(bgr: np.ndarray) -> float:

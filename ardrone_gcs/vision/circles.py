@@ -1,0 +1,138 @@
+"""Circle candidates of the tag detector: dark disk-like blobs on a lighter local background.
+
+A pixel is "dark" when it is clearly darker than its local background (a grey-level dilation:
+near a tag, the paper); dark pixels are opened (to cut one-pixel bridges between a circle and
+a dark floor beyond the paper's thin margin) and grouped into connected components, which are
+kept when their size, aspect and fill ratio are those of a disk that does not touch the
+picture's edge. ``find_core`` looks again, in a small window, where a square's fourth circle
+should be, with a stronger opening sized to the circle; ``refine`` gives the sub-pixel centre
+and an area-true radius.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+#: half-size of the local-background window (px): more than a circle's diameter at 0.5 m
+BACKGROUND_HALF = 12
+DARK_RATIO = 0.74               # darker than this fraction of the local background ...
+DARK_MIN = 24                   # ... and by at least this many grey levels
+CORE_RATIO = 0.45               # the cores of the dark circles (black, blue, red)
+MIN_AREA, MAX_AREA = 4, 900     # circle areas in px after the opening (2.5 m .. 0.4 m)
+
+_CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+_KERNEL = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * BACKGROUND_HALF + 1, 2 * BACKGROUND_HALF + 1))
+
+
+@dataclass(frozen=True, slots=True)
+class Blob:
+    """A circle candidate: centre and radius (px), pixel area, and where its label lives."""
+
+    x: float
+    y: float
+    r: float
+    area: float
+    label: int
+    box: tuple[int, int, int, int]          # x, y, w, h in picture pixels
+    labels: np.ndarray                      # label image holding ``label`` ...
+    origin: tuple[int, int] = (0, 0)        # ... whose pixel (0, 0) is this picture pixel
+    ring: bool = True                       # refine over a one-pixel ring around the blob too
+
+
+def background(gray: np.ndarray) -> np.ndarray:
+    """The local background (a grey-level dilation) of a grey picture."""
+    return cv2.dilate(gray, _KERNEL)
+
+
+def _dark(gray: np.ndarray, bg: np.ndarray, ratio: float) -> np.ndarray:
+    lim = cv2.min(cv2.multiply(bg, ratio, dtype=cv2.CV_8U), cv2.subtract(bg, DARK_MIN))
+    return cv2.compare(gray, lim, cv2.CMP_LT)
+
+
+def find_circles(gray: np.ndarray, bg: np.ndarray) -> list[Blob]:
+    """Disk-like dark blobs of ``gray`` (uint8), binary centroids and radii."""
+    mask = cv2.morphologyEx(_dark(gray, bg, DARK_RATIO), cv2.MORPH_OPEN, _CROSS)
+    n, labels, stats, cent = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    if n <= 1:
+        return []
+    hgt, wid = gray.shape
+    out = []
+    for i, (x, y, w, h, area) in enumerate(stats.tolist()):
+        if i == 0 or area < MIN_AREA or area > MAX_AREA:
+            continue
+        if x <= 0 or y <= 0 or x + w >= wid or y + h >= hgt or w > 2 * h + 1 or h > 2 * w + 1:
+            continue
+        fill = area / (w * h)
+        if 0.5 < fill < 0.98:
+            out.append(Blob(float(cent[i, 0]), float(cent[i, 1]), math.sqrt(area / math.pi), float(area), i,
+                            (x, y, w, h), labels))
+    return out
+
+
+def find_core(gray: np.ndarray, bg: np.ndarray, guess: tuple[float, float], r: float) -> Blob | None:
+    """The circle nearest ``guess`` in a small window, found with an opening sized to radius ``r``."""
+    hgt, wid = gray.shape
+    half = int(2 * r + 3)
+    gx, gy = int(round(guess[0])), int(round(guess[1]))
+    xa, ya, xb, yb = max(gx - half, 0), max(gy - half, 0), min(gx + half + 1, wid), min(gy + half + 1, hgt)
+    if xb - xa < 3 or yb - ya < 3:
+        return None
+    g, b = gray[ya:yb, xa:xb], bg[ya:yb, xa:xb]
+    k = max(3, int(round(r)) | 1)
+    disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))
+    for ratio in (CORE_RATIO, DARK_RATIO):
+        mask = cv2.morphologyEx(_dark(g, b, ratio), cv2.MORPH_OPEN, disk)
+        n, labels, stats, cent = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        best, best_d = None, r * r
+        for i in range(1, n):
+            x, y, w, h, area = (int(v) for v in stats[i])
+            d = (cent[i, 0] + xa - guess[0]) ** 2 + (cent[i, 1] + ya - guess[1]) ** 2
+            if d >= best_d or area < MIN_AREA or area > 4 * math.pi * r * r:
+                continue
+            if x + xa <= 0 or y + ya <= 0 or x + xa + w >= wid or y + ya + h >= hgt:
+                continue
+            if w > 2 * h + 1 or h > 2 * w + 1:
+                continue
+            best, best_d = i, d
+        if best is not None:
+            x, y, w, h, area = (int(v) for v in stats[best])
+            return Blob(float(cent[best, 0] + xa), float(cent[best, 1] + ya), math.sqrt(area / math.pi),
+                        float(area), best, (x + xa, y + ya, w, h), labels, (xa, ya), ring=False)
+    return None
+
+
+def refine(gray: np.ndarray, bg: np.ndarray, blob: Blob) -> Blob:
+    """Sub-pixel centre and area-true radius: the darkness-weighted moments of the blob.
+
+    Each pixel weighs its darkness between the paper (the local background) and the blob's
+    darkest pixel, 0..1, so that every colour gives the same radius; a one-pixel ring around
+    the blob counts too (its partly dark edge pixels), except pixels of other blobs.
+    """
+    hgt, wid = gray.shape
+    x0, y0, w, h = blob.box
+    ox, oy = blob.origin
+    lh, lw = blob.labels.shape
+    m = 1 if blob.ring else 0
+    xa, ya = max(x0 - m, ox, 0), max(y0 - m, oy, 0)
+    xb, yb = min(x0 + w + m, ox + lw, wid), min(y0 + h + m, oy + lh, hgt)
+    lab = blob.labels[ya - oy:yb - oy, xa - ox:xb - ox]
+    g = gray[ya:yb, xa:xb].astype(np.float32)
+    inside = lab == blob.label
+    cx, cy = int(round(blob.x)), int(round(blob.y))
+    paper = float(bg[cy, cx])
+    dark = float(g[inside].min())
+    wgt = (paper - g) * np.float32(1.0 / max(paper - dark, 1.0))
+    np.clip(wgt, 0.0, 1.0, out=wgt)
+    if blob.ring:
+        wgt[(wgt < 0.15) | ((lab != blob.label) & (lab != 0))] = 0.0
+    else:
+        wgt[~inside] = 0.0
+    mo = cv2.moments(wgt)
+    if mo["m00"] <= 0:
+        return blob
+    return Blob(xa + mo["m10"] / mo["m00"], ya + mo["m01"] / mo["m00"], math.sqrt(mo["m00"] / math.pi),
+                blob.area, blob.label, blob.box, blob.labels, blob.origin, blob.ring)

@@ -1,0 +1,176 @@
+"""Tag detection speed beside OpenCV's ArUco detector, and (``--matrix``) the in-flight read rates.
+
+Speed: QCIF floor pictures from the simulator's renderer (three textures, 1 m, any heading,
+small tilt, gain and noise), each holding one of our tags (about 36 px across) and one
+DICT_4X4_50 ArUco marker of about 36 px pasted beside it; both detectors run on the same
+pictures. The figure is the mean time per picture of the best of ``--repeat`` passes (the
+machine is shared: the best pass is the least disturbed one).
+
+``--matrix N``: N pictures per altitude band, UVLC-encoded and decoded as in flight, random
+value, heading, tilt up to 12 deg, gain 0.6-1.4 and noise; the whole tag in view. Prints the
+read rate per band, the worst centre error (px) and rotation error (deg), and the tags
+reported on ``--bare`` pictures without tags.
+
+Usage: ``python benchmarks/tag_detect.py [--pictures 300] [--repeat 5] [--matrix 2000]
+[--bare 10000] [--json]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from ardrone_gcs.position.camera import CameraPose, floor_to_pixel, pixel_to_floor  # noqa: E402
+from ardrone_gcs.sim.floor import TEXTURES, FloorRenderer  # noqa: E402
+from ardrone_gcs.vision.detector import detect_tags  # noqa: E402
+
+ALL_TAGS = {v: ((v % 8) * 500.0, (v // 8) * 500.0) for v in range(64)}
+
+
+def speed_pictures(n: int, seed: int = 1) -> tuple[list[np.ndarray], list[int]]:
+    """n pictures, each with one of our tags (~36 px) and one ArUco marker (~36 px)."""
+    rng = np.random.default_rng(seed)
+    floors = {t: FloorRenderer({v: (0.0, 0.0)}, t, seed=seed, margin_mm=1500) for t, v in zip(TEXTURES, (7, 45, 62))}
+    values = {"plain": 7, "wood": 45, "carpet": 62}
+    aruco = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50)
+    pics, truth = [], []
+    for i in range(n):
+        tex = TEXTURES[i % 3]
+        yaw, roll, pitch = float(rng.uniform(-180, 180)), float(rng.uniform(-4, 4)), float(rng.uniform(-4, 4))
+        fx, fy = pixel_to_floor(float(rng.uniform(46, 54)), float(rng.uniform(64, 80)),
+                                CameraPose(0.0, 0.0, 1000.0, yaw, roll, pitch))
+        pose = CameraPose(-fx, -fy, 1000.0, yaw, roll, pitch)      # our tag near pixel (50, 72)
+        img = floors[tex].render(pose, gain=float(rng.uniform(0.8, 1.2)), rng=rng)
+        marker = cv2.aruco.generateImageMarker(aruco, int(i % 50), 28)     # 28 px + white border
+        tile = np.full((44, 44), 255, np.uint8)
+        tile[8:36, 8:36] = marker
+        ang = float(rng.uniform(0, 360))
+        m = cv2.getRotationMatrix2D((21.5, 21.5), ang, 1.0)
+        m[:, 2] += (float(rng.uniform(126, 134)) - 21.5, float(rng.uniform(64, 80)) - 21.5)
+        mask = cv2.warpAffine(np.full((44, 44), 255, np.uint8), m, (176, 144))
+        warped = cv2.warpAffine(tile, m, (176, 144))
+        sel = mask > 128
+        img[sel] = warped[sel][:, None]
+        pics.append(img)
+        truth.append(values[tex])
+    return pics, truth
+
+
+def time_detector(fn, pics: list[np.ndarray], repeat: int) -> float:
+    """Best-of-``repeat`` mean milliseconds per picture."""
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for p in pics:
+            fn(p)
+        best = min(best, (time.perf_counter() - t0) / len(pics) * 1e3)
+    return best
+
+
+def run_matrix(n: int, seed: int = 5) -> dict[str, object]:
+    """Read rates per altitude band on in-flight (UVLC) pictures; worst centre and rotation errors."""
+    from ardrone_gcs.protocol import uvlc
+
+    floors = {t: FloorRenderer(ALL_TAGS, t, seed=7, margin_mm=1800) for t in TEXTURES}
+    rng = np.random.default_rng(seed)
+    out: dict[str, object] = {}
+    for lo, hi in ((600, 1000), (1000, 1400), (1400, 1600), (1950, 2000)):
+        ok = 0
+        per_value = np.zeros((64, 2), int)
+        worst_c = worst_r = 0.0
+        for i in range(n):
+            v = i % 64
+            fr = floors[TEXTURES[(i // 64) % 3]]
+            x, y = ALL_TAGS[v]
+            while True:
+                alt = rng.uniform(lo, hi)
+                tilt, az = rng.uniform(0, 12), rng.uniform(0, 2 * math.pi)
+                pose = CameraPose(x + rng.uniform(-0.3, 0.3) * alt, y + rng.uniform(-0.3, 0.3) * alt, alt,
+                                  rng.uniform(-180, 180), tilt * math.cos(az), tilt * math.sin(az))
+                if fr.tag_in_view(v, pose):
+                    break
+            img = fr.render(pose, gain=rng.uniform(0.6, 1.4), noise_sigma=rng.uniform(0.5, 4.0), rng=rng)
+            img = uvlc.to_bgr(uvlc.decode_picture(uvlc.encode_bgr(img, i)))
+            found = [s for s in detect_tags(img) if s.value == v]
+            per_value[v, 1] += 1
+            if found:
+                ok += 1
+                per_value[v, 0] += 1
+                s = found[0]
+                worst_c = max(worst_c, math.dist(s.center, floor_to_pixel(x, y, pose)))
+                u0, v0 = floor_to_pixel(x, y - 50, pose)
+                u1, v1 = floor_to_pixel(x, y + 50, pose)
+                rot = math.degrees(math.atan2(u1 - u0, -(v1 - v0)))
+                worst_r = max(worst_r, abs((s.rotation_deg - rot + 180) % 360 - 180))
+        rates = per_value[:, 0] / np.maximum(per_value[:, 1], 1)
+        out[f"{lo}-{hi}mm"] = {"pictures": n, "read_rate": round(ok / n, 4),
+                               "worst_value_rate": round(float(rates.min()), 4),
+                               "worst_centre_px": round(worst_c, 3), "worst_rotation_deg": round(worst_r, 3)}
+    return out
+
+
+def run_bare(n: int, seed: int = 9) -> int:
+    """Tags reported on n bare-floor pictures (any pose 0.4-2.2 m, light, noise): should be 0."""
+    rng = np.random.default_rng(seed)
+    floors = {t: FloorRenderer(None, t, seed=seed + i, margin_mm=2200) for i, t in enumerate(TEXTURES)}
+    false = 0
+    for i in range(n):
+        tilt, az = rng.uniform(0, 12), rng.uniform(0, 2 * math.pi)
+        pose = CameraPose(rng.uniform(-1000, 1000), rng.uniform(-1000, 1000), rng.uniform(400, 2200),
+                          rng.uniform(-180, 180), tilt * math.cos(az), tilt * math.sin(az))
+        img = floors[TEXTURES[i % 3]].render(pose, gain=rng.uniform(0.6, 1.4),
+                                             noise_sigma=rng.uniform(0.5, 6.0), rng=rng)
+        false += len(detect_tags(img))
+    return false
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--pictures", type=int, default=300)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--matrix", type=int, default=0, metavar="N", help="in-flight pictures per altitude band")
+    ap.add_argument("--bare", type=int, default=0, metavar="N", help="bare-floor pictures to check")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    pics, truth = speed_pictures(args.pictures)
+    detector = cv2.aruco.ArucoDetector(cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50),
+                                       cv2.aruco.DetectorParameters())
+    ours_found = sum(any(s.value == t for s in detect_tags(p)) for p, t in zip(pics, truth))
+    aruco_found = sum(detector.detectMarkers(p)[1] is not None for p in pics)
+    for _ in range(2):                                   # interleave, so load hits both alike
+        ours = time_detector(detect_tags, pics, args.repeat)
+        aruco = time_detector(detector.detectMarkers, pics, args.repeat)
+    result: dict[str, object] = {
+        "ours_ms": round(ours, 4), "aruco_ms": round(aruco, 4), "ratio": round(ours / aruco, 3),
+        "pictures": len(pics), "ours_found": ours_found, "aruco_found": aruco_found,
+    }
+    if args.matrix:
+        result["matrix"] = run_matrix(args.matrix)
+    if args.bare:
+        result["bare_pictures"] = args.bare
+        result["bare_false_tags"] = run_bare(args.bare)
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    print(f"QCIF pictures: {len(pics)} (each one ~36 px tag of ours and one ~36 px ArUco 4x4 marker)")
+    print(f"ours:  {ours:.3f} ms/picture  (found our tag in {ours_found}/{len(pics)})")
+    print(f"ArUco: {aruco:.3f} ms/picture  (found its marker in {aruco_found}/{len(pics)})")
+    print(f"ours / ArUco = {ours / aruco:.2f}  (best of {args.repeat} passes; machine shared)")
+    for band, r in (result.get("matrix") or {}).items():           # type: ignore[union-attr]
+        print(f"matrix {band}: {r}")
+    if args.bare:
+        print(f"bare floor: {result['bare_false_tags']} tags reported on {args.bare} pictures")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
