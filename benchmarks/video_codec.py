@@ -90,12 +90,12 @@ def to_qvga(bgr: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 def decode_stages(data: bytes, rounds: int) -> dict[str, float]:
     """Milliseconds per stage of decoding one datagram (stages measured separately)."""
-    parsed = dec._Parsed(data)
+    parsed = dec.Parsed(data)
     walk = parsed.walk
     nslots = walk.gobs * walk.mbs * 6
     total = per_call_ms(lambda: decode_picture(data), rounds)
     bits = per_call_ms(lambda: Bitstream(data), rounds)
-    parse = per_call_ms(lambda: dec._Parsed(data), rounds)
+    parse = per_call_ms(lambda: dec.Parsed(data), rounds)
     gather = per_call_ms(lambda: dec._gather(walk, nslots), rounds)
     recon = per_call_ms(lambda: dec._reconstruct(walk, list(parsed.done)), rounds)
     coef = np.zeros((nslots, 64), np.int32)

@@ -60,7 +60,7 @@ def _wrap32(y: np.ndarray) -> np.ndarray:
 
 
 def idct_blocks(coef: np.ndarray) -> np.ndarray:
-    """Integer IDCT of n blocks: coef (n, 64) raster order, int32 (already int16-wrapped).
+    """Integer IDCT of n blocks: coef (n, 64) raster order, int16 values (int or float64).
 
     Returns (n, 8, 8) int32 samples before clamping: pass 1 runs K on the columns with
     (y + 2048) >> 12, pass 2 on the rows with y >> 17 (spec 5.10). The SDK's all-zero-AC
