@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import os
 import sys
 import threading
 from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 from ardrone_gcs.clock import Clock, MonotonicClock
+from ardrone_gcs.link.decoder_process import ProcessDecoder
 from ardrone_gcs.link.interface import Capture, NavdataCallback
 from ardrone_gcs.link.navdata_session import NavdataSession
 from ardrone_gcs.link.sender import CommandSender, LinkOptions
@@ -37,7 +39,12 @@ class DroneLink:
     ``transports`` (navdata, video, at) may be given (tests, MemoryNetwork); otherwise UDP
     sockets are bound on ``local_host`` at ``local_ports`` when ``start()`` runs. The GIL
     switch interval is lowered to ``switch_interval_s`` while the link runs (restored by
-    ``close``), so that pure-Python video decoding delays the sender by at most about that.
+    ``close``), so that video decoding delays the sender by at most about that; the sender and
+    navdata threads ask for SCHED_FIFO when ``realtime``, else for the priority ``nice`` (best
+    effort: where the system refuses, they run at normal priority; ``priority`` tells what
+    each got). Pictures are decoded in
+    a child process (``ProcessDecoder``) unless ``decode`` is given or ``decode_in_process``
+    is False: decoding on a thread here would hold the GIL the sender needs.
     """
 
     def __init__(self, drone_host: str = "192.168.1.1", *, ports: DronePorts = DronePorts(),
@@ -45,7 +52,9 @@ class DroneLink:
                  options: LinkOptions | None = None, on_navdata: NavdataCallback | None = None,
                  clock: Clock | None = None, decode: Decoder | None = None,
                  transports: tuple[DatagramTransport, DatagramTransport, DatagramTransport]
-                 | None = None, switch_interval_s: float | None = 0.001) -> None:
+                 | None = None, switch_interval_s: float | None = 0.001,
+                 nice: int | None = -10, realtime: bool = True,
+                 decode_in_process: bool = True) -> None:
         self.options = options or LinkOptions()
         self._drone_host = drone_host
         self._ports = ports
@@ -55,11 +64,15 @@ class DroneLink:
         self._on_navdata = on_navdata
         self._transports = transports
         self._switch = switch_interval_s
+        self._nice = nice
+        self._realtime = realtime
+        self.priority: dict[str, str] = {}    # thread name -> "fifo", "nice -10" or "normal"
         self._old_switch: float | None = None
         self.navdata = NavdataSession((drone_host, ports.navdata), trigger_s=self.options.trigger_s)
+        self._decoder = ProcessDecoder() if decode is None and decode_in_process else None
         self.video = VideoSession((drone_host, ports.video),
                                   trigger_s=self.options.video_trigger_s,
-                                  decode=decode)
+                                  decode=decode or self._decoder)
         self.sender = CommandSender(self.options)
         self.cadence = IntervalMeter(self.options.period_s)
         self._lock = threading.Lock()          # sender state + AT transport (keeps seq order)
@@ -99,6 +112,8 @@ class DroneLink:
             self._transports = (UdpTransport((host, lp.navdata)), UdpTransport((host, lp.video)),
                                 UdpTransport((host, lp.at)))
         self._started = True
+        if self._decoder is not None:
+            self._decoder.start()
         if self._switch is not None:
             self._old_switch = sys.getswitchinterval()
             sys.setswitchinterval(self._switch)
@@ -118,6 +133,10 @@ class DroneLink:
         self._closed = True
         self._stop.set()
         deadline = self._clock.now() + timeout_s
+        for thread in self._threads:
+            thread.join(max(0.0, deadline - 0.4 - self._clock.now()))
+        if self._decoder is not None:
+            self._decoder.close(0.15)             # unblocks a video thread waiting on it
         for thread in self._threads:
             thread.join(max(0.0, deadline - self._clock.now()))
         if self._transports is not None:
@@ -200,6 +219,29 @@ class DroneLink:
         for data in datagrams:
             self._transports[2].send(data, target)
 
+    def _raise_priority(self) -> None:
+        """Best effort: real-time (SCHED_FIFO) or else a lower nice value for this thread.
+
+        Only the sender and navdata threads ask; they sleep almost all the time (~0.1 ms of
+        work per 30 ms), so they cannot starve anything, but they run as soon as they wake.
+        """
+        name = threading.current_thread().name
+        tid = threading.get_native_id()
+        how = "normal"
+        if self._realtime and hasattr(os, "sched_setscheduler"):
+            try:
+                os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(10))
+                how = "fifo"
+            except OSError:
+                pass
+        if how == "normal" and self._nice is not None and hasattr(os, "setpriority"):
+            try:
+                os.setpriority(os.PRIO_PROCESS, tid, self._nice)
+                how = f"nice {self._nice}"
+            except OSError:
+                pass
+        self.priority[name] = how
+
     def _guard(self, step: Callable[[], None]) -> None:
         try:
             step()
@@ -233,6 +275,7 @@ class DroneLink:
             for data, addr in triggers:
                 transport.send(data, addr)
 
+        self._raise_priority()
         while not self._stop.is_set():
             self._guard(step)
 
@@ -273,5 +316,6 @@ class DroneLink:
                 self.cadence.mark(self._clock.now())
             self._stop.wait(max(0.0, deadline - self._clock.now()))
 
+        self._raise_priority()
         while not self._stop.is_set():
             self._guard(step)

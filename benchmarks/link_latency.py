@@ -1,0 +1,239 @@
+"""Link latency over loopback with the simulator: navdata arrival -> answering AT*PCMD, cadence.
+
+The simulator's UDP server runs on 127.0.0.2 (free ports) and streams navdata (15 Hz, demo) and
+bottom-camera video (15 fps); the DroneLink decodes every picture meanwhile. An ``on_navdata``
+callback answers each navdata with a new motion, which the link sends at once (``send_now``).
+
+* answer time: from the kernel's receive timestamp of the navdata datagram (SO_TIMESTAMPNS, so
+  time spent waiting for the GIL counts) to the return of ``sendto`` of the answering AT
+  datagram, both on CLOCK_REALTIME;
+* cadence: intervals between the periodic sends of the ``link-sender`` thread, and their p99
+  deviation from the 30 ms period ("jitter").
+
+The simulator runs in its own process (as a drone would), unless ``--in-process-sim``.
+Usage: ``python benchmarks/link_latency.py [--seconds 20] [--json] [--compare]``; ``--compare``
+also runs with each of the link's three latency measures switched off in turn (decoding in a
+child process, real-time priority of the sender/navdata threads, 1 ms GIL switch interval).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import socket
+import struct
+import sys
+import threading
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from ardrone_gcs.errors import LinkError  # noqa: E402
+from ardrone_gcs.link.drone_link import DroneLink, DronePorts  # noqa: E402
+from ardrone_gcs.link.stats import percentile  # noqa: E402
+from ardrone_gcs.messages import DroneCommand, Motion  # noqa: E402
+
+SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)       # Linux value
+HOST = "127.0.0.2"
+
+
+class StampedUdp:
+    """A DatagramTransport on UDP that records kernel receive stamps and send times."""
+
+    def __init__(self, bind: tuple[str, int], recorder: "Recorder", kind: str) -> None:
+        self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+        self._sock.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
+        self._sock.bind(bind)
+        self._rec = recorder
+        self._kind = kind
+        self._closed = False
+
+    @property
+    def local_address(self) -> tuple[str, int]:
+        host, port = self._sock.getsockname()[:2]
+        return host, port
+
+    def send(self, data: bytes, addr: tuple[str, int]) -> None:
+        try:
+            self._sock.sendto(data, addr)
+        except OSError as exc:
+            raise LinkError(str(exc)) from exc
+        if self._kind == "at":
+            self._rec.sent(time.time(), threading.current_thread().name)
+
+    def recv(self, timeout: float | None) -> tuple[bytes, tuple[str, int]] | None:
+        if self._closed:
+            return None
+        try:
+            self._sock.settimeout(timeout)
+            data, anc, _flags, addr = self._sock.recvmsg(65535, socket.CMSG_SPACE(16))
+        except (socket.timeout, BlockingIOError):
+            return None
+        except OSError:
+            if self._closed:
+                return None
+            raise
+        if self._kind == "navdata" and len(data) >= 12:
+            for level, kind, payload in anc:
+                if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS:
+                    sec, nsec = struct.unpack("qq", payload[:16])
+                    self._rec.arrived(struct.unpack_from("<I", data, 8)[0], sec + nsec * 1e-9)
+        return data, (addr[0], addr[1])
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self._sock.close()
+
+
+class Recorder:
+    """Navdata arrival stamps by sequence, answer send times, periodic send times."""
+
+    def __init__(self) -> None:
+        self.arrival: dict[int, float] = {}
+        self.answering: int | None = None        # set by the callback, on the navdata thread
+        self.answers: dict[int, float] = {}
+        self.periodic: list[float] = []
+        self.active = False
+
+    def arrived(self, seq: int, t: float) -> None:
+        self.arrival.setdefault(seq, t)
+
+    def sent(self, t: float, thread: str) -> None:
+        if not self.active:
+            return
+        if thread == "link-sender":
+            self.periodic.append(t)
+        elif thread == "link-navdata" and self.answering is not None:
+            self.answers.setdefault(self.answering, t)
+
+
+def _serve(conn) -> None:
+    """Child process: a SimServer on HOST until the parent says stop."""
+    from ardrone_gcs.sim.server import SimServer
+
+    server = SimServer(bind=HOST, navdata_port=0, video_port=0, at_port=0).start()
+    conn.send(server.ports)
+    conn.recv()
+    server.close()
+
+
+class _ChildServer:
+    """The simulator in its own process (like a real drone: no GIL shared with the link)."""
+
+    def __init__(self) -> None:
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")
+        self._conn, child = ctx.Pipe()
+        self._proc = ctx.Process(target=_serve, args=(child,), name="sim-server", daemon=True)
+        self._proc.start()
+        self.ports = self._conn.recv()
+
+    def close(self) -> None:
+        self._conn.send("stop")
+        self._proc.join(5.0)
+
+
+def run(seconds: float, in_process: bool = False, **link_kwargs: object) -> dict:
+    rec = Recorder()
+    if in_process:
+        from ardrone_gcs.sim.server import SimServer
+        server = SimServer(bind=HOST, navdata_port=0, video_port=0, at_port=0).start()
+    else:
+        server = _ChildServer()
+    ports = server.ports
+    transports = tuple(StampedUdp(("127.0.0.1", 0), rec, kind)
+                       for kind in ("navdata", "video", "at"))
+
+    def answer(nav, t):
+        rec.answering = nav.sequence
+        return DroneCommand(motion=Motion(yaw=(nav.sequence % 512) / 1024.0))
+
+    link = DroneLink(HOST, ports=DronePorts(ports["navdata"], ports["video"], ports["at"]),
+                     transports=transports, on_navdata=answer,  # type: ignore[arg-type]
+                     **link_kwargs)  # type: ignore[arg-type]
+    try:
+        link.start()
+        end = time.monotonic() + 5.0
+        while time.monotonic() < end:            # bring-up: bootstrap -> demo, video flowing
+            st = link.stats()
+            if st.video.decoded >= 5 and not st.navdata.bootstrap and st.navdata.accepted > 5:
+                break
+            time.sleep(0.05)
+        before = link.stats()
+        rec.active = True
+        time.sleep(seconds)
+        rec.active = False
+        after = link.stats()
+    finally:
+        link.close()
+        server.close()
+    answers = [1000.0 * (t - rec.arrival[s]) for s, t in rec.answers.items() if s in rec.arrival]
+    gaps = [1000.0 * (b - a) for a, b in zip(rec.periodic, rec.periodic[1:])]
+    period_ms = 1000.0 * link.options.period_s
+    jitter = [abs(g - period_ms) for g in gaps]
+    if not answers or not gaps:
+        raise SystemExit("no measurements: is the simulator streaming?")
+    return {
+        "answer_ms": {"p50": round(percentile(answers, 50), 3),
+                      "p99": round(percentile(answers, 99), 3),
+                      "max": round(max(answers), 3), "n": len(answers)},
+        "cadence_ms": {"mean": round(sum(gaps) / len(gaps), 3),
+                       "p99_jitter": round(percentile(jitter, 99), 3),
+                       "max_jitter": round(max(jitter), 3), "n": len(gaps)},
+        "video": {"pictures_decoded": after.video.decoded - before.video.decoded,
+                  "decode_ms_mean": round(after.video.decode_ms_mean or 0.0, 2),
+                  "dropped": after.video.dropped - before.video.dropped},
+        "navdata_accepted": after.navdata.accepted - before.navdata.accepted,
+        "seconds": seconds, "link": {k: v for k, v in link_kwargs.items()},
+        "priority": dict(link.priority),
+        "simulator": "in-process" if in_process else "own process",
+    }
+
+
+#: --compare: the link's defaults against each of its three measures switched off
+VARIANTS = {
+    "decode on a thread of the link's process": {"decode_in_process": False},
+    "no thread priority": {"realtime": False, "nice": None},
+    "CPython's 5 ms switch interval": {"switch_interval_s": None},
+}
+
+
+def _print(name: str, r: dict) -> None:
+    a, c, v = r["answer_ms"], r["cadence_ms"], r["video"]
+    print(f"{name}: {r['seconds']:.0f} s, {r['navdata_accepted']} navdata, "
+          f"{v['pictures_decoded']} pictures decoded ({v['decode_ms_mean']} ms each), "
+          f"simulator {r['simulator']}, priority {r['priority']}")
+    print(f"  answer navdata -> AT*PCMD: p50 {a['p50']:.3f} ms, p99 {a['p99']:.3f} ms, "
+          f"max {a['max']:.3f} ms (n={a['n']})")
+    print(f"  cadence: mean {c['mean']:.3f} ms, p99 jitter {c['p99_jitter']:.3f} ms, "
+          f"max jitter {c['max_jitter']:.3f} ms (n={c['n']})")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=20.0)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--in-process-sim", action="store_true",
+                        help="run the simulator's server in this process (shares the GIL)")
+    parser.add_argument("--compare", action="store_true",
+                        help="also run with each of the link's latency measures switched off")
+    args = parser.parse_args(argv)
+    result = run(args.seconds, args.in_process_sim)
+    if args.compare:
+        result["variants"] = {name: run(args.seconds, args.in_process_sim, **kw)
+                              for name, kw in VARIANTS.items()}
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    _print("link defaults", result)
+    for name, r in result.get("variants", {}).items():
+        _print(name, r)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
