@@ -53,14 +53,14 @@ def rate(fn: Callable[[object], object], items: list, rounds: int) -> tuple[floa
     return len(items) / best_wall, len(items) / max(best_cpu, 1e-9)
 
 
-def per_call_ms(fn: Callable[[], object], rounds: int, reps: int = 10) -> float:
-    """Best mean wall time of one call in milliseconds."""
+def per_call_ms(fn: Callable[[], object], rounds: int, reps: int = 20) -> float:
+    """Best mean CPU time of one call in milliseconds (steadier than wall time when shared)."""
     best = float("inf")
     for _ in range(rounds):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for _ in range(reps):
             fn()
-        best = min(best, (time.perf_counter() - t0) / reps)
+        best = min(best, (time.process_time() - t0) / reps)
     return best * 1e3
 
 
@@ -86,6 +86,24 @@ def to_qvga(bgr: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     """A QCIF picture resized to 320x240 with fresh sensor noise (front-camera stand-in)."""
     big = cv2.resize(bgr, (320, 240), interpolation=cv2.INTER_LINEAR).astype(np.float32)
     return np.clip(big + rng.normal(0, 2.0, big.shape), 0, 255).astype(np.uint8)
+
+
+def busy_scene(w: int, h: int, seed: int) -> np.ndarray:
+    """A photo-like picture (shapes, lines, texture, grain): 12-20 kB per QVGA datagram."""
+    rng = np.random.default_rng(seed)
+    lum = cv2.resize(rng.normal(0, 1, (h // 8, w // 8)).astype(np.float32), (w, h),
+                     interpolation=cv2.INTER_CUBIC)
+    img = np.clip(np.stack([120 + 25 * lum] * 3, -1) * (0.8, 0.95, 1.1), 0, 255).astype(np.uint8)
+    for _ in range(w * h // 900):
+        col = tuple(int(c) for c in rng.integers(0, 256, 3))
+        x, y = int(rng.integers(0, w)), int(rng.integers(0, h))
+        if rng.random() < 0.5:
+            cv2.circle(img, (x, y), int(rng.integers(3, w // 8)), col, -1, cv2.LINE_AA)
+        else:
+            cv2.line(img, (x, y), (int(rng.integers(0, w)), int(rng.integers(0, h))), col,
+                     int(rng.integers(1, 4)), cv2.LINE_AA)
+    img = np.clip(img + rng.normal(0, 6, img.shape), 0, 255).astype(np.uint8)
+    return cv2.GaussianBlur(img, (0, 0), 0.6)
 
 
 def decode_stages(data: bytes, rounds: int) -> dict[str, float]:
@@ -140,11 +158,15 @@ def run(rounds: int, n: int) -> dict[str, object]:
                          "encode_qcif": round(eq_cpu, 1), "encode_qvga": round(ev_cpu, 1)}
     result["sim_picture_bytes"] = {"qcif_mean": round(float(np.mean([len(d) for d in qcif]))),
                                    "qvga_mean": round(float(np.mean([len(d) for d in qvga])))}
+    busy = [encode_bgr(busy_scene(320, 240, s), s) for s in range(10)]
+    result["busy_qvga"] = {"decode_fps": round(rate(decode_picture, busy, rounds)[0], 1),
+                           "bytes_mean": round(float(np.mean([len(d) for d in busy])))}
     result["reference_decode_fps"] = {
         name: round(rate(decode_picture, [data] * 10, rounds)[0], 1) for name, data in refs.items()}
     result["stages_ms"] = {
         "decode_qcif_sim": decode_stages(qcif[0], rounds),
         "decode_qvga_sim": decode_stages(qvga[0], rounds),
+        "decode_qvga_busy": decode_stages(busy[0], rounds),
         "decode_qvga_q31_random": decode_stages(refs["uvlc_qvga_q31_random"], rounds),
         "encode_qcif_sim": encode_stages(qcif_bgr[0], rounds),
     }
@@ -177,12 +199,14 @@ def main(argv: list[str] | None = None) -> int:
           f"(target QCIF {TARGET['encode_qcif']:.0f})")
     for name, anchor in ANCHORS.items():
         print(f"{'decode, ' + name:34s}{anchor['qcif']:10.1f}{anchor['qvga']:10.1f}   (anchor)")
+    print(f"{'decode, photo-like QVGA':34s}{'':10s}{res['busy_qvga']['decode_fps']:10.1f}   "
+          f"({res['busy_qvga']['bytes_mean']} bytes per picture)")
     print(f"\nCPU-time rates: {res['cpu_fps']}")
     print(f"mean datagram size: {res['sim_picture_bytes']}")
     print("\ndecode of the reference vectors (fps):")
     for name, fps in res["reference_decode_fps"].items():
         print(f"  {name:34s}{fps:10.1f}")
-    print("\nper-stage milliseconds (one picture):")
+    print("\nper-stage CPU milliseconds (one picture; stages timed separately):")
     for name, stages in res["stages_ms"].items():
         print(f"  {name}: " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items()))
     return 0
