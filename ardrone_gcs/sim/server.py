@@ -97,7 +97,8 @@ class SimServer:
                                  name=f"sim-rx-{logical}", daemon=True)
             self._threads.append(t)
         self._threads.append(threading.Thread(target=self._loop, name="sim-loop", daemon=True))
-        self._threads.append(threading.Thread(target=self._prepare, name="sim-floor", daemon=True))
+        # the floor build is pure computation: a daemon thread, not joined at close
+        threading.Thread(target=self._prepare, name="sim-floor", daemon=True).start()
         for t in self._threads:
             t.start()
         if self.control is not None:
