@@ -17,6 +17,7 @@ from ardrone_gcs.protocol.uvlc.bits import Bitstream
 from ardrone_gcs.protocol.uvlc.tables import END_GOB, START_CODE, effective_quant, layout, picture_size
 
 HEADER_BITS = 67
+MAX_DATAGRAM = 1 << 17    #: bytes; a UDP payload is at most 65,507 (the SDK buffers 100,000)
 
 
 class GobError(Exception):
@@ -151,6 +152,8 @@ class Parsed:
     """The result of the sequential walk over one datagram."""
 
     def __init__(self, data: bytes) -> None:
+        if len(data) > MAX_DATAGRAM:
+            raise VideoError(f"datagram of {len(data)} bytes: larger than any UDP payload")
         p, self.width, self.height, self.pquant, self.frame = _header(data)
         bs = Bitstream(bytes(data))
         gobs, mbs = layout(self.width, self.height)
@@ -173,6 +176,11 @@ class Parsed:
                 found = self._resync(gob_start)
                 if found is None:
                     break
+            while found is not None and found[0] < gobs and done[found[0]] and found[0]:
+                self.damaged = True              # a GOB sent twice: keep the first one
+                found = self._resync(found[1])
+            if found is None:
+                break
             gob, p = found
             if gob == END_GOB:
                 self.ended = True

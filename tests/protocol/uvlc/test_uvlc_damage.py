@@ -184,3 +184,20 @@ def test_busy_qvga_truncated_everywhere_never_crashes():
         except VideoError:
             continue
         assert pic.y.shape == (240, 320) and not pic.complete
+
+
+def test_a_gob_sent_twice_keeps_the_first(qcif):
+    """A repeated GOB (here GOB 2 again, from another picture) is ignored: incomplete, GOB 2 intact."""
+    other = encode_bgr(busy_scene(176, 144), 43)
+    head, segs, end = gob_segments(qcif, QCIF_GOBS)
+    _, osegs, _ = gob_segments(other, QCIF_GOBS)
+    pic = decode_picture(from_bits(head + "".join(segs[:2]) + osegs[1] + "".join(segs[2:]) + end))
+    ref = decode_picture(qcif)
+    assert not pic.complete and all(pic.gobs)
+    assert _same(pic, ref)
+
+
+def test_oversized_datagram_is_refused():
+    """More bytes than any UDP payload can carry: VideoError before any work."""
+    with pytest.raises(VideoError, match="larger"):
+        decode_picture(bytes([0x43, 0x81, 0, 0]) + bytes(200_000))
