@@ -44,7 +44,8 @@ class ProcessDecoder:
 
     def __init__(self) -> None:
         self._ctx = mp.get_context("spawn")
-        self._lock = threading.Lock()
+        self._lock = threading.Lock()          # process and pipe handles
+        self._call_lock = threading.Lock()
         self._proc: Any = None
         self._conn: Any = None
         self._closed = False
@@ -71,14 +72,15 @@ class ProcessDecoder:
 
     def __call__(self, data: bytes) -> Any:
         """Decode one datagram in the child; raises VideoError like ``decode_picture``."""
-        with self._lock:
-            self._spawn()
-            conn = self._conn
-        try:
-            conn.send_bytes(bytes(data))
-            reply = conn.recv()
-        except (EOFError, OSError, BrokenPipeError) as exc:
-            raise LinkError(f"decoder process lost: {type(exc).__name__}") from None
+        with self._call_lock:                  # one request and its reply at a time
+            with self._lock:
+                self._spawn()
+                conn = self._conn
+            try:
+                conn.send_bytes(bytes(data))
+                reply = conn.recv()
+            except (EOFError, OSError, BrokenPipeError) as exc:
+                raise LinkError(f"decoder process lost: {type(exc).__name__}") from None
         if isinstance(reply, BaseException):
             raise reply
         return reply

@@ -119,15 +119,17 @@ class IntervalMeter:
 
     def mean_ms(self) -> float | None:
         """Mean interval in milliseconds (None before two events)."""
-        if not self._intervals:
+        intervals = list(self._intervals)        # one C-level copy: safe beside mark()
+        if not intervals:
             return None
-        return 1000.0 * sum(self._intervals) / len(self._intervals)
+        return 1000.0 * sum(intervals) / len(intervals)
 
     def p99_jitter_ms(self) -> float | None:
         """99th percentile of |interval - period|, in milliseconds."""
-        if not self._intervals:
+        intervals = list(self._intervals)
+        if not intervals:
             return None
-        return 1000.0 * percentile([abs(i - self._period) for i in self._intervals], 99.0)
+        return 1000.0 * percentile([abs(i - self._period) for i in intervals], 99.0)
 
 
 def percentile(values: list[float], q: float) -> float:

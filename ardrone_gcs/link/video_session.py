@@ -105,7 +105,8 @@ class VideoSession:
 
     def stats(self, now: float) -> VideoStats:
         """Counters at ``now``."""
-        mean = (1000.0 * sum(self._decode_s) / len(self._decode_s)) if self._decode_s else None
+        times = list(self._decode_s)             # one C-level copy: safe beside the video thread
+        mean = (1000.0 * sum(times) / len(times)) if times else None
         return VideoStats(
             received=self.received, decoded=self.decoded, dropped=self.dropped,
             damaged=self.damaged, malformed=self.malformed, foreign=self.foreign,
