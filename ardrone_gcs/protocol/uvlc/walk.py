@@ -17,6 +17,7 @@ from ardrone_gcs.protocol.uvlc.bits import Bitstream
 from ardrone_gcs.protocol.uvlc.tables import END_GOB, START_CODE, effective_quant, layout, picture_size
 
 HEADER_BITS = 67
+_BLOCK_BITS = (1, 2, 4, 8, 16, 32)   #: MBDESC AC bits of Y0, Y1, Y2, Y3, Cb, Cr
 MAX_DATAGRAM = 1 << 17    #: bytes; a UDP payload is at most 65,507 (the SDK buffers 100,000)
 
 
@@ -69,10 +70,16 @@ class Walk:
                     q += (desc << 2) | ((w >> 21) & 3)
                     p += 2
                 qs.append(q)
-                for blk in range(6):
+                if not desc & 0x3F:               # six DC-only blocks
+                    dcs.extend((win[p] >> 22, win[p + 10] >> 22, win[p + 20] >> 22,
+                                win[p + 30] >> 22, win[p + 40] >> 22, win[p + 50] >> 22))
+                    p += 60
+                    slot += 6
+                    continue
+                for mask in _BLOCK_BITS:
                     dcs.append(win[p] >> 22)
                     p += 10
-                    if (desc >> blk) & 1:
+                    if desc & mask:
                         t = end[p]
                         if jump[t] != t:          # more than 16 pairs: jump again
                             t = end[t]
