@@ -162,3 +162,11 @@ def test_emergency_stops_everything():
     d.emergency = False
     d.mode = LANDED
     assert ap.step(d.current(), d.t + 1).action is Action.HOVER      # no automatic take-off
+
+
+def test_every_declared_input_is_read_during_a_mission():
+    """After a full mission no 'get' of autopilot.diaspec went unread (no unused input)."""
+    ap, d, q = mission(SQUARE, drone=KinematicDrone(wind=(100.0, 0.0)))
+    assert len(q.reached) == 4
+    assert ap.app.unused_inputs() == []
+    assert ap.app.warnings == []
