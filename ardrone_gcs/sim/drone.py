@@ -36,6 +36,7 @@ from ardrone_gcs.sim.settings import Settings
 NAVDATA_PORT, VIDEO_PORT, AT_PORT = 5554, 5555, 5556
 TICK_S = 0.005                       # the firmware's 200 Hz control loop
 FRAME_S = 1.0 / 15.0                 # video:camif_fps
+GUST_TAU_S = 2.0                     # correlation time of the gusts
 MAX_CLIENTS = 4
 Address = tuple[str, int]
 
@@ -88,6 +89,8 @@ class SimDrone:
                                             yaw_drift_deg_s=sc.yaw_drift_deg_s),
                                random.Random(sc.seed * 7919 + 1))
         self._loss_rng = random.Random(sc.seed * 7919 + 2)
+        self._gust_rng = random.Random(sc.seed * 7919 + 4)
+        self._gust = (0.0, 0.0)
         self.lighting = Lighting(sc.lighting, random.Random(sc.seed * 7919 + 3))
         self.bottom = BottomCamera(sc.tag_positions(), sc.floor, sc.seed, sc.image_noise)
         self._front: FrontCamera | None = None
@@ -188,7 +191,7 @@ class SimDrone:
         self._release(t)
         sp = self.firmware.update(self.body, t, TICK_S)
         self.setpoint = sp
-        wind = (self.scenario.wind_x, self.scenario.wind_y)
+        wind = self._wind()
         self.body = step(self.body, sp, TICK_S, self.params, wind)
         self.sensors.update(self.body, t, TICK_S)
         captured = t + 1e-9 >= self._next_frame
@@ -201,6 +204,16 @@ class SimDrone:
         seq = self._navdata(t) if (captured or full) else 0
         if captured:
             self._capture(t, seq)
+
+    def _wind(self) -> tuple[float, float]:
+        """The steady wind plus the gust (an Ornstein-Uhlenbeck process of sigma ``gusts``)."""
+        sc = self.scenario
+        if sc.gusts > 0:
+            a = math.exp(-TICK_S / GUST_TAU_S)
+            b = sc.gusts * math.sqrt(1 - a * a)
+            g = self._gust_rng.gauss
+            self._gust = (a * self._gust[0] + b * g(0, 1), a * self._gust[1] + b * g(0, 1))
+        return (sc.wind_x + self._gust[0], sc.wind_y + self._gust[1])
 
     def _receive(self, port: int, data: bytes, src: Address, t: float) -> None:
         if port == NAVDATA_PORT:

@@ -5,6 +5,7 @@ A scenario file is a mapping with any of these keys (all optional)::
     seed: 7                      # noise, losses, lighting: same seed, same run
     start: {x: 0, y: 0, yaw: 0}  # mm, mm, deg (heading 0 = +Y, clockwise)
     wind: {x: 0, y: 0}           # mm/s, world frame
+    gusts: 0                     # mm/s, sigma of a slowly varying gust added to the wind
     odometry_scale: 0.87         # vx/vy read this fraction of the true speed
     yaw_drift_deg_s: 0.02        # psi drift
     navdata_loss: 0.0            # fraction of navdata datagrams lost
@@ -44,6 +45,7 @@ class Scenario:
     start_yaw: float = 0.0
     wind_x: float = 0.0
     wind_y: float = 0.0
+    gusts: float = 0.0
     odometry_scale: float = 0.87
     yaw_drift_deg_s: float = 0.02
     navdata_loss: float = 0.0
@@ -75,6 +77,7 @@ _NUMBERS = {  # key -> (field, lowest, highest)
     "latency_ms": ("latency_ms", 0.0, 5000.0),
     "battery": ("battery", 0.0, 100.0),
     "lighting": ("lighting", 0.0, 0.9),
+    "gusts": ("gusts", 0.0, 2000.0),
     "image_noise": ("image_noise", 0.0, 50.0),
 }
 _PAIRS = {"start": ("x", "y", "yaw"), "wind": ("x", "y")}

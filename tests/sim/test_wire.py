@@ -171,3 +171,22 @@ def test_no_datagram_breaks_the_drone(datagrams):
     drone.advance(0.01 * len(datagrams) + 0.1)
     sent = [d for p, d, _ in drone.outgoing() if p == 5554]
     assert sent and all(decode_navdata(d).checksum_ok for d in sent)
+
+
+def test_gusts_make_a_hovering_drone_wander_a_little(make_client):
+    """gusts 150 mm/s: the hovering drone (velocity hold, no position hold) wanders by some
+    decimetres in 20 s; without gusts it stays put."""
+    calm = make_client(seed=4)
+    calm.boot()
+    calm.every = HOVER
+    calm.wait(20.0, period=0.1)
+    assert (calm.drone.truth().x, calm.drone.truth().y) == (0.0, 0.0)
+    gusty = make_client(seed=4, gusts=150.0)
+    gusty.boot()
+    gusty.every = HOVER
+    spread = []
+    for _ in range(40):
+        gusty.wait(0.5, period=0.1)
+        t = gusty.drone.truth()
+        spread.append(math.hypot(t.x, t.y))
+    assert 20 < max(spread) < 1000
