@@ -23,6 +23,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from ardrone_gcs.autopilot import AutopilotConfig  # noqa: E402
 from ardrone_gcs.cli.fly import run_mission  # noqa: E402
 from ardrone_gcs.plan.flight_plan import load_flight_plan  # noqa: E402
 from ardrone_gcs.sim.scenario import Scenario  # noqa: E402
@@ -72,8 +73,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--timeout", type=float, default=400.0)
     parser.add_argument("--json", action="store_true", help="print one JSON object at the end")
+    parser.add_argument("--seed-numbers", action="store_true",
+                        help="fly with the seed's own limiter (figure 5.2 verbatim) and 250 mm E7 range")
     args = parser.parse_args(argv)
     out = sys.stderr if args.json else sys.stdout
+    config = AutopilotConfig().seed() if args.seed_numbers else AutopilotConfig()
     rows = []
     t0 = time.perf_counter()
     for plan in args.plans:
@@ -81,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
             if args.only and args.only not in name:
                 continue
             t = time.perf_counter()
-            r = run_mission(plan, scenario=scenario, timeout_s=args.timeout)
+            r = run_mission(plan, scenario=scenario, timeout_s=args.timeout, config=config)
             inter = [w["error_mm"] or 0.0 for w in r["waypoints"][:-1]]
             ok = meets_bar(r)
             rows.append((Path(plan).stem, name, r, ok))
@@ -105,6 +109,7 @@ def main(argv: list[str] | None = None) -> int:
         "time_ratio_mean": round(sum(ratios) / len(ratios), 3) if ratios else None,
         "failed": [f"{p}/{d}" for p, d, _, ok in rows if not ok],
         "wall_s": round(time.perf_counter() - t0, 1),
+        "config": "seed" if args.seed_numbers else "default",
     }
     if args.json:
         print(json.dumps(summary))
