@@ -68,6 +68,8 @@ class CommandSender:
         self._comwdg_due = False
         self._last_nav_t: float | None = None
         self._nav_emergency: bool | None = None
+        self._nav_flying = False
+        self._ftrim_refused = 0
         self._link_ok = False
         self._losses = 0
         self._refused = 0
@@ -115,14 +117,17 @@ class CommandSender:
             self._emergency_until = now + self.options.emergency_hold_s
             urgent = True
         elif cmd.action is Action.FLAT_TRIM:
-            self._queue.append(at.ftrim)
+            if self._nav_flying:
+                self._ftrim_refused += 1           # spec 4.3: flat trim only when landed
+            else:
+                self._queue.append(at.ftrim)
         elif cmd.action is Action.HOVER:
             self._motion = None
         if cmd.motion is not None:
             self.set_motion(cmd.motion, now)
         elif cmd.action is None:
             self._motion = None                            # neither field: hover
-        return self.send_now(now) if urgent else []
+        return self._cycle(now, queued=False) if urgent else []
 
     def configure(self, key: str, value: str | bool | int | float) -> None:
         """Queue AT*CONFIG ``key`` = ``value``, acknowledged with the ACK handshake."""
@@ -144,6 +149,7 @@ class CommandSender:
             self.configs.put("general:navdata_demo", self.options.navdata_demo)
         emergency = NavdataState.EMERGENCY in flags
         self._nav_emergency = emergency
+        self._nav_flying = NavdataState.FLY in flags
         if self._emergency_until is not None and emergency == self._emergency_target:
             self._emergency_until = None                   # confirmed: release the bit
         if self._land_pending and _landed(nav):
@@ -175,7 +181,8 @@ class CommandSender:
             link_ok=self._link_ok, link_losses=self._losses, motions_refused=self._refused,
             comwdg_sent=self._comwdg_sent, configs_done=self.configs.done,
             configs_failed=self.configs.failed, ack_rtt_s=self.configs.last_rtt_s,
-            emergency_pending=self._emergency_until is not None, land_pending=self._land_pending)
+            emergency_pending=self._emergency_until is not None, land_pending=self._land_pending,
+            ftrim_refused=self._ftrim_refused)
 
     @property
     def motion(self) -> Motion | None:
@@ -196,17 +203,20 @@ class CommandSender:
             self._motion = None                            # never replay it after the loss
         self._link_ok = ok
 
-    def _cycle(self, now: float) -> list[bytes]:
+    def _cycle(self, now: float, *, queued: bool = True) -> list[bytes]:
+        """REF + PCMD, after the queued one-shot commands unless ``queued`` is False (an
+        urgent land/emergency: nothing ahead of it; the queue waits for the next tick)."""
         self._supervise(now)
         seq = self._seq
         cmds: list[bytes] = []
-        while self._queue:
-            cmds.append(self._queue.popleft()(seq()))
-        if self._comwdg_due:
-            cmds.append(at.comwdg(seq()))
-            self._comwdg_due = False
-            self._comwdg_sent += 1
-        cmds.extend(self.configs.commands(seq, now))
+        if queued:
+            while self._queue:
+                cmds.append(self._queue.popleft()(seq()))
+            if self._comwdg_due:
+                cmds.append(at.comwdg(seq()))
+                self._comwdg_due = False
+                self._comwdg_sent += 1
+            cmds.extend(self.configs.commands(seq, now))
         emergency = False
         if self._emergency_until is not None:
             if now <= self._emergency_until:

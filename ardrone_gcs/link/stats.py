@@ -50,6 +50,7 @@ class SenderStats:
     link_ok: bool = False        # navdata fresher than the loss threshold
     link_losses: int = 0         # ok -> lost transitions
     motions_refused: int = 0     # set_motion calls ignored while the link was lost
+    ftrim_refused: int = 0       # FLAT_TRIM asked while navdata said flying
     comwdg_sent: int = 0
     configs_done: int = 0
     configs_failed: int = 0      # gave up after the retries

@@ -208,3 +208,22 @@ def test_period_outside_20_30_ms_is_refused():
     """The AT period is 20-30 ms (spec 4.6)."""
     with pytest.raises(InternalError):
         LinkOptions(period_s=0.05)
+
+
+def test_urgent_commands_go_ahead_of_the_queue():
+    """An urgent land/emergency datagram carries only REF + PCMD; the queue waits a tick."""
+    sender = live_sender()
+    sender.configure("control:altitude_max", 2000)
+    sender.led(1, 2.0, 1)
+    urgent = sender.send(DroneCommand(Action.EMERGENCY), 0.0)
+    assert names(urgent) == ["REF", "PCMD"]
+    assert names(sender.poll(0.0)) == ["LED", "CONFIG_IDS", "CONFIG", "REF", "PCMD"]
+
+
+def test_flat_trim_is_refused_while_flying():
+    """FLAT_TRIM while navdata says flying is not sent (spec 4.3: only when landed)."""
+    sender = live_sender()
+    sender.on_navdata(nav(2, FLYING, ControlState.HOVERING), 0.0)
+    sender.send(DroneCommand(Action.FLAT_TRIM), 0.0)
+    assert "FTRIM" not in names(sender.poll(0.0))
+    assert sender.stats(0.0).ftrim_refused == 1
