@@ -64,11 +64,17 @@ def per_call_ms(fn: Callable[[], object], rounds: int, reps: int = 20) -> float:
     return best * 1e3
 
 
-def sim_pictures(n: int, seed: int = 7) -> list[np.ndarray]:
-    """Bottom-camera pictures of a textured floor with tags, as the simulator renders them."""
-    from ardrone_gcs.position.camera import CameraPose
-    from ardrone_gcs.sim.floor import FloorRenderer
+def sim_pictures(n: int, seed: int = 7) -> tuple[list[np.ndarray], str]:
+    """Bottom-camera pictures of a textured floor with tags, and where they come from.
 
+    From the simulator's ``FloorRenderer`` when it can be imported, else from ``synthetic_floor``.
+    """
+    try:
+        from ardrone_gcs.position.camera import CameraPose
+        from ardrone_gcs.sim.floor import FloorRenderer
+    except Exception as exc:                     # the simulator is not there (or broken)
+        print(f"(sim.floor unavailable: {exc!r}; synthetic floor used)", file=sys.stderr)
+        return [synthetic_floor(seed + i) for i in range(n)], "synthetic floor (cv2)"
     tags = {v: (x, y) for v, (x, y) in enumerate(
         [(0, 0), (600, 0), (0, 600), (600, 600), (1200, 300), (-600, 300)], start=1)}
     rng = np.random.default_rng(seed)
@@ -79,7 +85,25 @@ def sim_pictures(n: int, seed: int = 7) -> list[np.ndarray]:
                           altitude=float(rng.uniform(800, 2500)), yaw_deg=float(rng.uniform(-180, 180)),
                           roll_deg=float(rng.normal(0, 3)), pitch_deg=float(rng.normal(0, 3)))
         out.append(renderers[i % 3].render(pose, rng=rng))
-    return out
+    return out, "ardrone_gcs.sim.floor.FloorRenderer"
+
+
+def synthetic_floor(seed: int) -> np.ndarray:
+    """A QCIF carpet-like floor with one tag-like square of four coloured discs (BGR)."""
+    rng = np.random.default_rng(seed)
+    coarse = cv2.resize(rng.normal(0, 1, (18, 22)).astype(np.float32), (176, 144),
+                        interpolation=cv2.INTER_CUBIC)
+    fine = cv2.GaussianBlur(rng.normal(0, 1, (144, 176)).astype(np.float32), (0, 0), 0.8)
+    lum = 110 + 12 * coarse + 18 * fine
+    img = np.clip(np.stack((lum, lum * 0.93, lum * 0.87), -1), 0, 255).astype(np.uint8)
+    cx, cy, half = int(rng.integers(50, 126)), int(rng.integers(45, 99)), int(rng.integers(18, 40))
+    cv2.rectangle(img, (cx - half, cy - half), (cx + half, cy + half), (235, 235, 235), -1)
+    for (dx, dy), col in zip(((-1, -1), (1, -1), (-1, 1), (1, 1)),
+                             ((20, 20, 20), (40, 40, 210), (40, 190, 40), (200, 110, 30))):
+        cv2.circle(img, (cx + dx * half // 2, cy + dy * half // 2), max(3, half * 3 // 10), col,
+                   -1, cv2.LINE_AA)
+    noise = rng.normal(0, 2.0, img.shape)
+    return np.clip(img + noise, 0, 255).astype(np.uint8)
 
 
 def to_qvga(bgr: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -139,7 +163,7 @@ def encode_stages(bgr: np.ndarray, rounds: int) -> dict[str, float]:
 
 def run(rounds: int, n: int) -> dict[str, object]:
     rng = np.random.default_rng(3)
-    qcif_bgr = sim_pictures(n)
+    qcif_bgr, source = sim_pictures(n)
     qvga_bgr = [to_qvga(p, rng) for p in qcif_bgr]
     qcif = [encode_bgr(p, i) for i, p in enumerate(qcif_bgr)]
     qvga = [encode_bgr(p, i) for i, p in enumerate(qvga_bgr)]
@@ -175,6 +199,7 @@ def run(rounds: int, n: int) -> dict[str, object]:
             stages[k] = round(v, 3)
     result["anchors_decode_fps"] = ANCHORS
     result["targets"] = TARGET
+    result["workload"] = source
     result["method"] = (f"best of {rounds} rounds over {n} simulator pictures per workload; "
                         "wall clock, one thread; cpu_fps from process CPU time")
     return result
@@ -202,7 +227,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'decode, photo-like QVGA':34s}{'':10s}{res['busy_qvga']['decode_fps']:10.1f}   "
           f"({res['busy_qvga']['bytes_mean']} bytes per picture)")
     print(f"\nCPU-time rates: {res['cpu_fps']}")
-    print(f"mean datagram size: {res['sim_picture_bytes']}")
+    print(f"mean datagram size: {res['sim_picture_bytes']}; pictures from {res['workload']}")
     print("\ndecode of the reference vectors (fps):")
     for name, fps in res["reference_decode_fps"].items():
         print(f"  {name:34s}{fps:10.1f}")
