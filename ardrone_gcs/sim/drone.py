@@ -22,13 +22,12 @@ import random
 from collections import deque
 from dataclasses import dataclass
 
-from ardrone_gcs.errors import ATError
 from ardrone_gcs.position.camera import CameraPose
-from ardrone_gcs.protocol.at import ATCommand, ATSequenceFilter, decode_datagram
 from ardrone_gcs.sim import telemetry
 from ardrone_gcs.sim.camera import BottomCamera, FrontCamera, Lighting, encode
+from ardrone_gcs.sim.commands import CommandInput
 from ardrone_gcs.sim.dynamics import Body, DynamicsParams, Setpoint, step
-from ardrone_gcs.sim.firmware import Firmware, Pcmd
+from ardrone_gcs.sim.firmware import Firmware
 from ardrone_gcs.sim.scenario import Scenario
 from ardrone_gcs.sim.sensors import Sensors, SensorParams
 from ardrone_gcs.sim.settings import Settings
@@ -105,19 +104,16 @@ class SimDrone:
         self._out: list[tuple[int, bytes, Address]] = []
         self.navdata_clients: list[Address] = []
         self.video_clients: list[Address] = []
-        self._at_filter = ATSequenceFilter()
-        self._at_source: Address | None = None
         self._nav_seq = 0
         self.frame_number = 0
         self._next_frame = start_time
         self._frame_size = 0
-        self._ref_seq = 0
-        self._ref_times: deque[float] = deque(maxlen=16)
         self.captures: deque[Capture] = deque(maxlen=64)
         self.counters = {"at_datagrams": 0, "at_commands": 0, "at_rejected_seq": 0,
                          "at_unknown": 0, "at_malformed": 0, "navdata_sent": 0,
                          "navdata_lost": 0, "video_sent": 0, "video_lost": 0,
                          "video_errors": 0, "ignored": 0}
+        self.commands = CommandInput(self.firmware, self.sensors, self.counters)
 
     # ---- time --------------------------------------------------------------------------
     @property
@@ -221,7 +217,7 @@ class SimDrone:
         elif port == VIDEO_PORT:
             self._add_client(self.video_clients, src)
         elif port == AT_PORT:
-            self._at(data, src, t)
+            self.commands.on_datagram(data, src, t, self.body)
         else:
             self.counters["ignored"] += 1
 
@@ -232,73 +228,19 @@ class SimDrone:
         clients.append(src)
         del clients[:-MAX_CLIENTS]
 
-    def _at(self, data: bytes, src: Address, t: float) -> None:
-        c = self.counters
-        try:
-            batch = decode_datagram(data)
-        except ATError:
-            c["at_malformed"] += 1
-            return
-        c["at_datagrams"] += 1
-        c["at_unknown"] += batch.unknown
-        c["at_malformed"] += batch.malformed
-        if not batch.commands:
-            return
-        if src != self._at_source:          # a new client: its numbering starts afresh
-            self._at_source = src
-            self._at_filter.reset()
-        self.firmware.on_input(t)
-        for command in batch.commands:
-            if not self._at_filter.accept(command.seq):
-                c["at_rejected_seq"] += 1
-                continue
-            c["at_commands"] += 1
-            try:
-                self._execute(command, t)
-            except (ValueError, ATError, IndexError):
-                c["at_malformed"] += 1
-
-    def _execute(self, cmd: ATCommand, t: float) -> None:
-        fw, name = self.firmware, cmd.name
-        if name == "REF":
-            fw.on_ref(cmd.int_arg(0), self.body)
-            self._ref_seq = cmd.seq
-            self._ref_times.append(t)
-        elif name in ("PCMD", "PCMD_MAG"):
-            values = [cmd.float_arg(i) for i in range(1, 5)]
-            if all(math.isfinite(v) for v in values):
-                fw.on_pcmd(Pcmd(cmd.int_arg(0), *values))
-            else:
-                self.counters["at_malformed"] += 1
-        elif name == "FTRIM":
-            if fw.on_ftrim(self.body):
-                self.sensors.flat_trim()
-        elif name == "CONFIG":
-            fw.on_config(cmd.str_arg(0), cmd.str_arg(1))
-        elif name == "CTRL":
-            fw.on_ctrl(cmd.int_arg(0))
-        elif name == "COMWDG":
-            fw.on_comwdg()
-        elif name == "ZAP":
-            fw.on_zap(cmd.int_arg(0))
-        elif name == "MISC":
-            fw.on_misc()
-        # CONFIG_IDS, PMODE, LED, ANIM, CALIB: accepted, nothing to simulate
-
     def _telemetry(self, t: float) -> telemetry.Telemetry:
         fw, sp = self.firmware, self.setpoint
         demo_mode = bool(self.settings.get("general:navdata_demo"))
         options = int(self.settings.get("general:navdata_options"))  # type: ignore[arg-type]
         mask = options if demo_mode else telemetry.FULL_MASK
-        gaps = [b - a for a, b in zip(self._ref_times, list(self._ref_times)[1:])]
-        gap_ms = int(1000 * sum(gaps) / len(gaps)) if gaps else 0
         return telemetry.Telemetry(
             state=fw.state_bits(), sequence=self._nav_seq, vision_defined=fw.vision_defined,
             bootstrap=fw.bootstrap, mask=mask, ctrl_state=fw.ctrl_state,
             battery_pct=fw.battery_pct, num_frames=self.frame_number, time_s=t - self._t0,
             ref_theta_mdeg=sp.pitch_deg * 1000, ref_phi_mdeg=sp.roll_deg * 1000,
             ref_yaw_mdeg_s=sp.yaw_rate_deg_s * 1000, altitude_ref_mm=fw.altitude_ref_mm,
-            frame_size=self._frame_size, ref_seq=self._ref_seq, ref_gap_ms=gap_ms)
+            frame_size=self._frame_size, ref_seq=self.commands.ref_seq,
+            ref_gap_ms=self.commands.ref_gap_ms())
 
     def _navdata(self, t: float) -> int:
         self._nav_seq += 1
