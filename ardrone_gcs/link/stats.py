@@ -78,21 +78,33 @@ class LinkStats:
 
 
 class RateMeter:
-    """Events per second over a sliding window, time as an argument."""
+    """Events per second over a sliding window, time as an argument.
+
+    Before a whole window has passed since the first event, the rate is taken over the time
+    since that event, so that a stream that just started is not under-reported.
+    """
 
     def __init__(self, window_s: float = 2.0) -> None:
         self._window = window_s
         self._times: deque[float] = deque()
+        self._first: float | None = None
 
     def mark(self, now: float) -> None:
         """Record one event at ``now``."""
+        if self._first is None:
+            self._first = now
         self._times.append(now)
         self._trim(now)
 
     def rate(self, now: float) -> float:
         """Events per second in the window ending at ``now``."""
         self._trim(now)
-        return len(self._times) / self._window
+        if self._first is None:
+            return 0.0
+        span = min(self._window, now - self._first)
+        if span <= 0.0:
+            return 0.0
+        return len(self._times) / span
 
     def _trim(self, now: float) -> None:
         limit = now - self._window

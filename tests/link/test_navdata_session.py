@@ -124,3 +124,12 @@ def test_navdata_is_paired_by_frame_number():
     nav, t = s.at_frame(99, before=1.15)
     assert nav.sequence == 2
     assert s.at_frame(99, before=0.5) is None
+
+
+def test_rate_of_a_stream_that_just_started_is_not_under_reported():
+    """15 packets per second for 1 s read as ~15 Hz, not as 7.5 (half a 2 s window)."""
+    s = NavdataSession(DRONE)
+    for i in range(16):
+        s.on_datagram(navbytes(i + 1), DRONE, 10.0 + i / 15)
+    assert 14.0 <= s.stats(11.0).rate_hz <= 16.5
+    assert s.stats(14.0).rate_hz == 0.0                    # silent for 3 s: nothing in window
