@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import sys
 import threading
 from dataclasses import dataclass, replace
 from typing import Any, Callable
@@ -12,6 +10,7 @@ from ardrone_gcs.clock import Clock, MonotonicClock
 from ardrone_gcs.link.decoder_process import ProcessDecoder
 from ardrone_gcs.link.interface import Capture, NavdataCallback
 from ardrone_gcs.link.navdata_session import NavdataSession
+from ardrone_gcs.link.realtime import SwitchInterval, raise_thread_priority
 from ardrone_gcs.link.sender import CommandSender, LinkOptions
 from ardrone_gcs.link.stats import IntervalMeter, LinkStats
 from ardrone_gcs.link.transport import DatagramTransport, UdpTransport
@@ -63,11 +62,10 @@ class DroneLink:
         self._clock = clock or MonotonicClock()
         self._on_navdata = on_navdata
         self._transports = transports
-        self._switch = switch_interval_s
+        self._switch = SwitchInterval(switch_interval_s)
         self._nice = nice
         self._realtime = realtime
         self.priority: dict[str, str] = {}    # thread name -> "fifo", "nice -10" or "normal"
-        self._old_switch: float | None = None
         self.navdata = NavdataSession((drone_host, ports.navdata), trigger_s=self.options.trigger_s)
         self._decoder = ProcessDecoder() if decode is None and decode_in_process else None
         self.video = VideoSession((drone_host, ports.video),
@@ -114,9 +112,7 @@ class DroneLink:
         self._started = True
         if self._decoder is not None:
             self._decoder.start()
-        if self._switch is not None:
-            self._old_switch = sys.getswitchinterval()
-            sys.setswitchinterval(self._switch)
+        self._switch.apply()
         for name, target in (("link-navdata", self._navdata_loop),
                              ("link-video", self._video_loop), ("link-sender", self._sender_loop)):
             thread = threading.Thread(target=target, name=name, daemon=True)
@@ -142,8 +138,7 @@ class DroneLink:
         if self._transports is not None:
             for transport in self._transports:
                 transport.close()
-        if self._old_switch is not None:
-            sys.setswitchinterval(self._old_switch)
+        self._switch.restore()
         return not self.alive_threads()
 
     def alive_threads(self) -> list[str]:
@@ -220,27 +215,8 @@ class DroneLink:
             self._transports[2].send(data, target)
 
     def _raise_priority(self) -> None:
-        """Best effort: real-time (SCHED_FIFO) or else a lower nice value for this thread.
-
-        Only the sender and navdata threads ask; they sleep almost all the time (~0.1 ms of
-        work per 30 ms), so they cannot starve anything, but they run as soon as they wake.
-        """
-        name = threading.current_thread().name
-        tid = threading.get_native_id()
-        how = "normal"
-        if self._realtime and hasattr(os, "sched_setscheduler"):
-            try:
-                os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(10))
-                how = "fifo"
-            except OSError:
-                pass
-        if how == "normal" and self._nice is not None and hasattr(os, "setpriority"):
-            try:
-                os.setpriority(os.PRIO_PROCESS, tid, self._nice)
-                how = f"nice {self._nice}"
-            except OSError:
-                pass
-        self.priority[name] = how
+        self.priority[threading.current_thread().name] = raise_thread_priority(
+            realtime=self._realtime, nice=self._nice)
 
     def _guard(self, step: Callable[[], None]) -> None:
         try:
