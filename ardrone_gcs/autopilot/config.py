@@ -40,6 +40,8 @@ class AutopilotConfig:
     horizontal_tau_s: float = 1.7            # s: velocity lag behind the tilt
     speed_per_tilt_mm_s: float = 2500.0      # mm/s: steady-state speed at full tilt (cmd 1.0)
     max_tilt_cmd: float = 0.6                # |roll|, |pitch| command bound
+    tilt_model: str = "lag"                  # "lag": cmd = (v + tau a) / K (cancels the drag);
+                                             # "rest": cmd = tau a / K (the drag stays)
     # rotation
     yaw_gain: float = 2.5                    # 1/s: yaw rate = gain * heading error
     max_yaw_rate_deg_s: float = 80.0         # deg/s
@@ -65,5 +67,8 @@ class AutopilotConfig:
     geofence_land_s: float = 1.0             # hover this long outside the fence, then land
 
     def seed(self) -> "AutopilotConfig":
-        """The seed's own numbers: E7 at 250 mm and figure 5.2's limiter verbatim."""
-        return replace(self, final_mm=250.0, limiter="seed", low_velocity_mm_s=100.0)
+        """The seed's own numbers: E7 at 250 mm, figure 5.2's limiter verbatim, and the tilt
+        giving the asked acceleration at rest (the drone's drag adds its own braking, as on
+        the seed's drone: figure 5.3's gentle braking relies on it)."""
+        return replace(self, final_mm=250.0, limiter="seed", low_velocity_mm_s=100.0,
+                       tilt_model="rest")

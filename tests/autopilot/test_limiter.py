@@ -149,3 +149,13 @@ def test_hover_translates_nothing():
     """A HOVER command has no tilt."""
     t = translation(NavigationCommand(type=CommandType.HOVER, forward=900.0), Velocity(300, 0), 0.0, CFG)
     assert (t.roll, t.pitch, t.gaz) == (0.0, 0.0, 0.0)
+
+
+def test_rest_tilt_model_leaves_the_drag():
+    """tilt_model 'rest': cmd = tau*a/K, so dv/dt = a - v/tau (the drone's drag on top)."""
+    cfg = AutopilotConfig(tilt_model="rest")
+    for v, a in [(0.0, 300.0), (400.0, -200.0)]:
+        cmd = tilt_command(a, v, cfg)
+        dv_dt = (cfg.speed_per_tilt_mm_s * cmd - v) / cfg.horizontal_tau_s
+        assert dv_dt == pytest.approx(a - v / cfg.horizontal_tau_s)
+    assert AutopilotConfig().seed().tilt_model == "rest"

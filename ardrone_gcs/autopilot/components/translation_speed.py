@@ -20,7 +20,10 @@ From acceleration to tilt command: a drag-free body tilted by theta accelerates 
 with a lag, ``dv/dt = (K * cmd - v) / tau`` (K = steady-state speed at full command, tau the
 horizontal lag), so a zero tilt already decelerates it at ``v / tau``. We therefore use the
 first-order model: to get ``a`` at velocity ``v``, command ``cmd = (v + tau * a) / K``
-(``tilt_command``), clipped to ``max_tilt_cmd``.
+(``tilt_command``), clipped to ``max_tilt_cmd``. The seed's numbers (``AutopilotConfig.seed()``)
+use ``cmd = tau * a / K`` instead (``tilt_model="rest"``): figure 5.2's velocity decrement and
+figure 5.3's braking were tuned on a drone whose drag brakes too, and cancelling that drag
+makes them too weak (the drone overshoots by metres).
 """
 
 from __future__ import annotations
@@ -74,8 +77,14 @@ def profile_stop_acceleration(velocity: float, cfg: AutopilotConfig) -> float:
 
 
 def tilt_command(acceleration: float, velocity: float, cfg: AutopilotConfig) -> float:
-    """Tilt command fraction giving ``acceleration`` at ``velocity`` under the first-order model."""
-    cmd = (velocity + cfg.horizontal_tau_s * acceleration) / cfg.speed_per_tilt_mm_s
+    """Tilt command fraction giving ``acceleration`` at ``velocity`` under the first-order model.
+
+    With ``tilt_model="rest"`` the velocity term is left out: the command gives ``acceleration``
+    from rest and the drone's drag (``v / tau``) comes on top, as a drag-free reading of the
+    seed's limiter (``a = K cmd / tau``, the analogue of ``g tan(theta)``) would have it.
+    """
+    v = velocity if cfg.tilt_model == "lag" else 0.0
+    cmd = (v + cfg.horizontal_tau_s * acceleration) / cfg.speed_per_tilt_mm_s
     return max(-cfg.max_tilt_cmd, min(cfg.max_tilt_cmd, cmd))
 
 
