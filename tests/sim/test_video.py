@@ -96,7 +96,10 @@ def _square_centre(bgr: np.ndarray) -> tuple[float, float]:
 
 @pytest.mark.parametrize("start_yaw", [0.0, 35.0])
 def test_tags_appear_where_the_camera_geometry_predicts(start_yaw):
-    """Decoded pictures of a level hovering drone show the tag within 1 px of floor_to_pixel."""
+    """Decoded pictures of a level hovering drone show the tag within 1 px of floor_to_pixel,
+    by the white square's centroid and by the detector (which also reads value and rotation)."""
+    from ardrone_gcs.vision.detector import detect_tags
+
     tags = {7: (150.0, -120.0)}
     c = CoreClient(SimDrone(Scenario(tags=tags, start_yaw=start_yaw, seed=2, lighting=0.1)))
     c.boot(video=True)
@@ -113,6 +116,10 @@ def test_tags_appear_where_the_camera_geometry_predicts(start_yaw):
         expected = floor_to_pixel(*tags[7], cap.pose)
         found = _square_centre(to_bgr(picture))
         assert np.hypot(found[0] - expected[0], found[1] - expected[1]) <= 1.0, (found, expected)
+        (sighting,) = detect_tags(to_bgr(picture))
+        assert sighting.value == 7
+        assert np.hypot(sighting.center[0] - expected[0], sighting.center[1] - expected[1]) <= 1.0
+        assert sighting.rotation_deg == pytest.approx(-start_yaw, abs=1.0)
         checked += 1
     assert checked == 10
 
