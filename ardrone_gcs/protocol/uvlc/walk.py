@@ -50,7 +50,8 @@ class Walk:
         starts, slots = self.ac_starts, self.ac_slots
         n_ac = len(starts)
         dcs: list[int] = []
-        q = effective_quant(quant)
+        raw = quant                               # the field value; 31 = table mode
+        q = effective_quant(raw)
         qs: list[int] = []
         slot = gob * self.mbs * 6
         try:
@@ -67,7 +68,8 @@ class Walk:
                 desc = (w >> 23) & 0xFF
                 p += 9
                 if desc & 0x40:                   # MBDIFF: the SDK's broken delta (spec 5.15)
-                    q += (desc << 2) | ((w >> 21) & 3)
+                    raw += (desc << 2) | ((w >> 21) & 3)   # until the next GOB header
+                    q = effective_quant(raw)
                     p += 2
                 qs.append(q)
                 if not desc & 0x3F:               # six DC-only blocks

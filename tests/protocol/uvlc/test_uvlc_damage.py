@@ -201,3 +201,17 @@ def test_oversized_datagram_is_refused():
     """More bytes than any UDP payload can carry: VideoError before any work."""
     with pytest.raises(VideoError, match="larger"):
         decode_picture(bytes([0x43, 0x81, 0, 0]) + bytes(200_000))
+
+
+def test_mbdiff_follows_the_sdks_broken_delta():
+    """MBDESC bit 6: 2 more bits, and the quantiser jumps by (MBDESC << 2 | code) (spec 5.15).
+
+    The SDK's bug saturates the rest of the GOB; the next GOB header restores the quantiser.
+    """
+    dc100 = f"{100:010b}"
+    mb = "0" + "11000000" + "00" + dc100 * 6          # no AC, MBDIFF code 00
+    pic = decode_picture(_handmade_qqcif(mb))
+    assert pic.complete
+    # 31 + 0xC0 << 2 = 799: DC factor 800, 100 * 800 wraps in int16 to 14464 -> 1808 -> 255
+    assert (pic.y[:16, :80] == 255).all()
+    assert (pic.y[16:32, :80] == 100 * 3 // 8).all()   # GOB 1: back to table mode (factor 3)
