@@ -116,3 +116,11 @@ def test_sim_command_serves_on_loopback_and_reports_its_ports(tmp_path: Path):
     bad = subprocess.run([sys.executable, "-m", "ardrone_gcs", "sim", "--sim-config",
                           str(tmp_path / "bad.yaml")], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 1 and f"{tmp_path / 'bad.yaml'}:1: unknown key 'sed'" in bad.stderr
+
+
+def test_floor_names_are_the_renderers():
+    """The scenario's floor names are exactly the textures the floor renderer draws."""
+    from ardrone_gcs.sim.floor import TEXTURES
+    from ardrone_gcs.sim.scenario import FLOORS
+
+    assert FLOORS == TEXTURES
