@@ -20,12 +20,13 @@ UNKNOWN = 255        #: ``packed`` value of a position whose pair is not in the 
 TAIL = 64            #: extra jump entries past the sentinel (pairs are at most 43 bits)
 
 
-def pack(length: np.ndarray, run: np.ndarray, level: np.ndarray,
-         eob_len: np.ndarray | int = 0) -> np.ndarray:
-    """A pair record (int64): bits 0-7 the jump (pair length), 8-15 run + 1, 16-23 the EOB
-    length, 24+ the signed level. An EOB has jump 0, run + 1 = 0 and level 0, so that it
-    absorbs: a chain stays on it and adds nothing."""
-    return length | ((run + 1) << 8) | (eob_len << 16) | (level << 24)
+def pack(length: np.ndarray, run: np.ndarray, level: np.ndarray) -> np.ndarray:
+    """Pair records (int64): bits 0-7 the pair length (its jump), 8-15 run + 1, 24+ the level.
+
+    An EOB record (``eob_record``) has jump 0, run + 1 = 0 and level 0, so that it absorbs:
+    a chain stays on it and adds nothing; its bits 16-23 give the EOB's own length.
+    """
+    return length | ((run + 1) << 8) | (level << 24)
 
 
 def eob_record(eob_len: np.ndarray) -> np.ndarray:
@@ -33,17 +34,8 @@ def eob_record(eob_len: np.ndarray) -> np.ndarray:
     return eob_len << 16
 
 
-def rec_inc(rec: np.ndarray) -> np.ndarray:
-    """Zig-zag advance of records: run + 1 (0 for an EOB)."""
-    return (rec >> 8) & 0xFF
-
-
-def rec_level(rec: np.ndarray) -> np.ndarray:
-    """Signed levels of records (0 for an EOB)."""
-    return rec >> 24
-
-
 def _clz16_slow(h: np.ndarray) -> np.ndarray:
+    """Leading zeros of 16-bit values, bit by bit (builds the table once)."""
     z = np.full(h.shape, 16, dtype=np.intp)
     for bit in range(16):                      # the highest set bit is written last
         z = np.where((h >> bit) & 1, 15 - bit, z)
