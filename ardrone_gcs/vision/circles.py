@@ -56,7 +56,7 @@ def _dark(gray: np.ndarray, bg: np.ndarray, ratio: float) -> np.ndarray:
 def find_circles(gray: np.ndarray, bg: np.ndarray) -> list[Blob]:
     """Disk-like dark blobs of ``gray`` (uint8), binary centroids and radii."""
     mask = cv2.morphologyEx(_dark(gray, bg, DARK_RATIO), cv2.MORPH_OPEN, _CROSS)
-    n, labels, stats, cent = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    n, labels, stats, cent = cv2.connectedComponentsWithStatsWithAlgorithm(mask, 8, cv2.CV_16U, cv2.CCL_GRANA)
     if n <= 1:
         return []
     hgt, wid = gray.shape

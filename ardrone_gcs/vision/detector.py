@@ -25,7 +25,7 @@ import cv2
 import numpy as np
 
 from ardrone_gcs.vision.circles import Blob, background, find_circles, find_core, refine
-from ardrone_gcs.vision.colour import classify, luma, sample
+from ardrone_gcs.vision.colour import bilinear, classify, patch_offsets
 from ardrone_gcs.vision.squares import find_squares, is_square, order_circles
 from ardrone_gcs.vision.tagcode import value_of
 
@@ -33,6 +33,7 @@ __all__ = ["TagSighting", "detect_tags", "order_circles"]
 
 WHITE_RATIO = 0.85             # the white centre: at least this fraction of the local background
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
+_LUMA = np.array([0.114, 0.587, 0.299])
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,21 +107,31 @@ def _drop_overlaps(sightings: list[TagSighting]) -> list[TagSighting]:
 def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting | None:
     pts = [(b.x, b.y) for b in quad]
     radius = sum(b.r for b in quad) / 4
-    patch = max(1.0, radius * 0.9)
-    cols = [sample(bgr, p, patch) for p in pts]
-    arr = [np.array(p) for p in pts]
-    centre = _intersection(arr[0], arr[2], arr[1], arr[3])
-    white = sample(bgr, (float(centre[0]), float(centre[1])), patch)
-    lum = [luma(c) for c in cols]
-    black = int(np.argmin(lum))
-    lw, lb = luma(white), lum[black]
-    cu, cv = int(round(float(centre[0]))), int(round(float(centre[1])))
-    if not (0 <= cu < bg.shape[1] and 0 <= cv < bg.shape[0]) or lw < WHITE_RATIO * bg[cv, cu]:
+    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = pts
+    centre = _intersection(np.array(pts[0]), np.array(pts[2]), np.array(pts[1]), np.array(pts[3]))
+    cx, cy = float(centre[0]), float(centre[1])
+    cu, cv = int(round(cx)), int(round(cy))
+    if not (0 <= cu < bg.shape[1] and 0 <= cv < bg.shape[0]):
+        return None
+    offs = patch_offsets(max(1.0, radius * 0.9))
+    k = len(offs)
+    centres = np.array(pts + [(cx, cy)])
+    mids = (centres[:4] + centres[[1, 2, 3, 0]]) / 2
+    xs = np.concatenate([(centres[:, 0:1] + offs[None, :, 0]).ravel(), mids[:, 0]])
+    ys = np.concatenate([(centres[:, 1:2] + offs[None, :, 1]).ravel(), mids[:, 1]])
+    got = bilinear(bgr, xs, ys)
+    big = got[:5 * k].reshape(5, k, 3).sum(axis=1) * np.float32(1.0 / k)
+    lum_all = (big @ _LUMA).tolist()
+    lum = lum_all[:4]
+    black = lum.index(min(lum))
+    lw, lb = lum_all[4], lum[black]
+    if lw < WHITE_RATIO * float(bg[cv, cu]):
         return None                             # the centre is not the paper's white
-    for i in range(4):                          # paper between neighbouring circles
-        mid = (arr[i] + arr[(i + 1) % 4]) / 2
-        if luma(sample(bgr, (float(mid[0]), float(mid[1])), 1)) < lb + PAPER_RATIO * (lw - lb):
-            return None
+    if float((got[5 * k:] @ _LUMA).min()) < lb + PAPER_RATIO * (lw - lb):
+        return None                             # no paper between neighbouring circles
+    cols = big.tolist()
+    white = cols[4]
+    arr = [np.array(p) for p in pts]
     a, b, c, d = order_circles(pts, black)
     result = classify(cols[a], white, [cols[b], cols[c], cols[d]], lum_sorted=sorted(lum))
     if result is None:
