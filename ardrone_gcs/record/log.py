@@ -8,7 +8,9 @@ Layout (all little-endian)::
 
 ``crc32`` covers kind, t, length and the payload, so a record cut or damaged by a crash is
 recognised and the log is read up to the last whole record. Payloads: raw datagrams for
-NAVDATA_RX / VIDEO_RX / AT_TX; UTF-8 JSON objects for EVENT, ESTIMATE, TRUTH, META.
+NAVDATA_RX / VIDEO_RX / AT_TX; UTF-8 JSON objects for EVENT, ESTIMATE, TRUTH, META; none for
+TICK. ``docs/flight-log.md`` documents every record. A writer is used from one thread at a time
+(``record.recorder.FlightRecorder`` serialises the link's threads).
 """
 
 from __future__ import annotations
@@ -27,6 +29,8 @@ MAGIC = b"ARDRONE-GCS-LOG\n"
 VERSION = 1
 _HEADER = struct.Struct("<HI")
 _RECORD = struct.Struct("<BdII")
+_HEAD = struct.Struct("<BdI")           # what the CRC covers besides the payload
+_CRC = struct.Struct("<I")
 FLUSH_PERIOD_S = 1.0
 
 
@@ -40,6 +44,7 @@ class Kind(enum.IntEnum):
     ESTIMATE = 5        # the position estimate (JSON)
     TRUTH = 6           # the simulator's true pose, when simulated (JSON)
     META = 7            # anything else about the flight (JSON)
+    TICK = 8            # a pipeline cycle ran at t (empty payload): replay repeats the cycles
 
 
 JSON_KINDS = frozenset({Kind.EVENT, Kind.ESTIMATE, Kind.TRUTH, Kind.META})
@@ -63,10 +68,14 @@ class LogWriter:
 
     def __init__(self, path: str | Path, meta: dict[str, Any] | None = None, *, t0: float = 0.0) -> None:
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file: IO[bytes] = open(self.path, "wb")
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._file: IO[bytes] = open(self.path, "wb")
+        except OSError as exc:
+            raise UserFileError.single(str(self.path), None,
+                                       f"cannot write flight log: {exc.strerror or exc}") from None
         self._t0 = t0
-        self._last_flush = t0
+        self._last_flush = 0.0                  # relative to t0, like the records' times
         self.records = 0
         self.bytes = 0
         blob = json.dumps(meta or {}, sort_keys=True).encode("utf-8")
@@ -75,24 +84,38 @@ class LogWriter:
 
     def write(self, kind: Kind, now: float, payload: bytes) -> None:
         """Append one record at time ``now`` (same clock as ``t0``)."""
-        t = now - self._t0
-        head = struct.pack("<BdI", int(kind), t, len(payload))
+        self.write_at(kind, now - self._t0, payload)
+
+    def write_at(self, kind: Kind, t: float, payload: bytes = b"") -> None:
+        """Append one record at ``t`` seconds since ``t0`` (the runtime's own time line)."""
+        head = _HEAD.pack(int(kind), t, len(payload))
         crc = zlib.crc32(payload, zlib.crc32(head))
-        self._file.write(_RECORD.pack(int(kind), t, len(payload), crc))
-        self._file.write(payload)
+        self._file.write(head + _CRC.pack(crc) + payload)
         self.records += 1
         self.bytes += _RECORD.size + len(payload)
-        self.flush_if_due(now)
+        if t - self._last_flush >= FLUSH_PERIOD_S:
+            self.flush(t)
 
     def write_json(self, kind: Kind, now: float, obj: Any) -> None:
         """Append a JSON record."""
         self.write(kind, now, json.dumps(obj, separators=(",", ":")).encode("utf-8"))
 
     def flush_if_due(self, now: float) -> None:
-        """Flush to the OS when the last flush is a second old or more."""
-        if now - self._last_flush >= FLUSH_PERIOD_S:
+        """Flush to the OS when the last flush is a second old or more (``now`` on t0's clock)."""
+        if now - self._t0 - self._last_flush >= FLUSH_PERIOD_S:
+            self.flush(now - self._t0)
+
+    def flush(self, t: float | None = None) -> None:
+        """Hand everything written so far to the OS (``t``: when, since t0)."""
+        if not self._file.closed:
             self._file.flush()
-            self._last_flush = now
+        if t is not None:
+            self._last_flush = t
+
+    @property
+    def closed(self) -> bool:
+        """True once ``close`` ran."""
+        return self._file.closed
 
     def close(self) -> None:
         """Flush and close (idempotent)."""
@@ -140,7 +163,7 @@ class LogReader:
             kind, t, length, crc = _RECORD.unpack_from(data, pos)
             body = pos + _RECORD.size
             payload = data[body:body + length]
-            head = struct.pack("<BdI", kind, t, length)
+            head = _HEAD.pack(kind, t, length)
             if len(payload) < length or zlib.crc32(payload, zlib.crc32(head)) != crc:
                 self.truncated_at = pos
                 return
