@@ -50,6 +50,16 @@ def add_session_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plan", metavar="FILE", default=None, help="flight plan (plans/*.yaml)")
     parser.add_argument("--tags", metavar="FILE", default=None,
                         help="tag table (tag_tables/*.yaml); default: the plan's own table")
+    add_record_arguments(parser)
+
+
+def add_record_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--record FILE`` / ``--no-record``: the flight log (default: a dated file in logs/)."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--record", metavar="FILE", default=None,
+                       help="write the flight log here (default: logs/<date>-<sim|drone>.gcslog)")
+    group.add_argument("--no-record", action="store_true",
+                       help="do not record this flight")
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:

@@ -71,12 +71,16 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
                 sim_config: str | Path | None = None, scenario: Any = None, seed: int | None = None,
                 timeout_s: float = 300.0, config: AutopilotConfig | None = None,
                 drone: str | None = None, progress: Callable[[str], None] | None = None,
-                runtime_hook: Callable[[Runtime], None] | None = None) -> dict[str, Any]:
-    """Fly ``plan`` to the end (or ``timeout_s``) and return the report as a dict."""
+                runtime_hook: Callable[[Runtime], None] | None = None,
+                record: str | Path | None = None) -> dict[str, Any]:
+    """Fly ``plan`` to the end (or ``timeout_s``) and return the report as a dict.
+
+    ``record``: write the flight log there (None: no recording).
+    """
     cfg = config or AutopilotConfig()
     factory = FlyFactory(scenario, cfg)
     options: dict[str, Any] = dict(plan=Path(plan), sim_config=Path(sim_config) if sim_config else None,
-                                   seed=seed)
+                                   seed=seed, record=Path(record) if record else None)
     if fast:
         rt = Runtime(RuntimeConfig(mode="lockstep", sim=True, **options), factory)
     else:
@@ -193,6 +197,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--timeout", type=float, default=300.0, metavar="S",
                         help="give up after S seconds (simulated with --fast; default 300)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--record", dest="fly_record", metavar="FILE", default=None,
+                       help="write the flight log here (default: logs/<date>-<sim|drone>.gcslog)")
+    group.add_argument("--no-record", dest="fly_no_record", action="store_true",
+                       help="do not record this flight")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -202,9 +211,17 @@ def run(args: argparse.Namespace) -> int:
         print("ardrone-gcs fly: --fast needs --sim (lockstep flies only the simulator)", file=sys.stderr)
         return 2
     say = None if args.quiet else (lambda line: print(line, flush=True))
+    record = None
+    if not (args.fly_no_record or getattr(args, "no_record", False)):
+        from ardrone_gcs.record.recorder import default_log_path
+
+        record = args.fly_record or getattr(args, "record", None) or \
+            default_log_path("sim" if sim else "drone")
     report = run_mission(args.plan_file, fast=args.fast, sim=sim, sim_config=sim_config,
                          seed=args.seed, timeout_s=args.timeout, drone=getattr(args, "drone", None),
-                         progress=say)
+                         progress=say, record=record)
+    if record is not None:
+        print(f"flight log: {record}")
     text = json.dumps(report, indent=2)
     if args.report:
         Path(args.report).write_text(text + "\n", encoding="utf-8")

@@ -33,6 +33,7 @@ class RuntimeConfig:
     trail_every_s: float = 0.2
     event_len: int = 200
     sightings_len: int = 6
+    record: Path | None = None             # flight log to write (issue 10); None: no recording
 
     def __post_init__(self) -> None:
         if self.mode not in ("realtime", "lockstep"):
@@ -75,4 +76,20 @@ def config_from_args(args: argparse.Namespace, *, mode: str = "realtime") -> Run
         plan=plan_path,
         tags=Path(tags) if tags else None,
         seed=seed,
+        record=record_path(args, sim),
     )
+
+
+def record_path(args: argparse.Namespace, sim: bool) -> Path | None:
+    """The flight log of ``--record FILE`` / ``--no-record``; by default a dated file in logs/.
+
+    A namespace without these options (not from ``add_session_arguments``) records nothing.
+    """
+    if not hasattr(args, "no_record") or getattr(args, "no_record", False):
+        return None
+    chosen = getattr(args, "record", None)
+    if chosen:
+        return Path(chosen)
+    from ardrone_gcs.record.recorder import default_log_path
+
+    return default_log_path("sim" if sim else "drone")

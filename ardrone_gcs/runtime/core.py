@@ -56,6 +56,11 @@ class Runtime:
             address = config.sim_address if config.sim else config.drone
             self.pipe.bundle = self.factory.make_realtime_link(
                 address, scenario, on_navdata=lambda nav, t: self._wake.set())
+        self.recorder: Any = None              # the flight recorder (issue 10), when recording
+        if config.record is not None:
+            from ardrone_gcs.record.recorder import FlightRecorder
+
+            self.recorder = FlightRecorder.attach(self, config.record)
 
     # -- construction helpers --------------------------------------------------------------
     @classmethod
@@ -149,6 +154,8 @@ class Runtime:
                     closer()
                 except Exception as exc:        # closing must go on with the rest
                     self.events.error(self.time_s(), f"close: {type(exc).__name__}: {exc}")
+            if self.recorder is not None:
+                self.recorder.close(self.time_s())
 
     def __enter__(self) -> "Runtime":
         self.start()
@@ -183,7 +190,13 @@ class Runtime:
         token = self.pipe.wants_picture()
         decoded: Decoded | None = decode(self.factory, token) if token is not None else None
         with self._lock:
-            self.pipe.tick(self.time_s(), decoded)
+            now = self.time_s()
+            recorder = self.recorder
+            if recorder is not None:
+                recorder.tick(now)
+            self.pipe.tick(now, decoded)
+            if recorder is not None:
+                recorder.after_cycle(now, self.pipe)
 
     def step(self, dt: float) -> None:
         """Lockstep only: advance simulated time by ``dt`` seconds, in ticks of ``tick_s``."""
@@ -202,6 +215,20 @@ class Runtime:
                 if self.pipe.bundle.advance is not None:
                     self.pipe.bundle.advance(now)
                 self._cycle()
+
+    def step_to(self, t: float) -> None:
+        """Lockstep only: one cycle at exactly runtime time ``t`` (replays recorded cycle times)."""
+        if self.config.mode != "lockstep":
+            raise InternalError("step_to() is for a lockstep runtime")
+        if not self._started:
+            self.start()
+        clock = self.clock
+        assert isinstance(clock, ManualClock)
+        with self._lock:
+            clock.set(self._t0 + t)
+            if self.pipe.bundle.advance is not None:
+                self.pipe.bundle.advance(clock.now())
+            self._cycle()
 
     def run_until(self, predicate: Callable[[Snapshot], bool], *, timeout_s: float,
                   dt: float = 0.1) -> Snapshot:
