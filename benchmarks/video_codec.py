@@ -183,10 +183,15 @@ def run(rounds: int, n: int) -> dict[str, object]:
     result["sim_picture_bytes"] = {"qcif_mean": round(float(np.mean([len(d) for d in qcif]))),
                                    "qvga_mean": round(float(np.mean([len(d) for d in qvga])))}
     busy = [encode_bgr(busy_scene(320, 240, s), s) for s in range(10)]
-    result["busy_qvga"] = {"decode_fps": round(rate(decode_picture, busy, rounds)[0], 1),
+    bw, bc = rate(decode_picture, busy, rounds)
+    result["busy_qvga"] = {"decode_fps": round(bw, 1), "decode_cpu_fps": round(bc, 1),
                            "bytes_mean": round(float(np.mean([len(d) for d in busy])))}
-    result["reference_decode_fps"] = {
-        name: round(rate(decode_picture, [data] * 10, rounds)[0], 1) for name, data in refs.items()}
+    result["reference_decode_fps"] = {}
+    result["reference_decode_cpu_fps"] = {}
+    for name, data in refs.items():
+        rw, rc = rate(decode_picture, [data] * 10, rounds)
+        result["reference_decode_fps"][name] = round(rw, 1)
+        result["reference_decode_cpu_fps"][name] = round(rc, 1)
     result["stages_ms"] = {
         "decode_qcif_sim": decode_stages(qcif[0], rounds),
         "decode_qvga_sim": decode_stages(qvga[0], rounds),
@@ -224,13 +229,14 @@ def main(argv: list[str] | None = None) -> int:
           f"(target QCIF {TARGET['encode_qcif']:.0f})")
     for name, anchor in ANCHORS.items():
         print(f"{'decode, ' + name:34s}{anchor['qcif']:10.1f}{anchor['qvga']:10.1f}   (anchor)")
-    print(f"{'decode, photo-like QVGA':34s}{'':10s}{res['busy_qvga']['decode_fps']:10.1f}   "
-          f"({res['busy_qvga']['bytes_mean']} bytes per picture)")
+    busy = res["busy_qvga"]
+    print(f"{'decode, photo-like QVGA':34s}{'':10s}{busy['decode_fps']:10.1f}   "
+          f"({busy['bytes_mean']} bytes per picture; CPU-time rate {busy['decode_cpu_fps']})")
     print(f"\nCPU-time rates: {res['cpu_fps']}")
     print(f"mean datagram size: {res['sim_picture_bytes']}; pictures from {res['workload']}")
-    print("\ndecode of the reference vectors (fps):")
+    print("\ndecode of the reference vectors (fps, wall / CPU time):")
     for name, fps in res["reference_decode_fps"].items():
-        print(f"  {name:34s}{fps:10.1f}")
+        print(f"  {name:34s}{fps:10.1f}{res['reference_decode_cpu_fps'][name]:10.1f}")
     print("\nper-stage CPU milliseconds (one picture; stages timed separately):")
     for name, stages in res["stages_ms"].items():
         print(f"  {name}: " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items()))
