@@ -4,7 +4,8 @@ Speed: QCIF floor pictures from the simulator's renderer (three textures, 1 m, a
 small tilt, gain and noise), each holding one of our tags (about 36 px across) and one
 DICT_4X4_50 ArUco marker of about 36 px pasted beside it; both detectors run on the same
 pictures. The figure is the mean time per picture of the best of ``--repeat`` passes (the
-machine is shared: the best pass is the least disturbed one).
+machine is shared: the best pass is the least disturbed one), in wall time (``ours_ms``,
+``aruco_ms``) and in process CPU time; ArUco also on one OpenCV thread (ours uses one).
 
 ``--matrix N``: N pictures per altitude band, UVLC-encoded and decoded as in flight, random
 value, heading, tilt up to 12 deg, gain 0.6-1.4 and noise; the whole tag in view. Prints the
@@ -65,15 +66,31 @@ def speed_pictures(n: int, seed: int = 1) -> tuple[list[np.ndarray], list[int]]:
     return pics, truth
 
 
-def time_detector(fn, pics: list[np.ndarray], repeat: int) -> float:
-    """Best-of-``repeat`` mean milliseconds per picture."""
+def time_detector(fn, pics: list[np.ndarray], repeat: int, clock=time.perf_counter) -> float:
+    """Best-of-``repeat`` mean milliseconds per picture on ``clock`` (wall or process CPU)."""
     best = math.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         for p in pics:
             fn(p)
-        best = min(best, (time.perf_counter() - t0) / len(pics) * 1e3)
+        best = min(best, (clock() - t0) / len(pics) * 1e3)
     return best
+
+
+def floor_render_ms(repeat: int, n: int = 200) -> dict[str, float]:
+    """Best-of-``repeat`` ms per FloorRenderer picture (demo table, noise on), per texture."""
+    from ardrone_gcs.plan.tag_table import load_tag_table
+
+    table = load_tag_table(Path(__file__).resolve().parents[1] / "tag_tables" / "demo.yaml")
+    rng = np.random.default_rng(3)
+    poses = [CameraPose(float(rng.uniform(0, 3000)), float(rng.uniform(0, 3000)), float(rng.uniform(600, 2000)),
+                        float(rng.uniform(-180, 180)), float(rng.uniform(-8, 8)), float(rng.uniform(-8, 8)))
+             for _ in range(n)]
+    out = {}
+    for tex in TEXTURES:
+        fr = FloorRenderer(table, tex, seed=1)
+        out[tex] = round(time_detector(lambda p: fr.render(p, gain=1.1, rng=rng), poses, repeat), 4)
+    return out
 
 
 def run_matrix(n: int, seed: int = 5) -> dict[str, object]:
@@ -146,13 +163,23 @@ def main() -> int:
                                        cv2.aruco.DetectorParameters())
     ours_found = sum(any(s.value == t for s in detect_tags(p)) for p, t in zip(pics, truth))
     aruco_found = sum(detector.detectMarkers(p)[1] is not None for p in pics)
+    ours = aruco = ours_cpu = aruco_cpu = aruco_1 = math.inf
+    threads = cv2.getNumThreads()
     for _ in range(2):                                   # interleave, so load hits both alike
-        ours = time_detector(detect_tags, pics, args.repeat)
-        aruco = time_detector(detector.detectMarkers, pics, args.repeat)
+        ours = min(ours, time_detector(detect_tags, pics, args.repeat))
+        aruco = min(aruco, time_detector(detector.detectMarkers, pics, args.repeat))
+        ours_cpu = min(ours_cpu, time_detector(detect_tags, pics, args.repeat, time.process_time))
+        aruco_cpu = min(aruco_cpu, time_detector(detector.detectMarkers, pics, args.repeat, time.process_time))
+        cv2.setNumThreads(1)
+        aruco_1 = min(aruco_1, time_detector(detector.detectMarkers, pics, args.repeat))
+        cv2.setNumThreads(threads)
     result: dict[str, object] = {
         "ours_ms": round(ours, 4), "aruco_ms": round(aruco, 4), "ratio": round(ours / aruco, 3),
+        "ours_cpu_ms": round(ours_cpu, 4), "aruco_cpu_ms": round(aruco_cpu, 4),
+        "aruco_1thread_ms": round(aruco_1, 4), "opencv_threads": threads,
         "pictures": len(pics), "ours_found": ours_found, "aruco_found": aruco_found,
     }
+    result["floor_render_ms"] = floor_render_ms(args.repeat)
     if args.matrix:
         result["matrix"] = run_matrix(args.matrix)
     if args.bare:
@@ -162,9 +189,11 @@ def main() -> int:
         print(json.dumps(result))
         return 0
     print(f"QCIF pictures: {len(pics)} (each one ~36 px tag of ours and one ~36 px ArUco 4x4 marker)")
-    print(f"ours:  {ours:.3f} ms/picture  (found our tag in {ours_found}/{len(pics)})")
-    print(f"ArUco: {aruco:.3f} ms/picture  (found its marker in {aruco_found}/{len(pics)})")
+    print(f"ours:  {ours:.3f} ms/picture wall, {ours_cpu:.3f} ms CPU  (found our tag in {ours_found}/{len(pics)})")
+    print(f"ArUco: {aruco:.3f} ms/picture wall, {aruco_cpu:.3f} ms CPU, {aruco_1:.3f} ms wall on one "
+          f"thread  (found its marker in {aruco_found}/{len(pics)})")
     print(f"ours / ArUco = {ours / aruco:.2f}  (best of {args.repeat} passes; machine shared)")
+    print(f"floor renderer: {result['floor_render_ms']} ms/picture (demo table, noise on)")
     for band, r in (result.get("matrix") or {}).items():           # type: ignore[union-attr]
         print(f"matrix {band}: {r}")
     if args.bare:
