@@ -13,10 +13,11 @@ from bisect import bisect_right
 import numpy as np
 
 from ardrone_gcs.errors import VideoError
-from ardrone_gcs.protocol.uvlc.bits import Bitstream
+from ardrone_gcs.protocol.uvlc.bits import ROUNDS, Bitstream
 from ardrone_gcs.protocol.uvlc.tables import END_GOB, START_CODE, effective_quant, layout, picture_size
 
 HEADER_BITS = 67
+HOPS = (64 >> ROUNDS) - 1   #: extra chain_end hops that cover 64 pairs
 _BLOCK_BITS = (1, 2, 4, 8, 16, 32)   #: MBDESC AC bits of Y0, Y1, Y2, Y3, Cb, Cr
 MAX_DATAGRAM = 1 << 17    #: bytes; a UDP payload is at most 65,507 (the SDK buffers 100,000)
 
@@ -83,10 +84,11 @@ class Walk:
                     p += 10
                     if desc & mask:
                         t = end[p]
-                        if jump[t] != t:          # more than 16 pairs: jump again
-                            t = end[t]
-                            if jump[t] != t:
-                                t = end[end[t]]
+                        if jump[t] != t:          # a long list: hop again (64 pairs at most)
+                            for _hop in range(HOPS):
+                                t = end[t]
+                                if jump[t] == t:
+                                    break
                         if t >= nbits or jump[t] != t:
                             raise GobError("AC list without a valid end of block")
                         starts.append(p)
