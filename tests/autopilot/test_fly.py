@@ -35,7 +35,7 @@ def check_bar(report: dict) -> None:
 def test_fly_square_over_udp_in_real_time(tmp_path, capsys):
     """`ardrone-gcs fly plans/square.yaml --sim` flies the UDP simulator on loopback and succeeds."""
     out = tmp_path / "report.json"
-    rc = main(["fly", str(SQUARE), "--sim", "--report", str(out), "--timeout", "120"])
+    rc = main(["fly", str(SQUARE), "--sim", "--report", str(out), "--timeout", "120", "--no-record"])
     report = json.loads(out.read_text())
     printed = capsys.readouterr().out
     assert rc == 0, printed[-2000:]
@@ -60,7 +60,9 @@ def test_lockstep_sample_wind_drift_and_loss(tmp_path):
 def test_fly_fast_cli_writes_the_report(tmp_path):
     """`fly --sim --fast --report`: exit 0 and every required key of the report."""
     out = tmp_path / "r.json"
-    assert main(["fly", str(SQUARE), "--sim", "--fast", "--quiet", "--report", str(out)]) == 0
+    assert main(["fly", str(SQUARE), "--sim", "--fast", "--quiet", "--report", str(out),
+                 "--record", str(tmp_path / "flight.gcslog")]) == 0
+    assert (tmp_path / "flight.gcslog").stat().st_size > 0
     report = json.loads(out.read_text())
     for key in ("success", "landed", "duration_s", "ideal_duration_s", "waypoints", "final_error_mm",
                 "estimate_rms_error_mm", "heading_rms_error_deg"):
@@ -71,7 +73,7 @@ def test_fly_fast_cli_writes_the_report(tmp_path):
 
 def test_fly_fast_needs_sim(capsys):
     """--fast without --sim is refused (lockstep flies only the simulator)."""
-    assert main(["fly", str(SQUARE), "--fast"]) == 2
+    assert main(["fly", str(SQUARE), "--fast", "--no-record"]) == 2
     assert "--fast needs --sim" in capsys.readouterr().err
 
 
@@ -79,7 +81,7 @@ def test_fly_bad_plan_is_reported(tmp_path, capsys):
     """A plan that does not load: exit 1 and path:line: message."""
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: x\nwaypoints: 3\n")
-    assert main(["fly", str(bad), "--sim", "--fast"]) == 1
+    assert main(["fly", str(bad), "--sim", "--fast", "--no-record"]) == 1
     assert str(bad) in capsys.readouterr().err
 
 
