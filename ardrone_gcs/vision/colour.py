@@ -13,14 +13,12 @@ import functools
 import math
 from collections.abc import Sequence
 
-import cv2
 import numpy as np
 
 from ardrone_gcs.vision.tagcode import CODED_COLOURS, PALETTE
 
 MIN_CONTRAST = 40.0             # grey levels between the black circle and the white centre
 GRAY_CHROMA = 0.095             # chroma below this (in black..white units) is gray
-_LUMA_BGR = np.array([0.114, 0.587, 0.299])
 
 
 def _chroma_dir(name: str) -> np.ndarray:
@@ -31,13 +29,6 @@ def _chroma_dir(name: str) -> np.ndarray:
 
 
 _DIRS = {name: tuple(float(v) for v in _chroma_dir(name)) for name in CODED_COLOURS if name != "gray"}
-
-
-def sample(bgr: np.ndarray, point: tuple[float, float], size: float) -> np.ndarray:
-    """Mean BGR of a ``size``-pixel square patch centred at the sub-pixel ``point``."""
-    n = max(1, int(round(size)))
-    patch = cv2.getRectSubPix(bgr, (n, n), (float(point[0]), float(point[1])))
-    return np.array(cv2.mean(patch)[:3])
 
 
 def bilinear(bgr: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
@@ -68,15 +59,6 @@ def _offsets(n: int) -> np.ndarray:
     o = np.arange(n, dtype=np.float64) - (n - 1) / 2
     gx, gy = np.meshgrid(o, o)
     return np.column_stack([gx.ravel(), gy.ravel()])
-
-
-def sample_many(bgr: np.ndarray, points: list[tuple[float, float]], size: float) -> np.ndarray:
-    """Mean BGR (k, 3) of a ``size``-pixel square patch at each sub-pixel point (bilinear)."""
-    offs = patch_offsets(size)
-    pts = np.asarray(points, np.float64)
-    xs = (pts[:, 0:1] + offs[None, :, 0]).ravel()
-    ys = (pts[:, 1:2] + offs[None, :, 1]).ravel()
-    return bilinear(bgr, xs, ys).reshape(len(points), len(offs), 3).mean(axis=1)
 
 
 def luma(bgr: Sequence[float]) -> float:
