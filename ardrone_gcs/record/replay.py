@@ -1,0 +1,265 @@
+"""Replay: a recorded flight fed through the runtime's pipeline again, cycle by cycle.
+
+``Replay(path, options)`` builds a lockstep ``Runtime`` whose link is a ``ReplayLink`` over the
+log, with the plan and tag table of the flight (the paths recorded, or the texts embedded in the
+log's header when the files changed or are gone). ``step()`` runs one pipeline cycle at the next
+recorded cycle time (TICK records), so with the recorded estimator settings the estimates come
+out sample for sample as recorded; with other settings (``ReplayOptions``) they show how those
+would have done. Nothing is sent anywhere; the recorded commands and events are shown.
+"""
+
+from __future__ import annotations
+
+import bisect
+import tempfile
+from dataclasses import dataclass, replace
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import yaml
+
+from ardrone_gcs.errors import UserFileError
+from ardrone_gcs.record.log import Kind, LogReader
+from ardrone_gcs.record.recorder import estimate_payload
+from ardrone_gcs.record.replay_link import ReplayLink
+from ardrone_gcs.record.taps import wrap_estimator, wrap_factory
+from ardrone_gcs.runtime import LinkBundle, PartsFactory, Runtime, RuntimeConfig
+
+ESTIMATORS = ("ours", "seed")
+
+
+@dataclass(frozen=True)
+class ReplayOptions:
+    """What to change in the replay: the estimator, its settings, the plan or table."""
+
+    estimator: str = "ours"                               # "ours" or "seed"
+    settings: tuple[tuple[str, float], ...] = ()          # EstimatorConfig field -> value
+    plan: Path | None = None
+    tags: Path | None = None
+
+    @property
+    def changed(self) -> bool:
+        """True when the replay's estimator differs from the default one."""
+        return self.estimator != "ours" or bool(self.settings)
+
+
+class EstimateSink:
+    """The replay runtime's "recorder": keeps the estimates and fixes in memory, writes nothing."""
+
+    def __init__(self) -> None:
+        self.estimates: list[tuple[float, dict[str, Any]]] = []
+        self.fixes: list[tuple[float, dict[str, Any]]] = []
+        self._last_nav: Any = None
+
+    def tick(self, now: float) -> None:
+        """Nothing to keep."""
+
+    def after_cycle(self, now: float, pipe: Any) -> None:
+        nav = pipe.nav
+        if nav is not None and nav is not self._last_nav and pipe.current is not None:
+            self._last_nav = nav
+            self.estimates.append((now, estimate_payload(pipe.current, nav, pipe.nav_time,
+                                                         pipe.reached)))
+
+    def datagram(self, kind: Kind, data: bytes, t_link: float) -> None:
+        """Nothing to keep."""
+
+    def fix(self, now: float, info: dict[str, Any]) -> None:
+        self.fixes.append((now, info))
+
+    def close(self, now: float | None = None) -> None:
+        """Nothing to close."""
+
+
+class ReplayFactory(PartsFactory):
+    """The runtime's parts for a replay: the ReplayLink, the chosen estimator, recorded truth."""
+
+    def __init__(self, replay: "Replay", options: ReplayOptions) -> None:
+        self.replay = replay
+        self.options = options
+        self.link: ReplayLink | None = None
+
+    def load_scenario(self, sim_config: Path | None, seed: int | None,
+                      start: tuple[float, float] | None) -> Any:
+        return None
+
+    def make_lockstep_link(self, scenario: Any, clock: Any) -> LinkBundle:
+        rp = self.replay
+        self.link = ReplayLink(rp.records, drone_host=rp.meta.get("drone_host"))
+        return LinkBundle(link=self.link, advance=self.link.step,
+                          truth=rp.truth_at if rp.truth else None)
+
+    def make_estimator(self, table: Any) -> Any:
+        if self.options.estimator == "seed":
+            from ardrone_gcs.record.seed_estimator import SeedEstimator
+
+            return SeedEstimator(table)
+        from ardrone_gcs.position.estimator import EstimatorConfig, PositionEstimator
+
+        config = EstimatorConfig()
+        if self.options.settings:
+            config = replace(config, **dict(self.options.settings))
+        return PositionEstimator(table, config)
+
+
+def parse_settings(items: list[str]) -> tuple[tuple[str, float], ...]:
+    """``["gate=20", "pixel_sigma=1"]`` -> pairs, checked against EstimatorConfig's fields."""
+    from dataclasses import fields
+
+    from ardrone_gcs.position.estimator import EstimatorConfig
+
+    known = {f.name: f.type for f in fields(EstimatorConfig)}
+    out = []
+    for item in items:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or name not in known:
+            raise UserFileError.single("--set", None, f"{item!r}: expected NAME=VALUE with NAME one of "
+                                       + ", ".join(sorted(known)))
+        try:
+            number: float = int(value) if "int" in str(known[name]) else float(value)
+        except ValueError:
+            raise UserFileError.single("--set", None, f"{item!r}: {value!r} is not a number") from None
+        out.append((name, number))
+    return tuple(out)
+
+
+class Replay:
+    """One recorded flight being replayed; ``step()`` until it returns False, then ``close()``."""
+
+    def __init__(self, path: str | Path, options: ReplayOptions | None = None) -> None:
+        self.options = options or ReplayOptions()
+        reader = LogReader.open(path)
+        self.path = reader.path
+        self.meta = reader.meta
+        self.records = list(reader)
+        self.truncation = reader.truncation_message()
+        self.recorded = [(r.t, r.json()) for r in self.records if r.kind is Kind.ESTIMATE]
+        self.truth = [(r.t, r.json()) for r in self.records if r.kind is Kind.TRUTH]
+        self._truth_t = [t for t, _ in self.truth]
+        self.events = [(r.t, e) for r in self.records if r.kind is Kind.EVENT
+                       for e in (r.json(),) if e.get("type") == "event"]
+        ticks = [r.t for r in self.records if r.kind is Kind.TICK]
+        end = max((r.t for r in self.records), default=0.0)
+        step = float(self.meta.get("tick_s") or 0.01)
+        self.ticks = ticks or [i * step for i in range(1, int(end / step) + 2)]
+        self._tmp: tempfile.TemporaryDirectory[str] | None = None
+        plan, tags = self._files()
+        self.factory = ReplayFactory(self, self.options)
+        self.runtime = Runtime(RuntimeConfig(mode="lockstep", sim=False, plan=plan, tags=tags),
+                               self.factory)
+        assert self.factory.link is not None
+        self.link: ReplayLink = self.factory.link
+        self.sink = EstimateSink()
+        rt = self.runtime
+        rt.recorder = self.sink
+        rt.pipe.estimator = wrap_estimator(rt.pipe.estimator, self.sink)
+        rt.factory = wrap_factory(rt.factory, self.sink)
+        self._k = 0
+        self._event_i = 0
+        self._recorded_i = 0
+        rt.events.info(0.0, f"replay of {self.path.name}"
+                       + (f" ({self.options.estimator} estimator)" if self.options.changed else ""))
+        if self.truncation:
+            rt.events.warning(0.0, self.truncation)
+
+    # -- files -----------------------------------------------------------------------------
+    def _files(self) -> tuple[Path | None, Path | None]:
+        o, m = self.options, self.meta
+        if o.plan is not None:
+            return o.plan, o.tags
+        plan, text = m.get("plan"), m.get("plan_yaml")
+        tags, tags_text = m.get("tags"), m.get("tags_yaml")
+        if plan and _same(plan, text) and (not tags or _same(tags, tags_text)):
+            return Path(plan), o.tags or (Path(tags) if tags else None)
+        if not text:
+            return (Path(plan) if plan and Path(plan).is_file() else None), o.tags
+        self._tmp = tempfile.TemporaryDirectory(prefix="gcs-replay-")
+        folder = Path(self._tmp.name)
+        data = yaml.safe_load(text)
+        if tags_text and isinstance(data, dict):
+            (folder / "tags.yaml").write_text(tags_text, encoding="utf-8")
+            data["tags"] = "tags.yaml"
+        (folder / "plan.yaml").write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+        return folder / "plan.yaml", o.tags
+
+    # -- running ---------------------------------------------------------------------------
+    @property
+    def done(self) -> bool:
+        """True once every recorded cycle has been replayed."""
+        return self._k >= len(self.ticks)
+
+    @property
+    def now(self) -> float:
+        """The recorded time reached."""
+        return self.ticks[self._k - 1] if self._k else 0.0
+
+    @property
+    def end_t(self) -> float:
+        """The recorded time of the last cycle."""
+        return self.ticks[-1] if self.ticks else 0.0
+
+    def step(self) -> bool:
+        """Run the next recorded cycle; False when there is none left."""
+        if self.done:
+            return False
+        t = self.ticks[self._k]
+        self._k += 1
+        rt = self.runtime
+        rt.step_to(t)
+        with rt._lock:
+            self._show_recorded(t)
+        return True
+
+    def run(self) -> None:
+        """Every remaining cycle, as fast as possible."""
+        while self.step():
+            pass
+
+    def _show_recorded(self, t: float) -> None:
+        """The recorded command, events and plan progress up to ``t``, into the runtime's view."""
+        rt = self.runtime
+        if self.link.recorded_command is not None:
+            rt.pipe.last_sent = self.link.recorded_command
+        while self._event_i < len(self.events) and self.events[self._event_i][0] <= t:
+            et, e = self.events[self._event_i]
+            self._event_i += 1
+            rt.events.add(et, str(e.get("level", "info")), f"[rec] {e.get('text', '')}")
+        reached = None
+        while self._recorded_i < len(self.recorded) and self.recorded[self._recorded_i][0] <= t:
+            reached = self.recorded[self._recorded_i][1].get("wp")
+            self._recorded_i += 1
+        queue = rt.pipe.queue
+        if reached is not None and queue is not None:
+            while len(queue.state().reached) < reached and queue.advance() is not None:
+                pass
+
+    def truth_at(self, now: float) -> Any:
+        """The recorded true pose at or before ``now`` (None before the first)."""
+        i = bisect.bisect_right(self._truth_t, now + 1e-9) - 1
+        if i < 0:
+            return None
+        d = self.truth[i][1]
+        return SimpleNamespace(x=d["x"], y=d["y"], z=d.get("z", 0.0), yaw_deg=d.get("yaw", 0.0))
+
+    def close(self) -> None:
+        """Close the runtime and remove the temporary plan files."""
+        self.runtime.close()
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+    def __enter__(self) -> "Replay":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _same(path: str, text: str | None) -> bool:
+    p = Path(path)
+    try:
+        return p.is_file() and (text is None or p.read_text(encoding="utf-8") == text)
+    except OSError:
+        return False

@@ -1,0 +1,185 @@
+"""ReplayLink: the Link interface over a recorded flight; the datagrams go through the same sessions.
+
+``step(now)`` hands every recorded navdata and video datagram received up to ``now`` to a
+``NavdataSession`` and a ``VideoSession`` (the real decoders), at its recorded receive time, and
+pairs pictures with navdata as the live links do. Video datagrams recorded at one instant (a
+backlog drained together by DroneLink) go through ``on_datagrams`` together. The recorded AT
+datagrams are decoded and shown (``recorded_command``, ``recorded_text``), never sent; commands
+the runtime hands to this link are counted in ``not_sent`` and dropped: a replay sends nothing.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+from ardrone_gcs.errors import ATError
+from ardrone_gcs.link.interface import Capture
+from ardrone_gcs.link.navdata_session import NavdataSession
+from ardrone_gcs.link.stats import LinkStats, SenderStats
+from ardrone_gcs.link.video_session import Decoder, VideoSession
+from ardrone_gcs.messages import Action, DroneCommand, Motion
+from ardrone_gcs.protocol import at
+from ardrone_gcs.record.log import Kind, Record
+
+WIRE = (Kind.NAVDATA_RX, Kind.VIDEO_RX, Kind.AT_TX)
+NAVDATA_PORT, VIDEO_PORT = 5554, 5555
+#: navdata silence after which the recorded link counts as lost (the sender's default)
+LINK_TIMEOUT_S = 0.5
+
+
+class ReplayLink:
+    """A Link whose drone is a recording: deterministic, no sockets, no threads."""
+
+    def __init__(self, records: Sequence[Record], *, drone_host: str | None = None,
+                 decode: Decoder | None = None) -> None:
+        wire = [r for r in records if r.kind in WIRE]
+        wire.sort(key=lambda r: r.t)                      # stable: same-time order is kept
+        self._wire = wire
+        self._i = 0
+        self._now = 0.0
+        host = drone_host or "127.0.0.2"
+        self._addr = {NAVDATA_PORT: (host, NAVDATA_PORT), VIDEO_PORT: (host, VIDEO_PORT)}
+        self.navdata = NavdataSession((host, NAVDATA_PORT))
+        self.video = VideoSession((host, VIDEO_PORT), decode=decode)
+        self._capture: Capture | None = None
+        self.at_datagrams = 0
+        self.at_commands = 0
+        self.at_malformed = 0
+        self.last_seq = 0
+        self.recorded_command: DroneCommand | None = None
+        self.recorded_text = "-"
+        self.not_sent = 0
+        self._errors = 0
+        self._last_error: str | None = None
+        self.end_t = wire[-1].t if wire else 0.0
+
+    # -- driving ---------------------------------------------------------------------------
+    @property
+    def now(self) -> float:
+        """The recorded time this link has reached."""
+        return self._now
+
+    @property
+    def done(self) -> bool:
+        """True when every recorded datagram has been fed."""
+        return self._i >= len(self._wire)
+
+    def step(self, now: float) -> None:
+        """Feed every recorded datagram with a receive time up to ``now``, in order."""
+        wire, n = self._wire, len(self._wire)
+        while self._i < n and wire[self._i].t <= now:
+            r = wire[self._i]
+            self._i += 1
+            try:
+                if r.kind is Kind.NAVDATA_RX:
+                    self.navdata.on_datagram(r.payload, self._addr[NAVDATA_PORT], r.t)
+                elif r.kind is Kind.VIDEO_RX:
+                    batch = [(r.payload, self._addr[VIDEO_PORT])]
+                    while self._i < n and wire[self._i].kind is Kind.VIDEO_RX \
+                            and wire[self._i].t == r.t:
+                        batch.append((wire[self._i].payload, self._addr[VIDEO_PORT]))
+                        self._i += 1
+                    self._picture(batch, r.t)
+                else:
+                    self._at(r.payload)
+            except Exception as exc:          # a damaged record is counted, never fatal
+                self._errors += 1
+                self._last_error = f"replay: {type(exc).__name__}: {exc}"
+        self._now = max(self._now, now)
+
+    advance = step
+
+    def _picture(self, batch: list[tuple[bytes, Any]], t: float) -> None:
+        if len(batch) == 1:
+            picture = self.video.on_datagram(batch[0][0], batch[0][1], t)
+        else:
+            picture = self.video.on_datagrams(batch, t)
+        if picture is not None:
+            paired = self.navdata.at_frame(int(getattr(picture, "frame_number", -1)), t)
+            self._capture = Capture(picture, t, paired[0] if paired else None,
+                                    paired[1] if paired else None)
+
+    def _at(self, data: bytes) -> None:
+        self.at_datagrams += 1
+        try:
+            batch = at.decode_datagram(data)
+        except ATError:
+            self.at_malformed += 1
+            return
+        self.at_malformed += batch.malformed
+        ref = pcmd = None
+        for cmd in batch.commands:
+            self.at_commands += 1
+            self.last_seq = max(self.last_seq, cmd.seq)
+            if cmd.name == "REF":
+                ref = cmd
+            elif cmd.name == "PCMD":
+                pcmd = cmd
+        if ref is None and pcmd is None:
+            return
+        old = self.recorded_command
+        motion: Motion | None = pcmd.motion if pcmd is not None else (old.motion if old else None)
+        action = None
+        words = []
+        if ref is not None:
+            if ref.emergency:
+                action = Action.EMERGENCY
+            words.append("REF " + ("emergency" if ref.emergency else
+                                   "take-off bit" if ref.takeoff else "landed bit"))
+        self.recorded_command = DroneCommand(action=action, motion=motion)
+        if pcmd is not None:
+            m = pcmd.motion
+            words.append("PCMD hover" if m is None else
+                         f"PCMD roll {m.roll:+.2f} pitch {m.pitch:+.2f} gaz {m.gaz:+.2f} "
+                         f"yaw {m.yaw:+.2f}")
+        self.recorded_text = ", ".join(words)
+
+    # -- the Link interface ----------------------------------------------------------------
+    def start(self) -> None:
+        """Nothing to open."""
+
+    def close(self) -> bool:
+        """Nothing to stop; idempotent. Returns True."""
+        return True
+
+    def alive_threads(self) -> list[str]:
+        """Always empty."""
+        return []
+
+    def send(self, cmd: DroneCommand) -> None:
+        """Dropped (counted): a replay never sends."""
+        self.not_sent += 1
+
+    def set_motion(self, motion: Motion | None) -> None:
+        """Dropped (counted)."""
+        self.not_sent += 1
+
+    def send_now(self) -> None:
+        """Nothing to send."""
+
+    def configure(self, key: str, value: str | bool | int | float) -> None:
+        """Dropped (counted)."""
+        self.not_sent += 1
+
+    def led(self, anim: int, freq_hz: float, duration_s: int) -> None:
+        """Dropped (counted)."""
+        self.not_sent += 1
+
+    def latest_navdata(self) -> tuple[Any, float] | None:
+        return self.navdata.latest()
+
+    def latest_picture(self) -> tuple[Any, float] | None:
+        return self.video.latest()
+
+    def latest_capture(self) -> Capture | None:
+        return self._capture
+
+    def stats(self) -> LinkStats:
+        """The sessions' counters at the replayed time; the sender's from the recorded AT."""
+        now = self._now
+        nav = self.navdata.stats(now)
+        ok = nav.age_s is not None and nav.age_s <= LINK_TIMEOUT_S
+        sender = SenderStats(datagrams=self.at_datagrams, commands=self.at_commands,
+                             last_seq=self.last_seq, link_ok=ok)
+        return LinkStats(nav, self.video.stats(now), sender, errors=self._errors,
+                         last_error=self._last_error)
