@@ -29,8 +29,11 @@ from ardrone_gcs.plan.flight_plan import load_flight_plan  # noqa: E402
 from ardrone_gcs.sim.scenario import Scenario  # noqa: E402
 
 
-def disturbances(plan_path: Path, seed: int) -> list[tuple[str, Scenario]]:
-    """The named scenarios for one plan: each disturbance alone, then all of them at once."""
+def disturbances(plan_path: Path, seed: int, repeat: int = 1) -> list[tuple[str, Scenario]]:
+    """The named scenarios for one plan: each disturbance alone, then all of them at once.
+
+    ``repeat`` > 1 adds that many more random starts and all-at-once runs (other seeds).
+    """
     plan = load_flight_plan(plan_path)
     first = plan.waypoints[0]
     tags = sorted(plan.table.tags.items())
@@ -41,6 +44,15 @@ def disturbances(plan_path: Path, seed: int) -> list[tuple[str, Scenario]]:
         _, (x, y) = rng.choice(tags)
         return {"start_x": x, "start_y": y, "start_yaw": rng.uniform(-180.0, 180.0)}
 
+    extra = []
+    for k in range(1, repeat):
+        other = replace(base, seed=seed + k)
+        extra += [(f"start-anywhere#{k}", replace(other, **anywhere())),
+                  (f"all-at-once#{k}", replace(other, wind_x=rng.uniform(-140, 140),
+                                               wind_y=rng.uniform(-140, 140),
+                                               odometry_scale=rng.uniform(0.85, 1.15),
+                                               yaw_drift_deg_s=rng.uniform(-0.5, 0.5),
+                                               navdata_loss=0.05, video_loss=0.20, **anywhere()))]
     return [
         ("calm", base),
         ("wind-200-x", replace(base, wind_x=200.0)),
@@ -54,7 +66,7 @@ def disturbances(plan_path: Path, seed: int) -> list[tuple[str, Scenario]]:
         ("all-at-once", replace(base, wind_x=140.0, wind_y=-140.0, odometry_scale=0.85,
                                 yaw_drift_deg_s=0.5, navdata_loss=0.05, video_loss=0.20,
                                 **anywhere())),
-    ]
+    ] + extra
 
 
 def meets_bar(report: dict) -> bool:
@@ -71,6 +83,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--plans", nargs="*", default=sorted(glob.glob(str(ROOT / "plans" / "*.yaml"))))
     parser.add_argument("--only", default=None, help="run only the disturbances whose name contains this")
     parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="also fly N-1 more random starts and all-at-once runs per plan")
     parser.add_argument("--timeout", type=float, default=400.0)
     parser.add_argument("--json", action="store_true", help="print one JSON object at the end")
     parser.add_argument("--seed-numbers", action="store_true",
@@ -81,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     t0 = time.perf_counter()
     for plan in args.plans:
-        for name, scenario in disturbances(Path(plan), args.seed):
+        for name, scenario in disturbances(Path(plan), args.seed, args.repeat):
             if args.only and args.only not in name:
                 continue
             t = time.perf_counter()
