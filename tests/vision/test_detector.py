@@ -14,7 +14,7 @@ from ardrone_gcs.vision import tagcode
 from ardrone_gcs.vision.detector import TagSighting, detect_tags, order_circles
 from ardrone_gcs.vision.draw import draw_tag
 
-from conftest import ALL_TAGS, angle_diff, true_rotation
+from vision_helpers import ALL_TAGS, angle_diff, true_rotation
 
 
 def _canvas(values_at: dict[int, tuple[float, float]], px_per_mm: float = 0.18,

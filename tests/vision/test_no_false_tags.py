@@ -11,7 +11,7 @@ from ardrone_gcs.position.camera import CameraPose
 from ardrone_gcs.sim.floor import TEXTURES, FloorRenderer
 from ardrone_gcs.vision.detector import detect_tags
 
-from conftest import as_in_flight
+from vision_helpers import as_in_flight
 
 PER_TEXTURE = 3400              # 3 x 3400 = 10,200 pictures
 
