@@ -13,7 +13,8 @@ callback answers each navdata with a new motion, which the link sends at once (`
 The simulator runs in its own process (as a drone would), unless ``--in-process-sim``.
 Usage: ``python benchmarks/link_latency.py [--seconds 20] [--json] [--compare]``; ``--compare``
 also runs with each of the link's three latency measures switched off in turn (decoding in a
-child process, real-time priority of the sender/navdata threads, 1 ms GIL switch interval).
+child process, real-time priority of the link's threads, 1 ms GIL switch interval), and
+measures the machine's own timer floor (a bare thread's wake-up lateness) for comparison.
 """
 
 from __future__ import annotations
@@ -194,6 +195,31 @@ def run(seconds: float, in_process: bool = False, **link_kwargs: object) -> dict
     }
 
 
+def timer_floor(seconds: float) -> dict:
+    """Lateness of a bare thread (same priority as the sender) waking every 30 ms on
+    ``Event.wait``, alone in the process: what the machine itself allows."""
+    from ardrone_gcs.link.realtime import raise_thread_priority
+
+    late: list[float] = []
+    got: list[str] = []
+
+    def body() -> None:
+        got.append(raise_thread_priority())
+        event = threading.Event()
+        deadline = time.monotonic()
+        end = deadline + seconds
+        while deadline < end:
+            deadline += 0.03
+            event.wait(max(0.0, deadline - time.monotonic()))
+            late.append(1000.0 * (time.monotonic() - deadline))
+
+    thread = threading.Thread(target=body, name="timer-floor")
+    thread.start()
+    thread.join()
+    return {"p50": round(percentile(late, 50), 3), "p99": round(percentile(late, 99), 3),
+            "max": round(max(late), 3), "n": len(late), "priority": got[0]}
+
+
 #: --compare: the link's defaults against each of its three measures switched off
 VARIANTS = {
     "decode on a thread of the link's process": {"decode_in_process": False},
@@ -226,12 +252,18 @@ def main(argv: list[str] | None = None) -> int:
     if args.compare:
         result["variants"] = {name: run(args.seconds, args.in_process_sim, **kw)
                               for name, kw in VARIANTS.items()}
+        result["timer_floor_ms"] = timer_floor(min(args.seconds, 10.0))
     if args.json:
         print(json.dumps(result))
         return 0
     _print("link defaults", result)
     for name, r in result.get("variants", {}).items():
         _print(name, r)
+    if "timer_floor_ms" in result:
+        f = result["timer_floor_ms"]
+        print(f"timer floor (a bare {f['priority']} thread waking every 30 ms, nothing else in "
+              f"the process): lateness p50 {f['p50']:.3f} ms, p99 {f['p99']:.3f} ms, "
+              f"max {f['max']:.3f} ms (n={f['n']})")
     return 0
 
 

@@ -41,7 +41,9 @@ class DroneLink:
     ``close``), so that video decoding delays the sender by at most about that; the sender and
     navdata threads ask for SCHED_FIFO when ``realtime``, else for the priority ``nice`` (best
     effort: where the system refuses, they run at normal priority; ``priority`` tells what
-    each got). Pictures are decoded in
+    each got), and so does the video thread when the decoding is in the child process (it
+    then holds the GIL only briefly, and must not be preempted holding it). Pictures are
+    decoded in
     a child process (``ProcessDecoder``) unless ``decode`` is given or ``decode_in_process``
     is False: decoding on a thread here would hold the GIL the sender needs.
     """
@@ -279,6 +281,8 @@ class DroneLink:
             for data, addr in self.video.poll(self._clock.now()):
                 transport.send(data, addr)
 
+        if self._decoder is not None:
+            self._raise_priority()     # light work here (the child decodes): no GIL inversion
         while not self._stop.is_set():
             self._guard(step)
 
