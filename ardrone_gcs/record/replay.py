@@ -196,6 +196,16 @@ class Replay:
         return self.ticks[self._k - 1] if self._k else 0.0
 
     @property
+    def next_t(self) -> float | None:
+        """The recorded time of the next cycle (None when done)."""
+        return None if self.done else self.ticks[self._k]
+
+    @property
+    def cycles(self) -> int:
+        """How many recorded cycles have been replayed."""
+        return self._k
+
+    @property
     def end_t(self) -> float:
         """The recorded time of the last cycle."""
         return self.ticks[-1] if self.ticks else 0.0

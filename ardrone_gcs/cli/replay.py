@@ -1,0 +1,173 @@
+"""``ardrone-gcs replay LOG``: a flight log through the decoders, detector, estimator and TUI again.
+
+In recorded time by default (``--speed`` to change it), as fast as possible with ``--fast``;
+``--headless`` prints progress and a summary instead of the TUI. ``--estimator seed`` or
+``--set NAME=VALUE`` (an EstimatorConfig field) replays with other estimator settings and prints
+both estimates' error against the simulator's truth when the log has it. Nothing is sent.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Callable
+
+from ardrone_gcs.record.compare import first_difference, truth_errors
+from ardrone_gcs.record.replay import ESTIMATORS, Replay, ReplayOptions, parse_settings
+
+HELP = "replay a flight log through the decoders, detector, position calculator and TUI (sends nothing)"
+PROGRESS_EVERY_S = 5.0
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("log", metavar="LOG", help="the flight log (logs/*.gcslog)")
+    parser.add_argument("--fast", action="store_true", help="as fast as possible (default: recorded time)")
+    parser.add_argument("--headless", action="store_true", help="no TUI: progress lines and a summary")
+    parser.add_argument("--speed", type=float, default=1.0, metavar="X",
+                        help="replay X times faster than recorded (default 1)")
+    parser.add_argument("--estimator", choices=ESTIMATORS, default="ours",
+                        help="position calculator: ours (default) or the seed's method")
+    parser.add_argument("--set", dest="settings", action="append", default=[], metavar="NAME=VALUE",
+                        help="an estimator setting (EstimatorConfig field), e.g. --set gate=20")
+    parser.add_argument("--plan", dest="replay_plan", metavar="FILE", default=None,
+                        help="another flight plan (default: the recorded one)")
+    parser.add_argument("--tags", dest="replay_tags", metavar="FILE", default=None,
+                        help="another tag table (default: the recorded one)")
+
+
+class ReplayDriver:
+    """The thread that steps a replay in recorded time (scaled by ``speed``; 0 = as fast as possible)."""
+
+    def __init__(self, replay: Replay, speed: float) -> None:
+        self.replay = replay
+        self.speed = speed
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="replay-driver", daemon=True)
+        self.error: str | None = None
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=1.0)
+
+    def _run(self) -> None:
+        try:
+            pace(self.replay, self.speed, self._stop)
+        except Exception as exc:                  # shown by the caller, never a hung UI
+            self.error = f"{type(exc).__name__}: {exc}"
+
+
+def pace(replay: Replay, speed: float, stop: threading.Event | None = None,
+         progress: Callable[[Replay], None] | None = None) -> None:
+    """Step ``replay`` to the end: in recorded time / ``speed``, or at once when ``speed`` <= 0."""
+    start_wall = time.monotonic()
+    start_t = replay.now
+    next_report = start_t + PROGRESS_EVERY_S
+    while not replay.done and not (stop is not None and stop.is_set()):
+        if speed > 0:
+            t_next = replay.next_t or replay.now
+            delay = start_wall + (t_next - start_t) / speed - time.monotonic()
+            if delay > 0:
+                if stop is not None:
+                    stop.wait(delay)
+                else:
+                    time.sleep(delay)
+        elif stop is not None and replay.cycles % 50 == 0:
+            time.sleep(0)                         # let the UI thread poll now and then
+        replay.step()
+        if progress is not None and replay.now >= next_report:
+            next_report += PROGRESS_EVERY_S
+            progress(replay)
+
+
+def progress_line(replay: Replay) -> str:
+    """One line of where the replay is."""
+    snap = replay.runtime.snapshot()
+    c = snap.current
+    where = f"x {c.x:6.0f} y {c.y:6.0f} yaw {c.yaw_deg:6.1f}" if c is not None and c.has_fix else "no fix"
+    truth = f"  truth x {snap.truth[0]:6.0f} y {snap.truth[1]:6.0f}" if snap.truth else ""
+    nav = replay.link.navdata
+    fixes = c.fixes_accepted if c is not None else 0
+    return (f"{replay.now:7.1f} s  navdata {nav.accepted:5d}  pictures {replay.link.video.decoded:5d}  "
+            f"fixes {fixes:4d}  {where}{truth}  sent: {replay.link.recorded_text}")
+
+
+def summary(replay: Replay) -> list[str]:
+    """The end-of-replay summary: what was fed, and how the estimates compare."""
+    link = replay.link
+    lines = [f"replay of {replay.path}: {replay.now:.1f} s of {replay.end_t:.1f} s recorded, "
+             f"{replay.cycles} cycles",
+             f"  navdata {link.navdata.accepted} accepted of {link.navdata.received}, pictures "
+             f"{link.video.decoded} decoded of {link.video.received}, AT datagrams {link.at_datagrams} "
+             f"shown, not sent (operator commands dropped: {link.not_sent})"]
+    if replay.truncation:
+        lines.append(f"  {replay.truncation}")
+    name = replay.meta.get("estimator") or "recorded"
+    new = replay.sink.estimates
+    rec = replay.recorded
+    if not replay.options.changed:
+        diff = first_difference(rec, new)
+        lines.append(f"  estimates: {len(new)} replayed, {len(rec)} recorded: " +
+                     ("identical, sample for sample" if diff is None else f"differ at {diff}"))
+    else:
+        lines.append(f"  estimates: {len(new)} replayed with {_label(replay.options)}, "
+                     f"{len(rec)} recorded")
+    if replay.truth:
+        lines.append("  error against the simulator's truth (samples with a fix, airborne):")
+        lines.append(f"    recorded ({name}): {truth_errors(rec, replay.truth).line()}")
+        lines.append(f"    replayed ({_label(replay.options)}): "
+                     f"{truth_errors(new, replay.truth).line()}")
+    else:
+        lines.append("  no truth in this log (a real flight): no error figures")
+    return lines
+
+
+def _label(options: ReplayOptions) -> str:
+    label = "seed method" if options.estimator == "seed" else "PositionEstimator"
+    if options.settings:
+        label += " " + " ".join(f"{k}={v}" for k, v in options.settings)
+    return label
+
+
+def run(args: argparse.Namespace) -> int:
+    options = ReplayOptions(
+        estimator=args.estimator, settings=parse_settings(args.settings),
+        plan=Path(args.replay_plan) if args.replay_plan else None,
+        tags=Path(args.replay_tags) if args.replay_tags else None)
+    replay = Replay(args.log, options)
+    speed = 0.0 if args.fast else max(args.speed, 1e-3)
+    try:
+        if replay.truncation:
+            print(replay.truncation, file=sys.stderr)
+        if args.headless:
+            pace(replay, speed, progress=lambda rp: print(progress_line(rp), flush=True))
+            for line in summary(replay):
+                print(line)
+            return 0
+        return _tui(replay, speed)
+    finally:
+        replay.close()
+
+
+def _tui(replay: Replay, speed: float) -> int:
+    from ardrone_gcs.ui.app import GcsApp
+
+    driver = ReplayDriver(replay, speed)
+    app = GcsApp(replay.runtime)
+    app.sub_title = f"replay of {replay.path.name} (nothing is sent)"
+    driver.start()
+    try:
+        app.run()
+    finally:
+        driver.close()
+    for line in summary(replay):
+        print(line)
+    if driver.error:
+        print(f"ardrone-gcs replay: {driver.error}", file=sys.stderr)
+        return 1
+    return app.return_code or 0
