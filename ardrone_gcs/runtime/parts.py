@@ -64,12 +64,11 @@ class PartsFactory:
         return detect_tags(bgr)
 
     def preview(self, bgr: Any, sighting: Any) -> tuple[str, ...]:
-        """ASCII preview lines of one sighting (empty when the preview module is absent)."""
-        try:
-            from ardrone_gcs.vision.preview import sighting_preview
-        except ImportError:
-            return ()
-        return tuple(sighting_preview(bgr, sighting))
+        """The sighting's preview as Rich-markup lines: the circle grid, then the colours."""
+        from ardrone_gcs.vision.preview import GRID_H, preview_lines
+
+        lines = preview_lines(sighting, markup=True)
+        return tuple(lines[:GRID_H]) + tuple(lines[GRID_H + 1:])
 
     # -- links -----------------------------------------------------------------------------
     def load_scenario(self, sim_config: Path | None, seed: int | None,

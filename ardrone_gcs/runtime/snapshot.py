@@ -102,7 +102,7 @@ class SightingView:
     confidence: float
     age_s: float
     known: bool                 # the value is in the tag table
-    preview: tuple[str, ...]    # lines of the ASCII preview (may be empty)
+    preview: tuple[str, ...]    # the ASCII preview, lines of Rich markup (may be empty)
 
 
 @dataclass(frozen=True, slots=True)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 from ardrone_gcs.messages import DroneCommand
@@ -100,7 +99,8 @@ def link_view(pipe: Any, now: float, config: Any) -> LinkView:
     loss = 100.0 * lost / (accepted + lost) if accepted + lost else pipe.loss.loss_pct()
     errors = int(getattr(stats, "errors", 0)) + pipe.detect_errors
     return LinkView(
-        connected=connected, status=status, navdata_hz=pipe.nav_rate.rate(now),
+        connected=connected, status=status,
+        navdata_hz=float(getattr(nav, "rate_hz", pipe.nav_rate.rate(now))),
         video_fps=float(getattr(video, "rate_hz", pipe.pic_rate.rate(now))),
         detect_fps=pipe.detect_rate.rate(now), navdata_loss_pct=loss,
         video_dropped=int(getattr(video, "dropped", 0)),
@@ -128,7 +128,7 @@ def command_text(cmd: DroneCommand | None) -> str:
         m = cmd.motion
         for name in ("pitch", "roll", "gaz", "yaw"):
             v = getattr(m, name)
-            if not math.isclose(v, 0.0, abs_tol=1e-4):
+            if abs(v) >= 0.005:                     # what shows as +0.00 is left out
                 parts.append(f"{name} {v:+.2f}")
         if len(parts) == (1 if cmd.action else 0):
             parts.append("level")

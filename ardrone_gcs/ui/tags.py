@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from rich.errors import MarkupError
 from rich.text import Text
 
 from ardrone_gcs.runtime.snapshot import Snapshot
@@ -35,9 +36,17 @@ class TagsPanel(Panel):
             lines_used += 1
             if lines_used < rows:
                 t.append("\n")
-        if room_for_preview >= 3 and newest.preview:
-            for i, line in enumerate(newest.preview[: rows - lines_used]):
-                t.append(line[: self.inner_width], "white")
+        preview = list(newest.preview)
+        if len(preview) > rows - lines_used:          # short of room: drop the grid's blank rows
+            preview = [line for line in preview if line.strip()]
+        if room_for_preview >= 2 and preview:
+            for i, line in enumerate(preview[: rows - lines_used]):
+                try:
+                    part = Text.from_markup(line)
+                except MarkupError:
+                    part = Text(line)
+                part.truncate(self.inner_width)
+                t.append_text(part)
                 if lines_used + i + 1 < rows:
                     t.append("\n")
         return t

@@ -49,7 +49,7 @@ class FakeLink:
         self.closed = True
 
     def stats(self) -> LinkStats:
-        return LinkStats(NavdataStats(accepted=self._seq, latency_s=0.002),
+        return LinkStats(NavdataStats(accepted=self._seq, latency_s=0.002, rate_hz=15.0),
                          VideoStats(rate_hz=15.0, decode_ms_mean=3.0), SenderStats(commands=len(self.sent)))
 
     def latest_navdata(self) -> tuple[Navdata, float] | None:

@@ -30,7 +30,7 @@ def test_snapshot_before_and_after_navdata():
     rt.step(1.0)
     s = rt.snapshot()
     assert s.navdata is not None and s.navdata.control_state == "LANDED"
-    assert s.link.connected and 13.0 <= s.link.navdata_hz <= 17.0
+    assert s.link.connected and s.link.navdata_hz == 15.0      # what the link reports
     assert 13.0 <= s.link.detect_fps <= 17.0
     assert [w.status for w in s.plan.waypoints] == ["current", "next"] + ["pending"] * 3
     assert s.table is not None and len(s.table.tags) == 16
