@@ -34,6 +34,8 @@ __all__ = ["TagSighting", "detect_tags", "order_circles"]
 WHITE_RATIO = 0.85             # the white centre: at least this fraction of the local background
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
 _LUMA = np.array([0.114, 0.587, 0.299])
+MULTISCALE_ABOVE = 360        # pictures larger than this are also searched at halved scales ...
+MULTISCALE_MIN_SIDE = 60       # ... down to this side
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,9 +62,38 @@ def _intersection(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, p4: np.ndarray
 
 
 def detect_tags(bgr: np.ndarray) -> list[TagSighting]:
-    """Every whole tag in a BGR uint8 picture, as ``TagSighting``s (best confidence first)."""
+    """Every whole tag in a BGR uint8 picture, as ``TagSighting``s (best confidence first).
+
+    A picture much larger than the camera's 176x144 (a photo, a rendered page) is also searched
+    at halved scales, so that big tags are found too; the results are in the picture's pixels.
+    """
     if bgr.ndim != 3 or bgr.shape[2] != 3 or bgr.dtype != np.uint8:
         raise ValueError("detect_tags needs a BGR uint8 picture")
+    found = _detect_one_scale(bgr)
+    level, scale = bgr, 1.0
+    big = max(bgr.shape[:2]) > MULTISCALE_ABOVE
+    while big and min(level.shape[:2]) >= 2 * MULTISCALE_MIN_SIDE:
+        level = cv2.pyrDown(level)
+        scale *= 2.0
+        for s in _detect_one_scale(level):
+            s = _scaled(s, scale)
+            if all(math.dist(s.center, k.center) > 2.5 * (s.radius_px + k.radius_px) for k in found):
+                found.append(s)
+    found.sort(key=lambda s: -s.confidence)
+    return found
+
+
+def _scaled(s: TagSighting, k: float) -> TagSighting:
+    """A sighting found on a picture shrunk by ``k``, in the full picture's pixels."""
+    def up(p: tuple[float, float]) -> tuple[float, float]:
+        return (p[0] * k, p[1] * k)                 # cv2.pyrDown: pixel i <- 2i
+
+    a, b, c, d = s.circles
+    return TagSighting(s.value, up(s.center), s.rotation_deg, (up(a), up(b), up(c), up(d)),
+                       s.radius_px * k, s.confidence, s.colours)
+
+
+def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
     gray = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY)
     bg = background(gray)
     blobs = find_circles(gray, bg)

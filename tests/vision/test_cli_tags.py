@@ -54,6 +54,14 @@ def test_every_pdf_page_reads_back(paper):
         assert abs(s.rotation_deg) < 1.0
 
 
+def test_full_resolution_page_reads_back():
+    """A page rendered at 2 px/mm (a big picture) is read through the multi-scale search."""
+    pdfium = pytest.importorskip("pypdfium2")
+    doc = pdfium.PdfDocument(tags_pdf([38], "letter"))
+    img = np.ascontiguousarray(doc[0].render(scale=2.0 * 25.4 / 72).to_numpy()[:, :, :3])
+    assert [s.value for s in detect_tags(img)] == [38]
+
+
 def test_pdf_text_names_value_colours_bits_and_position():
     """With a tag table the page names the world position; it always names colours and bits."""
     pdfium = pytest.importorskip("pypdfium2")
@@ -88,12 +96,15 @@ def test_cli_writes_pdf_to_a_pipe_and_refuses_a_terminal(tmp_path):
 
 
 def test_cli_png(tmp_path, capsys):
-    """`tags --print 5,9 --png DIR` writes tag_05.png and tag_09.png that the detector reads."""
+    """`tags --print 5,9 --png DIR` writes tag_05.png and tag_09.png that the detector reads
+    (at full size, through its multi-scale search, centred on the picture)."""
     assert main(["tags", "--print", "5,9", "--png", str(tmp_path)]) == 0
     for v in (5, 9):
         img = cv2.imread(str(tmp_path / f"tag_{v:02d}.png"))
-        small = cv2.resize(img, None, fx=0.1, fy=0.1, interpolation=cv2.INTER_AREA)
-        assert [s.value for s in detect_tags(small)] == [v]
+        (s,) = detect_tags(img)
+        assert s.value == v
+        c = (img.shape[0] - 1) / 2
+        assert abs(s.center[0] - c) < 1.0 and abs(s.center[1] - c) < 1.0
 
 
 def test_cli_grid_yaml_loads(tmp_path, capsys):
