@@ -108,6 +108,10 @@ def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int
     fmt_res, quants = _check(width, height, quant, gob_quants)
     gobs, mbs = layout(width, height)
     nblk = gobs * mbs * 6
+    if levels.shape != (nblk, 64):
+        raise VideoError(f"levels of shape {levels.shape} for {nblk} blocks")
+    if levels[:, 0].min() < 0 or levels[:, 0].max() > MAX_DC or np.abs(levels[:, 1:]).max() > 1023:
+        raise VideoError("levels outside the codable range (DC 0..1023, |AC| <= 1023)")
     ac = levels[:, 1:]
     rows, cols = np.nonzero(ac)
     pos = cols + 1                                 # zig-zag position of each coded AC
