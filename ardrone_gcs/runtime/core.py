@@ -10,16 +10,12 @@ from typing import Any, Callable
 from ardrone_gcs.clock import Clock, ManualClock, MonotonicClock
 from ardrone_gcs.errors import ArdroneError, InternalError, UserFileError
 from ardrone_gcs.messages import Action, DroneCommand, Motion
-from ardrone_gcs.runtime import checklist
+from ardrone_gcs.runtime.assemble import build_checklist, build_snapshot
 from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
 from ardrone_gcs.runtime.events import EventLog
-from ardrone_gcs.runtime.parts import (PartsFactory, autopilot_extra, autopilot_status,
-                                       autopilot_switch)
+from ardrone_gcs.runtime.parts import PartsFactory, autopilot_switch
 from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, decode
-from ardrone_gcs.runtime.snapshot import AutopilotView, SightingView, Snapshot
-from ardrone_gcs.runtime.views import (command_text, control_name, is_airborne, link_view,
-                                       navdata_view, plan_view, table_view)
-
+from ardrone_gcs.runtime.snapshot import CheckItem, Snapshot
 
 class Runtime:
     """Owns the link (or simulator), decoder, detector, estimator and autopilot.
@@ -343,75 +339,20 @@ class Runtime:
             return self.pipe.plan is not None and self.pipe.plan_error is None
 
     # -- what the UI sees ------------------------------------------------------------------
-    def _checklist(self, now: float) -> tuple[checklist.CheckItem, ...]:
-        p = self.pipe
-        demo = getattr(p.nav, "demo", None) if p.nav is not None else None
-        inp = checklist.ChecklistInput(
-            battery_pct=int(demo.battery_pct) if demo is not None else None,
-            emergency=bool(int(p.nav.state) & (1 << 31)) if p.nav is not None else None,
-            navdata_age_s=p.nav_rate.age(now), picture_age_s=p.detect_rate.age(now),
-            tag_age_s=None if p.last_tag_time is None else now - p.last_tag_time,
-            plan_ok=p.plan is not None and p.plan_error is None,
-            plan_detail=p.plan_error or (f"{p.plan.name}: {len(p.plan.waypoints)} waypoints"
-                                         if p.plan is not None else "none"),
-            table_ok=p.table is not None and p.table_error is None,
-            table_detail=p.table_error or (f"{len(p.table.tags)} tags" if p.table is not None
-                                           else "none"),
-            airborne=demo is not None and is_airborne(control_name(demo.ctrl_state)))
-        c = self.config
-        return checklist.evaluate(inp, battery_floor=c.takeoff_battery_pct, silence_s=c.silence_s,
-                                  video_silence_s=c.video_silence_s, tag_recent_s=c.tag_recent_s)
+    def _checklist(self, now: float) -> tuple[CheckItem, ...]:
+        return build_checklist(self.pipe, self.config, now)
 
     def snapshot(self) -> Snapshot:
         """Everything the UI shows, frozen now."""
         with self._lock:
-            return self._snapshot(self.time_s())
-
-    def _snapshot(self, now: float) -> Snapshot:
-        p = self.pipe
-        link = link_view(p, now, self.config)
-        target = distance = None
-        if p.autopilot is not None:
-            state, monitor, failsafes = autopilot_status(p.autopilot)
-            _on, target, distance = autopilot_extra(p.autopilot)
-        else:
-            state, monitor, failsafes = "-", p.autopilot_error or "no plan", ()
-        manual = p.manual if p.manual is not None and now <= p.manual_deadline else None
-        ap = AutopilotView(engaged=p.engaged, state=state, monitor=monitor, failsafes=failsafes,
-                           command=command_text(p.last_sent), manual=manual, target=target,
-                           distance_mm=distance)
-        sightings = tuple(
-            SightingView(value=int(s.value), rotation_deg=float(s.rotation_deg),
-                         center=(float(s.center[0]), float(s.center[1])),
-                         confidence=float(getattr(s, "confidence", 1.0)), age_s=now - t,
-                         known=known, preview=preview)
-            for t, s, preview, known in p.sightings)
-        truth = None
-        if p.bundle.truth is not None:
-            truth = _truth_tuple(p.bundle.truth(self.clock.now()))
-        return Snapshot(
-            time_s=now, mode=self.config.mode, target=self.config.target,
-            running=self._started and not self._closed,
-            navdata=navdata_view(p.nav, now - (p.nav_time or now)) if p.nav is not None else None,
-            link=link, current=p.current, autopilot=ap,
-            plan=plan_view(p.plan, p.queue) if p.plan is not None else None,
-            table=table_view(p.table) if p.table is not None else None,
-            sightings=sightings, trail=tuple(p.trail), odometry_trail=tuple(p.odo_trail),
-            events=self.events.events(), checklist=self._checklist(now), last_command=p.last_sent,
-            truth=truth, errors=p.errors)
+            now = self.time_s()
+            return build_snapshot(self.pipe, self.config, now, self.events.events(),
+                                  running=self._started and not self._closed,
+                                  clock_now=self.clock.now())
 
 
 def _path(value: str | Path | None) -> Path | None:
     return None if value is None else Path(value)
-
-
-def _truth_tuple(truth: Any) -> tuple[float, float, float, float] | None:
-    if truth is None:
-        return None
-    if isinstance(truth, tuple):
-        return tuple(float(v) for v in truth[:4])  # type: ignore[return-value]
-    return (float(truth.x), float(truth.y), float(getattr(truth, "z", 0.0)),
-            float(getattr(truth, "yaw_deg", getattr(truth, "psi_deg", 0.0))))
 
 
 __all__ = ["Runtime"]

@@ -1,0 +1,78 @@
+"""Assembling Snapshots: the pipeline's state at one instant, frozen into views for the UI."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ardrone_gcs.runtime import checklist
+from ardrone_gcs.runtime.config import RuntimeConfig
+from ardrone_gcs.runtime.parts import autopilot_extra, autopilot_status
+from ardrone_gcs.runtime.pipeline import Pipeline
+from ardrone_gcs.runtime.snapshot import (AutopilotView, CheckItem, Event, SightingView,
+                                          Snapshot)
+from ardrone_gcs.runtime.views import (command_text, control_name, is_airborne, link_view,
+                                       navdata_view, plan_view, table_view)
+
+
+def build_checklist(p: Pipeline, config: RuntimeConfig, now: float) -> tuple[CheckItem, ...]:
+    """The pre-flight checklist of the pipeline's state at ``now``."""
+    demo = getattr(p.nav, "demo", None) if p.nav is not None else None
+    inp = checklist.ChecklistInput(
+        battery_pct=int(demo.battery_pct) if demo is not None else None,
+        emergency=bool(int(p.nav.state) & (1 << 31)) if p.nav is not None else None,
+        navdata_age_s=p.nav_rate.age(now), picture_age_s=p.detect_rate.age(now),
+        tag_age_s=None if p.last_tag_time is None else now - p.last_tag_time,
+        plan_ok=p.plan is not None and p.plan_error is None,
+        plan_detail=p.plan_error or (f"{p.plan.name}: {len(p.plan.waypoints)} waypoints"
+                                     if p.plan is not None else "none"),
+        table_ok=p.table is not None and p.table_error is None,
+        table_detail=p.table_error or (f"{len(p.table.tags)} tags" if p.table is not None
+                                       else "none"),
+        airborne=demo is not None and is_airborne(control_name(demo.ctrl_state)))
+    c = config
+    return checklist.evaluate(inp, battery_floor=c.takeoff_battery_pct, silence_s=c.silence_s,
+                              video_silence_s=c.video_silence_s, tag_recent_s=c.tag_recent_s)
+
+
+def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple[Event, ...], *,
+                   running: bool, clock_now: float) -> Snapshot:
+    """The frozen Snapshot of the pipeline's state at runtime time ``now``."""
+    link = link_view(p, now, config)
+    target = distance = None
+    if p.autopilot is not None:
+        state, monitor, failsafes = autopilot_status(p.autopilot)
+        _on, target, distance = autopilot_extra(p.autopilot)
+    else:
+        state, monitor, failsafes = "-", p.autopilot_error or "no plan", ()
+    manual = p.manual if p.manual is not None and now <= p.manual_deadline else None
+    ap = AutopilotView(engaged=p.engaged, state=state, monitor=monitor, failsafes=failsafes,
+                       command=command_text(p.last_sent), manual=manual, target=target,
+                       distance_mm=distance)
+    sightings = tuple(
+        SightingView(value=int(s.value), rotation_deg=float(s.rotation_deg),
+                     center=(float(s.center[0]), float(s.center[1])),
+                     confidence=float(getattr(s, "confidence", 1.0)), age_s=now - t,
+                     known=known, preview=preview)
+        for t, s, preview, known in p.sightings)
+    truth = None
+    if p.bundle.truth is not None:
+        truth = _truth_tuple(p.bundle.truth(clock_now))
+    return Snapshot(
+        time_s=now, mode=config.mode, target=config.target,
+        running=running,
+        navdata=navdata_view(p.nav, now - (p.nav_time or now)) if p.nav is not None else None,
+        link=link, current=p.current, autopilot=ap,
+        plan=plan_view(p.plan, p.queue) if p.plan is not None else None,
+        table=table_view(p.table) if p.table is not None else None,
+        sightings=sightings, trail=tuple(p.trail), odometry_trail=tuple(p.odo_trail),
+        events=events, checklist=build_checklist(p, config, now), last_command=p.last_sent,
+        truth=truth, errors=p.errors)
+
+
+def _truth_tuple(truth: Any) -> tuple[float, float, float, float] | None:
+    if truth is None:
+        return None
+    if isinstance(truth, tuple):
+        return tuple(float(v) for v in truth[:4])  # type: ignore[return-value]
+    return (float(truth.x), float(truth.y), float(getattr(truth, "z", 0.0)),
+            float(getattr(truth, "yaw_deg", getattr(truth, "psi_deg", 0.0))))
