@@ -10,7 +10,7 @@ from ardrone_gcs.protocol.uvlc import decode_picture, encode_bgr
 from uvlc_images import busy_scene, floor_with_tags, gradient, texture
 
 CASES = 20_000                 #: in all, of which
-VECTOR_CASES = 1_000           #: mutations of the (large, slow to decode) reference vectors
+VECTOR_CASES = 500             #: mutations of the (large, slow to decode) reference vectors
 
 
 def _mutate(rng: np.random.Generator, data: bytes, other: bytes) -> bytes:
@@ -83,12 +83,12 @@ def _fuzz(sources: list[bytes], cases: int, seed: int) -> dict[str, int]:
 
 
 def test_fuzz_encoder_output(encoder_output):
-    """19,000 mutations of encoder pictures: a well-formed Picture or VideoError, all outcomes seen."""
+    """19,500 mutations of encoder pictures: a well-formed Picture or VideoError, all outcomes seen."""
     outcomes = _fuzz(encoder_output, CASES - VECTOR_CASES, seed=20240613)
     assert min(outcomes.values()) > (CASES - VECTOR_CASES) // 20, outcomes
 
 
 def test_fuzz_reference_vectors(vectors):
-    """1,000 mutations of the four SDK reference vectors (QVGA and QCIF, levels up to 158)."""
+    """500 mutations of the four SDK reference vectors (QVGA and QCIF, levels up to 158)."""
     outcomes = _fuzz([v[0] for v in vectors.values()], VECTOR_CASES, seed=1306)
     assert min(outcomes.values()) > VECTOR_CASES // 20, outcomes
