@@ -111,9 +111,11 @@ def summary(replay: Replay) -> list[str]:
     new = replay.sink.estimates
     rec = replay.recorded
     if not replay.options.changed:
-        diff = first_difference(rec, new)
+        n = min(len(rec), len(new)) if replay.truncation else max(len(rec), len(new))
+        diff = first_difference(rec[:n], new[:n])     # a cut log may lose the last estimate
+        same = "identical, sample for sample" + (f" (the {n} both have)" if replay.truncation else "")
         lines.append(f"  estimates: {len(new)} replayed, {len(rec)} recorded: " +
-                     ("identical, sample for sample" if diff is None else f"differ at {diff}"))
+                     (same if diff is None else f"differ at {diff}"))
     else:
         lines.append(f"  estimates: {len(new)} replayed with {_label(replay.options)}, "
                      f"{len(rec)} recorded")

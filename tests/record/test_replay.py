@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import random
-from pathlib import Path
 
 import pytest
 
@@ -12,28 +11,7 @@ from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.record.compare import first_difference, truth_errors
 from ardrone_gcs.record.log import Kind, LogReader, LogWriter
 from ardrone_gcs.record.replay import Replay, ReplayOptions, parse_settings
-from ardrone_gcs.runtime import Runtime
-
-ROOT = Path(__file__).resolve().parents[2]
-HOP = ROOT / "plans" / "hop.yaml"
-
-
-def fly(record: Path | None, seconds: float = 9.0) -> Runtime:
-    """A short seeded lockstep flight: take-off, autopilot towards the first waypoints."""
-    rt = Runtime.lockstep(plan=HOP, seed=11, record=record)
-    rt.step(1.0)
-    assert rt.start_autopilot()
-    rt.step(seconds - 1.0)
-    rt.close()
-    return rt
-
-
-@pytest.fixture(scope="module")
-def flight(tmp_path_factory):
-    """(log path, the closed runtime that wrote it)."""
-    path = tmp_path_factory.mktemp("rec") / "hop.gcslog"
-    rt = fly(path)
-    return path, rt
+from record_flights import fly
 
 
 def test_the_log_holds_every_stream(flight):
@@ -71,10 +49,10 @@ def test_replay_gives_the_same_estimates_sample_for_sample(flight):
             == rp.sink.fixes
 
 
-def test_recording_changes_nothing_in_the_flight(flight):
+def test_recording_changes_nothing_in_the_flight(flight, scenario):
     """The same seeded flight without a recorder ends with the very same estimator state."""
     _, recorded = flight
-    plain = fly(None)
+    plain = fly(None, scenario)
     assert plain.recorder is None
     a, b = plain.pipe.estimator, recorded.pipe.estimator
     assert (a.accepted, a.rejected, a.last_fix) == (b.accepted, b.rejected, b.last_fix)
@@ -125,7 +103,7 @@ def test_a_log_cut_at_a_random_byte_replays_up_to_the_cut(flight, tmp_path, caps
     assert main(["replay", str(cut_path), "--headless", "--fast"]) == 0
     out = capsys.readouterr()
     assert "cut or damaged record at byte" in out.err
-    assert "identical, sample for sample" in out.out or "differ" not in out.out
+    assert "identical, sample for sample" in out.out and "differ" not in out.out
 
 
 def test_replay_with_the_seed_method_shows_how_it_would_have_done(flight, capsys):
