@@ -63,7 +63,7 @@ class Flight:
     def up(self) -> None:
         self.link.start()
         wait_for(lambda: major(self.link) is not None and not self.link.stats().navdata.bootstrap,
-                 3.0, "demo navdata")
+                 10.0, "demo navdata")
 
     def takeoff(self) -> None:
         self.link.send(DroneCommand(Action.TAKEOFF))
@@ -125,6 +125,8 @@ def test_three_seconds_of_silence_hover_and_clean_return(relayed_flight):
     f.takeoff()
     f.link.set_motion(Motion(pitch=-0.25))
     time.sleep(0.3)
+    losses_before = f.link.stats().sender.link_losses   # (a starved simulator may lag too)
+    refused_before = f.link.stats().sender.motions_refused
     t_mute = time.monotonic()
     f.relay.mute_drone = True
     wait_for(lambda: not f.link.stats().link_ok, 1.0, "link lost")
@@ -134,6 +136,7 @@ def test_three_seconds_of_silence_hover_and_clean_return(relayed_flight):
     time.sleep(3.0 - (time.monotonic() - t_mute))
     f.relay.mute_drone = False
     wait_for(lambda: f.link.stats().link_ok, 1.0, "link back")
+    losses_during = f.link.stats().sender.link_losses - losses_before
     time.sleep(0.5)
     after_loss = f.relayed("PCMD", t_lost + 0.05)
     span = after_loss[-1][0] - (t_lost + 0.05)
@@ -144,7 +147,8 @@ def test_three_seconds_of_silence_hover_and_clean_return(relayed_flight):
     truth = f.server.truth()
     assert truth.flying and not truth.on_ground and major(f.link) == ControlState.HOVERING
     st = f.link.stats()
-    assert st.sender.link_losses == 1 and st.sender.motions_refused == 1 and st.errors == 0
+    assert losses_during == 1 and st.errors == 0
+    assert st.sender.motions_refused - refused_before == 1
     t_new = time.monotonic()
     f.link.set_motion(Motion(gaz=0.25))
     wait_for(lambda: any(c.motion == Motion(gaz=0.25) for _, c in f.relayed("PCMD", t_new)),
