@@ -8,8 +8,9 @@ from ardrone_gcs.runtime import Runtime
 
 ROOT = Path(__file__).resolve().parents[2]
 HOP = ROOT / "plans" / "hop.yaml"
-#: a drone whose heading reference drifts fast: the raw odometry visibly leaves the truth
-SCENARIO = "seed: 11\nstart: {x: 1000, y: 1000, yaw: 0}\nyaw_drift_deg_s: 2.0\n"
+#: a drone whose heading reference drifts fast and whose odometry under-reads by a quarter:
+#: the raw odometry visibly leaves the truth
+SCENARIO = "seed: 11\nstart: {x: 1000, y: 1000, yaw: 0}\nyaw_drift_deg_s: 2.0\nodometry_scale: 0.75\n"
 
 
 def fly(record: Path | None, scenario: Path, seconds: float = 9.0) -> Runtime:
