@@ -223,3 +223,22 @@ def test_close_restores_the_switch_interval():
     assert sys.getswitchinterval() == pytest.approx(0.0005)
     r.link.close()
     assert sys.getswitchinterval() == pytest.approx(before)
+
+
+def test_from_config_takes_addresses_timings_and_startup_settings():
+    """DroneLink.from_config copies GcsConfig: drone address, ports, cadence, start-up CONFIG."""
+    from dataclasses import replace
+
+    from ardrone_gcs.config import GcsConfig
+
+    cfg = replace(GcsConfig(), drone_address="127.0.0.9", command_period_s=0.025,
+                  navdata_silence_s=0.8, bind_equal_ports=False, session_id="0000abcd")
+    link = DroneLink.from_config(cfg, decode=fake_decode)
+    assert link.options.period_s == 0.025 and link.options.link_timeout_s == 0.8
+    assert link.options.ids[0] == "0000abcd"
+    assert link.options.startup[0] == ("general:navdata_demo", "TRUE")
+    assert link.navdata.drone == ("127.0.0.9", 5554) and link.video.drone == ("127.0.0.9", 5555)
+    assert link._local_ports == DronePorts(0, 0, 0)
+    first = link.sender.poll(0.0)
+    cmds = [c.name for c in commands(first)]
+    assert cmds[:2] == ["CONFIG_IDS", "CONFIG"]
