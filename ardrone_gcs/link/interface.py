@@ -54,6 +54,14 @@ class Link(Protocol):
         """Send one full cycle (REF + PCMD + queued) immediately, off the 30 ms grid."""
         ...
 
+    def configure(self, key: str, value: str | bool | int | float) -> None:
+        """Queue AT*CONFIG ``key`` = ``value``, sent with the ACK handshake and retries."""
+        ...
+
+    def led(self, anim: int, freq_hz: float, duration_s: int) -> None:
+        """Queue one LED animation (AT*LED)."""
+        ...
+
     def latest_navdata(self) -> "tuple[Navdata, float] | None":
         """The latest accepted navdata and its receive time."""
         ...

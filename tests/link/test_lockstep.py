@@ -162,3 +162,23 @@ def test_pictures_are_decoded_and_paired_with_their_navdata():
     by_number = {c.frame_number: c for c in sim.sim.captures}
     assert by_number[cap.picture.frame_number].navdata_sequence == cap.navdata.sequence
     assert link.stats().video.decoded >= 20
+
+
+def test_both_links_implement_the_one_interface():
+    """DroneLink and LockstepLink have every method of the Link protocol."""
+    from ardrone_gcs.link.drone_link import DroneLink
+    from ardrone_gcs.link.interface import Link
+
+    wanted = [n for n in vars(Link) if not n.startswith("_")]
+    assert {"start", "close", "send", "set_motion", "latest_navdata", "stats"} <= set(wanted)
+    for cls in (DroneLink, LockstepLink):
+        missing = [n for n in wanted if not callable(getattr(cls, n, None))]
+        assert missing == [], (cls.__name__, missing)
+
+
+def test_lockstep_time_never_goes_back():
+    """step() to an earlier time is refused."""
+    link = LockstepLink(MutedSim())
+    link.step(1.0)
+    with pytest.raises(ValueError):
+        link.step(0.5)
