@@ -33,8 +33,8 @@ class PositionPanel(Panel):
         if snap.truth is not None:
             x, y, _z, yaw = snap.truth
             err = ((c.x - x) ** 2 + (c.y - y) ** 2) ** 0.5
-            extra.append((f"sim truth {x:.0f} {y:.0f} ψ{yaw:.1f} (err {err:.0f}mm)", "magenta"))
-        extra.append((f"fixes {c.fixes_accepted} ok {c.fixes_rejected} refused", "dim"))
+            extra.append((f"sim {x:5.0f} {y:5.0f} err {err:.0f}mm", "magenta"))
+        extra.append((f"fixes {c.fixes_accepted} ok {c.fixes_rejected} bad", "dim"))
         extra.append((f"odometry scale {c.odometry_scale:.3f}", "dim"))
         for line, style in extra[: max(0, self.inner_height - 5)]:
             t.append("\n" + line, style)

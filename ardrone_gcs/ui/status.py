@@ -23,10 +23,10 @@ class StatusBar(Panel):
         t.append(" ")
         if snap.link.connected:
             t.append("LINK OK", "bold green")
-        else:
+            t.append(f"  {snap.target}", "dim")
+        else:                                   # the status line names the target itself
             t.append(snap.link.status.upper() if snap.navdata is None else snap.link.status,
                      "bold yellow")
-        t.append(f"  {snap.target}", "dim")
         ap = snap.autopilot
         t.append("  AP ", "bold")
         t.append("ON" if ap.engaged else "off", "bold green" if ap.engaged else "dim")

@@ -43,8 +43,7 @@ class TelemetryPanel(Panel):
             t.append(f"{nav.battery_pct:3d}% ", style)
             t.append("█" * full + "░" * (bar_w - full) + "\n", style)
             t.append(f"{nav.control_state:<13}", "bold cyan")
-            t.append("FLY " if nav.flying else "    ", "bold green")
-            t.append("\n")
+            t.append(f"{nav.altitude_mm:5d} mm\n")
             alarms = [_SHORT.get(f, f) for f in nav.flags if f in _ALARMS]
             warnings = [_SHORT.get(f, f) for f in nav.flags if f in _WARNINGS]
             if alarms:
@@ -54,7 +53,6 @@ class TelemetryPanel(Panel):
             if not alarms and not warnings:
                 t.append("flags ok", "dim")
             t.append("\n")
-            t.append(f"Alt {nav.altitude_mm:5d} mm\n")
             t.append(f"θ{nav.theta_deg:+5.1f} φ{nav.phi_deg:+5.1f} ψ{nav.psi_deg:+6.1f}\n")
             t.append(f"v {nav.vx_mm_s:+5.0f} {nav.vy_mm_s:+5.0f} {nav.vz_mm_s:+4.0f}\n")
         ok = "green" if link.connected else "bold red"
