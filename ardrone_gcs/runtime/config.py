@@ -6,6 +6,8 @@ import argparse
 from dataclasses import dataclass
 from pathlib import Path
 
+from ardrone_gcs.resources import demo_plan
+
 DEFAULT_DRONE = "192.168.1.1"
 SIM_ADDRESS = "127.0.0.2"
 DEFAULT_PLAN = "plans/square.yaml"
@@ -50,13 +52,11 @@ class RuntimeConfig:
 
 
 def find_default_plan() -> Path | None:
-    """The shipped demonstration plan, looked up beside the package and in the working dir."""
-    here = Path(__file__).resolve()
-    for base in (here.parents[2], Path.cwd()):
-        candidate = base / DEFAULT_PLAN
-        if candidate.is_file():
-            return candidate
-    return None
+    """The shipped demonstration plan: in the working dir, else the source tree or install."""
+    candidate = Path.cwd() / DEFAULT_PLAN
+    if candidate.is_file():
+        return candidate
+    return demo_plan()
 
 
 def config_from_args(args: argparse.Namespace, *, mode: str = "realtime") -> RuntimeConfig:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import threading
 from pathlib import Path
 from typing import Any, Callable
@@ -45,6 +46,7 @@ class Runtime:
         scenario = None
         if config.mode == "lockstep" or config.sim:
             scenario = self.factory.load_scenario(config.sim_config, config.seed, start)
+            scenario = _floor_of_table(scenario, config.sim_config, self.pipe.table)
         if config.mode == "lockstep":
             assert isinstance(self.clock, ManualClock)
             self.pipe.bundle = self.factory.make_lockstep_link(scenario, self.clock)
@@ -356,3 +358,11 @@ def _path(value: str | Path | None) -> Path | None:
 
 
 __all__ = ["Runtime"]
+
+
+def _floor_of_table(scenario: Any, sim_config: Path | None, table: Any) -> Any:
+    """Without a scenario file, the simulator's floor is the plan's own tag table."""
+    table_path = getattr(table, "path", None)
+    if sim_config is not None or table_path is None or not hasattr(scenario, "tags_path"):
+        return scenario
+    return dataclasses.replace(scenario, tags_path=Path(table_path))

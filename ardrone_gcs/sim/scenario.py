@@ -7,7 +7,7 @@ A scenario file is a mapping with any of these keys (all optional)::
     wind: {x: 0, y: 0}           # mm/s, world frame
     gusts: 0                     # mm/s, sigma of a slowly varying gust added to the wind
     odometry_scale: 0.87         # vx/vy read this fraction of the true speed
-    yaw_drift_deg_s: 0.02        # psi drift
+    yaw_drift_deg_s: 0.3         # psi drift
     navdata_loss: 0.0            # fraction of navdata datagrams lost
     video_loss: 0.0              # fraction of pictures lost
     latency_ms: 0                # one-way delay, each direction
@@ -28,11 +28,12 @@ from pathlib import Path
 from typing import Any
 
 from ardrone_gcs.errors import UserFileError
+from ardrone_gcs.resources import demo_table
 from ardrone_gcs.yamlfile import YamlDoc, load_yaml, parse_yaml
 
 FLOORS = ("plain", "wood", "carpet")
-#: the demo table shipped with the project (tag_tables/ beside the package)
-DEFAULT_TAGS = Path(__file__).resolve().parents[2] / "tag_tables" / "demo.yaml"
+#: the demo table shipped with the project (see ardrone_gcs.resources)
+DEFAULT_TAGS = demo_table()
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,7 @@ class Scenario:
     wind_y: float = 0.0
     gusts: float = 0.0
     odometry_scale: float = 0.87
-    yaw_drift_deg_s: float = 0.02
+    yaw_drift_deg_s: float = 0.3             # the issue's default: the drone's psi wanders
     navdata_loss: float = 0.0
     video_loss: float = 0.0
     latency_ms: float = 0.0
@@ -62,8 +63,10 @@ class Scenario:
         """The tags on the floor (value -> centre in mm), loading the table if not given."""
         if self.tags is not None:
             return dict(self.tags)
-        if self.tags_path is None or not Path(self.tags_path).is_file():
+        if self.tags_path is None:
             return {}
+        if not Path(self.tags_path).is_file():
+            raise UserFileError.single(str(self.tags_path), None, "the simulator's tag table does not exist")
         from ardrone_gcs.plan.tag_table import load_tag_table
 
         return dict(load_tag_table(self.tags_path).tags)
