@@ -11,6 +11,7 @@ and stay asserted until navdata confirms them.
 
 from __future__ import annotations
 
+import struct
 from collections import deque
 from dataclasses import dataclass
 from typing import Callable
@@ -45,6 +46,7 @@ class LinkOptions:
             raise InternalError("link_timeout_s must exceed the AT period")
 
 
+_TAG_VIDEO_STREAM = 19         # navdata option video_stream: carries atcmd_ref_seq (spec 3.5)
 _LANDED_STATES = {int(ControlState.LANDED), int(ControlState.DEFAULT), int(ControlState.INIT)}
 
 
@@ -69,6 +71,8 @@ class CommandSender:
         self._last_nav_t: float | None = None
         self._nav_emergency: bool | None = None
         self._nav_flying = False
+        self._ref_sent: deque[tuple[int, float]] = deque(maxlen=256)   # (REF seq, sent at)
+        self._rtt: deque[tuple[float, float]] = deque(maxlen=64)       # (at, round trip)
         self._ftrim_refused = 0
         self._link_ok = False
         self._losses = 0
@@ -154,7 +158,26 @@ class CommandSender:
             self._emergency_until = None                   # confirmed: release the bit
         if self._land_pending and _landed(nav):
             self._land_pending = False
+        self._track_rtt(nav, now)
         self._supervise(now)
+
+    def rtt_s(self, now: float, window_s: float = 2.0) -> float | None:
+        """Round trip: the least (navdata receive - send time of the last REF it reports,
+        video_stream option ``atcmd_ref_seq``) over ``window_s``; None without that option."""
+        recent = [rtt for t, rtt in self._rtt if now - t <= window_s]
+        return min(recent) if recent else None
+
+    def _track_rtt(self, nav: Navdata, now: float) -> None:
+        payload = nav.options.get(_TAG_VIDEO_STREAM)
+        if payload is None or len(payload) < 13:
+            return
+        ref_seq = struct.unpack_from("<I", payload, 9)[0]   # uint8 quant, uint32 x2, then it
+        for seq, sent in reversed(self._ref_sent):
+            if seq == ref_seq:
+                self._rtt.append((now, now - sent))
+                return
+            if seq < ref_seq:
+                return
 
     # ---- outputs ------------------------------------------------------------------------
 
@@ -182,7 +205,7 @@ class CommandSender:
             comwdg_sent=self._comwdg_sent, configs_done=self.configs.done,
             configs_failed=self.configs.failed, ack_rtt_s=self.configs.last_rtt_s,
             emergency_pending=self._emergency_until is not None, land_pending=self._land_pending,
-            ftrim_refused=self._ftrim_refused)
+            ftrim_refused=self._ftrim_refused, rtt_s=self.rtt_s(now))
 
     @property
     def motion(self) -> Motion | None:
@@ -223,7 +246,9 @@ class CommandSender:
                 emergency = True
             else:
                 self._emergency_until = None               # unconfirmed: give up holding it
-        cmds.append(at.ref(seq(), takeoff=self._takeoff, emergency=emergency))
+        ref_seq = seq()
+        cmds.append(at.ref(ref_seq, takeoff=self._takeoff, emergency=emergency))
+        self._ref_sent.append((ref_seq, now))
         motion = self._motion if self._link_ok else None
         cmds.append(at.pcmd(seq(), motion))
         datagrams = at.pack(cmds)

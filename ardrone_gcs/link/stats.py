@@ -55,6 +55,7 @@ class SenderStats:
     configs_done: int = 0
     configs_failed: int = 0      # gave up after the retries
     ack_rtt_s: float | None = None   # CONFIG -> ACK bit seen, of the latest handshake
+    rtt_s: float | None = None   # round trip REF -> navdata reporting it (video_stream option)
     emergency_pending: bool = False
     land_pending: bool = False
     cadence_ms_mean: float | None = None      # periodic sends (real time only)

@@ -182,3 +182,17 @@ def test_lockstep_time_never_goes_back():
     link.step(1.0)
     with pytest.raises(ValueError):
         link.step(0.5)
+
+
+def test_round_trip_estimate_reflects_the_simulated_latency():
+    """With 20 ms each way in the sim, the REF -> navdata round trip reads 40-75 ms."""
+    from dataclasses import replace
+
+    from ardrone_gcs.sim.scenario import Scenario
+
+    sim = sim_drone.SimDrone(replace(Scenario(), latency_ms=20.0))
+    link = LockstepLink(sim)
+    link.configure("general:navdata_options", (1 << 0) | (1 << 19))
+    run(link, 3.0)
+    rtt = link.stats().sender.rtt_s
+    assert rtt is not None and 0.0399 <= rtt <= 0.075

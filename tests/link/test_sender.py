@@ -227,3 +227,20 @@ def test_flat_trim_is_refused_while_flying():
     sender.send(DroneCommand(Action.FLAT_TRIM), 0.0)
     assert "FTRIM" not in names(sender.poll(0.0))
     assert sender.stats(0.0).ftrim_refused == 1
+
+
+def test_round_trip_from_the_ref_sequence_the_drone_reports():
+    """rtt = navdata receive time - send time of the REF the video_stream option reports."""
+    import struct
+
+    from ardrone_gcs.protocol.navdata import encode_navdata
+
+    sender = live_sender()
+    cycle = commands(sender.poll(0.0))
+    ref_seq = [c.seq for c in cycle if c.name == "REF"][0]
+    payload = struct.pack("<BIIIIfI", 31, 5000, 3, ref_seq, 30, 0.0, 0)
+    data = encode_navdata(DEMO_STATE, 2, options=[(19, payload)])
+    assert sender.stats(0.0).rtt_s is None
+    sender.on_navdata(decode_navdata(data), 0.012)
+    assert sender.stats(0.012).rtt_s == pytest.approx(0.012)
+    assert sender.stats(5.0).rtt_s is None                  # old samples leave the window
