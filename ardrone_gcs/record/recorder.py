@@ -85,7 +85,7 @@ class FlightRecorder:
         self._last_nav: Any = None
         self._seen_event: Any = None
         self.failed: str | None = None
-        self.busy_s = 0.0               # time spent inside the recorder (perf_counter)
+        self.busy_s = 0.0               # CPU seconds spent inside the recorder (thread time)
 
     # -- attaching to a runtime ------------------------------------------------------------
     @classmethod
@@ -106,21 +106,21 @@ class FlightRecorder:
     # -- what the taps and the runtime call ------------------------------------------------
     def datagram(self, kind: Kind, data: bytes, t_link: float) -> None:
         """A datagram received (NAVDATA_RX, VIDEO_RX) or sent (AT_TX) at link time ``t_link``."""
-        start = time.perf_counter()
+        start = time.thread_time()
         self._write(kind, t_link - self.t0, bytes(data))
-        self.busy_s += time.perf_counter() - start
+        self.busy_s += time.thread_time() - start
 
     def tick(self, now: float) -> None:
         """A pipeline cycle starts at runtime time ``now``."""
-        start = time.perf_counter()
+        start = time.thread_time()
         self._write(Kind.TICK, now, b"")
-        self.busy_s += time.perf_counter() - start
+        self.busy_s += time.thread_time() - start
 
     def after_cycle(self, now: float, pipe: Any) -> None:
         """After a cycle: the estimate (and truth) when a new navdata came in; new events."""
         if self.failed is not None:
             return
-        start = time.perf_counter()
+        start = time.thread_time()
         nav = pipe.nav
         if nav is not None and nav is not self._last_nav and pipe.current is not None:
             self._last_nav = nav
@@ -134,13 +134,13 @@ class FlightRecorder:
                 if truth is not None:
                     self._write_json(Kind.TRUTH, now, truth_payload(truth))
         self._poll_events()
-        self.busy_s += time.perf_counter() - start
+        self.busy_s += time.thread_time() - start
 
     def fix(self, now: float, info: dict[str, Any]) -> None:
         """An accepted tag fix and the correction it made (an EVENT of type "fix")."""
-        start = time.perf_counter()
+        start = time.thread_time()
         self._write_json(Kind.EVENT, now, dict(info, type="fix"))
-        self.busy_s += time.perf_counter() - start
+        self.busy_s += time.thread_time() - start
 
     def close(self, now: float | None = None) -> None:
         """Write the last events and a closing META record, flush and close (idempotent)."""
