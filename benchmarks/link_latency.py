@@ -157,6 +157,7 @@ def run(seconds: float, in_process: bool = False, **link_kwargs: object) -> dict
                      transports=transports, on_navdata=answer,  # type: ignore[arg-type]
                      **link_kwargs)  # type: ignore[arg-type]
     try:
+        link.configure("general:navdata_options", (1 << 0) | (1 << 19))   # demo + video_stream
         link.start()
         end = time.monotonic() + 5.0
         while time.monotonic() < end:            # bring-up: bootstrap -> demo, video flowing
@@ -189,6 +190,7 @@ def run(seconds: float, in_process: bool = False, **link_kwargs: object) -> dict
                   "decode_ms_mean": round(after.video.decode_ms_mean or 0.0, 2),
                   "dropped": after.video.dropped - before.video.dropped},
         "navdata_accepted": after.navdata.accepted - before.navdata.accepted,
+        "rtt_ms": None if after.sender.rtt_s is None else round(1000.0 * after.sender.rtt_s, 3),
         "seconds": seconds, "link": {k: v for k, v in link_kwargs.items()},
         "priority": dict(link.priority),
         "simulator": "in-process" if in_process else "own process",
@@ -237,6 +239,7 @@ def _print(name: str, r: dict) -> None:
           f"max {a['max']:.3f} ms (n={a['n']})")
     print(f"  cadence: mean {c['mean']:.3f} ms, p99 jitter {c['p99_jitter']:.3f} ms, "
           f"max jitter {c['max_jitter']:.3f} ms (n={c['n']})")
+    print(f"  round trip REF -> navdata reporting it (link's estimate): {r['rtt_ms']} ms")
 
 
 def main(argv: list[str] | None = None) -> int:

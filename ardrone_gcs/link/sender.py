@@ -163,7 +163,10 @@ class CommandSender:
 
     def rtt_s(self, now: float, window_s: float = 2.0) -> float | None:
         """Round trip: the least (navdata receive - send time of the last REF it reports,
-        video_stream option ``atcmd_ref_seq``) over ``window_s``; None without that option."""
+        video_stream option ``atcmd_ref_seq``) over ``window_s``; None without that option.
+
+        An upper bound: it includes the drone's own delay from taking the REF to sending the
+        next navdata packet (the least of it over the window, as the two cadences drift)."""
         recent = [rtt for t, rtt in self._rtt if now - t <= window_s]
         return min(recent) if recent else None
 
