@@ -58,7 +58,7 @@ def moving(rt: Runtime) -> bool:
 def test_no_tag_fix_after_takeoff_hovers_then_lands():
     """A floor without tags: airborne with no fix -> 'no_fix', hover, then land after the timeout."""
     cfg = AutopilotConfig(no_fix_land_s=3.0)
-    rt = fly(replace(BASE, tags_path=None), cfg)
+    rt = fly(replace(BASE, tags={}), cfg)         # a bare floor: no tag at all
     with rt:
         until(rt, lambda: "no_fix" in status(rt).failsafes, 15.0)
         assert status(rt).command.action is Action.HOVER and status(rt).state == "Normal"
