@@ -7,6 +7,7 @@ from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 from ardrone_gcs.clock import Clock, MonotonicClock
+from ardrone_gcs.errors import LinkError
 from ardrone_gcs.link.decoder_process import ProcessDecoder
 from ardrone_gcs.link.interface import Capture, NavdataCallback
 from ardrone_gcs.link.navdata_session import NavdataSession
@@ -107,10 +108,19 @@ class DroneLink:
         """Bind the transports and start the three threads."""
         if self._started:
             return
+        if self._closed:
+            raise LinkError("a closed DroneLink cannot be started again")
         if self._transports is None:
             host, lp = self._local_host, self._local_ports
-            self._transports = (UdpTransport((host, lp.navdata)), UdpTransport((host, lp.video)),
-                                UdpTransport((host, lp.at)))
+            bound: list[UdpTransport] = []
+            try:                                  # all three or none (LinkError names the port)
+                for port in (lp.navdata, lp.video, lp.at):
+                    bound.append(UdpTransport((host, port)))
+            except LinkError:
+                for transport in bound:
+                    transport.close()
+                raise
+            self._transports = (bound[0], bound[1], bound[2])
         self._started = True
         if self._decoder is not None:
             self._decoder.start()
@@ -210,8 +220,10 @@ class DroneLink:
     # ---- threads ------------------------------------------------------------------------
 
     def _send_all(self, datagrams: list[bytes]) -> None:
-        """Send AT datagrams (caller holds ``_lock``, so numbers leave in order)."""
-        assert self._transports is not None
+        """Send AT datagrams (caller holds ``_lock``, so numbers leave in order); before
+        ``start()`` nothing is sent (the command's state goes out with the first cycle)."""
+        if self._transports is None or not self._started:
+            return
         target = (self._drone_host, self._ports.at)
         for data in datagrams:
             self._transports[2].send(data, target)

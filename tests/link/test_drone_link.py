@@ -242,3 +242,38 @@ def test_from_config_takes_addresses_timings_and_startup_settings():
     first = link.sender.poll(0.0)
     cmds = [c.name for c in commands(first)]
     assert cmds[:2] == ["CONFIG_IDS", "CONFIG"]
+
+
+def test_a_port_in_use_is_a_link_error_and_leaks_nothing():
+    """Binding fails on the video port: LinkError naming it, the navdata socket is released."""
+    import socket
+
+    from ardrone_gcs.errors import LinkError
+
+    busy = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    busy.bind(("127.0.0.1", 0))
+    port = busy.getsockname()[1]
+    try:
+        nav_probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        nav_probe.bind(("127.0.0.1", 0))
+        nav_port = nav_probe.getsockname()[1]
+        nav_probe.close()
+        link = DroneLink("127.0.0.2", local_host="127.0.0.1",
+                         local_ports=DronePorts(nav_port, port, 0), decode=fake_decode)
+        with pytest.raises(LinkError, match=str(port)):
+            link.start()
+        again = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        again.bind(("127.0.0.1", nav_port))          # free again: it was closed
+        again.close()
+        assert link.alive_threads() == []
+    finally:
+        busy.close()
+
+
+def test_commands_before_start_go_out_with_the_first_cycle(rig):
+    """send() before start() sends nothing and raises nothing; the state is in the 1st cycle."""
+    rig.link.send(DroneCommand(Action.TAKEOFF))
+    assert rig.at.recv(0.05) is None
+    rig.link.start()
+    got = rig.at_until(lambda c: c.name == "REF")
+    assert got[-1].takeoff
