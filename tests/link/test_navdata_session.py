@@ -133,3 +133,30 @@ def test_rate_of_a_stream_that_just_started_is_not_under_reported():
         s.on_datagram(navbytes(i + 1), DRONE, 10.0 + i / 15)
     assert 14.0 <= s.stats(11.0).rate_hz <= 16.5
     assert s.stats(14.0).rate_hz == 0.0                    # silent for 3 s: nothing in window
+
+
+def test_real_bootstrap_capture_is_accepted_and_starts_the_bring_up(shared_dir):
+    """The fw 1.7.11 bootstrap packet: accepted, flagged bootstrap, and it makes the sender
+    queue CONFIG general:navdata_demo."""
+    from ardrone_gcs.link.sender import CommandSender
+
+    from .helpers import names
+
+    data = (shared_dir / "fixtures/navdata/ardrone1-fw1.7.11-bootstrap.bin").read_bytes()
+    s = NavdataSession(DRONE)
+    nav = s.on_datagram(data, DRONE, 0.0)
+    assert nav is not None and nav.state == 0x4F800C10 and nav.sequence == 1
+    assert s.stats(0.0).bootstrap
+    assert s.on_datagram(data, DRONE, 0.07) is not None     # bit 30 set: repeats accepted
+    sender = CommandSender(start=0.0)
+    sender.on_navdata(nav, 0.0)
+    assert names(sender.poll(0.0))[:2] == ["CONFIG_IDS", "CONFIG"]
+
+
+def test_real_node_ar_drone_capture_is_accepted(shared_dir):
+    """The node-ar-drone capture (full navdata, checksum 46179) decodes and is published."""
+    data = (shared_dir / "fixtures/navdata/node-ar-drone-navdata.bin").read_bytes()
+    s = NavdataSession(DRONE)
+    nav = s.on_datagram(data, DRONE, 0.0)
+    assert nav is not None and nav.checksum_ok and nav.demo is not None
+    assert s.stats(0.0).accepted == 1 and s.stats(0.0).malformed == 0
