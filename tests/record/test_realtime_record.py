@@ -41,12 +41,16 @@ def test_a_realtime_flight_is_on_disk_within_a_second_and_replays(tmp_path):
         end = time.monotonic() + 8.0
         while time.monotonic() < end and not rt.snapshot().link.connected:
             time.sleep(0.05)
-        time.sleep(2.5)
-        now = rt.time_s()
-        counts, last, reader = kinds_in(log)                  # read while the flight runs
-        for kind in (Kind.NAVDATA_RX, Kind.VIDEO_RX, Kind.AT_TX, Kind.TICK, Kind.ESTIMATE,
-                     Kind.TRUTH, Kind.EVENT):
-            assert counts.get(kind, 0) > 0, kind
+        wanted = (Kind.NAVDATA_RX, Kind.VIDEO_RX, Kind.AT_TX, Kind.TICK, Kind.ESTIMATE,
+                  Kind.TRUTH, Kind.EVENT)
+        end = time.monotonic() + 10.0
+        while time.monotonic() < end:                         # read while the flight runs
+            time.sleep(0.25)
+            now = rt.time_s()
+            counts, last, reader = kinds_in(log)
+            if all(counts.get(k, 0) >= 5 for k in wanted):
+                break
+        assert all(counts.get(k, 0) >= 5 for k in wanted), counts
         assert now - last <= 1.5, f"only {last:.2f} s of {now:.2f} s on disk"
         assert reader.meta["mode"] == "realtime" and reader.meta["drone_host"] == "127.0.0.2"
     finally:
@@ -61,26 +65,29 @@ def test_a_realtime_flight_is_on_disk_within_a_second_and_replays(tmp_path):
 
 
 def test_a_recorder_killed_with_sigkill_leaves_a_readable_log(tmp_path):
-    """``fly --sim --record`` killed by SIGKILL mid-flight: the log reads up to the last flush
-    (at most about a second before the kill)."""
+    """``fly --sim --record`` killed by SIGKILL mid-flight: everything that was on disk before
+    the kill (read while it flew: flushed within a second) is still read back after it."""
     log = tmp_path / "killed.gcslog"
     proc = subprocess.Popen(
         [sys.executable, "-m", "ardrone_gcs", "fly", str(ROOT / "plans" / "hop.yaml"), "--sim",
          "--record", str(log), "--quiet", "--timeout", "60"],
         cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    before: dict = {}
     try:
-        end = time.monotonic() + 20.0
+        end = time.monotonic() + 30.0
         while time.monotonic() < end:
-            if log.exists() and log.stat().st_size > 50_000:
-                break
-            time.sleep(0.1)
-        time.sleep(2.0)
+            time.sleep(0.2)
+            if log.exists() and log.stat().st_size > 1000:
+                before, last_before, _ = kinds_in(log)
+                if before.get(Kind.ESTIMATE, 0) >= 20:
+                    break
     finally:
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=5)
     assert proc.returncode == -signal.SIGKILL
-    counts, last, reader = kinds_in(log)
-    assert counts.get(Kind.NAVDATA_RX, 0) > 20 and counts.get(Kind.ESTIMATE, 0) > 20
-    assert last > 1.0
+    assert before.get(Kind.ESTIMATE, 0) >= 20, f"the flight did not get going: {before}"
+    after, last_after, reader = kinds_in(log)
+    assert all(after.get(k, 0) >= n for k, n in before.items()), (before, after)
+    assert last_after >= last_before
     if reader.truncated_at is not None:
         assert "cut or damaged" in reader.truncation_message()
