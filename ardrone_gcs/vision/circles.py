@@ -22,6 +22,7 @@ BACKGROUND_HALF = 12
 DARK_RATIO = 0.74               # darker than this fraction of the local background ...
 DARK_MIN = 24                   # ... and by at least this many grey levels
 CORE_RATIO = 0.45               # the cores of the dark circles (black, blue, red)
+BLACK_RATIO = 0.3               # the core of the black circle
 MIN_AREA, MAX_AREA = 4, 900     # circle areas in px after the opening (2.5 m .. 0.4 m)
 
 _CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
@@ -53,9 +54,9 @@ def _dark(gray: np.ndarray, bg: np.ndarray, ratio: float) -> np.ndarray:
     return cv2.compare(gray, lim, cv2.CMP_LT)
 
 
-def find_circles(gray: np.ndarray, bg: np.ndarray) -> list[Blob]:
-    """Disk-like dark blobs of ``gray`` (uint8), binary centroids and radii."""
-    mask = cv2.morphologyEx(_dark(gray, bg, DARK_RATIO), cv2.MORPH_OPEN, _CROSS)
+def find_circles(gray: np.ndarray, bg: np.ndarray, ratio: float = DARK_RATIO) -> list[Blob]:
+    """Disk-like blobs of ``gray`` (uint8) darker than ``ratio`` of the local background."""
+    mask = cv2.morphologyEx(_dark(gray, bg, ratio), cv2.MORPH_OPEN, _CROSS)
     n, labels, stats, cent = cv2.connectedComponentsWithStatsWithAlgorithm(mask, 8, cv2.CV_16U, cv2.CCL_GRANA)
     if n <= 1:
         return []
@@ -74,7 +75,11 @@ def find_circles(gray: np.ndarray, bg: np.ndarray) -> list[Blob]:
 
 
 def find_core(gray: np.ndarray, bg: np.ndarray, guess: tuple[float, float], r: float) -> Blob | None:
-    """The circle nearest ``guess`` in a small window, found with an opening sized to radius ``r``."""
+    """The circle nearest ``guess`` in a small window, found with an opening sized to radius ``r``.
+
+    Darker thresholds first (a blurred black circle merges with a dark floor at the usual one);
+    the blob found keeps the radius ``r`` of the square's other circles (only its core is seen).
+    """
     hgt, wid = gray.shape
     half = int(2 * r + 3)
     gx, gy = int(round(guess[0])), int(round(guess[1]))
@@ -84,7 +89,7 @@ def find_core(gray: np.ndarray, bg: np.ndarray, guess: tuple[float, float], r: f
     g, b = gray[ya:yb, xa:xb], bg[ya:yb, xa:xb]
     k = max(3, int(round(r)) | 1)
     disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))
-    for ratio in (CORE_RATIO, DARK_RATIO):
+    for ratio in (BLACK_RATIO, CORE_RATIO, DARK_RATIO):
         mask = cv2.morphologyEx(_dark(g, b, ratio), cv2.MORPH_OPEN, disk)
         n, labels, stats, cent = cv2.connectedComponentsWithStats(mask, connectivity=8)
         best, best_d = None, r * r
@@ -100,7 +105,7 @@ def find_core(gray: np.ndarray, bg: np.ndarray, guess: tuple[float, float], r: f
             best, best_d = i, d
         if best is not None:
             x, y, w, h, area = (int(v) for v in stats[best])
-            return Blob(float(cent[best, 0] + xa), float(cent[best, 1] + ya), math.sqrt(area / math.pi),
+            return Blob(float(cent[best, 0] + xa), float(cent[best, 1] + ya), r,
                         float(area), best, (x + xa, y + ya, w, h), labels, (xa, ya), ring=False)
     return None
 
@@ -134,5 +139,6 @@ def refine(gray: np.ndarray, bg: np.ndarray, blob: Blob) -> Blob:
     mo = cv2.moments(wgt)
     if mo["m00"] <= 0:
         return blob
-    return Blob(xa + mo["m10"] / mo["m00"], ya + mo["m01"] / mo["m00"], math.sqrt(mo["m00"] / math.pi),
+    r = math.sqrt(mo["m00"] / math.pi) if blob.ring else blob.r
+    return Blob(xa + mo["m10"] / mo["m00"], ya + mo["m01"] / mo["m00"], r,
                 blob.area, blob.label, blob.box, blob.labels, blob.origin, blob.ring)

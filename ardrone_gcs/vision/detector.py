@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from ardrone_gcs.vision.circles import Blob, background, find_circles, find_core, refine
+from ardrone_gcs.vision.circles import BLACK_RATIO, CORE_RATIO, Blob, background, find_circles, find_core, refine
 from ardrone_gcs.vision.colour import bilinear, classify, patch_offsets
 from ardrone_gcs.vision.squares import find_squares, is_square, order_circles
 from ardrone_gcs.vision.tagcode import value_of
@@ -34,6 +34,7 @@ __all__ = ["TagSighting", "detect_tags", "order_circles"]
 WHITE_RATIO = 0.85             # the white centre: at least this fraction of the local background
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
 _LUMA = np.array([0.114, 0.587, 0.299])
+DEEP_RATIOS = (CORE_RATIO, BLACK_RATIO)   # second look, when the first found no tag
 MULTISCALE_ABOVE = 360        # pictures larger than this are also searched at halved scales ...
 MULTISCALE_MIN_SIDE = 60       # ... down to this side
 
@@ -97,6 +98,22 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
     gray = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY)
     bg = background(gray)
     blobs = find_circles(gray, bg)
+    out = _search(bgr, gray, bg, blobs)
+    if not out:
+        # nothing found: look again for the cores of dark circles that a blur merged with a
+        # dark floor (this costs a little more on pictures without tags only)
+        extra = [b for ratio in DEEP_RATIOS for b in find_circles(gray, bg, ratio)]
+        keep = []
+        for b in extra:
+            if all(abs(b.x - o.x) + abs(b.y - o.y) > 2.0 for o in blobs + keep):
+                keep.append(b)
+        if keep:
+            out = _search(bgr, gray, bg, blobs + keep)
+    return out
+
+
+def _search(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob]) -> list[TagSighting]:
+    """The tags whose circles are among ``blobs`` (or found again where a square lacks one)."""
     quads, partial = find_squares(blobs)
     refined: dict[int, Blob] = {}
 
