@@ -48,7 +48,7 @@ def test_a_realtime_flight_is_on_disk_within_a_second_and_replays(tmp_path):
             time.sleep(0.25)
             now = rt.time_s()
             counts, last, reader = kinds_in(log)
-            if all(counts.get(k, 0) >= 5 for k in wanted):
+            if all(counts.get(k, 0) >= 5 for k in wanted) and counts[Kind.ESTIMATE] >= 25:
                 break
         assert all(counts.get(k, 0) >= 5 for k in wanted), counts
         assert now - last <= 1.5, f"only {last:.2f} s of {now:.2f} s on disk"
@@ -60,7 +60,7 @@ def test_a_realtime_flight_is_on_disk_within_a_second_and_replays(tmp_path):
     with Replay(log) as rp:
         rp.run()
         fed = [r for r in rp.records if r.kind is Kind.NAVDATA_RX and r.t <= rp.end_t]
-        assert rp.link.navdata.accepted == len(fed) > 20       # up to the last recorded cycle
+        assert rp.link.navdata.accepted == len(fed) >= 25       # up to the last recorded cycle
         assert len(rp.sink.estimates) > 20 and rp.link.not_sent == 0
 
 
