@@ -125,6 +125,11 @@ def text_lines(flight: Flight) -> list[str]:
         sizes = sorted(c[1] for c in corr)
         lines.append(f"corrections: {len(corr)} (after the first fix): median {sizes[len(sizes) // 2]:.1f} mm, "
                      f"max {sizes[-1]:.1f} mm, max yaw {max(c[2] for c in corr):.2f} deg")
+        bins = [(0, 1), (1, 5), (5, 20), (20, 50), (50, 200), (200, math.inf)]
+        counts = [sum(lo <= v < hi for v in sizes) for lo, hi in bins]
+        lines.append("  sizes: " + ", ".join(
+            f"{lo:g}-{hi:g} mm: {n}" if math.isfinite(hi) else f">= {lo:g} mm: {n}"
+            for (lo, hi), n in zip(bins, counts) if n))
         drift = [(c[1] / c[3], c[3], c[1]) for c in corr if c[3] and c[3] > 0]
         if drift:
             worst = max(drift)

@@ -145,3 +145,34 @@ def test_replay_uses_the_embedded_plan_when_the_files_are_gone(flight, tmp_path)
         plan = rp.runtime.pipe.plan
         assert plan is not None and [(wp.x, wp.y) for wp in plan.waypoints] == [(1000, 1000), (2000, 1000)]
         assert len(rp.runtime.pipe.table.tags) == 16
+
+
+def test_replay_keeps_recorded_time_and_the_driver_stops(flight, tmp_path):
+    """Paced replay takes the recorded time divided by the speed; the TUI's driver thread runs
+    a replay to its end and stops on close."""
+    import time
+
+    from ardrone_gcs.cli.replay import ReplayDriver, pace
+
+    path, _ = flight
+    reader = LogReader.open(path)
+    short = tmp_path / "short.gcslog"
+    w = LogWriter(short, reader.meta)
+    for r in reader:
+        if r.t <= 1.5:
+            w.write_at(r.kind, r.t, r.payload)
+    w.close()
+    with Replay(short) as rp:
+        start = time.monotonic()
+        pace(rp, 4.0)
+        took = time.monotonic() - start
+        assert rp.done and took >= 0.9 * (rp.end_t - rp.ticks[0]) / 4.0
+    with Replay(short) as rp:
+        driver = ReplayDriver(rp, 0.0)
+        driver.start()
+        end = time.monotonic() + 20.0
+        while not rp.done and time.monotonic() < end:
+            time.sleep(0.02)
+        driver.close()
+        assert rp.done and driver.error is None
+        assert not driver._thread.is_alive()
