@@ -29,6 +29,8 @@ def _chroma_dir(name: str) -> np.ndarray:
 
 
 _DIRS = {name: tuple(float(v) for v in _chroma_dir(name)) for name in CODED_COLOURS if name != "gray"}
+#: for each chroma direction, how far its nearest rival is (1 - cosine): a perfect reading's margin
+_IDEAL_GAP = {a: 1.0 - max(float(np.dot(da, db)) for b, db in _DIRS.items() if b != a) for a, da in _DIRS.items()}
 
 
 def bilinear(bgr: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
@@ -78,7 +80,7 @@ def classify_one(colour: Sequence[float], black: Sequence[float],
     sims = sorted(((chroma[0] * d[0] + chroma[1] * d[1] + chroma[2] * d[2]) / mag, name)
                   for name, d in _DIRS.items())
     best, name = sims[-1]
-    angle_margin = (best - sims[-2][0]) / 1.5
+    angle_margin = (best - sims[-2][0]) / _IDEAL_GAP[name]
     mag_margin = min(1.0, (mag - GRAY_CHROMA) / GRAY_CHROMA)
     return name, max(0.0, min(1.0, angle_margin, mag_margin))
 
