@@ -14,7 +14,7 @@ for tags the whole time. The script presses keys with ``tmux send-keys`` and pol
 
 The time runs from just before ``tmux send-keys`` is spawned to the first capture that shows the
 effect, so it includes two process spawns and tmux's own parsing: an upper bound of what a pilot
-sees. Usage: ``python benchmarks/ui_latency.py [--presses 30] [--size 80x24] [--fly] [--json]``.
+sees. ``tmux_floor`` is the same loop against ``cat`` echoing the typed keys (no app at all). Usage: ``python benchmarks/ui_latency.py [--presses 30] [--size 80x24] [--fly] [--json]``.
 """
 
 from __future__ import annotations
@@ -71,6 +71,25 @@ def summary(samples: list[float]) -> dict[str, float]:
             "p95_ms": round(p95, 1), "max_ms": round(ms[-1], 1)}
 
 
+def floor(presses: int) -> dict[str, float]:
+    """The measurement's own floor: the same send/capture loop against ``cat`` echoing a key."""
+    tmux("new-session", "-d", "-s", SESSION, "-x", "80", "-y", "24", "cat")
+    try:
+        time.sleep(0.3)
+        samples = []
+        for i in range(presses):
+            mark = "ab"[i % 2] * (i + 1)
+            dt = press(mark, lambda t, mark=mark: mark in t.split("\n")[0] or
+                       any(line.endswith(mark) for line in t.splitlines()))
+            if dt is not None:
+                samples.append(dt)
+            tmux("send-keys", "-t", SESSION, "Enter")
+            time.sleep(0.05)
+        return summary(samples)
+    finally:
+        subprocess.run(["tmux", "kill-session", "-t", SESSION], capture_output=True)
+
+
 def video_fps(text: str) -> float:
     for line in text.splitlines():
         if "vid" in line and "fps" in line:
@@ -92,9 +111,9 @@ def main() -> int:
         print("tmux is needed", file=sys.stderr)
         return 2
     w, h = args.size.split("x")
+    results: dict[str, object] = {"size": args.size, "tmux_floor": floor(args.presses)}
     cmd = f"{sys.executable} -m ardrone_gcs --sim"
     tmux("new-session", "-d", "-s", SESSION, "-x", w, "-y", h, cmd)
-    results: dict[str, object] = {"size": args.size}
     try:
         if wait_for(lambda t: video_fps(t) >= 14.0, 20.0, 0.1) is None:
             raise SystemExit(f"video never reached 14 fps:\n{pane()}")

@@ -128,6 +128,8 @@ class Runtime:
                 raise InternalError("a closed runtime cannot start again")
             self._started = True
             self.pipe.bundle.link.start()
+            if self.pipe.bundle.poller is not None:
+                self.pipe.bundle.poller.start()
             self.events.info(self.time_s(), f"started: {self.config.target}")
         if self.config.mode == "realtime":
             self._thread = threading.Thread(target=self._run, name="runtime-pipeline", daemon=True)
@@ -145,7 +147,8 @@ class Runtime:
                 return
             self._closed = True
             bundle = self.pipe.bundle
-            for closer in (bundle.link.close, getattr(bundle.server, "close", None)):
+            for closer in (getattr(bundle.poller, "close", None), bundle.link.close,
+                           getattr(bundle.server, "close", None)):
                 if closer is None:
                     continue
                 try:

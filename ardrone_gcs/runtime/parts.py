@@ -17,6 +17,7 @@ class LinkBundle:
     advance: Callable[[float], None] | None = None      # lockstep: move sim + link to ``now``
     truth: Callable[[float], Any] | None = None         # lockstep: the simulator's true pose
     server: Any | None = None                           # realtime --sim: the SimServer to close
+    poller: Any | None = None                           # realtime --sim: the TruthPoller
 
 
 class PartsFactory:
@@ -123,7 +124,10 @@ class PartsFactory:
         except BaseException:
             server.close()
             raise
-        return LinkBundle(link=link, server=server, truth=lambda now: server.truth())
+        from ardrone_gcs.runtime.truth import TruthPoller
+
+        poller = TruthPoller(server.truth)
+        return LinkBundle(link=link, server=server, truth=poller.latest, poller=poller)
 
 
 def link_options(cfg: Any = None) -> Any:

@@ -1,0 +1,47 @@
+"""TruthPoller: reads the real-time simulator's true pose off the UI's path (its lock is slow)."""
+
+from __future__ import annotations
+
+import threading
+from typing import Any, Callable
+
+
+class TruthPoller:
+    """Calls ``read()`` every ``period_s`` in its own thread; ``latest(now)`` never blocks.
+
+    The UDP simulator holds its lock while it renders and encodes a picture, so asking it for
+    the truth from the snapshot path would stall the UI and the pipeline for that long.
+    """
+
+    def __init__(self, read: Callable[[], Any], period_s: float = 0.2) -> None:
+        self._read = read
+        self._period = period_s
+        self._value: Any = None
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.errors = 0
+
+    def start(self) -> None:
+        """Start polling (idempotent)."""
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._run, name="runtime-truth", daemon=True)
+            self._thread.start()
+
+    def close(self) -> None:
+        """Stop polling; bounded join."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=1.0)
+            self._thread = None
+
+    def latest(self, now: float | None = None) -> Any:
+        """The last value read (None before the first read)."""
+        return self._value
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            try:
+                self._value = self._read()
+            except Exception:                      # counted, never fatal to the loop
+                self.errors += 1
+            self._stop.wait(self._period)
