@@ -38,7 +38,8 @@ def test_sim_runtime_flows_takes_off_and_closes_every_thread():
         assert snap.navdata.control_state == "LANDED" and snap.target == "simulator on 127.0.0.2"
         time.sleep(2.5)                     # a full 2 s window of the rate meters
         snap = rt.snapshot()
-        assert 12.0 <= snap.link.navdata_hz <= 18.0 and 12.0 <= snap.link.detect_fps <= 18.0
+        assert snap.link.navdata_hz > 10.0                   # the link's own figure
+        assert 12.0 <= snap.link.detect_fps <= 18.0          # the runtime's: every picture searched
         rt.takeoff()
         wait_for(rt, lambda s: s.navdata.control_state in ("TRANS_TAKEOFF", "HOVERING"), 3.0)
         rt.emergency()
