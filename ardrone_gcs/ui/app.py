@@ -66,6 +66,7 @@ class GcsApp(App[int]):
         self.poll_s = poll_s
         self.drive_lockstep = drive_lockstep
         self._axes: dict[str, tuple[float, float]] = {}
+        self._quit_asked = -1e9
         self.polls = 0
 
     # -- composition and polling -----------------------------------------------------------
@@ -161,6 +162,18 @@ class GcsApp(App[int]):
         motion = Motion(**{k: v for k, (v, _) in self._axes.items()})
         self.runtime.manual(motion)
         self.refresh_panels()
+
+    async def action_quit(self) -> None:
+        """Quit; while the drone is in the air, only when asked twice within 3 s."""
+        nav = self.runtime.snapshot().navdata
+        airborne = nav is not None and nav.flying and not nav.emergency
+        now = self.runtime.time_s()
+        if airborne and now - self._quit_asked > 3.0:
+            self._quit_asked = now
+            self.notify("the drone is flying: land first (l), or ctrl+q again to quit anyway",
+                        severity="warning", timeout=3)
+            return
+        self.exit()
 
     def action_help(self) -> None:
         if not isinstance(self.screen, HelpScreen):

@@ -11,20 +11,19 @@ from textual.screen import ModalScreen
 from textual.widgets import Input, Static
 
 HELP = """\
-[b]ardrone-gcs[/b]: keys (also in the command palette, ctrl+p)
+[b]ardrone-gcs[/b] keys (also in the command palette: ctrl+p)
 
-  [b reverse] space [/]  EMERGENCY: cut the motors (always active)
-  [b]r[/]      reset the emergency state (on the ground)
-  [b]p[/]      autopilot on / off (on: only when the pre-flight checklist holds)
-  [b]t[/]      take off          [b]l[/]  land          [b]h[/]  hover
-  [b]f[/]      flat trim (on the ground, level)
-  [b]↑ ↓ ← →[/]  fly by hand: forward, back, left, right
-  [b]w s[/]    climb / descend   [b]a d[/]  turn left / right
-           hold the key: the command grows; release: the drone hovers (dead-man)
-  [b]o[/]      load another flight plan
-  [b]?[/] [b]F1[/]   this help         [b]ctrl+q[/]  quit
+ [b reverse] space [/]  EMERGENCY: cut the motors (always active)
+ [b]r[/]        reset the emergency state (on the ground)
+ [b]p[/]        autopilot on / off (on: when the pre-flight checklist holds)
+ [b]t[/] take off   [b]l[/] land   [b]h[/] hover   [b]f[/] flat trim (on the ground)
+ [b]↑ ↓ ← →[/]  fly by hand: forward, back, left, right
+ [b]w s[/]      climb / descend      [b]a d[/]  turn left / right
+          holding a key grows the command; release: hover (dead-man)
+ [b]o[/]        load another flight plan
+ [b]?[/] [b]F1[/]     this help           [b]ctrl+q[/]  quit (twice while flying)
 
-Any manual key or take-off/land/hover switches the autopilot off at once.
+Manual keys, take-off, land and hover switch the autopilot off.
 Press escape to close."""
 
 

@@ -132,3 +132,17 @@ async def test_emergency_key_works_inside_a_modal(fake_runtime):
         await pilot.press("question_mark")
         await pilot.press("space")
         assert link.sent[-1].action is Action.EMERGENCY
+
+
+async def test_quit_while_flying_needs_a_second_press(fake_runtime):
+    """ctrl+q in the air only warns; a second ctrl+q within 3 s quits."""
+    app = GcsApp(fake_runtime)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("t")
+        await step(app, pilot, 2.0, dt=0.1)
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        assert app.is_running and app.return_code is None
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        assert not app.is_running and app.return_code == 0
