@@ -108,13 +108,13 @@ class FlightRecorder:
         """A datagram received (NAVDATA_RX, VIDEO_RX) or sent (AT_TX) at link time ``t_link``."""
         start = time.thread_time()
         self._write(kind, t_link - self.t0, bytes(data))
-        self.busy_s += time.thread_time() - start
+        self.add_cost(time.thread_time() - start)
 
     def tick(self, now: float) -> None:
         """A pipeline cycle starts at runtime time ``now``."""
         start = time.thread_time()
         self._write(Kind.TICK, now, b"")
-        self.busy_s += time.thread_time() - start
+        self.add_cost(time.thread_time() - start)
 
     def after_cycle(self, now: float, pipe: Any) -> None:
         """After a cycle: the estimate (and truth) when a new navdata came in; new events."""
@@ -134,13 +134,18 @@ class FlightRecorder:
                 if truth is not None:
                     self._write_json(Kind.TRUTH, now, truth_payload(truth))
         self._poll_events()
-        self.busy_s += time.thread_time() - start
+        self.add_cost(time.thread_time() - start)
 
     def fix(self, now: float, info: dict[str, Any]) -> None:
         """An accepted tag fix and the correction it made (an EVENT of type "fix")."""
         start = time.thread_time()
         self._write_json(Kind.EVENT, now, dict(info, type="fix"))
-        self.busy_s += time.thread_time() - start
+        self.add_cost(time.thread_time() - start)
+
+    def add_cost(self, seconds: float) -> None:
+        """Count CPU time spent for the recorder (also by the taps' extra work)."""
+        with self._lock:
+            self.busy_s += seconds
 
     def close(self, now: float | None = None) -> None:
         """Write the last events and a closing META record, flush and close (idempotent)."""

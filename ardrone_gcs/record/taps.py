@@ -10,6 +10,7 @@ recorded (the sessions drop the others).
 from __future__ import annotations
 
 import math
+import time
 from typing import Any, Protocol
 
 from ardrone_gcs.record.log import Kind
@@ -96,11 +97,18 @@ class EstimatorTap(_Tap):
     def on_sightings(self, sightings: Any, nav_at_capture: Any, t_capture: float, now: float) -> Any:
         inner = self._inner
         has_current = hasattr(inner, "current")
+        start = time.thread_time()
         before = inner.current(now) if has_current else None
+        spent = time.thread_time() - start
         result = inner.on_sightings(sightings, nav_at_capture, t_capture, now)
         if result:
+            start = time.thread_time()
             after = inner.current(now) if has_current else None
+            spent += time.thread_time() - start
             self._sink.fix(now, fix_info(result, before, after, sightings, t_capture))
+        add_cost = getattr(self._sink, "add_cost", None)
+        if add_cost is not None:
+            add_cost(spent)
         return result
 
 
