@@ -10,7 +10,11 @@ from ardrone_gcs.ui.panel import Panel
 
 
 class MapPanel(Panel):
-    """Braille dots for lines and trail; glyphs for tags (·), waypoints (digits), the drone (arrow)."""
+    """Braille dots for lines and trail; glyphs for tags (·), waypoints (digits), the drone (arrow).
+
+    The estimate is drawn only once it has a tag fix when the simulator's truth (×) is shown:
+    before a fix it is in the odometry frame, not on this map.
+    """
 
     TITLE = "Map"
 
@@ -35,8 +39,11 @@ class MapPanel(Panel):
                 style = {"reached": "green", "current": "bold black on cyan",
                          "next": "bold cyan"}.get(w.status, "white")
                 canvas.glyph(w.x, w.y, str((w.index + 1) % 10), style)
+        if snap.truth is not None:                       # simulator only: where it really is
+            canvas.glyph(snap.truth[0], snap.truth[1], "×", "bold magenta")
+            self.border_title = "Map  [magenta]×[/] sim truth"
         c = snap.current
-        if c is not None:
+        if c is not None and (c.fix_age_s is not None or snap.truth is None):
             fixed = c.fix_age_s is not None
             canvas.glyph(c.x, c.y, heading_arrow(c.yaw_deg), "bold yellow" if fixed else "dim yellow")
         text = canvas.render()
