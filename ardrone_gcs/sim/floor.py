@@ -44,45 +44,64 @@ def _tags_of(table: Any) -> dict[int, tuple[float, float]]:
     return {int(v): (float(p[0]), float(p[1])) for v, p in tags.items()}
 
 
-def _smooth_noise(rng: np.random.Generator, shape: tuple[int, int], cell_px: float) -> np.ndarray:
+def _smooth_noise(rng: np.random.Generator, shape: tuple[int, int], cell_px: float,
+                  channels: int = 1) -> np.ndarray:
     """Zero-mean, unit-ish band-limited noise with features about ``cell_px`` pixels wide."""
     h, w = shape
     sh, sw = max(2, int(h / cell_px) + 2), max(2, int(w / cell_px) + 2)
-    small = rng.standard_normal((sh, sw)).astype(np.float32)
+    small = rng.standard_normal((sh, sw, channels) if channels > 1 else (sh, sw), dtype=np.float32)
     return cv2.resize(small, (w, h), interpolation=cv2.INTER_CUBIC)
+
+
+def _colour(shade: np.ndarray, base: np.ndarray) -> np.ndarray:
+    """BGR uint8 = shade (h, w) times the base colour, saturated."""
+    return cv2.merge([cv2.convertScaleAbs(shade, alpha=float(c)) for c in base])
 
 
 def _texture(kind: str, shape: tuple[int, int], mm_per_px: float, rng: np.random.Generator) -> np.ndarray:
     h, w = shape
     base = np.array(BASE_COLOUR[kind], np.float32)
     if kind == "plain":
-        shade = 1.0 + 0.03 * _smooth_noise(rng, shape, 600 / mm_per_px)
-        img = shade[..., None] * base
-    elif kind == "wood":
+        shade = _smooth_noise(rng, shape, 600 / mm_per_px)
+        shade *= np.float32(0.03)
+        shade += np.float32(1.0)
+        return _colour(shade, base)
+    if kind == "wood":
         plank_px = 150.0 / mm_per_px
         rows = np.arange(h, dtype=np.float32)
         plank = np.floor(rows / plank_px).astype(np.int64)
         n_planks = int(plank.max()) + 1
-        tone = 1.0 + 0.12 * rng.standard_normal(n_planks).astype(np.float32)
+        tone = (1.0 + 0.12 * rng.standard_normal(n_planks)).astype(np.float32)
         phase = rng.uniform(0, 2 * np.pi, n_planks).astype(np.float32)
-        warp = 6.0 * _smooth_noise(rng, shape, 250 / mm_per_px)
-        cols = np.arange(w, dtype=np.float32)[None, :]
-        grain = np.sin((rows[:, None] * mm_per_px / 7.0) + phase[plank][:, None] + warp + 0.002 * cols)
-        shade = tone[plank][:, None] * (1.0 + 0.10 * grain)
-        shade = shade + 0.04 * _smooth_noise(rng, shape, 40 / mm_per_px)
+        grain = _smooth_noise(rng, shape, 250 / mm_per_px)
+        grain *= np.float32(6.0)
+        grain += (rows * np.float32(mm_per_px / 7.0) + phase[plank])[:, None]
+        grain += np.arange(w, dtype=np.float32)[None, :] * np.float32(0.002)
+        np.sin(grain, out=grain)
+        grain *= np.float32(0.10)
+        grain += np.float32(1.0)
+        grain *= tone[plank][:, None]
+        spots = _smooth_noise(rng, shape, 40 / mm_per_px)
+        spots *= np.float32(0.04)
+        grain += spots
         seam = (rows % plank_px) < max(1.0, 2.0 / mm_per_px)
-        shade[seam, :] *= 0.55
-        img = shade[..., None] * base
-    elif kind == "carpet":
-        fine = rng.standard_normal(shape).astype(np.float32)
+        grain[seam, :] *= np.float32(0.55)
+        return _colour(grain, base)
+    if kind == "carpet":
+        fine = rng.standard_normal(shape, dtype=np.float32)
         fine = cv2.GaussianBlur(fine, (0, 0), 0.8)
+        fine *= np.float32(0.18)
         blot = _smooth_noise(rng, shape, 60 / mm_per_px)
-        shade = 1.0 + 0.18 * fine + 0.07 * blot
-        tint = np.stack([_smooth_noise(rng, shape, 300 / mm_per_px) for _ in range(3)], axis=-1)
-        img = shade[..., None] * base * (1.0 + 0.04 * tint)
-    else:
-        raise ValueError(f"unknown floor texture {kind!r}; choose one of {', '.join(TEXTURES)}")
-    return np.clip(img, 0, 255).astype(np.uint8)
+        blot *= np.float32(0.07)
+        fine += blot
+        fine += np.float32(1.0)
+        tint = _smooth_noise(rng, shape, 300 / mm_per_px, channels=3)
+        tint *= np.float32(0.04)
+        tint += np.float32(1.0)
+        tint *= base
+        tint *= fine[..., None]
+        return cv2.convertScaleAbs(tint)
+    raise ValueError(f"unknown floor texture {kind!r}; choose one of {', '.join(TEXTURES)}")
 
 
 class FloorRenderer:
