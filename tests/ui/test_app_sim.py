@@ -46,15 +46,21 @@ async def test_autopilot_takes_off_flies_the_square_and_lands(sim_runtime):
         assert "fix" in text(app, "position") and "no fix" not in text(app, "position")
 
 
-@pytest.mark.parametrize("when,seconds", [("taking off", 1.0), ("flying", 8.0)])
-async def test_emergency_key_cuts_the_simulated_motors(sim_runtime, when, seconds):
-    """space during take-off or flight: the drone reports EMERGENCY and falls to the floor."""
+@pytest.mark.parametrize("when", ["landed", "taking off", "flying", "landing"])
+async def test_emergency_key_cuts_the_simulated_motors(sim_runtime, when):
+    """space in every state: the drone reports EMERGENCY, the motors stop, it is on the floor."""
     app = GcsApp(sim_runtime)
     async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.press("p")
-        await step(app, pilot, seconds)
+        if when != "landed":
+            await pilot.press("p")
+            await step(app, pilot, {"taking off": 1.0, "flying": 8.0, "landing": 7.0}[when])
+        if when == "landing":
+            await pilot.press("l")
+            await step(app, pilot, 0.5)
         snap = app.runtime.snapshot()
-        assert snap.navdata.flying or snap.navdata.control_state == "TRANS_TAKEOFF"
+        expected = {"landed": "LANDED", "taking off": "TRANS_TAKEOFF", "flying": "FLYING",
+                    "landing": "TRANS_LANDING"}[when]
+        assert snap.navdata.control_state == expected, snap.navdata.control_state
         await pilot.press("space")
         await step(app, pilot, 2.0)
         snap = app.runtime.snapshot()
