@@ -1,0 +1,109 @@
+"""The recorder's own rules: default names, taps that change nothing, a failing disk."""
+
+from __future__ import annotations
+
+import datetime as dt
+
+import pytest
+
+from ardrone_gcs.errors import UserFileError
+from ardrone_gcs.record.log import Kind, LogReader, LogWriter
+from ardrone_gcs.record.recorder import FlightRecorder, default_log_path
+from ardrone_gcs.record.taps import NavdataTap, SenderTap
+from ardrone_gcs.runtime.config import record_path
+from ardrone_gcs.runtime.events import EventLog
+
+
+class ListSink:
+    def __init__(self):
+        self.seen = []
+
+    def datagram(self, kind, data, t_link):
+        self.seen.append((kind, data, t_link))
+
+    def fix(self, now, info):
+        self.seen.append(("fix", now, info))
+
+
+def test_default_log_names_are_dated_and_never_overwrite(tmp_path):
+    """logs/<date>T<time>-<label>.gcslog; a second flight in the same second gets -2."""
+    when = dt.datetime(2026, 12, 13, 5, 40, 12)
+    first = default_log_path("sim", when, tmp_path)
+    assert first.name == "2026-12-13T05-40-12-sim.gcslog"
+    first.write_bytes(b"")
+    assert default_log_path("sim", when, tmp_path).name == "2026-12-13T05-40-12-sim-2.gcslog"
+
+
+def test_record_options_of_the_command_line(tmp_path):
+    """--record FILE, --no-record, neither (a dated file in logs/), or no such options at all."""
+    from ardrone_gcs.cli import build_parser
+
+    parser, _ = build_parser()
+    assert record_path(parser.parse_args(["--record", "x.gcslog"]), True).name == "x.gcslog"
+    assert record_path(parser.parse_args(["--no-record"]), True) is None
+    auto = record_path(parser.parse_args(["--sim"]), True)
+    assert auto.parent.name == "logs" and auto.name.endswith("-sim.gcslog")
+    import argparse
+
+    assert record_path(argparse.Namespace(sim=True), True) is None
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--record", "x", "--no-record"])
+
+
+def test_taps_record_and_pass_everything_through():
+    """A tapped session/sender returns exactly what the wrapped one returns and records only
+    the drone's datagrams."""
+    class Session:
+        drone = ("127.0.0.2", 5554)
+        accepted = 7
+
+        def on_datagram(self, data, addr, now):
+            return ("nav", data, addr, now)
+
+    class Sender:
+        def poll(self, now):
+            return [b"AT*REF=1,0\r", b"AT*PCMD=2,0,0,0,0,0\r"]
+
+        def send(self, cmd, now):
+            return []
+
+        def send_now(self, now):
+            return [b"AT*REF=3,0\r"]
+
+    sink = ListSink()
+    nav = NavdataTap(Session(), sink)
+    assert nav.on_datagram(b"abc", ("127.0.0.2", 5554), 1.5) == ("nav", b"abc", ("127.0.0.2", 5554), 1.5)
+    assert nav.on_datagram(b"x", ("127.0.0.9", 5554), 1.6)[0] == "nav"     # passed on, not recorded
+    assert nav.accepted == 7
+    sender = SenderTap(Sender(), sink)
+    assert sender.poll(2.0) == [b"AT*REF=1,0\r", b"AT*PCMD=2,0,0,0,0,0\r"]
+    assert sender.send(None, 2.1) == [] and sender.send_now(2.2) == [b"AT*REF=3,0\r"]
+    assert sink.seen == [(Kind.NAVDATA_RX, b"abc", 1.5), (Kind.AT_TX, b"AT*REF=1,0\r", 2.0),
+                         (Kind.AT_TX, b"AT*PCMD=2,0,0,0,0,0\r", 2.0), (Kind.AT_TX, b"AT*REF=3,0\r", 2.2)]
+
+
+def test_a_failing_disk_stops_the_recording_not_the_flight(tmp_path):
+    """An OSError while writing: no exception to the caller, one error event, nothing more written."""
+    events = EventLog()
+    rec = FlightRecorder(tmp_path / "f.gcslog", {}, t0=100.0, events=events)
+    rec.datagram(Kind.AT_TX, b"AT*REF=1,0\r", 100.5)
+
+    def broken(*a, **k):
+        raise OSError(28, "No space left on device")
+    rec.writer.write_at = broken
+    rec.datagram(Kind.AT_TX, b"AT*REF=2,0\r", 101.0)
+    rec.tick(1.0)
+    assert rec.failed is not None and "No space left" in rec.failed
+    assert [e.text for e in events.events() if e.level == "error"] == \
+        [f"recording stopped: {rec.failed}"]
+    rec.close(2.0)
+    got = [(r.kind, r.t, r.payload) for r in LogReader.open(tmp_path / "f.gcslog")]
+    assert got == [(Kind.AT_TX, 0.5, b"AT*REF=1,0\r")]
+
+
+def test_an_unwritable_log_path_is_a_user_file_error(tmp_path):
+    """The log cannot be created: a clear error naming the file."""
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    with pytest.raises(UserFileError, match="cannot write flight log"):
+        LogWriter(blocker / "sub" / "f.gcslog")
