@@ -52,14 +52,16 @@ class TagSighting:
     colours: tuple[str, str, str] = ("", "", "")
 
 
-def _intersection(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, p4: np.ndarray) -> np.ndarray:
+def _intersection(p1: tuple[float, float], p2: tuple[float, float], p3: tuple[float, float],
+                  p4: tuple[float, float]) -> tuple[float, float]:
     """Where line p1-p2 meets line p3-p4 (the mean of the four when they are parallel)."""
-    d1, d2 = p2 - p1, p4 - p3
-    den = d1[0] * d2[1] - d1[1] * d2[0]
+    d1x, d1y = p2[0] - p1[0], p2[1] - p1[1]
+    d2x, d2y = p4[0] - p3[0], p4[1] - p3[1]
+    den = d1x * d2y - d1y * d2x
     if abs(den) < 1e-9:
-        return (p1 + p2 + p3 + p4) / 4
-    t = ((p3[0] - p1[0]) * d2[1] - (p3[1] - p1[1]) * d2[0]) / den
-    return p1 + t * d1
+        return ((p1[0] + p2[0] + p3[0] + p4[0]) / 4, (p1[1] + p2[1] + p3[1] + p4[1]) / 4)
+    t = ((p3[0] - p1[0]) * d2y - (p3[1] - p1[1]) * d2x) / den
+    return (p1[0] + t * d1x, p1[1] + t * d1y)
 
 
 def detect_tags(bgr: np.ndarray) -> list[TagSighting]:
@@ -155,9 +157,7 @@ def _drop_overlaps(sightings: list[TagSighting]) -> list[TagSighting]:
 def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting | None:
     pts = [(b.x, b.y) for b in quad]
     radius = sum(b.r for b in quad) / 4
-    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = pts
-    centre = _intersection(np.array(pts[0]), np.array(pts[2]), np.array(pts[1]), np.array(pts[3]))
-    cx, cy = float(centre[0]), float(centre[1])
+    cx, cy = _intersection(pts[0], pts[2], pts[1], pts[3])
     cu, cv = int(round(cx)), int(round(cy))
     if not (0 <= cu < bg.shape[1] and 0 <= cv < bg.shape[0]):
         return None
@@ -179,15 +179,14 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting 
         return None                             # no paper between neighbouring circles
     cols = big.tolist()
     white = cols[4]
-    arr = [np.array(p) for p in pts]
     a, b, c, d = order_circles(pts, black)
     result = classify(cols[a], white, [cols[b], cols[c], cols[d]], lum_sorted=sorted(lum))
     if result is None:
         return None
     names, colour_conf = result
-    pa, pb, pc, pd = (arr[i] for i in (a, b, c, d))
-    up = (pa - pc) + (pb - pd)                  # the tag's +Y axis, twice
-    right = (pb - pa) + (pd - pc)               # the tag's +X axis, twice
+    (ax, ay), (bx, by), (qx, qy), (dx, dy) = (pts[i] for i in (a, b, c, d))
+    up = (ax - qx + bx - dx, ay - qy + by - dy)          # the tag's +Y axis, twice
+    right = (bx - ax + dx - qx, by - ay + dy - qy)       # the tag's +X axis, twice
     ang_up = math.degrees(math.atan2(up[0], -up[1]))
     ang_right = math.degrees(math.atan2(right[0], -right[1])) - 90.0
     diff = (ang_right - ang_up + 180.0) % 360.0 - 180.0
@@ -200,7 +199,7 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting 
     conf = max(0.0, min(1.0, colour_conf * (0.5 + 0.5 * shape_conf)))
     return TagSighting(
         value=value_of(*names),
-        center=(float(centre[0]), float(centre[1])),
+        center=(cx, cy),
         rotation_deg=rot,
         circles=(pts[a], pts[b], pts[c], pts[d]),
         radius_px=radius,
