@@ -69,7 +69,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--spacing", type=float, default=1000.0, metavar="MM",
                         help="grid: distance between neighbouring tags in mm (default 1000, minimum 400)")
     parser.add_argument("--origin", type=_point, default=(0.0, 0.0), metavar="X,Y",
-                        help="grid: position of the first tag in mm (default 0,0)")
+                        help="grid: position of the first tag in mm (default 0,0; write "
+                             "--origin=-500,0 for a negative X)")
     parser.add_argument("--first", type=int, default=0, metavar="N", help="grid: first value (default 0)")
     parser.add_argument("--name", default=None, help="grid: the table's name (default grid-COLSxROWS)")
 
