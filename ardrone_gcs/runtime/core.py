@@ -79,38 +79,51 @@ class Runtime:
         return cls(config_from_args(args, mode=mode), factory)
 
     def _load_files(self, plan_path: Path | None, tags_path: Path | None) -> None:
-        p = self.pipe
+        self._install(*self._read_files(plan_path, tags_path))
+
+    def _read_files(self, plan_path: Path | None, tags_path: Path | None
+                    ) -> tuple[Any, Any, str | None, str | None]:
+        """(plan, table, plan_error, table_error); each problem is logged as path:line."""
         now = self.time_s()
-        p.plan = p.queue = None
-        p.plan_error = p.table_error = None
+        plan = table = None
+        plan_error = table_error = None
         if plan_path is not None:
             try:
-                p.plan = self.factory.load_plan(plan_path)
-                self.events.info(now, f"plan {plan_path}: {len(p.plan.waypoints)} waypoints")
+                plan = self.factory.load_plan(plan_path)
             except UserFileError as exc:
-                p.plan_error = exc.lines()[0]
+                plan_error = exc.lines()[0]
                 for line in exc.lines():
                     self.events.error(now, line)
         else:
-            p.plan_error = "no plan (use --plan FILE)"
-        table = None
+            plan_error = "no plan (use --plan FILE)"
         if tags_path is not None:
             try:
                 table = self.factory.load_table(tags_path)
             except UserFileError as exc:
-                p.table_error = exc.lines()[0]
+                table_error = exc.lines()[0]
                 for line in exc.lines():
                     self.events.error(now, line)
-        elif p.plan is not None:
-            table = getattr(p.plan, "table", None)
-        if table is None and p.table_error is None:
-            p.table_error = "no tag table"
-        p.table = table
-        p.reached = 0
-        p.estimator = self.factory.make_estimator(table if table is not None else {})
-        p.autopilot = None
-        if p.plan is not None:
-            p.queue = self.factory.make_queue(p.plan)
+        elif plan is not None:
+            table = getattr(plan, "table", None)
+        if table is None and table_error is None:
+            table_error = "no tag table"
+        return plan, table, plan_error, table_error
+
+    def _install(self, plan: Any, table: Any, plan_error: str | None,
+                 table_error: str | None) -> None:
+        """Make ``plan`` and ``table`` the current ones: queue, autopilot, estimator."""
+        p = self.pipe
+        now = self.time_s()
+        if plan is not None:
+            self.events.info(now, f"plan {plan.path}: {len(plan.waypoints)} waypoints")
+        same_table = (p.estimator is not None and p.table is not None and table is not None
+                      and dict(p.table.tags) == dict(table.tags))
+        p.plan, p.table, p.plan_error, p.table_error = plan, table, plan_error, table_error
+        p.queue, p.autopilot, p.reached = None, None, 0
+        if not same_table:              # a new floor: the estimate starts again
+            p.estimator = self.factory.make_estimator(table if table is not None else {})
+        if plan is not None:
+            p.queue = self.factory.make_queue(plan)
             try:
                 p.autopilot = self.factory.make_autopilot(p.queue, table)
                 p.autopilot_error = None
@@ -192,12 +205,9 @@ class Runtime:
         decoded: Decoded | None = decode(self.factory, token) if token is not None else None
         with self._lock:
             now = self.time_s()
-            recorder = self.recorder
-            if recorder is not None:
-                recorder.tick(now)
             self.pipe.tick(now, decoded)
-            if recorder is not None:
-                recorder.after_cycle(now, self.pipe)
+            if self.recorder is not None:
+                self.recorder.after_cycle(now, self.pipe)
 
     def step(self, dt: float) -> None:
         """Lockstep only: advance simulated time by ``dt`` seconds, in ticks of ``tick_s``."""
@@ -335,13 +345,24 @@ class Runtime:
         self._wake.set()
 
     def load_plan(self, path: str | Path, tags: str | Path | None = None) -> bool:
-        """Load another plan (and table); refused while the autopilot is engaged. True if valid."""
+        """Load another plan (and table); refused while the autopilot is engaged.
+
+        A plan or table with errors is reported (path:line) and changes nothing: the current
+        plan stays. Returns True when the new plan is in place.
+        """
         with self._lock:
+            now = self.time_s()
             if self.pipe.engaged:
-                self.events.warning(self.time_s(), "load plan: stop the autopilot first")
+                self.events.warning(now, "load plan: stop the autopilot first")
                 return False
-            self._load_files(Path(path), _path(tags) or self.config.tags)
-            return self.pipe.plan is not None and self.pipe.plan_error is None
+            plan, table, plan_error, table_error = self._read_files(
+                Path(path), _path(tags) or self.config.tags)
+            if plan is None or plan_error is not None or table_error is not None:
+                kept = self.pipe.plan.name if self.pipe.plan is not None else "no plan"
+                self.events.warning(now, f"plan {path} not loaded; kept {kept}")
+                return False
+            self._install(plan, table, None, None)
+            return True
 
     # -- what the UI sees ------------------------------------------------------------------
     def _checklist(self, now: float) -> tuple[CheckItem, ...]:

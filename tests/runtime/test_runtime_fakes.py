@@ -136,10 +136,24 @@ def test_bad_plan_is_reported_with_its_line(tmp_path):
     bad.write_text(f"name: bad\ntags: {ROOT / 'tag_tables' / 'demo.yaml'}\nwaypoints:\n  - {{y: 1000}}\n")
     assert not rt.load_plan(bad)
     s = rt.snapshot()
-    assert s.plan is None and "plan valid" in s.failed_checks
+    assert s.plan is not None and s.plan.name == "square"        # the good plan is kept
+    assert "plan valid" not in s.failed_checks
     assert any(e.level == "error" and e.text.startswith(f"{bad}:4: ") for e in s.events)
-    assert rt.load_plan(SQUARE)
-    assert rt.snapshot().ready is False and "plan valid" not in rt.snapshot().failed_checks
+    assert s.events[-1].text == f"plan {bad} not loaded; kept square"
+    estimator = rt.pipe.estimator
+    assert rt.load_plan(ROOT / "plans" / "zigzag.yaml")
+    assert rt.snapshot().plan.name != "square"
+    assert rt.pipe.estimator is estimator          # same floor: the position estimate goes on
+
+
+def test_a_bad_plan_at_start_leaves_no_plan(tmp_path):
+    """Started with a broken plan: no plan, the checklist says so, the error is logged."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nwaypoints: 3\n")
+    rt = Runtime.lockstep(plan=bad, factory=FakeFactory())
+    s = rt.snapshot()
+    assert s.plan is None and "plan valid" in s.failed_checks
+    assert any(e.level == "error" and str(bad) in e.text for e in s.events)
 
 
 def test_step_refused_in_real_time_and_close_is_idempotent():

@@ -103,7 +103,7 @@ async def test_refused_start_names_the_failed_checks(fake_runtime):
 
 
 async def test_help_and_load_plan_screens(fake_runtime, tmp_path):
-    """? opens the help and escape closes it; o loads another plan, a bad one is reported."""
+    """? opens the help and escape closes it; o loads a plan: a bad one is reported, none lost."""
     app = GcsApp(fake_runtime)
     async with app.run_test(size=(100, 30)) as pilot:
         await pilot.press("question_mark")
@@ -117,7 +117,7 @@ async def test_help_and_load_plan_screens(fake_runtime, tmp_path):
         inp.value = str(bad)
         await pilot.press("enter")
         await pilot.pause()
-        assert "no plan" in text(app, "waypoints")
+        assert "(3000,3000)" in text(app, "waypoints")              # the square is kept
         assert any(e.level == "error" and str(bad) in e.text
                    for e in app.runtime.snapshot().events)
 
