@@ -9,11 +9,12 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ardrone_gcs.clock import Clock, ManualClock, MonotonicClock
-from ardrone_gcs.errors import ArdroneError, InternalError, UserFileError
+from ardrone_gcs.errors import InternalError
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.runtime.assemble import build_checklist, build_snapshot
 from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
 from ardrone_gcs.runtime.events import EventLog
+from ardrone_gcs.runtime.files import install, read_files
 from ardrone_gcs.runtime.parts import PartsFactory, autopilot_switch
 from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, decode
 from ardrone_gcs.runtime.snapshot import CheckItem, Snapshot
@@ -83,53 +84,12 @@ class Runtime:
 
     def _read_files(self, plan_path: Path | None, tags_path: Path | None
                     ) -> tuple[Any, Any, str | None, str | None]:
-        """(plan, table, plan_error, table_error); each problem is logged as path:line."""
-        now = self.time_s()
-        plan = table = None
-        plan_error = table_error = None
-        if plan_path is not None:
-            try:
-                plan = self.factory.load_plan(plan_path)
-            except UserFileError as exc:
-                plan_error = exc.lines()[0]
-                for line in exc.lines():
-                    self.events.error(now, line)
-        else:
-            plan_error = "no plan (use --plan FILE)"
-        if tags_path is not None:
-            try:
-                table = self.factory.load_table(tags_path)
-            except UserFileError as exc:
-                table_error = exc.lines()[0]
-                for line in exc.lines():
-                    self.events.error(now, line)
-        elif plan is not None:
-            table = getattr(plan, "table", None)
-        if table is None and table_error is None:
-            table_error = "no tag table"
-        return plan, table, plan_error, table_error
+        return read_files(self.factory, self.events, self.time_s(), plan_path, tags_path)
 
     def _install(self, plan: Any, table: Any, plan_error: str | None,
                  table_error: str | None) -> None:
-        """Make ``plan`` and ``table`` the current ones: queue, autopilot, estimator."""
-        p = self.pipe
-        now = self.time_s()
-        if plan is not None:
-            self.events.info(now, f"plan {plan.path}: {len(plan.waypoints)} waypoints")
-        same_table = (p.estimator is not None and p.table is not None and table is not None
-                      and dict(p.table.tags) == dict(table.tags))
-        p.plan, p.table, p.plan_error, p.table_error = plan, table, plan_error, table_error
-        p.queue, p.autopilot, p.reached = None, None, 0
-        if not same_table:              # a new floor: the estimate starts again
-            p.estimator = self.factory.make_estimator(table if table is not None else {})
-        if plan is not None:
-            p.queue = self.factory.make_queue(plan)
-            try:
-                p.autopilot = self.factory.make_autopilot(p.queue, table)
-                p.autopilot_error = None
-            except ArdroneError as exc:     # fly by hand (and cut the motors) without it
-                p.autopilot_error = str(exc).splitlines()[0]
-                self.events.error(now, f"autopilot unavailable: {p.autopilot_error}")
+        install(self.pipe, self.factory, self.events, self.time_s(), plan, table,
+                plan_error, table_error)
 
     # -- life cycle ------------------------------------------------------------------------
     def start(self) -> None:

@@ -1,0 +1,60 @@
+"""Loading plans and tag tables into the pipeline: errors as path:line events, nothing lost."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ardrone_gcs.errors import ArdroneError, UserFileError
+from ardrone_gcs.runtime.events import EventLog
+from ardrone_gcs.runtime.parts import PartsFactory
+from ardrone_gcs.runtime.pipeline import Pipeline
+
+
+def read_files(factory: PartsFactory, events: EventLog, now: float, plan_path: Path | None,
+               tags_path: Path | None) -> tuple[Any, Any, str | None, str | None]:
+    """(plan, table, plan_error, table_error); each problem is logged as path:line."""
+    plan = table = None
+    plan_error = table_error = None
+    if plan_path is not None:
+        try:
+            plan = factory.load_plan(plan_path)
+        except UserFileError as exc:
+            plan_error = exc.lines()[0]
+            for line in exc.lines():
+                events.error(now, line)
+    else:
+        plan_error = "no plan (use --plan FILE)"
+    if tags_path is not None:
+        try:
+            table = factory.load_table(tags_path)
+        except UserFileError as exc:
+            table_error = exc.lines()[0]
+            for line in exc.lines():
+                events.error(now, line)
+    elif plan is not None:
+        table = getattr(plan, "table", None)
+    if table is None and table_error is None:
+        table_error = "no tag table"
+    return plan, table, plan_error, table_error
+
+
+def install(p: Pipeline, factory: PartsFactory, events: EventLog, now: float, plan: Any,
+            table: Any, plan_error: str | None, table_error: str | None) -> None:
+    """Make ``plan`` and ``table`` the current ones: queue, autopilot, estimator."""
+    if plan is not None:
+        events.info(now, f"plan {plan.path}: {len(plan.waypoints)} waypoints")
+    same_table = (p.estimator is not None and p.table is not None and table is not None
+                  and dict(p.table.tags) == dict(table.tags))
+    p.plan, p.table, p.plan_error, p.table_error = plan, table, plan_error, table_error
+    p.queue, p.autopilot, p.reached = None, None, 0
+    if not same_table:              # a new floor: the estimate starts again
+        p.estimator = factory.make_estimator(table if table is not None else {})
+    if plan is not None:
+        p.queue = factory.make_queue(plan)
+        try:
+            p.autopilot = factory.make_autopilot(p.queue, table)
+            p.autopilot_error = None
+        except ArdroneError as exc:     # fly by hand (and cut the motors) without it
+            p.autopilot_error = str(exc).splitlines()[0]
+            events.error(now, f"autopilot unavailable: {p.autopilot_error}")
