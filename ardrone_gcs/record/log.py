@@ -8,9 +8,9 @@ Layout (all little-endian)::
 
 ``crc32`` covers kind, t, length and the payload, so a record cut or damaged by a crash is
 recognised and the log is read up to the last whole record. Payloads: raw datagrams for
-NAVDATA_RX / VIDEO_RX / AT_TX; UTF-8 JSON objects for EVENT, ESTIMATE, TRUTH, META; none for
-TICK. ``docs/flight-log.md`` documents every record. A writer is used from one thread at a time
-(``record.recorder.FlightRecorder`` serialises the link's threads).
+NAVDATA_RX / VIDEO_RX / AT_TX; UTF-8 JSON objects for EVENT, ESTIMATE, TRUTH, META; the struct
+``TICK_PAYLOAD`` for TICK. ``docs/flight-log.md`` documents every record. A writer is used
+from one thread at a time (``record.recorder.FlightRecorder`` serialises the link's threads).
 """
 
 from __future__ import annotations
@@ -31,6 +31,9 @@ _HEADER = struct.Struct("<HI")
 _RECORD = struct.Struct("<BdII")
 _HEAD = struct.Struct("<BdI")           # what the CRC covers besides the payload
 _CRC = struct.Struct("<I")
+#: TICK payload: navdata sequence used (-1 none), picture receive time (NaN none), sequence of
+#: the navdata paired with that picture (-1 none)
+TICK_PAYLOAD = struct.Struct("<qdq")
 FLUSH_PERIOD_S = 1.0
 
 
@@ -44,7 +47,7 @@ class Kind(enum.IntEnum):
     ESTIMATE = 5        # the position estimate (JSON)
     TRUTH = 6           # the simulator's true pose, when simulated (JSON)
     META = 7            # anything else about the flight (JSON)
-    TICK = 8            # a pipeline cycle ran at t (empty payload): replay repeats the cycles
+    TICK = 8            # a pipeline cycle ran at t, with what it used: replay repeats the cycles
 
 
 JSON_KINDS = frozenset({Kind.EVENT, Kind.ESTIMATE, Kind.TRUTH, Kind.META})

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ardrone_gcs import __version__
-from ardrone_gcs.record.log import Kind, LogWriter
+from ardrone_gcs.record.log import TICK_PAYLOAD, Kind, LogWriter
 
 #: the folder of the automatic logs, relative to the working directory
 LOG_DIR = Path("logs")
@@ -60,6 +60,18 @@ def estimate_payload(c: Any, nav: Any, nav_t: float | None, reached: int) -> dic
         "bat": int(c.battery_pct), "ctrl": int(c.control_state), "fly": bool(c.flying),
         "em": bool(c.emergency), "wp": int(reached),
     }
+
+
+def tick_payload(nav: Any, capture: Any, t0: float) -> bytes:
+    """What a cycle used: the navdata's sequence, the picture's receive time (runtime time) and
+    the sequence of the navdata paired with it (-1 / NaN for none); see docs/flight-log.md."""
+    cap_t = math.nan
+    cap_seq = -1
+    if capture is not None and getattr(capture, "received_at", None) is not None:
+        cap_t = float(capture.received_at) - t0
+        paired = getattr(capture, "navdata", None)
+        cap_seq = int(paired.sequence) if paired is not None else -1
+    return TICK_PAYLOAD.pack(int(nav.sequence) if nav is not None else -1, cap_t, cap_seq)
 
 
 def truth_payload(t: Any) -> dict[str, Any]:
@@ -110,17 +122,13 @@ class FlightRecorder:
         self._write(kind, t_link - self.t0, bytes(data))
         self.add_cost(time.thread_time() - start)
 
-    def tick(self, now: float) -> None:
-        """A pipeline cycle starts at runtime time ``now``."""
-        start = time.thread_time()
-        self._write(Kind.TICK, now, b"")
-        self.add_cost(time.thread_time() - start)
-
     def after_cycle(self, now: float, pipe: Any) -> None:
-        """After a cycle: the estimate (and truth) when a new navdata came in; new events."""
+        """After the cycle at ``now``: TICK (with the navdata and picture the cycle used), the
+        estimate (and truth) when it took a new navdata, and the EventLog's new lines."""
         if self.failed is not None:
             return
         start = time.thread_time()
+        self._write(Kind.TICK, now, tick_payload(pipe.nav, pipe.pic_token, self.t0))
         nav = pipe.nav
         if nav is not None and nav is not self._last_nav and pipe.current is not None:
             self._last_nav = nav

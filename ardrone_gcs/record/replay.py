@@ -140,10 +140,11 @@ class Replay:
         self._truth_t = [t for t, _ in self.truth]
         self.events = [(r.t, e) for r in self.records if r.kind is Kind.EVENT
                        for e in (r.json(),) if e.get("type") == "event"]
-        ticks = [r.t for r in self.records if r.kind is Kind.TICK]
+        ticks = [r for r in self.records if r.kind is Kind.TICK]
         end = max((r.t for r in self.records), default=0.0)
         step = float(self.meta.get("tick_s") or 0.01)
-        self.ticks = ticks or [i * step for i in range(1, int(end / step) + 2)]
+        self.ticks = [r.t for r in ticks] or [i * step for i in range(1, int(end / step) + 2)]
+        self._choices: list[bytes | None] = [r.payload for r in ticks] or [None] * len(self.ticks)
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
         plan, tags = self._files()
         self.factory = ReplayFactory(self, self.options)
@@ -215,6 +216,7 @@ class Replay:
         if self.done:
             return False
         t = self.ticks[self._k]
+        self.link.choose(self._choices[self._k])
         self._k += 1
         rt = self.runtime
         rt.step_to(t)

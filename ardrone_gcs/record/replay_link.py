@@ -3,13 +3,17 @@
 ``step(now)`` hands every recorded navdata and video datagram received up to ``now`` to a
 ``NavdataSession`` and a ``VideoSession`` (the real decoders), at its recorded receive time, and
 pairs pictures with navdata as the live links do. Video datagrams recorded at one instant (a
-backlog drained together by DroneLink) go through ``on_datagrams`` together. The recorded AT
+backlog drained together by DroneLink) go through ``on_datagrams`` together. ``choose(payload)``
+(a TICK record's payload) makes ``latest_navdata`` and ``latest_capture`` answer with what the
+recorded cycle used: in real time a datagram can arrive while a cycle runs, and the replay must
+not take it one cycle early. The recorded AT
 datagrams are decoded and shown (``recorded_command``, ``recorded_text``), never sent; commands
 the runtime hands to this link are counted in ``not_sent`` and dropped: a replay sends nothing.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any, Sequence
 
 from ardrone_gcs.errors import ATError
@@ -19,12 +23,14 @@ from ardrone_gcs.link.stats import LinkStats, SenderStats
 from ardrone_gcs.link.video_session import Decoder, VideoSession
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.protocol import at
-from ardrone_gcs.record.log import Kind, Record
+from ardrone_gcs.record.log import TICK_PAYLOAD, Kind, Record
 
 WIRE = (Kind.NAVDATA_RX, Kind.VIDEO_RX, Kind.AT_TX)
 NAVDATA_PORT, VIDEO_PORT = 5554, 5555
 #: navdata silence after which the recorded link counts as lost (the sender's default)
 LINK_TIMEOUT_S = 0.5
+#: how many recent navdata / pictures are kept for ``choose`` (a cycle uses recent ones)
+KEEP_NAVDATA, KEEP_CAPTURES = 512, 64
 
 
 class ReplayLink:
@@ -42,6 +48,10 @@ class ReplayLink:
         self.navdata = NavdataSession((host, NAVDATA_PORT))
         self.video = VideoSession((host, VIDEO_PORT), decode=decode)
         self._capture: Capture | None = None
+        self._navs: dict[int, tuple[Any, float]] = {}           # sequence -> (navdata, t)
+        self._pictures: dict[float, Any] = {}                   # receive time -> picture
+        self._captures: dict[tuple[float, int], Capture] = {}
+        self._choice: tuple[int, float, int] | None = None
         self.at_datagrams = 0
         self.at_commands = 0
         self.at_malformed = 0
@@ -72,7 +82,9 @@ class ReplayLink:
             self._i += 1
             try:
                 if r.kind is Kind.NAVDATA_RX:
-                    self.navdata.on_datagram(r.payload, self._addr[NAVDATA_PORT], r.t)
+                    nav = self.navdata.on_datagram(r.payload, self._addr[NAVDATA_PORT], r.t)
+                    if nav is not None:
+                        _keep(self._navs, int(nav.sequence), (nav, r.t), KEEP_NAVDATA)
                 elif r.kind is Kind.VIDEO_RX:
                     batch = [(r.payload, self._addr[VIDEO_PORT])]
                     while self._i < n and wire[self._i].kind is Kind.VIDEO_RX \
@@ -98,6 +110,17 @@ class ReplayLink:
             paired = self.navdata.at_frame(int(getattr(picture, "frame_number", -1)), t)
             self._capture = Capture(picture, t, paired[0] if paired else None,
                                     paired[1] if paired else None)
+            _keep(self._pictures, t, picture, KEEP_CAPTURES)
+            _keep(self._captures, (t, int(paired[0].sequence) if paired else -1), self._capture,
+                  KEEP_CAPTURES)
+
+    def choose(self, payload: bytes | None) -> None:
+        """Answer the next cycle with the navdata and picture a recorded cycle used (a TICK
+        payload); None or an empty payload: with the latest ones, as a live link does."""
+        if payload and len(payload) == TICK_PAYLOAD.size:
+            self._choice = TICK_PAYLOAD.unpack(payload)
+        else:
+            self._choice = None
 
     def _at(self, data: bytes) -> None:
         self.at_datagrams += 1
@@ -166,12 +189,31 @@ class ReplayLink:
         self.not_sent += 1
 
     def latest_navdata(self) -> tuple[Any, float] | None:
+        if self._choice is not None:
+            seq = self._choice[0]
+            if seq < 0:
+                return None
+            if seq in self._navs:
+                return self._navs[seq]
         return self.navdata.latest()
 
     def latest_picture(self) -> tuple[Any, float] | None:
-        return self.video.latest()
+        capture = self.latest_capture()
+        return (capture.picture, capture.received_at) if capture is not None else None
 
     def latest_capture(self) -> Capture | None:
+        if self._choice is not None:
+            _, cap_t, cap_seq = self._choice
+            if math.isnan(cap_t):
+                return None
+            capture = self._captures.get((cap_t, cap_seq))
+            if capture is None and cap_t in self._pictures:      # paired otherwise in flight
+                nav = self._navs.get(cap_seq)
+                capture = Capture(self._pictures[cap_t], cap_t, nav[0] if nav else None,
+                                  nav[1] if nav else None)
+                _keep(self._captures, (cap_t, cap_seq), capture, KEEP_CAPTURES)
+            if capture is not None:
+                return capture
         return self._capture
 
     def stats(self) -> LinkStats:
@@ -183,3 +225,11 @@ class ReplayLink:
                              last_seq=self.last_seq, link_ok=ok)
         return LinkStats(nav, self.video.stats(now), sender, errors=self._errors,
                          last_error=self._last_error)
+
+
+def _keep(table: dict[Any, Any], key: Any, value: Any, limit: int) -> None:
+    """Insert ``key`` as the newest entry; forget the oldest beyond ``limit``."""
+    table.pop(key, None)
+    table[key] = value
+    while len(table) > limit:
+        del table[next(iter(table))]

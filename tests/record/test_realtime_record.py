@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from ardrone_gcs.record.compare import first_difference
 from ardrone_gcs.record.log import Kind, LogReader
 from ardrone_gcs.record.replay import Replay
 from ardrone_gcs.runtime import Runtime, RuntimeConfig
@@ -32,7 +33,8 @@ def kinds_in(path):
 
 def test_a_realtime_flight_is_on_disk_within_a_second_and_replays(tmp_path):
     """While a real-time sim flight runs, its log already holds every stream up to about a
-    second ago; after close it replays through the pipeline (sending nothing)."""
+    second ago; after close it replays through the pipeline (sending nothing) and gives the
+    recorded estimates sample for sample, although threads decided the order in flight."""
     log = tmp_path / "rt.gcslog"
     rt = Runtime(RuntimeConfig(mode="realtime", sim=True, sim_address="127.0.0.2",
                                plan=ROOT / "plans" / "hop.yaml", record=log))
@@ -41,14 +43,17 @@ def test_a_realtime_flight_is_on_disk_within_a_second_and_replays(tmp_path):
         end = time.monotonic() + 8.0
         while time.monotonic() < end and not rt.snapshot().link.connected:
             time.sleep(0.05)
+        rt.takeoff()                                          # airborne: tags come into view
         wanted = (Kind.NAVDATA_RX, Kind.VIDEO_RX, Kind.AT_TX, Kind.TICK, Kind.ESTIMATE,
                   Kind.TRUTH, Kind.EVENT)
-        end = time.monotonic() + 10.0
+        end = time.monotonic() + 15.0
         while time.monotonic() < end:                         # read while the flight runs
             time.sleep(0.25)
             now = rt.time_s()
             counts, last, reader = kinds_in(log)
-            if all(counts.get(k, 0) >= 5 for k in wanted) and counts[Kind.ESTIMATE] >= 25:
+            current = rt.snapshot().current
+            if all(counts.get(k, 0) >= 5 for k in wanted) and counts[Kind.ESTIMATE] >= 25 \
+                    and current is not None and current.fixes_accepted >= 5:
                 break
         assert all(counts.get(k, 0) >= 5 for k in wanted), counts
         assert now - last <= 1.5, f"only {last:.2f} s of {now:.2f} s on disk"
@@ -62,6 +67,8 @@ def test_a_realtime_flight_is_on_disk_within_a_second_and_replays(tmp_path):
         fed = [r for r in rp.records if r.kind is Kind.NAVDATA_RX and r.t <= rp.end_t]
         assert rp.link.navdata.accepted == len(fed) >= 25       # up to the last recorded cycle
         assert len(rp.sink.estimates) > 20 and rp.link.not_sent == 0
+        assert rp.recorded[-1][1]["acc"] > 0, "a tag fix is part of the check"
+        assert first_difference(rp.recorded, rp.sink.estimates) is None   # threads and all
 
 
 def test_a_recorder_killed_with_sigkill_leaves_a_readable_log(tmp_path):

@@ -92,7 +92,7 @@ def test_a_failing_disk_stops_the_recording_not_the_flight(tmp_path):
         raise OSError(28, "No space left on device")
     rec.writer.write_at = broken
     rec.datagram(Kind.AT_TX, b"AT*REF=2,0\r", 101.0)
-    rec.tick(1.0)
+    rec.fix(1.0, {"tags": [1]})
     assert rec.failed is not None and "No space left" in rec.failed
     assert [e.text for e in events.events() if e.level == "error"] == \
         [f"recording stopped: {rec.failed}"]
