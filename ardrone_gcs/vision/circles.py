@@ -11,6 +11,7 @@ and an area-true radius.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -49,9 +50,15 @@ def background(gray: np.ndarray) -> np.ndarray:
     return cv2.dilate(gray, _KERNEL)
 
 
+@functools.lru_cache(maxsize=8)
+def _limit_table(ratio: float) -> np.ndarray:
+    """background level -> the level a pixel must be below to count as dark (a cv2.LUT)."""
+    levels = np.arange(256, dtype=np.float64)
+    return np.clip(np.minimum(np.round(levels * ratio), levels - DARK_MIN), 0, 255).astype(np.uint8)
+
+
 def _dark(gray: np.ndarray, bg: np.ndarray, ratio: float) -> np.ndarray:
-    lim = cv2.min(cv2.multiply(bg, ratio, dtype=cv2.CV_8U), cv2.subtract(bg, DARK_MIN))
-    return cv2.compare(gray, lim, cv2.CMP_LT)
+    return cv2.compare(gray, cv2.LUT(bg, _limit_table(ratio)), cv2.CMP_LT)
 
 
 def find_circles(gray: np.ndarray, bg: np.ndarray, ratio: float = DARK_RATIO) -> list[Blob]:
