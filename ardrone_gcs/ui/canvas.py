@@ -84,18 +84,26 @@ class Canvas:
             self._glyphs[(col, row)] = (char[:1], style)
 
     def render(self) -> Text:
-        """The canvas as Rich Text, ``height`` lines of ``width`` cells."""
+        """The canvas as Rich Text, ``height`` lines of ``width`` cells (runs of one style joined)."""
         text = Text(no_wrap=True, overflow="crop")
         for row in range(self.height):
+            run: list[str] = []
+            run_style = ""
             for col in range(self.width):
                 if (col, row) in self._glyphs:
                     char, style = self._glyphs[(col, row)]
-                    text.append(char, style)
                 elif (col, row) in self._dots:
                     bits, style = self._dots[(col, row)]
-                    text.append(chr(0x2800 + bits), style)
+                    char = chr(0x2800 + bits)
                 else:
-                    text.append(" ")
+                    char, style = " ", ""
+                if style != run_style and run:
+                    text.append("".join(run), run_style)
+                    run = []
+                run_style = style
+                run.append(char)
+            if run:
+                text.append("".join(run), run_style)
             if row < self.height - 1:
                 text.append("\n")
         return text

@@ -18,7 +18,23 @@ class MapPanel(Panel):
 
     TITLE = "Map"
 
+    _key: object = None
+    _text: Text | None = None
+
     def render_snapshot(self, snap: Snapshot) -> Text:
+        c = snap.current
+        key = (self.inner_width, self.inner_height, len(snap.trail),
+               snap.trail[-1] if snap.trail else None,
+               None if c is None else (round(c.x, -1), round(c.y, -1), round(c.yaw_deg / 15),
+                                       c.fix_age_s is None),
+               None if snap.truth is None else (round(snap.truth[0], -1), round(snap.truth[1], -1)),
+               None if snap.plan is None else tuple(w.status for w in snap.plan.waypoints),
+               None if snap.table is None else snap.table.tags)
+        if key != self._key or self._text is None:      # redraw only what could look different
+            self._key, self._text = key, self._draw(snap)
+        return self._text
+
+    def _draw(self, snap: Snapshot) -> Text:
         points: list[tuple[float, float]] = []
         if snap.table is not None:
             points += [(x, y) for _, x, y in snap.table.tags]
