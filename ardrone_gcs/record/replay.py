@@ -44,6 +44,17 @@ class ReplayOptions:
         return self.estimator != "ours" or bool(self.settings)
 
 
+@dataclass(frozen=True)
+class ReplayConfig(RuntimeConfig):
+    """The replay runtime's config: lockstep, and its target says it is a replay."""
+
+    label: str = "replay"
+
+    @property
+    def target(self) -> str:
+        return self.label
+
+
 class EstimateSink:
     """The replay runtime's "recorder": keeps the estimates and fixes in memory, writes nothing."""
 
@@ -148,8 +159,8 @@ class Replay:
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
         plan, tags = self._files()
         self.factory = ReplayFactory(self, self.options)
-        self.runtime = Runtime(RuntimeConfig(mode="lockstep", sim=False, plan=plan, tags=tags),
-                               self.factory)
+        self.runtime = Runtime(ReplayConfig(mode="lockstep", sim=False, plan=plan, tags=tags,
+                                            label=f"replay of {self.path.name}"), self.factory)
         assert self.factory.link is not None
         self.link: ReplayLink = self.factory.link
         self.sink = EstimateSink()

@@ -29,6 +29,7 @@ def test_the_tui_shows_the_replayed_flight_and_sends_nothing(flight):
             events = app.query_one("#events").text.plain
             autopilot = app.query_one("#autopilot").text.plain
             assert "HOVERING" in status or "FLYING" in status or "TAKEOFF" in status
+            assert f"replay of {path.name}" in status
             assert "[rec] autopilot ON" in events
             shown = command_text(rp.link.recorded_command)
             assert rp.link.recorded_command is not None and shown in autopilot
