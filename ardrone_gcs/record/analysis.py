@@ -32,6 +32,7 @@ class Leg:
     mean_correction_mm: float | None
     max_correction_mm: float | None
     longest_gap_s: float | None      # longest time without a fix inside the leg
+    refused: int = 0                 # fixes the estimator refused (outside its gate)
 
 
 @dataclass(frozen=True)
@@ -202,7 +203,8 @@ def legs(estimates: list[tuple[float, dict[str, Any]]], fixes: list[tuple[float,
         times = [start] + [t for t, _ in inside] + [stop]
         gaps = [b - a for a, b in zip(times, times[1:])]
         tags = sorted({int(v) for _, f in inside for v in f.get("tags", ())})
+        rej = [int(e.get("rej", 0)) for t, e in estimates if start <= t <= stop]
         out.append(Leg(index, start, stop, len(inside), tuple(tags),
                        sum(sizes) / len(sizes) if sizes else None, max(sizes) if sizes else None,
-                       max(gaps) if inside else None))
+                       max(gaps) if inside else None, rej[-1] - rej[0] if rej else 0))
     return out

@@ -119,7 +119,8 @@ def text_lines(flight: Flight) -> list[str]:
         gap = f", longest without a fix {leg.longest_gap_s:.1f} s" if leg.longest_gap_s is not None else ""
         tags = ",".join(map(str, leg.tags)) or "-"
         lines.append(f"  leg {leg.index + 1} ({name}, {leg.start_t:.1f}-{leg.end_t:.1f} s): "
-                     f"{leg.fixes} fixes on tags {tags}; {corr}{gap}")
+                     f"{leg.fixes} fixes on tags {tags}"
+                     + (f" ({leg.refused} refused)" if leg.refused else "") + f"; {corr}{gap}")
     corr = flight.corrections()
     if corr:
         sizes = sorted(c[1] for c in corr)

@@ -142,3 +142,19 @@ def test_report_of_something_else_is_a_clear_error(tmp_path, capsys):
     bad.write_text("hello")
     assert main(["report", str(bad)]) == 1
     assert "notes.txt" in capsys.readouterr().err
+
+
+def test_legs_split_fixes_by_the_waypoints_reached():
+    """Fixes and refusals are counted in the leg they fall in; the anchor is not a correction."""
+    from ardrone_gcs.record.analysis import legs
+
+    estimates = [(0.0, {"wp": 0, "rej": 0}), (1.0, {"wp": 0, "rej": 1}), (2.0, {"wp": 1, "rej": 1}),
+                 (3.0, {"wp": 1, "rej": 3}), (4.0, {"wp": 2, "rej": 3})]
+    fixes = [(0.5, {"tags": [5], "anchor": True, "dx": 900.0, "dy": 0.0}),
+             (0.8, {"tags": [5], "dx": 3.0, "dy": 4.0}),
+             (2.5, {"tags": [6, 7], "dx": 0.0, "dy": 1.0}), (2.9, {"tags": [6], "dx": 0.0, "dy": 3.0})]
+    out = legs(estimates, fixes, 5.0)
+    assert [(leg.index, leg.start_t, leg.end_t, leg.fixes, leg.tags, leg.refused) for leg in out] == \
+        [(0, 0.0, 2.0, 2, (5,), 1), (1, 2.0, 4.0, 2, (6, 7), 2), (2, 4.0, 5.0, 0, (), 0)]
+    assert out[0].mean_correction_mm == 5.0 and out[1].max_correction_mm == 3.0
+    assert out[0].longest_gap_s == pytest.approx(1.2) and out[2].longest_gap_s is None
