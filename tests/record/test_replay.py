@@ -176,3 +176,18 @@ def test_replay_keeps_recorded_time_and_the_driver_stops(flight, tmp_path):
         driver.close()
         assert rp.done and driver.error is None
         assert not driver._thread.is_alive()
+
+
+def test_a_replay_opens_no_socket(flight, monkeypatch):
+    """Replaying a flight (and pressing keys during it) never creates a socket."""
+    import socket
+
+    def refuse(*a, **k):
+        raise AssertionError("a replay opened a socket")
+    monkeypatch.setattr(socket, "socket", refuse)
+    path, _ = flight
+    with Replay(path) as rp:
+        rp.runtime.takeoff()
+        rp.run()
+        rp.runtime.emergency()
+        assert rp.link.not_sent == 2 and len(rp.sink.estimates) > 100
