@@ -2,9 +2,9 @@
 
 ``FlightRecorder.attach(runtime, path)`` wraps the runtime's link sessions, command sender and
 estimator (``record.taps``) so that every datagram received from the drone and every AT datagram
-sent is written with its link time; the runtime calls ``tick(now)`` before and
-``after_cycle(now)`` after each pipeline cycle (TICK, then ESTIMATE + TRUTH at each new navdata,
-and the EventLog's new lines). Times in the log are runtime times (link time minus the runtime's
+sent is written with its link time; the runtime calls ``after_cycle(now, pipe)`` after each
+pipeline cycle (TICK with what the cycle used, then ESTIMATE + TRUTH at each new navdata, and
+the EventLog's new lines). Times in the log are runtime times (link time minus the runtime's
 t0), so a replay sees the very numbers the pipeline saw. Thread-safe; a failing disk stops the
 recording (one error event), never the flight.
 """
