@@ -233,3 +233,21 @@ def test_an_autopilot_that_cannot_be_built_leaves_manual_flight():
     rt.emergency()
     rt.step(0.2)
     assert rt.snapshot().navdata.emergency
+
+
+def test_tags_option_overrides_the_plans_table(tmp_path):
+    """--tags FILE: that table, not the plan's, feeds the snapshot (and the estimator)."""
+    from ardrone_gcs.plan.tag_table import table_yaml
+
+    table = tmp_path / "two.yaml"
+    table.write_text(table_yaml("two", {1: (0.0, 0.0), 2: (1000.0, 0.0)}))
+    rt = Runtime.lockstep(plan=SQUARE, tags=table, factory=FakeFactory())
+    s = rt.snapshot()
+    assert s.table.name == "two" and [t[0] for t in s.table.tags] == [1, 2]
+    assert "table valid" not in s.failed_checks
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("name: b\ntags:\n  1: {x: 0}\n")
+    rt2 = Runtime.lockstep(plan=SQUARE, tags=broken, factory=FakeFactory())
+    s2 = rt2.snapshot()
+    assert s2.table is None and "table valid" in s2.failed_checks
+    assert any(e.level == "error" and str(broken) in e.text for e in s2.events)
