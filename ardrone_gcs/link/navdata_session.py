@@ -12,55 +12,36 @@ from __future__ import annotations
 from collections import deque
 
 from ardrone_gcs.errors import NavdataError
-from ardrone_gcs.link.stats import NavdataStats, RateMeter
+from ardrone_gcs.link.stats import NavdataStats
+from ardrone_gcs.link.stream import TRIGGER, StreamSession
 from ardrone_gcs.link.transport import Address
 from ardrone_gcs.protocol.navdata import Navdata, NavdataState, decode_navdata, split_time
 
-#: int32 1 = unicast (spec 2, step 2)
-TRIGGER = b"\x01\x00\x00\x00"
+__all__ = ["TRIGGER", "NavdataSession"]     # TRIGGER: also known by its first home here
 
 
-class NavdataSession:
+class NavdataSession(StreamSession[Navdata]):
     """Navdata from one drone: ``on_datagram`` for what arrives, ``poll`` for triggers to send."""
 
     def __init__(self, drone: Address, *, trigger_s: float = 1.0, keep_frames: int = 64) -> None:
-        self.drone = drone                       # (host, navdata port) of the drone
-        self._trigger_s = trigger_s
+        super().__init__(drone, trigger_s)      # drone: (host, navdata port) of the drone
         self._last_seq = 0
-        self._last_rx: float | None = None      # any datagram from the drone
-        self._last_trigger: float | None = None
-        self._latest: tuple[Navdata, float] | None = None
         self._by_frame: deque[tuple[int, Navdata, float]] = deque(maxlen=keep_frames)
-        self._rate = RateMeter()
         self._min_offset: float | None = None   # min(receive time - drone time): latency base
         self._latency: float | None = None
-        self.received = 0
         self.accepted = 0
         self.stale = 0
         self.bad_checksum = 0
         self.malformed = 0
-        self.foreign = 0
         self.lost = 0
-        self.triggers = 0
 
-    def poll(self, now: float) -> list[tuple[bytes, Address]]:
-        """The trigger to send now (at the start and after each ``trigger_s`` of silence)."""
-        quiet_since = max(t for t in (self._last_rx, self._last_trigger, -1e18) if t is not None)
-        if self._last_trigger is not None and now - quiet_since < self._trigger_s:
-            return []
-        if self._last_trigger is not None:
-            self._last_seq = 0                   # a receive timeout resets the tracking (3.4)
-        self._last_trigger = now
-        self.triggers += 1
-        return [(TRIGGER, self.drone)]
+    def _on_silence(self) -> None:
+        self._last_seq = 0                       # a receive timeout resets the tracking (3.4)
 
     def on_datagram(self, data: bytes, addr: Address, now: float) -> Navdata | None:
         """Process one datagram; return the Navdata when it is accepted, else None."""
-        if addr[0] != self.drone[0]:
-            self.foreign += 1
+        if not self._arrived(addr, now):
             return None
-        self.received += 1
-        self._last_rx = now
         try:
             nav = decode_navdata(data)
         except NavdataError:
@@ -79,16 +60,11 @@ class NavdataSession:
         if previous and nav.sequence > previous + 1:
             self.lost += nav.sequence - previous - 1
         self.accepted += 1
-        self._rate.mark(now)
-        self._latest = (nav, now)
+        self._publish(nav, now)
         if nav.demo is not None:
             self._by_frame.append((nav.demo.num_frames, nav, now))
         self._track_latency(nav, now)
         return nav
-
-    def latest(self) -> tuple[Navdata, float] | None:
-        """The latest accepted navdata and its receive time."""
-        return self._latest
 
     def at_frame(self, frame_number: int, before: float) -> tuple[Navdata, float] | None:
         """The first navdata stamped with ``frame_number`` (demo num_frames: the one of the
@@ -110,7 +86,7 @@ class NavdataSession:
             received=self.received, accepted=self.accepted, stale=self.stale,
             bad_checksum=self.bad_checksum, malformed=self.malformed, foreign=self.foreign,
             lost=self.lost, triggers=self.triggers, rate_hz=self._rate.rate(now),
-            age_s=None if latest is None else now - latest[1],
+            age_s=self._age_s(now),
             bootstrap=bool(latest and latest[0].state & NavdataState.NAVDATA_BOOTSTRAP),
             latency_s=self._latency)
 

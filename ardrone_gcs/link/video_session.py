@@ -14,8 +14,8 @@ from collections import deque
 from typing import Callable
 
 from ardrone_gcs.errors import VideoError
-from ardrone_gcs.link.navdata_session import TRIGGER
-from ardrone_gcs.link.stats import RateMeter, VideoStats
+from ardrone_gcs.link.stats import VideoStats
+from ardrone_gcs.link.stream import StreamSession
 from ardrone_gcs.link.transport import Address
 
 Decoder = Callable[[bytes], object]     # decode_picture: bytes -> Picture, raises VideoError
@@ -26,46 +26,23 @@ def _default_decoder() -> Decoder:
     return decode_picture
 
 
-class VideoSession:
+class VideoSession(StreamSession[object]):
     """Pictures from one drone: ``on_datagram(s)`` to decode, ``poll`` for triggers."""
 
     def __init__(self, drone: Address, *, trigger_s: float = 1.0,
                  decode: Decoder | None = None) -> None:
-        self.drone = drone                       # (host, video port) of the drone
-        self._trigger_s = trigger_s
+        super().__init__(drone, trigger_s)      # drone: (host, video port) of the drone
         self._decode = decode or _default_decoder()
-        self._last_rx: float | None = None
-        self._last_trigger: float | None = None
-        self._latest: tuple[object, float] | None = None
         self._last_frame: int | None = None
-        self._rate = RateMeter()
         self._decode_s: deque[float] = deque(maxlen=30)
-        self.received = 0
         self.decoded = 0
         self.dropped = 0
         self.damaged = 0
         self.malformed = 0
-        self.foreign = 0
-        self.triggers = 0
-
-    def poll(self, now: float) -> list[tuple[bytes, Address]]:
-        """The trigger to send now (at the start and after each ``trigger_s`` of silence)."""
-        if self._last_trigger is not None:
-            quiet_since = max(self._last_trigger, self._last_rx or self._last_trigger)
-            if now - quiet_since < self._trigger_s:
-                return []
-        self._last_trigger = now
-        self.triggers += 1
-        return [(TRIGGER, self.drone)]
 
     def on_datagrams(self, batch: list[tuple[bytes, Address]], now: float) -> object | None:
         """A backlog received together: decode only the newest from the drone, skip the rest."""
-        mine = []
-        for data, addr in batch:
-            if addr[0] != self.drone[0]:
-                self.foreign += 1
-            else:
-                mine.append(data)
+        mine = [data for data, addr in batch if not self._foreign(addr)]
         if not mine:
             return None
         self.received += len(mine) - 1           # skipped: the frame-number gap counts them
@@ -73,11 +50,8 @@ class VideoSession:
 
     def on_datagram(self, data: bytes, addr: Address, now: float) -> object | None:
         """Decode one datagram; return the Picture when it is published, else None."""
-        if addr[0] != self.drone[0]:
-            self.foreign += 1
+        if not self._arrived(addr, now):
             return None
-        self.received += 1
-        self._last_rx = now
         start = time.perf_counter()              # decode cost (a measurement, not logic time)
         try:
             picture = self._decode(data)
@@ -95,13 +69,8 @@ class VideoSession:
             self.damaged += 1
             return None
         self.decoded += 1
-        self._rate.mark(now)
-        self._latest = (picture, now)
+        self._publish(picture, now)
         return picture
-
-    def latest(self) -> tuple[object, float] | None:
-        """The latest complete picture and its receive time."""
-        return self._latest
 
     def stats(self, now: float) -> VideoStats:
         """Counters at ``now``."""
@@ -111,4 +80,4 @@ class VideoSession:
             received=self.received, decoded=self.decoded, dropped=self.dropped,
             damaged=self.damaged, malformed=self.malformed, foreign=self.foreign,
             triggers=self.triggers, rate_hz=self._rate.rate(now), decode_ms_mean=mean,
-            age_s=None if self._latest is None else now - self._latest[1])
+            age_s=self._age_s(now))
