@@ -22,7 +22,8 @@ from ardrone_gcs.ui.events import EventPanel
 from ardrone_gcs.ui.map import MapPanel
 from ardrone_gcs.ui.panel import Panel
 from ardrone_gcs.ui.position import PositionPanel
-from ardrone_gcs.ui.screens import HelpScreen, LoadPlanScreen
+from ardrone_gcs.ui.events import event_lines
+from ardrone_gcs.ui.screens import EventLogScreen, HelpScreen, LoadPlanScreen
 from ardrone_gcs.ui.status import StatusBar
 from ardrone_gcs.ui.tags import TagsPanel
 from ardrone_gcs.ui.telemetry import TelemetryPanel
@@ -45,6 +46,7 @@ class GcsApp(App[int]):
         Binding("l", "land", "land"),
         Binding("h", "hover", "hover"),
         Binding("o", "load_plan", "plan"),
+        Binding("e", "event_log", "events", show=False),
         Binding("question_mark,f1", "help", "help"),
         Binding("f", "flat_trim", "flat trim", show=False),
         Binding("r", "reset_emergency", "reset emergency", show=False),
@@ -179,6 +181,10 @@ class GcsApp(App[int]):
         if not isinstance(self.screen, HelpScreen):
             self.push_screen(HelpScreen())
 
+    def action_event_log(self) -> None:
+        if not isinstance(self.screen, EventLogScreen):
+            self.push_screen(EventLogScreen(event_lines(self.runtime.snapshot().events)))
+
     def action_load_plan(self) -> None:
         plan = self.runtime.snapshot().plan
         self.push_screen(LoadPlanScreen(plan.path if plan is not None else ""), self._load_plan)
@@ -205,6 +211,7 @@ class GcsApp(App[int]):
         yield SystemCommand("Reset emergency", "leave the emergency state (key: r)",
                             self.action_reset_emergency)
         yield SystemCommand("Load plan", "load another flight plan (key: o)", self.action_load_plan)
+        yield SystemCommand("Event log", "every event kept so far (key: e)", self.action_event_log)
         yield SystemCommand("Keys", "the help page (key: ?)", self.action_help)
 
 

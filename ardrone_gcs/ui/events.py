@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from rich.text import Text
 
-from ardrone_gcs.runtime.snapshot import Snapshot
+from ardrone_gcs.runtime.snapshot import Event, Snapshot
 from ardrone_gcs.ui.panel import Panel
 
 _STYLES = {"info": "", "warning": "yellow", "error": "bold red"}
@@ -16,11 +16,15 @@ class EventPanel(Panel):
     TITLE = "Events"
 
     def render_snapshot(self, snap: Snapshot) -> Text:
-        t = Text(no_wrap=True, overflow="crop")
-        shown = snap.events[-self.inner_height:]
-        for i, e in enumerate(shown):
-            t.append(f"{e.time_s:7.1f} ", "dim")
-            t.append(e.text, _STYLES.get(e.level, ""))
-            if i < len(shown) - 1:
-                t.append("\n")
-        return t
+        return event_lines(snap.events[-self.inner_height:])
+
+
+def event_lines(events: tuple[Event, ...]) -> Text:
+    """Events as lines of Rich Text: time, then the text in its level's colour."""
+    t = Text(no_wrap=True, overflow="crop")
+    for i, e in enumerate(events):
+        t.append(f"{e.time_s:7.1f} ", "dim")
+        t.append(e.text, _STYLES.get(e.level, ""))
+        if i < len(events) - 1:
+            t.append("\n")
+    return t

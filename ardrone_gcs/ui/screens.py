@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Vertical
+from textual.containers import Vertical, VerticalScroll
 from textual.screen import ModalScreen
 from textual.widgets import Input, Static
 
@@ -20,7 +21,7 @@ HELP = """\
  [b]↑ ↓ ← →[/]  fly by hand: forward, back, left, right
  [b]w s[/]      climb / descend      [b]a d[/]  turn left / right
           holding a key grows the command; release: hover (dead-man)
- [b]o[/]        load another flight plan
+ [b]o[/]        load another flight plan      [b]e[/]  the whole event log
  [b]?[/] [b]F1[/]     this help           [b]ctrl+q[/]  quit (twice while flying)
 
 Manual keys, take-off, land and hover switch the autopilot off.
@@ -58,4 +59,26 @@ class LoadPlanScreen(ModalScreen[Path | None]):
         self.dismiss(Path(value) if value else None)
 
     def action_cancel(self) -> None:
+        self.dismiss(None)
+
+
+class EventLogScreen(ModalScreen[None]):
+    """Every event the runtime kept, oldest first, scrollable."""
+
+    BINDINGS = [Binding("escape,q,e", "dismiss", "close")]
+
+    def __init__(self, lines: Text) -> None:
+        super().__init__()
+        self._lines = lines
+
+    def compose(self) -> ComposeResult:
+        with VerticalScroll(id="log-box"):
+            yield Static(self._lines, id="log-text")
+
+    def on_mount(self) -> None:
+        box = self.query_one("#log-box", VerticalScroll)
+        box.border_title = f"Event log: {len(self._lines.plain.splitlines())} events (e closes)"
+        box.scroll_end(animate=False)
+
+    def action_dismiss(self) -> None:        # type: ignore[override]
         self.dismiss(None)

@@ -146,3 +146,18 @@ async def test_quit_while_flying_needs_a_second_press(fake_runtime):
         await pilot.press("ctrl+q")
         await pilot.pause()
         assert not app.is_running and app.return_code == 0
+
+
+async def test_event_log_screen_shows_every_event(fake_runtime):
+    """e opens the whole log (more than the panel shows); e closes it."""
+    app = GcsApp(fake_runtime)
+    async with app.run_test(size=(80, 24)) as pilot:
+        for key in "hfhf":
+            await pilot.press(key)
+        await pilot.press("e")
+        assert app.screen.__class__.__name__ == "EventLogScreen"
+        shown = str(app.screen.query_one("#log-text").render())
+        assert "started: simulator (lockstep)" in shown and "operator: flat trim" in shown
+        assert len(app.runtime.snapshot().events) > app.query_one("#events").content_size.height
+        await pilot.press("e")
+        assert app.screen.__class__.__name__ != "EventLogScreen"
