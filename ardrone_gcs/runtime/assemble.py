@@ -6,7 +6,7 @@ from typing import Any
 
 from ardrone_gcs.runtime import checklist
 from ardrone_gcs.runtime.config import RuntimeConfig
-from ardrone_gcs.runtime.parts import autopilot_extra, autopilot_status
+from ardrone_gcs.runtime.parts import autopilot_report
 from ardrone_gcs.runtime.pipeline import Pipeline
 from ardrone_gcs.runtime.snapshot import (AutopilotView, CheckItem, Event, SightingView,
                                           Snapshot)
@@ -40,8 +40,9 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
     link = link_view(p, now, config)
     target = distance = None
     if p.autopilot is not None:
-        state, monitor, failsafes = autopilot_status(p.autopilot)
-        _on, target, distance = autopilot_extra(p.autopilot)
+        report = autopilot_report(p.autopilot)
+        state, monitor, failsafes = report.state, report.monitor, report.failsafes
+        target, distance = report.target, report.distance_mm
     else:
         state, monitor, failsafes = "-", p.autopilot_error or "no plan", ()
     manual = p.manual if p.manual is not None and now <= p.manual_deadline else None

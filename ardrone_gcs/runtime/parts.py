@@ -110,6 +110,8 @@ class PartsFactory:
         server = None
         if scenario is None:
             cfg = replace(GcsConfig(), drone_address=address)
+            if _is_loopback(address):       # a simulator served on this machine (ardrone-gcs sim)
+                cfg = replace(cfg, bind_address="127.0.0.1", bind_equal_ports=False)
             return LinkBundle(link=DroneLink.from_config(cfg, on_navdata=callback))
         from ardrone_gcs.sim.server import SimServer
 
@@ -150,21 +152,27 @@ def autopilot_switch(autopilot: Any, on: bool) -> None:
     autopilot.set_enabled(on)
 
 
-def autopilot_status(autopilot: Any) -> tuple[str, str, tuple[str, ...]]:
-    """(state, monitor, failsafes) from ``autopilot.status()``."""
-    status = autopilot.status()
-    state = str(getattr(status, "state", "-"))
-    monitor = str(getattr(status, "monitor", ""))
-    failsafes = tuple(str(f) for f in getattr(status, "failsafes", ()) or ())
-    return state, monitor, failsafes
+@dataclass(frozen=True)
+class AutopilotReport:
+    """What the runtime reads of ``autopilot.status()``, whatever that status type holds."""
+
+    state: str
+    monitor: str
+    failsafes: tuple[str, ...]
+    on: bool | None
+    target: tuple[float, float] | None
+    distance_mm: float | None
 
 
-def autopilot_extra(autopilot: Any) -> tuple[bool | None, tuple[float, float] | None, float | None]:
-    """(on, target, distance_mm) from ``autopilot.status()`` when it reports them."""
+def autopilot_report(autopilot: Any) -> AutopilotReport:
+    """One call of ``autopilot.status()``, read into an AutopilotReport."""
     status = autopilot.status()
     on = getattr(status, "on", None)
     target = getattr(status, "target", None)
     distance = getattr(status, "distance_mm", None)
-    return (None if on is None else bool(on),
-            None if target is None else (float(target[0]), float(target[1])),
-            None if distance is None else float(distance))
+    return AutopilotReport(
+        state=str(getattr(status, "state", "-")), monitor=str(getattr(status, "monitor", "")),
+        failsafes=tuple(str(f) for f in getattr(status, "failsafes", ()) or ()),
+        on=None if on is None else bool(on),
+        target=None if target is None else (float(target[0]), float(target[1])),
+        distance_mm=None if distance is None else float(distance))

@@ -10,7 +10,7 @@ from ardrone_gcs.messages import DroneCommand, Motion
 from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.meters import RateMeter, SequenceLoss
-from ardrone_gcs.runtime.parts import LinkBundle, PartsFactory, autopilot_extra, autopilot_status
+from ardrone_gcs.runtime.parts import LinkBundle, PartsFactory, autopilot_report
 from ardrone_gcs.runtime.views import EMERGENCY_BIT, control_name
 
 
@@ -214,8 +214,8 @@ class Pipeline:
         if self._changed("video", video):
             self.events.info(now, "video flowing") if video else self.events.warning(now, "video stopped")
         if self.autopilot is not None:
-            state, monitor, failsafes = autopilot_status(self.autopilot)
-            on, _target, _distance = autopilot_extra(self.autopilot)
+            report = autopilot_report(self.autopilot)
+            state, monitor, failsafes, on = report.state, report.monitor, report.failsafes, report.on
             if self.engaged and on is False:          # the monitor switched itself off
                 self.engaged = False
                 self.events.warning(now, f"autopilot switched itself off: {monitor}")
