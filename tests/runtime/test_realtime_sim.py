@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import multiprocessing
 import threading
 import time
 from pathlib import Path
@@ -26,7 +27,8 @@ def wait_for(rt, predicate, timeout_s):
 
 
 def test_sim_runtime_flows_takes_off_and_closes_every_thread():
-    """Navdata and video flow over loopback UDP, take-off is obeyed, close() stops all threads."""
+    """Navdata and video flow over loopback UDP, take-off is obeyed, close() stops all threads
+    and child processes."""
     before = set(threading.enumerate())
     config = RuntimeConfig(mode="realtime", sim=True, sim_address="127.0.0.2",
                            plan=ROOT / "plans" / "square.yaml")
@@ -52,3 +54,4 @@ def test_sim_runtime_flows_takes_off_and_closes_every_thread():
     time.sleep(0.1)
     left = [t.name for t in set(threading.enumerate()) - before if t.is_alive()]
     assert left == [], f"threads left after close ({closing:.2f} s): {left}"
+    assert multiprocessing.active_children() == []      # a decoder process, if any, is gone
