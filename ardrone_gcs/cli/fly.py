@@ -192,6 +192,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="lockstep: the simulator in-process, in simulated time (needs --sim)")
     parser.add_argument("--sim-config", dest="fly_sim_config", metavar="FILE", default=None,
                         help="simulator scenario YAML (seed, start, wind, odometry_scale, ...)")
+    parser.add_argument("--drone", dest="fly_drone", metavar="ADDR", default=None,
+                        help="the drone's address without --sim (default 192.168.1.1, the "
+                             "AR.Drone's own Wi-Fi address)")
     parser.add_argument("--seed", type=int, default=None, help="simulator seed (overrides the scenario's)")
     parser.add_argument("--report", metavar="FILE", default=None, help="write the JSON report here")
     parser.add_argument("--timeout", type=float, default=300.0, metavar="S",
@@ -218,7 +221,7 @@ def run(args: argparse.Namespace) -> int:
         record = args.fly_record or getattr(args, "record", None) or \
             default_log_path("sim" if sim else "drone")
     report = run_mission(args.plan_file, fast=args.fast, sim=sim, sim_config=sim_config,
-                         seed=args.seed, timeout_s=args.timeout, drone=getattr(args, "drone", None),
+                         seed=args.seed, timeout_s=args.timeout, drone=getattr(args, "fly_drone", None) or getattr(args, "drone", None),
                          progress=say, record=record)
     if record is not None:
         print(f"flight log: {record}")
@@ -228,5 +231,10 @@ def run(args: argparse.Namespace) -> int:
     verdict = "success" if report["success"] else "FAILED"
     print(f"{verdict}: {report['reached']}/{len(report['waypoints'])} waypoints, "
           f"landed={report['landed']}, {report['duration_s']:.1f} s "
-          f"(ideal {report['ideal_duration_s']:.1f} s), final error {report['final_error_mm']} mm")
+          f"(ideal {report['ideal_duration_s']:.1f} s), final error {_mm(report['final_error_mm'])}")
     return 0 if report["success"] else 1
+
+
+def _mm(value: float | None) -> str:
+    """A distance for the summary line; None when no ground truth exists (a real drone)."""
+    return "unknown (no ground truth)" if value is None else f"{value:.1f} mm"
