@@ -1,0 +1,103 @@
+"""What the runtime and the TUI cost: lockstep speed, snapshot() and a full panel redraw.
+
+* ``lockstep``: the shipped square plan flown by the autopilot on the lockstep simulator through
+  ``Runtime.step`` (simulator, link, UVLC, tags, estimator, autopilot, no UI): simulated seconds
+  per wall second;
+* ``snapshot_ms``: ``Runtime.snapshot()`` mid-flight (median of 200);
+* ``refresh_ms``: ``GcsApp.refresh_panels()`` (snapshot + every panel's text) mid-flight, headless,
+  at 80x24 and 200x50 (median and max of 40, a lockstep step of 50 ms between redraws).
+
+Usage: ``python benchmarks/tui_cost.py [--json]``. Wall-clock figures: the machine is shared,
+run it a few times and keep the best.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from ardrone_gcs.runtime import Runtime  # noqa: E402
+from ardrone_gcs.ui.app import GcsApp  # noqa: E402
+
+PLAN = ROOT / "plans" / "square.yaml"
+
+
+def lockstep() -> dict[str, float]:
+    rt = Runtime.lockstep(plan=PLAN, seed=1)
+    rt.step(1.0)
+    if not rt.start_autopilot():
+        raise SystemExit(f"autopilot not started: {rt.snapshot().failed_checks}")
+    t0, s0 = time.perf_counter(), rt.time_s()
+    snap = rt.run_until(lambda s: s.plan is not None and s.plan.current is None
+                        and s.navdata is not None and s.navdata.control_state == "LANDED",
+                        timeout_s=180.0, dt=0.5)
+    wall = time.perf_counter() - t0
+    rt.close()
+    sim = snap.time_s - s0
+    return {"mission_sim_s": round(sim, 1), "wall_s": round(wall, 2),
+            "speed_x_real_time": round(sim / wall, 2)}
+
+
+def mid_flight() -> Runtime:
+    rt = Runtime.lockstep(plan=PLAN, seed=1)
+    rt.step(1.0)
+    rt.start_autopilot()
+    rt.step(20.0)
+    return rt
+
+
+def snapshot_ms() -> float:
+    rt = mid_flight()
+    samples = []
+    for _ in range(200):
+        t = time.perf_counter()
+        rt.snapshot()
+        samples.append((time.perf_counter() - t) * 1000)
+    rt.close()
+    return round(statistics.median(samples), 3)
+
+
+def refresh_ms(size: tuple[int, int]) -> dict[str, float]:
+    rt = mid_flight()
+    app = GcsApp(rt)
+    samples: list[float] = []
+
+    async def run() -> None:
+        async with app.run_test(size=size) as pilot:
+            await pilot.pause()
+            for _ in range(40):
+                rt.step(0.05)
+                t = time.perf_counter()
+                app.refresh_panels()
+                samples.append((time.perf_counter() - t) * 1000)
+                await pilot.pause()
+
+    asyncio.run(run())
+    rt.close()
+    return {"median": round(statistics.median(samples), 2), "max": round(max(samples), 2)}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    result = {"lockstep": lockstep(), "snapshot_ms": snapshot_ms(),
+              "refresh_ms_80x24": refresh_ms((80, 24)), "refresh_ms_200x50": refresh_ms((200, 50))}
+    if args.json:
+        print(json.dumps(result))
+    else:
+        for key, value in result.items():
+            print(f"{key}: {value}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
