@@ -9,14 +9,14 @@ from typing import Any, Callable
 from ardrone_gcs.clock import Clock, MonotonicClock
 from ardrone_gcs.errors import LinkError
 from ardrone_gcs.link.decoder_process import ProcessDecoder
-from ardrone_gcs.link.interface import Capture, NavdataCallback
+from ardrone_gcs.link.interface import NavdataCallback
 from ardrone_gcs.link.navdata_session import NavdataSession
 from ardrone_gcs.link.realtime import SwitchInterval, raise_thread_priority
 from ardrone_gcs.link.sender import CommandSender, LinkOptions
+from ardrone_gcs.link.session_link import SessionLink
 from ardrone_gcs.link.stats import IntervalMeter, LinkStats
 from ardrone_gcs.link.transport import DatagramTransport, UdpTransport
 from ardrone_gcs.link.video_session import Decoder, VideoSession
-from ardrone_gcs.messages import DroneCommand, Motion
 
 #: how long a receive blocks before the loop looks at its stop event again
 _RECV_TIMEOUT_S = 0.05
@@ -33,7 +33,7 @@ class DronePorts:
     at: int = 5556
 
 
-class DroneLink:
+class DroneLink(SessionLink):
     """The real-time link: navdata rx, video rx+decode and the 30 ms sender on their own threads.
 
     ``transports`` (navdata, video, at) may be given (tests, MemoryNetwork); otherwise UDP
@@ -63,26 +63,21 @@ class DroneLink:
         self._local_host = local_host
         self._local_ports = local_ports
         self._clock = clock or MonotonicClock()
-        self._on_navdata = on_navdata
         self._transports = transports
         self._switch = SwitchInterval(switch_interval_s)
         self._nice = nice
         self._realtime = realtime
         self.priority: dict[str, str] = {}    # thread name -> "fifo", "nice -10" or "normal"
-        self.navdata = NavdataSession((drone_host, ports.navdata), trigger_s=self.options.trigger_s)
         self._decoder = ProcessDecoder() if decode is None and decode_in_process else None
-        self.video = VideoSession((drone_host, ports.video),
-                                  trigger_s=self.options.video_trigger_s,
-                                  decode=decode or self._decoder)
-        self.sender = CommandSender(self.options)
+        super().__init__(
+            NavdataSession((drone_host, ports.navdata), trigger_s=self.options.trigger_s),
+            VideoSession((drone_host, ports.video), trigger_s=self.options.video_trigger_s,
+                         decode=decode or self._decoder),
+            CommandSender(self.options), on_navdata=on_navdata, lock=threading.Lock())
         self.cadence = IntervalMeter(self.options.period_s)
-        self._lock = threading.Lock()          # sender state + AT transport (keeps seq order)
         self._nav_lock = threading.Lock()      # navdata session (the video thread pairs on it)
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
-        self._capture: Capture | None = None
-        self._errors = 0
-        self._last_error: str | None = None
         self._started = False
         self._closed = False
 
@@ -164,46 +159,7 @@ class DroneLink:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    # ---- commands -----------------------------------------------------------------------
-
-    def send(self, cmd: DroneCommand) -> None:
-        """Apply a command; land and emergency leave at once from the calling thread."""
-        with self._lock:
-            self._send_all(self.sender.send(cmd, self._clock.now()))
-
-    def set_motion(self, motion: Motion | None) -> None:
-        """The motion repeated every cycle; None = hover."""
-        with self._lock:
-            self.sender.set_motion(motion, self._clock.now())
-
-    def send_now(self) -> None:
-        """One full cycle now (off the 30 ms grid)."""
-        with self._lock:
-            self._send_all(self.sender.send_now(self._clock.now()))
-
-    def configure(self, key: str, value: str | bool | int | float) -> None:
-        """AT*CONFIG ``key`` = ``value`` with the ACK handshake."""
-        with self._lock:
-            self.sender.configure(key, value)
-
-    def led(self, anim: int, freq_hz: float, duration_s: int) -> None:
-        """One LED animation (AT*LED)."""
-        with self._lock:
-            self.sender.led(anim, freq_hz, duration_s)
-
-    # ---- latest values ------------------------------------------------------------------
-
-    def latest_navdata(self) -> tuple[Any, float] | None:
-        """The latest accepted navdata and its receive time."""
-        return self.navdata.latest()
-
-    def latest_picture(self) -> tuple[Any, float] | None:
-        """The latest complete picture and its receive time."""
-        return self.video.latest()
-
-    def latest_capture(self) -> Capture | None:
-        """The latest picture with the navdata of its capture."""
-        return self._capture
+    # ---- counters -----------------------------------------------------------------------
 
     def stats(self) -> LinkStats:
         """A frozen snapshot of the link's counters."""
@@ -219,7 +175,10 @@ class DroneLink:
 
     # ---- threads ------------------------------------------------------------------------
 
-    def _send_all(self, datagrams: list[bytes]) -> None:
+    def _time(self) -> float:
+        return self._clock.now()
+
+    def _emit(self, datagrams: list[bytes]) -> None:
         """Send AT datagrams (caller holds ``_lock``, so numbers leave in order); before
         ``start()`` nothing is sent (the command's state goes out with the first cycle)."""
         if self._transports is None or not self._started:
@@ -236,8 +195,7 @@ class DroneLink:
         try:
             step()
         except Exception as exc:            # counted, never fatal to the loop
-            self._errors += 1
-            self._last_error = f"{threading.current_thread().name}: {type(exc).__name__}: {exc}"
+            self._count_error(threading.current_thread().name, exc)
             self._stop.wait(0.01)
 
     def _navdata_loop(self) -> None:
@@ -251,15 +209,7 @@ class DroneLink:
                 with self._nav_lock:
                     nav = self.navdata.on_datagram(item[0], item[1], now)
                 if nav is not None:
-                    with self._lock:
-                        self.sender.on_navdata(nav, now)
-                    if self._on_navdata is not None:
-                        cmd = self._on_navdata(nav, now)
-                        if cmd is not None:
-                            with self._lock:
-                                t = self._clock.now()
-                                urgent = self.sender.send(cmd, t)
-                                self._send_all(urgent or self.sender.send_now(t))
+                    self._accepted(nav, now)
             with self._nav_lock:
                 triggers = self.navdata.poll(now)
             for data, addr in triggers:
@@ -286,10 +236,7 @@ class DroneLink:
                 picture = self.video.on_datagrams(batch, now)
                 if picture is not None:
                     with self._nav_lock:
-                        paired = self.navdata.at_frame(int(getattr(picture, "frame_number", -1)),
-                                                       now)
-                    self._capture = Capture(picture, now, paired[0] if paired else None,
-                                            paired[1] if paired else None)
+                        self._capture = self.navdata.pair(picture, now)
             for data, addr in self.video.poll(self._clock.now()):
                 transport.send(data, addr)
 
@@ -302,7 +249,7 @@ class DroneLink:
         def step() -> None:
             with self._lock:
                 datagrams = self.sender.poll(self._clock.now())
-                self._send_all(datagrams)
+                self._emit(datagrams)
                 deadline = self.sender.next_deadline
             if datagrams:
                 self.cadence.mark(self._clock.now())

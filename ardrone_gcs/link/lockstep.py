@@ -7,20 +7,21 @@ ticks — with every datagram still going through the real encoders and decoders
 
 from __future__ import annotations
 
+from contextlib import nullcontext
 from typing import Any
 
-from ardrone_gcs.link.interface import Capture, NavdataCallback
+from ardrone_gcs.link.interface import NavdataCallback
 from ardrone_gcs.link.navdata_session import NavdataSession
 from ardrone_gcs.link.sender import CommandSender, LinkOptions
+from ardrone_gcs.link.session_link import SessionLink
 from ardrone_gcs.link.stats import LinkStats
 from ardrone_gcs.link.transport import Address
 from ardrone_gcs.link.video_session import Decoder, VideoSession
-from ardrone_gcs.messages import DroneCommand, Motion
 
 NAVDATA_PORT, VIDEO_PORT, AT_PORT = 5554, 5555, 5556
 
 
-class LockstepLink:
+class LockstepLink(SessionLink):
     """The Link interface over ``sim`` (a SimDrone: ``on_datagram``, ``advance``, ``outgoing``,
     ``next_event_time``, ``now``), driven by ``step(now)`` from the runtime."""
 
@@ -29,19 +30,17 @@ class LockstepLink:
                  drone_host: str = "127.0.0.2", client_host: str = "127.0.0.1") -> None:
         self.sim = sim
         self.options = options or LinkOptions()
-        self._on_navdata = on_navdata
         self._now = float(getattr(sim, "now", 0.0))
         self._drone_host = drone_host
         self._client: dict[int, Address] = {NAVDATA_PORT: (client_host, 15554),
                                             VIDEO_PORT: (client_host, 15555),
                                             AT_PORT: (client_host, 15556)}
-        self.navdata = NavdataSession((drone_host, NAVDATA_PORT), trigger_s=self.options.trigger_s)
-        self.video = VideoSession((drone_host, VIDEO_PORT),
-                                  trigger_s=self.options.video_trigger_s, decode=decode)
-        self.sender = CommandSender(self.options, start=self._now)
-        self._capture: Capture | None = None
-        self._errors = 0
-        self._last_error: str | None = None
+        super().__init__(   # one thread, no lock: commands apply at the simulated time reached
+            NavdataSession((drone_host, NAVDATA_PORT), trigger_s=self.options.trigger_s),
+            VideoSession((drone_host, VIDEO_PORT), trigger_s=self.options.video_trigger_s,
+                         decode=decode),
+            CommandSender(self.options, start=self._now), on_navdata=on_navdata,
+            lock=nullcontext())
         self._started = False
         self._closed = False
 
@@ -81,41 +80,7 @@ class LockstepLink:
 
     advance = step
 
-    # ---- commands -----------------------------------------------------------------------
-
-    def send(self, cmd: DroneCommand) -> None:
-        """Apply a command; land and emergency reach the drone at the current time."""
-        self._to_drone(self.sender.send(cmd, self._now))
-
-    def set_motion(self, motion: Motion | None) -> None:
-        """The motion repeated every cycle; None = hover."""
-        self.sender.set_motion(motion, self._now)
-
-    def send_now(self) -> None:
-        """One full cycle now (off the 30 ms grid)."""
-        self._to_drone(self.sender.send_now(self._now))
-
-    def configure(self, key: str, value: str | bool | int | float) -> None:
-        """AT*CONFIG ``key`` = ``value`` with the ACK handshake."""
-        self.sender.configure(key, value)
-
-    def led(self, anim: int, freq_hz: float, duration_s: int) -> None:
-        """One LED animation (AT*LED)."""
-        self.sender.led(anim, freq_hz, duration_s)
-
-    # ---- latest values ------------------------------------------------------------------
-
-    def latest_navdata(self) -> tuple[Any, float] | None:
-        """The latest accepted navdata and its (simulated) receive time."""
-        return self.navdata.latest()
-
-    def latest_picture(self) -> tuple[Any, float] | None:
-        """The latest complete picture and its receive time."""
-        return self.video.latest()
-
-    def latest_capture(self) -> Capture | None:
-        """The latest picture with the navdata of its capture."""
-        return self._capture
+    # ---- counters -----------------------------------------------------------------------
 
     def stats(self) -> LinkStats:
         """A frozen snapshot of the link's counters at the current simulated time."""
@@ -124,6 +89,9 @@ class LockstepLink:
                          errors=self._errors, last_error=self._last_error)
 
     # ---- internals ----------------------------------------------------------------------
+
+    def _time(self) -> float:
+        return self._now
 
     def _at(self, t: float) -> None:
         self._now = t
@@ -137,9 +105,9 @@ class LockstepLink:
             self.sim.on_datagram(NAVDATA_PORT, data, self._client[NAVDATA_PORT], t)
         for data, _ in self.video.poll(t):
             self.sim.on_datagram(VIDEO_PORT, data, self._client[VIDEO_PORT], t)
-        self._to_drone(self.sender.poll(t))
+        self._emit(self.sender.poll(t))
 
-    def _to_drone(self, datagrams: list[bytes]) -> None:
+    def _emit(self, datagrams: list[bytes]) -> None:
         for data in datagrams:
             self.sim.on_datagram(AT_PORT, data, self._client[AT_PORT], self._now)
 
@@ -149,17 +117,10 @@ class LockstepLink:
             if src_port == NAVDATA_PORT:
                 nav = self.navdata.on_datagram(data, addr, t)
                 if nav is not None:
-                    self.sender.on_navdata(nav, t)
-                    if self._on_navdata is not None:
-                        cmd = self._on_navdata(nav, t)
-                        if cmd is not None:
-                            self._to_drone(self.sender.send(cmd, t) or self.sender.send_now(t))
+                    self._accepted(nav, t)       # t is the time reached (_at), as _time() says
             elif src_port == VIDEO_PORT:
                 picture = self.video.on_datagram(data, addr, t)
                 if picture is not None:
-                    paired = self.navdata.at_frame(int(getattr(picture, "frame_number", -1)), t)
-                    self._capture = Capture(picture, t, paired[0] if paired else None,
-                                            paired[1] if paired else None)
+                    self._capture = self.navdata.pair(picture, t)
         except Exception as exc:              # counted like the threads do, never fatal
-            self._errors += 1
-            self._last_error = f"lockstep: {type(exc).__name__}: {exc}"
+            self._count_error("lockstep", exc)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections import deque
 
 from ardrone_gcs.errors import NavdataError
+from ardrone_gcs.link.interface import Capture
 from ardrone_gcs.link.stats import NavdataStats
 from ardrone_gcs.link.stream import TRIGGER, StreamSession
 from ardrone_gcs.link.transport import Address
@@ -78,6 +79,13 @@ class NavdataSession(StreamSession[Navdata]):
         if fallback is None and self._latest is not None and self._latest[1] <= before:
             fallback = self._latest
         return fallback
+
+    def pair(self, picture: object, received_at: float) -> Capture:
+        """``picture``, received at ``received_at``, with the navdata of its capture
+        (``at_frame`` of its frame number); navdata None when none had arrived by then."""
+        paired = self.at_frame(int(getattr(picture, "frame_number", -1)), received_at)
+        return Capture(picture, received_at, paired[0] if paired else None,
+                       paired[1] if paired else None)
 
     def stats(self, now: float) -> NavdataStats:
         """Counters at ``now``."""

@@ -1,0 +1,101 @@
+"""SessionLink: the Link interface over the two sessions and the sender, as both links do it.
+
+DroneLink (UDP, threads, wall-clock time) and LockstepLink (an in-process simulator, simulated
+time) differ in how time passes and how datagrams travel; what they do with commands, with an
+accepted navdata and with the latest values is the same, and lives here once.
+"""
+
+from __future__ import annotations
+
+from contextlib import AbstractContextManager
+from typing import Any
+
+from ardrone_gcs.link.interface import Capture, NavdataCallback
+from ardrone_gcs.link.navdata_session import NavdataSession
+from ardrone_gcs.link.sender import CommandSender
+from ardrone_gcs.link.video_session import VideoSession
+from ardrone_gcs.messages import DroneCommand, Motion
+
+
+class SessionLink:
+    """Commands go to the sender under ``lock`` at ``_time()``, its datagrams out through
+    ``_emit``; subclasses provide those two and feed the sessions."""
+
+    def __init__(self, navdata: NavdataSession, video: VideoSession, sender: CommandSender, *,
+                 on_navdata: NavdataCallback | None, lock: AbstractContextManager[Any]) -> None:
+        self.navdata = navdata
+        self.video = video
+        self.sender = sender
+        self._on_navdata = on_navdata
+        self._lock = lock                      # sender state + AT datagrams (keeps seq order)
+        self._capture: Capture | None = None
+        self._errors = 0
+        self._last_error: str | None = None
+
+    def _time(self) -> float:
+        """The link's current time (wall clock or simulated)."""
+        raise NotImplementedError
+
+    def _emit(self, datagrams: list[bytes]) -> None:
+        """Send AT datagrams to the drone, in order (the caller holds ``_lock``)."""
+        raise NotImplementedError
+
+    # ---- commands -----------------------------------------------------------------------
+
+    def send(self, cmd: DroneCommand) -> None:
+        """Apply a command; land and emergency leave at once (from the calling thread)."""
+        with self._lock:
+            self._emit(self.sender.send(cmd, self._time()))
+
+    def set_motion(self, motion: Motion | None) -> None:
+        """The motion repeated every cycle; None = hover."""
+        with self._lock:
+            self.sender.set_motion(motion, self._time())
+
+    def send_now(self) -> None:
+        """One full cycle now (off the 30 ms grid)."""
+        with self._lock:
+            self._emit(self.sender.send_now(self._time()))
+
+    def configure(self, key: str, value: str | bool | int | float) -> None:
+        """AT*CONFIG ``key`` = ``value`` with the ACK handshake."""
+        with self._lock:
+            self.sender.configure(key, value)
+
+    def led(self, anim: int, freq_hz: float, duration_s: int) -> None:
+        """One LED animation (AT*LED)."""
+        with self._lock:
+            self.sender.led(anim, freq_hz, duration_s)
+
+    # ---- latest values ------------------------------------------------------------------
+
+    def latest_navdata(self) -> tuple[Any, float] | None:
+        """The latest accepted navdata and its receive time."""
+        return self.navdata.latest()
+
+    def latest_picture(self) -> tuple[Any, float] | None:
+        """The latest complete picture and its receive time."""
+        return self.video.latest()
+
+    def latest_capture(self) -> Capture | None:
+        """The latest picture with the navdata of its capture."""
+        return self._capture
+
+    # ---- for the subclasses -------------------------------------------------------------
+
+    def _accepted(self, nav: Any, now: float) -> None:
+        """An accepted navdata: the sender learns from it, then the callback may answer; its
+        command leaves at once (an action's datagrams, else a full cycle)."""
+        with self._lock:
+            self.sender.on_navdata(nav, now)
+        if self._on_navdata is not None:
+            cmd = self._on_navdata(nav, now)
+            if cmd is not None:
+                with self._lock:
+                    t = self._time()
+                    self._emit(self.sender.send(cmd, t) or self.sender.send_now(t))
+
+    def _count_error(self, where: str, exc: Exception) -> None:
+        """An error of a loop step: counted and kept as the last one, never raised."""
+        self._errors += 1
+        self._last_error = f"{where}: {type(exc).__name__}: {exc}"
