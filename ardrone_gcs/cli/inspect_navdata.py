@@ -10,13 +10,10 @@ AR.Drone 2.0 adds, under ``fields_2_0``), and says whether the checksum is valid
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import sys
-from pathlib import Path
 from typing import Any
 
-from ardrone_gcs.errors import UserFileError
+from ardrone_gcs.cli._files import print_json, read_input
 from ardrone_gcs.protocol.navdata import (
     ControlState, Navdata, checksum, decode_navdata, split_time,
 )
@@ -103,23 +100,7 @@ def describe(nav: Navdata, data: bytes, *, options: bool = True) -> dict[str, An
 
 
 def run(args: argparse.Namespace) -> int:
-    path = Path(args.file)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise UserFileError.single(str(path), None, "file not found") from None
-    except OSError as exc:
-        raise UserFileError.single(str(path), None, f"cannot read: {exc}") from None
-    if args.hex:
-        text = data.decode("ascii", "replace")
-        digits = "".join(text.split()).replace(":", "")
-        try:
-            data = bytes.fromhex(digits)
-        except ValueError:
-            raise UserFileError.single(str(path), None, "not a hex dump (only hex digits, "
-                                       "spaces, colons and line breaks allowed)") from None
+    path, data = read_input(args.file, hex_dump=args.hex)
     nav = decode_navdata(data)
-    result = {"file": str(path), **describe(nav, data, options=not args.no_options)}
-    json.dump(result, sys.stdout, indent=2)
-    sys.stdout.write("\n")
+    print_json({"file": str(path), **describe(nav, data, options=not args.no_options)})
     return 0

@@ -10,10 +10,8 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import json
-import sys
-from pathlib import Path
 
+from ardrone_gcs.cli._files import print_json, read_input, write_output
 from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.protocol.uvlc import decode_picture, to_bgr
 
@@ -28,26 +26,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also write the decoded picture as planar I420 (Y, Cb, Cr)")
 
 
-def _write(path: str, data: bytes) -> None:
-    try:
-        Path(path).write_bytes(data)
-    except OSError as exc:
-        raise UserFileError.single(path, None, f"cannot write: {exc}") from None
-
-
 def run(args: argparse.Namespace) -> int:
-    path = Path(args.file)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise UserFileError.single(str(path), None, "file not found") from None
-    except OSError as exc:
-        raise UserFileError.single(str(path), None, f"cannot read: {exc}") from None
+    path, data = read_input(args.file)
     pic = decode_picture(data)                  # VideoError: reported by the CLI's main
     header = {"file": str(path), "bytes": len(data),
               "sha256": hashlib.sha256(data).hexdigest(), **pic.header()}
     if args.yuv:
-        _write(args.yuv, pic.i420())
+        write_output(args.yuv, pic.i420())
         header["yuv"] = args.yuv
     if args.png:
         import cv2                              # only the CLI needs OpenCV
@@ -55,8 +40,7 @@ def run(args: argparse.Namespace) -> int:
         ok, png = cv2.imencode(".png", to_bgr(pic))
         if not ok:                              # pragma: no cover - OpenCV failure
             raise UserFileError.single(args.png, None, "cannot encode the PNG")
-        _write(args.png, png.tobytes())
+        write_output(args.png, png.tobytes())
         header["png"] = args.png
-    json.dump(header, sys.stdout, indent=2)
-    sys.stdout.write("\n")
+    print_json(header)
     return 0
