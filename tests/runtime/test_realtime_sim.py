@@ -41,7 +41,10 @@ def test_sim_runtime_flows_takes_off_and_closes_every_thread():
         time.sleep(2.5)                     # a full 2 s window of the rate meters
         snap = rt.snapshot()
         assert snap.link.navdata_hz > 10.0                   # the link's own figure
-        assert 12.0 <= snap.link.detect_fps <= 18.0          # the runtime's: every picture searched
+        # the runtime searches every picture that arrives: its rate follows the video's (a burst
+        # after a stall of the loaded machine moves both meters together)
+        assert snap.link.detect_fps > 10.0
+        assert abs(snap.link.detect_fps - snap.link.video_fps) <= 3.0
         rt.takeoff()
         wait_for(rt, lambda s: s.navdata.control_state in ("TRANS_TAKEOFF", "HOVERING"), 3.0)
         rt.emergency()
