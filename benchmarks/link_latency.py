@@ -30,63 +30,38 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from ardrone_gcs.errors import LinkError  # noqa: E402
 from ardrone_gcs.link.drone_link import DroneLink, DronePorts  # noqa: E402
 from ardrone_gcs.link.stats import percentile  # noqa: E402
+from ardrone_gcs.link.transport import UdpTransport  # noqa: E402
 from ardrone_gcs.messages import DroneCommand, Motion  # noqa: E402
 
 SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)       # Linux value
 HOST = "127.0.0.2"
 
 
-class StampedUdp:
-    """A DatagramTransport on UDP that records kernel receive stamps and send times."""
+class StampedUdp(UdpTransport):
+    """The link's UdpTransport, also recording kernel receive stamps (navdata) and the return
+    times of ``sendto`` (AT)."""
 
     def __init__(self, bind: tuple[str, int], recorder: "Recorder", kind: str) -> None:
-        self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+        super().__init__(bind)
         self._sock.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
-        self._sock.bind(bind)
         self._rec = recorder
         self._kind = kind
-        self._closed = False
-
-    @property
-    def local_address(self) -> tuple[str, int]:
-        host, port = self._sock.getsockname()[:2]
-        return host, port
 
     def send(self, data: bytes, addr: tuple[str, int]) -> None:
-        try:
-            self._sock.sendto(data, addr)
-        except OSError as exc:
-            raise LinkError(str(exc)) from exc
+        super().send(data, addr)
         if self._kind == "at":
             self._rec.sent(time.time(), threading.current_thread().name)
 
-    def recv(self, timeout: float | None) -> tuple[bytes, tuple[str, int]] | None:
-        if self._closed:
-            return None
-        try:
-            self._sock.settimeout(timeout)
-            data, anc, _flags, addr = self._sock.recvmsg(65535, socket.CMSG_SPACE(16))
-        except (socket.timeout, BlockingIOError):
-            return None
-        except OSError:
-            if self._closed:
-                return None
-            raise
+    def _recvfrom(self) -> tuple[bytes, tuple[str, int]]:
+        data, anc, _flags, addr = self._sock.recvmsg(self.MAX_DATAGRAM, socket.CMSG_SPACE(16))
         if self._kind == "navdata" and len(data) >= 12:
             for level, kind, payload in anc:
                 if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS:
                     sec, nsec = struct.unpack("qq", payload[:16])
                     self._rec.arrived(struct.unpack_from("<I", data, 8)[0], sec + nsec * 1e-9)
-        return data, (addr[0], addr[1])
-
-    def close(self) -> None:
-        if not self._closed:
-            self._closed = True
-            self._sock.close()
+        return data, addr
 
 
 class Recorder:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import queue
 import socket
 import threading
-from typing import Protocol
+from typing import Any, Protocol
 
 from ardrone_gcs.errors import LinkError
 
@@ -34,7 +34,11 @@ class DatagramTransport(Protocol):
 
 
 class UdpTransport:
-    """A UDP socket bound to ``bind`` (host, port); port 0 picks a free one."""
+    """A UDP socket bound to ``bind`` (host, port); port 0 picks a free one.
+
+    A subclass may extend ``_recvfrom`` (how one datagram is read, e.g. with its kernel receive
+    stamp) while ``recv`` keeps the timeout, close and error handling.
+    """
 
     MAX_DATAGRAM = 65535
 
@@ -68,7 +72,7 @@ class UdpTransport:
             return None
         try:
             self._sock.settimeout(timeout)
-            data, addr = self._sock.recvfrom(self.MAX_DATAGRAM)
+            data, addr = self._recvfrom()
         except (socket.timeout, BlockingIOError):
             return None
         except OSError:
@@ -76,6 +80,10 @@ class UdpTransport:
                 return None
             raise
         return data, (addr[0], addr[1])
+
+    def _recvfrom(self) -> tuple[bytes, Any]:
+        """One datagram and its sender's address, read from the socket (timeout already set)."""
+        return self._sock.recvfrom(self.MAX_DATAGRAM)
 
     def close(self) -> None:
         if not self._closed:
