@@ -16,7 +16,7 @@ class LinkBundle:
     link: Any                                           # DroneLink or LockstepLink
     advance: Callable[[float], None] | None = None      # lockstep: move sim + link to ``now``
     truth: Callable[[float], Any] | None = None         # lockstep: the simulator's true pose
-    server: Any | None = None                           # realtime --sim: the SimServer to close
+    server: Any | None = None                           # realtime --sim: SimProcess to close
     poller: Any | None = None                           # realtime --sim: the TruthPoller
 
 
@@ -25,6 +25,8 @@ class PartsFactory:
 
     Tests may subclass it to wire their own parts behind the same interfaces.
     """
+
+    sim_in_process = False          # --sim: the UDP simulator in a child process (see below)
 
     # -- files -----------------------------------------------------------------------------
     def load_plan(self, path: Path) -> Any:
@@ -113,10 +115,7 @@ class PartsFactory:
             if _is_loopback(address):       # a simulator served on this machine (ardrone-gcs sim)
                 cfg = replace(cfg, bind_address="127.0.0.1", bind_equal_ports=False)
             return LinkBundle(link=DroneLink.from_config(cfg, on_navdata=callback))
-        from ardrone_gcs.sim.server import SimServer
-
-        server = SimServer(scenario, host=address, navdata_port=0, video_port=0, at_port=0)
-        server.start()
+        server = self.make_sim_server(scenario, address)
         try:
             ports = server.ports            # free ports: never in the way of another simulator
             cfg = replace(GcsConfig(), drone_address=address, bind_address="127.0.0.1",
@@ -130,6 +129,22 @@ class PartsFactory:
 
         poller = TruthPoller(server.truth)
         return LinkBundle(link=link, server=server, truth=poller.latest, poller=poller)
+
+    def make_sim_server(self, scenario: Any, address: str) -> Any:
+        """The started real-time simulator on ``address`` (free ports), for ``--sim``.
+
+        In a child process (``SimProcess``): in this one, its rendering and encoding would hold
+        the GIL the UI and the link's threads wait for. ``sim_in_process = True`` (a subclass, a
+        comparison) serves the same ``SimServer`` in this process instead.
+        """
+        if self.sim_in_process:
+            from ardrone_gcs.sim.server import SimServer
+
+            return SimServer(scenario, host=address, navdata_port=0, video_port=0,
+                             at_port=0).start()
+        from ardrone_gcs.sim.process import SimProcess
+
+        return SimProcess(scenario, host=address).start()
 
 
 def link_options(cfg: Any = None) -> Any:
