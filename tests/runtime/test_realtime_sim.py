@@ -1,4 +1,4 @@
-"""Real time with --sim: the UDP simulator in-process on loopback, a DroneLink to it, bounded runs."""
+"""Real time with --sim: the UDP simulator in a child process on loopback, a DroneLink to it."""
 
 from __future__ import annotations
 
@@ -9,7 +9,11 @@ from pathlib import Path
 
 import pytest
 
+from ardrone_gcs.errors import UserFileError
+from ardrone_gcs.plan.tag_table import load_tag_table
 from ardrone_gcs.runtime import Runtime, RuntimeConfig
+from ardrone_gcs.runtime.parts import PartsFactory
+from ardrone_gcs.sim import Scenario
 
 pytestmark = pytest.mark.integration
 
@@ -38,6 +42,9 @@ def test_sim_runtime_flows_takes_off_and_closes_every_thread():
         snap = wait_for(rt, lambda s: s.link.connected and s.link.video_fps > 10
                         and s.link.detect_fps > 10, 8.0)
         assert snap.navdata.control_state == "LANDED" and snap.target == "simulator on 127.0.0.2"
+        # the simulator renders and encodes in its own process: none of its threads run here
+        assert not any(t.name.startswith("sim-") for t in threading.enumerate())
+        assert [p.name for p in multiprocessing.active_children()].count("sim-server") == 1
         time.sleep(2.5)                     # a full 2 s window of the rate meters
         snap = rt.snapshot()
         assert snap.link.navdata_hz > 10.0                   # the link's own figure
@@ -49,7 +56,10 @@ def test_sim_runtime_flows_takes_off_and_closes_every_thread():
         wait_for(rt, lambda s: s.navdata.control_state in ("TRANS_TAKEOFF", "HOVERING"), 3.0)
         rt.emergency()
         snap = wait_for(rt, lambda s: s.navdata.emergency, 3.0)
-        assert snap.truth is not None
+        # the child's truth reaches the snapshot through the poller, the emergency included
+        wait_for(rt, lambda s: s.truth is not None and rt.pipe.bundle.server.truth().emergency,
+                 2.0)
+        assert rt.pipe.bundle.poller.errors == 0
     finally:
         t0 = time.monotonic()
         rt.close()
@@ -58,3 +68,30 @@ def test_sim_runtime_flows_takes_off_and_closes_every_thread():
     left = [t.name for t in set(threading.enumerate()) - before if t.is_alive()]
     assert left == [], f"threads left after close ({closing:.2f} s): {left}"
     assert multiprocessing.active_children() == []      # a decoder process, if any, is gone
+
+
+class BadFloorFactory(PartsFactory):
+    """A scenario whose floor is a broken tag table: only the simulator's process reads it."""
+
+    def __init__(self, table: Path) -> None:
+        self.table = table
+
+    def load_scenario(self, sim_config, seed, start):
+        return Scenario(tags_path=self.table)
+
+
+def test_sim_child_error_is_raised_by_the_runtime_with_the_file_text(tmp_path):
+    """An error of the simulator's child at start-up (its floor's tag table is broken) fails the
+    runtime's construction with that table's UserFileError text (path:line), leaving no thread
+    or child process behind."""
+    bad = tmp_path / "floor.yaml"
+    bad.write_text("tags:\n  - {value: 3, x: 0, y: zero}\n")
+    with pytest.raises(UserFileError) as expected:
+        load_tag_table(bad)
+    before = set(threading.enumerate())
+    config = RuntimeConfig(mode="realtime", sim=True, sim_address="127.0.0.2")
+    with pytest.raises(UserFileError) as got:
+        Runtime(config, BadFloorFactory(bad))
+    assert str(got.value) == str(expected.value) and f"{bad}:" in str(got.value)
+    assert multiprocessing.active_children() == []
+    assert [t for t in set(threading.enumerate()) - before if t.is_alive()] == []
