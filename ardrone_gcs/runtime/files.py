@@ -43,7 +43,7 @@ def install(p: Pipeline, factory: PartsFactory, events: EventLog, now: float, pl
             table: Any, plan_error: str | None, table_error: str | None) -> None:
     """Make ``plan`` and ``table`` the current ones: queue, autopilot, estimator."""
     if plan is not None:
-        events.info(now, f"plan {plan.path}: {len(plan.waypoints)} waypoints")
+        events.info(now, f"plan {shown_path(plan.path)}: {len(plan.waypoints)} waypoints")
     same_table = (p.estimator is not None and p.table is not None and table is not None
                   and dict(p.table.tags) == dict(table.tags))
     p.plan, p.table, p.plan_error, p.table_error = plan, table, plan_error, table_error
@@ -58,3 +58,12 @@ def install(p: Pipeline, factory: PartsFactory, events: EventLog, now: float, pl
         except ArdroneError as exc:     # fly by hand (and cut the motors) without it
             p.autopilot_error = str(exc).splitlines()[0]
             events.error(now, f"autopilot unavailable: {p.autopilot_error}")
+
+
+def shown_path(path: str | Path) -> str:
+    """A path as a pilot reads it: relative to the working directory when it lies below it."""
+    p = Path(path)
+    try:
+        return str(p.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(p)
