@@ -6,21 +6,13 @@ import pytest
 
 from ardrone_gcs.messages import Action, Motion
 from ardrone_gcs.ui.app import GcsApp
+from ui.ui_steps import step as _step, text
 
 pytestmark = pytest.mark.ui
 
 
-def text(app, panel_id: str) -> str:
-    return app.query_one(f"#{panel_id}").text.plain
-
-
 async def step(app, pilot, seconds: float, dt: float = 0.5) -> None:
-    t = 0.0
-    while t < seconds - 1e-9:
-        app.runtime.step(dt)
-        t += dt
-    app.refresh_panels()
-    await pilot.pause()
+    await _step(app, pilot, seconds, dt)
 
 
 async def test_autopilot_key_flies_the_plan_through_the_widgets(fake_runtime):

@@ -5,21 +5,13 @@ from __future__ import annotations
 import pytest
 
 from ardrone_gcs.ui.app import GcsApp
+from ui.ui_steps import step as _step, text
 
 pytestmark = [pytest.mark.ui, pytest.mark.scenario]
 
 
-def text(app, panel_id: str) -> str:
-    return app.query_one(f"#{panel_id}").text.plain
-
-
 async def step(app, pilot, seconds: float, dt: float = 0.25) -> None:
-    t = 0.0
-    while t < seconds - 1e-9:
-        app.runtime.step(dt)
-        t += dt
-    app.refresh_panels()
-    await pilot.pause()
+    await _step(app, pilot, seconds, dt)
 
 
 async def test_autopilot_takes_off_flies_the_square_and_lands(sim_runtime):
