@@ -1,4 +1,4 @@
-"""TruthPoller: reads the real-time simulator's true pose off the UI's path (its lock is slow)."""
+"""TruthPoller: reads the real-time simulator's true pose off the UI's path (a pipe or a slow lock)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,10 @@ from typing import Any, Callable
 class TruthPoller:
     """Calls ``read()`` every ``period_s`` in its own thread; ``latest(now)`` never blocks.
 
-    The UDP simulator holds its lock while it renders and encodes a picture, so asking it for
-    the truth from the snapshot path would stall the UI and the pipeline for that long.
+    ``read`` may block: the ``--sim`` simulator runs in a child process (``SimProcess``) and
+    answers by pipe (``LinkError`` after 1 s); an in-process ``SimServer`` holds its lock while it
+    renders and encodes a picture. Either way, asked from the snapshot path, it would stall the
+    UI and the pipeline; ``latest`` only reads the last answer.
     """
 
     def __init__(self, read: Callable[[], Any], period_s: float = 0.2) -> None:
