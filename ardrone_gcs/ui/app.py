@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 import threading
 from pathlib import Path
@@ -92,6 +93,7 @@ class GcsApp(App[int]):
         self._adapt(self.size.width, self.size.height)
         self.set_interval(self.poll_s, self.poll)
         self.poll()
+        self.set_timer(1.0, _freeze_startup_objects)
 
     def on_resize(self, event: object) -> None:
         self._adapt(self.size.width, self.size.height)
@@ -213,6 +215,18 @@ class GcsApp(App[int]):
         yield SystemCommand("Load plan", "load another flight plan (key: o)", self.action_load_plan)
         yield SystemCommand("Event log", "every event kept so far (key: e)", self.action_event_log)
         yield SystemCommand("Keys", "the help page (key: ?)", self.action_help)
+
+
+def _freeze_startup_objects() -> None:
+    """Keep full garbage collections short once the app is up.
+
+    The UI allocates many short-lived reference cycles (Textual's caches and strips); a full
+    collection over every object of the start-up (widgets, numpy, OpenCV, the codecs) took
+    30-90 ms, long enough to delay a key's visible effect past 100 ms. Frozen objects are never
+    scanned again, so later full collections only look at what came after start-up.
+    """
+    gc.collect()
+    gc.freeze()
 
 
 def run_app(args: argparse.Namespace) -> int:
