@@ -14,7 +14,7 @@ for tags the whole time. The script presses keys with ``tmux send-keys`` and pol
 
 The time runs from just before ``tmux send-keys`` is spawned to the first capture that shows the
 effect, so it includes two process spawns and tmux's own parsing: an upper bound of what a pilot
-sees. ``tmux_floor`` is the same loop against ``cat`` echoing the typed keys (no app at all). Usage: ``python benchmarks/ui_latency.py [--presses 30] [--size 80x24] [--fly] [--json]``.
+sees. ``tmux_floor`` is the same loop against ``cat`` echoing the typed keys (no app at all). Usage: ``python benchmarks/ui_latency.py [--presses 30] [--size 80x24] [--fly] [--poll-ms 10] [--json]``.
 """
 
 from __future__ import annotations
@@ -54,13 +54,17 @@ def last_operator(text: str) -> str:
     return lines[-1].split("operator:")[1].strip(" │") if lines else ""
 
 
+#: seconds between two captures while waiting for a key's effect (``--poll-ms``)
+POLL_S = 0.010
+
+
 def press(key: str, predicate, timeout_s: float = 2.0) -> float | None:
     t0 = time.perf_counter()
     tmux("send-keys", "-t", SESSION, key)
     while time.perf_counter() - t0 < timeout_s:
         if predicate(pane()):
             return time.perf_counter() - t0
-        time.sleep(0.002)
+        time.sleep(POLL_S)
     return None
 
 
@@ -105,13 +109,21 @@ def main() -> int:
     parser.add_argument("--presses", type=int, default=30)
     parser.add_argument("--size", default="80x24")
     parser.add_argument("--fly", action="store_true", help="also measure in flight (autopilot)")
+    parser.add_argument("--poll-ms", type=float, default=10.0,
+                        help="pause between two screen captures while waiting (default 10 ms). "
+                             "Each capture spawns a tmux client: polling every 2 ms keeps about a "
+                             "core busy and loads the machine under test; a pause of P ms adds at "
+                             "most P ms (plus one capture) to each figure")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
+    global POLL_S
+    POLL_S = args.poll_ms / 1000.0
     if shutil.which("tmux") is None:
         print("tmux is needed", file=sys.stderr)
         return 2
     w, h = args.size.split("x")
-    results: dict[str, object] = {"size": args.size, "tmux_floor": floor(args.presses)}
+    results: dict[str, object] = {"size": args.size, "poll_ms": args.poll_ms,
+                                  "tmux_floor": floor(args.presses)}
     cmd = f"{sys.executable} -m ardrone_gcs --sim"
     tmux("new-session", "-d", "-s", SESSION, "-x", w, "-y", h, cmd)
     try:
