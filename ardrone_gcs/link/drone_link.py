@@ -84,13 +84,7 @@ class DroneLink(SessionLink):
     @classmethod
     def from_config(cls, cfg: Any, **kwargs: Any) -> "DroneLink":
         """A link built from a ``config.GcsConfig`` (addresses, ports, timings, start-up CONFIG)."""
-        options = LinkOptions(
-            period_s=cfg.command_period_s, link_timeout_s=cfg.navdata_silence_s,
-            trigger_s=cfg.navdata_trigger_s, video_trigger_s=cfg.video_trigger_s,
-            navdata_demo=bool(cfg.drone.navdata_demo), config_retries=cfg.config_retries,
-            config_timeout_s=cfg.config_ack_timeout_s,
-            ids=(cfg.session_id, cfg.user_id, cfg.application_id),
-            startup=tuple(cfg.startup_settings()))
+        options = LinkOptions.from_config(cfg)
         ports = DronePorts(cfg.navdata_port, cfg.video_port, cfg.at_port)
         local = ports if cfg.bind_equal_ports else DronePorts(0, 0, 0)
         kwargs.setdefault("options", options)

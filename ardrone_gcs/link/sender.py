@@ -14,7 +14,7 @@ from __future__ import annotations
 import struct
 from collections import deque
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any, Callable
 
 from ardrone_gcs.errors import InternalError
 from ardrone_gcs.link.config_ack import DEFAULT_IDS, ConfigQueue, SeqSource
@@ -44,6 +44,17 @@ class LinkOptions:
             raise InternalError(f"AT period must be 20-30 ms, not {self.period_s * 1000:.1f} ms")
         if self.link_timeout_s <= self.period_s:
             raise InternalError("link_timeout_s must exceed the AT period")
+
+    @classmethod
+    def from_config(cls, cfg: Any) -> "LinkOptions":
+        """The options of a ``config.GcsConfig`` (timings, IDs, the start-up CONFIG settings)."""
+        return cls(
+            period_s=cfg.command_period_s, link_timeout_s=cfg.navdata_silence_s,
+            trigger_s=cfg.navdata_trigger_s, video_trigger_s=cfg.video_trigger_s,
+            navdata_demo=bool(cfg.drone.navdata_demo), config_retries=cfg.config_retries,
+            config_timeout_s=cfg.config_ack_timeout_s,
+            ids=(cfg.session_id, cfg.user_id, cfg.application_id),
+            startup=tuple(cfg.startup_settings()))
 
 
 _TAG_VIDEO_STREAM = 19         # navdata option video_stream: carries atcmd_ref_seq (spec 3.5)

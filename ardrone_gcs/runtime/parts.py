@@ -152,14 +152,7 @@ def link_options(cfg: Any = None) -> Any:
     from ardrone_gcs.config import GcsConfig
     from ardrone_gcs.link.sender import LinkOptions
 
-    cfg = cfg or GcsConfig()
-    return LinkOptions(
-        period_s=cfg.command_period_s, link_timeout_s=cfg.navdata_silence_s,
-        trigger_s=cfg.navdata_trigger_s, video_trigger_s=cfg.video_trigger_s,
-        navdata_demo=bool(cfg.drone.navdata_demo), config_retries=cfg.config_retries,
-        config_timeout_s=cfg.config_ack_timeout_s,
-        ids=(cfg.session_id, cfg.user_id, cfg.application_id),
-        startup=tuple(cfg.startup_settings()))
+    return LinkOptions.from_config(cfg or GcsConfig())
 
 
 def autopilot_switch(autopilot: Any, on: bool) -> None:
