@@ -178,8 +178,11 @@ def test_emergency_goes_through_while_everything_else_is_stalled():
         t_sent = time.monotonic()
         f.link.send(DroneCommand(Action.EMERGENCY))
         wait_for(lambda: f.server.truth().emergency, 1.0, "motors cut")
-        first = f.relayed("REF", t_sent)[0][1]
-        assert first.emergency and not first.takeoff
+        refs = [c for _, c in f.relayed("REF", t_sent)]
+        first = next(c for c in refs if c.emergency)
+        # at once: at most the one regular cycle already on its way goes before it
+        assert refs.index(first) <= 1
+        assert not first.takeoff
         assert f.link.stats().sender.emergency_pending
         f.relay.mute_drone = False
         release.set()
