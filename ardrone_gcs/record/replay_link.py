@@ -107,11 +107,10 @@ class ReplayLink:
         else:
             picture = self.video.on_datagrams(batch, t)
         if picture is not None:
-            paired = self.navdata.at_frame(int(getattr(picture, "frame_number", -1)), t)
-            self._capture = Capture(picture, t, paired[0] if paired else None,
-                                    paired[1] if paired else None)
+            self._capture = self.navdata.pair(picture, t)
+            nav = self._capture.navdata
             _keep(self._pictures, t, picture, KEEP_CAPTURES)
-            _keep(self._captures, (t, int(paired[0].sequence) if paired else -1), self._capture,
+            _keep(self._captures, (t, int(nav.sequence) if nav is not None else -1), self._capture,
                   KEEP_CAPTURES)
 
     def choose(self, payload: bytes | None) -> None:

@@ -17,26 +17,26 @@ def read_files(factory: PartsFactory, events: EventLog, now: float, plan_path: P
     plan = table = None
     plan_error = table_error = None
     if plan_path is not None:
-        try:
-            plan = factory.load_plan(plan_path)
-        except UserFileError as exc:
-            plan_error = exc.lines()[0]
-            for line in exc.lines():
-                events.error(now, line)
+        plan, plan_error = _load(factory.load_plan, plan_path, events, now)
     else:
         plan_error = "no plan (use --plan FILE)"
     if tags_path is not None:
-        try:
-            table = factory.load_table(tags_path)
-        except UserFileError as exc:
-            table_error = exc.lines()[0]
-            for line in exc.lines():
-                events.error(now, line)
+        table, table_error = _load(factory.load_table, tags_path, events, now)
     elif plan is not None:
         table = getattr(plan, "table", None)
     if table is None and table_error is None:
         table_error = "no tag table"
     return plan, table, plan_error, table_error
+
+
+def _load(loader: Any, path: Path, events: EventLog, now: float) -> tuple[Any, str | None]:
+    """(loaded object, None), or (None, first problem) with every problem logged as path:line."""
+    try:
+        return loader(path), None
+    except UserFileError as exc:
+        for line in exc.lines():
+            events.error(now, line)
+        return None, exc.lines()[0]
 
 
 def install(p: Pipeline, factory: PartsFactory, events: EventLog, now: float, plan: Any,
