@@ -16,10 +16,11 @@ class ChecklistPanel(Panel):
     """✓/✗ per item; short names when narrow, details when there is room."""
 
     TITLE = "Pre-flight"
+    FIXED_HEIGHT = False                 # ``height: auto``: a new line count needs a layout pass
 
     def render_snapshot(self, snap: Snapshot) -> Text:
         t = Text(no_wrap=True, overflow="crop")
-        self.border_title = "Pre-flight: READY" if snap.ready else "Pre-flight"
+        self.set_title("Pre-flight: READY" if snap.ready else "Pre-flight")
         wide = self.inner_height >= len(snap.checklist)
         col = 0
         for i, item in enumerate(snap.checklist):

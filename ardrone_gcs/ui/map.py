@@ -57,7 +57,7 @@ class MapPanel(Panel):
                 canvas.glyph(w.x, w.y, str((w.index + 1) % 10), style)
         if snap.truth is not None:                       # simulator only: where it really is
             canvas.glyph(snap.truth[0], snap.truth[1], "×", "bold magenta")
-            self.border_title = "Map  [magenta]×[/] sim truth"
+            self.set_title("Map  [magenta]×[/] sim truth")
         c = snap.current
         if c is not None and (c.fix_age_s is not None or snap.truth is None):
             fixed = c.fix_age_s is not None

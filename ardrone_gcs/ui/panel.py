@@ -12,11 +12,15 @@ class Panel(Static):
     """A bordered box showing one part of a Snapshot; subclasses implement ``render_snapshot``."""
 
     TITLE = ""
+    #: the box's height never follows its text (fixed or fractional in the stylesheet), so a new
+    #: text is painted without a layout pass of the whole screen; False for ``height: auto``
+    FIXED_HEIGHT = True
 
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__("", id=id, classes="panel")
-        self.border_title = self.TITLE
+        self.border_title = self._title = self.TITLE
         self._last: str | None = None
+        self._rows = 0
         self.snapshot: Snapshot | None = None
         self.text = Text()              # what the panel shows now (tests read ``text.plain``)
 
@@ -28,7 +32,14 @@ class Panel(Static):
         key = text.plain + "|" + repr(text.spans)
         if key != self._last:
             self._last = key
-            self.update(text)
+            rows = text.plain.count("\n")
+            self.update(text, layout=not self.FIXED_HEIGHT and rows != self._rows)
+            self._rows = rows
+
+    def set_title(self, title: str) -> None:
+        """Change the border title; only a real change repaints the box (any assignment would)."""
+        if title != self._title:
+            self._title = self.border_title = title
 
     def on_resize(self) -> None:
         if self.snapshot is not None:

@@ -22,7 +22,7 @@ class WaypointPanel(Panel):
         if plan is None:
             t.append("no plan: press o to load one", "yellow")
             return t
-        self.border_title = f"Plan {plan.name}"
+        self.set_title(f"Plan {plan.name}")
         rows = self.inner_height
         wps = plan.waypoints
         focus = plan.current if plan.current is not None else len(wps)
