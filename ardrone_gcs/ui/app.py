@@ -13,13 +13,13 @@ from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import Footer
 
 from ardrone_gcs.messages import Motion
 from ardrone_gcs.runtime import Runtime
 from ardrone_gcs.ui.autopilot import AutopilotPanel
 from ardrone_gcs.ui.checklist import ChecklistPanel
 from ardrone_gcs.ui.events import EventPanel
+from ardrone_gcs.ui.footer import GcsFooter
 from ardrone_gcs.ui.map import MapPanel
 from ardrone_gcs.ui.panel import Panel
 from ardrone_gcs.ui.position import PositionPanel
@@ -33,6 +33,10 @@ from ardrone_gcs.ui.waypoints import WaypointPanel
 MANUAL_STEP = 0.1          # each key press (or key repeat) adds this much to its axis
 MANUAL_MAX = 0.5           # a manual axis never goes beyond this fraction
 MANUAL_HOLD_S = 0.5        # presses further apart than this start again from one step
+
+#: the panels an operator key changes at once (its command, the drone's state, the event log);
+#: the others follow at the next poll, so a key's frame repaints a few boxes, not the screen
+KEY_PANELS = ("status", "telemetry", "autopilot", "events")
 
 
 class GcsApp(App[int]):
@@ -71,6 +75,7 @@ class GcsApp(App[int]):
         self._axes: dict[str, tuple[float, float]] = {}
         self._quit_asked = -1e9
         self.polls = 0
+        self._collector = PacedCollector()
 
     # -- composition and polling -----------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -87,13 +92,16 @@ class GcsApp(App[int]):
                 yield MapPanel(id="map")
                 yield TagsPanel(id="tags")
         yield EventPanel(id="events")
-        yield Footer(compact=True)
+        yield GcsFooter(compact=True)
 
     def on_mount(self) -> None:
         self._adapt(self.size.width, self.size.height)
         self.set_interval(self.poll_s, self.poll)
         self.poll()
-        self.set_timer(1.0, _freeze_startup_objects)
+        self.set_timer(1.0, self._collector.start)
+
+    def on_unmount(self) -> None:
+        self._collector.stop()
 
     def on_resize(self, event: object) -> None:
         self._adapt(self.size.width, self.size.height)
@@ -107,25 +115,34 @@ class GcsApp(App[int]):
 
     def poll(self) -> None:
         """Step (when driving a lockstep runtime), take a snapshot, redraw every panel."""
+        self._collector.collect()            # the frame of the last poll is long done
         if self.drive_lockstep is not None:
             self.runtime.step(self.drive_lockstep * self.poll_s)
         self.refresh_panels()
 
-    def refresh_panels(self) -> None:
-        """Redraw every panel from a fresh snapshot (keys call this for an immediate effect)."""
+    def refresh_panels(self, only: Iterable[str] | None = None) -> None:
+        """Redraw every panel (or the panels of ids ``only``) from a fresh snapshot.
+
+        Keys call this with the few panels they change, for an immediate effect that costs the
+        event loop a small frame; the regular poll redraws the rest.
+        """
         snap = self.runtime.snapshot()
-        self.polls += 1
-        for panel in self.query(Panel):
-            panel.show(snap)
+        if only is None:
+            self.polls += 1
+            for panel in self.query(Panel):
+                panel.show(snap)
+        else:
+            for panel_id in only:
+                self.query_one(f"#{panel_id}", Panel).show(snap)
 
     # -- operator actions ------------------------------------------------------------------
     def action_emergency(self) -> None:
         self.runtime.emergency()
-        self.refresh_panels()
+        self.refresh_panels(KEY_PANELS)
 
     def action_reset_emergency(self) -> None:
         self.runtime.reset_emergency()
-        self.refresh_panels()
+        self.refresh_panels(KEY_PANELS)
 
     def action_autopilot(self) -> None:
         if self.runtime.snapshot().autopilot.engaged:
@@ -133,24 +150,24 @@ class GcsApp(App[int]):
         elif not self.runtime.start_autopilot():
             failed = ", ".join(self.runtime.snapshot().failed_checks) or "no plan"
             self.notify(f"autopilot not started: {failed}", severity="warning", timeout=4)
-        self.refresh_panels()
+        self.refresh_panels(KEY_PANELS)
 
     def action_takeoff(self) -> None:
         self.runtime.takeoff()
-        self.refresh_panels()
+        self.refresh_panels(KEY_PANELS)
 
     def action_land(self) -> None:
         self.runtime.land()
-        self.refresh_panels()
+        self.refresh_panels(KEY_PANELS)
 
     def action_hover(self) -> None:
         self._axes.clear()
         self.runtime.hover()
-        self.refresh_panels()
+        self.refresh_panels(KEY_PANELS)
 
     def action_flat_trim(self) -> None:
         self.runtime.flat_trim()
-        self.refresh_panels()
+        self.refresh_panels(KEY_PANELS)
 
     def action_manual(self, axis: str, sign: int) -> None:
         """Progressive manual flight: repeated presses grow the axis; the runtime's dead-man
@@ -165,7 +182,7 @@ class GcsApp(App[int]):
         self._axes = {k: v for k, v in self._axes.items() if now - v[1] <= MANUAL_HOLD_S}
         motion = Motion(**{k: v for k, (v, _) in self._axes.items()})
         self.runtime.manual(motion)
-        self.refresh_panels()
+        self.refresh_panels(("autopilot",))
 
     async def action_quit(self) -> None:
         """Quit; while the drone is in the air, only when asked twice within 3 s."""
@@ -217,16 +234,47 @@ class GcsApp(App[int]):
         yield SystemCommand("Keys", "the help page (key: ?)", self.action_help)
 
 
-def _freeze_startup_objects() -> None:
-    """Keep full garbage collections short once the app is up.
+class PacedCollector:
+    """Full garbage collections at a time the UI chooses, short and never in the middle of a key.
 
-    The UI allocates many short-lived reference cycles (Textual's caches and strips); a full
-    collection over every object of the start-up (widgets, numpy, OpenCV, the codecs) took
-    30-90 ms, long enough to delay a key's visible effect past 100 ms. Frozen objects are never
-    scanned again, so later full collections only look at what came after start-up.
+    Textual leaves a few thousand objects a second in reference cycles (cache entries, strips,
+    messages). Left to itself, Python's collector runs a full collection every few seconds, from
+    whichever thread allocates, over all of them at once: 5-30 ms of held GIL, 50-70 ms when the
+    machine is busy. That stalls the event loop (a key's effect came later than 100 ms) and the
+    link's threads alike. Once the app is up, ``start`` collects, freezes the start-up objects
+    (widgets, numpy, OpenCV, the codecs: never scanned again), and turns off automatic full
+    collections; ``collect`` (called by each poll, right before it redraws) then does a full
+    collection every ``every`` calls: measured in flight at 200x50, 5-8 ms each, most of it the
+    scan of the ~10,000 objects the UI keeps alive, so not every poll. The young generations
+    keep collecting by themselves. ``stop`` restores the collector's thresholds (the app may run
+    inside a longer-lived process, as in the tests).
     """
-    gc.collect()
-    gc.freeze()
+
+    def __init__(self, every: int = 5) -> None:
+        self.every = every
+        self._calls = 0
+        self._thresholds: tuple[int, int, int] | None = None
+
+    def start(self) -> None:
+        if self._thresholds is not None:
+            return
+        gc.collect()
+        gc.freeze()
+        self._thresholds = gc.get_threshold()
+        young, middle, _ = self._thresholds
+        gc.set_threshold(young, middle, 1 << 30)        # no automatic full collection
+
+    def collect(self) -> None:
+        if self._thresholds is not None:
+            self._calls += 1
+            if self._calls % self.every == 0:
+                gc.collect(2)
+
+    def stop(self) -> None:
+        if self._thresholds is not None:
+            gc.set_threshold(*self._thresholds)
+            self._thresholds = None
+            gc.unfreeze()
 
 
 def run_app(args: argparse.Namespace) -> int:
