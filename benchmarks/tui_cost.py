@@ -5,7 +5,11 @@
   per wall second;
 * ``snapshot_ms``: ``Runtime.snapshot()`` mid-flight (median of 200);
 * ``refresh_ms``: ``GcsApp.refresh_panels()`` (snapshot + every panel's text) mid-flight, headless,
-  at 80x24 and 200x50 (median and max of 40, a lockstep step of 50 ms between redraws).
+  at 80x24 and 200x50 (median and max of 40, a lockstep step of 50 ms between redraws);
+* ``frame_ms``: what one poll costs the event loop mid-flight, headless at 200x50: ``poll()`` plus
+  the screen update it causes (layout and compositor render, Textual's ``_on_timer_update``),
+  per 100 ms poll (median and max of 60); ``key_frame_ms``: the same for a manual key press
+  (``action_manual`` plus its screen update), the part of a key's visible effect the app owns.
 
 Usage: ``python benchmarks/tui_cost.py [--json]``. Wall-clock figures: the machine is shared,
 run it a few times and keep the best.
@@ -85,12 +89,64 @@ def refresh_ms(size: tuple[int, int]) -> dict[str, float]:
     return {"median": round(statistics.median(samples), 2), "max": round(max(samples), 2)}
 
 
+def frame_ms(size: tuple[int, int] = (200, 50)) -> dict[str, dict[str, float]]:
+    from textual.screen import Screen
+
+    rt = mid_flight()
+    app = GcsApp(rt, poll_s=3600.0)          # polls are driven below, not by the timer
+    spent: list[float] = []
+    original = Screen._on_timer_update
+
+    def timed(self: Screen) -> None:
+        t = time.perf_counter()
+        original(self)
+        spent.append((time.perf_counter() - t) * 1000)
+
+    polls: list[float] = []
+    keys: list[float] = []
+
+    async def one(call) -> float:
+        spent.clear()
+        t = time.perf_counter()
+        call()
+        ms = (time.perf_counter() - t) * 1000
+        for _ in range(3):
+            await asyncio.sleep(0.02)        # two screen update periods: the frame is drawn
+        return ms + sum(spent)
+
+    async def run() -> None:
+        async with app.run_test(size=size) as pilot:
+            await pilot.pause()
+            for i in range(60):
+                rt.step(0.1)
+                polls.append(await one(app.poll))
+                if i % 2:
+                    keys.append(await one(lambda: app.action_manual("gaz", 1 if i % 4 == 1 else -1)))
+
+    Screen._on_timer_update = timed
+    try:
+        asyncio.run(run())
+    finally:
+        Screen._on_timer_update = original
+        rt.close()
+    if "-v" in sys.argv:
+        print(sorted(round(x, 1) for x in polls), sorted(round(x, 1) for x in keys))
+    return {name: {"median": round(statistics.median(v), 2), "max": round(max(v), 2)}
+            for name, v in (("frame_ms", polls), ("key_frame_ms", keys))}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("-v", action="store_true", help="print every frame figure")
+    parser.add_argument("--frames-only", action="store_true", help="only frame_ms / key_frame_ms")
     args = parser.parse_args()
+    if args.frames_only:
+        result = frame_ms()
+        print(json.dumps(result) if args.json else result)
+        return 0
     result = {"lockstep": lockstep(), "snapshot_ms": snapshot_ms(),
-              "refresh_ms_80x24": refresh_ms((80, 24)), "refresh_ms_200x50": refresh_ms((200, 50))}
+              "refresh_ms_80x24": refresh_ms((80, 24)), "refresh_ms_200x50": refresh_ms((200, 50))} | frame_ms()
     if args.json:
         print(json.dumps(result))
     else:

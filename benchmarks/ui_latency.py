@@ -58,14 +58,72 @@ def last_operator(text: str) -> str:
 POLL_S = 0.010
 
 
-def press(key: str, predicate, timeout_s: float = 2.0) -> float | None:
-    t0 = time.perf_counter()
+#: (label, sent, seen) of every press, on time.monotonic() (the clock of ui_tracer's timeline)
+PRESSES: list[tuple[str, float, float]] = []
+
+
+def press(key: str, predicate, timeout_s: float = 2.0, label: str = "") -> float | None:
+    t0 = time.monotonic()
     tmux("send-keys", "-t", SESSION, key)
-    while time.perf_counter() - t0 < timeout_s:
+    while time.monotonic() - t0 < timeout_s:
         if predicate(pane()):
-            return time.perf_counter() - t0
+            seen = time.monotonic()
+            PRESSES.append((label or key, t0, seen))
+            return seen - t0
         time.sleep(POLL_S)
     return None
+
+
+def decompose(trace_file: str) -> dict[str, object]:
+    """Split each press's time on the app's timeline (benchmarks/ui_tracer.py).
+
+    Phases: ``send`` (tmux send-keys until the app's input thread has the key), ``queue`` (until
+    the action runs, or for ``?`` until the next frame starts), ``draw`` (until the frame that
+    shows it has been written and flushed), ``show`` (until a capture of the pane showed it).
+    ``busy`` is what the event loop was doing between the key's arrival and its action: frames,
+    polls and garbage collections that overlapped that wait.
+    """
+    events = []
+    for line in open(trace_file):
+        t, name, *rest = line.split()
+        events.append((float(t), name, rest[0] if rest else ""))
+
+    def first(name: str, after: float) -> float | None:
+        return next((t for t, n, _ in events if n == name and t >= after), None)
+
+    def overlap(name: str, t0: float, t1: float) -> float:
+        total, start = 0.0, None
+        for t, n, _ in events:
+            if n == name + "+":
+                start = t
+            elif n == name + "-" and start is not None:
+                total += max(0.0, min(t, t1) - max(start, t0))
+                start = None
+        return total
+
+    rows = []
+    for label, sent, seen in PRESSES:
+        key = first("key", sent)
+        if key is None or key > seen:
+            continue
+        start = first("act+", key) if label != "?" else first("frame+", key)
+        if start is None or start > seen:
+            start = first("frame+", key)
+        done = first("act-", start) if label != "?" else start
+        frame = first("frame-", done) if done is not None else None
+        flush = first("flush", frame) if frame is not None else None
+        if label == "?":            # a new screen takes a few frames: the last flush seen counts
+            flush = max((t for t, n, _ in events if n == "flush" and t <= seen), default=None)
+        if None in (start, done, frame, flush) or flush > seen:
+            continue
+        busy = {n: round(1000 * overlap(n, key, start), 1) for n in ("frame", "poll", "gc")}
+        rows.append({"key": label, "total": round(1000 * (seen - sent), 1),
+                     "send": round(1000 * (key - sent), 1), "queue": round(1000 * (start - key), 1),
+                     "draw": round(1000 * (flush - start), 1), "show": round(1000 * (seen - flush), 1),
+                     "busy": busy})
+    rows.sort(key=lambda r: -r["total"])
+    phases = {p: summary([r[p] / 1000 for r in rows]) for p in ("send", "queue", "draw", "show")}
+    return {"decomposed": len(rows), "phases": phases, "worst": rows[:5]}
 
 
 def summary(samples: list[float]) -> dict[str, float]:
@@ -114,6 +172,9 @@ def main() -> int:
                              "Each capture spawns a tmux client: polling every 2 ms keeps about a "
                              "core busy and loads the machine under test; a pause of P ms adds at "
                              "most P ms (plus one capture) to each figure")
+    parser.add_argument("--trace", metavar="FILE",
+                        help="run the app under benchmarks/ui_tracer.py, write its timeline to FILE "
+                             "and split each press into send / queue / draw / show")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     global POLL_S
@@ -125,6 +186,9 @@ def main() -> int:
     results: dict[str, object] = {"size": args.size, "poll_ms": args.poll_ms,
                                   "tmux_floor": floor(args.presses)}
     cmd = f"{sys.executable} -m ardrone_gcs --sim"
+    if args.trace:
+        tracer = os.path.join(os.path.dirname(os.path.abspath(__file__)), "ui_tracer.py")
+        cmd = f"{sys.executable} {tracer} {os.path.abspath(args.trace)} --sim"
     tmux("new-session", "-d", "-s", SESSION, "-x", w, "-y", h, cmd)
     try:
         if wait_for(lambda t: video_fps(t) >= 14.0, 20.0, 0.1) is None:
@@ -133,18 +197,18 @@ def main() -> int:
         operator, help_open, help_close = [], [], []
         for i in range(args.presses):
             key, want = ("h", "hover") if i % 2 == 0 else ("f", "flat trim")
-            dt = press(key, lambda t, want=want: last_operator(t) == want)
+            dt = press(key, lambda t, want=want: last_operator(t) == want, label=key)
             fps_seen.append(video_fps(pane()))
             if dt is not None:
                 operator.append(dt)
             time.sleep(0.15)
         for i in range(args.presses // 2):
-            dt = press("?", lambda t: "Press escape to close" in t)
+            dt = press("?", lambda t: "Press escape to close" in t, label="?")
             if dt is not None:
                 help_open.append(dt)
             time.sleep(0.1)
             # "?" closes it too; escape would add the terminal's escape-sequence wait (~100 ms)
-            dt = press("?", lambda t: "Press escape to close" not in t)
+            dt = press("?", lambda t: "Press escape to close" not in t, label="?")
             if dt is not None:
                 help_close.append(dt)
             time.sleep(0.1)
@@ -160,7 +224,7 @@ def main() -> int:
             manual = []
             for i in range(args.presses):
                 key, want = ("w", "gaz +0.10") if i % 2 == 0 else ("s", "gaz -0.10")
-                dt = press(key, lambda t, want=want: f"cmd {want}" in t)
+                dt = press(key, lambda t, want=want: f"cmd {want}" in t, label=key)
                 if dt is not None:
                     manual.append(dt)
                 time.sleep(0.6)        # let the dead-man release between presses
@@ -168,10 +232,14 @@ def main() -> int:
             results["video_fps_in_flight"] = video_fps(pane())
     finally:
         try:
+            tmux("send-keys", "-t", SESSION, "C-q")     # in flight the first one only warns
+            time.sleep(0.3)
             tmux("send-keys", "-t", SESSION, "C-q")
-            time.sleep(1.0)
+            time.sleep(2.0 if args.trace else 1.0)
         finally:
             subprocess.run(["tmux", "kill-session", "-t", SESSION], capture_output=True)
+    if args.trace:
+        results["trace"] = decompose(args.trace)
     if args.json:
         print(json.dumps(results))
     else:
