@@ -123,7 +123,12 @@ def decompose(trace_file: str) -> dict[str, object]:
                      "busy": busy})
     rows.sort(key=lambda r: -r["total"])
     phases = {p: summary([r[p] / 1000 for r in rows]) for p in ("send", "queue", "draw", "show")}
-    return {"decomposed": len(rows), "phases": phases, "worst": rows[:5]}
+    by_key = {}
+    for key in sorted({r["key"] for r in rows}):
+        mine = [r for r in rows if r["key"] == key]
+        by_key[key] = {p: round(statistics.median(r[p] for r in mine), 1)
+                       for p in ("total", "send", "queue", "draw", "show")}
+    return {"decomposed": len(rows), "phases": phases, "median_by_key": by_key, "worst": rows[:5]}
 
 
 def summary(samples: list[float]) -> dict[str, float]:

@@ -34,9 +34,10 @@ MANUAL_STEP = 0.1          # each key press (or key repeat) adds this much to it
 MANUAL_MAX = 0.5           # a manual axis never goes beyond this fraction
 MANUAL_HOLD_S = 0.5        # presses further apart than this start again from one step
 
-#: the panels an operator key changes at once (its command, the drone's state, the event log);
-#: the others follow at the next poll, so a key's frame repaints a few boxes, not the screen
-KEY_PANELS = ("status", "telemetry", "autopilot", "events")
+#: the panels an operator key changes at once (the autopilot switch in the status line and the
+#: autopilot panel, the event log); what the drone does in answer arrives with its navdata and
+#: shows at the next poll, so a key's frame repaints a few boxes, not the whole screen
+KEY_PANELS = ("status", "autopilot", "events")
 
 
 class GcsApp(App[int]):
@@ -76,6 +77,7 @@ class GcsApp(App[int]):
         self._quit_asked = -1e9
         self.polls = 0
         self._collector = PacedCollector()
+        self._panels: dict[str, Panel] = {}
 
     # -- composition and polling -----------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -95,6 +97,7 @@ class GcsApp(App[int]):
         yield GcsFooter(compact=True)
 
     def on_mount(self) -> None:
+        self._panels = {panel.id: panel for panel in self.query(Panel)}   # looked up per poll
         self._adapt(self.size.width, self.size.height)
         self.set_interval(self.poll_s, self.poll)
         self.poll()
@@ -129,11 +132,9 @@ class GcsApp(App[int]):
         snap = self.runtime.snapshot()
         if only is None:
             self.polls += 1
-            for panel in self.query(Panel):
-                panel.show(snap)
-        else:
-            for panel_id in only:
-                self.query_one(f"#{panel_id}", Panel).show(snap)
+            only = self._panels
+        for panel_id in only:
+            self._panels[panel_id].show(snap)
 
     # -- operator actions ------------------------------------------------------------------
     def action_emergency(self) -> None:
