@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
+import os
 import sys
 from types import ModuleType
 
@@ -84,11 +85,21 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
     return parser, modules
 
 
+#: Textual's frame cap (its TEXTUAL_FPS, default 60), read once when Textual is imported. A frame
+#: requested just after another waits for the next slot of this grid, so at 60 a key that comes
+#: during a poll's frame showed ~17 ms later than it could; at 120 operator keys at 200x50 went
+#: from a median of 36-48 ms to 21-22 ms (benchmarks/ui_latency.py). Frames are only drawn when
+#: something changed, so the higher cap costs nothing while nothing does. A TEXTUAL_FPS of the
+#: user's own is kept.
+UI_FPS = "120"
+
+
 def _run_tui(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     if importlib.util.find_spec("ardrone_gcs.ui.app") is None:
         parser.print_help()
         print("\nThe terminal UI is not built yet; the subcommands above are what exists.")
         return 0
+    os.environ.setdefault("TEXTUAL_FPS", UI_FPS)        # before Textual is first imported
     from ardrone_gcs.ui.app import run_app
 
     return run_app(args)

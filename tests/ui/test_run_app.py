@@ -75,3 +75,32 @@ def test_an_error_in_the_app_still_closes_everything(monkeypatch, headless, caps
     assert rt.pipe.bundle.link.closed and not rt.threads
     time.sleep(0.05)
     assert [t.name for t in set(threading.enumerate()) - before if t.is_alive()] == []
+
+
+def test_the_tui_raises_textuals_frame_cap_before_importing_it():
+    """TEXTUAL_FPS is read when Textual is first imported: the command line sets it before, and
+    keeps a value of the user's own."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import importlib.util, os, sys, types\n"
+            "import ardrone_gcs.cli as cli\n"
+            "spec = importlib.util.find_spec('ardrone_gcs.ui.app')\n"
+            "assert 'textual' not in sys.modules, 'imported Textual before the TUI starts'\n"
+            "fake = types.ModuleType('ardrone_gcs.ui.app')\n"
+            "fake.__spec__ = spec\n"
+            "def run_app(args):\n"
+            "    import textual.constants\n"
+            "    print(os.environ['TEXTUAL_FPS'], textual.constants.MAX_FPS)\n"
+            "    return 0\n"
+            "fake.run_app = run_app\n"
+            "sys.modules['ardrone_gcs.ui.app'] = fake\n"
+            "cli._run_tui(None, None)\n")
+    env = {k: v for k, v in os.environ.items() if k != "TEXTUAL_FPS"}
+    for own, expected in ((None, ["120", "120"]), ("30", ["30", "30"])):
+        if own is not None:
+            env["TEXTUAL_FPS"] = own
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             env=env, check=True).stdout.split()
+        assert out == expected
