@@ -21,6 +21,16 @@ def test_monitor_off_does_nothing():
     assert d.order is FlightOrder.NONE and not d.engaged and d.status == "off"
 
 
+def test_switching_off_in_flight_says_off_at_once():
+    """The pilot takes over: no decision follows, so the switch itself must reset the status."""
+    m = Monitor(CFG)
+    m.switch(True)
+    m.route(True)
+    assert m.decide(1.0, M.FLYING, OK).status == "flying the plan"
+    m.switch(False)
+    assert m.status == "off"
+
+
 def test_monitor_takes_off_with_a_plan_and_engages_when_flying():
     """On + plan + landed -> take off; engaged only once airborne (Normal waits for take-off)."""
     m = Monitor(CFG)

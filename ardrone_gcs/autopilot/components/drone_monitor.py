@@ -31,10 +31,18 @@ class Monitor:
         self.status = "off"
 
     def switch(self, on: bool) -> None:
-        """The user interface's on/off switch."""
+        """The user interface's on/off switch. Switched off, the status says so at once: the
+        runtime stops asking for decisions while the pilot flies, and the last one ("flying
+        the plan") would stay on the screen."""
         self.on = on
         if on:
             self.failsafe_landing = None
+        else:
+            self.status = self._off_status()
+
+    def _off_status(self) -> str:
+        why = f" (landed by failsafe: {self.failsafe_landing})" if self.failsafe_landing else ""
+        return "off" + why
 
     def route(self, valid_cd: bool) -> None:
         """The flight route changed; ``valid_cd`` says whether it still has a destination."""
@@ -59,8 +67,7 @@ class Monitor:
             return MonitorDecision(status="emergency: autopilot off", failsafes=fs)
         if not self.on:
             self.route_changed = False
-            why = f" (landed by failsafe: {self.failsafe_landing})" if self.failsafe_landing else ""
-            return MonitorDecision(status="off" + why, failsafes=fs)
+            return MonitorDecision(status=self._off_status(), failsafes=fs)
         if mode is DroneMode.UNKNOWN:
             return MonitorDecision(status="waiting for navdata", failsafes=fs)
         if safety.land:
