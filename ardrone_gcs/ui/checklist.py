@@ -16,7 +16,6 @@ class ChecklistPanel(Panel):
     """✓/✗ per item; short names when narrow, details when there is room."""
 
     TITLE = "Pre-flight"
-    FIXED_HEIGHT = False                 # ``height: auto``: a new line count needs a layout pass
 
     def render_snapshot(self, snap: Snapshot) -> Text:
         t = Text(no_wrap=True, overflow="crop")

@@ -1,28 +1,37 @@
-"""Panel: the base of every snapshot widget (a Static that redraws only when its text changes)."""
+"""Panel: the base of every snapshot widget (a box whose text redraws only when it changes)."""
 
 from __future__ import annotations
 
 from rich.text import Text
+from textual.app import ComposeResult
+from textual.containers import Container
 from textual.widgets import Static
 
 from ardrone_gcs.runtime.snapshot import Snapshot
 
 
-class Panel(Static):
-    """A bordered box showing one part of a Snapshot; subclasses implement ``render_snapshot``."""
+class Panel(Container):
+    """A bordered box showing one part of a Snapshot; subclasses implement ``render_snapshot``.
+
+    The box (border, title, the blank rows below the text) and the text are two widgets: a new
+    text repaints only its own rows (``body``, as tall as the text), not the whole box. At 200x50
+    the position box is 26 rows for 9 rows of text; Textual repaints every row of a widget that
+    changes, ~0.1 ms a row, ten times a second.
+    """
 
     TITLE = ""
-    #: the box's height never follows its text (fixed or fractional in the stylesheet), so a new
-    #: text is painted without a layout pass of the whole screen; False for ``height: auto``
-    FIXED_HEIGHT = True
 
     def __init__(self, *, id: str | None = None) -> None:
-        super().__init__("", id=id, classes="panel")
+        super().__init__(id=id, classes="panel")
         self.border_title = self._title = self.TITLE
+        self.body = Static("", classes="panel-body")
         self._last: str | None = None
         self._rows = 0
         self.snapshot: Snapshot | None = None
         self.text = Text()              # what the panel shows now (tests read ``text.plain``)
+
+    def compose(self) -> ComposeResult:
+        yield self.body
 
     def show(self, snap: Snapshot) -> None:
         """Redraw from ``snap`` (no-op when nothing visible changed)."""
@@ -33,7 +42,8 @@ class Panel(Static):
         if key != self._last:
             self._last = key
             rows = text.plain.count("\n")
-            self.update(text, layout=not self.FIXED_HEIGHT and rows != self._rows)
+            # a layout pass of the whole screen only when the text's height changes
+            self.body.update(text, layout=rows != self._rows)
             self._rows = rows
 
     def set_title(self, title: str) -> None:

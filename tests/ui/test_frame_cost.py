@@ -18,13 +18,14 @@ pytestmark = pytest.mark.ui
 
 
 def _repaints(app: GcsApp) -> dict[str, int]:
-    """Count ``refresh`` calls per panel id from now on."""
+    """Count ``refresh`` calls per panel id (its box or its text) from now on."""
     counts: dict[str, int] = {}
     for panel in app.query(Panel):
-        def counted(*args, _panel=panel, _refresh=panel.refresh, **kwargs):
-            counts[_panel.id] = counts.get(_panel.id, 0) + 1
-            return _refresh(*args, **kwargs)
-        panel.refresh = counted
+        for widget in (panel, panel.body):
+            def counted(*args, _id=panel.id, _refresh=widget.refresh, **kwargs):
+                counts[_id] = counts.get(_id, 0) + 1
+                return _refresh(*args, **kwargs)
+            widget.refresh = counted
     return counts
 
 
