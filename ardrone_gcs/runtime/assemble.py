@@ -43,6 +43,11 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
         report = autopilot_report(p.autopilot)
         state, monitor, failsafes = report.state, report.monitor, report.failsafes
         target, distance = report.target, report.distance_mm
+        if not p.engaged and report.on:
+            # switched off by the pilot (a key, manual flight): the autopilot is not stepped
+            # while off, so its switch and its last status ("flying the plan") wait for the
+            # next cycle; show what is true now
+            state, monitor = "Off", "off: the pilot flies"
     else:
         state, monitor, failsafes = "-", p.autopilot_error or "no plan", ()
     manual = p.manual if p.manual is not None and now <= p.manual_deadline else None
