@@ -79,33 +79,44 @@ class LinkStats:
 
 
 class RateMeter:
-    """Events per second over a sliding window, time as an argument.
+    """Events per second over a sliding window, time as an argument (the one rate meter of the
+    link and the runtime).
 
-    Before a whole window has passed since the first event, the rate is taken over the time
-    since that event, so that a stream that just started is not under-reported.
+    The rate is the events in the window over the time the window covers: the whole window once
+    it has passed since the first event; before that, the time since the first event, but never
+    less than ``min_span_s``, so that the first events of a stream (a burst as the decoder
+    starts) do not read as hundreds per second. ``total``, ``last`` and ``age`` count every
+    event since the start.
     """
 
-    def __init__(self, window_s: float = 2.0) -> None:
+    def __init__(self, window_s: float = 2.0, min_span_s: float = 0.5) -> None:
         self._window = window_s
+        self._min_span = min(min_span_s, window_s)
         self._times: deque[float] = deque()
         self._first: float | None = None
+        self.total = 0
+        self.last: float | None = None
 
     def mark(self, now: float) -> None:
         """Record one event at ``now``."""
         if self._first is None:
             self._first = now
         self._times.append(now)
+        self.total += 1
+        self.last = now
         self._trim(now)
 
     def rate(self, now: float) -> float:
         """Events per second in the window ending at ``now``."""
         self._trim(now)
-        if self._first is None:
+        if self._first is None or not self._times:
             return 0.0
-        span = min(self._window, now - self._first)
-        if span <= 0.0:
-            return 0.0
+        span = max(self._min_span, min(self._window, now - self._first))
         return len(self._times) / span
+
+    def age(self, now: float) -> float | None:
+        """Seconds since the last event, None if none yet."""
+        return None if self.last is None else max(0.0, now - self.last)
 
     def _trim(self, now: float) -> None:
         limit = now - self._window

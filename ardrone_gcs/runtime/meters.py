@@ -1,41 +1,15 @@
-"""Rate and loss meters over a sliding window of runtime time (time is an argument)."""
+"""Rate and loss meters over a sliding window of runtime time (time is an argument).
+
+``RateMeter`` is the link's (``link.stats``), so that a rate reads the same wherever it is shown.
+"""
 
 from __future__ import annotations
 
 import collections
 
+from ardrone_gcs.link.stats import RateMeter
 
-class RateMeter:
-    """Events per second over the last ``window_s`` seconds."""
-
-    def __init__(self, window_s: float = 2.0) -> None:
-        self.window_s = window_s
-        self._times: collections.deque[float] = collections.deque()
-        self.total = 0
-        self.last: float | None = None
-
-    def mark(self, now: float) -> None:
-        """Count one event at ``now``."""
-        self._times.append(now)
-        self.total += 1
-        self.last = now
-        self._trim(now)
-
-    def rate(self, now: float) -> float:
-        """Events per second in the window ending at ``now``."""
-        self._trim(now)
-        if len(self._times) < 2:
-            return 0.0
-        span = max(now - self._times[0], self._times[-1] - self._times[0])
-        return (len(self._times) - 1) / span if span > 0 else 0.0
-
-    def age(self, now: float) -> float | None:
-        """Seconds since the last event, None if none yet."""
-        return None if self.last is None else max(0.0, now - self.last)
-
-    def _trim(self, now: float) -> None:
-        while self._times and self._times[0] < now - self.window_s:
-            self._times.popleft()
+__all__ = ["RateMeter", "SequenceLoss"]
 
 
 class SequenceLoss:
