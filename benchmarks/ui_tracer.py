@@ -157,6 +157,8 @@ def main() -> int:
         trace.write_text("".join(f"{t:.6f} {name} {detail}\n" for t, name, detail in EVENTS))
 
     atexit.register(save)
+    from ardrone_gcs.cli import UI_FPS
+    os.environ.setdefault("TEXTUAL_FPS", UI_FPS)     # as the command line does, before Textual
     install()
     from ardrone_gcs.cli import main as cli_main
     try:

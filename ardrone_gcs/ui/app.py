@@ -101,7 +101,10 @@ class GcsApp(App[int]):
         self._adapt(self.size.width, self.size.height)
         self.set_interval(self.poll_s, self.poll)
         self.poll()
-        self.set_timer(1.0, self._collector.start)
+        # before the first frame: the start-up collection (~40 ms) delays the first paint, not a
+        # key; a second freeze once the first frames have filled Textual's caches
+        self._collector.start()
+        self.set_timer(1.0, self._collector.settle)
 
     def on_unmount(self) -> None:
         self._collector.stop()
@@ -264,6 +267,13 @@ class PacedCollector:
         self._thresholds = gc.get_threshold()
         young, middle, _ = self._thresholds
         gc.set_threshold(young, middle, 1 << 30)        # no automatic full collection
+
+    def settle(self) -> None:
+        """Freeze what the first frames made (caches, the runtime's first state) as well: left
+        young, it doubled every later full collection (13-23 ms instead of 5-9 ms)."""
+        if self._thresholds is not None:
+            gc.collect()
+            gc.freeze()
 
     def collect(self) -> None:
         if self._thresholds is not None:

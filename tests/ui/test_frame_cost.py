@@ -123,6 +123,6 @@ async def test_the_app_paces_the_collector_while_it_runs(fake_runtime):
     before = gc.get_threshold()
     app = GcsApp(fake_runtime, poll_s=0.05)
     async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.pause(1.3)                   # the collector starts 1 s after mount
+        await pilot.pause()                      # the collector starts at mount
         assert gc.get_threshold()[2] >= 1 << 30
     assert gc.get_threshold() == before
