@@ -112,6 +112,11 @@ def test_paced_collector_turns_off_automatic_full_collections_and_restores_them(
         for _ in range(collector.every):
             collector.collect()                  # a full collection every ``every`` calls
         assert gc.get_count()[2] == 0
+        frozen = gc.get_freeze_count()
+        kept = [[i] for i in range(1000)]        # made after start: young until ``settle``
+        collector.settle()
+        assert gc.get_freeze_count() >= frozen + 1000
+        del kept
     finally:
         collector.stop()
     assert gc.get_threshold() == before
