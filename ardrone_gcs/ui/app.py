@@ -185,8 +185,12 @@ class GcsApp(App[int]):
         self._axes[axis] = (value, now)
         self._axes = {k: v for k, v in self._axes.items() if now - v[1] <= MANUAL_HOLD_S}
         motion = Motion(**{k: v for k, (v, _) in self._axes.items()})
+        shown = self._panels["autopilot"].snapshot
+        taking_over = shown is None or shown.autopilot.manual is None
         self.runtime.manual(motion)
-        self.refresh_panels(("autopilot",))
+        # the first press switches the autopilot off (status line, event log); a repeat only
+        # changes the command
+        self.refresh_panels(KEY_PANELS if taking_over else ("autopilot",))
 
     async def action_quit(self) -> None:
         """Quit; while the drone is in the air, only when asked twice within 3 s."""

@@ -29,15 +29,20 @@ def _repaints(app: GcsApp) -> dict[str, int]:
     return counts
 
 
-async def test_a_manual_key_repaints_only_the_autopilot_panel(fake_runtime):
+async def test_a_repeated_manual_key_repaints_only_the_autopilot_panel(fake_runtime):
     app = GcsApp(fake_runtime, poll_s=3600.0)
     async with app.run_test(size=(200, 50)) as pilot:
         await pilot.pause()
         fake_runtime.step(0.5)                   # every panel has something new to show
         counts = _repaints(app)
-        await pilot.press("w")
-        assert set(counts) == {"autopilot"}
+        await pilot.press("w")                   # taking over: the status line and the log too
+        assert "autopilot" in counts and set(counts) <= set(KEY_PANELS)
         assert "gaz +0.10" in app.query_one("#autopilot", Panel).text.plain
+        fake_runtime.step(0.1)
+        counts.clear()
+        await pilot.press("w")                   # the same axis again: only the command grows
+        assert set(counts) == {"autopilot"}
+        assert "gaz +0.20" in app.query_one("#autopilot", Panel).text.plain
 
 
 async def test_operator_keys_repaint_their_panels_and_the_poll_the_rest(fake_runtime):
