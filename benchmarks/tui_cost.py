@@ -89,7 +89,7 @@ def refresh_ms(size: tuple[int, int]) -> dict[str, float]:
     return {"median": round(statistics.median(samples), 2), "max": round(max(samples), 2)}
 
 
-def frame_ms(size: tuple[int, int] = (200, 50)) -> dict[str, dict[str, float]]:
+def frame_ms(size: tuple[int, int] = (200, 50), verbose: bool = False) -> dict[str, dict[str, float]]:
     from textual.screen import Screen
 
     rt = mid_flight()
@@ -129,7 +129,7 @@ def frame_ms(size: tuple[int, int] = (200, 50)) -> dict[str, dict[str, float]]:
     finally:
         Screen._on_timer_update = original
         rt.close()
-    if "-v" in sys.argv:
+    if verbose:
         print(sorted(round(x, 1) for x in polls), sorted(round(x, 1) for x in keys))
     return {name: {"median": round(statistics.median(v), 2), "max": round(max(v), 2)}
             for name, v in (("frame_ms", polls), ("key_frame_ms", keys))}
@@ -142,11 +142,11 @@ def main() -> int:
     parser.add_argument("--frames-only", action="store_true", help="only frame_ms / key_frame_ms")
     args = parser.parse_args()
     if args.frames_only:
-        result = frame_ms()
+        result = frame_ms(verbose=args.v)
         print(json.dumps(result) if args.json else result)
         return 0
     result = {"lockstep": lockstep(), "snapshot_ms": snapshot_ms(),
-              "refresh_ms_80x24": refresh_ms((80, 24)), "refresh_ms_200x50": refresh_ms((200, 50))} | frame_ms()
+              "refresh_ms_80x24": refresh_ms((80, 24)), "refresh_ms_200x50": refresh_ms((200, 50))} | frame_ms(verbose=args.v)
     if args.json:
         print(json.dumps(result))
     else:
