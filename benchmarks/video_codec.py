@@ -1,6 +1,6 @@
 """UVLC codec throughput: decoded and encoded pictures per second on one core, per stage.
 
-Workloads: the four SDK reference vectors of ``shared/fixtures/video/synthetic`` and pictures
+Workloads: the four SDK reference vectors of ``tests/fixtures/video/synthetic`` and pictures
 as the simulator renders them (``ardrone_gcs.sim.floor.FloorRenderer``: textured floor with
 tags, seen from a drone drifting at 0.8-2.5 m; QVGA: the same pictures resized to 320x240 with
 fresh sensor noise, as a stand-in for the front camera). Each figure is the best of several
@@ -38,7 +38,7 @@ cv2.setNumThreads(1)
 ANCHORS = {"python-ardrone (pure Python)": {"qcif": 25.0, "qvga": 9.5},
            "SDK 1.8 C decoder": {"qcif": 3000.0, "qvga": 1300.0}}
 TARGET = {"decode_qcif": 250.0, "decode_qvga": 95.0, "encode_qcif": 60.0}
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+FIXTURES = Path(__file__).resolve().parents[1] / "tests" / "fixtures"
 
 
 def rate(fn: Callable[[object], object], items: list, rounds: int) -> tuple[float, float]:
@@ -168,7 +168,7 @@ def run(rounds: int, n: int) -> dict[str, object]:
     qcif = [encode_bgr(p, i) for i, p in enumerate(qcif_bgr)]
     qvga = [encode_bgr(p, i) for i, p in enumerate(qvga_bgr)]
     refs = {}
-    base = SHARED / "fixtures" / "video" / "synthetic"
+    base = FIXTURES / "video" / "synthetic"
     for path in sorted(base.glob("*.uvlc")):
         refs[path.stem] = path.read_bytes()
     result: dict[str, object] = {}

@@ -10,8 +10,9 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import netguard  # noqa: E402  (the guard lives in tests/netguard.py)
 
-#: ../shared beside the project's root (CI lays it there too)
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+#: the fixtures the tests read (real navdata captures, SDK-decoded video vectors), kept in the
+#: repository: see tests/fixtures/README.md
+FIXTURES = Path(__file__).resolve().parent / "fixtures"
 
 
 def pytest_configure(config):
@@ -24,8 +25,8 @@ def pytest_unconfigure(config):
 
 
 @pytest.fixture(scope="session")
-def shared_dir() -> Path:
-    """The project's ../shared folder (specs, fixtures); skip loudly if it is absent."""
-    if not SHARED.is_dir():
-        pytest.fail(f"../shared not found at {SHARED}: the fixtures live there")
-    return SHARED
+def fixtures_dir() -> Path:
+    """``tests/fixtures``: the navdata captures and video vectors (see its README.md)."""
+    if not FIXTURES.is_dir():
+        pytest.fail(f"{FIXTURES} is missing: the test fixtures live there")
+    return FIXTURES

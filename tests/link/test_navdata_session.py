@@ -135,14 +135,14 @@ def test_rate_of_a_stream_that_just_started_is_not_under_reported():
     assert s.stats(14.0).rate_hz == 0.0                    # silent for 3 s: nothing in window
 
 
-def test_real_bootstrap_capture_is_accepted_and_starts_the_bring_up(shared_dir):
+def test_real_bootstrap_capture_is_accepted_and_starts_the_bring_up(fixtures_dir):
     """The fw 1.7.11 bootstrap packet: accepted, flagged bootstrap, and it makes the sender
     queue CONFIG general:navdata_demo."""
     from ardrone_gcs.link.sender import CommandSender
 
     from .helpers import names
 
-    data = (shared_dir / "fixtures/navdata/ardrone1-fw1.7.11-bootstrap.bin").read_bytes()
+    data = (fixtures_dir / "navdata/ardrone1-fw1.7.11-bootstrap.bin").read_bytes()
     s = NavdataSession(DRONE)
     nav = s.on_datagram(data, DRONE, 0.0)
     assert nav is not None and nav.state == 0x4F800C10 and nav.sequence == 1
@@ -153,9 +153,9 @@ def test_real_bootstrap_capture_is_accepted_and_starts_the_bring_up(shared_dir):
     assert names(sender.poll(0.0))[:2] == ["CONFIG_IDS", "CONFIG"]
 
 
-def test_real_node_ar_drone_capture_is_accepted(shared_dir):
+def test_real_node_ar_drone_capture_is_accepted(fixtures_dir):
     """The node-ar-drone capture (full navdata, checksum 46179) decodes and is published."""
-    data = (shared_dir / "fixtures/navdata/node-ar-drone-navdata.bin").read_bytes()
+    data = (fixtures_dir / "navdata/node-ar-drone-navdata.bin").read_bytes()
     s = NavdataSession(DRONE)
     nav = s.on_datagram(data, DRONE, 0.0)
     assert nav is not None and nav.checksum_ok and nav.demo is not None

@@ -52,8 +52,8 @@ def mutate(rng: random.Random, data: bytes, pool: list[bytes]) -> bytes:
     return bytes(b)
 
 
-def navdata_pool(shared_dir) -> list[bytes]:
-    fixtures = shared_dir / "fixtures/navdata"
+def navdata_pool(fixtures_dir) -> list[bytes]:
+    fixtures = fixtures_dir / "navdata"
     pool = [(fixtures / "node-ar-drone-navdata.bin").read_bytes(),
             (fixtures / "ardrone1-fw1.7.11-bootstrap.bin").read_bytes()]
     rng = random.Random(7)
@@ -74,10 +74,10 @@ def at_pool() -> list[bytes]:
 
 
 @pytest.mark.timeout(120)
-def test_fuzz_navdata_decoder(shared_dir):
+def test_fuzz_navdata_decoder(fixtures_dir):
     """100,000 random/mutated datagrams: decode_navdata returns a Navdata or raises NavdataError."""
     rng = random.Random(20111)
-    pool = navdata_pool(shared_dir)
+    pool = navdata_pool(fixtures_dir)
     ok = errors = 0
     for i in range(N):
         if i % 10 == 0:

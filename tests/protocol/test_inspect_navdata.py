@@ -16,9 +16,9 @@ def run_json(capsys, *argv):
     return json.loads(out)
 
 
-def test_inspect_node_fixture(capsys, shared_dir):
+def test_inspect_node_fixture(capsys, fixtures_dir):
     """The 2.0 capture: flags by name, demo with units in the keys, time, options, valid checksum."""
-    j = run_json(capsys, shared_dir / "fixtures/navdata/node-ar-drone-navdata.bin")
+    j = run_json(capsys, fixtures_dir / "navdata/node-ar-drone-navdata.bin")
     assert j["bytes"] == 2120 and j["header"] == "0x55667788" and j["state"] == "0x4F8000D0"
     assert [k for k, v in j["state_flags"].items() if v] == [
         "ALTITUDE", "COMMAND", "FW_FILE", "PIC_VERSION", "ATCODEC_THREAD_ON", "NAVDATA_THREAD_ON",
@@ -47,9 +47,9 @@ def test_inspect_node_fixture(capsys, shared_dir):
     assert j["checksum"] == {"stored": 46179, "valid": True, "computed": 46179}
 
 
-def test_inspect_bootstrap_fixture(capsys, shared_dir):
+def test_inspect_bootstrap_fixture(capsys, fixtures_dir):
     """The 1.0 bootstrap packet: bits 4, 10, 11, 23-27, 30; sequence 1; no options; checksum 678 valid."""
-    j = run_json(capsys, shared_dir / "fixtures/navdata/ardrone1-fw1.7.11-bootstrap.bin")
+    j = run_json(capsys, fixtures_dir / "navdata/ardrone1-fw1.7.11-bootstrap.bin")
     assert j["state"] == "0x4F800C10"
     assert j["state_flags"]["NAVDATA_BOOTSTRAP"] and j["state_flags"]["NAVDATA_DEMO"]
     assert sum(j["state_flags"].values()) == 9
@@ -57,9 +57,9 @@ def test_inspect_bootstrap_fixture(capsys, shared_dir):
     assert j["checksum"] == {"stored": 678, "valid": True, "computed": 678}
 
 
-def test_inspect_reports_a_bad_checksum(capsys, shared_dir, tmp_path):
+def test_inspect_reports_a_bad_checksum(capsys, fixtures_dir, tmp_path):
     """A corrupted byte still decodes; the JSON says the checksum is not valid."""
-    data = bytearray((shared_dir / "fixtures/navdata/node-ar-drone-navdata.bin").read_bytes())
+    data = bytearray((fixtures_dir / "navdata/node-ar-drone-navdata.bin").read_bytes())
     data[23] += 1
     (tmp_path / "bad.bin").write_bytes(bytes(data))
     j = run_json(capsys, tmp_path / "bad.bin", "--no-options")
@@ -77,9 +77,9 @@ def test_inspect_broken_or_missing_file_fails_cleanly(capsys, tmp_path):
     assert capsys.readouterr().err.strip() == f"{tmp_path / 'missing.bin'}: file not found"
 
 
-def test_inspect_hex_dump(capsys, shared_dir, tmp_path):
+def test_inspect_hex_dump(capsys, fixtures_dir, tmp_path):
     """--hex reads a hex dump (as quoted in a forum post) and decodes the same datagram."""
-    raw = (shared_dir / "fixtures/navdata/ardrone1-fw1.7.11-bootstrap.bin").read_bytes()
+    raw = (fixtures_dir / "navdata/ardrone1-fw1.7.11-bootstrap.bin").read_bytes()
     dump = raw.hex(" ")
     (tmp_path / "boot.txt").write_text(dump[:30] + "\n" + dump[30:] + "\n")
     j = run_json(capsys, tmp_path / "boot.txt", "--hex")

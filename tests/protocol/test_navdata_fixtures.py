@@ -19,8 +19,8 @@ F32 = pytest.approx
 
 
 @pytest.fixture(scope="module")
-def node_bytes(shared_dir):
-    return (shared_dir / "fixtures/navdata/node-ar-drone-navdata.bin").read_bytes()
+def node_bytes(fixtures_dir):
+    return (fixtures_dir / "navdata/node-ar-drone-navdata.bin").read_bytes()
 
 
 @pytest.fixture(scope="module")
@@ -29,8 +29,8 @@ def node(node_bytes):
 
 
 @pytest.fixture(scope="module")
-def boot_bytes(shared_dir):
-    return (shared_dir / "fixtures/navdata/ardrone1-fw1.7.11-bootstrap.bin").read_bytes()
+def boot_bytes(fixtures_dir):
+    return (fixtures_dir / "navdata/ardrone1-fw1.7.11-bootstrap.bin").read_bytes()
 
 
 def opt(nav, tag):

@@ -34,8 +34,8 @@ F = pytest.approx
 
 
 @pytest.fixture(scope="module")
-def v2(shared_dir):
-    nav = decode_navdata((shared_dir / "fixtures/navdata/node-ar-drone-navdata.bin").read_bytes())
+def v2(fixtures_dir):
+    nav = decode_navdata((fixtures_dir / "navdata/node-ar-drone-navdata.bin").read_bytes())
     return {tag: struct.unpack(fmt, nav.options[tag]) for tag, fmt in V2_LAYOUTS.items()}, nav
 
 

@@ -271,9 +271,9 @@ def test_navdata_options_select_the_demo_mode_options(make_client):
     assert seconds == int(c.t) or seconds == int(c.t) - 1
 
 
-def test_first_bootstrap_packet_matches_the_real_drone_byte_for_byte(make_client, shared_dir):
+def test_first_bootstrap_packet_matches_the_real_drone_byte_for_byte(make_client, fixtures_dir):
     """Cold boot, one trigger: the first datagram is the fw 1.7.11 capture (0x4F800C10, seq 1)."""
-    real = (shared_dir / "fixtures" / "navdata" / "ardrone1-fw1.7.11-bootstrap.bin").read_bytes()
+    real = (fixtures_dir / "navdata" / "ardrone1-fw1.7.11-bootstrap.bin").read_bytes()
     c = make_client()
     c.trigger()
     c.wait(0.03)

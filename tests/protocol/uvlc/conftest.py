@@ -11,8 +11,8 @@ NAMES = ["uvlc_qcif_q31_random", "uvlc_qvga_gobquant_random", "uvlc_qvga_q31_pat
 
 
 @pytest.fixture(scope="session")
-def vectors(shared_dir: Path) -> dict[str, tuple[bytes, bytes]]:
+def vectors(fixtures_dir: Path) -> dict[str, tuple[bytes, bytes]]:
     """name -> (datagram, SDK reference I420) for every synthetic vector."""
-    base = shared_dir / "fixtures" / "video" / "synthetic"
+    base = fixtures_dir / "video" / "synthetic"
     return {n: ((base / f"{n}.uvlc").read_bytes(), (base / f"{n}.sdk.yuv").read_bytes())
             for n in NAMES}

@@ -11,9 +11,9 @@ from ardrone_gcs.cli import main
 from ardrone_gcs.protocol.uvlc import decode_picture, to_bgr
 
 
-def test_inspect_prints_header_and_writes_yuv_and_png(shared_dir, tmp_path, capsys):
+def test_inspect_prints_header_and_writes_yuv_and_png(fixtures_dir, tmp_path, capsys):
     """The JSON header has size, PFRAME, PQUANT, completeness; --yuv is the SDK reference, --png its colours."""
-    src = shared_dir / "fixtures" / "video" / "synthetic" / "uvlc_qvga_gobquant_random.uvlc"
+    src = fixtures_dir / "video" / "synthetic" / "uvlc_qvga_gobquant_random.uvlc"
     yuv, png = tmp_path / "out.yuv", tmp_path / "out.png"
     assert main(["inspect", "video", str(src), "--yuv", str(yuv), "--png", str(png)]) == 0
     header = json.loads(capsys.readouterr().out)
@@ -26,9 +26,9 @@ def test_inspect_prints_header_and_writes_yuv_and_png(shared_dir, tmp_path, caps
     assert np.array_equal(image, to_bgr(decode_picture(src.read_bytes())))
 
 
-def test_damaged_file_is_reported_incomplete(shared_dir, tmp_path, capsys):
+def test_damaged_file_is_reported_incomplete(fixtures_dir, tmp_path, capsys):
     """A truncated capture still prints a header, with complete false and fewer GOBs."""
-    src = shared_dir / "fixtures" / "video" / "synthetic" / "uvlc_qcif_q31_random.uvlc"
+    src = fixtures_dir / "video" / "synthetic" / "uvlc_qcif_q31_random.uvlc"
     cut = tmp_path / "cut.uvlc"
     cut.write_bytes(src.read_bytes()[:3000])
     assert main(["inspect", "video", str(cut)]) == 0
