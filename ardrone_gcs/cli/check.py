@@ -38,7 +38,8 @@ def check_file(path: str) -> str:
     with open(path, encoding="utf-8") as f:
         text = f.read()
     table = tag_table_from_doc(doc, text)
-    return f"{path}: ok (tag table {table.name}, {len(table.tags)} tags)"
+    turned = f", {len(table.yaws)} laid rotated" if table.yaws else ""
+    return f"{path}: ok (tag table {table.name}, {len(table.tags)} tags{turned})"
 
 
 def run(args: argparse.Namespace) -> int:

@@ -5,7 +5,11 @@ A table names itself and maps tag values (0..63) to the world position of the ta
     name: lab-4x4
     tags:
       0: {x: 0, y: 0}
-      1: {x: 1000, y: 0}
+      1: {x: 1000, y: 0, yaw: 90}
+
+``yaw`` (optional, degrees, default 0) is the rotation of the tag's +Y arrow (bottom-left circle
+to the black circle) from the world's +Y, clockwise positive as headings are: a tag laid askew
+keeps its meaning. Its range is -180..360 (wrapped to (-180, 180]).
 
 ``load_tag_table`` rejects, every problem at once as ``path:line: message``: a value outside
 0..63, a value listed twice, a missing or non-numeric coordinate, two tags closer than the
@@ -28,28 +32,69 @@ from ardrone_gcs.vision.tagcode import MIN_SPACING_MM, VALUE_COUNT
 from ardrone_gcs.yamlfile import YamlDoc, load_yaml, parse_yaml
 
 TOP_KEYS = ("name", "description", "tags")
-TAG_KEYS = ("x", "y")
+TAG_KEYS = ("x", "y", "yaw")
+#: the values a tag's yaw may take in a file (degrees)
+YAW_RANGE_DEG = (-180.0, 360.0)
 
 
 @dataclass(frozen=True)
 class TagTable:
-    """A validated tag table: its name, value -> (x, y) of the tag centre in mm, and its file."""
+    """A validated tag table: its name, value -> (x, y) of the tag centre in mm, and its file.
+
+    ``yaws`` holds the tags laid rotated (value -> degrees, clockwise from world +Y); a tag not
+    in it lies on the world axes. ``area`` (x0, y0, x1, y1) widens ``bounds`` beyond the tag
+    centres: a survey plan flies over an area its table does not cover yet.
+    """
 
     name: str
     tags: dict[int, tuple[float, float]] = field(default_factory=dict)
     path: str | None = None
+    yaws: dict[int, float] = field(default_factory=dict)
+    area: tuple[float, float, float, float] | None = None
 
     def bounds(self) -> tuple[float, float, float, float]:
-        """(x_min, y_min, x_max, y_max) of the tag centres, mm (all zero for an empty table)."""
-        if not self.tags:
-            return (0.0, 0.0, 0.0, 0.0)
+        """(x_min, y_min, x_max, y_max) of the tag centres and the area, mm (zeros when empty)."""
         xs = [p[0] for p in self.tags.values()]
         ys = [p[1] for p in self.tags.values()]
+        if self.area is not None:
+            xs += [self.area[0], self.area[2]]
+            ys += [self.area[1], self.area[3]]
+        if not xs:
+            return (0.0, 0.0, 0.0, 0.0)
         return (min(xs), min(ys), max(xs), max(ys))
 
     def position(self, value: int) -> tuple[float, float] | None:
         """The world position of tag ``value``, or None when the table does not list it."""
         return self.tags.get(value)
+
+    def yaw(self, value: int) -> float:
+        """The rotation of tag ``value`` (degrees clockwise from world +Y; 0 if not rotated)."""
+        return float(self.yaws.get(value, 0.0))
+
+    def poses(self) -> dict[int, tuple[float, float, float]]:
+        """value -> (x, y, yaw_deg) of every tag: what the tag fix and the floor renderer use."""
+        return {v: (p[0], p[1], self.yaw(v)) for v, p in self.tags.items()}
+
+
+def wrap_yaw(deg: float) -> float:
+    """An angle in degrees wrapped to (-180, 180]."""
+    a = math.fmod(float(deg), 360.0)
+    if a <= -180.0:
+        a += 360.0
+    elif a > 180.0:
+        a -= 360.0
+    return a
+
+
+def tag_poses(table: Any) -> dict[int, tuple[float, float, float]]:
+    """value -> (x, y, yaw_deg) from a ``TagTable`` or a mapping of (x, y) or (x, y, yaw)."""
+    if table is None:
+        return {}
+    if hasattr(table, "poses"):
+        return table.poses()
+    tags = getattr(table, "tags", table)
+    return {int(v): (float(p[0]), float(p[1]), float(p[2]) if len(p) > 2 else 0.0)
+            for v, p in tags.items()}
 
 
 def _is_number(v: Any) -> bool:
@@ -93,6 +138,7 @@ def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
         problems.append((doc.line("name"), "'name' must be a non-empty text"))
     tags_node = data.get("tags")
     tags: dict[int, tuple[float, float]] = {}
+    yaws: dict[int, float] = {}
     lines: dict[int, int | None] = {}
     if tags_node is None:
         problems.append((doc.line(), "missing 'tags'"))
@@ -117,9 +163,9 @@ def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
             ok = True
             for k in entry:
                 if k not in TAG_KEYS:
-                    problems.append((doc.line("tags", value, k), f"tag {value}: unknown key {k!r} (expected x, y)"))
+                    problems.append((doc.line("tags", value, k), f"tag {value}: unknown key {k!r} (expected x, y, yaw)"))
                     ok = False
-            for k in TAG_KEYS:
+            for k in ("x", "y"):
                 if k not in entry:
                     problems.append((line, f"tag {value}: missing coordinate '{k}'"))
                     ok = False
@@ -127,8 +173,17 @@ def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
                     problems.append((doc.line("tags", value, k),
                                      f"tag {value}: coordinate '{k}' must be a number of mm, got {entry[k]!r}"))
                     ok = False
+            if "yaw" in entry:
+                yaw = entry["yaw"]
+                if not _is_number(yaw) or not YAW_RANGE_DEG[0] <= yaw <= YAW_RANGE_DEG[1]:
+                    problems.append((doc.line("tags", value, "yaw"),
+                                     f"tag {value}: 'yaw' must be a number of degrees in "
+                                     f"{YAW_RANGE_DEG[0]:g}..{YAW_RANGE_DEG[1]:g}, got {yaw!r}"))
+                    ok = False
             if ok:
                 tags[value] = (float(entry["x"]), float(entry["y"]))
+                if "yaw" in entry and wrap_yaw(entry["yaw"]) != 0.0:
+                    yaws[value] = wrap_yaw(entry["yaw"])
                 lines[value] = line
         ordered = list(tags.items())
         for i, (va, pa) in enumerate(ordered):
@@ -140,7 +195,7 @@ def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
     if problems:
         problems.sort(key=lambda p: (p[0] is None, p[0] or 0))
         raise UserFileError(doc.path, problems)
-    return TagTable(name=str(name), tags=tags, path=doc.path)
+    return TagTable(name=str(name), tags=tags, path=doc.path, yaws=yaws)
 
 
 def load_tag_table(path: str | Path) -> TagTable:
@@ -171,12 +226,15 @@ def _num(v: float) -> str:
     return str(int(v)) if float(v).is_integer() else repr(float(v))
 
 
-def table_yaml(name: str, tags: dict[int, tuple[float, float]], comment: str | None = None) -> str:
-    """The YAML text of a tag table (one line a tag, values in order)."""
+def table_yaml(name: str, tags: dict[int, tuple[float, float]], comment: str | None = None,
+               yaws: dict[int, float] | None = None) -> str:
+    """The YAML text of a tag table (one line a tag, values in order; ``yaw`` when not 0)."""
     out = [f"# {comment}"] if comment else []
     shown = name if re.fullmatch(r"[A-Za-z0-9_.\-]+", name) else json.dumps(name)
     out += [f"name: {shown}", "tags:"]
     for value in sorted(tags):
-        x, y = tags[value]
-        out.append(f"  {value}: {{x: {_num(x)}, y: {_num(y)}}}")
+        x, y = tags[value][:2]
+        yaw = (yaws or {}).get(value, 0.0)
+        extra = f", yaw: {_num(yaw)}" if yaw else ""
+        out.append(f"  {value}: {{x: {_num(x)}, y: {_num(y)}{extra}}}")
     return "\n".join(out) + "\n"

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ardrone_gcs.plan.tag_table import tag_poses
 from ardrone_gcs.position.current import CurrentData, control_major, is_flying, unknown_current_data
 from ardrone_gcs.position.odometry import NavSample, Odometer, mean_angle_deg, sample_from_navdata
 from ardrone_gcs.position.tagfix import SightingLike, TagFix, solve_fix, wrap_deg
@@ -64,7 +65,7 @@ class PositionEstimator:
 
     def __init__(self, table: Mapping[int, tuple[float, float]] | Any,
                  config: EstimatorConfig | None = None) -> None:
-        self.tags: Mapping[int, tuple[float, float]] = getattr(table, "tags", table)
+        self.tags: dict[int, tuple[float, float, float]] = tag_poses(table)   # value -> x, y, yaw
         self.config = config or EstimatorConfig()
         self.odometer = Odometer(self.config.max_step_s)
         self._history: list[_Entry] = []

@@ -93,7 +93,18 @@ def wrap_deg(angle: float) -> float:
     return a
 
 
-def _points(sightings: Sequence[SightingLike], table: Mapping[int, tuple[float, float]]
+def tag_circles_world(where: Sequence[float]) -> list[tuple[float, float]]:
+    """The world positions (mm) of a tag's four circles, A B C D, from its (x, y[, yaw_deg]).
+
+    ``yaw_deg`` turns the tag's +Y arrow clockwise from world +Y (as a heading turns the nose).
+    """
+    x, y = float(where[0]), float(where[1])
+    yaw = math.radians(float(where[2])) if len(where) > 2 else 0.0
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [(x + ox * c + oy * s, y - ox * s + oy * c) for ox, oy in CIRCLE_OFFSETS_MM]
+
+
+def _points(sightings: Sequence[SightingLike], table: Mapping[int, Sequence[float]]
             ) -> tuple[list[int], np.ndarray, np.ndarray]:
     values: list[int] = []
     pix: list[tuple[float, float]] = []
@@ -103,16 +114,18 @@ def _points(sightings: Sequence[SightingLike], table: Mapping[int, tuple[float, 
         if where is None or len(s.circles) != 4:
             continue
         values.append(int(s.value))
-        for (u, v), (ox, oy) in zip(s.circles, CIRCLE_OFFSETS_MM):
+        for (u, v), (wx, wy) in zip(s.circles, tag_circles_world(where)):
             pix.append((float(u), float(v)))
-            world.append((where[0] + ox, where[1] + oy))
+            world.append((wx, wy))
     return values, np.array(pix, dtype=float).reshape(-1, 2), np.array(world, dtype=float).reshape(-1, 2)
 
 
-def solve_fix(sightings: Sequence[SightingLike], table: Mapping[int, tuple[float, float]],
+def solve_fix(sightings: Sequence[SightingLike], table: Mapping[int, Sequence[float]],
               altitude_mm: float, roll_deg: float, pitch_deg: float,
               pixel_sigma: float = 0.5) -> TagFix | None:
     """The pose from every known tag in ``sightings`` (None if none is in ``table``).
+
+    ``table`` maps a value to its tag's (x, y) or (x, y, yaw_deg) (``TagTable.poses()``).
 
     With several tags, a tag whose own residual exceeds ``TAG_RESIDUAL_LIMIT_MM`` (a misread
     value, a tag moved on the floor) is dropped and the fit redone without it.

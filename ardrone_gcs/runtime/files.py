@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from ardrone_gcs.errors import ArdroneError, UserFileError
+from ardrone_gcs.plan.tag_table import tag_poses
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.parts import PartsFactory
 from ardrone_gcs.runtime.pipeline import Pipeline
@@ -45,7 +46,7 @@ def install(p: Pipeline, factory: PartsFactory, events: EventLog, now: float, pl
     if plan is not None:
         events.info(now, f"plan {shown_path(plan.path)}: {len(plan.waypoints)} waypoints")
     same_table = (p.estimator is not None and p.table is not None and table is not None
-                  and dict(p.table.tags) == dict(table.tags))
+                  and tag_poses(p.table) == tag_poses(table))
     p.plan, p.table, p.plan_error, p.table_error = plan, table, plan_error, table_error
     p.queue, p.autopilot, p.reached = None, None, 0
     if not same_table:              # a new floor: the estimate starts again

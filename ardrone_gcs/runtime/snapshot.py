@@ -90,6 +90,8 @@ class TableView:
     name: str
     path: str
     tags: tuple[tuple[int, float, float], ...]   # (value, x, y), sorted by value
+    yaws: tuple[tuple[int, float], ...] = ()     # (value, yaw deg) of the tags laid rotated
+    untrusted: tuple[int, ...] = ()              # tags found moved in this flight (not used)
 
 
 @dataclass(frozen=True, slots=True)

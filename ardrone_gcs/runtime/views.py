@@ -110,11 +110,12 @@ def link_view(pipe: Any, now: float, config: Any) -> LinkView:
         last_error=getattr(stats, "last_error", None) or pipe.last_detect_error)
 
 
-def table_view(table: Any) -> TableView:
-    """The tag table as sorted (value, x, y) triples."""
+def table_view(table: Any, untrusted: tuple[int, ...] = ()) -> TableView:
+    """The tag table as sorted (value, x, y) triples, the rotated tags' yaws, the untrusted tags."""
     tags = tuple(sorted((int(v), float(p[0]), float(p[1])) for v, p in table.tags.items()))
+    yaws = tuple(sorted((int(v), float(y)) for v, y in getattr(table, "yaws", {}).items()))
     return TableView(name=str(getattr(table, "name", "")), path=str(getattr(table, "path", "")),
-                     tags=tags)
+                     tags=tags, yaws=yaws, untrusted=tuple(sorted(untrusted)))
 
 
 def command_text(cmd: DroneCommand | None) -> str:

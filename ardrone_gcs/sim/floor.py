@@ -2,7 +2,8 @@
 
 ``FloorRenderer(table, texture, seed)`` builds, once, a world-aligned floor raster (textures
 "plain", "wood", "carpet", generated from ``seed``) with every tag of ``table`` drawn at its
-position by ``vision.draw``, and a Gaussian pyramid of it. ``render(pose)`` gives the 176x144 BGR
+position and yaw (a table entry's ``yaw``, or the third item of a mapping's value) by
+``vision.draw``, and a Gaussian pyramid of it. ``render(pose)`` gives the 176x144 BGR
 picture of the bottom camera at ``pose``: the homography of ``position.camera`` applied with
 ``cv2.warpPerspective`` to the pyramid level that matches the picture's ground resolution (so
 that the picture is not aliased), then a lighting gain and Gaussian sensor noise. Outside the
@@ -36,12 +37,20 @@ MAX_RASTER_SIDE = 4096
 
 
 def _tags_of(table: Any) -> dict[int, tuple[float, float]]:
+    return {v: (p[0], p[1]) for v, p in _poses_of(table).items()}
+
+
+def _poses_of(table: Any) -> dict[int, tuple[float, float, float]]:
+    """value -> (x, y, yaw_deg) of a TagTable (its ``poses()``) or of a mapping of (x, y[, yaw])."""
     if table is None:
         return {}
+    if hasattr(table, "poses"):
+        return {int(v): (float(p[0]), float(p[1]), float(p[2])) for v, p in table.poses().items()}
     tags = table.tags if hasattr(table, "tags") else table
     if not isinstance(tags, Mapping):
-        raise TypeError("table must be a TagTable or a mapping value -> (x, y)")
-    return {int(v): (float(p[0]), float(p[1])) for v, p in tags.items()}
+        raise TypeError("table must be a TagTable or a mapping value -> (x, y) or (x, y, yaw)")
+    return {int(v): (float(p[0]), float(p[1]), float(p[2]) if len(p) > 2 else 0.0)
+            for v, p in tags.items()}
 
 
 def _smooth_noise(rng: np.random.Generator, shape: tuple[int, int], cell_px: float,
@@ -113,7 +122,8 @@ class FloorRenderer:
             raise ValueError(f"unknown floor texture {texture!r}; choose one of {', '.join(TEXTURES)}")
         self.texture = texture
         self.seed = int(seed)
-        self.tags = _tags_of(table)
+        self.poses = _poses_of(table)           # value -> (x, y, yaw_deg): tags may lie rotated
+        self.tags = {v: (p[0], p[1]) for v, p in self.poses.items()}
         self.background = BASE_COLOUR[texture]
         self._rng = np.random.default_rng(self.seed + 1)
         xs = [p[0] for p in self.tags.values()] or [0.0]
@@ -125,8 +135,8 @@ class FloorRenderer:
         self.mm_per_px = s
         self.origin = (x0, y1)          # world (X, Y) of raster pixel (0, 0), the top-left one
         raster = _texture(texture, (h, w), s, np.random.default_rng(self.seed))
-        for value, (x, y) in self.tags.items():
-            draw_tag(raster, value, ((x - x0) / s, (y1 - y) / s), 1.0 / s)
+        for value, (x, y, yaw) in self.poses.items():
+            draw_tag(raster, value, ((x - x0) / s, (y1 - y) / s), 1.0 / s, yaw_deg=yaw)
         self.raster = raster
         self._levels: list[tuple[np.ndarray, np.ndarray]] = []
         level, scale = raster, 1
@@ -172,11 +182,12 @@ class FloorRenderer:
 
         if value not in self.tags:
             return False
-        x, y = self.tags[value]
+        x, y, yaw = self.poses[value]
         half = tagcode.TAG_SIZE_MM / 2
+        c, sn = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
         for dx, dy in ((-half, -half), (half, -half), (half, half), (-half, half)):
             try:
-                u, v = floor_to_pixel(x + dx, y + dy, pose)
+                u, v = floor_to_pixel(x + dx * c + dy * sn, y - dx * sn + dy * c, pose)
             except ValueError:
                 return False
             if not (margin_px - 0.5 <= u <= WIDTH - 0.5 - margin_px and margin_px - 0.5 <= v <= HEIGHT - 0.5 - margin_px):

@@ -57,10 +57,12 @@ class Scenario:
     tags_path: Path | None = DEFAULT_TAGS
     lighting: float = 0.15
     image_noise: float = 2.0
-    tags: dict[int, tuple[float, float]] | None = field(default=None, compare=False)
+    #: value -> (x, y) or (x, y, yaw_deg): the tags really on the floor (a yaw = laid rotated)
+    tags: dict[int, tuple[float, ...]] | None = field(default=None, compare=False)
 
-    def tag_positions(self) -> dict[int, tuple[float, float]]:
-        """The tags on the floor (value -> centre in mm), loading the table if not given."""
+    def tag_positions(self) -> dict[int, tuple[float, ...]]:
+        """The tags on the floor (value -> centre in mm, and its yaw in degrees when the table
+        gives one), loading the table if not given."""
         if self.tags is not None:
             return dict(self.tags)
         if self.tags_path is None:
@@ -69,7 +71,8 @@ class Scenario:
             raise UserFileError.single(str(self.tags_path), None, "the simulator's tag table does not exist")
         from ardrone_gcs.plan.tag_table import load_tag_table
 
-        return dict(load_tag_table(self.tags_path).tags)
+        table = load_tag_table(self.tags_path)
+        return {v: ((x, y, table.yaw(v)) if table.yaw(v) else (x, y)) for v, (x, y) in table.tags.items()}
 
 
 _NUMBERS = {  # key -> (field, lowest, highest)

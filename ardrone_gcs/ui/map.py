@@ -10,7 +10,8 @@ from ardrone_gcs.ui.panel import Panel
 
 
 class MapPanel(Panel):
-    """Braille dots for lines and trail; glyphs for tags (·), waypoints (digits), the drone (arrow).
+    """Braille dots for lines and trail; glyphs for tags (·, an arrow when laid rotated, ✗ when
+    found moved), waypoints (digits), the drone (arrow).
 
     The estimate is drawn only once it has a tag fix when the simulator's truth (×) is shown:
     before a fix it is in the odometry frame, not on this map.
@@ -29,7 +30,7 @@ class MapPanel(Panel):
                                        c.fix_age_s is None),
                None if snap.truth is None else (round(snap.truth[0], -1), round(snap.truth[1], -1)),
                None if snap.plan is None else tuple(w.status for w in snap.plan.waypoints),
-               None if snap.table is None else snap.table.tags)
+               snap.table)
         if key != self._key or self._text is None:      # redraw only what could look different
             self._key, self._text = key, self._draw(snap)
         return self._text
@@ -48,8 +49,14 @@ class MapPanel(Panel):
         if snap.trail:
             canvas.polyline(list(snap.trail), "cyan")
         if snap.table is not None:
-            for _, x, y in snap.table.tags:
-                canvas.glyph(x, y, "·", "grey62")
+            yaws, untrusted = dict(snap.table.yaws), set(snap.table.untrusted)
+            for v, x, y in snap.table.tags:
+                if v in untrusted:                       # found moved in flight: not used
+                    canvas.glyph(x, y, "✗", "bold red")
+                elif v in yaws:                          # laid rotated: its +Y arrow
+                    canvas.glyph(x, y, heading_arrow(yaws[v]), "grey62")
+                else:
+                    canvas.glyph(x, y, "·", "grey62")
         if snap.plan is not None:
             for w in snap.plan.waypoints:
                 style = {"reached": "green", "current": "bold black on cyan",

@@ -35,7 +35,9 @@ def _where(value: int, table: object | None) -> str | None:
     name = getattr(table, "name", "?")
     if pos is None:
         return f"not in tag table {name}"
-    return f"world position x = {pos[0]:g} mm, y = {pos[1]:g} mm (tag table {name})"
+    yaw = getattr(table, "yaw", lambda v: 0.0)(value)
+    turned = f", yaw = {yaw:g} deg (lay its Y arrow turned clockwise from world +Y)" if yaw else ""
+    return f"world position x = {pos[0]:g} mm, y = {pos[1]:g} mm{turned} (tag table {name})"
 
 
 def tags_pdf(values: list[int], paper: str = "a4", table: object | None = None) -> bytes:
