@@ -1,4 +1,4 @@
-"""The import direction of shared/ARCHITECTURE.md, checked on every module's imports (ast).
+"""The import direction of docs/architecture.md, checked on every module's imports (ast).
 
 Every ``import``/``from ... import`` anywhere in a module counts (also inside functions and
 ``TYPE_CHECKING`` blocks); relative imports are resolved; ``from pkg import mod`` counts as an
@@ -140,7 +140,7 @@ def test_the_package_has_modules_to_check():
 
 
 def test_import_direction():
-    """No module imports against the direction of ARCHITECTURE.md (every offence listed at once)."""
+    """No module imports against the direction of docs/architecture.md (every offence listed at once)."""
     problems = []
     for path in all_modules():
         importer = module_name(path)

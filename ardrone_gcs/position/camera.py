@@ -1,6 +1,6 @@
 """The bottom camera model: pinhole intrinsics, pixel <-> ray, and exact floor projection.
 
-Frames (shared/ARCHITECTURE.md): world X right, Y up the page, Z up, in mm. Heading psi: 0 = nose
+Frames (docs/architecture.md): world X right, Y up the page, Z up, in mm. Heading psi: 0 = nose
 along +Y, positive clockwise seen from above. The drone's Euler angles are the aerospace ZYX
 angles of the body frame (x forward, y right, z down) relative to the local "north-east-down"
 frame whose north is world +Y and east is world +X: pitch theta < 0 = nose down, roll phi > 0 =

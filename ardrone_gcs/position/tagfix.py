@@ -20,7 +20,7 @@ import numpy as np
 from ardrone_gcs.position import camera
 from ardrone_gcs.vision.tagcode import CIRCLE_NAMES, CIRCLE_POSITIONS
 
-#: circle centres in the tag frame (mm from the tag centre; shared/spec/tags.md): A black
+#: circle centres in the tag frame (mm from the tag centre; docs/tags.md): A black
 #: top-left, B top-right, C bottom-left, D bottom-right; the order of TagSighting.circles
 CIRCLE_OFFSETS_MM: tuple[tuple[float, float], ...] = tuple(
     (float(CIRCLE_POSITIONS[n][0]), float(CIRCLE_POSITIONS[n][1])) for n in CIRCLE_NAMES)

@@ -1,6 +1,6 @@
 """AT commands (UDP 5556): encoders for the ground station, a lenient decoder for the simulator.
 
-Spec: ``shared/spec/protocol.md`` section 4. Every encoder returns one command as ``bytes``
+Spec: ``docs/protocol.md`` section 4. Every encoder returns one command as ``bytes``
 ending with CR (0x0D); floats travel as the decimal of their IEEE-754 single bit pattern read
 as a signed int32. ``pack`` joins commands into datagrams below 1024 bytes.
 

@@ -1,6 +1,6 @@
 """Navdata (UDP 5554): decode a datagram from the drone, and encode one for the simulator.
 
-Spec: ``shared/spec/protocol.md`` section 3. A datagram is a 16-byte header (magic, state
+Spec: ``docs/protocol.md`` section 3. A datagram is a 16-byte header (magic, state
 word, sequence, vision flag) followed by option blocks ``uint16 tag, uint16 size, payload``
 (size includes the 4 header bytes, no alignment) and ends with the checksum block (tag
 0xFFFF, size 8): the unsigned byte sum of everything before it.

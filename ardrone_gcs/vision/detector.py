@@ -1,6 +1,6 @@
 """The tag detector: BGR picture in, ``TagSighting`` list out (circles, squares, order, colours).
 
-Steps (the seed's 4.1.3, Appendices B and C; shared/spec/tags.md):
+Steps (the seed's 4.1.3, Appendices B and C; docs/tags.md):
 
 1. circles (``vision/circles.py``): blobs clearly darker than their local background, opened,
    grouped into connected components and kept when disk-like and clear of the picture's edge;

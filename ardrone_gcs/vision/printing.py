@@ -1,6 +1,6 @@
 """Printable tags: one tag a page at true scale (PDF, fpdf2) or as PNG pictures.
 
-A page carries what shared/spec/tags.md asks: the 200 mm tag centred, cut marks at its square,
+A page carries what docs/tags.md asks: the 200 mm tag centred, cut marks at its square,
 the value, the colour names and the six bits, the X and Y axis arrows, a 100 mm scale bar and,
 with a tag table, the tag's world position. Everything but the circles stays in the tag's outer
 20 mm band or outside the square, thin and light.

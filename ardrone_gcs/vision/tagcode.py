@@ -1,6 +1,6 @@
 """The one definition of a floor tag: geometry, palette, value <-> colours <-> bits, circles.
 
-Everything that draws, prints, renders or reads a tag uses this module (shared/spec/tags.md).
+Everything that draws, prints, renders or reads a tag uses this module (docs/tags.md).
 A tag is four filled circles whose centres form a 100 mm square on a 200 mm white square. In the
 tag frame (x right, y up, mm from the tag centre, the printed page read upright):
 

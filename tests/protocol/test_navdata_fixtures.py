@@ -1,4 +1,4 @@
-"""The two real navdata captures decode to every value listed in shared/fixtures/navdata/README.md.
+"""The two real navdata captures decode to every value listed in tests/fixtures/navdata/README.md.
 
 Values in the SDK 1.8 layouts come from ``decode_option``; values that exist only in the longer
 AR.Drone 2.0 layouts (the capture is from a 2.0) are decoded here from the raw option bytes with

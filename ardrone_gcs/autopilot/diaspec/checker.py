@@ -23,7 +23,7 @@ class CheckResult:
 
 
 def check(spec: Spec) -> CheckResult:
-    """Every check of shared/spec/diaspec.md section 3.4 that needs no implementation."""
+    """Every check of docs/diaspec.md section 3.4 that needs no implementation."""
     r = CheckResult(errors=list(spec.duplicates))
     _check_types(spec, r)
     _check_devices(spec, r)

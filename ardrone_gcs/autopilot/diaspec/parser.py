@@ -1,4 +1,4 @@
-"""Recursive-descent parser of the DiaSpec subset (shared/spec/diaspec.md section 2) into a Spec."""
+"""Recursive-descent parser of the DiaSpec subset (docs/diaspec.md section 2) into a Spec."""
 
 from __future__ import annotations
 

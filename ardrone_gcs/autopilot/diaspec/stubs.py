@@ -1,6 +1,6 @@
 """Generate the Python framework of a Spec: the abstract classes a developer subclasses.
 
-As the DiaSpec compiler did for Java (shared/spec/diaspec.md section 3): one enumeration and
+As the DiaSpec compiler did for Java (docs/diaspec.md section 3): one enumeration and
 one frozen dataclass per type, and per component an abstract class with one abstract method
 per interaction contract (``on_<input>`` or ``get_value``), its return type fixed by the
 publication mode and its docstring listing what the ``discover`` object reaches. Devices get

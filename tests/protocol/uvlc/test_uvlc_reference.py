@@ -14,7 +14,7 @@ from ardrone_gcs.protocol.uvlc.encoder import encode_levels
 NAMES = ["uvlc_qcif_q31_random", "uvlc_qvga_gobquant_random", "uvlc_qvga_q31_pattern",
          "uvlc_qvga_q31_random"]
 
-HEADERS = {   # from shared/fixtures/video/README.md
+HEADERS = {   # from tests/fixtures/video/README.md
     "uvlc_qcif_q31_random": (176, 144, 1003, (31,) * 9),
     "uvlc_qvga_gobquant_random": (320, 240, 1002,
                                   (31, 1, 2, 3, 5, 7, 10, 13, 16, 19, 22, 25, 28, 30, 31)),
