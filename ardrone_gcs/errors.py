@@ -55,3 +55,6 @@ class VideoError(ProtocolError):
 
 class LinkError(ArdroneError):
     """A problem with the link to the drone (sockets, silence, refused address)."""
+
+    #: a bind that failed because the address and port are taken (EADDRINUSE)
+    in_use: bool = False

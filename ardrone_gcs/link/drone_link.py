@@ -68,6 +68,7 @@ class DroneLink(SessionLink):
         self._nice = nice
         self._realtime = realtime
         self.priority: dict[str, str] = {}    # thread name -> "fifo", "nice -10" or "normal"
+        self.local_notes: list[str] = []       # local ports that had to differ (see _bind)
         self._decoder = ProcessDecoder() if decode is None and decode_in_process else None
         super().__init__(
             NavdataSession((drone_host, ports.navdata), trigger_s=self.options.trigger_s),
@@ -100,16 +101,7 @@ class DroneLink(SessionLink):
         if self._closed:
             raise LinkError("a closed DroneLink cannot be started again")
         if self._transports is None:
-            host, lp = self._local_host, self._local_ports
-            bound: list[UdpTransport] = []
-            try:                                  # all three or none (LinkError names the port)
-                for port in (lp.navdata, lp.video, lp.at):
-                    bound.append(UdpTransport((host, port)))
-            except LinkError:
-                for transport in bound:
-                    transport.close()
-                raise
-            self._transports = (bound[0], bound[1], bound[2])
+            self._transports = self._bind()
         self._started = True
         if self._decoder is not None:
             self._decoder.start()
@@ -119,6 +111,35 @@ class DroneLink(SessionLink):
             thread = threading.Thread(target=target, name=name, daemon=True)
             self._threads.append(thread)
             thread.start()
+
+    def _bind(self) -> tuple[UdpTransport, UdpTransport, UdpTransport]:
+        """The three UDP endpoints on ``local_host``: all three or none (LinkError names why).
+
+        The SDK binds the drone's own port numbers locally (spec 2: whether the AR.Drone 1.0
+        answers the trigger's source port or a fixed 5554/5555 is unconfirmed, so binding them
+        is the safe choice). Where a port number is already taken on this machine (another
+        station, or a simulated drone served here by ``ardrone-gcs sim``), a free port is
+        used instead and ``local_notes`` says so: the trigger's source port then carries the
+        stream, which every drone we know of (and the simulator) honours.
+        """
+        host, lp = self._local_host, self._local_ports
+        bound: list[UdpTransport] = []
+        try:
+            for name, port in (("navdata", lp.navdata), ("video", lp.video), ("at", lp.at)):
+                try:
+                    bound.append(UdpTransport((host, port)))
+                except LinkError as exc:
+                    if port == 0 or not exc.in_use:
+                        raise
+                    bound.append(UdpTransport((host, 0)))
+                    self.local_notes.append(
+                        f"local {name} port {port} is in use on this machine: "
+                        f"using {bound[-1].local_address[1]}")
+        except LinkError:
+            for transport in bound:
+                transport.close()
+            raise
+        return (bound[0], bound[1], bound[2])
 
     def close(self, timeout_s: float = 1.0) -> bool:
         """Stop the threads (joined within ``timeout_s`` in all) and close the transports.

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import queue
 import socket
 import threading
@@ -51,7 +52,9 @@ class UdpTransport:
             self._sock.bind(bind)
         except OSError as exc:
             self._sock.close()
-            raise LinkError(f"cannot bind UDP {bind[0]}:{bind[1]}: {exc.strerror or exc}") from exc
+            error = LinkError(f"cannot bind UDP {bind[0]}:{bind[1]}: {exc.strerror or exc}")
+            error.in_use = exc.errno == errno.EADDRINUSE      # the port is another program's
+            raise error from exc
         self._closed = False
 
     @property

@@ -111,9 +111,9 @@ class PartsFactory:
 
         server = None
         if scenario is None:
+            # a drone, real or served by ``ardrone-gcs sim``: the same sockets and code; only
+            # the address differs (and a local port taken on this machine, see DroneLink._bind)
             cfg = replace(GcsConfig(), drone_address=address)
-            if _is_loopback(address):       # a simulator served on this machine (ardrone-gcs sim)
-                cfg = replace(cfg, bind_address="127.0.0.1", bind_equal_ports=False)
             return LinkBundle(link=DroneLink.from_config(cfg, on_navdata=callback))
         server = self.make_sim_server(scenario, address)
         try:
