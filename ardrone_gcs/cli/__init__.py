@@ -120,5 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     except ArdroneError as exc:
         print(f"ardrone-gcs: error: {exc}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        return 130
+    except KeyboardInterrupt as exc:           # Ctrl-C or SIGTERM, after landing first
+        from ardrone_gcs.runtime.signals import exit_code
+
+        return exit_code(exc)

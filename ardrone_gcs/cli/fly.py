@@ -19,6 +19,7 @@ from typing import Any, Callable
 
 from ardrone_gcs.autopilot import Autopilot, AutopilotConfig
 from ardrone_gcs.autopilot.ideal import ideal_flight
+from ardrone_gcs.runtime.signals import defer_signals, signal_name, signals_raise
 from ardrone_gcs.errors import ArdroneError
 from ardrone_gcs.runtime import Runtime
 from ardrone_gcs.runtime.config import RuntimeConfig
@@ -89,9 +90,34 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
     say = progress or (lambda line: None)
     try:
         rt.start()
-        return _fly(rt, fast, timeout_s, cfg, say, runtime_hook)
+        report = _fly(rt, fast, timeout_s, cfg, say, runtime_hook)
+        if report["airborne_at_end"]:          # --timeout expired in the air
+            report["left"] = _leave(rt, say, f"--timeout {timeout_s:g} s expired")
+        return report
+    except BaseException as exc:               # Ctrl-C, SIGTERM, an error of any layer
+        why = (signal_name(exc) if isinstance(exc, KeyboardInterrupt)
+               else f"{type(exc).__name__}: {exc}")
+        _leave(rt, say, why)
+        raise
     finally:
         rt.close()
+
+
+def _leave(rt: Runtime, say: Callable[[str], None], why: str) -> str | None:
+    """Land first if the drone is in the air (signals wait meanwhile); the outcome line."""
+    with defer_signals():
+        outcome = rt.land_before_leaving(say=lambda line: _always(f"{why}: {line} ...", end=" "))
+    if outcome is not None:
+        _always(outcome)
+    return outcome
+
+
+def _always(line: str, end: str = "\n") -> None:
+    """What the pilot must see even with --quiet: one line, the landing and its outcome."""
+    try:
+        print(line, end=end, flush=True)
+    except OSError:                             # a closed stdout must not stop the landing
+        pass
 
 
 def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
@@ -113,6 +139,7 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
         else:
             time.sleep(dt)
 
+    bring_up = BringUp(rt.config.target, say)
     while rt.time_s() < deadline:
         wait(0.05)
         snap = rt.snapshot()
@@ -123,7 +150,7 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
         if t_start is None:
             if start_pose is None and truth is not None:
                 start_pose = (truth.x, truth.y, truth.yaw_deg)
-            if rt.start_autopilot():
+            if bring_up.ready(snap) and rt.start_autopilot():
                 t_start = rt.time_s()
             continue
         if hook is not None:
@@ -148,6 +175,10 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
             break
         if snap.navdata is not None and snap.navdata.emergency and flown:
             break
+    snap = rt.snapshot()
+    if t_start is None and snap.navdata is None:
+        raise NoAnswer(f"no answer from {rt.config.target} after {rt.time_s():.1f} s "
+                       f"(--timeout {timeout_s:g}): {NO_ANSWER_HINT}; nothing was flown")
     truth = _truth(rt)
     reached = len(pipe.queue.state().reached)
     last = waypoints[-1]
@@ -170,6 +201,9 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
              "error_mm": round(track.closest[i], 1) if i in track.closest else None}
             for i, wp in enumerate(waypoints)],
         "final_error_mm": round(final_error, 1) if final_error is not None else None,
+        "final_estimated_error_mm": _estimated_error(snap, last),
+        "airborne_at_end": bool(snap.navdata is not None and snap.navdata.flying
+                                and not landed and not snap.navdata.emergency),
         "estimate_rms_error_mm": _rms(track.est_sq),
         "heading_rms_error_deg": _rms(track.yaw_sq),
         "monitor": ap.monitor if ap is not None else None,
@@ -178,6 +212,55 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
         "mode": "lockstep" if fast else "realtime",
     }
     return report
+
+
+#: what a pilot checks when the drone does not answer
+NO_ANSWER_HINT = ("is the drone switched on, and this computer on its Wi-Fi network "
+                  "(or, for a simulated drone, is `ardrone-gcs sim --bind ADDR` running)?")
+
+
+class NoAnswer(ArdroneError):
+    """The drone never answered: nothing was flown."""
+
+
+class BringUp:
+    """Waits for the link and the pre-flight checklist before the autopilot is started.
+
+    Says once that it is connecting, once when the drone answers, and the checklist's failures
+    only when they change (a second after the first navdata: video and a fix come just after).
+    """
+
+    GRACE_S = 1.0
+
+    def __init__(self, target: str, say: Callable[[str], None]) -> None:
+        self.target = target
+        self.say = say
+        self.up_at: float | None = None
+        self.failed: tuple[str, ...] = ()
+        say(f"connecting to {target} ...")
+
+    def ready(self, snap: Any) -> bool:
+        if snap.navdata is None:
+            return False
+        if self.up_at is None:
+            self.up_at = snap.time_s
+            self.say(f"{snap.time_s:7.2f} s  link up: the drone answers")
+        if snap.ready:
+            return True
+        failed = tuple(f"{i.name} ({i.detail})" for i in snap.checklist if not i.ok)
+        if snap.time_s - self.up_at >= self.GRACE_S and \
+                tuple(i.split(" (")[0] for i in failed) != tuple(i.split(" (")[0] for i in self.failed):
+            self.say(f"{snap.time_s:7.2f} s  waiting for the pre-flight checklist: " + "; ".join(failed))
+        self.failed = failed if snap.time_s - self.up_at >= self.GRACE_S else self.failed
+        return False
+
+
+def _estimated_error(snap: Any, last: Any) -> float | None:
+    """The station's own estimate of the final distance to the last waypoint (no truth needed)."""
+    c = snap.current
+    if c is None or getattr(c, "fix_age_s", None) is None:
+        return None
+    return round(math.hypot(c.x - last.x, c.y - last.y), 1)
 
 
 def _rms(values: list[float]) -> float | None:
@@ -220,9 +303,11 @@ def run(args: argparse.Namespace) -> int:
 
         record = args.fly_record or getattr(args, "record", None) or \
             default_log_path("sim" if sim else "drone")
-    report = run_mission(args.plan_file, fast=args.fast, sim=sim, sim_config=sim_config,
-                         seed=args.seed, timeout_s=args.timeout, drone=getattr(args, "fly_drone", None) or getattr(args, "drone", None),
-                         progress=say, record=record)
+    with signals_raise():
+        report = run_mission(args.plan_file, fast=args.fast, sim=sim, sim_config=sim_config,
+                             seed=args.seed, timeout_s=args.timeout,
+                             drone=getattr(args, "fly_drone", None) or getattr(args, "drone", None),
+                             progress=say, record=record)
     if record is not None:
         print(f"flight log: {record}")
     text = json.dumps(report, indent=2)
@@ -231,10 +316,15 @@ def run(args: argparse.Namespace) -> int:
     verdict = "success" if report["success"] else "FAILED"
     print(f"{verdict}: {report['reached']}/{len(report['waypoints'])} waypoints, "
           f"landed={report['landed']}, {report['duration_s']:.1f} s "
-          f"(ideal {report['ideal_duration_s']:.1f} s), final error {_mm(report['final_error_mm'])}")
+          f"(ideal {report['ideal_duration_s']:.1f} s), final error {_final_error(report)}")
     return 0 if report["success"] else 1
 
 
-def _mm(value: float | None) -> str:
-    """A distance for the summary line; None when no ground truth exists (a real drone)."""
-    return "unknown (no ground truth)" if value is None else f"{value:.1f} mm"
+def _final_error(report: dict[str, Any]) -> str:
+    """The summary's final error: the simulator's truth when there is one, else the estimate."""
+    if report["final_error_mm"] is not None:
+        return f"{report['final_error_mm']:.1f} mm"
+    estimated = report["final_estimated_error_mm"]
+    if estimated is None:
+        return "unknown (no ground truth, no tag fix)"
+    return f"{estimated:.1f} mm (estimated by the station; no ground truth)"

@@ -4,10 +4,15 @@ from __future__ import annotations
 
 import argparse
 import ipaddress
+import signal
 import sys
 import time
+from typing import TYPE_CHECKING
 
 from ardrone_gcs.errors import ArdroneError
+
+if TYPE_CHECKING:
+    from ardrone_gcs.sim.drone import Truth
 
 HELP = "serve the simulated AR.Drone 1.0 over UDP (navdata, video, AT) on a loopback address"
 
@@ -34,6 +39,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="stop after S seconds (default: run until Ctrl-C)")
     parser.add_argument("--status", type=float, default=0.0, metavar="S",
                         help="print the true state every S seconds (default: never)")
+    parser.add_argument("--quiet", action="store_true",
+                        help="do not print the drone's flight-state changes (take-off, landed "
+                             "at x y, emergency) as they happen")
 
 
 def _check_bind(addr: str, allowed: bool) -> None:
@@ -61,12 +69,19 @@ def run(args: argparse.Namespace) -> int:
     server.start()
     start = time.monotonic()
     next_status = start + args.status if args.status > 0 else None
+    state = None
     try:
+        signal.signal(signal.SIGTERM, _stop)       # SIGTERM ends it as Ctrl-C does: cleanly
         while args.duration is None or time.monotonic() - start < args.duration:
             time.sleep(0.05)
+            t = server.truth()
+            name = flight_state(t)
+            if name != state and not args.quiet:
+                print(f"t={t.time_s - start:7.1f}s {name} at x={t.x:.0f} y={t.y:.0f} "
+                      f"z={t.z:.0f} mm, yaw {t.yaw_deg:.1f} deg", flush=True)
+            state = name
             if next_status is not None and time.monotonic() >= next_status:
                 next_status += args.status
-                t = server.truth()
                 print(f"t={t.time_s - start:7.1f}s x={t.x:7.0f} y={t.y:7.0f} z={t.z:5.0f} "
                       f"yaw={t.yaw_deg:6.1f} state={t.control_state} "
                       f"battery={t.battery_pct:5.1f}%", flush=True)
@@ -74,6 +89,23 @@ def run(args: argparse.Namespace) -> int:
         pass
     finally:
         server.close()
+    counters = server.counters()
+    print(f"served {counters['navdata_sent']} navdata and {counters['video_sent']} video "
+          f"datagrams; received {counters['at_datagrams']} AT datagrams "
+          f"({counters['at_commands']} commands)", flush=True)
     if server.errors:
         print(f"{server.errors} errors, last: {server.last_error}", file=sys.stderr)
     return 0
+
+
+def _stop(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def flight_state(t: "Truth") -> str:
+    """The simulated drone's flight state in a pilot's words (the true one, not the navdata's)."""
+    if t.emergency:
+        return "EMERGENCY (motors cut)"
+    if t.on_ground or not t.flying:
+        return "landed"
+    return "flying"

@@ -10,6 +10,7 @@ sends one datagram and blocks until the Picture (or the VideoError) comes back.
 from __future__ import annotations
 
 import multiprocessing as mp
+import signal
 import threading
 from typing import Any
 
@@ -17,7 +18,13 @@ from ardrone_gcs.errors import LinkError, VideoError
 
 
 def _worker(conn: Any) -> None:
-    """Child: decode each datagram received, reply with the Picture or the error."""
+    """Child: decode each datagram received, reply with the Picture or the error.
+
+    It ignores SIGINT, as the simulator's child does: a Ctrl-C in the terminal reaches the
+    whole process group, and the station, landing the drone before it leaves, still decodes
+    meanwhile; the parent ends the child when it closes (SIGTERM as a last resort).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     from ardrone_gcs.protocol.uvlc import decode_picture
 
     while True:

@@ -124,21 +124,23 @@ class DroneLink(SessionLink):
         """
         host, lp = self._local_host, self._local_ports
         bound: list[UdpTransport] = []
+        moved: list[str] = []
         try:
-            for name, port in (("navdata", lp.navdata), ("video", lp.video), ("at", lp.at)):
+            for port in (lp.navdata, lp.video, lp.at):
                 try:
                     bound.append(UdpTransport((host, port)))
                 except LinkError as exc:
                     if port == 0 or not exc.in_use:
                         raise
                     bound.append(UdpTransport((host, 0)))
-                    self.local_notes.append(
-                        f"local {name} port {port} is in use on this machine: "
-                        f"using {bound[-1].local_address[1]}")
+                    moved.append(f"{port} -> {bound[-1].local_address[1]}")
         except LinkError:
             for transport in bound:
                 transport.close()
             raise
+        if moved:
+            self.local_notes.append("local port in use on this machine (a simulated drone "
+                                    "served here?): " + ", ".join(moved))
         return (bound[0], bound[1], bound[2])
 
     def close(self, timeout_s: float = 1.0) -> bool:

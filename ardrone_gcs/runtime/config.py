@@ -28,6 +28,7 @@ class RuntimeConfig:
     tick_s: float = 0.01                   # lockstep: the largest step of the pipeline
     takeoff_battery_pct: int = 30          # pre-flight: no autopilot start below this
     silence_s: float = 1.0                 # no navdata for this long: the link is silent
+    bringup_s: float = 5.0                 # no navdata at all this long after start: "no answer"
     video_silence_s: float = 1.5
     tag_recent_s: float = 1.0              # "a tag in view": a sighting this recent
     deadman_s: float = 0.35                # a manual motion not renewed in time falls back to hover

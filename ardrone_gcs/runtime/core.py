@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import threading
+import time
 from pathlib import Path
 from typing import Any, Callable
 
@@ -18,6 +19,13 @@ from ardrone_gcs.runtime.files import install, read_files
 from ardrone_gcs.runtime.parts import PartsFactory, autopilot_switch
 from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, decode
 from ardrone_gcs.runtime.snapshot import CheckItem, Snapshot
+from ardrone_gcs.runtime.views import is_airborne
+
+#: leaving while airborne: LAND is repeated until the navdata says landed, at most this long
+#: (the drone's own landing takes 2-4 s from 1 m)
+LEAVE_LAND_TIMEOUT_S = 8.0
+_WATCHDOG = ("the drone's own watchdog will act: without commands for general:com_watchdog "
+             "(2 s) it hovers, then lands")
 
 class Runtime:
     """Owns the link (or simulator), decoder, detector, estimator and autopilot.
@@ -100,7 +108,10 @@ class Runtime:
             if self._closed:
                 raise InternalError("a closed runtime cannot start again")
             self._started = True
+            self.pipe.started_at = self.time_s()
             self.pipe.bundle.link.start()
+            for note in getattr(self.pipe.bundle.link, "local_notes", ()):
+                self.events.info(self.time_s(), note)
             if self.pipe.bundle.poller is not None:
                 self.pipe.bundle.poller.start()
             self.events.info(self.time_s(), f"started: {self.config.target}")
@@ -130,6 +141,52 @@ class Runtime:
                     self.events.error(self.time_s(), f"close: {type(exc).__name__}: {exc}")
             if self.recorder is not None:
                 self.recorder.close(self.time_s())
+
+    def land_before_leaving(self, timeout_s: float = LEAVE_LAND_TIMEOUT_S,
+                            say: Callable[[str], None] | None = None) -> str | None:
+        """If the drone is in the air, land it before the station goes: None if it was not.
+
+        Sends LAND (the link repeats it until the drone confirms) and waits until the navdata
+        says LANDED, at most ``timeout_s`` (real or, in lockstep, simulated seconds). ``say``
+        is told once that the landing started. Returns one line for the pilot: landed, still in
+        the air after the timeout, or the link lost (then the drone's own com watchdog acts:
+        it hovers, then lands, spec 4.6). Never raises: leaving must go on.
+        """
+        try:
+            return self._land_before_leaving(timeout_s, say)
+        except Exception as exc:                # the station leaves anyway; say what happened
+            return f"landing before leaving failed ({type(exc).__name__}: {exc}): " + _WATCHDOG
+
+    def _land_before_leaving(self, timeout_s: float, say: Callable[[str], None] | None) -> str | None:
+        snap = self.snapshot()
+        nav = snap.navdata
+        if nav is None or not is_airborne(nav.control_state) or nav.emergency:
+            return None
+        if not self._started or self._closed:
+            return "the drone is in the air and the station is closed: " + _WATCHDOG
+        self.land()
+        if say is not None:
+            say(f"the drone is in the air ({nav.control_state}): landing before leaving "
+                f"(at most {timeout_s:.0f} s)")
+        start = self.time_s()
+        while True:
+            if self.config.mode == "lockstep":
+                self.step(0.05)
+            else:
+                time.sleep(0.05)
+            snap = self.snapshot()
+            waited = self.time_s() - start
+            nav = snap.navdata
+            if nav is not None and nav.control_state == "LANDED" and nav.age_s < 0.5:
+                return f"landed before leaving ({waited:.1f} s after LAND)"
+            if nav is not None and nav.emergency:
+                return f"the drone went into emergency {waited:.1f} s after LAND (motors cut)"
+            if not snap.link.connected:
+                return (f"the link is lost ({snap.link.status}): LAND was sent; " + _WATCHDOG)
+            if waited >= timeout_s:
+                state = nav.control_state if nav is not None else "unknown"
+                return (f"LAND sent for {timeout_s:.0f} s and the drone still reports {state}: "
+                        "land it by hand or cut it with emergency")
 
     def __enter__(self) -> "Runtime":
         self.start()

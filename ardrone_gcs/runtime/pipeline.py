@@ -68,6 +68,7 @@ class Pipeline:
         self.reached = 0
         self.nav: Any = None
         self.nav_time: float | None = None
+        self.started_at: float | None = None    # runtime time the link was started
         self.nav_rate = RateMeter()
         self.loss = SequenceLoss()
         self.pic_token: Any = None
@@ -185,13 +186,21 @@ class Pipeline:
 
     def _watch(self, now: float) -> None:
         connected = self.nav_time is not None and now - self.nav_time <= self.config.silence_s
-        if self._changed("connected", connected) or (not connected and "warned" not in self._prev
-                                                     and now >= self.config.silence_s):
-            self._prev["warned"] = True
+        target = self.config.target
+        if self._changed("connected", connected):
             if connected:
-                self.events.info(now, f"navdata from {self.config.target}")
+                again = self._prev.get("lost_at")
+                self.events.info(now, f"navdata from {target}" if again is None else
+                                 f"navdata from {target} again after {now - again:.1f} s")
             else:
-                self.events.warning(now, f"no answer from {self.config.target}: still trying")
+                self._prev["lost_at"] = now
+                self.events.warning(now, f"navdata lost: nothing from {target} for "
+                                         f"{self.config.silence_s:.1f} s: still trying")
+        elif (self.nav_time is None and "warned" not in self._prev and self.started_at is not None
+              and now - self.started_at >= self.config.bringup_s):
+            self._prev["warned"] = True         # once: the drone never answered
+            self.events.warning(now, f"no answer from {target} after "
+                                     f"{self.config.bringup_s:.0f} s: still trying")
         if self.nav is not None:
             state = int(self.nav.state)
             demo = getattr(self.nav, "demo", None)

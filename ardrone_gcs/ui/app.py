@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import asyncio
 import gc
+import signal
 import sys
 import threading
 from pathlib import Path
@@ -16,6 +18,7 @@ from textual.screen import Screen
 
 from ardrone_gcs.messages import Motion
 from ardrone_gcs.runtime import Runtime
+from ardrone_gcs.runtime.signals import defer_signals
 from ardrone_gcs.ui.autopilot import AutopilotPanel
 from ardrone_gcs.ui.checklist import ChecklistPanel
 from ardrone_gcs.ui.events import EventPanel
@@ -75,6 +78,7 @@ class GcsApp(App[int]):
         self.drive_lockstep = drive_lockstep
         self._axes: dict[str, tuple[float, float]] = {}
         self._quit_asked = -1e9
+        self.stop_signal: int | None = None      # SIGINT/SIGTERM that ended the app, if one did
         self.polls = 0
         self._collector = PacedCollector()
         self._panels: dict[str, Panel] = {}
@@ -105,6 +109,21 @@ class GcsApp(App[int]):
         # key; a second freeze once the first frames have filled Textual's caches
         self._collector.start()
         self.set_timer(1.0, self._collector.settle)
+        self._catch_stop_signals()
+
+    def _catch_stop_signals(self) -> None:
+        """SIGTERM (and a SIGINT from outside: in the TUI ctrl+c is a key) end the app cleanly,
+        so that ``run_app`` lands the drone before the station leaves (exit 128 + signal)."""
+        try:
+            loop = asyncio.get_running_loop()
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                loop.add_signal_handler(signum, self._stop_signal, signum)
+        except (RuntimeError, NotImplementedError, ValueError):   # not the main thread (tests)
+            pass
+
+    def _stop_signal(self, signum: int) -> None:
+        self.stop_signal = signum
+        self.exit(return_code=128 + signum)
 
     def on_unmount(self) -> None:
         self._collector.stop()
@@ -199,7 +218,7 @@ class GcsApp(App[int]):
         now = self.runtime.time_s()
         if airborne and now - self._quit_asked > 3.0:
             self._quit_asked = now
-            self.notify("the drone is flying: land first (l), or ctrl+q again to quit anyway",
+            self.notify("the drone is flying: ctrl+q again to land it and quit (or l to land)",
                         severity="warning", timeout=3)
             return
         self.exit()
@@ -292,15 +311,33 @@ class PacedCollector:
             gc.unfreeze()
 
 
+def _land_before_leaving(runtime: Runtime, why: str) -> None:
+    """After the TUI is gone (terminal restored): land first if airborne, one line on stdout."""
+    with defer_signals():
+        outcome = runtime.land_before_leaving(
+            say=lambda line: print(f"{why}: {line} ...", end=" ", flush=True))
+    if outcome is not None:
+        print(outcome, flush=True)
+
+
 def run_app(args: argparse.Namespace) -> int:
     """``ardrone-gcs`` without a subcommand: build the runtime, run the TUI, stop everything."""
     runtime = Runtime.from_args(args)
+    why = "the station failed"
     try:
         runtime.start()
         app = GcsApp(runtime)
         app.run()
         code = app.return_code or 0
+        if app.stop_signal is not None:
+            why = signal.Signals(app.stop_signal).name
+        elif app._exception is not None:         # Textual printed it; the drone still lands
+            why = f"the UI failed ({type(app._exception).__name__})"
+            code = code or 1
+        else:
+            why = "quit"
     finally:
+        _land_before_leaving(runtime, why)
         runtime.close()
     left = [t.name for t in threading.enumerate()
             if t is not threading.main_thread() and t.is_alive() and not t.daemon]

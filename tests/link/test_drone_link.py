@@ -244,30 +244,60 @@ def test_from_config_takes_addresses_timings_and_startup_settings():
     assert cmds[:2] == ["CONFIG_IDS", "CONFIG"]
 
 
-def test_a_port_in_use_is_a_link_error_and_leaks_nothing():
-    """Binding fails on the video port: LinkError naming it, the navdata socket is released."""
+def test_a_local_port_in_use_falls_back_to_a_free_one_and_says_so():
+    """The drone's video port number is taken on this machine (say, by ``ardrone-gcs sim``):
+    the link binds a free port for it, notes which, and the other sockets keep their numbers."""
     import socket
-
-    from ardrone_gcs.errors import LinkError
 
     busy = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     busy.bind(("127.0.0.1", 0))
     port = busy.getsockname()[1]
+    nav_probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    nav_probe.bind(("127.0.0.1", 0))
+    nav_port = nav_probe.getsockname()[1]
+    nav_probe.close()
+    link = DroneLink("127.0.0.2", local_host="127.0.0.1",
+                     local_ports=DronePorts(nav_port, port, 0), decode=fake_decode)
     try:
-        nav_probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        nav_probe.bind(("127.0.0.1", 0))
-        nav_port = nav_probe.getsockname()[1]
-        nav_probe.close()
-        link = DroneLink("127.0.0.2", local_host="127.0.0.1",
-                         local_ports=DronePorts(nav_port, port, 0), decode=fake_decode)
-        with pytest.raises(LinkError, match=str(port)):
-            link.start()
-        again = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        again.bind(("127.0.0.1", nav_port))          # free again: it was closed
-        again.close()
-        assert link.alive_threads() == []
+        link.start()
+        navdata, video, _ = link._transports
+        assert navdata.local_address[1] == nav_port
+        assert video.local_address[1] not in (0, port)
+        assert len(link.local_notes) == 1
+        assert f"{port} -> {video.local_address[1]}" in link.local_notes[0]
     finally:
+        link.close()
         busy.close()
+
+
+def test_a_bind_that_fails_is_a_link_error_and_leaks_nothing(monkeypatch):
+    """Binding fails on the video port (not because it is taken): LinkError naming it, and the
+    navdata socket already bound is released."""
+    import socket
+
+    from ardrone_gcs.errors import LinkError
+    from ardrone_gcs.link import drone_link
+
+    real = drone_link.UdpTransport
+    nav_probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    nav_probe.bind(("127.0.0.1", 0))
+    nav_port = nav_probe.getsockname()[1]
+    nav_probe.close()
+
+    def transport(bind):
+        if bind[1] == 4:
+            raise LinkError(f"cannot bind UDP {bind[0]}:{bind[1]}: Permission denied")
+        return real(bind)
+
+    monkeypatch.setattr(drone_link, "UdpTransport", transport)
+    link = DroneLink("127.0.0.2", local_host="127.0.0.1",
+                     local_ports=DronePorts(nav_port, 4, 0), decode=fake_decode)
+    with pytest.raises(LinkError, match=":4: Permission denied"):
+        link.start()
+    again = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    again.bind(("127.0.0.1", nav_port))          # free again: it was closed
+    again.close()
+    assert link.alive_threads() == []
 
 
 def test_commands_before_start_go_out_with_the_first_cycle(rig):

@@ -125,7 +125,12 @@ def test_silent_drone_is_reported_and_retried():
     rt.step(2.0)
     s = rt.snapshot()
     assert not s.link.connected and "no answer" in s.link.status
-    assert any(e.level == "warning" and "no answer" in e.text for e in s.events)
+    # bring-up is given its time: no alarm in the event log before bringup_s
+    assert not any("no answer" in e.text for e in s.events)
+    rt.step(rt.config.bringup_s)
+    s = rt.snapshot()
+    alarms = [e for e in s.events if e.level == "warning" and "no answer" in e.text]
+    assert len(alarms) == 1 and f"after {rt.config.bringup_s:.0f} s" in alarms[0].text
     assert not rt.start_autopilot()
 
 
