@@ -9,7 +9,7 @@ import signal
 import sys
 import threading
 from pathlib import Path
-from typing import Iterable
+from typing import Callable, Iterable
 
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
@@ -322,12 +322,19 @@ def _land_before_leaving(runtime: Runtime, why: str) -> None:
 
 def run_app(args: argparse.Namespace) -> int:
     """``ardrone-gcs`` without a subcommand: build the runtime, run the TUI, stop everything."""
-    runtime = Runtime.from_args(args)
+    return serve(Runtime.from_args(args), lambda app: app.run())
+
+
+def serve(runtime: Runtime, run: Callable[["GcsApp"], object]) -> int:
+    """Start ``runtime``, ``run`` the app on it, then land first if airborne and stop everything.
+
+    ``run`` is ``app.run`` for a terminal; tests give one that drives the app with a Pilot.
+    """
     why = "the station failed"
     try:
         runtime.start()
         app = GcsApp(runtime)
-        app.run()
+        run(app)
         code = app.return_code or 0
         if app.stop_signal is not None:
             why = signal.Signals(app.stop_signal).name
@@ -339,6 +346,8 @@ def run_app(args: argparse.Namespace) -> int:
     finally:
         _land_before_leaving(runtime, why)
         runtime.close()
+        if runtime.config.record is not None:
+            print(f"flight log: {runtime.config.record}", flush=True)
     left = [t.name for t in threading.enumerate()
             if t is not threading.main_thread() and t.is_alive() and not t.daemon]
     if left:
