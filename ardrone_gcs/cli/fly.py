@@ -178,7 +178,7 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
     snap = rt.snapshot()
     if t_start is None and snap.navdata is None:
         raise NoAnswer(f"no answer from {rt.config.target} after {rt.time_s():.1f} s "
-                       f"(--timeout {timeout_s:g}): {NO_ANSWER_HINT}; nothing was flown")
+                       f"(--timeout {timeout_s:g}): nothing was flown. {NO_ANSWER_HINT}")
     truth = _truth(rt)
     reached = len(pipe.queue.state().reached)
     last = waypoints[-1]
@@ -215,8 +215,8 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
 
 
 #: what a pilot checks when the drone does not answer
-NO_ANSWER_HINT = ("is the drone switched on, and this computer on its Wi-Fi network "
-                  "(or, for a simulated drone, is `ardrone-gcs sim --bind ADDR` running)?")
+NO_ANSWER_HINT = ("Is the drone switched on, and this computer on its Wi-Fi network? "
+                  "(A simulated drone: is `ardrone-gcs sim --bind ADDR` running?)")
 
 
 class NoAnswer(ArdroneError):
