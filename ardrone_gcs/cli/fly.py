@@ -27,6 +27,9 @@ from ardrone_gcs.runtime.parts import PartsFactory
 
 HELP = "fly a flight plan without the TUI (progress lines, --report JSON); tests always pass --sim"
 
+#: bring-up: without any navdata this long after start, fly gives up (nothing flown)
+CONNECT_TIMEOUT_S = 15.0
+
 
 class FlyFactory(PartsFactory):
     """The runtime's parts, with a given scenario, an autopilot config and the table's geofence."""
@@ -70,7 +73,8 @@ def _wrap(a: float) -> float:
 
 def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
                 sim_config: str | Path | None = None, scenario: Any = None, seed: int | None = None,
-                timeout_s: float = 300.0, config: AutopilotConfig | None = None,
+                timeout_s: float = 300.0, connect_timeout_s: float = CONNECT_TIMEOUT_S,
+                config: AutopilotConfig | None = None,
                 drone: str | None = None, progress: Callable[[str], None] | None = None,
                 runtime_hook: Callable[[Runtime], None] | None = None,
                 record: str | Path | None = None) -> dict[str, Any]:
@@ -90,7 +94,7 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
     say = progress or (lambda line: None)
     try:
         rt.start()
-        report = _fly(rt, fast, timeout_s, cfg, say, runtime_hook)
+        report = _fly(rt, fast, timeout_s, connect_timeout_s, cfg, say, runtime_hook)
         if report["airborne_at_end"]:          # --timeout expired in the air
             report["left"] = _leave(rt, say, f"--timeout {timeout_s:g} s expired")
         return report
@@ -120,7 +124,7 @@ def _always(line: str, end: str = "\n") -> None:
         pass
 
 
-def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
+def _fly(rt: Runtime, fast: bool, timeout_s: float, connect_s: float, cfg: AutopilotConfig,
          say: Callable[[str], None], hook: Callable[[Runtime], None] | None) -> dict[str, Any]:
     pipe = rt.pipe
     if pipe.plan is None or pipe.queue is None:
@@ -152,6 +156,8 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
                 start_pose = (truth.x, truth.y, truth.yaw_deg)
             if bring_up.ready(snap) and rt.start_autopilot():
                 t_start = rt.time_s()
+            elif snap.navdata is None and rt.time_s() >= connect_s:
+                break                          # the drone never answered
             continue
         if hook is not None:
             hook(rt)
@@ -177,8 +183,9 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, cfg: AutopilotConfig,
             break
     snap = rt.snapshot()
     if t_start is None and snap.navdata is None:
+        limit = f"--connect-timeout {connect_s:g}" if connect_s < timeout_s else f"--timeout {timeout_s:g}"
         raise NoAnswer(f"no answer from {rt.config.target} after {rt.time_s():.1f} s "
-                       f"(--timeout {timeout_s:g}): nothing was flown. {NO_ANSWER_HINT}")
+                       f"({limit}): nothing was flown. {NO_ANSWER_HINT}")
     truth = _truth(rt)
     reached = len(pipe.queue.state().reached)
     last = waypoints[-1]
@@ -282,6 +289,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--report", metavar="FILE", default=None, help="write the JSON report here")
     parser.add_argument("--timeout", type=float, default=300.0, metavar="S",
                         help="give up after S seconds (simulated with --fast; default 300)")
+    parser.add_argument("--connect-timeout", type=float, default=CONNECT_TIMEOUT_S, metavar="S",
+                        help="give up when the drone has not answered after S seconds "
+                             f"(nothing is flown; default {CONNECT_TIMEOUT_S:g})")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--record", dest="fly_record", metavar="FILE", default=None,
@@ -306,6 +316,7 @@ def run(args: argparse.Namespace) -> int:
     with signals_raise():
         report = run_mission(args.plan_file, fast=args.fast, sim=sim, sim_config=sim_config,
                              seed=args.seed, timeout_s=args.timeout,
+                             connect_timeout_s=args.connect_timeout,
                              drone=getattr(args, "fly_drone", None) or getattr(args, "drone", None),
                              progress=say, record=record)
     if record is not None:

@@ -114,3 +114,13 @@ def test_a_silent_address_gives_one_clear_line_and_fails_after_the_timeout(tmp_p
     assert lines[0].startswith("ardrone-gcs: error: no answer from 127.0.0.77 after 3.")
     assert "nothing was flown" in lines[0]
     assert "Traceback" not in text and "autopilot not started" not in text, text
+
+
+def test_bring_up_has_its_own_timeout(tmp_path):
+    """With a long --timeout, a silent drone is given up after --connect-timeout."""
+    done = subprocess.run([sys.executable, "-m", "ardrone_gcs", "fly", str(HOP), "--drone",
+                           "127.0.0.78", "--timeout", "300", "--connect-timeout", "2",
+                           "--no-record"], capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert done.returncode == 1
+    assert "no answer from 127.0.0.78 after 2." in done.stderr
+    assert "(--connect-timeout 2): nothing was flown" in done.stderr
