@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -16,8 +17,10 @@ FIXTURES = Path(__file__).resolve().parent / "fixtures"
 
 
 def pytest_configure(config):
-    """Install the guard before any test module is imported."""
+    """Install the guard before any test module is imported; the built-in configuration, not
+    a developer's own file ($ARDRONE_GCS_CONFIG empty = the defaults)."""
     netguard.install()
+    os.environ["ARDRONE_GCS_CONFIG"] = ""
 
 
 def pytest_unconfigure(config):

@@ -1,4 +1,4 @@
-"""Configuration: drone defaults of spec 4.8 in the drone's text format, and GcsConfig from YAML."""
+"""Configuration: drone defaults of spec 4.8 in the drone's text format, and StationConfig from YAML."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import dataclasses
 import pytest
 
 from ardrone_gcs import config as cfg
-from ardrone_gcs.config import DroneConfig, GcsConfig, load_gcs_config, parse_gcs_config
+from ardrone_gcs.config import DroneConfig, StationConfig, load_station_config, parse_station_config
 from ardrone_gcs.errors import ATError, UserFileError
 from ardrone_gcs.protocol import at
 
@@ -55,50 +55,53 @@ def test_apply_as_the_simulated_drone():
     assert d.dump().splitlines()[0] == "general:navdata_demo = TRUE"
 
 
-def test_gcs_defaults():
-    """GcsConfig(): drone at 192.168.1.1, ports 5554/5555/5556, 30 ms; start-up sends demo first."""
-    g = GcsConfig()
-    assert g.drone_address == "192.168.1.1"
-    assert (g.navdata_port, g.video_port, g.at_port, g.control_port) == (5554, 5555, 5556, 5559)
-    assert g.command_period_s == 0.030
-    assert g.navdata_silence_s > 0
+def test_station_defaults():
+    """StationConfig(): drone at 192.168.1.1, ports 5554/5555/5556, 30 ms; start-up sends demo first."""
+    g = StationConfig()
+    assert g.link.address == "192.168.1.1"
+    link = g.link
+    assert (link.navdata_port, link.video_port, link.at_port, link.control_port) == (5554, 5555, 5556, 5559)
+    assert link.command_period_s == 0.030
+    assert link.navdata_silence_s > 0
     settings = g.startup_settings()
     assert settings[0] == ("general:navdata_demo", "TRUE")
     assert ("video:video_channel", "1") in settings
     with pytest.raises(dataclasses.FrozenInstanceError):
-        g.drone_address = "x"  # type: ignore[misc]
+        g.link.address = "x"  # type: ignore[misc]
 
 
-def test_gcs_yaml_overrides(tmp_path):
+def test_station_yaml_overrides(tmp_path):
     """Values in the YAML replace the defaults; a drone section keeps our other start-up values."""
     p = tmp_path / "gcs.yaml"
-    p.write_text("drone_address: 127.0.0.2\ncommand_period_s: 0.02\ndrone:\n  euler_angle_max: 0.25\n")
-    g = load_gcs_config(p)
-    assert (g.drone_address, g.command_period_s) == ("127.0.0.2", 0.02)
+    p.write_text("link:\n  address: 127.0.0.2\n  command_period_s: 0.02\n"
+                 "drone:\n  euler_angle_max: 0.25\n")
+    g = load_station_config(p)
+    assert (g.link.address, g.link.command_period_s) == ("127.0.0.2", 0.02)
     assert g.drone.euler_angle_max == 0.25 and g.drone.navdata_demo and g.drone.video_channel == 1
-    assert parse_gcs_config("") == GcsConfig()
-    silence = parse_gcs_config("navdata_silence_s: 1\n").navdata_silence_s
+    assert parse_station_config("") == StationConfig()
+    silence = parse_station_config("link:\n  navdata_silence_s: 1\n").link.navdata_silence_s
     assert silence == 1.0 and isinstance(silence, float)
 
 
-def test_gcs_yaml_errors_name_file_line_and_key():
+def test_station_yaml_errors_name_file_line_and_key():
     """Unknown keys, wrong types, bad ranges and read-only drone keys: all listed as path:line: message."""
-    text = ("drone_adress: 1\n"            # 1 unknown
-            "command_period_s: fast\n"     # 2 type
-            "navdata_port: 0\n"            # 3 range
+    text = ("link:\n"
+            "  adress: 1\n"                 # 2 unknown
+            "  command_period_s: fast\n"    # 3 type
+            "  navdata_port: 0\n"           # 4 range
             "drone:\n"
-            "  euler_angle_max: 12\n"      # 5 range (degrees given for radians)
-            "  camif_fps: 30\n"            # 6 read-only
-            "  video_channel: true\n"      # 7 type
-            "  leds_anim: 'a\"b'\n"        # 8 quote
-            "  foo: 1\n")                  # 9 unknown
+            "  euler_angle_max: 12\n"      # 6 range (degrees given for radians)
+            "  camif_fps: 30\n"            # 7 read-only
+            "  video_channel: true\n"      # 8 type
+            "  leds_anim: 'a\"b'\n"        # 9 quote
+            "  foo: 1\n")                  # 10 unknown
     with pytest.raises(UserFileError) as info:
-        parse_gcs_config(text, "gcs.yaml")
+        parse_station_config(text, "gcs.yaml")
     lines = info.value.lines()
-    assert [line.split(":")[1] for line in lines] == ["1", "2", "3", "5", "6", "7", "8", "9"]
-    assert "unknown key 'drone_adress'" in lines[0]
-    assert "'command_period_s' must be a number" in lines[1]
-    assert "'navdata_port' must be 1..65535" in lines[2]
+    assert [line.split(":")[1] for line in lines] == ["2", "3", "4", "6", "7", "8", "9", "10"]
+    assert "unknown key 'link.adress'" in lines[0]
+    assert "'link.command_period_s' must be a number" in lines[1]
+    assert "'link.navdata_port' must be 1..65535" in lines[2]
     assert "'drone.euler_angle_max'" in lines[3] and "'drone.camif_fps' is read-only" in lines[4]
     assert "'drone.video_channel' must be an integer" in lines[5]
     assert "unknown key 'drone.foo'" in lines[7]
@@ -109,20 +112,20 @@ def test_gcs_yaml_errors_name_file_line_and_key():
     ("- a\n- b\n", "must be a mapping"),
     ("drone: 3\n", "drone must be a mapping"),
     ("drone:\n  altitude_min: 4000\n", "altitude_min' must be below"),
-    ("command_period_s: 0.1\n", "must be 0.02..0.03 s"),
+    ("link:\n  command_period_s: 0.1\n", "must be 0.02..0.03 s"),
     ("a: [\n", "YAML syntax error"),
 ])
-def test_gcs_yaml_structure_errors(text, fragment):
+def test_station_yaml_structure_errors(text, fragment):
     """A file that is not a mapping, a bad drone section, inconsistent limits or bad YAML: UserFileError."""
     with pytest.raises(UserFileError) as info:
-        parse_gcs_config(text, "g.yaml")
+        parse_station_config(text, "g.yaml")
     assert fragment in str(info.value) and str(info.value).startswith("g.yaml")
 
 
 def test_missing_config_file(tmp_path):
     """A missing file is a UserFileError naming it."""
     with pytest.raises(UserFileError, match="file not found"):
-        load_gcs_config(tmp_path / "nope.yaml")
+        load_station_config(tmp_path / "nope.yaml")
 
 
 def test_format_value():

@@ -4,6 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+#: what a failsafe may do: land at once; hover, then land after its ``land_after_s``; fly back to
+#: the first waypoint and land there (``return``: implemented by tracker issue 19; until then it
+#: hovers and lands as ``hover_land`` does)
+FAILSAFE_ACTIONS = ("land", "hover_land", "return")
+
 
 @dataclass(frozen=True)
 class AutopilotConfig:
@@ -49,15 +54,21 @@ class AutopilotConfig:
     # vertical
     vertical_gain: float = 1.0               # 1/s: climb rate = gain * height error
     control_vz_mm_s: float = 700.0           # mm/s at gaz 1.0 (firmware default)
-    max_gaz: float = 0.5
+    max_gaz: float = 0.5                     # |gaz| command bound
     # the drone's own manoeuvres, for the ideal flight time (measured on the simulator,
     # lockstep: TRANS_TAKEOFF lasted 4.07 s, TRANS_LANDING 3.0 s)
-    takeoff_s: float = 4.1
-    landing_s: float = 3.0
+    takeoff_s: float = 4.1                   # s: the drone's own take-off
+    landing_s: float = 3.0                   # s: the drone's own landing
     # monitor
     battery_low_pct: int = 20                # Status Verifier: below this, land / no take-off
     retry_s: float = 2.0                     # resend take-off / land when not confirmed
-    # failsafes
+    # failsafes (the station's configuration sets them in its failsafes: section)
+    battery_low_action: str = "land"         # battery_low: land | hover_land | return
+    battery_land_s: float = 0.0              # s: battery_low with hover_land: hover this long
+    navdata_lost_action: str = "hover_land"  # navdata_lost: land | hover_land | return
+    no_fix_action: str = "hover_land"        # no_fix: land | hover_land | return
+    fix_stale_action: str = "hover_land"     # fix_stale: land | hover_land | return
+    geofence_action: str = "hover_land"      # geofence: land | hover_land | return
     no_fix_land_s: float = 8.0               # no tag fix yet after take-off: land after this
     fix_stale_s: float = 4.0                 # fix older than this: hover until a tag is seen
     fix_fresh_s: float = 0.5                 # ...and resume once a fix is this recent

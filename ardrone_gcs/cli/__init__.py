@@ -16,6 +16,7 @@ from types import ModuleType
 
 from ardrone_gcs import __version__
 from ardrone_gcs.errors import ArdroneError, UserFileError
+from ardrone_gcs.protocol.wire import DRONE_ADDRESS
 
 #: subcommand name -> module under ardrone_gcs.cli
 SUBCOMMANDS: dict[str, str] = {
@@ -27,9 +28,8 @@ SUBCOMMANDS: dict[str, str] = {
     "diaspec": "diaspec",    # check and draw the autopilot's architecture
     "replay": "replay",      # replay a flight log
     "report": "report",      # post-flight report of a flight log
+    "config": "config",      # print the default or the effective configuration
 }
-
-DEFAULT_DRONE = "192.168.1.1"
 
 
 def _load(name: str) -> ModuleType | None:
@@ -42,8 +42,13 @@ def _load(name: str) -> ModuleType | None:
 def add_session_arguments(parser: argparse.ArgumentParser) -> None:
     """The options that choose what to talk to: a real drone or the built-in simulator."""
     parser.add_argument("--drone", metavar="ADDR", default=None,
-                        help=f"the drone's address (default {DEFAULT_DRONE}, the AR.Drone's own "
-                             "Wi-Fi address); use --sim to fly the built-in simulator")
+                        help=f"the drone's address (default: the configuration's link.address, "
+                             f"{DRONE_ADDRESS}, the AR.Drone's own Wi-Fi address); use --sim to "
+                             "fly the built-in simulator")
+    parser.add_argument("--config", metavar="FILE", default=None,
+                        help="the station's configuration (YAML; 'ardrone-gcs config --default' "
+                             "writes one); default: $ARDRONE_GCS_CONFIG, else "
+                             "~/.config/ardrone-gcs/config.yaml if it exists")
     parser.add_argument("--sim", action="store_true",
                         help="fly the built-in simulated AR.Drone 1.0 instead of a real drone")
     parser.add_argument("--sim-config", metavar="FILE", default=None,

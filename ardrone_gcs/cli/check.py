@@ -1,33 +1,36 @@
-"""``ardrone-gcs check FILE...``: validate tag tables and flight plans, every problem as path:line."""
+"""``ardrone-gcs check FILE...``: validate tag tables, flight plans and configuration files,
+every problem as path:line."""
 
 from __future__ import annotations
 
 import argparse
-import importlib
-import importlib.util
+import dataclasses
 import sys
 
+from ardrone_gcs.config import StationConfig, station_config_from_doc
 from ardrone_gcs.errors import UserFileError
+from ardrone_gcs.plan.flight_plan import load_flight_plan
 from ardrone_gcs.plan.tag_table import tag_table_from_doc
 from ardrone_gcs.yamlfile import load_yaml
 
-HELP = "validate tag tables and flight plans; print each problem as path:line: message"
+HELP = ("validate tag tables, flight plans and configuration files; print each problem as "
+        "path:line: message")
+
+#: the top-level keys of a configuration file (a file with one of them is checked as one)
+CONFIG_SECTIONS = frozenset(f.name for f in dataclasses.fields(StationConfig) if f.name != "source")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("files", nargs="+", metavar="FILE",
-                        help="tag tables (tag_tables/*.yaml) or flight plans (plans/*.yaml); a file "
-                             "with a 'waypoints' key is a plan, any other a tag table")
+                        help="tag tables (tag_tables/*.yaml), flight plans (plans/*.yaml) or "
+                             "configuration files; a file with a 'waypoints' key is a plan, one "
+                             "with a configuration section (drone, link, estimator, autopilot, "
+                             "failsafes, camera, ui) a configuration, any other a tag table")
 
 
 def _check_plan(path: str) -> str:
-    if importlib.util.find_spec("ardrone_gcs.plan.flight_plan") is None:
-        raise UserFileError.single(path, None, "flight plans cannot be checked: plan/flight_plan.py "
-                                               "is not built yet")
-    module = importlib.import_module("ardrone_gcs.plan.flight_plan")
-    plan = module.load_flight_plan(path)
-    count = len(getattr(plan, "waypoints", ()))
-    return f"{path}: ok (flight plan {getattr(plan, 'name', '?')!s}, {count} waypoints)"
+    plan = load_flight_plan(path)
+    return f"{path}: ok (flight plan {plan.name}, {len(plan.waypoints)} waypoints)"
 
 
 def check_file(path: str) -> str:
@@ -35,6 +38,9 @@ def check_file(path: str) -> str:
     doc = load_yaml(path)
     if isinstance(doc.data, dict) and "waypoints" in doc.data:
         return _check_plan(path)
+    if isinstance(doc.data, dict) and CONFIG_SECTIONS & set(doc.data):
+        config = station_config_from_doc(doc)
+        return f"{path}: ok (configuration, autopilot preset {config.autopilot.preset})"
     with open(path, encoding="utf-8") as f:
         text = f.read()
     table = tag_table_from_doc(doc, text)

@@ -17,8 +17,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from ardrone_gcs.autopilot import Autopilot, AutopilotConfig
+from ardrone_gcs.autopilot import AutopilotConfig
 from ardrone_gcs.autopilot.ideal import ideal_flight
+from ardrone_gcs.config import AUTOPILOT_PRESETS, StationConfig, resolve_station_config
 from ardrone_gcs.runtime.signals import defer_signals, signal_name, signals_raise
 from ardrone_gcs.errors import ArdroneError
 from ardrone_gcs.runtime import Runtime
@@ -32,7 +33,7 @@ CONNECT_TIMEOUT_S = 15.0
 
 
 class FlyFactory(PartsFactory):
-    """The runtime's parts, with a given scenario, an autopilot config and the table's geofence."""
+    """The runtime's parts, with a given scenario and an autopilot config (else the station's)."""
 
     def __init__(self, scenario: Any = None, config: AutopilotConfig | None = None) -> None:
         self.scenario = scenario
@@ -44,9 +45,8 @@ class FlyFactory(PartsFactory):
             return self.scenario
         return super().load_scenario(sim_config, seed, start)
 
-    def make_autopilot(self, queue: Any, table: Any) -> Any:
-        bounds = table.bounds() if table is not None and getattr(table, "tags", None) else None
-        return Autopilot(queue, self.config, geofence=bounds)
+    def make_autopilot(self, queue: Any, table: Any, config: AutopilotConfig) -> Any:
+        return super().make_autopilot(queue, table, self.config or config)
 
 
 @dataclass
@@ -77,15 +77,19 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
                 config: AutopilotConfig | None = None,
                 drone: str | None = None, progress: Callable[[str], None] | None = None,
                 runtime_hook: Callable[[Runtime], None] | None = None,
-                record: str | Path | None = None) -> dict[str, Any]:
+                record: str | Path | None = None,
+                station: StationConfig | None = None) -> dict[str, Any]:
     """Fly ``plan`` to the end (or ``timeout_s``) and return the report as a dict.
 
-    ``record``: write the flight log there (None: no recording).
+    ``record``: write the flight log there (None: no recording). ``station``: the configuration
+    (default: the built-in one); ``config``, when given, replaces its autopilot numbers.
     """
-    cfg = config or AutopilotConfig()
+    station = station or StationConfig()
+    cfg = config or station.autopilot_config()
     factory = FlyFactory(scenario, cfg)
     options: dict[str, Any] = dict(plan=Path(plan), sim_config=Path(sim_config) if sim_config else None,
-                                   seed=seed, record=Path(record) if record else None)
+                                   seed=seed, record=Path(record) if record else None,
+                                   station=station)
     if fast:
         rt = Runtime(RuntimeConfig(mode="lockstep", sim=True, **options), factory)
     else:
@@ -293,6 +297,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="give up when the drone has not answered after S seconds "
                              f"(nothing is flown; default {CONNECT_TIMEOUT_S:g})")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument("--config", dest="fly_config", metavar="FILE", default=None,
+                        help="the station's configuration (YAML; 'ardrone-gcs config --default' "
+                             "writes one); default: $ARDRONE_GCS_CONFIG or the per-user file")
+    parser.add_argument("--autopilot", metavar="PRESET", choices=AUTOPILOT_PRESETS, default=None,
+                        help="the autopilot preset: default (the station's numbers) or seed "
+                             "(the seed's own, chapter 5); overrides the configuration's")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--record", dest="fly_record", metavar="FILE", default=None,
                        help="write the flight log here (default: logs/<date>-<sim|drone>.gcslog)")
@@ -313,12 +323,14 @@ def run(args: argparse.Namespace) -> int:
 
         record = args.fly_record or getattr(args, "record", None) or \
             default_log_path("sim" if sim else "drone")
+    station = resolve_station_config(args.fly_config or getattr(args, "config", None))
+    station = station.with_preset(args.autopilot)
     with signals_raise():
         report = run_mission(args.plan_file, fast=args.fast, sim=sim, sim_config=sim_config,
                              seed=args.seed, timeout_s=args.timeout,
                              connect_timeout_s=args.connect_timeout,
                              drone=getattr(args, "fly_drone", None) or getattr(args, "drone", None),
-                             progress=say, record=record)
+                             progress=say, record=record, station=station)
     if record is not None:
         print(f"flight log: {record}")
     text = json.dumps(report, indent=2)

@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 from typing import Callable
 
+from ardrone_gcs.config import resolve_station_config
 from ardrone_gcs.record.compare import first_difference, truth_errors
 from ardrone_gcs.record.replay import ESTIMATORS, Replay, ReplayOptions, parse_settings
 
@@ -36,6 +37,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="another flight plan (default: the recorded one)")
     parser.add_argument("--tags", dest="replay_tags", metavar="FILE", default=None,
                         help="another tag table (default: the recorded one)")
+    parser.add_argument("--config", dest="replay_config", metavar="FILE", default=None,
+                        help="the station's configuration to replay with (its estimator section; "
+                             "default: $ARDRONE_GCS_CONFIG or the per-user file, else the defaults)")
 
 
 class ReplayDriver:
@@ -140,7 +144,8 @@ def run(args: argparse.Namespace) -> int:
     options = ReplayOptions(
         estimator=args.estimator, settings=parse_settings(args.settings),
         plan=Path(args.replay_plan) if args.replay_plan else None,
-        tags=Path(args.replay_tags) if args.replay_tags else None)
+        tags=Path(args.replay_tags) if args.replay_tags else None,
+        station=resolve_station_config(args.replay_config or getattr(args, "config", None)))
     replay = Replay(args.log, options)
     speed = 0.0 if args.fast else max(args.speed, 1e-3)
     try:

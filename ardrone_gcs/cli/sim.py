@@ -9,7 +9,9 @@ import sys
 import time
 from typing import TYPE_CHECKING
 
+from ardrone_gcs.config import resolve_station_config
 from ardrone_gcs.errors import ArdroneError
+from ardrone_gcs.protocol.wire import AT_PORT, CONTROL_PORT, NAVDATA_PORT, VIDEO_PORT
 
 if TYPE_CHECKING:
     from ardrone_gcs.sim.drone import Truth
@@ -23,18 +25,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "outside 127.0.0.0/8 needs --allow-non-loopback")
     parser.add_argument("--allow-non-loopback", action="store_true",
                         help="permit --bind outside loopback (e.g. 0.0.0.0: every interface)")
-    parser.add_argument("--navdata-port", type=int, default=5554, metavar="PORT",
-                        help="navdata port (default 5554; 0 picks a free one)")
-    parser.add_argument("--video-port", type=int, default=5555, metavar="PORT",
-                        help="video port (default 5555; 0 picks a free one)")
-    parser.add_argument("--at-port", type=int, default=5556, metavar="PORT",
-                        help="AT command port (default 5556; 0 picks a free one)")
+    parser.add_argument("--navdata-port", type=int, default=None, metavar="PORT",
+                        help=f"navdata port (default: the configuration's, {NAVDATA_PORT}; 0 "
+                             "picks a free one)")
+    parser.add_argument("--video-port", type=int, default=None, metavar="PORT",
+                        help=f"video port (default: the configuration's, {VIDEO_PORT}; 0 picks "
+                             "a free one)")
+    parser.add_argument("--at-port", type=int, default=None, metavar="PORT",
+                        help=f"AT command port (default: the configuration's, {AT_PORT}; 0 "
+                             "picks a free one)")
     parser.add_argument("--control-port", type=int, default=None, metavar="PORT",
-                        help="TCP control port of the configuration dump (default 5559 with "
-                             "the default UDP ports, else a free one)")
+                        help=f"TCP control port of the configuration dump (default {CONTROL_PORT} "
+                             "with the default UDP ports, else a free one)")
     parser.add_argument("--sim-config", metavar="FILE", default=argparse.SUPPRESS,
                         help="scenario (YAML: seed, start, wind, odometry_scale, ...)")
     parser.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    parser.add_argument("--config", dest="sim_station_config", metavar="FILE", default=None,
+                        help="the station's configuration: its link section's ports are the "
+                             "simulator's defaults (the options above override them)")
     parser.add_argument("--duration", type=float, default=None, metavar="S",
                         help="stop after S seconds (default: run until Ctrl-C)")
     parser.add_argument("--status", type=float, default=0.0, metavar="S",
@@ -54,13 +62,20 @@ def _check_bind(addr: str, allowed: bool) -> None:
                            "loopback only unless --allow-non-loopback is given")
 
 
+def _port(given: int | None, configured: int) -> int:
+    return configured if given is None else given
+
+
 def run(args: argparse.Namespace) -> int:
     from ardrone_gcs.sim import SimServer, load_scenario
 
     _check_bind(args.bind, args.allow_non_loopback)
     scenario = load_scenario(getattr(args, "sim_config", None), seed=args.seed)
-    server = SimServer(scenario, bind=args.bind, navdata_port=args.navdata_port,
-                       video_port=args.video_port, at_port=args.at_port,
+    link = resolve_station_config(args.sim_station_config or getattr(args, "config", None)).link
+    server = SimServer(scenario, bind=args.bind,
+                       navdata_port=_port(args.navdata_port, link.navdata_port),
+                       video_port=_port(args.video_port, link.video_port),
+                       at_port=_port(args.at_port, link.at_port),
                        control_port=args.control_port)
     ports = server.ports
     print(f"simulated AR.Drone 1.0 on {args.bind}: navdata {ports['navdata']}, "

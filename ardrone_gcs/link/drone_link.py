@@ -7,6 +7,7 @@ from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 from ardrone_gcs.clock import Clock, MonotonicClock
+from ardrone_gcs.config import StationConfig
 from ardrone_gcs.errors import LinkError
 from ardrone_gcs.link.decoder_process import ProcessDecoder
 from ardrone_gcs.link.interface import NavdataCallback
@@ -17,6 +18,7 @@ from ardrone_gcs.link.session_link import SessionLink
 from ardrone_gcs.link.stats import IntervalMeter, LinkStats
 from ardrone_gcs.link.transport import DatagramTransport, UdpTransport
 from ardrone_gcs.link.video_session import Decoder, VideoSession
+from ardrone_gcs.protocol.wire import AT_PORT, DRONE_ADDRESS, NAVDATA_PORT, VIDEO_PORT
 
 #: how long a receive blocks before the loop looks at its stop event again
 _RECV_TIMEOUT_S = 0.05
@@ -28,9 +30,9 @@ _MAX_BACKLOG = 64
 class DronePorts:
     """The three UDP ports (navdata, video, AT); 0 = any free port (local side only)."""
 
-    navdata: int = 5554
-    video: int = 5555
-    at: int = 5556
+    navdata: int = NAVDATA_PORT
+    video: int = VIDEO_PORT
+    at: int = AT_PORT
 
 
 class DroneLink(SessionLink):
@@ -49,8 +51,8 @@ class DroneLink(SessionLink):
     is False: decoding on a thread here would hold the GIL the sender needs.
     """
 
-    def __init__(self, drone_host: str = "192.168.1.1", *, ports: DronePorts = DronePorts(),
-                 local_host: str = "0.0.0.0", local_ports: DronePorts = DronePorts(5554, 5555, 0),
+    def __init__(self, drone_host: str = DRONE_ADDRESS, *, ports: DronePorts = DronePorts(),
+                 local_host: str = "0.0.0.0", local_ports: DronePorts = DronePorts(NAVDATA_PORT, VIDEO_PORT, 0),
                  options: LinkOptions | None = None, on_navdata: NavdataCallback | None = None,
                  clock: Clock | None = None, decode: Decoder | None = None,
                  transports: tuple[DatagramTransport, DatagramTransport, DatagramTransport]
@@ -83,13 +85,15 @@ class DroneLink(SessionLink):
         self._closed = False
 
     @classmethod
-    def from_config(cls, cfg: Any, **kwargs: Any) -> "DroneLink":
-        """A link built from a ``config.GcsConfig`` (addresses, ports, timings, start-up CONFIG)."""
+    def from_config(cls, cfg: StationConfig, **kwargs: Any) -> "DroneLink":
+        """A link built from the station's configuration (its link section: address, ports,
+        timings; its drone section: the start-up CONFIG)."""
+        link = cfg.link
         options = LinkOptions.from_config(cfg)
-        ports = DronePorts(cfg.navdata_port, cfg.video_port, cfg.at_port)
-        local = ports if cfg.bind_equal_ports else DronePorts(0, 0, 0)
+        ports = DronePorts(link.navdata_port, link.video_port, link.at_port)
+        local = ports if link.bind_equal_ports else DronePorts(0, 0, 0)
         kwargs.setdefault("options", options)
-        return cls(cfg.drone_address, ports=ports, local_host=cfg.bind_address,
+        return cls(link.address, ports=ports, local_host=link.bind_address,
                    local_ports=local, **kwargs)
 
     # ---- life cycle ---------------------------------------------------------------------

@@ -17,8 +17,8 @@ from ardrone_gcs.link.session_link import SessionLink
 from ardrone_gcs.link.stats import LinkStats
 from ardrone_gcs.link.transport import Address
 from ardrone_gcs.link.video_session import Decoder, VideoSession
+from ardrone_gcs.protocol.wire import AT_PORT, NAVDATA_PORT, VIDEO_PORT
 
-NAVDATA_PORT, VIDEO_PORT, AT_PORT = 5554, 5555, 5556
 
 
 class LockstepLink(SessionLink):

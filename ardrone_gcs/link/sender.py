@@ -14,28 +14,32 @@ from __future__ import annotations
 import struct
 from collections import deque
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Callable
 
+from ardrone_gcs.config import LinkConfig, StationConfig
 from ardrone_gcs.errors import InternalError
 from ardrone_gcs.link.config_ack import DEFAULT_IDS, ConfigQueue, SeqSource
 from ardrone_gcs.link.stats import SenderStats
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.protocol import at
-from ardrone_gcs.protocol.navdata import ControlState, Navdata, NavdataState
+from ardrone_gcs.protocol.navdata import LANDED_STATES, Navdata, NavdataState, control_major
+
+
+_L = LinkConfig()          # the defaults are the configuration's (defined there once)
 
 
 @dataclass(frozen=True)
 class LinkOptions:
     """Timing and behaviour of the link (defaults from spec 2, 4.6-4.7)."""
 
-    period_s: float = 0.03           # AT cadence, 0.02-0.03 s
-    link_timeout_s: float = 0.5      # navdata silence that means "link lost" -> hover
-    trigger_s: float = 1.0           # resend the navdata trigger after this silence
-    video_trigger_s: float = 1.0     # resend the video trigger after this silence
+    period_s: float = _L.command_period_s             # AT cadence, 0.02-0.03 s
+    link_timeout_s: float = _L.navdata_silence_s      # navdata silence = "link lost" -> hover
+    trigger_s: float = _L.navdata_trigger_s           # resend the navdata trigger after this
+    video_trigger_s: float = _L.video_trigger_s       # resend the video trigger after this
     navdata_demo: bool = True        # bootstrap exit into demo (True) or full navdata
-    config_retries: int = 10         # attempts per CONFIG before giving up (SDK: 10)
-    config_timeout_s: float = 0.5    # no ACK within this: resend the CONFIG
-    emergency_hold_s: float = 2.0    # keep the emergency bit at most this long unconfirmed
+    config_retries: int = _L.config_retries           # attempts per CONFIG (SDK: 10)
+    config_timeout_s: float = _L.config_ack_timeout_s  # no ACK within this: resend the CONFIG
+    emergency_hold_s: float = _L.emergency_hold_s     # emergency bit held at most this long
     ids: tuple[str, str, str] = DEFAULT_IDS          # AT*CONFIG_IDS session, user, application
     startup: tuple[tuple[str, str], ...] = ()       # CONFIG (key, value) queued at start
 
@@ -46,19 +50,19 @@ class LinkOptions:
             raise InternalError("link_timeout_s must exceed the AT period")
 
     @classmethod
-    def from_config(cls, cfg: Any) -> "LinkOptions":
-        """The options of a ``config.GcsConfig`` (timings, IDs, the start-up CONFIG settings)."""
+    def from_config(cls, cfg: StationConfig) -> "LinkOptions":
+        """The options of the station's configuration (timings, IDs, the start-up CONFIG)."""
+        link = cfg.link
         return cls(
-            period_s=cfg.command_period_s, link_timeout_s=cfg.navdata_silence_s,
-            trigger_s=cfg.navdata_trigger_s, video_trigger_s=cfg.video_trigger_s,
-            navdata_demo=bool(cfg.drone.navdata_demo), config_retries=cfg.config_retries,
-            config_timeout_s=cfg.config_ack_timeout_s,
-            ids=(cfg.session_id, cfg.user_id, cfg.application_id),
+            period_s=link.command_period_s, link_timeout_s=link.navdata_silence_s,
+            trigger_s=link.navdata_trigger_s, video_trigger_s=link.video_trigger_s,
+            navdata_demo=bool(cfg.drone.navdata_demo), config_retries=link.config_retries,
+            config_timeout_s=link.config_ack_timeout_s, emergency_hold_s=link.emergency_hold_s,
+            ids=(link.session_id, link.user_id, link.application_id),
             startup=tuple(cfg.startup_settings()))
 
 
 _TAG_VIDEO_STREAM = 19         # navdata option video_stream: carries atcmd_ref_seq (spec 3.5)
-_LANDED_STATES = {int(ControlState.LANDED), int(ControlState.DEFAULT), int(ControlState.INIT)}
 
 
 class CommandSender:
@@ -276,4 +280,4 @@ def _landed(nav: Navdata) -> bool:
         return False
     if nav.demo is None:
         return True
-    return (nav.demo.ctrl_state >> 16) in _LANDED_STATES
+    return control_major(nav.demo.ctrl_state) in LANDED_STATES

@@ -4,20 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-#: major control states (spec 3.6.1) in which the drone is in the air
-_AIRBORNE_MAJORS = frozenset({3, 4, 6, 7, 8})   # FLYING, HOVERING, TRANS_TAKEOFF/GOTOFIX/LANDING
+from ardrone_gcs.protocol.navdata import NavdataState, control_major
+from ardrone_gcs.protocol.navdata import is_airborne as is_flying
+
 #: navdata state bit 31: the drone is in emergency
-EMERGENCY_BIT = 1 << 31
+EMERGENCY_BIT = int(NavdataState.EMERGENCY)
 
-
-def control_major(ctrl_state: int) -> int:
-    """The major control state (ControlState value) of a raw demo ``ctrl_state``."""
-    return (int(ctrl_state) >> 16) & 0xFFFF
-
-
-def is_flying(ctrl_state: int) -> bool:
-    """True when the raw ``ctrl_state`` says the drone is airborne (taking off, flying, landing)."""
-    return control_major(ctrl_state) in _AIRBORNE_MAJORS
+__all__ = ["EMERGENCY_BIT", "CurrentData", "control_major", "is_flying", "unknown_current_data"]
 
 
 @dataclass(frozen=True, slots=True)

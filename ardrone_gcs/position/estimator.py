@@ -19,32 +19,13 @@ from typing import Any
 
 import numpy as np
 
+from ardrone_gcs.config import EstimatorConfig
 from ardrone_gcs.plan.tag_table import tag_poses
 from ardrone_gcs.position.current import CurrentData, control_major, is_flying, unknown_current_data
 from ardrone_gcs.position.odometry import NavSample, Odometer, mean_angle_deg, sample_from_navdata
 from ardrone_gcs.position.tagfix import SightingLike, TagFix, solve_fix, wrap_deg
 
-
-@dataclass(frozen=True, slots=True)
-class EstimatorConfig:
-    """Noise model and limits of the position filter (defaults suit the AR.Drone 1.0)."""
-
-    velocity_sigma_mm_s: float = 25.0      # odometry velocity noise (white)
-    heading_walk_deg_sqrt_s: float = 0.6   # random walk of the heading offset b
-    scale_walk_per_sqrt_s: float = 0.002   # random walk of the odometry scale k
-    initial_scale: float = 1.0
-    initial_scale_sigma: float = 0.15
-    fix_xy_floor_mm: float = 8.0           # tilt/altitude errors the pixel noise does not show
-    fix_yaw_floor_deg: float = 0.4
-    pixel_sigma: float = 0.5
-    gate: float = 30.0                     # Mahalanobis d^2 above which a fix is refused
-    reanchor_after: int = 8                # consecutive refusals that re-anchor on the tags
-    history_s: float = 2.0                 # how late a picture may be
-    max_step_s: float = 0.5                # longer navdata gaps: integrated, but with ...
-    gap_velocity_sigma_mm_s: float = 400.0  # ... this velocity noise
-    link_timeout_s: float = 0.5
-    extrapolate_s: float = 0.2             # current(now) predicts this far past the last navdata
-    navdata_latency_s: float = 0.0         # known link delay: a navdata received at t was measured at t - this
+__all__ = ["EstimatorConfig", "PositionEstimator"]
 
 
 @dataclass(slots=True)

@@ -91,6 +91,32 @@ class ControlState(enum.IntEnum):
     TRANS_LANDING = 8
 
 
+#: the major control states in which the drone is in the air (taking off, flying, landing)
+AIRBORNE_STATES = frozenset({ControlState.FLYING, ControlState.HOVERING, ControlState.TRANS_TAKEOFF,
+                             ControlState.TRANS_GOTOFIX, ControlState.TRANS_LANDING})
+#: the major control states in which the drone is on the ground
+LANDED_STATES = frozenset({ControlState.DEFAULT, ControlState.INIT, ControlState.LANDED})
+
+
+def control_major(ctrl_state: int) -> int:
+    """The major control state (a ControlState value) of a raw demo ``ctrl_state``."""
+    return (int(ctrl_state) >> 16) & 0xFFFF
+
+
+def control_name(ctrl_state: int) -> str:
+    """The major control state's name of a raw demo ``ctrl_state`` ("?N" when unknown)."""
+    major = control_major(ctrl_state)
+    try:
+        return ControlState(major).name
+    except ValueError:
+        return f"?{major}"
+
+
+def is_airborne(ctrl_state: int) -> bool:
+    """True when a raw demo ``ctrl_state`` says the drone is in the air."""
+    return control_major(ctrl_state) in AIRBORNE_STATES
+
+
 _ZERO9 = (0.0,) * 9
 _ZERO3 = (0.0,) * 3
 

@@ -12,13 +12,15 @@ from __future__ import annotations
 
 import bisect
 import tempfile
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
 import yaml
 
+from ardrone_gcs.clock import ManualClock
+from ardrone_gcs.config import EstimatorConfig, StationConfig
 from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.record.log import Kind, LogReader
 from ardrone_gcs.record.recorder import estimate_payload
@@ -37,6 +39,7 @@ class ReplayOptions:
     settings: tuple[tuple[str, float], ...] = ()          # EstimatorConfig field -> value
     plan: Path | None = None
     tags: Path | None = None
+    station: StationConfig = field(default_factory=StationConfig)   # the configuration to replay with
 
     @property
     def changed(self) -> bool:
@@ -95,20 +98,21 @@ class ReplayFactory(PartsFactory):
                       start: tuple[float, float] | None) -> Any:
         return None
 
-    def make_lockstep_link(self, scenario: Any, clock: Any) -> LinkBundle:
+    def make_lockstep_link(self, scenario: Any, clock: ManualClock,
+                           station: StationConfig) -> LinkBundle:
         rp = self.replay
-        self.link = ReplayLink(rp.records, drone_host=rp.meta.get("drone_host"))
+        self.link = ReplayLink(rp.records, drone_host=rp.meta.get("drone_host"),
+                               link_timeout_s=station.link.navdata_silence_s)
         return LinkBundle(link=self.link, advance=self.link.step,
                           truth=rp.truth_at if rp.truth else None)
 
-    def make_estimator(self, table: Any) -> Any:
+    def make_estimator(self, table: Any, config: EstimatorConfig) -> Any:
         if self.options.estimator == "seed":
             from ardrone_gcs.record.seed_estimator import SeedEstimator
 
-            return SeedEstimator(table)
-        from ardrone_gcs.position.estimator import EstimatorConfig, PositionEstimator
+            return SeedEstimator(table, config.link_timeout_s)
+        from ardrone_gcs.position.estimator import PositionEstimator
 
-        config = EstimatorConfig()
         if self.options.settings:
             config = replace(config, **dict(self.options.settings))
         return PositionEstimator(table, config)
@@ -117,8 +121,6 @@ class ReplayFactory(PartsFactory):
 def parse_settings(items: list[str]) -> tuple[tuple[str, float], ...]:
     """``["gate=20", "pixel_sigma=1"]`` -> pairs, checked against EstimatorConfig's fields."""
     from dataclasses import fields
-
-    from ardrone_gcs.position.estimator import EstimatorConfig
 
     known = {f.name: f.type for f in fields(EstimatorConfig)}
     out = []
@@ -160,6 +162,7 @@ class Replay:
         plan, tags = self._files()
         self.factory = ReplayFactory(self, self.options)
         self.runtime = Runtime(ReplayConfig(mode="lockstep", sim=False, plan=plan, tags=tags,
+                                            station=self.options.station,
                                             label=f"replay of {self.path.name}"), self.factory)
         assert self.factory.link is not None
         self.link: ReplayLink = self.factory.link

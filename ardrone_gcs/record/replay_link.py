@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from typing import Any, Sequence
 
+from ardrone_gcs.config import LINK_LOST_S
 from ardrone_gcs.errors import ATError
 from ardrone_gcs.link.interface import Capture
 from ardrone_gcs.link.navdata_session import NavdataSession
@@ -23,12 +24,11 @@ from ardrone_gcs.link.stats import LinkStats, SenderStats
 from ardrone_gcs.link.video_session import Decoder, VideoSession
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.protocol import at
+from ardrone_gcs.protocol.wire import NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.record.log import TICK_PAYLOAD, Kind, Record
 
 WIRE = (Kind.NAVDATA_RX, Kind.VIDEO_RX, Kind.AT_TX)
-NAVDATA_PORT, VIDEO_PORT = 5554, 5555
 #: navdata silence after which the recorded link counts as lost (the sender's default)
-LINK_TIMEOUT_S = 0.5
 #: how many recent navdata / pictures are kept for ``choose`` (a cycle uses recent ones)
 KEEP_NAVDATA, KEEP_CAPTURES = 512, 64
 
@@ -37,7 +37,8 @@ class ReplayLink:
     """A Link whose drone is a recording: deterministic, no sockets, no threads."""
 
     def __init__(self, records: Sequence[Record], *, drone_host: str | None = None,
-                 decode: Decoder | None = None) -> None:
+                 decode: Decoder | None = None, link_timeout_s: float = LINK_LOST_S) -> None:
+        self.link_timeout_s = link_timeout_s              # navdata older than this: link lost
         wire = [r for r in records if r.kind in WIRE]
         wire.sort(key=lambda r: r.t)                      # stable: same-time order is kept
         self._wire = wire
@@ -219,7 +220,7 @@ class ReplayLink:
         """The sessions' counters at the replayed time; the sender's from the recorded AT."""
         now = self._now
         nav = self.navdata.stats(now)
-        ok = nav.age_s is not None and nav.age_s <= LINK_TIMEOUT_S
+        ok = nav.age_s is not None and nav.age_s <= self.link_timeout_s
         sender = SenderStats(datagrams=self.at_datagrams, commands=self.at_commands,
                              last_seq=self.last_seq, link_ok=ok)
         return LinkStats(nav, self.video.stats(now), sender, errors=self._errors,

@@ -10,17 +10,18 @@ from __future__ import annotations
 import math
 from typing import Any, Sequence
 
+from ardrone_gcs.config import LINK_LOST_S
 from ardrone_gcs.position.current import CurrentData, control_major, is_flying, unknown_current_data
 from ardrone_gcs.position.seed import SeedPositionCalculator
 
 #: navdata older than this: the link counts as lost (as the default estimator's config)
-LINK_TIMEOUT_S = 0.5
 
 
 class SeedEstimator:
     """``on_navdata``, ``on_sightings`` (the fix replaces the position), ``current(now)``."""
 
-    def __init__(self, table: Any) -> None:
+    def __init__(self, table: Any, link_timeout_s: float = LINK_LOST_S) -> None:
+        self.link_timeout_s = link_timeout_s
         self.calc = SeedPositionCalculator(table)
         self.accepted = 0
         self.rejected = 0
@@ -57,5 +58,5 @@ class SeedEstimator:
             fix_age_s=None if self.last_fix_t is None else max(0.0, now - self.last_fix_t),
             sigma_xy_mm=float("nan"), sigma_yaw_deg=float("nan"),
             odometry_x=odo.x, odometry_y=odo.y, odometry_yaw_deg=odo.yaw_deg,
-            link_ok=now - s.t <= LINK_TIMEOUT_S, time_s=now, fixes_accepted=self.accepted,
+            link_ok=now - s.t <= self.link_timeout_s, time_s=now, fixes_accepted=self.accepted,
             navdata_age_s=now - s.t)

@@ -136,8 +136,8 @@ def fix_info(result: Any, before: Any, after: Any, sightings: Any, t_capture: fl
 class FactoryTap(_Tap):
     """A PartsFactory whose new estimators (a plan loaded in flight) are tapped too."""
 
-    def make_estimator(self, table: Any) -> Any:
-        return EstimatorTap(self._inner.make_estimator(table), self._sink)
+    def make_estimator(self, table: Any, config: Any) -> Any:
+        return EstimatorTap(self._inner.make_estimator(table, config), self._sink)
 
 
 def wrap_link(link: Any, sink: Sink) -> None:

@@ -10,8 +10,9 @@ from ardrone_gcs.runtime.parts import autopilot_report
 from ardrone_gcs.runtime.pipeline import Pipeline
 from ardrone_gcs.runtime.snapshot import (AutopilotView, CheckItem, Event, SightingView,
                                           Snapshot)
-from ardrone_gcs.runtime.views import (command_text, control_name, is_airborne, link_view,
-                                       navdata_view, plan_view, table_view)
+from ardrone_gcs.protocol.navdata import is_airborne
+from ardrone_gcs.runtime.views import (command_text, link_view, navdata_view, plan_view,
+                                       table_view)
 
 
 def build_checklist(p: Pipeline, config: RuntimeConfig, now: float) -> tuple[CheckItem, ...]:
@@ -28,10 +29,10 @@ def build_checklist(p: Pipeline, config: RuntimeConfig, now: float) -> tuple[Che
         table_ok=p.table is not None and p.table_error is None,
         table_detail=p.table_error or (f"{len(p.table.tags)} tags" if p.table is not None
                                        else "none"),
-        airborne=demo is not None and is_airborne(control_name(demo.ctrl_state)))
-    c = config
-    return checklist.evaluate(inp, battery_floor=c.takeoff_battery_pct, silence_s=c.silence_s,
-                              video_silence_s=c.video_silence_s, tag_recent_s=c.tag_recent_s)
+        airborne=demo is not None and is_airborne(demo.ctrl_state))
+    ui = config.station.ui
+    return checklist.evaluate(inp, battery_floor=ui.takeoff_battery_pct, silence_s=config.silence_s,
+                              video_silence_s=ui.video_silence_s, tag_recent_s=ui.tag_recent_s)
 
 
 def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple[Event, ...], *,

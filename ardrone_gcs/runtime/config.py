@@ -1,42 +1,50 @@
-"""RuntimeConfig: what the runtime builds (real drone, UDP simulator or lockstep) and its limits."""
+"""RuntimeConfig: what the runtime builds (real drone, UDP simulator or lockstep) and with what settings."""
 
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from ardrone_gcs.config import StationConfig, resolve_station_config
 from ardrone_gcs.resources import demo_plan
 
-DEFAULT_DRONE = "192.168.1.1"
 SIM_ADDRESS = "127.0.0.2"
 DEFAULT_PLAN = "plans/square.yaml"
 
 
 @dataclass(frozen=True)
 class RuntimeConfig:
-    """How to run the pipeline; defaults suit the field and ``--sim``."""
+    """How to run the pipeline (what to talk to, which files) and the station's configuration,
+    whose sections the runtime hands to the parts it builds; defaults suit the field and ``--sim``."""
 
     mode: str = "realtime"                 # "realtime" or "lockstep"
     sim: bool = False                      # realtime: serve the simulator on ``sim_address``
-    drone: str = DEFAULT_DRONE             # realtime without sim: the drone's address
+    drone: str | None = None               # realtime without sim: the drone's address
+                                           # (None: the configuration's link.address)
     sim_address: str = SIM_ADDRESS         # loopback address the in-process simulator binds
     sim_config: Path | None = None         # scenario YAML for the simulator
     plan: Path | None = None
     tags: Path | None = None               # None: the plan's own tag table
     seed: int | None = None                # lockstep: overrides the scenario's seed
     tick_s: float = 0.01                   # lockstep: the largest step of the pipeline
-    takeoff_battery_pct: int = 30          # pre-flight: no autopilot start below this
-    silence_s: float = 1.0                 # no navdata for this long: the link is silent
-    bringup_s: float = 5.0                 # no navdata at all this long after start: "no answer"
-    video_silence_s: float = 1.5
-    tag_recent_s: float = 1.0              # "a tag in view": a sighting this recent
-    deadman_s: float = 0.35                # a manual motion not renewed in time falls back to hover
-    trail_len: int = 600
-    trail_every_s: float = 0.2
-    event_len: int = 200
-    sightings_len: int = 6
     record: Path | None = None             # flight log to write (issue 10); None: no recording
+    station: StationConfig = field(default_factory=StationConfig)   # the configuration file's
+
+    @property
+    def drone_address(self) -> str:
+        """The real drone's address: ``--drone``, else the configuration's link.address."""
+        return self.drone or self.station.link.address
+
+    @property
+    def silence_s(self) -> float:
+        """No navdata this long: the link is lost (the configuration's one threshold)."""
+        return self.station.link.navdata_silence_s
+
+    @property
+    def bringup_s(self) -> float:
+        """No navdata at all this long after start: the status says "no answer"."""
+        return self.station.link.bringup_s
 
     def __post_init__(self) -> None:
         if self.mode not in ("realtime", "lockstep"):
@@ -49,7 +57,7 @@ class RuntimeConfig:
             return "simulator (lockstep)"
         if self.sim:
             return f"simulator on {self.sim_address}"
-        return self.drone
+        return self.drone_address
 
 
 def find_default_plan() -> Path | None:
@@ -68,10 +76,14 @@ def config_from_args(args: argparse.Namespace, *, mode: str = "realtime") -> Run
     tags = getattr(args, "tags", None)
     sim_config = getattr(args, "sim_config", None)
     seed = getattr(args, "seed", None)
+    station = getattr(args, "station", None)
+    if not isinstance(station, StationConfig):
+        station = resolve_station_config(getattr(args, "config", None))
     return RuntimeConfig(
         mode=mode,
         sim=sim,
-        drone=getattr(args, "drone", None) or DEFAULT_DRONE,
+        station=station,
+        drone=getattr(args, "drone", None) or None,
         sim_address=getattr(args, "sim_address", None) or SIM_ADDRESS,
         sim_config=Path(sim_config) if sim_config else None,
         plan=plan_path,

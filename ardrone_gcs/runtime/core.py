@@ -38,7 +38,7 @@ class Runtime:
     def __init__(self, config: RuntimeConfig, factory: PartsFactory | None = None) -> None:
         self.config = config
         self.factory = factory or PartsFactory()
-        self.events = EventLog(config.event_len)
+        self.events = EventLog(config.station.ui.event_len)
         self._lock = threading.RLock()
         self._wake = threading.Event()
         self._stop = threading.Event()
@@ -58,11 +58,11 @@ class Runtime:
             scenario = _floor_of_table(scenario, config.sim_config, self.pipe.table)
         if config.mode == "lockstep":
             assert isinstance(self.clock, ManualClock)
-            self.pipe.bundle = self.factory.make_lockstep_link(scenario, self.clock)
+            self.pipe.bundle = self.factory.make_lockstep_link(scenario, self.clock, config.station)
         else:
-            address = config.sim_address if config.sim else config.drone
+            address = config.sim_address if config.sim else config.drone_address
             self.pipe.bundle = self.factory.make_realtime_link(
-                address, scenario, on_navdata=lambda nav, t: self._wake.set())
+                address, scenario, config.station, on_navdata=lambda nav, t: self._wake.set())
         self.recorder: Any = None              # the flight recorder (issue 10), when recording
         if config.record is not None:
             from ardrone_gcs.record.recorder import FlightRecorder
@@ -357,7 +357,7 @@ class Runtime:
             self._disengage("autopilot OFF (manual)")
             motion = motion.clipped()
             self.pipe.manual = motion
-            self.pipe.manual_deadline = self.time_s() + self.config.deadman_s
+            self.pipe.manual_deadline = self.time_s() + self.config.station.ui.deadman_s
             self.pipe.send(DroneCommand(motion=motion))
         self._wake.set()
 

@@ -50,11 +50,13 @@ def install(p: Pipeline, factory: PartsFactory, events: EventLog, now: float, pl
     p.plan, p.table, p.plan_error, p.table_error = plan, table, plan_error, table_error
     p.queue, p.autopilot, p.reached = None, None, 0
     if not same_table:              # a new floor: the estimate starts again
-        p.estimator = factory.make_estimator(table if table is not None else {})
+        p.estimator = factory.make_estimator(table if table is not None else {},
+                                             p.config.station.estimator_config())
     if plan is not None:
         p.queue = factory.make_queue(plan)
         try:
-            p.autopilot = factory.make_autopilot(p.queue, table)
+            p.autopilot = factory.make_autopilot(p.queue, table,
+                                                 p.config.station.autopilot_config())
             p.autopilot_error = None
         except ArdroneError as exc:     # fly by hand (and cut the motors) without it
             p.autopilot_error = str(exc).splitlines()[0]

@@ -6,7 +6,9 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Callable
 
+from ardrone_gcs.autopilot.config import AutopilotConfig
 from ardrone_gcs.clock import ManualClock
+from ardrone_gcs.config import EstimatorConfig, StationConfig
 
 
 @dataclass
@@ -45,16 +47,16 @@ class PartsFactory:
         return FlightPlanQueue.from_plan(plan)
 
     # -- the pipeline ----------------------------------------------------------------------
-    def make_estimator(self, table: Any) -> Any:
+    def make_estimator(self, table: Any, config: EstimatorConfig) -> Any:
         from ardrone_gcs.position.estimator import PositionEstimator
 
-        return PositionEstimator(table)
+        return PositionEstimator(table, config)
 
-    def make_autopilot(self, queue: Any, table: Any) -> Any:
+    def make_autopilot(self, queue: Any, table: Any, config: AutopilotConfig) -> Any:
         from ardrone_gcs.autopilot import Autopilot
 
         bounds = table.bounds() if table is not None and getattr(table, "tags", None) else None
-        return Autopilot(queue, geofence=bounds)
+        return Autopilot(queue, config, geofence=bounds)
 
     def to_bgr(self, picture: Any) -> Any:
         from ardrone_gcs.protocol.uvlc import to_bgr
@@ -89,15 +91,16 @@ class PartsFactory:
             scenario = replace(scenario, seed=int(seed))
         return scenario
 
-    def make_lockstep_link(self, scenario: Any, clock: ManualClock) -> LinkBundle:
+    def make_lockstep_link(self, scenario: Any, clock: ManualClock,
+                           station: StationConfig) -> LinkBundle:
         from ardrone_gcs.link.lockstep import LockstepLink
         from ardrone_gcs.sim import SimDrone
 
         drone = SimDrone(scenario)
-        link = LockstepLink(drone, options=link_options())
+        link = LockstepLink(drone, options=link_options(station))
         return LinkBundle(link=link, advance=link.step, truth=drone.truth)
 
-    def make_realtime_link(self, address: str, scenario: Any | None,
+    def make_realtime_link(self, address: str, scenario: Any | None, station: StationConfig,
                            on_navdata: Callable[[Any, float], None] | None = None) -> LinkBundle:
         """A DroneLink to ``address``; with a scenario, first the UDP simulator served there."""
         from ardrone_gcs.link.drone_link import DroneLink
@@ -107,20 +110,18 @@ class PartsFactory:
                 on_navdata(nav, t)
             return None
 
-        from ardrone_gcs.config import GcsConfig
-
         server = None
+        cfg = station.with_address(address)
         if scenario is None:
             # a drone, real or served by ``ardrone-gcs sim``: the same sockets and code; only
             # the address differs (and a local port taken on this machine, see DroneLink._bind)
-            cfg = replace(GcsConfig(), drone_address=address)
             return LinkBundle(link=DroneLink.from_config(cfg, on_navdata=callback))
         server = self.make_sim_server(scenario, address)
         try:
             ports = server.ports            # free ports: never in the way of another simulator
-            cfg = replace(GcsConfig(), drone_address=address, bind_address="127.0.0.1",
-                          bind_equal_ports=False, navdata_port=ports["navdata"],
-                          video_port=ports["video"], at_port=ports["at"])
+            cfg = replace(cfg, link=replace(
+                cfg.link, bind_address="127.0.0.1", bind_equal_ports=False,
+                navdata_port=ports["navdata"], video_port=ports["video"], at_port=ports["at"]))
             link = DroneLink.from_config(cfg, on_navdata=callback)
         except BaseException:
             server.close()
@@ -147,12 +148,12 @@ class PartsFactory:
         return SimProcess(scenario, host=address).start()
 
 
-def link_options(cfg: Any = None) -> Any:
-    """The link's options from a ``GcsConfig`` (start-up CONFIG: navdata demo, bottom camera)."""
-    from ardrone_gcs.config import GcsConfig
+def link_options(cfg: StationConfig | None = None) -> Any:
+    """The link's options from the station's configuration (start-up CONFIG: navdata demo,
+    bottom camera)."""
     from ardrone_gcs.link.sender import LinkOptions
 
-    return LinkOptions.from_config(cfg or GcsConfig())
+    return LinkOptions.from_config(cfg or StationConfig())
 
 
 def autopilot_switch(autopilot: Any, on: bool) -> None:

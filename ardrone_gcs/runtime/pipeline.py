@@ -11,7 +11,8 @@ from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.meters import RateMeter, SequenceLoss
 from ardrone_gcs.runtime.parts import LinkBundle, PartsFactory, autopilot_report
-from ardrone_gcs.runtime.views import EMERGENCY_BIT, control_name
+from ardrone_gcs.protocol.navdata import control_name
+from ardrone_gcs.runtime.views import EMERGENCY_BIT
 
 
 @dataclass(frozen=True)
@@ -77,10 +78,10 @@ class Pipeline:
         self.detect_errors = 0
         self.last_detect_error: str | None = None
         self.sightings: collections.deque[tuple[float, Any, tuple[str, ...], bool]] = \
-            collections.deque(maxlen=config.sightings_len)
+            collections.deque(maxlen=config.station.ui.sightings_len)
         self.last_tag_time: float | None = None
-        self.trail: collections.deque[tuple[float, float]] = collections.deque(maxlen=config.trail_len)
-        self.odo_trail: collections.deque[tuple[float, float]] = collections.deque(maxlen=config.trail_len)
+        self.trail: collections.deque[tuple[float, float]] = collections.deque(maxlen=config.station.ui.trail_len)
+        self.odo_trail: collections.deque[tuple[float, float]] = collections.deque(maxlen=config.station.ui.trail_len)
         self.last_trail_t = -1e9
         self.current: Any = None
         self.engaged = False
@@ -166,7 +167,7 @@ class Pipeline:
             return
         self.current = self.estimator.current(now)
         c = self.current
-        if now - self.last_trail_t >= self.config.trail_every_s:
+        if now - self.last_trail_t >= self.config.station.ui.trail_every_s:
             self.last_trail_t = now
             self.odo_trail.append((float(c.odometry_x), float(c.odometry_y)))
             if c.fix_age_s is not None:        # before a first fix x, y are not world coordinates
@@ -209,7 +210,7 @@ class Pipeline:
                 old = self._prev.get("ctrl")
                 if self._changed("ctrl", ctrl):
                     self.events.info(now, f"drone {old} -> {ctrl}")
-                low = demo.battery_pct < self.config.takeoff_battery_pct
+                low = demo.battery_pct < self.config.station.ui.takeoff_battery_pct
                 if self._changed("low", low) and low:
                     self.events.warning(now, f"battery low: {demo.battery_pct}%")
             emergency = bool(state & EMERGENCY_BIT)
@@ -219,7 +220,7 @@ class Pipeline:
                     self.events.error(now, "EMERGENCY: motors cut")
                 else:
                     self.events.info(now, "emergency cleared")
-        video = self.pic_rate.age(now) is not None and self.pic_rate.age(now) <= self.config.video_silence_s
+        video = self.pic_rate.age(now) is not None and self.pic_rate.age(now) <= self.config.station.ui.video_silence_s
         if self._changed("video", video):
             self.events.info(now, "video flowing") if video else self.events.warning(now, "video stopped")
         if self.autopilot is not None:

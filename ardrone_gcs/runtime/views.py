@@ -5,32 +5,15 @@ from __future__ import annotations
 from typing import Any
 
 from ardrone_gcs.messages import DroneCommand
+from ardrone_gcs.protocol.navdata import NavdataState, control_name
 from ardrone_gcs.runtime.snapshot import LinkView, NavdataView, PlanView, TableView, WaypointView
 
-_CONTROL_NAMES = {0: "DEFAULT", 1: "INIT", 2: "LANDED", 3: "FLYING", 4: "HOVERING", 5: "TEST",
-                  6: "TRANS_TAKEOFF", 7: "TRANS_GOTOFIX", 8: "TRANS_LANDING"}
-_AIRBORNE = {"FLYING", "HOVERING", "TRANS_TAKEOFF", "TRANS_GOTOFIX", "TRANS_LANDING"}
-EMERGENCY_BIT = 1 << 31
-FLY_BIT = 1 << 0
-
-
-def control_name(ctrl_state: int) -> str:
-    """The major control state's name of a raw demo ``ctrl_state``."""
-    major = (int(ctrl_state) >> 16) & 0xFFFF
-    return _CONTROL_NAMES.get(major, f"?{major}")
-
-
-def is_airborne(name: str) -> bool:
-    """True for the control states in which the drone is in the air."""
-    return name in _AIRBORNE
+EMERGENCY_BIT = int(NavdataState.EMERGENCY)
+FLY_BIT = int(NavdataState.FLY)
 
 
 def flag_names(state: int) -> tuple[str, ...]:
     """Names of the set bits of a navdata ``state`` word (NavdataState names when known)."""
-    try:
-        from ardrone_gcs.protocol.navdata import NavdataState
-    except ImportError:
-        return tuple(f"bit{i}" for i in range(32) if state >> i & 1)
     names = []
     for i in range(32):
         if state >> i & 1:

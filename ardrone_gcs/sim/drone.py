@@ -23,6 +23,7 @@ from collections import deque
 from dataclasses import dataclass
 
 from ardrone_gcs.position.camera import CameraPose
+from ardrone_gcs.protocol.wire import AT_PORT, NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.sim import telemetry
 from ardrone_gcs.sim.camera import BottomCamera, FrontCamera, Lighting, encode
 from ardrone_gcs.sim.commands import CommandInput
@@ -32,7 +33,6 @@ from ardrone_gcs.sim.scenario import Scenario
 from ardrone_gcs.sim.sensors import Sensors, SensorParams
 from ardrone_gcs.sim.settings import Settings
 
-NAVDATA_PORT, VIDEO_PORT, AT_PORT = 5554, 5555, 5556
 TICK_S = 0.005                       # the firmware's 200 Hz control loop
 FRAME_S = 1.0 / 15.0                 # video:camif_fps
 GUST_TAU_S = 2.0                     # correlation time of the gusts

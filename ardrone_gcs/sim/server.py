@@ -18,11 +18,11 @@ from ardrone_gcs.clock import Clock, MonotonicClock
 from ardrone_gcs.errors import LinkError
 from ardrone_gcs.link.transport import Address, DatagramTransport, UdpTransport
 from ardrone_gcs.sim.control import ControlPort
-from ardrone_gcs.sim.drone import AT_PORT, NAVDATA_PORT, VIDEO_PORT, SimDrone, Truth
+from ardrone_gcs.protocol.wire import AT_PORT, CONTROL_PORT, NAVDATA_PORT, VIDEO_PORT
+from ardrone_gcs.sim.drone import SimDrone, Truth
 from ardrone_gcs.sim.scenario import Scenario
 
 DEFAULT_BIND = "127.0.0.2"
-CONTROL_PORT = 5559
 MAX_WAIT_S = 0.05
 Item = tuple[int, bytes, Address, float]
 

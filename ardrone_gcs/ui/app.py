@@ -333,7 +333,7 @@ def serve(runtime: Runtime, run: Callable[["GcsApp"], object]) -> int:
     why = "the station failed"
     try:
         runtime.start()
-        app = GcsApp(runtime)
+        app = GcsApp(runtime, poll_s=runtime.config.station.ui.poll_s)
         run(app)
         code = app.return_code or 0
         if app.stop_signal is not None:

@@ -226,13 +226,16 @@ def test_close_restores_the_switch_interval():
 
 
 def test_from_config_takes_addresses_timings_and_startup_settings():
-    """DroneLink.from_config copies GcsConfig: drone address, ports, cadence, start-up CONFIG."""
+    """DroneLink.from_config copies the configuration: drone address, ports, cadence, start-up
+    CONFIG."""
     from dataclasses import replace
 
-    from ardrone_gcs.config import GcsConfig
+    from ardrone_gcs.config import StationConfig
 
-    cfg = replace(GcsConfig(), drone_address="127.0.0.9", command_period_s=0.025,
-                  navdata_silence_s=0.8, bind_equal_ports=False, session_id="0000abcd")
+    base = StationConfig()
+    cfg = replace(base, link=replace(base.link, address="127.0.0.9", command_period_s=0.025,
+                                     navdata_silence_s=0.8, bind_equal_ports=False,
+                                     session_id="0000abcd"))
     link = DroneLink.from_config(cfg, decode=fake_decode)
     assert link.options.period_s == 0.025 and link.options.link_timeout_s == 0.8
     assert link.options.ids[0] == "0000abcd"

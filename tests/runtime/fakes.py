@@ -191,10 +191,10 @@ class FakeFactory(PartsFactory):
             self.link.x, self.link.y = start
         return None
 
-    def make_estimator(self, table: Any) -> FakeEstimator:
+    def make_estimator(self, table: Any, config: Any) -> FakeEstimator:
         return FakeEstimator(self.link)
 
-    def make_autopilot(self, queue: Any, table: Any) -> FakeAutopilot:
+    def make_autopilot(self, queue: Any, table: Any, config: Any) -> FakeAutopilot:
         self.table = dict(getattr(table, "tags", {}) or {})
         return FakeAutopilot(queue)
 
@@ -211,9 +211,10 @@ class FakeFactory(PartsFactory):
     def preview(self, bgr: Any, sighting: Any) -> tuple[str, ...]:
         return ("#..#", ".##.", "#..#")
 
-    def make_lockstep_link(self, scenario: Any, clock: ManualClock) -> LinkBundle:
+    def make_lockstep_link(self, scenario: Any, clock: ManualClock, station: Any) -> LinkBundle:
         link = self.link
         return LinkBundle(link=link, advance=link.advance, truth=lambda now: (link.x, link.y, link.alt, link.psi))
 
-    def make_realtime_link(self, address: str, scenario: Any, on_navdata: Any = None) -> LinkBundle:
+    def make_realtime_link(self, address: str, scenario: Any, station: Any,
+                           on_navdata: Any = None) -> LinkBundle:
         return LinkBundle(link=self.link)

@@ -223,7 +223,7 @@ def test_an_autopilot_that_cannot_be_built_leaves_manual_flight():
     from ardrone_gcs.errors import UserFileError
 
     class Broken(FakeFactory):
-        def make_autopilot(self, queue, table):
+        def make_autopilot(self, queue, table, config):
             raise UserFileError.single("autopilot.diaspec", 124, "WindEstimate has no implementation")
 
     factory = Broken()

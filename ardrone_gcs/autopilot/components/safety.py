@@ -10,7 +10,11 @@
   then land after ``geofence_land_s``.
 * ``pilot_stop``: the pilot's stop: hover while it is on.
 
-A land request is latched until the drone is on the ground again.
+A land request is latched until the drone is on the ground again. Each failsafe's action
+(``AutopilotConfig.<name>_action``, set in the configuration's ``failsafes:`` section) is
+``hover_land`` (hover, then land after its timer: the behaviour above), ``land`` (land as soon
+as it fires) or ``return`` (tracker issue 19 flies back to the first waypoint; until then it
+acts as ``hover_land``).
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ class Failsafes:
         self.link_lost_since: float | None = None
         self.stale_since: float | None = None
         self.outside_since: float | None = None
+        self.battery_since: float | None = None
         self.land_reason: str | None = None
 
     def outside(self, pos: Position) -> bool:
@@ -63,13 +68,18 @@ class Failsafes:
             self.airborne_since = None
             self.land_reason = None
         if battery_low:
+            self.battery_since = now if self.battery_since is None else self.battery_since
             active.append("battery_low")
-            land = True
+            hover = hover or cfg.battery_low_action != "land"
+            land = self._due(cfg.battery_low_action, now, self.battery_since, cfg.battery_land_s)
+        else:
+            self.battery_since = None
         if not fix.link_ok:
             self.link_lost_since = now if self.link_lost_since is None else self.link_lost_since
             active.append("navdata_lost")
             hover = True
-            land = land or now - self.link_lost_since >= cfg.link_land_s
+            land = land or self._due(cfg.navdata_lost_action, now, self.link_lost_since,
+                                     cfg.link_land_s)
         else:
             self.link_lost_since = None
         if airborne and fix.link_ok:
@@ -77,7 +87,8 @@ class Failsafes:
                 active.append("no_fix")
                 hover = True
                 assert self.airborne_since is not None
-                land = land or now - self.airborne_since >= cfg.no_fix_land_s
+                land = land or self._due(cfg.no_fix_action, now, self.airborne_since,
+                                         cfg.no_fix_land_s)
             else:
                 if self.stale_since is None and fix.age > cfg.fix_stale_s:
                     self.stale_since = now
@@ -86,12 +97,14 @@ class Failsafes:
                 if self.stale_since is not None:
                     active.append("fix_stale")
                     hover = True
-                    land = land or now - self.stale_since >= cfg.stale_land_s
+                    land = land or self._due(cfg.fix_stale_action, now, self.stale_since,
+                                             cfg.stale_land_s)
                 if self.outside(pos):
                     self.outside_since = now if self.outside_since is None else self.outside_since
                     active.append("geofence")
                     hover = True
-                    land = land or now - self.outside_since >= cfg.geofence_land_s
+                    land = land or self._due(cfg.geofence_action, now, self.outside_since,
+                                             cfg.geofence_land_s)
                 else:
                     self.outside_since = None
         if pilot_stop:
@@ -104,6 +117,11 @@ class Failsafes:
             if self.land_reason not in active:
                 active.append(self.land_reason)
         return SafetyStatus(failsafes=active, hover=hover, land=land)
+
+    @staticmethod
+    def _due(action: str, now: float, since: float, land_after_s: float) -> bool:
+        """Whether a failsafe active since ``since`` asks to land now, by its ``action``."""
+        return action == "land" or now - since >= land_after_s
 
 
 class Safety(Context):
