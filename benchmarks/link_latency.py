@@ -1,4 +1,5 @@
-"""Link latency over loopback with the simulator: navdata arrival -> answering AT*PCMD, cadence.
+"""Link latency over loopback with the simulator: navdata arrival -> answering AT*PCMD, cadence,
+and the whole station's sense-to-act time.
 
 The simulator's UDP server runs on 127.0.0.2 (free ports) and streams navdata (15 Hz, demo) and
 bottom-camera video (15 fps); the DroneLink decodes every picture meanwhile. An ``on_navdata``
@@ -9,6 +10,14 @@ callback answers each navdata with a new motion, which the link sends at once (`
   datagram, both on CLOCK_REALTIME;
 * cadence: intervals between the periodic sends of the ``link-sender`` thread, and their p99
   deviation from the 30 ms period ("jitter").
+
+* sense to act (``sense_to_act_ms``): the whole station, as ``ardrone-gcs --sim`` runs it — the
+  Runtime with the simulator in its own process, the link decoding every picture in its child
+  process, the runtime's detector searching each for tags, the estimator and the autopilot flying
+  ``plans/square.yaml``, and a thread reading a snapshot every 0.1 s as the TUI does. From the
+  kernel's receive stamp of a navdata datagram to the return of ``sendto`` of the AT datagram
+  carrying the PCMD computed from it (sent on the navdata's own thread, in its wake-up), both on
+  CLOCK_REALTIME; measured while the autopilot flies (engaged and airborne).
 
 The simulator runs in its own process (as a drone would), unless ``--in-process-sim``.
 Usage: ``python benchmarks/link_latency.py [--seconds 20] [--json] [--compare]``; ``--compare``
@@ -172,6 +181,109 @@ def run(seconds: float, in_process: bool = False, **link_kwargs: object) -> dict
     }
 
 
+class StationRecorder:
+    """Navdata arrival stamps by sequence and, for each, the send time of the first AT datagram
+    with a PCMD sent on the navdata's own thread while it was being handled (its answer)."""
+
+    def __init__(self) -> None:
+        self.arrival: dict[int, float] = {}
+        self.handling: int | None = None     # the navdata the link-navdata thread handles now
+        self.answers: dict[int, float] = {}
+        self.grid_pcmds = 0
+        self.active = False
+
+    def arrived(self, seq: int, t: float) -> None:
+        self.arrival.setdefault(seq, t)
+        self.handling = seq
+
+    def sent(self, data: bytes, t: float, thread: str) -> None:
+        if not self.active or b"AT*PCMD" not in data:
+            return
+        if thread == "link-navdata" and self.handling is not None:
+            self.answers.setdefault(self.handling, t)
+        elif thread == "link-sender":
+            self.grid_pcmds += 1
+
+
+class StationUdp(UdpTransport):
+    """UdpTransport recording navdata receive stamps (kernel) and AT send times for the station."""
+
+    def __init__(self, bind: tuple[str, int], recorder: StationRecorder, kind: str) -> None:
+        super().__init__(bind)
+        self._sock.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
+        self._rec = recorder
+        self._kind = kind
+
+    def send(self, data: bytes, addr: tuple[str, int]) -> None:
+        super().send(data, addr)
+        if self._kind == "at":
+            self._rec.sent(data, time.time(), threading.current_thread().name)
+
+    def _recvfrom(self) -> tuple[bytes, tuple[str, int]]:
+        data, anc, _flags, addr = self._sock.recvmsg(self.MAX_DATAGRAM, socket.CMSG_SPACE(16))
+        if self._kind == "navdata" and len(data) >= 12:
+            for level, kind, payload in anc:
+                if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS:
+                    sec, nsec = struct.unpack("qq", payload[:16])
+                    self._rec.arrived(struct.unpack_from("<I", data, 8)[0], sec + nsec * 1e-9)
+        return data, addr
+
+
+def sense_to_act(seconds: float) -> dict:
+    """The whole station flying a plan on the simulator: navdata on the wire -> its answer."""
+    from ardrone_gcs.link.drone_link import DroneLink as _Link
+    from ardrone_gcs.runtime import PartsFactory, Runtime, RuntimeConfig
+
+    rec = StationRecorder()
+
+    class Factory(PartsFactory):
+        def make_drone_link(self, cfg, on_navdata):      # the product's link, stamped sockets
+            transports = tuple(StationUdp(("127.0.0.1", 0), rec, kind)
+                               for kind in ("navdata", "video", "at"))
+            return _Link.from_config(cfg, on_navdata=on_navdata, transports=transports)
+
+    plan = Path(__file__).resolve().parents[1] / "plans" / "square.yaml"
+    rt = Runtime(RuntimeConfig(mode="realtime", sim=True, sim_address=HOST, plan=plan), Factory())
+    polls = 0
+    try:
+        rt.start()
+        end = time.monotonic() + 20.0
+        while not rt.start_autopilot():              # the checklist: navdata, video, a tag...
+            if time.monotonic() > end:
+                raise SystemExit("the autopilot did not start within 20 s")
+            time.sleep(0.2)
+        end = time.monotonic() + 15.0
+        while rt.snapshot().navdata.control_state not in ("FLYING", "HOVERING"):
+            if time.monotonic() > end:
+                raise SystemExit("the drone did not take off within 15 s")
+            time.sleep(0.05)
+        before = rt.pipe.bundle.link.stats()
+        rec.active = True
+        stop = time.monotonic() + seconds
+        while time.monotonic() < stop:               # the TUI's poll, 10 Hz
+            snap = rt.snapshot()
+            polls += 1
+            if not snap.autopilot.engaged:
+                break
+            time.sleep(0.1)
+        rec.active = False
+        flown = seconds - max(0.0, stop - time.monotonic())
+        after = rt.pipe.bundle.link.stats()
+        detect = rt.snapshot().link.detect_fps
+        errors = rt.snapshot().errors
+    finally:
+        rt.close()
+    lat = [1000.0 * (t - rec.arrival[s]) for s, t in rec.answers.items() if s in rec.arrival]
+    if not lat:
+        raise SystemExit("no answers measured: did the autopilot fly?")
+    return {"p50": round(percentile(lat, 50), 3), "p99": round(percentile(lat, 99), 3),
+            "max": round(max(lat), 3), "n": len(lat),
+            "navdata_accepted": after.navdata.accepted - before.navdata.accepted,
+            "pictures_decoded": after.video.decoded - before.video.decoded,
+            "detect_fps": detect, "grid_pcmds": rec.grid_pcmds, "snapshots": polls,
+            "seconds_flown": round(flown, 1), "pipeline_errors": errors}
+
+
 def timer_floor(seconds: float) -> dict:
     """Lateness of a bare thread (same priority as the sender) waking every 30 ms on
     ``Event.wait``, alone in the process: what the machine itself allows."""
@@ -227,6 +339,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="also run with each of the link's latency measures switched off")
     args = parser.parse_args(argv)
     result = run(args.seconds, args.in_process_sim)
+    result["sense_to_act_ms"] = sense_to_act(args.seconds)
     if args.compare:
         result["variants"] = {name: run(args.seconds, args.in_process_sim, **kw)
                               for name, kw in VARIANTS.items()}
@@ -235,6 +348,11 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(result))
         return 0
     _print("link defaults", result)
+    s = result["sense_to_act_ms"]
+    print(f"whole station, navdata on the wire -> the autopilot's PCMD on the wire: p50 "
+          f"{s['p50']:.3f} ms, p99 {s['p99']:.3f} ms, max {s['max']:.3f} ms (n={s['n']}, "
+          f"{s['seconds_flown']} s flown, {s['pictures_decoded']} pictures decoded, detector "
+          f"{s['detect_fps']} fps)")
     for name, r in result.get("variants", {}).items():
         _print(name, r)
     if "timer_floor_ms" in result:

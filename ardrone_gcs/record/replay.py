@@ -98,8 +98,8 @@ class ReplayFactory(PartsFactory):
                       start: tuple[float, float] | None) -> Any:
         return None
 
-    def make_lockstep_link(self, scenario: Any, clock: ManualClock,
-                           station: StationConfig) -> LinkBundle:
+    def make_lockstep_link(self, scenario: Any, clock: ManualClock, station: StationConfig,
+                           on_navdata: Any = None) -> LinkBundle:
         rp = self.replay
         self.link = ReplayLink(rp.records, drone_host=rp.meta.get("drone_host"),
                                link_timeout_s=station.link.navdata_silence_s)

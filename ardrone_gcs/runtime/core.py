@@ -30,9 +30,13 @@ _WATCHDOG = ("the drone's own watchdog will act: without commands for general:co
 class Runtime:
     """Owns the link (or simulator), decoder, detector, estimator and autopilot.
 
-    Real time: ``start()`` starts the link and a worker thread that runs the pipeline whenever
-    navdata or a picture arrives. Lockstep: ``step(dt)`` advances a ManualClock, the in-process
-    simulator and the pipeline; nothing else moves. Operator methods are thread-safe.
+    Real time: ``start()`` starts the link and two named workers. A navdata goes through the
+    position calculator and the autopilot in the link's navdata callback (its own wake-up, on
+    ``link-navdata``), so the answer leaves at once; ``runtime-detector`` converts each new
+    picture and searches it for tags, never in a navdata's way; ``runtime-pipeline`` applies
+    the sightings, runs the dead-man, the 0.1 s autopilot step without navdata and the
+    events. Lockstep: ``step(dt)`` advances a ManualClock, the in-process simulator and the
+    pipeline; nothing else moves. Operator methods are thread-safe.
     """
 
     def __init__(self, config: RuntimeConfig, factory: PartsFactory | None = None) -> None:
@@ -43,6 +47,8 @@ class Runtime:
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        self._detector: threading.Thread | None = None
+        self._decoded: Decoded | None = None     # the detector's latest result, not yet applied
         self._started = False
         self._closed = False
         self.clock: Clock = ManualClock() if config.mode == "lockstep" else MonotonicClock()
@@ -58,11 +64,12 @@ class Runtime:
             scenario = _floor_of_table(scenario, config.sim_config, self.pipe.table)
         if config.mode == "lockstep":
             assert isinstance(self.clock, ManualClock)
-            self.pipe.bundle = self.factory.make_lockstep_link(scenario, self.clock, config.station)
+            self.pipe.bundle = self.factory.make_lockstep_link(scenario, self.clock, config.station,
+                                                               on_navdata=self._on_navdata)
         else:
             address = config.sim_address if config.sim else config.drone_address
             self.pipe.bundle = self.factory.make_realtime_link(
-                address, scenario, config.station, on_navdata=lambda nav, t: self._wake.set())
+                address, scenario, config.station, on_navdata=self._on_navdata)
         self.recorder: Any = None              # the flight recorder (issue 10), when recording
         if config.record is not None:
             from ardrone_gcs.record.recorder import FlightRecorder
@@ -117,28 +124,37 @@ class Runtime:
             self.events.info(self.time_s(), f"started: {self.config.target}")
         if self.config.mode == "realtime":
             self._thread = threading.Thread(target=self._run, name="runtime-pipeline", daemon=True)
+            self._detector = threading.Thread(target=self._detect_loop, name="runtime-detector",
+                                              daemon=True)
             self._thread.start()
+            self._detector.start()
 
     def close(self) -> None:
-        """Stop the worker, the link and the simulator server; idempotent, bounded in time."""
+        """Stop the workers, the link and the simulator server; idempotent, bounded in time.
+
+        The link is closed without the runtime's lock held: its navdata thread may be waiting
+        for that lock in the navdata callback, and the link joins it."""
         self._stop.set()
         self._wake.set()
-        if self._thread is not None:
-            self._thread.join(timeout=2.0)
-            self._thread = None
+        for thread in (self._thread, self._detector):
+            if thread is not None:
+                thread.join(timeout=2.0)
+        self._thread = self._detector = None
         with self._lock:
             if self._closed:
                 return
             self._closed = True
-            bundle = self.pipe.bundle
-            for closer in (getattr(bundle.poller, "close", None), bundle.link.close,
-                           getattr(bundle.server, "close", None)):
-                if closer is None:
-                    continue
-                try:
-                    closer()
-                except Exception as exc:        # closing must go on with the rest
+        bundle = self.pipe.bundle
+        for closer in (getattr(bundle.poller, "close", None), bundle.link.close,
+                       getattr(bundle.server, "close", None)):
+            if closer is None:
+                continue
+            try:
+                closer()
+            except Exception as exc:            # closing must go on with the rest
+                with self._lock:
                     self.events.error(self.time_s(), f"close: {type(exc).__name__}: {exc}")
+        with self._lock:
             if self.recorder is not None:
                 self.recorder.close(self.time_s())
 
@@ -198,13 +214,23 @@ class Runtime:
     @property
     def threads(self) -> tuple[threading.Thread, ...]:
         """The runtime's own live threads (the link and server have theirs)."""
-        return tuple(t for t in (self._thread,) if t is not None and t.is_alive())
+        return tuple(t for t in (self._thread, self._detector) if t is not None and t.is_alive())
 
     def time_s(self) -> float:
         """Seconds since the runtime was built, on its clock."""
         return self.clock.now() - self._t0
 
     # -- running ---------------------------------------------------------------------------
+    def _on_navdata(self, nav: Any, t: float) -> None:
+        """The link's navdata callback (its navdata thread, or lockstep's step): position and
+        autopilot now, so that the answer leaves in this wake-up. Returns None: the pipeline
+        hands its command to the link itself."""
+        if self._closed:
+            return None
+        with self._lock:
+            self.pipe.answer_navdata(min(self.time_s(), t - self._t0))
+        return None
+
     def _run(self) -> None:
         while not self._stop.is_set():
             self._wake.wait(0.005)
@@ -212,14 +238,37 @@ class Runtime:
             if self._stop.is_set():
                 break
             try:
-                self._cycle()
+                decoded, self._decoded = self._decoded, None
+                self._cycle(decoded)
             except Exception as exc:                # the loop never dies of one bad cycle
-                self.pipe.errors += 1
-                self.events.error(self.time_s(), f"runtime: {type(exc).__name__}: {exc}")
+                with self._lock:
+                    self.pipe.errors += 1
+                    self.events.error(self.time_s(), f"runtime: {type(exc).__name__}: {exc}")
 
-    def _cycle(self) -> None:
-        token = self.pipe.wants_picture()
-        decoded: Decoded | None = decode(self.factory, token) if token is not None else None
+    def _detect_loop(self) -> None:
+        """``runtime-detector``: each new picture converted and searched for tags, without the
+        runtime's lock; the result waits in one slot for ``runtime-pipeline``."""
+        last: Any = None
+        while not self._stop.is_set():
+            self._stop.wait(0.005)
+            try:
+                token = self.pipe.bundle.link.latest_capture()
+                if token is None or token is last:
+                    continue
+                last = token
+                self._decoded = decode(self.factory, token)
+                self._wake.set()
+            except Exception as exc:                # counted and reported, never fatal
+                with self._lock:
+                    self.pipe.errors += 1
+                    self.events.error(self.time_s(), f"detector: {type(exc).__name__}: {exc}")
+
+    def _cycle(self, decoded: Decoded | None = None, *, search: bool = False) -> None:
+        """One pipeline cycle with ``decoded`` (real time: the detector's); ``search``: look for
+        a new picture and search it here first (lockstep, where nothing else runs)."""
+        if search:
+            token = self.pipe.wants_picture()
+            decoded = decode(self.factory, token) if token is not None else None
         with self._lock:
             now = self.time_s()
             self.pipe.tick(now, decoded)
@@ -242,7 +291,7 @@ class Runtime:
                 now = clock.advance(h)
                 if self.pipe.bundle.advance is not None:
                     self.pipe.bundle.advance(now)
-                self._cycle()
+                self._cycle(search=True)
 
     def step_to(self, t: float) -> None:
         """Lockstep only: one cycle at exactly runtime time ``t`` (replays recorded cycle times)."""
@@ -256,7 +305,7 @@ class Runtime:
             clock.set(self._t0 + t)
             if self.pipe.bundle.advance is not None:
                 self.pipe.bundle.advance(clock.now())
-            self._cycle()
+            self._cycle(search=True)
 
     def run_until(self, predicate: Callable[[Snapshot], bool], *, timeout_s: float,
                   dt: float = 0.1) -> Snapshot:

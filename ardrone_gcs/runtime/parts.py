@@ -91,20 +91,18 @@ class PartsFactory:
             scenario = replace(scenario, seed=int(seed))
         return scenario
 
-    def make_lockstep_link(self, scenario: Any, clock: ManualClock,
-                           station: StationConfig) -> LinkBundle:
+    def make_lockstep_link(self, scenario: Any, clock: ManualClock, station: StationConfig,
+                           on_navdata: Callable[[Any, float], None] | None = None) -> LinkBundle:
         from ardrone_gcs.link.lockstep import LockstepLink
         from ardrone_gcs.sim import SimDrone
 
         drone = SimDrone(scenario)
-        link = LockstepLink(drone, options=link_options(station))
+        link = LockstepLink(drone, options=link_options(station), on_navdata=on_navdata)
         return LinkBundle(link=link, advance=link.step, truth=drone.truth)
 
     def make_realtime_link(self, address: str, scenario: Any | None, station: StationConfig,
                            on_navdata: Callable[[Any, float], None] | None = None) -> LinkBundle:
         """A DroneLink to ``address``; with a scenario, first the UDP simulator served there."""
-        from ardrone_gcs.link.drone_link import DroneLink
-
         def callback(nav: Any, t: float) -> None:
             if on_navdata is not None:
                 on_navdata(nav, t)
@@ -115,14 +113,14 @@ class PartsFactory:
         if scenario is None:
             # a drone, real or served by ``ardrone-gcs sim``: the same sockets and code; only
             # the address differs (and a local port taken on this machine, see DroneLink._bind)
-            return LinkBundle(link=DroneLink.from_config(cfg, on_navdata=callback))
+            return LinkBundle(link=self.make_drone_link(cfg, callback))
         server = self.make_sim_server(scenario, address)
         try:
             ports = server.ports            # free ports: never in the way of another simulator
             cfg = replace(cfg, link=replace(
                 cfg.link, bind_address="127.0.0.1", bind_equal_ports=False,
                 navdata_port=ports["navdata"], video_port=ports["video"], at_port=ports["at"]))
-            link = DroneLink.from_config(cfg, on_navdata=callback)
+            link = self.make_drone_link(cfg, callback)
         except BaseException:
             server.close()
             raise
@@ -130,6 +128,13 @@ class PartsFactory:
 
         poller = TruthPoller(server.truth)
         return LinkBundle(link=link, server=server, truth=poller.latest, poller=poller)
+
+    def make_drone_link(self, cfg: StationConfig,
+                        on_navdata: Callable[[Any, float], None]) -> Any:
+        """The real-time UDP link of ``cfg`` (a benchmark may give it its own transports)."""
+        from ardrone_gcs.link.drone_link import DroneLink
+
+        return DroneLink.from_config(cfg, on_navdata=on_navdata)
 
     def make_sim_server(self, scenario: Any, address: str) -> Any:
         """The started real-time simulator on ``address`` (free ports), for ``--sim``.

@@ -6,7 +6,7 @@ import collections
 from dataclasses import dataclass
 from typing import Any
 
-from ardrone_gcs.messages import DroneCommand, Motion
+from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.meters import RateMeter, SequenceLoss
@@ -92,9 +92,23 @@ class Pipeline:
         self.errors = 0
         self._prev: dict[str, Any] = {}
 
+    # -- sense to act -----------------------------------------------------------------------
+    def answer_navdata(self, now: float) -> None:
+        """A navdata was just accepted (the link's navdata callback, in its wake-up): the
+        position calculator takes it and the autopilot's answer leaves at once (``send_now``);
+        the sender's 30 ms grid repeats it. Events and the rest wait for ``tick``."""
+        try:
+            if self._take_navdata(now):
+                self._update_current(now)
+                self._step_autopilot(now, new_nav=True)
+        except Exception as exc:                    # counted and reported, never fatal
+            self.errors += 1
+            self.events.error(now, f"pipeline: {type(exc).__name__}: {exc}")
+
     # -- one cycle -------------------------------------------------------------------------
     def tick(self, now: float, decoded: Decoded | None) -> None:
-        """Take what the link received, update position, run the autopilot, send a command."""
+        """Take what the link received (a navdata not answered yet, a searched picture), update
+        position, run the autopilot when due, watch the state for events."""
         try:
             new_nav = self._take_navdata(now)
             if decoded is not None:
@@ -105,16 +119,24 @@ class Pipeline:
                 self.manual = None
                 self.send(DroneCommand())
                 self.events.info(now, "manual released: hover")
-            if self.engaged and self.autopilot is not None and self.current is not None \
-                    and (new_nav or now - self.last_step_t >= 0.1):
-                self.last_step_t = now
-                cmd = self.autopilot.step(self.current, now)
-                if cmd is not None and cmd != self.last_sent:
-                    self.send(cmd)
+            self._step_autopilot(now, new_nav=new_nav)
             self._watch(now)
         except Exception as exc:                    # counted and reported, never fatal
             self.errors += 1
             self.events.error(now, f"pipeline: {type(exc).__name__}: {exc}")
+
+    def _step_autopilot(self, now: float, *, new_nav: bool) -> None:
+        """One autopilot step on a new navdata (its answer leaves at once), else every 0.1 s."""
+        if not (self.engaged and self.autopilot is not None and self.current is not None):
+            return
+        if not new_nav and now - self.last_step_t < 0.1:
+            return
+        self.last_step_t = now
+        cmd = self.autopilot.step(self.current, now)
+        if cmd is not None and cmd != self.last_sent:
+            self.send(cmd)
+        if new_nav and cmd is not None and cmd.action not in _SENT_AT_ONCE:
+            self.bundle.link.send_now()          # the answer: REF + PCMD now, off the grid
 
     def send(self, cmd: DroneCommand) -> None:
         """Hand one command to the link's command sender."""
@@ -243,3 +265,5 @@ class Pipeline:
 
 
 _UNSET = object()
+#: actions the sender sends at once by itself (and repeats until confirmed)
+_SENT_AT_ONCE = (Action.LAND, Action.EMERGENCY)

@@ -41,6 +41,10 @@ class FakeLink:
         self._nav: Navdata | None = None
         self._pic: bytes | None = None
         self.started = self.closed = False
+        self.answered = 0                   # send_now calls: answers off the 30 ms grid
+
+    def send_now(self) -> None:
+        self.answered += 1
 
     def start(self) -> None:
         self.started = True
@@ -211,7 +215,8 @@ class FakeFactory(PartsFactory):
     def preview(self, bgr: Any, sighting: Any) -> tuple[str, ...]:
         return ("#..#", ".##.", "#..#")
 
-    def make_lockstep_link(self, scenario: Any, clock: ManualClock, station: Any) -> LinkBundle:
+    def make_lockstep_link(self, scenario: Any, clock: ManualClock, station: Any,
+                           on_navdata: Any = None) -> LinkBundle:
         link = self.link
         return LinkBundle(link=link, advance=link.advance, truth=lambda now: (link.x, link.y, link.alt, link.psi))
 
