@@ -5,11 +5,17 @@ from __future__ import annotations
 from typing import Any
 
 from ardrone_gcs.messages import DroneCommand
-from ardrone_gcs.protocol.navdata import NavdataState, control_name
+from ardrone_gcs.protocol.navdata import AIRBORNE_STATES, NavdataState, control_name
 from ardrone_gcs.runtime.snapshot import LinkView, NavdataView, PlanView, TableView, WaypointView
 
 EMERGENCY_BIT = int(NavdataState.EMERGENCY)
 FLY_BIT = int(NavdataState.FLY)
+_AIRBORNE_NAMES = frozenset(s.name for s in AIRBORNE_STATES)
+
+
+def is_airborne(name: str) -> bool:
+    """True for the names of the control states in which the drone is in the air."""
+    return name in _AIRBORNE_NAMES
 
 
 def flag_names(state: int) -> tuple[str, ...]:
