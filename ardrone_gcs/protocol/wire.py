@@ -1,8 +1,8 @@
-"""The drone's network facts (spec 2): its address, its four ports; defined here once."""
+"""The drone's network facts (spec 1): its address, its four ports; defined here once."""
 
 from __future__ import annotations
 
-#: the AR.Drone's own address on its Wi-Fi network (spec 2)
+#: the AR.Drone's own address on its Wi-Fi network (spec 1)
 DRONE_ADDRESS = "192.168.1.1"
 #: UDP: navdata from the drone (spec 3)
 NAVDATA_PORT = 5554
