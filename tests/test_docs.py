@@ -115,6 +115,30 @@ def test_the_documents_exist() -> None:
     assert (ROOT / "tests" / "fixtures" / "README.md").is_file()
 
 
+def _sections(doc: Path) -> set[str]:
+    """The section numbers of a Markdown document's headings ("## 3. x", "### 3.6 y", "#### 3.6.1 z")."""
+    return set(re.findall(r"^#+ (\d+(?:\.\d+)*)\.? ", doc.read_text(encoding="utf-8"), re.MULTILINE))
+
+
+def test_every_section_citation_resolves() -> None:
+    """A comment's "spec 4.8" names a section of docs/protocol.md, "diaspec.md section 3.4" one of
+    docs/diaspec.md (the documents keep their numbers so that these stay true)."""
+    protocol, diaspec = _sections(ROOT / "docs" / "protocol.md"), _sections(ROOT / "docs" / "diaspec.md")
+    cite = re.compile(r"\bspec (?:section )?(\d+(?:\.\d+)*)(?:-(\d+(?:\.\d+)*))?")
+    cite_dia = re.compile(r"diaspec\.md section (\d+(?:\.\d+)*)")
+    bad = []
+    for f in scanned_files(ROOT):
+        if f.suffix not in (".py", ".md"):
+            continue
+        text = f.read_text(encoding="utf-8", errors="replace")
+        for pattern, known in ((cite, protocol), (cite_dia, diaspec)):
+            for m in pattern.finditer(text):
+                for number in filter(None, m.groups()):
+                    if number not in known:
+                        bad.append(f"{f.relative_to(ROOT)}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)}")
+    assert bad == []
+
+
 def test_the_checks_find_what_they_look_for(tmp_path: Path) -> None:
     """A planted mention and a broken link are reported with their file and line."""
     (tmp_path / "docs").mkdir()
