@@ -29,6 +29,7 @@ SUBCOMMANDS: dict[str, str] = {
     "replay": "replay",      # replay a flight log
     "report": "report",      # post-flight report of a flight log
     "config": "config",      # print the default or the effective configuration
+    "calibrate": "calibrate",  # camera model from chessboard pictures
 }
 
 

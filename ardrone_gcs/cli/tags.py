@@ -4,6 +4,7 @@
     ardrone-gcs tags --print 0-7,12,40-43 --paper letter --table tag_tables/demo.yaml > t.pdf
     ardrone-gcs tags --print 0-15 --png out/
     ardrone-gcs tags --grid 4x4 --spacing 1000 --origin 0,0 --first 0 > tag_tables/room.yaml
+    ardrone-gcs tags --board 8x6 --square-mm 25 > board.pdf     (for ardrone-gcs calibrate)
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import sys
 
 from ardrone_gcs.vision.tagcode import VALUE_COUNT
 
-HELP = "print floor tags (PDF to stdout or PNG files) and write grid tag tables"
+HELP = ("print floor tags (PDF to stdout or PNG files), write grid tag tables, print a "
+        "calibration chessboard")
 
 
 def parse_values(text: str) -> list[int]:
@@ -63,6 +65,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                       help="tags to print: numbers and ranges, like 0-63 or 0-7,12,40-43")
     what.add_argument("--grid", type=_grid, metavar="COLSxROWS",
                       help="write a tag table (YAML, to stdout) for a grid of tags, like 4x4")
+    what.add_argument("--board", type=_grid, metavar="COLSxROWS",
+                      help="print a camera-calibration chessboard (PDF to stdout, true scale) "
+                           "with COLSxROWS inner corners, like 8x6 (for 'ardrone-gcs calibrate')")
+    parser.add_argument("--square-mm", type=float, default=25.0, metavar="S",
+                        help="board: the side of one square in mm (default 25)")
     parser.add_argument("--paper", choices=("a4", "letter"), default="a4", help="paper size (default a4)")
     parser.add_argument("--table", metavar="FILE", help="tag table: print each tag's world position")
     parser.add_argument("--png", metavar="DIR", help="write tag_NN.png pictures into DIR instead of a PDF")
@@ -91,9 +98,37 @@ def _run_grid(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_board(args: argparse.Namespace) -> int:
+    from ardrone_gcs.vision import printing
+
+    cols, rows = args.board
+    size = f"{cols}x{rows}"
+    if cols < 2 or rows < 2 or not args.square_mm > 0:
+        print("ardrone-gcs tags: a board needs at least 2x2 inner corners and a positive "
+              "--square-mm", file=sys.stderr)
+        return 2
+    problem = printing.board_fits(cols, rows, args.square_mm, args.paper)
+    if problem:
+        print(f"ardrone-gcs tags: {problem}", file=sys.stderr)
+        return 2
+    out = sys.stdout
+    if out.isatty():
+        print("ardrone-gcs tags: refusing to write a PDF to the terminal; redirect it to a file:\n"
+              f"    ardrone-gcs tags --board {size} --square-mm {args.square_mm:g} > board.pdf",
+              file=sys.stderr)
+        return 2
+    data = printing.board_pdf(cols, rows, args.square_mm, args.paper)
+    out.flush()
+    out.buffer.write(data)
+    out.buffer.flush()
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     if args.grid is not None:
         return _run_grid(args)
+    if args.board is not None:
+        return _run_board(args)
     from ardrone_gcs.vision import printing
 
     table = None

@@ -8,6 +8,7 @@ with a tag table, the tag's world position. Everything but the circles stays in 
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import cv2
@@ -141,3 +142,74 @@ def write_pngs(values: list[int], directory: str | Path, px_per_mm: float = 4.0,
             raise OSError(f"cannot write {p}")
         out.append(p)
     return out
+
+
+def board_fits(cols: int, rows: int, square_mm: float, paper: str = "a4") -> str | None:
+    """None if a COLSxROWS board of ``square_mm`` squares fits on ``paper`` (either way round),
+    else a sentence saying what does."""
+    pw, ph = PAPERS[paper]
+    w, h = (cols + 1) * square_mm, (rows + 1) * square_mm
+    m, notes = BOARD_MARGIN_MM, BOARD_NOTES_MM
+    portrait = (pw - 2 * m, ph - 2 * m - notes)          # room for (width, height)
+    landscape = (ph - 2 * m, pw - 2 * m - notes)
+    if any(w <= rw and h <= rh for rw, rh in (portrait, landscape)):
+        return None
+    biggest = max(min(rw / (cols + 1), rh / (rows + 1)) for rw, rh in (portrait, landscape))
+    return (f"a {cols}x{rows} board of {square_mm:g} mm squares is {w:g} x {h:g} mm and does "
+            f"not fit on {paper} paper; use --square-mm {math.floor(biggest):d} or less")
+
+
+#: the board page's margin and the room kept below the board for its notes (mm)
+BOARD_MARGIN_MM = 7.0          # printers leave about 5 mm unprinted
+BOARD_NOTES_MM = 18.0
+
+
+def board_pdf(cols: int, rows: int, square_mm: float, paper: str = "a4") -> bytes:
+    """A one-page PDF of a chessboard at 1:1 scale: ``cols`` x ``rows`` inner corners (OpenCV's
+    pattern size), ``square_mm`` squares, the top-left square black, a 100 mm scale bar."""
+    from fpdf import FPDF
+
+    if paper not in PAPERS:
+        raise ValueError(f"unknown paper {paper!r}; choose one of {', '.join(PAPERS)}")
+    if cols < 2 or rows < 2:
+        raise ValueError("a board needs at least 2x2 inner corners")
+    if not square_mm > 0:
+        raise ValueError("the square side must be positive")
+    problem = board_fits(cols, rows, square_mm, paper)
+    if problem:
+        raise ValueError(problem)
+    pw, ph = PAPERS[paper]
+    w, h = (cols + 1) * square_mm, (rows + 1) * square_mm
+    landscape = not (w <= pw - 2 * BOARD_MARGIN_MM
+                     and h <= ph - 2 * BOARD_MARGIN_MM - BOARD_NOTES_MM)
+    if landscape:
+        pw, ph = ph, pw
+    pdf = FPDF(unit="mm", format=(pw, ph))
+    pdf.set_auto_page_break(False)
+    pdf.set_margins(0, 0, 0)
+    pdf.set_title(f"ardrone-gcs calibration board {cols}x{rows}, {square_mm:g} mm")
+    pdf.set_creator("ardrone-gcs tags --board")
+    pdf.add_page()
+    x0 = (pw - w) / 2
+    y0 = max(BOARD_MARGIN_MM, (ph - BOARD_NOTES_MM - h) / 2)
+    pdf.set_fill_color(0, 0, 0)
+    for j in range(rows + 1):
+        for i in range(cols + 1):
+            if (i + j) % 2 == 0:
+                pdf.rect(x0 + i * square_mm, y0 + j * square_mm, square_mm, square_mm, style="F")
+    by, bx = y0 + h + 5, x0
+    pdf.set_draw_color(0, 0, 0)
+    pdf.set_line_width(0.4)
+    pdf.line(bx, by, bx + 100, by)
+    for t in (0, 50, 100):
+        pdf.line(bx + t, by - 2, bx + t, by + 2)
+    pdf.set_text_color(0, 0, 0)
+    pdf.set_font("Helvetica", size=8)
+    pdf.text(bx + 104, by + 1, "100 mm: check the print scale with a ruler (print at 100 %, "
+                               "no fit to page)")
+    pdf.text(bx, by + 6, f"calibration board: {cols}x{rows} inner corners, {square_mm:g} mm "
+                         f"squares; ardrone-gcs calibrate ... --board {cols}x{rows} "
+                         f"--square-mm {square_mm:g}")
+    pdf.text(bx, by + 11, "Glue it flat on card. Photograph it from many places of the picture, "
+                          "tilted 15-30 deg, the whole board in view.")
+    return bytes(pdf.output())
