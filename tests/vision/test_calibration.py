@@ -155,6 +155,10 @@ def test_cli_from_pictures_writes_the_camera_section(views, tmp_path, capsys):
     assert set(cam) == {"width", "height", "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3",
                         "rms_px", "views"}
     assert abs(cam["fx"] / 190.0 - 1) < 0.02 and cam["views"] >= 15
+    from ardrone_gcs.config import load_station_config
+
+    station = load_station_config(out)           # the file is a valid station configuration
+    assert station.camera.fx == cam["fx"] and station.camera.views == cam["views"]
     before = Path(paths[0]).read_bytes()
     assert main(["calibrate", *paths, "--board", "8x6", "--square-mm", "25", "--out", paths[0]]) == 1
     assert "is one of the inputs" in capsys.readouterr().err
