@@ -244,10 +244,9 @@ class BringUp:
     GRACE_S = 1.0
 
     def __init__(self, target: str, say: Callable[[str], None]) -> None:
-        self.target = target
         self.say = say
         self.up_at: float | None = None
-        self.failed: tuple[str, ...] = ()
+        self.failing: tuple[str, ...] = ()     # names of the items last reported
         say(f"connecting to {target} ...")
 
     def ready(self, snap: Any) -> bool:
@@ -258,11 +257,11 @@ class BringUp:
             self.say(f"{snap.time_s:7.2f} s  link up: the drone answers")
         if snap.ready:
             return True
-        failed = tuple(f"{i.name} ({i.detail})" for i in snap.checklist if not i.ok)
-        if snap.time_s - self.up_at >= self.GRACE_S and \
-                tuple(i.split(" (")[0] for i in failed) != tuple(i.split(" (")[0] for i in self.failed):
-            self.say(f"{snap.time_s:7.2f} s  waiting for the pre-flight checklist: " + "; ".join(failed))
-        self.failed = failed if snap.time_s - self.up_at >= self.GRACE_S else self.failed
+        failing = snap.failed_checks
+        if snap.time_s - self.up_at >= self.GRACE_S and failing != self.failing:
+            self.failing = failing
+            self.say(f"{snap.time_s:7.2f} s  waiting for the pre-flight checklist: " +
+                     "; ".join(f"{i.name} ({i.detail})" for i in snap.checklist if not i.ok))
         return False
 
 
