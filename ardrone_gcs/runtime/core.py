@@ -228,7 +228,13 @@ class Runtime:
         if self._closed:
             return None
         with self._lock:
-            self.pipe.answer_navdata(min(self.time_s(), t - self._t0))
+            # real time: now, on the runtime's clock (the log's cycle times never go back);
+            # lockstep: the navdata's own simulated time inside the step
+            now = self.time_s() if self.config.mode == "realtime" else \
+                min(self.time_s(), t - self._t0)
+            self.pipe.answer_navdata(now)
+            if self.recorder is not None:    # this is a cycle too: a replay feeds the same
+                self.recorder.after_cycle(now, self.pipe)
         return None
 
     def _run(self) -> None:
