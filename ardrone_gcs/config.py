@@ -286,6 +286,10 @@ class EstimatorConfig:
     link_timeout_s: float = LINK_LOST_S    # s: set from link.navdata_silence_s (not a file key)
     extrapolate_s: float = 0.2             # s: current(now) predicts this far past the last navdata
     navdata_latency_s: float = 0.0         # s: a navdata received at t was measured at t - this
+    moved_after: int = 4                   # disagreeing sightings in a row that make a tag "moved"
+    moved_window_s: float = 15.0           # s: ... while another tag agreed this recently
+    moved_agree_mm: float = 60.0           # a fix "agrees" when it moves the estimate less than this
+    moved_spread_mm: float = 80.0          # the disagreeing sightings must agree with each other
 
 
 @dataclass(frozen=True)

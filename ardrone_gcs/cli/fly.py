@@ -221,6 +221,7 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, connect_s: float, cfg: Autop
         "failsafes": list(ap.failsafes) if ap is not None else [],
         "start": {"x": start_pose[0], "y": start_pose[1], "yaw": start_pose[2]},
         "mode": "lockstep" if fast else "realtime",
+        "untrusted_tags": _moved_tags(rt),
     }
     return report
 
@@ -271,6 +272,16 @@ def _estimated_error(snap: Any, last: Any) -> float | None:
     if c is None or getattr(c, "fix_age_s", None) is None:
         return None
     return round(math.hypot(c.x - last.x, c.y - last.y), 1)
+
+
+def _moved_tags(rt: Runtime) -> list[dict[str, Any]]:
+    """The tags the estimator found moved in this flight (value, where they were seen)."""
+    moved = getattr(rt.pipe.estimator, "moved", None)
+    if not isinstance(moved, dict):
+        return []
+    return [{"value": m.value, "t_s": round(m.t_s, 3), "dx_mm": round(m.dx_mm, 1),
+             "dy_mm": round(m.dy_mm, 1), "distance_mm": round(m.distance_mm, 1),
+             "sightings": m.sightings, "evidence": m.evidence} for m in moved.values()]
 
 
 def _rms(values: list[float]) -> float | None:
@@ -339,6 +350,12 @@ def run(args: argparse.Namespace) -> int:
     print(f"{verdict}: {report['reached']}/{len(report['waypoints'])} waypoints, "
           f"landed={report['landed']}, {report['duration_s']:.1f} s "
           f"(ideal {report['ideal_duration_s']:.1f} s), final error {_final_error(report)}")
+
+
+          f"(ideal {report['ideal_duration_s']:.1f} s), final error {_mm(report['final_error_mm'])}")
+    for m in report["untrusted_tags"]:
+        print(f"moved tag {m['value']}: seen {m['distance_mm']:.0f} mm from its table position "
+              f"(dx {m['dx_mm']:+.0f}, dy {m['dy_mm']:+.0f} mm); not used after {m['t_s']:.1f} s")
     return 0 if report["success"] else 1
 
 

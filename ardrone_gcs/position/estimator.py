@@ -6,7 +6,12 @@ navdata moves the state by k * R(psi + b) * v * dt; each tag fix (seed 4.2.1, fr
 ``tagfix.solve_fix``) measures x, y and b. Pictures are late: a fix is applied at its capture
 time on the stored history and the later odometry is replayed up to now. A fix whose innovation
 is far outside its uncertainty is refused and counted (several refusals in a row re-anchor the
-filter: then the estimate, not the tags, was wrong). Pure: time is an argument everywhere.
+filter: then the estimate, not the tags, was wrong). A tag whose sightings disagree with the
+table several times in a row, while the other tags (in the same picture, or agreeing shortly
+before, the odometry carrying the estimate since) agree, is a *moved* tag: listed in ``moved``
+and no longer used in this flight; when a later tag then disagrees the same way, the drone had
+drifted, not the tags: the verdict is withdrawn (``revoked``) and the filter re-anchors.
+Pure: time is an argument everywhere.
 """
 
 from __future__ import annotations
@@ -23,9 +28,35 @@ from ardrone_gcs.config import EstimatorConfig
 from ardrone_gcs.plan.tag_table import tag_poses
 from ardrone_gcs.position.current import CurrentData, control_major, is_flying, unknown_current_data
 from ardrone_gcs.position.odometry import NavSample, Odometer, mean_angle_deg, sample_from_navdata
-from ardrone_gcs.position.tagfix import SightingLike, TagFix, solve_fix, wrap_deg
+from ardrone_gcs.position.tagfix import SightingLike, TagFix, heading_offsets, solve_fix, wrap_deg
 
-__all__ = ["EstimatorConfig", "PositionEstimator"]
+__all__ = ["EstimatorConfig", "MovedTag", "PositionEstimator"]
+
+
+@dataclass(frozen=True, slots=True)
+class MovedTag:
+    """A tag seen away from where the table puts it, several times in a row: not used any more
+    in this flight. ``dx_mm``, ``dy_mm``: where it was seen minus the table's position (mean)."""
+
+    value: int
+    t_s: float
+    dx_mm: float
+    dy_mm: float
+    sightings: int
+    evidence: str              # "same picture": other tags in view; "estimate": other tags before
+
+    @property
+    def distance_mm(self) -> float:
+        """How far from its table position the tag was seen."""
+        return math.hypot(self.dx_mm, self.dy_mm)
+
+    def text(self) -> str:
+        """One line for the event log and the report."""
+        by = ("the other tags in the same pictures" if self.evidence == "same picture"
+              else "the tags seen before it and the odometry since")
+        return (f"tag {self.value} is {self.distance_mm:.0f} mm from its table position "
+                f"(seen at dx {self.dx_mm:+.0f} dy {self.dy_mm:+.0f} mm, {self.sightings} sightings "
+                f"in a row; {by} agree): moved? not used for the rest of this flight")
 
 
 @dataclass(slots=True)
@@ -58,6 +89,11 @@ class PositionEstimator:
         self.too_late = 0
         self.unusable = 0
         self._refused_in_row = 0
+        self._table = dict(self.tags)                 # the table as given
+        self.moved: dict[int, MovedTag] = {}          # tags found moved in this flight
+        self.revoked: list[tuple[MovedTag, int, float]] = []   # (verdict, tag that undid it, t)
+        self._strikes: dict[int, list[tuple[float, float]]] = {}
+        self._agreed: dict[int, float] = {}           # value -> last capture time it agreed
         c = self.config
         self._x0 = np.array([0.0, 0.0, 0.0, c.initial_scale])
         self._p0 = np.diag([1e8, 1e8, math.pi ** 2, c.initial_scale_sigma ** 2])
@@ -140,7 +176,78 @@ class PositionEstimator:
         if fix is None:
             self.unusable += 1
             return None
-        return fix if self._apply_fix(i, fix, sample.psi_deg, t_capture) else None
+        for value in fix.dropped:       # disagreed with the other tags of the same picture
+            seen = self._seen_at(sightings, value, sample, (fix.x, fix.y, fix.yaw_deg))
+            if seen is not None:
+                self._strike(value, seen, t_capture, "same picture")
+        prior = self._history[i].post.copy()
+        status, moved_mm = self._apply_fix(i, fix, sample.psi_deg, t_capture)
+        if status == "refused" and len(fix.tags) == 1:
+            value = fix.tags[0]
+            pose = (float(prior[0]), float(prior[1]), sample.psi_deg + math.degrees(prior[2]))
+            seen = self._seen_at(sightings, value, sample, pose)
+            if seen is not None and self._revoke(value, seen, t_capture):
+                status, moved_mm = self._apply_fix(i, fix, sample.psi_deg, t_capture, anchor=True)
+            elif seen is not None and self._corroborated(value, t_capture):
+                self._strike(value, seen, t_capture, "estimate")
+        elif status != "refused":
+            for value in fix.tags:
+                self._strikes.pop(value, None)
+                if status == "accepted" and moved_mm <= self.config.moved_agree_mm:
+                    self._agreed[value] = t_capture
+        return fix if status != "refused" else None
+
+    # -- moved tags --------------------------------------------------------------------------
+    def _corroborated(self, value: int, t: float) -> bool:
+        """Another tag agreed with the estimate within ``moved_window_s`` (odometry since)."""
+        window = self.config.moved_window_s
+        return any(u != value and t - window <= tu <= t + 1e-9 for u, tu in self._agreed.items())
+
+    def _seen_at(self, sightings: Sequence[SightingLike], value: int, sample: NavSample,
+                 pose: tuple[float, float, float]) -> tuple[float, float] | None:
+        """Where tag ``value`` of ``sightings`` lies on the floor seen from ``pose`` (x, y, yaw
+        deg), minus its table position; None if it is not in the picture or the table."""
+        where = self.tags.get(value)
+        s = next((s for s in sightings if int(s.value) == value and len(s.circles) == 4), None)
+        if where is None or s is None:
+            return None
+        try:
+            local = heading_offsets(np.array(s.circles, dtype=float), sample.altitude_mm,
+                                    sample.phi_deg, sample.theta_deg).mean(axis=0)
+        except ValueError:
+            return None
+        h = math.radians(pose[2])
+        wx = pose[0] + local[0] * math.cos(h) + local[1] * math.sin(h)
+        wy = pose[1] - local[0] * math.sin(h) + local[1] * math.cos(h)
+        return (wx - where[0], wy - where[1])
+
+    def _revoke(self, value: int, seen: tuple[float, float], t: float) -> bool:
+        """Tag ``value`` disagrees as a tag found moved did: the drone, not those tags, was
+        wrong. The moved verdicts that agree with it are withdrawn (``revoked``); True if any."""
+        spread = self.config.moved_spread_mm
+        undone = [m for m in self.moved.values()
+                  if m.value != value and math.hypot(m.dx_mm - seen[0], m.dy_mm - seen[1]) <= spread]
+        for m in undone:
+            del self.moved[m.value]
+            self.tags[m.value] = self._table[m.value]
+            self.revoked.append((m, value, t))
+        return bool(undone)
+
+    def _strike(self, value: int, seen: tuple[float, float], t: float, evidence: str) -> None:
+        """One more sighting of ``value`` disagreeing with the table; enough make it moved."""
+        c = self.config
+        strikes = self._strikes.setdefault(value, [])
+        strikes.append(seen)
+        if len(strikes) < c.moved_after or value not in self.tags:
+            return
+        pts = np.array(strikes[-c.moved_after:])
+        mean = pts.mean(axis=0)
+        if float(np.sqrt(np.mean(np.sum((pts - mean) ** 2, axis=1)))) > c.moved_spread_mm:
+            return                      # not one consistent place: no verdict yet
+        self.moved[value] = MovedTag(value, t, float(mean[0]), float(mean[1]), len(strikes), evidence)
+        del self.tags[value]
+        self._strikes.pop(value, None)
+        self._refused_in_row = 0        # those refusals are explained: no re-anchoring on them
 
     def _index_at(self, t: float) -> int | None:
         times = [e.sample.t for e in self._history]
@@ -148,7 +255,10 @@ class PositionEstimator:
             return None
         return max(0, bisect.bisect_right(times, t + 1e-9) - 1)
 
-    def _apply_fix(self, i: int, fix: TagFix, psi_capture_deg: float, t_capture: float) -> bool:
+    def _apply_fix(self, i: int, fix: TagFix, psi_capture_deg: float, t_capture: float,
+                   anchor: bool = False) -> tuple[str, float]:
+        """Gate and apply a fix: ("accepted" | "anchored" | "refused", innovation in mm);
+        ``anchor``: re-anchor on it whatever the gate says."""
         c = self.config
         z = np.array([fix.x, fix.y, math.radians(wrap_deg(fix.yaw_deg - psi_capture_deg))])
         z[:2] -= self._odometry_since(i, t_capture)
@@ -156,23 +266,27 @@ class PositionEstimator:
         syaw = math.radians(math.hypot(fix.sigma_yaw_deg, c.fix_yaw_floor_deg))
         r = np.diag([sxy ** 2, sxy ** 2, syaw ** 2])
         entry = self._history[i]
-        if not self._anchored or self._refused_in_row + 1 >= c.reanchor_after:
+        innov_mm = math.inf
+        if anchor or not self._anchored or self._refused_in_row + 1 >= c.reanchor_after:
             self._anchor(i, z, r)
+            status = "anchored"
         else:
             innov, s = self._innovation(entry.post, entry.post_cov, z, r)
+            innov_mm = math.hypot(innov[0], innov[1])
             d2 = float(innov @ np.linalg.solve(s, innov))
             if d2 > c.gate:
                 self.rejected += 1
                 self._refused_in_row += 1
-                return False
+                return "refused", innov_mm
             entry.fixes.append((z, r))
             self._replay(i)
+            status = "accepted"
         self._refused_in_row = 0
         self.accepted += 1
         if self.last_fix_t is None or t_capture >= self.last_fix_t:
             self.last_fix_t = t_capture
             self.last_fix = fix
-        return True
+        return status, innov_mm
 
     def _odometry_since(self, i: int, t: float) -> np.ndarray:
         """The odometry displacement from entry ``i`` to ``t`` (a capture between two navdata)."""

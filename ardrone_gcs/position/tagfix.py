@@ -48,6 +48,7 @@ class TagFix:
     tags: tuple[int, ...]      # tag values used
     sigma_xy_mm: float         # one-sigma of x and y (each) from pixel noise and residual
     sigma_yaw_deg: float
+    dropped: tuple[int, ...] = ()   # known tags in view left out: they disagreed with the others
 
 
 def heading_offsets(pixels: np.ndarray, altitude_mm: float, roll_deg: float, pitch_deg: float) -> np.ndarray:
@@ -134,6 +135,7 @@ def solve_fix(sightings: Sequence[SightingLike], table: Mapping[int, Sequence[fl
     if not values:
         return None
     local = heading_offsets(pix, altitude_mm, roll_deg, pitch_deg)
+    dropped: list[int] = []
     while True:
         yaw, t, resid = rigid_fit(local, world)
         if len(values) == 1:
@@ -144,6 +146,7 @@ def solve_fix(sightings: Sequence[SightingLike], table: Mapping[int, Sequence[fl
             break
         keep = np.ones(len(values), dtype=bool)
         keep[worst] = False
+        dropped.append(values[worst])
         values = [v for v, k in zip(values, keep) if k]
         mask = np.repeat(keep, 4)
         local, world = local[mask], world[mask]
@@ -159,4 +162,5 @@ def solve_fix(sightings: Sequence[SightingLike], table: Mapping[int, Sequence[fl
     lever = float(np.linalg.norm(local.mean(axis=0)))
     sigma_xy = math.hypot(point_sigma / math.sqrt(n), lever * math.radians(sigma_yaw))
     return TagFix(x=float(t[0]), y=float(t[1]), yaw_deg=wrap_deg(math.degrees(yaw)), residual_mm=rms,
-                  points=n, tags=tuple(values), sigma_xy_mm=sigma_xy, sigma_yaw_deg=sigma_yaw)
+                  points=n, tags=tuple(values), sigma_xy_mm=sigma_xy, sigma_yaw_deg=sigma_yaw,
+                  dropped=tuple(dropped))

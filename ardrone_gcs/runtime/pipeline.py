@@ -183,6 +183,29 @@ class Pipeline:
             self.sightings.appendleft((now, s, preview, int(s.value) in known))
         if self.estimator is not None and self.nav is not None:
             self.estimator.on_sightings(list(decoded.sightings), decoded.nav, t_capture, now)
+            self._report_moved(now)
+
+    def _report_moved(self, now: float) -> None:
+        """A tag the estimator found moved (no longer used) becomes a warning event, once."""
+        moved = getattr(self.estimator, "moved", None)
+        if not isinstance(moved, dict):
+            return
+        told = self._prev.setdefault("moved", set())
+        for value, tag in moved.items():
+            if value not in told:
+                told.add(value)
+                self.events.warning(now, tag.text())
+        revoked = getattr(self.estimator, "revoked", ())
+        for m, by, _ in revoked[self._prev.get("revoked", 0):]:
+            told.discard(m.value)
+            self.events.warning(now, f"tag {m.value} trusted again: tag {by} disagrees the same way, "
+                                     f"so the estimate, not the tags, had drifted (re-anchored)")
+        self._prev["revoked"] = len(revoked)
+
+    def untrusted_tags(self) -> tuple[int, ...]:
+        """The tags found moved in this flight (the estimator no longer uses them)."""
+        moved = getattr(self.estimator, "moved", None)
+        return tuple(sorted(moved)) if isinstance(moved, dict) else ()
 
     def _update_current(self, now: float) -> None:
         if self.estimator is None or self.nav is None:

@@ -13,6 +13,7 @@ from ardrone_gcs.position.tagfix import wrap_deg
 from position_synth import Flight, navdata, sighting, visible
 
 LINE = {v: (1000.0 * v, 0.0) for v in range(6)}           # tags every metre along y = 0
+DENSE = {v: (500.0 * v, 0.0) for v in range(12)}          # every 0.5 m: two in view at a time
 DT = 1 / 30
 
 
@@ -71,9 +72,10 @@ def test_capture_navdata_defaults_to_the_history() -> None:
     assert f.error(est.current(f.t)) < 1.0
 
 
-def _fly_line(scale: float, drift: float) -> tuple[PositionEstimator, Flight]:
+def _fly_line(scale: float, drift: float, table: dict | None = None) -> tuple[PositionEstimator, Flight]:
     """Fly east along the tag line at 400 mm/s, a picture every frame while tags are in view."""
-    est = PositionEstimator(LINE)
+    table = LINE if table is None else table
+    est = PositionEstimator(table)
     f = Flight(0.0, 0.0, 90.0, scale=scale, drift_deg_s=drift, psi_offset=-25.0)
     est.on_navdata(f.nav(), f.t)
     f.vx_world = 400.0
@@ -81,7 +83,7 @@ def _fly_line(scale: float, drift: float) -> tuple[PositionEstimator, Flight]:
         nav = f.step(DT)
         est.on_navdata(nav, f.t)
         if i % 2 == 0:
-            est.on_sightings(visible(LINE, f.pose()), nav, f.t, f.t)
+            est.on_sightings(visible(table, f.pose()), nav, f.t, f.t)
     return est, f
 
 
@@ -142,14 +144,16 @@ def test_a_far_off_fix_is_refused_and_counted() -> None:
 
 def test_repeated_refusals_re_anchor() -> None:
     """When every fix disagrees for a while (the estimate was wrong, e.g. a kidnapped drone),
-    the filter re-anchors on the tags instead of refusing them for ever."""
-    est, f = _fly_line(1.0, 0.0)
+    the filter re-anchors on the tags instead of refusing them for ever. (Two tags in view that
+    agree with each other: a drifted drone, never a moved tag.)"""
+    est, f = _fly_line(1.0, 0.0, DENSE)
     f.vx_world = 0.0
+    assert len(visible(DENSE, f.pose())) == 2
     f.x += 1000.0                                            # moved a metre unbeknown to odometry
     n = est.config.reanchor_after
     for i in range(n):
         est.on_navdata(f.step(DT), f.t)
-        fix = est.on_sightings(visible(LINE, f.pose()), f.nav(), f.t, f.t)
+        fix = est.on_sightings(visible(DENSE, f.pose()), f.nav(), f.t, f.t)
         assert (fix is None) == (i < n - 1)
     assert f.error(est.current(f.t)) < 2.0
 
@@ -306,3 +310,42 @@ def test_a_known_link_latency_is_compensated() -> None:
     assert cd.x == pytest.approx(f.x + 500.0 * lat, abs=1.0)
     assert cd.fix_age_s == pytest.approx(10 * DT + lat, abs=1e-6)
     assert cd.navdata_age_s == pytest.approx(0.0, abs=1e-9)
+
+
+def _fly_east(est: PositionEstimator, f: Flight, floor: dict, seconds: float) -> None:
+    """Fly east at 400 mm/s for ``seconds`` over the tags really on the ``floor``."""
+    f.vx_world = 400.0
+    for i in range(int(seconds / DT)):
+        nav = f.step(DT)
+        est.on_navdata(nav, f.t)
+        if i % 2 == 0:
+            est.on_sightings(visible(floor, f.pose()), nav, f.t, f.t)
+
+
+def test_a_moved_tag_is_found_and_no_longer_used() -> None:
+    """Tag 4 lies 300 mm from where the table puts it: its single-tag sightings disagree with
+    the estimate the other tags and the odometry keep; after a few in a row it is reported as
+    moved (where it was seen) and ignored, and the estimate stays on the truth."""
+    table = dict(LINE)
+    table[4] = (4000.0, 300.0)
+    est = PositionEstimator(table)
+    f = Flight(0.0, 0.0, 90.0, scale=0.87, drift_deg_s=0.3, psi_offset=-25.0)
+    est.on_navdata(f.nav(), f.t)
+    _fly_east(est, f, LINE, 12.0)
+    assert set(est.moved) == {4}
+    m = est.moved[4]
+    assert m.distance_mm == pytest.approx(300.0, abs=20.0) and m.dy_mm < 0
+    assert m.sightings == est.config.moved_after and "tag 4" in m.text()
+    assert 4 not in est.tags and f.error(est.current(f.t)) < 25.0
+
+
+def test_a_kidnapped_drone_over_one_tag_is_not_a_moved_tag() -> None:
+    """Moved a metre unbeknown to the odometry over a single tag, the drone first takes that tag
+    for a moved one; the next tag disagrees the same way, so the verdict is withdrawn and the
+    filter re-anchors: the drone, not the tags, had moved."""
+    est, f = _fly_line(1.0, 0.0)                   # ends near x = 3200 over tag 3
+    f.x += 800.0                                     # now over tag 4, the estimate still at 3200
+    _fly_east(est, f, LINE, 3.0)
+    assert est.moved == {} and [m.value for m, by, _ in est.revoked] == [4]
+    assert est.revoked[0][1] == 5
+    assert f.error(est.current(f.t)) < 5.0
