@@ -290,6 +290,8 @@ class EstimatorConfig:
     moved_window_s: float = 15.0           # s: ... while another tag agreed this recently
     moved_agree_mm: float = 60.0           # a fix "agrees" when it moves the estimate less than this
     moved_spread_mm: float = 80.0          # the disagreeing sightings must agree with each other
+    map_sigma_mm: float = 40.0             # survey flights map new tags only while this sure of x, y
+    map_sigma_deg: float = 2.0             # deg: ... and of the heading
 
 
 @dataclass(frozen=True)

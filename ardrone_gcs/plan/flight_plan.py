@@ -1,7 +1,9 @@
 """Flight plans: waypoints over a tag table, loaded from YAML, and the queue of destinations.
 
 A plan file (``plans/*.yaml``) names itself, points at its tag table (a path relative to the
-plan file) and lists waypoints ``{x, y}`` in mm with optional ``z`` (mm) and ``hold_s``.
+plan file) and lists waypoints ``{x, y}`` in mm with optional ``z`` (mm) and ``hold_s``. An
+optional ``area: {x0, y0, x1, y1}`` (mm) widens the floor it may fly over beyond the table's tags
+(a survey plan over a table that holds only its origin tag); the geofence follows it.
 Loading checks everything and reports every problem as ``path:line: message``. The
 ``FlightPlanQueue`` is the seed's flight plan module (4.4): a queue of destinations with the
 current and next one, their validity, and listeners told of every change.
@@ -22,7 +24,8 @@ from ardrone_gcs.yamlfile import YamlDoc, load_yaml
 AREA_MARGIN_MM = 500.0
 #: altitudes a waypoint may ask for (mm)
 Z_RANGE_MM = (200.0, 5000.0)
-_PLAN_KEYS = {"name", "tags", "waypoints", "description"}
+_PLAN_KEYS = {"name", "tags", "waypoints", "description", "area"}
+_AREA_KEYS = ("x0", "y0", "x1", "y1")
 _POINT_KEYS = {"x", "y", "z", "hold_s"}
 
 
@@ -44,6 +47,7 @@ class FlightPlan:
     path: str
     table: Any
     waypoints: tuple[Waypoint, ...]
+    area: tuple[float, float, float, float] | None = None   # the floor a survey flies over
 
 
 def _is_number(v: Any) -> bool:
@@ -104,6 +108,23 @@ def _waypoint(doc: YamlDoc, i: int, item: Any, problems: list[tuple[int | None, 
     return Waypoint(values["x"], values["y"], values.get("z"), values.get("hold_s", 0.0))
 
 
+def _area(doc: YamlDoc, raw: Any, problems: list[tuple[int | None, str]]) -> tuple[float, float, float, float] | None:
+    """The plan's ``area: {x0, y0, x1, y1}`` (mm): the floor it may fly over beyond its tags."""
+    line = doc.line("area")
+    if not isinstance(raw, dict) or set(raw) != set(_AREA_KEYS) \
+            or not all(_is_number(raw[k]) for k in _AREA_KEYS):
+        problems.append((line, "'area' must be {x0: mm, y0: mm, x1: mm, y1: mm} (numbers)"))
+        return None
+    x0, y0, x1, y1 = (float(raw[k]) for k in _AREA_KEYS)
+    if not (x1 > x0 and y1 > y0):
+        problems.append((line, f"'area': x1 must exceed x0 and y1 exceed y0 (got {x0:g}..{x1:g}, {y0:g}..{y1:g})"))
+        return None
+    if max(x1 - x0, y1 - y0) > 100_000.0:
+        problems.append((line, "'area' is wider than 100 m: not a room an AR.Drone surveys"))
+        return None
+    return (x0, y0, x1, y1)
+
+
 def table_area(table: Any) -> tuple[float, float, float, float]:
     """(xmin, ymin, xmax, ymax) of the tag centres of a table."""
     xs = [p[0] for p in table.tags.values()]
@@ -129,6 +150,11 @@ def load_flight_plan(path: str | Path, margin_mm: float = AREA_MARGIN_MM) -> Fli
         problems.append((doc.line(), "missing 'tags': the tag table this plan flies over"))
     else:
         table = _load_table(doc, data["tags"], problems)
+    area = _area(doc, data["area"], problems) if "area" in data else None
+    if area is not None and table is not None and hasattr(table, "yaws"):
+        from dataclasses import replace
+
+        table = replace(table, area=area)       # its bounds (and the geofence) cover the area
     raw = data.get("waypoints")
     points: list[tuple[int, Waypoint]] = []
     if raw is None or raw == []:
@@ -141,7 +167,7 @@ def load_flight_plan(path: str | Path, margin_mm: float = AREA_MARGIN_MM) -> Fli
             if wp is not None:
                 points.append((i, wp))
     if table is not None and getattr(table, "tags", None):
-        xmin, ymin, xmax, ymax = table_area(table)
+        xmin, ymin, xmax, ymax = table.bounds() if hasattr(table, "bounds") else table_area(table)
         for i, wp in points:
             dx = max(xmin - wp.x, 0.0, wp.x - xmax)
             dy = max(ymin - wp.y, 0.0, wp.y - ymax)
@@ -152,7 +178,8 @@ def load_flight_plan(path: str | Path, margin_mm: float = AREA_MARGIN_MM) -> Fli
     if problems:
         problems.sort(key=lambda p: (p[0] is None, p[0] or 0))
         raise UserFileError(doc.path, problems)
-    return FlightPlan(name=str(name), path=doc.path, table=table, waypoints=tuple(wp for _, wp in points))
+    return FlightPlan(name=str(name), path=doc.path, table=table, waypoints=tuple(wp for _, wp in points),
+                      area=area)
 
 
 @dataclass(frozen=True, slots=True)

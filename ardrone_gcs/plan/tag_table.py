@@ -7,6 +7,10 @@ A table names itself and maps tag values (0..63) to the world position of the ta
       0: {x: 0, y: 0}
       1: {x: 1000, y: 0, yaw: 90}
 
+A survey (``ardrone-gcs survey table``) also writes ``sigma_mm``, ``sigma_deg`` and
+``sightings`` per tag (information, not used) and lists the tags it saw too little to use under
+a top-level ``uncertain:`` mapping (kept for the pilot, never used for a fix).
+
 ``yaw`` (optional, degrees, default 0) is the rotation of the tag's +Y arrow (bottom-left circle
 to the black circle) from the world's +Y, clockwise positive as headings are: a tag laid askew
 keeps its meaning. Its range is -180..360 (wrapped to (-180, 180]).
@@ -31,8 +35,10 @@ from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.vision.tagcode import MIN_SPACING_MM, VALUE_COUNT
 from ardrone_gcs.yamlfile import YamlDoc, load_yaml, parse_yaml
 
-TOP_KEYS = ("name", "description", "tags")
-TAG_KEYS = ("x", "y", "yaw")
+TOP_KEYS = ("name", "description", "tags", "uncertain")
+#: what a survey writes beside each tag: its one-sigma and how many pictures saw it (information)
+INFO_KEYS = ("sigma_mm", "sigma_deg", "sightings")
+TAG_KEYS = ("x", "y", "yaw") + INFO_KEYS
 #: the values a tag's yaw may take in a file (degrees)
 YAW_RANGE_DEG = (-180.0, 360.0)
 
@@ -173,6 +179,11 @@ def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
                     problems.append((doc.line("tags", value, k),
                                      f"tag {value}: coordinate '{k}' must be a number of mm, got {entry[k]!r}"))
                     ok = False
+            for k in INFO_KEYS:
+                if k in entry and (not _is_number(entry[k]) or entry[k] < 0):
+                    problems.append((doc.line("tags", value, k),
+                                     f"tag {value}: '{k}' must be a number >= 0, got {entry[k]!r}"))
+                    ok = False
             if "yaw" in entry:
                 yaw = entry["yaw"]
                 if not _is_number(yaw) or not YAW_RANGE_DEG[0] <= yaw <= YAW_RANGE_DEG[1]:
@@ -192,6 +203,11 @@ def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
                 if d < MIN_SPACING_MM:
                     problems.append((lines[vb], f"tags {va} and {vb} are {d:.0f} mm apart, closer than "
                                                 f"the minimum spacing of {MIN_SPACING_MM:.0f} mm"))
+    uncertain = data.get("uncertain")
+    if uncertain is not None and not (isinstance(uncertain, dict) and all(
+            isinstance(v, int) and not isinstance(v, bool) and isinstance(e, dict) for v, e in uncertain.items())):
+        problems.append((doc.line("uncertain"), "'uncertain' must map tag values to {x, y, ...} "
+                                                "(tags a survey saw too little to use)"))
     if problems:
         problems.sort(key=lambda p: (p[0] is None, p[0] or 0))
         raise UserFileError(doc.path, problems)

@@ -28,7 +28,8 @@ from ardrone_gcs.config import EstimatorConfig
 from ardrone_gcs.plan.tag_table import tag_poses
 from ardrone_gcs.position.current import CurrentData, control_major, is_flying, unknown_current_data
 from ardrone_gcs.position.odometry import NavSample, Odometer, mean_angle_deg, sample_from_navdata
-from ardrone_gcs.position.tagfix import SightingLike, TagFix, heading_offsets, solve_fix, wrap_deg
+from ardrone_gcs.position.tagfix import (CIRCLE_OFFSETS_MM, SightingLike, TagFix, heading_offsets,
+                                         rigid_fit, solve_fix, wrap_deg)
 
 __all__ = ["EstimatorConfig", "MovedTag", "PositionEstimator"]
 
@@ -90,6 +91,10 @@ class PositionEstimator:
         self.unusable = 0
         self._refused_in_row = 0
         self._table = dict(self.tags)                 # the table as given
+        c = self.config
+        # a survey flight (its plan has an area): unknown tags are mapped in flight
+        self.survey = getattr(table, "area", None) is not None
+        self.provisional: dict[int, float] = {}       # survey: value -> sigma (mm) of a tag mapped in flight
         self.moved: dict[int, MovedTag] = {}          # tags found moved in this flight
         self.revoked: list[tuple[MovedTag, int, float]] = []   # (verdict, tag that undid it, t)
         self._strikes: dict[int, list[tuple[float, float]]] = {}
@@ -175,6 +180,7 @@ class PositionEstimator:
             fix = None
         if fix is None:
             self.unusable += 1
+            self._map_unknown(sightings, sample, i)
             return None
         for value in fix.dropped:       # disagreed with the other tags of the same picture
             seen = self._seen_at(sightings, value, sample, (fix.x, fix.y, fix.yaw_deg))
@@ -195,7 +201,40 @@ class PositionEstimator:
                 self._strikes.pop(value, None)
                 if status == "accepted" and moved_mm <= self.config.moved_agree_mm:
                     self._agreed[value] = t_capture
+        self._map_unknown(sightings, sample, i)
         return fix if status != "refused" else None
+
+    # -- survey: tags mapped in flight --------------------------------------------------------
+    def _map_unknown(self, sightings: Sequence[SightingLike], sample: NavSample, i: int) -> None:
+        """In a survey flight, a tag not in the table seen while the estimate is sure enough is
+        placed where the estimate sees it: later sightings of it give (looser) fixes, so the
+        drone does not fly the whole survey on odometry. The survey's table is computed from the
+        recorded sightings afterwards, never from these provisional places."""
+        if not self.survey or not self._anchored:
+            return
+        c = self.config
+        e = self._history[min(i, len(self._history) - 1)]
+        x, p = e.post, e.post_cov
+        sxy = math.sqrt(max(0.0, (p[0, 0] + p[1, 1]) / 2.0))
+        if sxy > c.map_sigma_mm or math.degrees(math.sqrt(max(0.0, p[2, 2]))) > c.map_sigma_deg:
+            return
+        heading = sample.psi_deg + math.degrees(x[2])
+        for s in sightings:
+            v = int(s.value)
+            if v in self.tags or v in self.moved or len(s.circles) != 4:
+                continue
+            try:
+                local = heading_offsets(np.array(s.circles, dtype=float), sample.altitude_mm,
+                                        sample.phi_deg, sample.theta_deg)
+            except ValueError:
+                continue
+            h = math.radians(heading)
+            ch, sh = math.cos(h), math.sin(h)
+            world = np.column_stack([x[0] + local[:, 0] * ch + local[:, 1] * sh,
+                                     x[1] - local[:, 0] * sh + local[:, 1] * ch])
+            yaw, t, _ = rigid_fit(np.array(CIRCLE_OFFSETS_MM), world)
+            self.tags[v] = (float(t[0]), float(t[1]), wrap_deg(math.degrees(yaw)))
+            self.provisional[v] = max(sxy, c.fix_xy_floor_mm)
 
     # -- moved tags --------------------------------------------------------------------------
     def _corroborated(self, value: int, t: float) -> bool:
@@ -236,6 +275,8 @@ class PositionEstimator:
     def _strike(self, value: int, seen: tuple[float, float], t: float, evidence: str) -> None:
         """One more sighting of ``value`` disagreeing with the table; enough make it moved."""
         c = self.config
+        if value in self.provisional:    # mapped in this flight: nothing to have moved from
+            return
         strikes = self._strikes.setdefault(value, [])
         strikes.append(seen)
         if len(strikes) < c.moved_after or value not in self.tags:
@@ -262,7 +303,8 @@ class PositionEstimator:
         c = self.config
         z = np.array([fix.x, fix.y, math.radians(wrap_deg(fix.yaw_deg - psi_capture_deg))])
         z[:2] -= self._odometry_since(i, t_capture)
-        sxy = math.hypot(fix.sigma_xy_mm, c.fix_xy_floor_mm)
+        sxy = math.hypot(fix.sigma_xy_mm, c.fix_xy_floor_mm,
+                         min(self.provisional.get(v, 0.0) for v in fix.tags) if fix.tags else 0.0)
         syaw = math.radians(math.hypot(fix.sigma_yaw_deg, c.fix_yaw_floor_deg))
         r = np.diag([sxy ** 2, sxy ** 2, syaw ** 2])
         entry = self._history[i]

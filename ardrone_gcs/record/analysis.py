@@ -121,7 +121,10 @@ def load_flight(path: str | Path) -> Flight:
             truth.append((r.t, r.json()))
         elif k is Kind.EVENT:
             e = r.json()
-            (fixes if e.get("type") == "fix" else events).append((r.t, e))
+            if e.get("type") == "fix":
+                fixes.append((r.t, e))
+            elif e.get("type") != "sightings":     # the survey's raw data, not an event
+                events.append((r.t, e))
         elif k is Kind.NAVDATA_RX:
             nav_t.append(r.t)
             try:

@@ -150,6 +150,11 @@ class FlightRecorder:
         self._write_json(Kind.EVENT, now, dict(info, type="fix"))
         self.add_cost(time.thread_time() - start)
 
+    def sightings(self, now: float, info: dict[str, Any]) -> None:
+        """Every tag of one picture, known or not (an EVENT of type "sightings": what
+        ``survey table`` maps the floor from)."""
+        self._write_json(Kind.EVENT, now, dict(info, type="sightings"))
+
     def add_cost(self, seconds: float) -> None:
         """Count CPU time spent for the recorder (also by the taps' extra work)."""
         with self._lock:

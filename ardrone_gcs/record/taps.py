@@ -101,6 +101,12 @@ class EstimatorTap(_Tap):
         before = inner.current(now) if has_current else None
         spent = time.thread_time() - start
         result = inner.on_sightings(sightings, nav_at_capture, t_capture, now)
+        sighted = getattr(self._sink, "sightings", None)
+        if sighted is not None and sightings:
+            start = time.thread_time()
+            known = getattr(inner, "_table", None) or getattr(inner, "tags", {})
+            sighted(now, sightings_info(sightings, nav_at_capture, t_capture, known))
+            spent += time.thread_time() - start
         if result:
             start = time.thread_time()
             after = inner.current(now) if has_current else None
@@ -110,6 +116,23 @@ class EstimatorTap(_Tap):
         if add_cost is not None:
             add_cost(spent)
         return result
+
+
+def sightings_info(sightings: Any, nav: Any, t_capture: float, known: Any) -> dict[str, Any]:
+    """What a sightings record holds: every tag of one picture, known to the table or not, with
+    its four circle centres (px) and the attitude and altitude of the capture's navdata."""
+    demo = getattr(nav, "demo", None)
+    info: dict[str, Any] = {"t_capture": float(t_capture), "nav": None, "tags": []}
+    if demo is not None:
+        info["nav"] = {"seq": int(getattr(nav, "sequence", -1)), "alt": float(demo.altitude_mm),
+                       "roll": float(demo.phi_mdeg) / 1000.0, "pitch": float(demo.theta_mdeg) / 1000.0,
+                       "psi": float(demo.psi_mdeg) / 1000.0}
+    for s in sightings:
+        circles = [[float(u), float(v)] for u, v in getattr(s, "circles", ())]
+        info["tags"].append({"v": int(s.value), "c": circles,
+                             "conf": float(getattr(s, "confidence", 1.0)),
+                             "known": int(s.value) in known})
+    return info
 
 
 def fix_info(result: Any, before: Any, after: Any, sightings: Any, t_capture: float) -> dict[str, Any]:

@@ -23,6 +23,11 @@ def read_files(factory: PartsFactory, events: EventLog, now: float, plan_path: P
         plan_error = "no plan (use --plan FILE)"
     if tags_path is not None:
         table, table_error = _load(factory.load_table, tags_path, events, now)
+        area = getattr(plan, "area", None)
+        if table is not None and area is not None and hasattr(table, "yaws"):
+            from dataclasses import replace
+
+            table = replace(table, area=area)        # the plan's survey area widens the geofence
     elif plan is not None:
         table = getattr(plan, "table", None)
     if table is None and table_error is None:

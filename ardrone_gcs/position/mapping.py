@@ -1,0 +1,404 @@
+"""The tag survey: every tag seen in recorded flights estimated jointly with the drone's track.
+
+A pose graph solved by robust least squares (Levenberg-Marquardt on numpy, no other solver):
+
+* unknowns: the drone's pose (x, y, heading) at each kept picture, every tag's (x, y, yaw), and
+  one odometry scale per flight (the AR.Drone under-reads distance by 10-15 %);
+* odometry between consecutive pictures of a flight: the raw odometry displacement, turned into
+  the frame of the earlier picture's own heading, times the flight's scale, must equal the
+  displacement between the two poses seen from the earlier heading; the heading change must
+  equal that of the navdata's psi (its drift is the noise);
+* every circle of every sighting: the circle's floor offset in the drone's heading frame (the
+  ray through its pixel met with the floor at the capture's altitude and tilt, as in the tag
+  fix) placed by the picture's pose must meet that circle of the tag placed by the tag's pose;
+* the known tags (the anchors) are priors on their own poses.
+
+Residuals are whitened by their sigma and weighed by a Huber loss (a misread or a moved tag
+cannot drag the map). The covariance of the solution (the inverse of the Gauss-Newton Hessian,
+scaled by the residuals' variance when above 1) gives each tag's sigma. Pure numpy.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ardrone_gcs.position.tagfix import CIRCLE_OFFSETS_MM, heading_offsets, rigid_fit, wrap_deg
+
+
+@dataclass(frozen=True)
+class MapConfig:
+    """Noise model and limits of the survey (defaults suit the AR.Drone 1.0 at 0.7-1.6 m)."""
+
+    pixel_sigma: float = 0.5              # circle centre noise of the detector, px
+    circle_floor_mm: float = 5.0          # altitude and tilt errors the pixel noise does not show
+    odo_sigma_mm: float = 5.0             # odometry noise between two pictures ...
+    odo_fraction: float = 0.04            # ... plus this fraction of the distance flown
+    odo_gap_mm_s: float = 300.0           # ... plus this per second of a navdata gap over 0.5 s
+    yaw_sigma_deg: float = 0.2            # heading change noise between two pictures ...
+    yaw_rate_sigma_deg_s: float = 0.5     # ... plus this per second (the gyro's drift)
+    anchor_sigma_mm: float = 5.0          # a known tag's position: how well it was measured
+    anchor_sigma_deg: float = 0.5
+    frame_sigma_mm: float = 0.1           # a lone anchor defines the frame: held this tight
+    frame_sigma_deg: float = 0.01
+    scale_prior: float = 1.0              # the odometry scale before the data (weak prior)
+    scale_prior_sigma: float = 0.5
+    huber: float = 2.5                    # whitened residuals beyond this weigh linearly
+    node_every_s: float = 0.1             # at most one picture per this interval is a pose
+    iterations: int = 40
+    min_sightings: int = 3                # tags seen fewer times are listed as uncertain
+    max_sigma_mm: float = 30.0            # ... as are tags less sure than this
+    max_sigma_deg: float = 3.0
+
+
+@dataclass(frozen=True)
+class Node:
+    """One picture in the graph: raw odometry, navdata heading, time, and its tags' circle
+    offsets in the heading frame (value -> 4 x 2 mm)."""
+
+    flight: int
+    t: float
+    odo: tuple[float, float]
+    psi_deg: float
+    tags: dict[int, np.ndarray]
+
+
+@dataclass(frozen=True)
+class SurveyedTag:
+    """A tag's estimate: pose (mm, deg), one-sigma, how many pictures saw it, its anchor."""
+
+    value: int
+    x: float
+    y: float
+    yaw_deg: float
+    sigma_mm: float
+    sigma_deg: float
+    sightings: int
+    known: tuple[float, float, float] | None = None   # the table's pose when it was an anchor
+    uncertain: bool = False
+
+    def moved_mm(self) -> float | None:
+        """How far the survey puts an anchor from where its table did (None if not an anchor)."""
+        return None if self.known is None else math.hypot(self.x - self.known[0], self.y - self.known[1])
+
+    def turned_deg(self) -> float | None:
+        """How much the survey turns an anchor from its table's yaw."""
+        return None if self.known is None else wrap_deg(self.yaw_deg - self.known[2])
+
+
+@dataclass(frozen=True)
+class SurveyResult:
+    """The surveyed tags and figures of the solution."""
+
+    tags: dict[int, SurveyedTag]
+    scales: tuple[float, ...]             # odometry scale per flight (true / reported)
+    circle_rms_mm: float                  # RMS circle residual
+    nodes: int
+    iterations: int
+    dropped_pictures: int                 # pictures before a flight first saw a mapped tag
+    track: list[tuple[int, float, float, float, float]] = field(default_factory=list)  # flight, t, x, y, yaw
+
+
+def make_nodes(flights: Sequence[Sequence[object]], config: MapConfig | None = None) -> list[Node]:
+    """The graph's nodes from each flight's pictures (``record.sightings.Picture``-like)."""
+    cfg = config or MapConfig()
+    nodes: list[Node] = []
+    for f, pictures in enumerate(flights):
+        last = -math.inf
+        for p in pictures:
+            if p.t - last < cfg.node_every_s:        # type: ignore[attr-defined]
+                continue
+            tags: dict[int, np.ndarray] = {}
+            for value, circles in p.tags:            # type: ignore[attr-defined]
+                try:
+                    tags[int(value)] = heading_offsets(np.array(circles, dtype=float), p.altitude_mm,
+                                                       p.roll_deg, p.pitch_deg)  # type: ignore[attr-defined]
+                except ValueError:
+                    continue
+            if tags:
+                last = p.t                           # type: ignore[attr-defined]
+                nodes.append(Node(f, p.t, (p.odo_x, p.odo_y), p.psi_deg, tags))  # type: ignore[attr-defined]
+    return nodes
+
+
+def _rot(a: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """R(a) v for clockwise angles a (n,) and vectors v (n, 2), and its derivative in a."""
+    c, s = np.cos(a), np.sin(a)
+    rv = np.column_stack([v[:, 0] * c + v[:, 1] * s, -v[:, 0] * s + v[:, 1] * c])
+    drv = np.column_stack([-v[:, 0] * s + v[:, 1] * c, -v[:, 0] * c - v[:, 1] * s])
+    return rv, drv
+
+
+class _Graph:
+    """The problem's fixed data and its residuals, Jacobians and normal equations."""
+
+    def __init__(self, nodes: list[Node], tag_values: list[int], known: Mapping[int, tuple[float, float, float]],
+                 flights: int, cfg: MapConfig) -> None:
+        self.cfg = cfg
+        self.n, self.m, self.f = len(nodes), len(tag_values), flights
+        self.size = 3 * self.n + 3 * self.m + self.f
+        col = {v: j for j, v in enumerate(tag_values)}
+        offsets = np.array(CIRCLE_OFFSETS_MM)
+        on, ot, ol, oo, osig = [], [], [], [], []
+        for i, node in enumerate(nodes):
+            for value, local in node.tags.items():
+                rng = float(np.max(np.hypot(local[:, 0], local[:, 1])))
+                sig = math.hypot(cfg.circle_floor_mm, cfg.pixel_sigma * 6.0 + 0.01 * rng)
+                for c in range(4):
+                    on.append(i)
+                    ot.append(col[value])
+                    ol.append(local[c])
+                    oo.append(offsets[c])
+                    osig.append(sig)
+        self.o_node, self.o_tag = np.array(on, int), np.array(ot, int)
+        self.o_local, self.o_off = np.array(ol).reshape(-1, 2), np.array(oo).reshape(-1, 2)
+        self.o_sig = np.array(osig)
+        da, db, dl, dpsi, dsig, ysig, dflt = [], [], [], [], [], [], []
+        for i in range(1, self.n):
+            a, b = nodes[i - 1], nodes[i]
+            if a.flight != b.flight:
+                continue
+            dt = b.t - a.t
+            d = np.array(b.odo) - np.array(a.odo)
+            h = math.radians(a.psi_deg)
+            local = np.array([d[0] * math.cos(h) - d[1] * math.sin(h), d[0] * math.sin(h) + d[1] * math.cos(h)])
+            da.append(i - 1)
+            db.append(i)
+            dl.append(local)
+            dpsi.append(math.radians(wrap_deg(b.psi_deg - a.psi_deg)))
+            dsig.append(cfg.odo_sigma_mm + cfg.odo_fraction * float(np.hypot(*local))
+                        + cfg.odo_gap_mm_s * max(0.0, dt - 0.5))
+            ysig.append(math.radians(cfg.yaw_sigma_deg + cfg.yaw_rate_sigma_deg_s * dt))
+            dflt.append(a.flight)
+        self.d_a, self.d_b = np.array(da, int), np.array(db, int)
+        self.d_l = np.array(dl).reshape(-1, 2)
+        self.d_psi, self.d_sig, self.y_sig = np.array(dpsi), np.array(dsig), np.array(ysig)
+        self.d_flight = np.array(dflt, int)
+        self.a_tag = np.array([col[v] for v in known if v in col], int)
+        # one anchor alone defines the frame (the table's frame is its tag's): held tight
+        lone = len(self.a_tag) == 1
+        self.a_sig_mm = cfg.frame_sigma_mm if lone else cfg.anchor_sigma_mm
+        self.a_sig_rad = math.radians(cfg.frame_sigma_deg if lone else cfg.anchor_sigma_deg)
+        self.a_pose = np.array([known[v] for v in known if v in col], float).reshape(-1, 3)
+        self.a_pose[:, 2] = np.radians(self.a_pose[:, 2])
+
+    # -- residual blocks: (whitened residuals (n, r), whitened Jacobians (n, r, k), indices (n, k))
+    def blocks(self, s: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        cfg, n3 = self.cfg, 3 * self.n
+        poses = s[:n3].reshape(-1, 3)
+        tags = s[n3:n3 + 3 * self.m].reshape(-1, 3)
+        scales = s[n3 + 3 * self.m:]
+        out = []
+        # circles
+        p, t = poses[self.o_node], tags[self.o_tag]
+        rl, drl = _rot(p[:, 2], self.o_local)
+        ro, dro = _rot(t[:, 2], self.o_off)
+        r = p[:, :2] + rl - t[:, :2] - ro
+        k = len(r)
+        jac = np.zeros((k, 2, 6))
+        jac[:, 0, 0] = jac[:, 1, 1] = 1.0
+        jac[:, :, 2] = drl
+        jac[:, 0, 3] = jac[:, 1, 4] = -1.0
+        jac[:, :, 5] = -dro
+        idx = np.column_stack([3 * self.o_node, 3 * self.o_node + 1, 3 * self.o_node + 2,
+                               n3 + 3 * self.o_tag, n3 + 3 * self.o_tag + 1, n3 + 3 * self.o_tag + 2])
+        w = 1.0 / self.o_sig
+        out.append((r * w[:, None], jac * w[:, None, None], idx))
+        # odometry: position
+        if len(self.d_a):
+            pa, pb = poses[self.d_a], poses[self.d_b]
+            d = pb[:, :2] - pa[:, :2]
+            ca, sa = np.cos(pa[:, 2]), np.sin(pa[:, 2])
+            rt = np.column_stack([ca * d[:, 0] - sa * d[:, 1], sa * d[:, 0] + ca * d[:, 1]])   # R(a)^T d
+            drt = np.column_stack([-sa * d[:, 0] - ca * d[:, 1], ca * d[:, 0] - sa * d[:, 1]])
+            kf = scales[self.d_flight]
+            r = rt - kf[:, None] * self.d_l
+            jac = np.zeros((len(r), 2, 6))
+            jac[:, 0, 0], jac[:, 1, 0] = -ca, -sa
+            jac[:, 0, 1], jac[:, 1, 1] = sa, -ca
+            jac[:, :, 2] = drt
+            jac[:, 0, 3], jac[:, 1, 3] = ca, sa
+            jac[:, 0, 4], jac[:, 1, 4] = -sa, ca
+            jac[:, :, 5] = -self.d_l
+            idx = np.column_stack([3 * self.d_a, 3 * self.d_a + 1, 3 * self.d_a + 2,
+                                   3 * self.d_b, 3 * self.d_b + 1, n3 + 3 * self.m + self.d_flight])
+            w = 1.0 / self.d_sig
+            out.append((r * w[:, None], jac * w[:, None, None], idx))
+            # odometry: heading
+            dy = pb[:, 2] - pa[:, 2] - self.d_psi
+            dy = np.arctan2(np.sin(dy), np.cos(dy))
+            jac = np.zeros((len(dy), 1, 2))
+            jac[:, 0, 0], jac[:, 0, 1] = -1.0, 1.0
+            idx = np.column_stack([3 * self.d_a + 2, 3 * self.d_b + 2])
+            w = 1.0 / self.y_sig
+            out.append(((dy * w)[:, None], jac * w[:, None, None], idx))
+        # anchors
+        if len(self.a_tag):
+            t = tags[self.a_tag]
+            dxy = t[:, :2] - self.a_pose[:, :2]
+            dth = np.arctan2(np.sin(t[:, 2] - self.a_pose[:, 2]), np.cos(t[:, 2] - self.a_pose[:, 2]))
+            r = np.column_stack([dxy / self.a_sig_mm, dth / self.a_sig_rad])
+            jac = np.zeros((len(r), 3, 3))
+            jac[:, 0, 0] = jac[:, 1, 1] = 1.0 / self.a_sig_mm
+            jac[:, 2, 2] = 1.0 / self.a_sig_rad
+            base = n3 + 3 * self.a_tag
+            out.append((r, jac, np.column_stack([base, base + 1, base + 2])))
+        # scale priors
+        r = (scales - cfg.scale_prior) / cfg.scale_prior_sigma
+        jac = np.full((self.f, 1, 1), 1.0 / cfg.scale_prior_sigma)
+        out.append((r[:, None], jac, (n3 + 3 * self.m + np.arange(self.f))[:, None]))
+        return out
+
+    def normal(self, s: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """(robust cost, H, g) at state ``s`` (Huber weights, iteratively re-weighted)."""
+        size, delta = self.size, self.cfg.huber
+        h = np.zeros(size * size)
+        g = np.zeros(size)
+        cost = 0.0
+        for e, jac, idx in self.blocks(s):
+            norm = np.sqrt(np.sum(e * e, axis=1))
+            w = np.where(norm <= delta, 1.0, delta / np.maximum(norm, 1e-12))
+            cost += float(np.sum(np.where(norm <= delta, 0.5 * norm ** 2, delta * norm - 0.5 * delta ** 2)))
+            hb = np.einsum("nri,nrj->nij", jac, jac) * w[:, None, None]
+            gb = np.einsum("nri,nr->ni", jac, e) * w[:, None]
+            lin = idx[:, :, None] * size + idx[:, None, :]
+            h += np.bincount(lin.ravel(), weights=hb.ravel(), minlength=size * size)
+            g += np.bincount(idx.ravel(), weights=gb.ravel(), minlength=size)
+        return cost, h.reshape(size, size), g
+
+    def cost(self, s: np.ndarray) -> float:
+        delta = self.cfg.huber
+        total = 0.0
+        for e, _, _ in self.blocks(s):
+            norm = np.sqrt(np.sum(e * e, axis=1))
+            total += float(np.sum(np.where(norm <= delta, 0.5 * norm ** 2, delta * norm - 0.5 * delta ** 2)))
+        return total
+
+    def circle_rms(self, s: np.ndarray) -> float:
+        e = self.blocks(s)[0][0] * self.o_sig[:, None]
+        return float(np.sqrt(np.mean(np.sum(e * e, axis=1)))) if len(e) else 0.0
+
+
+def _tag_pose_from(pose: np.ndarray, local: np.ndarray) -> tuple[float, float, float]:
+    """A tag's (x, y, yaw rad) from its circles' offsets ``local`` seen from ``pose``."""
+    world, _ = _rot(np.full(4, pose[2]), local)
+    world += pose[:2]
+    yaw, t, _ = rigid_fit(np.array(CIRCLE_OFFSETS_MM), world)
+    return float(t[0]), float(t[1]), float(yaw)
+
+
+def _initial(nodes: list[Node], known: Mapping[int, tuple[float, float, float]]
+             ) -> tuple[list[Node], dict[int, tuple[float, float, float]], list[np.ndarray], int]:
+    """Poses and tags chained from the anchors along each flight (the solver's starting point);
+    the nodes kept (a flight's pictures before it first sees a placed tag are dropped)."""
+    placed = {v: (p[0], p[1], math.radians(p[2])) for v, p in known.items()}
+    kept: list[Node] = []
+    poses: list[np.ndarray] = []
+    dropped = 0
+    for _ in range(3):          # a flight that saw placed tags only after others placed them
+        kept, poses, dropped = [], [], 0
+        prev: tuple[Node, np.ndarray] | None = None
+        for node in nodes:
+            if prev is not None and prev[0].flight != node.flight:
+                prev = None
+            seen = [v for v in node.tags if v in placed]
+            if seen:
+                local = np.vstack([node.tags[v] for v in seen])
+                world = np.vstack([_rot(np.full(4, placed[v][2]), np.array(CIRCLE_OFFSETS_MM))[0]
+                                   + np.array(placed[v][:2]) for v in seen])
+                yaw, t, _ = rigid_fit(local, world)
+                pose = np.array([t[0], t[1], yaw])
+            elif prev is not None:
+                a, pa = prev
+                d = np.array(node.odo) - np.array(a.odo)
+                h = math.radians(a.psi_deg)
+                local = np.array([d[0] * math.cos(h) - d[1] * math.sin(h), d[0] * math.sin(h) + d[1] * math.cos(h)])
+                step, _ = _rot(np.array([pa[2]]), local[None, :])
+                pose = np.array([pa[0] + step[0, 0], pa[1] + step[0, 1],
+                                 pa[2] + math.radians(wrap_deg(node.psi_deg - a.psi_deg))])
+            else:
+                dropped += 1
+                continue
+            for v, local in node.tags.items():
+                if v not in placed:
+                    placed[v] = _tag_pose_from(pose, local)
+            kept.append(node)
+            poses.append(pose)
+            prev = (node, pose)
+        if dropped == 0:
+            break
+    return kept, placed, poses, dropped
+
+
+def survey(flights: Sequence[Sequence[object]], known: Mapping[int, tuple[float, float, float]],
+           config: MapConfig | None = None) -> SurveyResult:
+    """Every tag of the flights' pictures and the flights' tracks, jointly (ValueError when no
+    known tag was ever seen: nothing ties the map to the world)."""
+    cfg = config or MapConfig()
+    all_nodes = make_nodes(flights, cfg)
+    if not any(v in known for node in all_nodes for v in node.tags):
+        raise ValueError("no known tag was seen in these flights: nothing anchors the survey "
+                         "(give the origin tag's table with --tags)")
+    nodes, placed, poses, dropped = _initial(all_nodes, known)
+    values = sorted({v for node in nodes for v in node.tags})
+    graph = _Graph(nodes, values, known, len(flights), cfg)
+    s = np.concatenate([np.array(poses).ravel(),
+                        np.array([placed[v] for v in values]).ravel(),
+                        np.full(len(flights), cfg.scale_prior)])
+    n3, m3 = 3 * graph.n, 3 * graph.m
+    lam = 1e-4
+    cost, h, g = graph.normal(s)
+    iterations = 0
+    for iterations in range(1, cfg.iterations + 1):
+        diag = np.diag(h).copy()
+        a = h + np.diag(lam * np.maximum(diag, 1e-9) + 1e-9)
+        try:
+            step = np.linalg.solve(a, -g)
+        except np.linalg.LinAlgError:
+            lam *= 10.0
+            continue
+        trial = s + step
+        new = graph.cost(trial)
+        if new < cost:
+            s = trial
+            done = cost - new < 1e-7 * max(cost, 1.0) and float(np.max(np.abs(step[:n3 + m3]))) < 0.01
+            cost, h, g = graph.normal(s)
+            lam = max(lam / 3.0, 1e-9)
+            if done:
+                break
+        else:
+            lam *= 5.0
+            if lam > 1e8:
+                break
+    # covariance of the tags: H^-1 restricted to them, scaled by the residual variance
+    rows = sum(len(e) * e.shape[1] for e, _, _ in graph.blocks(s))
+    dof = max(1, rows - graph.size)
+    scale2 = 2.0 * cost / dof              # the residuals' own variance (a posteriori)
+    sel = np.zeros((graph.size, m3))
+    sel[n3 + np.arange(m3), np.arange(m3)] = 1.0
+    try:
+        cov = np.linalg.solve(h + np.eye(graph.size) * 1e-9, sel)[n3:n3 + m3] * scale2
+    except np.linalg.LinAlgError:
+        cov = np.full((m3, m3), np.inf)
+    counts: dict[int, int] = {}
+    for pictures in flights:
+        for p in pictures:
+            for v, _ in p.tags:                      # type: ignore[attr-defined]
+                counts[int(v)] = counts.get(int(v), 0) + 1
+    tags: dict[int, SurveyedTag] = {}
+    for j, v in enumerate(values):
+        x, y, th = s[n3 + 3 * j:n3 + 3 * j + 3]
+        cxy = cov[3 * j:3 * j + 2, 3 * j:3 * j + 2]
+        sig_mm = math.sqrt(max(0.0, float(np.trace(cxy)) / 2.0))
+        sig_deg = math.degrees(math.sqrt(max(0.0, float(cov[3 * j + 2, 3 * j + 2]))))
+        seen = counts.get(v, 0)
+        uncertain = seen < cfg.min_sightings or sig_mm > cfg.max_sigma_mm or sig_deg > cfg.max_sigma_deg
+        tags[v] = SurveyedTag(v, float(x), float(y), wrap_deg(math.degrees(th)), sig_mm, sig_deg, seen,
+                              known.get(v), uncertain)
+    track = [(node.flight, node.t, float(s[3 * i]), float(s[3 * i + 1]), wrap_deg(math.degrees(s[3 * i + 2])))
+             for i, node in enumerate(nodes)]
+    return SurveyResult(tags, tuple(float(k) for k in s[n3 + m3:]), graph.circle_rms(s), graph.n,
+                        iterations, dropped, track)
