@@ -3,11 +3,12 @@
 A pose graph solved by robust least squares (Levenberg-Marquardt on numpy, no other solver):
 
 * unknowns: the drone's pose (x, y, heading) at each kept picture, every tag's (x, y, yaw), and
-  one odometry scale per flight (the AR.Drone under-reads distance by 10-15 %);
+  per flight the odometry scale (the AR.Drone under-reads distance by 10-15 %) and the drift
+  rate of its heading;
 * odometry between consecutive pictures of a flight: the raw odometry displacement, turned into
   the frame of the earlier picture's own heading, times the flight's scale, must equal the
   displacement between the two poses seen from the earlier heading; the heading change must
-  equal that of the navdata's psi (its drift is the noise);
+  equal that of the navdata's psi less the flight's drift;
 * every circle of every sighting: the circle's floor offset in the drone's heading frame (the
   ray through its pixel met with the floor at the capture's altitude and tilt, as in the tag
   fix) placed by the picture's pose must meet that circle of the tag placed by the tag's pose;
@@ -35,20 +36,26 @@ class MapConfig:
 
     pixel_sigma: float = 0.5              # circle centre noise of the detector, px
     circle_floor_mm: float = 5.0          # altitude and tilt errors the pixel noise does not show
-    odo_sigma_mm: float = 5.0             # odometry noise between two pictures ...
-    odo_fraction: float = 0.04            # ... plus this fraction of the distance flown
+    odo_sigma_mm: float = 5.0             # odometry noise between two pictures, mm per sqrt(s) ...
+    odo_fraction: float = 0.03            # ... plus this fraction of the distance flown
     odo_gap_mm_s: float = 300.0           # ... plus this per second of a navdata gap over 0.5 s
-    yaw_sigma_deg: float = 0.2            # heading change noise between two pictures ...
-    yaw_rate_sigma_deg_s: float = 0.5     # ... plus this per second (the gyro's drift)
+    yaw_sigma_deg: float = 0.02           # heading change noise between two pictures ...
+    yaw_walk_deg_sqrt_s: float = 0.3      # ... plus a random walk (beyond the flight's drift rate)
     anchor_sigma_mm: float = 5.0          # a known tag's position: how well it was measured
     anchor_sigma_deg: float = 0.5
     frame_sigma_mm: float = 0.1           # a lone anchor defines the frame: held this tight
     frame_sigma_deg: float = 0.01
     scale_prior: float = 1.0              # the odometry scale before the data (weak prior)
     scale_prior_sigma: float = 0.5
+    drift_prior_sigma_deg_s: float = 1.0  # the gyro's drift (an unknown per flight), weak prior
     huber: float = 2.5                    # whitened residuals beyond this weigh linearly
-    node_every_s: float = 0.1             # at most one picture per this interval is a pose
-    iterations: int = 40
+    node_every_s: float = 0.1             # at most one picture per this interval is a pose ...
+    keep_sightings: int = 6               # ... but every picture of a tag seen fewer times is
+    iterations: int = 60
+    outlier: float = 8.0                  # whitened residual beyond which a sighting or an anchor ...
+    outlier_rounds: int = 2               # ... is dropped and the graph solved again
+    init_gate_mm: float = 150.0           # starting point: a fix this far (+15 % of the odometry
+                                          # since the last fix) from the odometry is not used
     min_sightings: int = 3                # tags seen fewer times are listed as uncertain
     max_sigma_mm: float = 30.0            # ... as are tags less sure than this
     max_sigma_deg: float = 3.0
@@ -106,10 +113,12 @@ def make_nodes(flights: Sequence[Sequence[object]], config: MapConfig | None = N
     """The graph's nodes from each flight's pictures (``record.sightings.Picture``-like)."""
     cfg = config or MapConfig()
     nodes: list[Node] = []
+    kept: dict[int, int] = {}                    # value -> pictures of it kept so far
     for f, pictures in enumerate(flights):
         last = -math.inf
         for p in pictures:
-            if p.t - last < cfg.node_every_s:        # type: ignore[attr-defined]
+            rare = any(kept.get(int(v), 0) < cfg.keep_sightings for v, _ in p.tags)  # type: ignore[attr-defined]
+            if p.t - last < cfg.node_every_s and not rare:   # type: ignore[attr-defined]
                 continue
             tags: dict[int, np.ndarray] = {}
             for value, circles in p.tags:            # type: ignore[attr-defined]
@@ -120,6 +129,8 @@ def make_nodes(flights: Sequence[Sequence[object]], config: MapConfig | None = N
                     continue
             if tags:
                 last = p.t                           # type: ignore[attr-defined]
+                for v in tags:
+                    kept[v] = kept.get(v, 0) + 1
                 nodes.append(Node(f, p.t, (p.odo_x, p.odo_y), p.psi_deg, tags))  # type: ignore[attr-defined]
     return nodes
 
@@ -139,8 +150,9 @@ class _Graph:
                  flights: int, cfg: MapConfig) -> None:
         self.cfg = cfg
         self.n, self.m, self.f = len(nodes), len(tag_values), flights
-        self.size = 3 * self.n + 3 * self.m + self.f
+        self.size = 3 * self.n + 3 * self.m + 2 * self.f      # + per flight: scale, gyro drift
         col = {v: j for j, v in enumerate(tag_values)}
+        self.values = list(tag_values)
         offsets = np.array(CIRCLE_OFFSETS_MM)
         on, ot, ol, oo, osig = [], [], [], [], []
         for i, node in enumerate(nodes):
@@ -156,7 +168,7 @@ class _Graph:
         self.o_node, self.o_tag = np.array(on, int), np.array(ot, int)
         self.o_local, self.o_off = np.array(ol).reshape(-1, 2), np.array(oo).reshape(-1, 2)
         self.o_sig = np.array(osig)
-        da, db, dl, dpsi, dsig, ysig, dflt = [], [], [], [], [], [], []
+        da, db, dl, dpsi, dsig, ysig, dflt, ddt = [], [], [], [], [], [], [], []
         for i in range(1, self.n):
             a, b = nodes[i - 1], nodes[i]
             if a.flight != b.flight:
@@ -169,14 +181,16 @@ class _Graph:
             db.append(i)
             dl.append(local)
             dpsi.append(math.radians(wrap_deg(b.psi_deg - a.psi_deg)))
-            dsig.append(cfg.odo_sigma_mm + cfg.odo_fraction * float(np.hypot(*local))
+            dsig.append(cfg.odo_sigma_mm * math.sqrt(max(dt, 1e-3)) + cfg.odo_fraction * float(np.hypot(*local))
                         + cfg.odo_gap_mm_s * max(0.0, dt - 0.5))
-            ysig.append(math.radians(cfg.yaw_sigma_deg + cfg.yaw_rate_sigma_deg_s * dt))
+            ysig.append(math.radians(cfg.yaw_sigma_deg + cfg.yaw_walk_deg_sqrt_s * math.sqrt(max(dt, 0.0))))
             dflt.append(a.flight)
+            ddt.append(dt)
         self.d_a, self.d_b = np.array(da, int), np.array(db, int)
         self.d_l = np.array(dl).reshape(-1, 2)
         self.d_psi, self.d_sig, self.y_sig = np.array(dpsi), np.array(dsig), np.array(ysig)
         self.d_flight = np.array(dflt, int)
+        self.d_dt = np.array(ddt)
         self.a_tag = np.array([col[v] for v in known if v in col], int)
         # one anchor alone defines the frame (the table's frame is its tag's): held tight
         lone = len(self.a_tag) == 1
@@ -190,7 +204,8 @@ class _Graph:
         cfg, n3 = self.cfg, 3 * self.n
         poses = s[:n3].reshape(-1, 3)
         tags = s[n3:n3 + 3 * self.m].reshape(-1, 3)
-        scales = s[n3 + 3 * self.m:]
+        scales = s[n3 + 3 * self.m:n3 + 3 * self.m + self.f]
+        drifts = s[n3 + 3 * self.m + self.f:]            # rad/s: the gyro's drift, per flight
         out = []
         # circles
         p, t = poses[self.o_node], tags[self.o_tag]
@@ -228,11 +243,12 @@ class _Graph:
             w = 1.0 / self.d_sig
             out.append((r * w[:, None], jac * w[:, None, None], idx))
             # odometry: heading
-            dy = pb[:, 2] - pa[:, 2] - self.d_psi
+            dy = pb[:, 2] - pa[:, 2] - self.d_psi + drifts[self.d_flight] * self.d_dt
             dy = np.arctan2(np.sin(dy), np.cos(dy))
-            jac = np.zeros((len(dy), 1, 2))
-            jac[:, 0, 0], jac[:, 0, 1] = -1.0, 1.0
-            idx = np.column_stack([3 * self.d_a + 2, 3 * self.d_b + 2])
+            jac = np.zeros((len(dy), 1, 3))
+            jac[:, 0, 0], jac[:, 0, 1], jac[:, 0, 2] = -1.0, 1.0, self.d_dt
+            idx = np.column_stack([3 * self.d_a + 2, 3 * self.d_b + 2,
+                                   n3 + 3 * self.m + self.f + self.d_flight])
             w = 1.0 / self.y_sig
             out.append(((dy * w)[:, None], jac * w[:, None, None], idx))
         # anchors
@@ -250,6 +266,9 @@ class _Graph:
         r = (scales - cfg.scale_prior) / cfg.scale_prior_sigma
         jac = np.full((self.f, 1, 1), 1.0 / cfg.scale_prior_sigma)
         out.append((r[:, None], jac, (n3 + 3 * self.m + np.arange(self.f))[:, None]))
+        sd = math.radians(cfg.drift_prior_sigma_deg_s)
+        out.append(((drifts / sd)[:, None], np.full((self.f, 1, 1), 1.0 / sd),
+                    (n3 + 3 * self.m + self.f + np.arange(self.f))[:, None]))
         return out
 
     def normal(self, s: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
@@ -268,6 +287,24 @@ class _Graph:
             h += np.bincount(lin.ravel(), weights=hb.ravel(), minlength=size * size)
             g += np.bincount(idx.ravel(), weights=gb.ravel(), minlength=size)
         return cost, h.reshape(size, size), g
+
+    def outliers(self, s: np.ndarray, limit: float) -> tuple[list[int], list[tuple[int, int]]]:
+        """Anchors and sightings (node, value) whose whitened residual exceeds ``limit``."""
+        blocks = self.blocks(s)
+        e = blocks[0][0]
+        per = np.sqrt(np.sum(e * e, axis=1))
+        worst: dict[tuple[int, int], float] = {}
+        for i, j, r in zip(self.o_node, self.o_tag, per):
+            key = (int(i), int(self.values[j]))
+            worst[key] = max(worst.get(key, 0.0), float(r))
+        sightings = [k for k, r in worst.items() if r > limit]
+        anchors: list[int] = []
+        if len(self.a_tag):
+            ea = next(b for b in blocks if b[2].shape[1] == 3 and b[1].shape[1] == 3)[0]
+            for j, r in zip(self.a_tag, np.max(np.abs(ea), axis=1)):
+                if r > limit:
+                    anchors.append(int(self.values[j]))
+        return anchors, sightings
 
     def cost(self, s: np.ndarray) -> float:
         delta = self.cfg.huber
@@ -290,10 +327,11 @@ def _tag_pose_from(pose: np.ndarray, local: np.ndarray) -> tuple[float, float, f
     return float(t[0]), float(t[1]), float(yaw)
 
 
-def _initial(nodes: list[Node], known: Mapping[int, tuple[float, float, float]]
+def _initial(nodes: list[Node], known: Mapping[int, tuple[float, float, float]], cfg: MapConfig
              ) -> tuple[list[Node], dict[int, tuple[float, float, float]], list[np.ndarray], int]:
     """Poses and tags chained from the anchors along each flight (the solver's starting point);
-    the nodes kept (a flight's pictures before it first sees a placed tag are dropped)."""
+    the nodes kept (a flight's pictures before it first sees a placed tag are dropped). A fix
+    that disagrees with the odometry (a misread, a moved tag) is not used for the start."""
     placed = {v: (p[0], p[1], math.radians(p[2])) for v, p in known.items()}
     kept: list[Node] = []
     poses: list[np.ndarray] = []
@@ -301,25 +339,33 @@ def _initial(nodes: list[Node], known: Mapping[int, tuple[float, float, float]]
     for _ in range(3):          # a flight that saw placed tags only after others placed them
         kept, poses, dropped = [], [], 0
         prev: tuple[Node, np.ndarray] | None = None
+        blind = 0.0                     # odometry flown since the last fix used
         for node in nodes:
             if prev is not None and prev[0].flight != node.flight:
                 prev = None
+            predicted = None
+            if prev is not None:
+                a, pa = prev
+                d = np.array(node.odo) - np.array(a.odo)
+                h = math.radians(a.psi_deg)
+                local = np.array([d[0] * math.cos(h) - d[1] * math.sin(h), d[0] * math.sin(h) + d[1] * math.cos(h)])
+                step, _ = _rot(np.array([pa[2]]), local[None, :])
+                predicted = np.array([pa[0] + step[0, 0], pa[1] + step[0, 1],
+                                      pa[2] + math.radians(wrap_deg(node.psi_deg - a.psi_deg))])
+                blind += float(np.hypot(*local))
+            pose = None
             seen = [v for v in node.tags if v in placed]
             if seen:
                 local = np.vstack([node.tags[v] for v in seen])
                 world = np.vstack([_rot(np.full(4, placed[v][2]), np.array(CIRCLE_OFFSETS_MM))[0]
                                    + np.array(placed[v][:2]) for v in seen])
                 yaw, t, _ = rigid_fit(local, world)
-                pose = np.array([t[0], t[1], yaw])
-            elif prev is not None:
-                a, pa = prev
-                d = np.array(node.odo) - np.array(a.odo)
-                h = math.radians(a.psi_deg)
-                local = np.array([d[0] * math.cos(h) - d[1] * math.sin(h), d[0] * math.sin(h) + d[1] * math.cos(h)])
-                step, _ = _rot(np.array([pa[2]]), local[None, :])
-                pose = np.array([pa[0] + step[0, 0], pa[1] + step[0, 1],
-                                 pa[2] + math.radians(wrap_deg(node.psi_deg - a.psi_deg))])
-            else:
+                fix = np.array([t[0], t[1], yaw])
+                if predicted is None or math.hypot(*(fix[:2] - predicted[:2])) <= cfg.init_gate_mm + 0.15 * blind:
+                    pose, blind = fix, 0.0
+            if pose is None:
+                pose = predicted
+            if pose is None:
                 dropped += 1
                 continue
             for v, local in node.tags.items():
@@ -333,28 +379,14 @@ def _initial(nodes: list[Node], known: Mapping[int, tuple[float, float, float]]
     return kept, placed, poses, dropped
 
 
-def survey(flights: Sequence[Sequence[object]], known: Mapping[int, tuple[float, float, float]],
-           config: MapConfig | None = None) -> SurveyResult:
-    """Every tag of the flights' pictures and the flights' tracks, jointly (ValueError when no
-    known tag was ever seen: nothing ties the map to the world)."""
-    cfg = config or MapConfig()
-    all_nodes = make_nodes(flights, cfg)
-    if not any(v in known for node in all_nodes for v in node.tags):
-        raise ValueError("no known tag was seen in these flights: nothing anchors the survey "
-                         "(give the origin tag's table with --tags)")
-    nodes, placed, poses, dropped = _initial(all_nodes, known)
-    values = sorted({v for node in nodes for v in node.tags})
-    graph = _Graph(nodes, values, known, len(flights), cfg)
-    s = np.concatenate([np.array(poses).ravel(),
-                        np.array([placed[v] for v in values]).ravel(),
-                        np.full(len(flights), cfg.scale_prior)])
-    n3, m3 = 3 * graph.n, 3 * graph.m
+def _solve(graph: _Graph, s: np.ndarray, cfg: MapConfig) -> tuple[np.ndarray, float, np.ndarray, int]:
+    """Levenberg-Marquardt from ``s``: (state, cost, Hessian, iterations)."""
+    n3m3 = 3 * graph.n + 3 * graph.m
     lam = 1e-4
     cost, h, g = graph.normal(s)
     iterations = 0
     for iterations in range(1, cfg.iterations + 1):
-        diag = np.diag(h).copy()
-        a = h + np.diag(lam * np.maximum(diag, 1e-9) + 1e-9)
+        a = h + np.diag(lam * np.maximum(np.diag(h), 1e-9) + 1e-9)
         try:
             step = np.linalg.solve(a, -g)
         except np.linalg.LinAlgError:
@@ -364,7 +396,7 @@ def survey(flights: Sequence[Sequence[object]], known: Mapping[int, tuple[float,
         new = graph.cost(trial)
         if new < cost:
             s = trial
-            done = cost - new < 1e-7 * max(cost, 1.0) and float(np.max(np.abs(step[:n3 + m3]))) < 0.01
+            done = cost - new < 1e-7 * max(cost, 1.0) and float(np.max(np.abs(step[:n3m3]))) < 0.01
             cost, h, g = graph.normal(s)
             lam = max(lam / 3.0, 1e-9)
             if done:
@@ -373,6 +405,44 @@ def survey(flights: Sequence[Sequence[object]], known: Mapping[int, tuple[float,
             lam *= 5.0
             if lam > 1e8:
                 break
+    return s, cost, h, iterations
+
+
+def survey(flights: Sequence[Sequence[object]], known: Mapping[int, tuple[float, float, float]],
+           config: MapConfig | None = None) -> SurveyResult:
+    """Every tag of the flights' pictures and the flights' tracks, jointly (ValueError when no
+    known tag was ever seen: nothing ties the map to the world)."""
+    cfg = config or MapConfig()
+    all_nodes = make_nodes(flights, cfg)
+    if not any(v in known for node in all_nodes for v in node.tags):
+        raise ValueError("no known tag was seen in these flights: nothing anchors the survey "
+                         "(give the origin tag's table with --tags)")
+    nodes, placed, poses, dropped = _initial(all_nodes, known, cfg)
+    values = sorted({v for node in nodes for v in node.tags})
+    s = np.concatenate([np.array(poses).ravel(),
+                        np.array([placed[v] for v in values]).ravel(),
+                        np.full(len(flights), cfg.scale_prior), np.zeros(len(flights))])
+    anchors = dict(known)
+    iterations = 0
+    rejected: list[tuple[float, int]] = []
+    for _ in range(cfg.outlier_rounds + 1):
+        graph = _Graph(nodes, values, anchors, len(flights), cfg)
+        s, cost, h, its = _solve(graph, s, cfg)
+        iterations += its
+        bad_anchors, bad_sightings = graph.outliers(s, cfg.outlier)
+        if len(anchors) - len(bad_anchors) < 1:
+            bad_anchors = []
+        if not bad_anchors and not bad_sightings:
+            break
+        for v in bad_anchors:                 # a known tag that is not where its table says
+            anchors.pop(v)
+        drop = {}
+        for i, v in bad_sightings:           # a misread or a bad picture
+            drop.setdefault(i, set()).add(v)
+            rejected.append((nodes[i].t, v))
+        nodes = [Node(n.flight, n.t, n.odo, n.psi_deg, {v: l for v, l in n.tags.items() if v not in drop[i]})
+                 if i in drop else n for i, n in enumerate(nodes)]
+    n3, m3 = 3 * graph.n, 3 * graph.m
     # covariance of the tags: H^-1 restricted to them, scaled by the residual variance
     rows = sum(len(e) * e.shape[1] for e, _, _ in graph.blocks(s))
     dof = max(1, rows - graph.size)
@@ -400,5 +470,5 @@ def survey(flights: Sequence[Sequence[object]], known: Mapping[int, tuple[float,
                               known.get(v), uncertain)
     track = [(node.flight, node.t, float(s[3 * i]), float(s[3 * i + 1]), wrap_deg(math.degrees(s[3 * i + 2])))
              for i, node in enumerate(nodes)]
-    return SurveyResult(tags, tuple(float(k) for k in s[n3 + m3:]), graph.circle_rms(s), graph.n,
+    return SurveyResult(tags, tuple(float(k) for k in s[n3 + m3:n3 + m3 + graph.f]), graph.circle_rms(s), graph.n,
                         iterations, dropped, track)
