@@ -350,9 +350,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"{verdict}: {report['reached']}/{len(report['waypoints'])} waypoints, "
           f"landed={report['landed']}, {report['duration_s']:.1f} s "
           f"(ideal {report['ideal_duration_s']:.1f} s), final error {_final_error(report)}")
-
-
-          f"(ideal {report['ideal_duration_s']:.1f} s), final error {_mm(report['final_error_mm'])}")
     for m in report["untrusted_tags"]:
         print(f"moved tag {m['value']}: seen {m['distance_mm']:.0f} mm from its table position "
               f"(dx {m['dx_mm']:+.0f}, dy {m['dy_mm']:+.0f} mm); not used after {m['t_s']:.1f} s")
