@@ -26,6 +26,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "configuration files; a file with a 'waypoints' key is a plan, one "
                              "with a configuration section (drone, link, estimator, autopilot, "
                              "failsafes, camera, ui) a configuration, any other a tag table")
+    parser.add_argument("--coverage", action="store_true",
+                        help="for plans: per leg, the stretches with no tag in the bottom camera's "
+                             "view at the leg's altitude, and the dead-reckoning error expected at "
+                             "their end (the position filter's own model)")
+    parser.add_argument("--coverage-limit", type=float, default=150.0, metavar="MM",
+                        help="with --coverage: warn of a leg whose expected error exceeds this (default 150)")
 
 
 def _check_plan(path: str) -> str:
@@ -48,11 +54,29 @@ def check_file(path: str) -> str:
     return f"{path}: ok (tag table {table.name}, {len(table.tags)} tags{turned})"
 
 
+def coverage_report(path: str, limit_mm: float) -> list[str]:
+    """``check --coverage`` of one plan: its legs' blind stretches and the warnings."""
+    from ardrone_gcs.plan.tag_table import tag_poses
+    from ardrone_gcs.position.coverage import camera_footprint, coverage_lines, plan_coverage
+
+    plan = load_flight_plan(path)
+    legs = plan_coverage(plan.waypoints, tag_poses(plan.table))
+    lines, warnings = coverage_lines(legs, limit_mm)
+    across, along = camera_footprint(legs[0].altitude_mm if legs else 1000.0)
+    return ([f"{path}: coverage of {len(legs)} legs (camera footprint {across:.0f} x {along:.0f} mm "
+             f"at {legs[0].altitude_mm if legs else 1000:.0f} mm)"] + lines
+            + [f"{path}: {warnings} coverage warning(s)"])
+
+
 def run(args: argparse.Namespace) -> int:
     failed = False
     for path in args.files:
         try:
             print(check_file(path))
+            if getattr(args, "coverage", False) and isinstance(load_yaml(path).data, dict) \
+                    and "waypoints" in load_yaml(path).data:
+                for line in coverage_report(path, args.coverage_limit):
+                    print(line)
         except UserFileError as exc:
             failed = True
             for line in exc.lines():

@@ -12,7 +12,7 @@ from ardrone_gcs.runtime.snapshot import (AutopilotView, CheckItem, Event, Sight
                                           Snapshot)
 from ardrone_gcs.protocol.navdata import is_airborne
 from ardrone_gcs.runtime.views import (command_text, link_view, navdata_view, plan_view,
-                                       table_view)
+                                       table_view, cover_radius_mm)
 
 
 def build_checklist(p: Pipeline, config: RuntimeConfig, now: float) -> tuple[CheckItem, ...]:
@@ -70,7 +70,7 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
         navdata=navdata_view(p.nav, now - (p.nav_time or now)) if p.nav is not None else None,
         link=link, current=p.current, autopilot=ap,
         plan=plan_view(p.plan, p.queue) if p.plan is not None else None,
-        table=table_view(p.table, p.untrusted_tags()) if p.table is not None else None,
+        table=table_view(p.table, p.untrusted_tags(), cover_radius_mm(p.plan)) if p.table is not None else None,
         sightings=sightings, trail=tuple(p.trail), odometry_trail=tuple(p.odo_trail),
         events=events, checklist=build_checklist(p, config, now), last_command=p.last_sent,
         truth=truth, errors=p.errors)

@@ -92,6 +92,8 @@ class TableView:
     tags: tuple[tuple[int, float, float], ...]   # (value, x, y), sorted by value
     yaws: tuple[tuple[int, float], ...] = ()     # (value, yaw deg) of the tags laid rotated
     untrusted: tuple[int, ...] = ()              # tags found moved in this flight (not used)
+    cover_mm: float = 0.0                        # a tag is in view at any heading within this of
+                                                 # the drone, at the plan's altitude (map shading)
 
 
 @dataclass(frozen=True, slots=True)

@@ -99,12 +99,23 @@ def link_view(pipe: Any, now: float, config: Any) -> LinkView:
         last_error=getattr(stats, "last_error", None) or pipe.last_detect_error)
 
 
-def table_view(table: Any, untrusted: tuple[int, ...] = ()) -> TableView:
+def cover_radius_mm(plan: Any) -> float:
+    """How far from a tag the drone may be, at the plan's altitude and any heading, with the tag
+    still wholly in the bottom camera's view (the map shades that floor)."""
+    from ardrone_gcs.position.coverage import DEFAULT_ALTITUDE_MM, camera_footprint
+    from ardrone_gcs.vision.tagcode import TAG_SIZE_MM
+
+    zs = [w.z for w in getattr(plan, "waypoints", ()) if getattr(w, "z", None) is not None]
+    across, along = camera_footprint(float(zs[0]) if zs else DEFAULT_ALTITUDE_MM)
+    return max(0.0, (min(across, along) - TAG_SIZE_MM * 2 ** 0.5) / 2.0)
+
+
+def table_view(table: Any, untrusted: tuple[int, ...] = (), cover_mm: float = 0.0) -> TableView:
     """The tag table as sorted (value, x, y) triples, the rotated tags' yaws, the untrusted tags."""
     tags = tuple(sorted((int(v), float(p[0]), float(p[1])) for v, p in table.tags.items()))
     yaws = tuple(sorted((int(v), float(y)) for v, y in getattr(table, "yaws", {}).items()))
     return TableView(name=str(getattr(table, "name", "")), path=str(getattr(table, "path", "")),
-                     tags=tags, yaws=yaws, untrusted=tuple(sorted(untrusted)))
+                     tags=tags, yaws=yaws, untrusted=tuple(sorted(untrusted)), cover_mm=cover_mm)
 
 
 def command_text(cmd: DroneCommand | None) -> str:

@@ -37,6 +37,8 @@ class Canvas:
         self.oy = y0 - ((dots_h - 1) / self.scale - span_y) / 2.0
         self._dots: dict[tuple[int, int], tuple[int, str]] = {}
         self._glyphs: dict[tuple[int, int], tuple[str, str]] = {}
+        self._shaded: set[tuple[int, int]] = set()
+        self.shade_style = "on grey19"
 
     def to_dot(self, x: float, y: float) -> tuple[int, int]:
         """World (x, y) in mm -> dot (column, row), row 0 at the top."""
@@ -83,6 +85,17 @@ class Canvas:
         if 0 <= col < self.width and 0 <= row < self.height:
             self._glyphs[(col, row)] = (char[:1], style)
 
+    def shade_disc(self, x: float, y: float, radius: float) -> None:
+        """Give the cells whose centre lies within ``radius`` mm of (x, y) a background."""
+        c0, r0 = self.to_cell(x - radius, y + radius)
+        c1, r1 = self.to_cell(x + radius, y - radius)
+        for row in range(max(0, r0), min(self.height, r1 + 1)):
+            for col in range(max(0, c0), min(self.width, c1 + 1)):
+                cx = self.ox + (2 * col + 0.5) / self.scale
+                cy = self.oy + ((4 * self.height - 1) - (4 * row + 1.5)) / self.scale
+                if (cx - x) ** 2 + (cy - y) ** 2 <= radius ** 2:
+                    self._shaded.add((col, row))
+
     def render(self) -> Text:
         """The canvas as Rich Text, ``height`` lines of ``width`` cells (runs of one style joined)."""
         text = Text(no_wrap=True, overflow="crop")
@@ -97,6 +110,8 @@ class Canvas:
                     char = chr(0x2800 + bits)
                 else:
                     char, style = " ", ""
+                if (col, row) in self._shaded:
+                    style = f"{style} {self.shade_style}".strip()
                 if style != run_style and run:
                     text.append("".join(run), run_style)
                     run = []

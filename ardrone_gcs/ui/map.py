@@ -11,7 +11,8 @@ from ardrone_gcs.ui.panel import Panel
 
 class MapPanel(Panel):
     """Braille dots for lines and trail; glyphs for tags (·, an arrow when laid rotated, ✗ when
-    found moved), waypoints (digits), the drone (arrow).
+    found moved), waypoints (digits), the drone (arrow); a dark background where, at the plan's
+    altitude, a tag is wholly in the bottom camera's view (the covered floor).
 
     The estimate is drawn only once it has a tag fix when the simulator's truth (×) is shown:
     before a fix it is in the odometry frame, not on this map.
@@ -44,6 +45,9 @@ class MapPanel(Panel):
         if not points and snap.current is not None:
             points.append((snap.current.x, snap.current.y))
         canvas = Canvas(self.inner_width, self.inner_height, bounds_of(points))
+        if snap.table is not None and snap.table.cover_mm > 0:   # floor where a tag is in view
+            for _, x, y in snap.table.tags:
+                canvas.shade_disc(x, y, snap.table.cover_mm)
         if snap.plan is not None:
             canvas.polyline([(w.x, w.y) for w in snap.plan.waypoints], "grey50")
         if snap.trail:
