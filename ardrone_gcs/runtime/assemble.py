@@ -8,8 +8,8 @@ from ardrone_gcs.runtime import checklist
 from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.parts import autopilot_report
 from ardrone_gcs.runtime.pipeline import Pipeline
-from ardrone_gcs.runtime.snapshot import (AutopilotView, CheckItem, Event, SightingView,
-                                          Snapshot)
+from ardrone_gcs.runtime.snapshot import (AutopilotView, CameraView, CheckItem, Event,
+                                          SightingView, Snapshot, TagMark)
 from ardrone_gcs.protocol.navdata import is_airborne
 from ardrone_gcs.runtime.views import (command_text, link_view, navdata_view, plan_view,
                                        table_view, cover_radius_mm)
@@ -59,8 +59,9 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
         SightingView(value=int(s.value), rotation_deg=float(s.rotation_deg),
                      center=(float(s.center[0]), float(s.center[1])),
                      confidence=float(getattr(s, "confidence", 1.0)), age_s=now - t,
-                     known=known, preview=preview)
-        for t, s, preview, known in p.sightings)
+                     known=known, preview=preview, crop=crop,
+                     colours=tuple(getattr(s, "colours", ()) or ()))
+        for t, s, preview, known, crop in p.sightings)
     truth = None
     if p.bundle.truth is not None:
         truth = _truth_tuple(p.bundle.truth(clock_now))
@@ -73,7 +74,23 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
         table=table_view(p.table, p.untrusted_tags(), cover_radius_mm(p.plan)) if p.table is not None else None,
         sightings=sightings, trail=tuple(p.trail), odometry_trail=tuple(p.odo_trail),
         events=events, checklist=build_checklist(p, config, now), last_command=p.last_sent,
-        truth=truth, errors=p.errors)
+        truth=truth, errors=p.errors, camera=camera_view(p, now))
+
+
+def camera_view(p: Pipeline, now: float) -> CameraView:
+    """The camera panel's picture: the latest frame and the tags found in it."""
+    channel = "bottom" if p.video_channel == 1 else "front"
+    if p.frame is None:
+        return CameraView(channel=channel, frame=None, age_s=None, marks=())
+    t, frame, sightings = p.frame
+    known = set(p.table.tags) if p.table is not None else set()
+    marks = tuple(
+        TagMark(value=int(s.value), known=int(s.value) in known,
+                center=(float(s.center[0]), float(s.center[1])),
+                circles=tuple((float(c[0]), float(c[1])) for c in getattr(s, "circles", ()) or ()),
+                radius_px=float(getattr(s, "radius_px", 0.0)))
+        for s in sightings)
+    return CameraView(channel=channel, frame=frame, age_s=now - t, marks=marks, stamp=t)
 
 
 def _truth_tuple(truth: Any) -> tuple[float, float, float, float] | None:

@@ -262,7 +262,8 @@ class Runtime:
                 if token is None or token is last:
                     continue
                 last = token
-                self._decoded = decode(self.factory, token)
+                self._decoded = decode(self.factory, token,
+                                       detect=self.pipe.video_channel == 1)
                 self._wake.set()
             except Exception as exc:                # counted and reported, never fatal
                 with self._lock:
@@ -274,7 +275,8 @@ class Runtime:
         a new picture and search it here first (lockstep, where nothing else runs)."""
         if search:
             token = self.pipe.wants_picture()
-            decoded = decode(self.factory, token) if token is not None else None
+            decoded = decode(self.factory, token, detect=self.pipe.video_channel == 1) \
+                if token is not None else None
         with self._lock:
             now = self.time_s()
             self.pipe.tick(now, decoded)
@@ -415,6 +417,31 @@ class Runtime:
             self.pipe.manual_deadline = self.time_s() + self.config.station.ui.deadman_s
             self.pipe.send(DroneCommand(motion=motion))
         self._wake.set()
+
+    def switch_camera(self) -> bool:
+        """Show the other camera (AT*CONFIG ``video:video_channel``: 1 bottom, 0 front).
+
+        Refused (False, an event) while the autopilot flies: it needs the bottom camera's tags.
+        On the front camera no tag is searched for (it sees walls, not the floor).
+        """
+        with self._lock:
+            now = self.time_s()
+            if self.pipe.engaged and self.pipe.video_channel == 1:
+                self.events.warning(now, "front camera: refused while the autopilot flies "
+                                         "(it needs the bottom camera's tags)")
+                return False
+            channel = 0 if self.pipe.video_channel == 1 else 1
+            try:
+                self.pipe.bundle.link.configure("video:video_channel", channel)
+            except Exception as exc:            # a link that cannot configure: say so, no crash
+                self.events.error(now, f"camera switch failed: {type(exc).__name__}: {exc}")
+                return False
+            self.pipe.video_channel = channel
+            self.pipe.frame = None              # the other camera's first picture comes next
+            self.events.info(now, f"camera: {'bottom' if channel == 1 else 'front'}"
+                                  " (video:video_channel " f"{channel})")
+        self._wake.set()
+        return True
 
     def load_plan(self, path: str | Path, tags: str | Path | None = None) -> bool:
         """Load another plan (and table); refused while the autopilot is engaged.

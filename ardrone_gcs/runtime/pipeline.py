@@ -25,10 +25,13 @@ class Decoded:
     previews: tuple[tuple[str, ...], ...]
     error: str | None = None
     nav: Any = None               # the navdata of the capture instant, if the link paired one
+    frame: Any = None             # the picture as BGR (numpy, read-only) for the camera panel
+    crops: tuple[Any, ...] = ()   # per sighting: its tag cut out of the picture (BGR), or None
 
 
-def decode(factory: PartsFactory, capture: Any) -> Decoded:
-    """Convert one captured picture, detect its tags, draw their previews (pure, unlocked)."""
+def decode(factory: PartsFactory, capture: Any, *, detect: bool = True) -> Decoded:
+    """Convert one captured picture, detect its tags (unless ``detect`` is False: the front
+    camera sees no floor), cut out and preview each tag (pure, unlocked)."""
     picture = getattr(capture, "picture", capture)
     t = getattr(capture, "navdata_at", None)
     if t is None:
@@ -36,16 +39,45 @@ def decode(factory: PartsFactory, capture: Any) -> Decoded:
     nav = getattr(capture, "navdata", None)
     try:
         bgr = factory.to_bgr(picture)
-        sightings = tuple(factory.detect_tags(bgr))
-        previews = []
+        frame = _frozen(bgr)
+        sightings = tuple(factory.detect_tags(bgr)) if detect else ()
+        previews, crops = [], []
         for s in sightings:
             try:
                 previews.append(tuple(factory.preview(bgr, s)))
             except Exception:                     # a preview is decoration, never fatal
                 previews.append(())
-        return Decoded(capture, t, sightings, tuple(previews), None, nav)
+            crops.append(tag_crop(frame, s))
+        return Decoded(capture, t, sightings, tuple(previews), None, nav, frame, tuple(crops))
     except Exception as exc:
         return Decoded(capture, t, (), (), f"{type(exc).__name__}: {exc}", nav)
+
+
+def _frozen(image: Any) -> Any:
+    """``image`` marked read-only when it is a numpy array (snapshots share it with the UI)."""
+    flags = getattr(image, "flags", None)
+    if flags is not None and getattr(image, "ndim", 0) == 3:
+        flags.writeable = False
+        return image
+    return None
+
+
+def tag_crop(frame: Any, sighting: Any) -> Any:
+    """The square of the picture around a sighting's four circles (a read-only view), or None."""
+    circles = getattr(sighting, "circles", None)
+    if frame is None or not circles:
+        return None
+    radius = float(getattr(sighting, "radius_px", 0.0))
+    xs = [c[0] for c in circles]
+    ys = [c[1] for c in circles]
+    cx, cy = (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2
+    half = max(max(xs) - min(xs), max(ys) - min(ys)) / 2 + 2.2 * radius
+    h, w = frame.shape[:2]
+    x0, x1 = max(0, int(cx - half)), min(w, int(cx + half) + 1)
+    y0, y1 = max(0, int(cy - half)), min(h, int(cy + half) + 1)
+    if x1 - x0 < 2 or y1 - y0 < 2:
+        return None
+    return frame[y0:y1, x0:x1]
 
 
 class Pipeline:
@@ -77,8 +109,12 @@ class Pipeline:
         self.detect_rate = RateMeter()
         self.detect_errors = 0
         self.last_detect_error: str | None = None
-        self.sightings: collections.deque[tuple[float, Any, tuple[str, ...], bool]] = \
+        self.sightings: collections.deque[tuple[float, Any, tuple[str, ...], bool, Any]] = \
             collections.deque(maxlen=config.station.ui.sightings_len)
+        #: the camera being shown: 1 = bottom (the tags), 0 = front (spec: video:video_channel)
+        self.video_channel = 1
+        #: the latest picture for the camera panel: (runtime time, BGR frame, its sightings)
+        self.frame: tuple[float, Any, tuple[Any, ...]] | None = None
         self.last_tag_time: float | None = None
         self.trail: collections.deque[tuple[float, float]] = collections.deque(maxlen=config.station.ui.trail_len)
         self.odo_trail: collections.deque[tuple[float, float]] = collections.deque(maxlen=config.station.ui.trail_len)
@@ -175,12 +211,15 @@ class Pipeline:
                 self.events.warning(now, f"tags: {decoded.error} ({self.detect_errors} so far)")
             return
         self.detect_rate.mark(now)
+        if decoded.frame is not None:
+            self.frame = (now, decoded.frame, decoded.sightings)
         if not decoded.sightings:
             return
         self.last_tag_time = now
         known = set(self.table.tags) if self.table is not None else set()
-        for s, preview in zip(decoded.sightings, decoded.previews):
-            self.sightings.appendleft((now, s, preview, int(s.value) in known))
+        crops = decoded.crops or (None,) * len(decoded.sightings)
+        for s, preview, crop in zip(decoded.sightings, decoded.previews, crops):
+            self.sightings.appendleft((now, s, preview, int(s.value) in known, crop))
         if self.estimator is not None and self.nav is not None:
             self.estimator.on_sightings(list(decoded.sightings), decoded.nav, t_capture, now)
             self._report_moved(now)

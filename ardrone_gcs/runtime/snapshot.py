@@ -107,6 +107,30 @@ class SightingView:
     age_s: float
     known: bool                 # the value is in the tag table
     preview: tuple[str, ...]    # the ASCII preview, lines of Rich markup (may be empty)
+    crop: Any = None            # the tag cut out of the picture (BGR numpy, read-only), or None
+    colours: tuple[str, ...] = ()   # the colours read for circles B, C, D
+
+
+@dataclass(frozen=True, slots=True)
+class TagMark:
+    """A tag found in the camera picture, for the overlay: circle centres (px), radius, value."""
+
+    value: int
+    known: bool
+    center: tuple[float, float]
+    circles: tuple[tuple[float, float], ...]
+    radius_px: float
+
+
+@dataclass(frozen=True, slots=True)
+class CameraView:
+    """The latest camera picture, as the camera panel draws it."""
+
+    channel: str                # "bottom" or "front"
+    frame: Any                  # BGR numpy array (read-only), None before the first picture
+    age_s: float | None         # since the picture was handled
+    marks: tuple[TagMark, ...]  # tags found in it (bottom camera only)
+    stamp: float = -1.0         # runtime time of the picture (tells a new picture from the last)
 
 
 @dataclass(frozen=True, slots=True)
@@ -149,6 +173,7 @@ class Snapshot:
     last_command: DroneCommand | None
     truth: tuple[float, float, float, float] | None = None   # simulator's true (x, y, z, yaw); lockstep only
     errors: int = 0                               # pipeline errors caught so far
+    camera: CameraView | None = None              # the camera picture and its tags
 
     @property
     def ready(self) -> bool:

@@ -8,6 +8,7 @@ import gc
 import signal
 import sys
 import threading
+import time
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -20,6 +21,7 @@ from ardrone_gcs.messages import Motion
 from ardrone_gcs.runtime import Runtime
 from ardrone_gcs.runtime.signals import defer_signals
 from ardrone_gcs.ui.autopilot import AutopilotPanel
+from ardrone_gcs.ui.camera import CameraPanel
 from ardrone_gcs.ui.checklist import ChecklistPanel
 from ardrone_gcs.ui.events import EventPanel
 from ardrone_gcs.ui.footer import GcsFooter
@@ -55,6 +57,8 @@ class GcsApp(App[int]):
         Binding("l", "land", "land"),
         Binding("h", "hover", "hover"),
         Binding("o", "load_plan", "plan"),
+        Binding("c", "camera", "camera", show=False),
+        Binding("v", "fold_camera", "picture", show=False),
         Binding("e", "event_log", "events", show=False),
         Binding("question_mark,f1", "help", "help"),
         Binding("f", "flat_trim", "flat trim", show=False),
@@ -82,6 +86,10 @@ class GcsApp(App[int]):
         self.polls = 0
         self._collector = PacedCollector()
         self._panels: dict[str, Panel] = {}
+        self._last_poll: float | None = None
+        #: narrow screens show the map, or (``v``) the camera in its place; wide ones both,
+        #: unless folded away
+        self.camera_shown: bool | None = None
 
     # -- composition and polling -----------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -97,6 +105,8 @@ class GcsApp(App[int]):
             with Vertical(classes="column", id="map-column"):
                 yield MapPanel(id="map")
                 yield TagsPanel(id="tags")
+            with Vertical(id="camera-column"):
+                yield CameraPanel(id="camera")
         yield EventPanel(id="events")
         yield GcsFooter(compact=True)
 
@@ -135,12 +145,40 @@ class GcsApp(App[int]):
         screen = self.screen if isinstance(self.screen, Screen) else None
         if screen is None:
             return
-        screen.set_class(width >= 120, "-wide")
+        wide = width >= 120
+        screen.set_class(wide, "-wide")
+        screen.set_class(width >= 160, "-huge")
         screen.set_class(height >= 40, "-tall")
+        screen.set_class(height >= 48, "-taller")
+        shown = wide if self.camera_shown is None else self.camera_shown
+        screen.set_class(shown, "-camera")
+        screen.set_class(shown and not wide, "-camera-only")
+
+    def action_fold_camera(self) -> None:
+        """Show or fold away the camera picture (narrow screens: in place of the map)."""
+        screen = self.screen if isinstance(self.screen, Screen) else None
+        if screen is None:
+            return
+        self.camera_shown = not screen.has_class("-camera")
+        self._adapt(self.size.width, self.size.height)
+        self.refresh_panels(("camera",))
+
+    def action_camera(self) -> None:
+        """Switch between the bottom and the front camera (AT*CONFIG video:video_channel)."""
+        if not self.runtime.switch_camera():
+            self.notify("camera not switched (see the events)", severity="warning", timeout=3)
+        self.refresh_panels(KEY_PANELS + ("camera",))
 
     def poll(self) -> None:
         """Step (when driving a lockstep runtime), take a snapshot, redraw every panel."""
         self._collector.collect()            # the frame of the last poll is long done
+        now = time.monotonic()
+        camera = self._panels.get("camera")
+        if isinstance(camera, CameraPanel):
+            if self._last_poll is not None:
+                camera.governor.lagged(now, now - self._last_poll - self.poll_s)
+            camera.clock = now
+        self._last_poll = now
         if self.drive_lockstep is not None:
             self.runtime.step(self.drive_lockstep * self.poll_s)
         self.refresh_panels()
@@ -257,6 +295,10 @@ class GcsApp(App[int]):
         yield SystemCommand("Reset emergency", "leave the emergency state (key: r)",
                             self.action_reset_emergency)
         yield SystemCommand("Load plan", "load another flight plan (key: o)", self.action_load_plan)
+        yield SystemCommand("Camera: bottom / front", "switch the camera shown (key: c)",
+                            self.action_camera)
+        yield SystemCommand("Camera picture: show / fold", "the camera panel (key: v)",
+                            self.action_fold_camera)
         yield SystemCommand("Event log", "every event kept so far (key: e)", self.action_event_log)
         yield SystemCommand("Keys", "the help page (key: ?)", self.action_help)
 

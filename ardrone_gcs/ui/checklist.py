@@ -25,8 +25,12 @@ class ChecklistPanel(Panel):
         for i, item in enumerate(snap.checklist):
             mark, style = ("✓", "green") if item.ok else ("✗", "bold red")
             if wide:
-                t.append(f"{mark} {item.name}: ", style)
-                t.append(item.detail + ("\n" if i < len(snap.checklist) - 1 else ""), "dim")
+                line = Text(f"{mark} {item.name}: ", style)
+                line.append(item.detail, "dim")
+                line.truncate(self.inner_width)
+                t.append_text(line)
+                if i < len(snap.checklist) - 1:
+                    t.append("\n")
             else:
                 word = f"{mark}{_SHORT.get(item.name, item.name)} "
                 if col + len(word) > self.inner_width + 1 and col:

@@ -1,52 +1,75 @@
-"""TagsPanel: the tags seen lately, with value, rotation, age and their ASCII previews."""
+"""TagsPanel: the tags seen lately, each as its picture (cut out of the camera's) and its reading."""
 
 from __future__ import annotations
 
-from rich.errors import MarkupError
 from rich.text import Text
 
-from ardrone_gcs.runtime.snapshot import Snapshot
+from ardrone_gcs.runtime.snapshot import SightingView, Snapshot
 from ardrone_gcs.ui.panel import Panel
+from ardrone_gcs.ui.picture import picture_strips
+
+#: rows of a tag's picture (its width is twice that: square pixels)
+CROP_ROWS = 4
+
+
+def crop_lines(crop: object, rows: int) -> list[Text]:
+    """A tag's crop as ``rows`` lines of ``2 rows`` half-block cells (blank when there is none)."""
+    cols = 2 * rows
+    if crop is None or getattr(crop, "ndim", 0) != 3 or min(crop.shape[:2]) < 2:
+        return [Text(" " * cols) for _ in range(rows)]
+    lines = []
+    for strip in picture_strips(crop, cols, rows):
+        line = Text()
+        for seg in strip:
+            line.append(seg.text, seg.style)
+        lines.append(line)
+    return lines
 
 
 class TagsPanel(Panel):
-    """Newest sighting first; previews side by side while they fit."""
+    """Newest value first: its picture, value, whether the table knows it, age, rotation, colours."""
 
     TITLE = "Tags seen"
 
     def render_snapshot(self, snap: Snapshot) -> Text:
         t = Text(no_wrap=True, overflow="crop")
         if not snap.sightings:
-            t.append("no tag seen yet", "dim")
+            t.append("no tag seen yet" if _airborne(snap) else "no tag seen yet "
+                     "(checked after take-off)", "dim")
             return t
-        # one line per distinct value (newest first), then the newest previews that fit
-        seen: dict[int, object] = {}
+        seen: dict[int, SightingView] = {}
         for s in snap.sightings:
             seen.setdefault(s.value, s)
         rows = self.inner_height
-        heads = list(seen.values())
-        room_for_preview = rows - min(len(heads), 2)
-        newest = snap.sightings[0]
-        lines_used = 0
-        for s in heads[: max(1, rows if room_for_preview < 3 else 2)]:
+        pic = max(1, min(CROP_ROWS, rows))
+        width = self.inner_width
+        lines: list[Text] = []
+        for s in seen.values():
+            if len(lines) + pic > rows and lines:
+                break
             style = "bold green" if s.known and s.age_s < 1 else "green" if s.known else "bold red"
-            t.append(f"#{s.value:<3d} rot {s.rotation_deg:+6.1f}° {s.age_s:4.1f}s", style)
-            if not s.known:
-                t.append(" ?", "bold red")
-            lines_used += 1
-            if lines_used < rows:
+            words = [Text(f"#{s.value:<2d} {s.age_s:4.1f}s", style),
+                     Text(f"rot {s.rotation_deg:+.0f}°", ""),
+                     Text(" ".join(f"{k} {c}" for k, c in zip("BCD", s.colours))[:max(0, width - 2 * pic - 1)], "dim"),
+                     Text("in table" if s.known else "NOT in table", "" if s.known else "bold red")]
+            if width < 2 * pic + 8:              # too narrow for the picture: words only
+                lines.append(words[0])
+                continue
+            for i, line in enumerate(crop_lines(s.crop, pic)):
+                row = line.copy()
+                if i < len(words):
+                    row.append(" ")
+                    row.append_text(words[i])
+                lines.append(row)
+        for i, line in enumerate(lines[:rows]):
+            line.truncate(width)
+            t.append_text(line)
+            if i < min(len(lines), rows) - 1:
                 t.append("\n")
-        preview = list(newest.preview)
-        if len(preview) > rows - lines_used:          # short of room: drop the grid's blank rows
-            preview = [line for line in preview if line.strip()]
-        if room_for_preview >= 2 and preview:
-            for i, line in enumerate(preview[: rows - lines_used]):
-                try:
-                    part = Text.from_markup(line)
-                except MarkupError:
-                    part = Text(line)
-                part.truncate(self.inner_width)
-                t.append_text(part)
-                if lines_used + i + 1 < rows:
-                    t.append("\n")
         return t
+
+
+def _airborne(snap: Snapshot) -> bool:
+    nav = snap.navdata
+    return nav is not None and nav.control_state in ("FLYING", "HOVERING", "TRANS_GOTOFIX",
+                                                     "TRANS_TAKEOFF", "TRANS_LANDING")

@@ -116,6 +116,26 @@ class FakeSighting:
     center: tuple[float, float]
     rotation_deg: float
     confidence: float = 1.0
+    circles: tuple[tuple[float, float], ...] = ((80.0, 64.0), (96.0, 64.0), (80.0, 80.0), (96.0, 80.0))
+    radius_px: float = 4.0
+    colours: tuple[str, str, str] = ("blue", "red", "green")
+
+
+def fake_picture(x: float, y: float, tag: bool) -> Any:
+    """A 176x144 BGR floor of grey boards that slide with the position; a tag in the middle."""
+    import numpy as np
+
+    cols = (np.arange(176)[None, :] + int(x / 10)) // 22 % 2
+    rows = (np.arange(144)[:, None] - int(y / 10)) // 18 % 2
+    grey = (110 + 30 * ((cols + rows) % 2)).astype(np.uint8)
+    img = np.repeat(np.broadcast_to(grey, (144, 176))[:, :, None], 3, axis=2).copy()
+    img[:, :, 2] = np.clip(img[:, :, 2].astype(int) + 25, 0, 255)      # a warm wooden floor
+    if tag:
+        img[56:89, 72:105] = 245
+        for (u, v), bgr in zip(FakeSighting.circles, ((20, 20, 20), (200, 60, 30), (40, 40, 210),
+                                                        (50, 170, 50))):
+            img[int(v) - 4:int(v) + 4, int(u) - 4:int(u) + 4] = bgr
+    return img
 
 
 class FakeEstimator:
@@ -203,7 +223,8 @@ class FakeFactory(PartsFactory):
         return FakeAutopilot(queue)
 
     def to_bgr(self, picture: Any) -> Any:
-        return picture
+        link = self.link
+        return fake_picture(link.x, link.y, bool(self.detect_tags(None)))
 
     def detect_tags(self, bgr: Any) -> list[FakeSighting]:
         link = self.link

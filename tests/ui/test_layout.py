@@ -10,7 +10,7 @@ from ardrone_gcs.ui.panel import Panel
 pytestmark = pytest.mark.ui
 
 #: panels whose every line must fit their width (the others may clip long free text)
-STRICT = ("telemetry", "position", "waypoints", "checklist", "map", "status")
+STRICT = ("telemetry", "position", "waypoints", "checklist", "map", "status", "camera", "tags")
 
 
 @pytest.mark.parametrize("size", [(80, 24), (100, 30), (200, 50)])
@@ -24,8 +24,11 @@ async def test_panels_fit_the_screen(fake_runtime, size):
         app.refresh_panels()
         await pilot.pause()
         screen = app.screen.region
-        panels = list(app.query(Panel))
-        assert len(panels) == 9
+        panels = [p for p in app.query(Panel) if p.region.width and p.region.height]
+        shown = {p.id for p in panels}
+        # the camera has a column of its own from 120 columns on; narrower, it folds away (v)
+        assert len(panels) == (10 if size[0] >= 120 else 9), shown
+        assert ("camera" in shown) == (size[0] >= 120)
         for panel in panels:
             r = panel.region
             assert r.width > 0 and r.height > 0, panel.id

@@ -1,0 +1,175 @@
+"""CameraPanel: the live camera picture in half-blocks, with the tags found drawn over it.
+
+The picture is a widget of its own (``PictureView``, Textual's line API: one Strip per row), so
+that a new picture repaints its rows and nothing else, and the panel draws at its own pace
+(``FrameGovernor``): at most ``max_fps`` and never faster than pictures arrive, halved while the
+event loop lags behind its polls (a busy terminal), back up once it keeps up again.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+from rich.style import Style
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.strip import Strip
+from textual.widget import Widget
+
+from ardrone_gcs.runtime.snapshot import CameraView, Snapshot
+from ardrone_gcs.ui.panel import Panel
+from ardrone_gcs.ui.picture import fit, picture_strips, scaled
+
+#: pictures drawn per second at most (the video runs at 15 fps; the UI polls 10 times a second)
+CAMERA_MAX_FPS = 5.0
+#: the slowest the governor goes when the terminal lags
+CAMERA_MIN_FPS = 1.0
+#: a poll later than this behind its schedule counts as lag (seconds)
+LAG_S = 0.05
+
+_KNOWN = Style.parse("bold black on yellow")
+_UNKNOWN = Style.parse("bold white on red")
+_RING_KNOWN = (255, 230, 0)
+_RING_UNKNOWN = (255, 40, 40)
+
+
+class FrameGovernor:
+    """When to draw the next picture: at most ``max_fps``, slower while the loop lags."""
+
+    def __init__(self, max_fps: float = CAMERA_MAX_FPS, min_fps: float = CAMERA_MIN_FPS) -> None:
+        self.max_fps = max_fps
+        self.min_fps = min_fps
+        self.fps = max_fps
+        self._last = -math.inf
+        self._calm_since: float | None = None
+
+    def lagged(self, now: float, lag_s: float) -> None:
+        """Tell how late the last poll ran; halves the rate on lag, doubles it after 2 s calm."""
+        if lag_s > LAG_S:
+            self.fps = max(self.min_fps, self.fps / 2)
+            self._calm_since = None
+        elif self._calm_since is None:
+            self._calm_since = now
+        elif now - self._calm_since >= 2.0 and self.fps < self.max_fps:
+            self.fps = min(self.max_fps, self.fps * 2)
+            self._calm_since = now
+
+    def due(self, now: float) -> bool:
+        """True (and the time noted) when a picture may be drawn now."""
+        if now - self._last >= 1.0 / self.fps - 1e-3:
+            self._last = now
+            return True
+        return False
+
+
+class PictureView(Widget):
+    """Shows a list of Strips (one per row), repainted only when a new picture is set."""
+
+    DEFAULT_CSS = "PictureView { width: 100%; height: 1fr; }"
+
+    def __init__(self) -> None:
+        super().__init__(classes="picture")
+        self.strips: list[Strip] = []
+
+    def set_strips(self, strips: list[Strip]) -> None:
+        self.strips = strips
+        self.refresh()
+
+    @property
+    def text(self) -> str:
+        """The characters shown (the picture's cells are ``▀``; tag values over them)."""
+        return "\n".join(strip.text for strip in self.strips)
+
+    def render_line(self, y: int) -> Strip:
+        if y < len(self.strips):
+            return self.strips[y]
+        return Strip.blank(self.size.width)
+
+
+class CameraPanel(Panel):
+    """The camera picture, the tags found in it, and a caption: which camera, its rate, age."""
+
+    TITLE = "Camera"
+
+    def __init__(self, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.view = PictureView()
+        self.governor = FrameGovernor()
+        self._stamp: float | None = None
+        self._shape: tuple[int, int] = (0, 0)
+        self.drawn = 0                      # pictures drawn so far (tests, benchmarks)
+        self.clock = 0.0                    # the app's monotonic time of the last poll
+
+    def compose(self) -> ComposeResult:
+        yield self.body
+        yield self.view
+
+    def render_snapshot(self, snap: Snapshot) -> Text:
+        cam = snap.camera
+        t = Text(no_wrap=True, overflow="crop")
+        if cam is None:
+            t.append("no camera", "dim")
+            return t
+        t.append(cam.channel, "bold cyan")
+        t.append(f" {snap.link.video_fps:4.1f}fps", "")
+        if cam.frame is None:
+            t.append("  no picture yet", "yellow")
+        elif cam.age_s is not None and cam.age_s > 1.0:
+            t.append(f"  {cam.age_s:.1f}s old", "bold yellow")
+        if cam.channel == "front":
+            t.append("  c: bottom", "dim")
+        elif cam.marks:
+            t.append("  " + " ".join(f"#{m.value}" for m in cam.marks), "bold yellow")
+        else:
+            t.append("  no tag", "dim")
+        return t
+
+    def show(self, snap: Snapshot) -> None:
+        super().show(snap)
+        cam = snap.camera
+        if cam is None or cam.frame is None:
+            if self.view.strips:
+                self._stamp = None
+                self.view.set_strips([])
+            return
+        size = self.view.size
+        shape = (size.width, size.height)
+        if not size.width or not size.height:       # folded away (or not laid out yet)
+            return
+        if cam.stamp == self._stamp and shape == self._shape:
+            return
+        if shape == self._shape and not self.governor.due(self.clock):
+            return
+        self._stamp, self._shape = cam.stamp, shape
+        cols, rows = fit(cam.frame.shape, size.width, size.height)
+        if cols <= 0:
+            return
+        self.view.set_strips(draw(cam, cols, rows))
+        self.drawn += 1
+
+    def on_resize(self) -> None:
+        self._shape = (0, 0)
+        super().on_resize()
+
+
+def draw(cam: CameraView, cols: int, rows: int) -> list[Strip]:
+    """The camera picture at ``cols`` x ``rows`` cells with rings around the circles found and
+    each tag's value at its centre (yellow: in the table, red: unknown)."""
+    frame = cam.frame
+    h, w = frame.shape[:2]
+    rgb = np.ascontiguousarray(scaled(frame, cols, rows))
+    sx, sy = cols / w, 2 * rows / h
+    marks = []
+    for m in cam.marks:
+        ring = _RING_KNOWN if m.known else _RING_UNKNOWN
+        radius = int(round(m.radius_px * sx)) + 1      # around the circle, not over it
+        for u, v in m.circles:
+            cv2.circle(rgb, (int(u * sx), int(v * sy)), radius, ring, 1)
+        label = str(m.value)
+        col = int(m.center[0] * sx) - len(label) // 2
+        row = int(m.center[1] * sy) // 2
+        marks.append((max(0, min(cols - len(label), col)), max(0, min(rows - 1, row)), label,
+                      _KNOWN if m.known else _UNKNOWN))
+    return picture_strips(frame, cols, rows, marks, rgb=rgb)
