@@ -49,6 +49,8 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
             # while off, so its switch and its last status ("flying the plan") wait for the
             # next cycle; show what is true now
             state, monitor = "Off", "off: the pilot flies"
+        if not p.engaged and p.finished is not None:
+            state, monitor = "Off", p.finished
     else:
         state, monitor, failsafes = "-", p.autopilot_error or "no plan", ()
     manual = p.manual if p.manual is not None and now <= p.manual_deadline else None

@@ -46,7 +46,7 @@ def evaluate(inp: ChecklistInput, *, battery_floor: int, silence_s: float,
         items.append(CheckItem("tag in view", True, f"last seen {inp.tag_age_s:.1f} s ago"))
     elif not inp.airborne:
         # landed, the bottom camera is a few cm above the floor: no tag can fit in its view
-        items.append(CheckItem("tag in view", True, "on the ground: checked once airborne"))
+        items.append(CheckItem("tag in view", True, "checked after take-off", deferred=True))
     elif inp.tag_age_s is None:
         items.append(CheckItem("tag in view", False, "no tag seen yet"))
     else:

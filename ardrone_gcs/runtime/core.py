@@ -347,6 +347,7 @@ class Runtime:
                 self.events.info(now, f"plan {plan.name} queued again from its first waypoint")
             self.pipe.manual = None
             self.pipe.engaged = True
+            self.pipe.finished = None
             autopilot_switch(self.pipe.autopilot, True)
             self.events.info(now, "autopilot ON")
         self._wake.set()
@@ -360,6 +361,7 @@ class Runtime:
         self._wake.set()
 
     def _disengage(self, why: str) -> None:
+        self.pipe.finished = None
         if self.pipe.engaged:
             self.pipe.engaged = False
             if self.pipe.autopilot is not None:

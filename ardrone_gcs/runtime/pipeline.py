@@ -126,6 +126,8 @@ class Pipeline:
         self.last_sent: DroneCommand | None = None
         self.last_step_t = -1e9
         self.errors = 0
+        #: why the autopilot is off after finishing ("plan done: landed"), until it is on again
+        self.finished: str | None = None
         self._prev: dict[str, Any] = {}
 
     # -- sense to act -----------------------------------------------------------------------
@@ -260,6 +262,10 @@ class Pipeline:
             self._prev["fixed"] = True
             self.events.info(now, f"first tag fix: x {c.x:.0f} y {c.y:.0f} yaw {c.yaw_deg:.1f}")
 
+    def _landed(self) -> bool:
+        demo = getattr(self.nav, "demo", None) if self.nav is not None else None
+        return demo is not None and control_name(demo.ctrl_state) == "LANDED"
+
     def _update_queue(self) -> None:
         self.reached = len(self.queue.state().reached) if self.queue is not None else 0
 
@@ -318,6 +324,15 @@ class Pipeline:
                 self.events.info(now, f"autopilot {old} -> {state}")
             if self._changed("fs", failsafes) and failsafes:
                 self.events.warning(now, "failsafe: " + ", ".join(failsafes))
+        if self.engaged and self.queue is not None and self.reached and \
+                self.queue.state().current is None and self._landed():
+            # the plan is flown and the drone is down: the switch goes off, so that the status
+            # line, the autopilot panel and the plan panel all say the same thing
+            self.engaged = False
+            if self.autopilot is not None:
+                self.autopilot.set_enabled(False)
+            self.finished = "plan done: landed"
+            self.events.info(now, "plan done: landed, autopilot off")
         if self.queue is not None and self._changed("reached", self.reached) and self.reached:
             state = self.queue.state()
             wp = state.reached[-1]

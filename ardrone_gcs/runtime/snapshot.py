@@ -149,6 +149,7 @@ class CheckItem:
     name: str
     ok: bool
     detail: str
+    deferred: bool = False      # not checked yet (counts as holding): "tag in view" on the ground
 
 
 @dataclass(frozen=True, slots=True)

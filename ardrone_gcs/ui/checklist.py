@@ -23,7 +23,10 @@ class ChecklistPanel(Panel):
         wide = self.inner_height >= len(snap.checklist)
         col = 0
         for i, item in enumerate(snap.checklist):
-            mark, style = ("✓", "green") if item.ok else ("✗", "bold red")
+            if item.deferred:                   # holds for the start, checked later: no tick
+                mark, style = "◌", "yellow"
+            else:
+                mark, style = ("✓", "green") if item.ok else ("✗", "bold red")
             if wide:
                 line = Text(f"{mark} {item.name}: ", style)
                 line.append(item.detail, "dim")

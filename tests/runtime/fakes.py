@@ -228,6 +228,8 @@ class FakeFactory(PartsFactory):
 
     def detect_tags(self, bgr: Any) -> list[FakeSighting]:
         link = self.link
+        if link.alt < 100:                  # on the floor the bottom camera sees no whole tag
+            return []
         for value, (tx, ty) in self.table.items():
             if math.hypot(link.x - tx, link.y - ty) < 250:
                 return [FakeSighting(value, (88.0, 72.0), -link.psi)]

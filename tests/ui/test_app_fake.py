@@ -153,3 +153,25 @@ async def test_event_log_screen_shows_every_event(fake_runtime):
         assert len(app.runtime.snapshot().events) > app.query_one("#events").content_size.height
         await pilot.press("e")
         assert app.screen.__class__.__name__ != "EventLogScreen"
+
+
+async def test_after_the_plan_every_panel_and_the_status_line_agree(fake_runtime):
+    """Plan flown and landed: the status line says AP off, the autopilot panel OFF / plan done,
+    the plan panel plan done; on the ground 'tag in view' is not a green tick."""
+    app = GcsApp(fake_runtime)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await step(app, pilot, 0.2, dt=0.1)
+        assert "◌tag" in text(app, "checklist") and "✓tag" not in text(app, "checklist")
+        assert "checked after take-off" in text(app, "tags")
+        await pilot.press("p")
+        for _ in range(150):
+            await step(app, pilot, 0.5)
+            if "LANDED" in text(app, "status") and "plan done" in text(app, "waypoints"):
+                break
+        await step(app, pilot, 0.5)
+        assert "AP off" in text(app, "status")
+        assert " OFF " in text(app, "autopilot") and "plan done: landed" in text(app, "autopilot")
+        assert "plan done" in text(app, "waypoints")
+        assert not app.runtime.snapshot().autopilot.engaged
+        assert any("plan done: landed, autopilot off" in e.text
+                   for e in app.runtime.snapshot().events)
