@@ -35,6 +35,17 @@ def load_spec(path: str = str(SPEC_PATH)) -> Spec:
     return parse_file(path)
 
 
+def _home(queue: Any) -> Any:
+    """The plan's first waypoint as a Position (a return's point without a good fix)."""
+    from ardrone_gcs.autopilot.datatypes import Position
+
+    state = queue.state() if queue is not None else None
+    if state is None:
+        return None
+    first = (tuple(state.reached) + tuple(state.remaining))[:1]
+    return Position(float(first[0].x), float(first[0].y), 0.0) if first else None
+
+
 @dataclass(frozen=True)
 class AutopilotStatus:
     """What the UI shows of the autopilot at one instant."""
@@ -50,6 +61,10 @@ class AutopilotStatus:
     reached: int                            # destinations reached so far
     transitions: tuple[Transition, ...]     # the last state changes (t, event, from, to)
     pilot_stop: bool = False
+    returning: str | None = None            # a failsafe's return: its name (until on again)
+    return_point: tuple[float, float] | None = None   # where the return flies to
+    last_good_fix: tuple[float, float] | None = None  # the last position with a fresh fix
+    landed_by: str | None = None            # the failsafe that landed the drone, if one did
 
 
 class Autopilot:
@@ -67,6 +82,7 @@ class Autopilot:
         self._monitor: DroneMonitor = next(c for c in components if isinstance(c, DroneMonitor))
         self._safety: Safety = next(c for c in components if isinstance(c, Safety))
         self._route.set_queue(queue)
+        self._safety.failsafes.home = _home(queue)
         self._last: DroneCommand | None = None
         self._position: tuple[float, float] | None = None
 
@@ -74,6 +90,7 @@ class Autopilot:
     def set_route(self, queue: Any) -> None:
         """Fly another ``FlightPlanQueue`` (or None)."""
         self._route.set_queue(queue)
+        self._safety.failsafes.home = _home(queue)
 
     def set_geofence(self, bounds: Bounds | None) -> None:
         """The tag table's area (x0, y0, x1, y1) mm; the margin is in the config."""
@@ -81,14 +98,17 @@ class Autopilot:
 
     def switch_on(self) -> None:
         """Turn the autopilot on: it takes off when a plan is loaded."""
-        self._ui.set_on(True)
+        self.set_enabled(True)
 
     def switch_off(self) -> None:
         """Turn it off: the state machine stops and the drone hovers (the pilot takes over)."""
         self._ui.set_on(False)
 
     def set_enabled(self, on: bool) -> None:
-        """The ON/OFF switch as one call (what the runtime uses)."""
+        """The ON/OFF switch as one call (what the runtime uses); on again flies the plan (a
+        failsafe's return is over)."""
+        if on and self._route.back is not None:
+            self._route.clear_return()
         self._ui.set_on(bool(on))
 
     def set_pilot_stop(self, active: bool = True) -> None:
@@ -115,10 +135,15 @@ class Autopilot:
         distance = None
         queue = self._route.queue
         state = queue.state() if queue is not None else None
-        if state is not None and state.current is not None:
+        back = self._route.back
+        if back is not None and not self._route.back_reached:
+            target = (back.x, back.y)
+        elif back is None and state is not None and state.current is not None:
             target = (float(state.current.x), float(state.current.y))
+        if target is not None:
             if self._position is not None:
                 distance = math.hypot(target[0] - self._position[0], target[1] - self._position[1])
+        failsafes = self._safety.failsafes
         return AutopilotStatus(
             on=self._monitor.monitor.on,
             engaged=machine.engaged,
@@ -131,6 +156,11 @@ class Autopilot:
             reached=len(state.reached) if state is not None else 0,
             transitions=tuple(machine.transitions[-10:]),
             pilot_stop=self._ui.stop,
+            returning=self._monitor.monitor.returning,
+            return_point=None if back is None else (back.x, back.y),
+            last_good_fix=None if failsafes.last_good is None else
+            (failsafes.last_good.x, failsafes.last_good.y),
+            landed_by=self._monitor.monitor.failsafe_landing,
         )
 
     @property

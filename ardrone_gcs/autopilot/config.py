@@ -4,10 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-#: what a failsafe may do: land at once; hover, then land after its ``land_after_s``; fly back to
-#: the first waypoint and land there (``return``: implemented by tracker issue 19; until then it
-#: hovers and lands as ``hover_land`` does)
+#: what a failsafe may do: land at once; hover, then land after its ``land_after_s``; fly back
+#: slowly by dead reckoning to the last good fix (else home, the plan's first waypoint) and land
+#: there (``return``; navdata_lost cannot return: without navdata there is no position, so it
+#: acts as ``hover_land``)
 FAILSAFE_ACTIONS = ("land", "hover_land", "return")
+#: the failsafes whose action the configuration chooses
+FAILSAFE_NAMES = ("battery_low", "navdata_lost", "no_fix", "fix_stale", "geofence")
 
 
 @dataclass(frozen=True)
@@ -63,12 +66,13 @@ class AutopilotConfig:
     battery_low_pct: int = 20                # Status Verifier: below this, land / no take-off
     retry_s: float = 2.0                     # resend take-off / land when not confirmed
     # failsafes (the station's configuration sets them in its failsafes: section)
-    battery_low_action: str = "land"         # battery_low: land | hover_land | return
+    battery_low_action: str = "return"       # battery_low: land | hover_land | return (only
+                                             # to a fix within return_near_mm, else land)
     battery_land_s: float = 0.0              # s: battery_low with hover_land: hover this long
-    navdata_lost_action: str = "hover_land"  # navdata_lost: land | hover_land | return
-    no_fix_action: str = "hover_land"        # no_fix: land | hover_land | return
-    fix_stale_action: str = "hover_land"     # fix_stale: land | hover_land | return
-    geofence_action: str = "hover_land"      # geofence: land | hover_land | return
+    navdata_lost_action: str = "hover_land"  # navdata_lost: land | hover_land (return = hover_land)
+    no_fix_action: str = "hover_land"        # no_fix: land | hover_land | return (home)
+    fix_stale_action: str = "return"         # fix_stale: land | hover_land | return
+    geofence_action: str = "return"          # geofence: land | hover_land | return
     no_fix_land_s: float = 8.0               # no tag fix yet after take-off: land after this
     fix_stale_s: float = 4.0                 # fix older than this: hover until a tag is seen
     fix_fresh_s: float = 0.5                 # ...and resume once a fix is this recent
@@ -76,6 +80,18 @@ class AutopilotConfig:
     link_land_s: float = 2.0                 # navdata lost this long: land
     geofence_margin_mm: float = 500.0        # outside the tag table's area by more: hover, land
     geofence_land_s: float = 1.0             # hover this long outside the fence, then land
+    # a failsafe's return (our choices, no published source: slow, because dead reckoning's
+    # error grows with speed and distance)
+    return_speed_mm_s: float = 250.0         # our choice: slow, dead reckoning drifts with speed
+    return_near_mm: float = 1500.0           # battery_low returns only to a fix this close
+    return_timeout_s: float = 30.0           # still not back after this long: land where it is
+
+    def action(self, failsafe: str) -> str:
+        """The configured action of a failsafe ("land", "hover_land" or "return")."""
+        if failsafe in FAILSAFE_NAMES:
+            action = str(getattr(self, f"{failsafe}_action"))
+            return "hover_land" if failsafe == "navdata_lost" and action == "return" else action
+        return "land"
 
     def seed(self) -> "AutopilotConfig":
         """The seed's own numbers: E7 at 250 mm, figure 5.2's limiter verbatim, and the tilt

@@ -68,6 +68,7 @@ class Destination:
     z: float = 0.0
     has_z: bool = False
     hold: float = 0.0
+    speed: float = 0.0                 # mm/s: the most to fly toward it (0: the configured one)
 
 
 @dataclass(frozen=True)
@@ -164,6 +165,9 @@ class SafetyStatus:
     failsafes: list[str] = field(default_factory=list)
     hover: bool = False
     land: bool = False
+    go_back: bool = False              # fly back to ``back`` and land there
+    back: Position = field(default_factory=lambda: Position())
+    reason: str = ""                   # the failsafe that asks to land or to go back
 
 
 @dataclass(frozen=True)
@@ -176,6 +180,8 @@ class MonitorDecision:
     hold: bool = False
     status: str = "off"
     failsafes: list[str] = field(default_factory=list)
+    go_back: bool = False              # the route becomes ``back`` alone (a returning failsafe)
+    back: Position = field(default_factory=lambda: Position())
 
 
 @dataclass(frozen=True)

@@ -219,6 +219,7 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, connect_s: float, cfg: Autop
         "heading_rms_error_deg": _rms(track.yaw_sq),
         "monitor": ap.monitor if ap is not None else None,
         "failsafes": list(ap.failsafes) if ap is not None else [],
+        "failsafe": _failsafe(ap, cfg, truth, pipe.current),
         "start": {"x": start_pose[0], "y": start_pose[1], "yaw": start_pose[2]},
         "mode": "lockstep" if fast else "realtime",
         "untrusted_tags": _moved_tags(rt),
@@ -282,6 +283,18 @@ def _moved_tags(rt: Runtime) -> list[dict[str, Any]]:
     return [{"value": m.value, "t_s": round(m.t_s, 3), "dx_mm": round(m.dx_mm, 1),
              "dy_mm": round(m.dy_mm, 1), "distance_mm": round(m.distance_mm, 1),
              "sightings": m.sightings, "evidence": m.evidence} for m in moved.values()]
+
+
+def _failsafe(ap: Any, cfg: AutopilotConfig, truth: Any, current: Any) -> dict[str, Any] | None:
+    """The failsafe that ended the flight: its name, its configured action and where the drone
+    landed (the simulator's truth, else the estimate); None when none did."""
+    name = getattr(ap, "landed_by", None) if ap is not None else None
+    if name is None:
+        return None
+    where = truth if truth is not None else current
+    x = round(float(where.x), 1) if where is not None else None
+    y = round(float(where.y), 1) if where is not None else None
+    return {"name": name, "action": cfg.action(name), "landed_x": x, "landed_y": y}
 
 
 def _rms(values: list[float]) -> float | None:

@@ -121,9 +121,9 @@ def test_pilot_stop_hovers_and_resumes():
 
 
 def test_low_battery_lands_in_flight():
-    """The battery drops below the threshold in flight: land and switch off."""
+    """The battery drops below the threshold in flight (action land): land and switch off."""
     q = FlightPlanQueue([Waypoint(0, 5000)])
-    ap = Autopilot(q)
+    ap = Autopilot(q, AutopilotConfig(battery_low_action="land"))
     ap.switch_on()
     d = KinematicDrone()
     fly(ap, d, 4.0)
@@ -170,3 +170,32 @@ def test_every_declared_input_is_read_during_a_mission():
     assert len(q.reached) == 4
     assert ap.app.unused_inputs() == []
     assert ap.app.warnings == []
+
+
+def test_stale_fix_returns_slowly_to_the_last_good_fix_and_lands_there():
+    """fix_stale (action return): the route becomes the last good fix alone, flown at the
+    return speed by dead reckoning; the drone lands there and the plan's queue is untouched."""
+    q = FlightPlanQueue([Waypoint(0, 3000), Waypoint(3000, 3000)])
+    cfg = AutopilotConfig()
+    ap = Autopilot(q, cfg)
+    ap.switch_on()
+    d = KinematicDrone()
+    fly(ap, d, 9.0)
+    assert d.y > 300
+    d.fix = False                                 # no more tags: the fix ages
+    lost_at = (d.x, d.y)
+    fly(ap, d, 30.0, until=lambda dr: ap.status().returning is not None)
+    s = ap.status()
+    good = s.last_good_fix                        # fresh for fix_fresh_s after the last tag
+    assert s.returning == "fix_stale" and s.return_point == good and s.target == good
+    assert math.hypot(good[0] - lost_at[0], good[1] - lost_at[1]) < cfg.fix_fresh_s * 800
+    assert math.hypot(d.x - good[0], d.y - good[1]) > 1000      # it flew on meanwhile
+    assert "returning: fix_stale" in s.monitor
+    queue_then = (q.reached, q.state().remaining)
+    speeds = []
+    fly(ap, d, 40.0, until=lambda dr: (speeds.append(math.hypot(dr.vx, dr.vy)), dr.mode == LANDED)[1])
+    assert max(speeds[len(speeds) // 3:]) <= cfg.return_speed_mm_s * 1.15
+    assert math.hypot(d.x - good[0], d.y - good[1]) < 150
+    fly(ap, d, 0.5)
+    assert "off (returned and landed: fix_stale)" in ap.status().monitor and not ap.status().on
+    assert (q.reached, q.state().remaining) == queue_then and len(q) >= 1

@@ -20,6 +20,11 @@ ROOT = Path(__file__).resolve().parents[2]
 SQUARE = ROOT / "plans" / "square.yaml"
 DEMO = ROOT / "tag_tables" / "demo.yaml"
 BASE = Scenario(seed=5, start_x=1000.0, start_y=1000.0, tags_path=DEMO)
+#: the failsafes' actions before returns existed: hover, then land on a timer
+HOVER_LAND = AutopilotConfig(fix_stale_action="hover_land", geofence_action="hover_land",
+                             battery_low_action="land")
+#: how far from the last good fix a return may land (the issue's criterion)
+RETURN_MM = 300.0
 
 
 def fly(scenario: Scenario = BASE, cfg: AutopilotConfig | None = None) -> Runtime:
@@ -68,8 +73,9 @@ def test_no_tag_fix_after_takeoff_hovers_then_lands():
 
 
 def test_fix_too_old_hovers_until_a_tag_is_seen_again():
-    """Video lost in flight: the fix ages -> 'fix_stale', hover; video back -> the plan resumes."""
-    rt = fly()
+    """Video lost in flight (action hover_land): the fix ages -> 'fix_stale', hover; video back
+    -> the plan resumes."""
+    rt = fly(cfg=HOVER_LAND)
     with rt:
         until(rt, lambda: moving(rt), 20.0)
         sim(rt).scenario = replace(sim(rt).scenario, video_loss=1.0)
@@ -97,8 +103,9 @@ def test_navdata_lost_hovers_then_lands():
 
 
 def test_battery_low_lands():
-    """The battery falls below the threshold in flight: 'battery_low', land, autopilot off."""
-    rt = fly()
+    """The battery falls below the threshold in flight (action land): 'battery_low', land,
+    autopilot off."""
+    rt = fly(cfg=HOVER_LAND)
     with rt:
         until(rt, lambda: moving(rt), 20.0)
         sim(rt).firmware.battery_pct = 15.0
@@ -109,8 +116,9 @@ def test_battery_low_lands():
 
 
 def test_leaving_the_tag_area_hovers_and_lands():
-    """A gust blows the drone out of the table's area + margin: 'geofence', hover, then land."""
-    rt = fly()
+    """A gust blows the drone out of the table's area + margin (action hover_land): 'geofence',
+    hover, then land."""
+    rt = fly(cfg=HOVER_LAND)
     with rt:
         until(rt, lambda: moving(rt), 20.0)
         sim(rt).scenario = replace(sim(rt).scenario, wind_y=-2500.0)
@@ -149,3 +157,54 @@ def test_emergency_stops_the_autopilot_for_good():
         rt.step(5.0)
         assert sim(rt).truth().on_ground
         assert status(rt).command.action is not Action.TAKEOFF
+
+
+def landed_back(rt: Runtime, name: str) -> float:
+    """Step until the return of failsafe ``name`` has landed; the landing point's distance (mm,
+    the simulator's truth) from the last good fix the return flew to."""
+    until(rt, lambda: status(rt).returning == name, 15.0)
+    point = status(rt).return_point
+    good = status(rt).last_good_fix       # it goes on following fresh fixes (battery_low)
+    assert point is not None and good is not None
+    assert ((point[0] - good[0]) ** 2 + (point[1] - good[1]) ** 2) ** 0.5 < 100.0
+    assert f"returning: {name}" in status(rt).monitor
+    until(rt, lambda: ctrl(rt) == "LANDED", 60.0)
+    rt.step(0.5)
+    assert f"off (returned and landed: {name})" in status(rt).monitor and not status(rt).on
+    truth = sim(rt).truth()
+    return ((truth.x - point[0]) ** 2 + (truth.y - point[1]) ** 2) ** 0.5
+
+
+def test_fix_stale_returns_to_the_last_good_fix_and_lands_there():
+    """Video lost for good in flight (action return): 'fix_stale', the drone flies back by dead
+    reckoning to the last good fix and lands within 300 mm of it."""
+    rt = fly()
+    with rt:
+        until(rt, lambda: moving(rt), 20.0)
+        rt.step(1.0)
+        sim(rt).scenario = replace(sim(rt).scenario, video_loss=1.0)
+        assert landed_back(rt, "fix_stale") < RETURN_MM
+
+
+def test_geofence_returns_inside_and_lands_at_the_last_good_fix():
+    """A gust blows the drone out of the table's area (action return): 'geofence', it flies back
+    to the last good fix inside the fence and lands within 300 mm of it."""
+    rt = fly()
+    with rt:
+        until(rt, lambda: moving(rt), 20.0)
+        sim(rt).scenario = replace(sim(rt).scenario, wind_y=-2500.0)
+        until(rt, lambda: "geofence" in status(rt).failsafes, 10.0)
+        sim(rt).scenario = replace(sim(rt).scenario, wind_y=0.0)
+        assert landed_back(rt, "geofence") < RETURN_MM
+
+
+def test_battery_low_near_a_tag_returns_to_it_and_lands():
+    """The battery falls low while a tag is near (action return): back to the last good fix,
+    landed within 300 mm of it; the plan is left unfinished."""
+    rt = fly()
+    with rt:
+        until(rt, lambda: moving(rt), 20.0)
+        rt.step(1.0)
+        sim(rt).firmware.battery_pct = 15.0
+        assert landed_back(rt, "battery_low") < RETURN_MM
+        assert len(rt.pipe.queue) > 0

@@ -118,3 +118,28 @@ def test_ideal_of_the_square_plan():
     assert ideal.rotation_s == pytest.approx(90.0 / cfg.max_yaw_rate_deg_s)
     assert ideal.hold_s == 4.0 and ideal.distance_mm == pytest.approx(8000.0)
     assert replace(cfg).takeoff_s == ideal.takeoff_s
+
+
+@pytest.mark.scenario
+def test_the_report_names_the_failsafe_its_action_and_the_landing_point():
+    """Video lost for good mid-plan: the report's ``failsafe`` says fix_stale, return, and where
+    the drone landed (near the point it returned to); a clean flight reports None."""
+    scenario = Scenario(seed=5, start_x=1000.0, start_y=1000.0, tags_path=DEMO)
+    seen: dict[str, object] = {}
+
+    def hook(rt) -> None:
+        status = rt.pipe.autopilot.status()
+        if status.reached >= 1 and "cut" not in seen:
+            seen["cut"] = rt.time_s()
+            sim = rt.pipe.bundle.link.sim
+            sim.scenario = replace(sim.scenario, video_loss=1.0)
+        if status.return_point is not None:
+            seen["point"] = status.return_point
+
+    report = run_mission(SQUARE, scenario=scenario, runtime_hook=hook, timeout_s=120)
+    fs = report["failsafe"]
+    assert fs is not None and fs["name"] == "fix_stale" and fs["action"] == "return"
+    px, py = seen["point"]
+    assert math.hypot(fs["landed_x"] - px, fs["landed_y"] - py) < 300.0
+    assert not report["success"] and report["landed"]
+    assert run_mission(SQUARE, scenario=scenario, timeout_s=120)["failsafe"] is None

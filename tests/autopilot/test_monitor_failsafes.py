@@ -7,7 +7,9 @@ from ardrone_gcs.autopilot.components.safety import Failsafes
 from ardrone_gcs.autopilot.config import AutopilotConfig
 from ardrone_gcs.autopilot.datatypes import DroneMode as M, Fix, FlightOrder, Position, SafetyStatus
 
-CFG = AutopilotConfig()
+#: the failsafes' actions as they were before returns (hover, then land on a timer)
+CFG = AutopilotConfig(fix_stale_action="hover_land", geofence_action="hover_land",
+                      battery_low_action="land")
 OK = SafetyStatus()
 FRESH = Fix(valid=True, age=0.1, link_ok=True)
 HERE = Position(0.0, 0.0, 1000.0)
@@ -158,3 +160,34 @@ def test_failsafe_emergency_overrides_everything():
     f.evaluate(1.0, M.FLYING, Fix(True, 0.1, False), HERE, True, True)
     s = f.evaluate(1.1, M.EMERGENCY, Fix(True, 0.1, False), HERE, True, True)
     assert s.failsafes == ["emergency"] and not s.land and not s.hover
+
+
+def test_failsafe_return_goes_back_to_the_last_good_fix_inside_the_fence():
+    """geofence (action return): go back to the last position with a fresh fix inside the
+    fence, not to where it is now; no hover, no landing timer; latched until landed."""
+    f = Failsafes(AutopilotConfig(), geofence=(0.0, 0.0, 2000.0, 2000.0))
+    assert not f.evaluate(1.0, M.FLYING, FRESH, Position(1800.0, 1500.0, 1000.0), False, False).go_back
+    s = f.evaluate(2.0, M.FLYING, FRESH, Position(2600.0, 1500.0, 1000.0), False, False)
+    assert s.go_back and (s.back.x, s.back.y) == (1800.0, 1500.0) and s.reason == "geofence"
+    assert not s.hover and not s.land
+    s = f.evaluate(9.0, M.FLYING, FRESH, Position(1900.0, 1500.0, 1000.0), False, False)
+    assert s.go_back and s.back.x == 1800.0 and "geofence" in s.failsafes
+    assert not f.evaluate(10.0, M.LANDED, FRESH, HERE, False, False).go_back
+
+
+def test_failsafe_battery_low_returns_only_to_a_near_fix():
+    """battery_low (action return): back to the last good fix when within return_near_mm,
+    else land at once; a return taking longer than return_timeout_s lands where it is."""
+    cfg = AutopilotConfig()
+    f = Failsafes(cfg)
+    f.evaluate(1.0, M.FLYING, FRESH, Position(0.0, 0.0, 1000.0), False, False)
+    far = Position(0.0, cfg.return_near_mm + 100.0, 1000.0)
+    stale = Fix(True, 1.0, True)
+    s = f.evaluate(2.0, M.FLYING, stale, far, False, True)
+    assert s.land and not s.go_back
+    f = Failsafes(cfg)
+    f.evaluate(1.0, M.FLYING, FRESH, Position(0.0, 0.0, 1000.0), False, False)
+    s = f.evaluate(2.0, M.FLYING, stale, Position(0.0, 800.0, 1000.0), False, True)
+    assert s.go_back and not s.land and s.reason == "battery_low"
+    assert f.evaluate(2.0 + cfg.return_timeout_s, M.FLYING, stale, HERE, False, True).land
+

@@ -27,7 +27,7 @@ from ardrone_gcs.autopilot.components.user_interface import UserInterface  # noq
 
 def build(cfg: AutopilotConfig, geofence: Bounds | None = None) -> tuple[list[Device], list[Component]]:
     """Fresh instances of every device and component, in the spec's order."""
-    devices: list[Device] = [FlightRoute(), Drone(), UserInterface()]
+    devices: list[Device] = [FlightRoute(return_speed=cfg.return_speed_mm_s), Drone(), UserInterface()]
     components: list[Component] = [
         StatusVerifier(cfg), Safety(cfg, geofence), DroneMonitor(cfg), CartesianDifference(),
         ToPolarCoordinates(), AngleDifference(), Command(cfg), DestinationReached(),

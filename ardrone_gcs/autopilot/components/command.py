@@ -8,6 +8,7 @@
 * E5 In_Destination -> Waiting: the destination was deleted (the route changed).
 * E6 Waiting -> Normal: the monitor's wake-up.
 * E7 Normal -> In_Destination: in the final range and low velocity.
+* RETURN (ours): a failsafe's return replaced the route: from any state to Waiting (then E6).
 
 In Normal the drone translates toward the current destination (and turns toward it while not
 near); in Normal_Rotation it brakes and turns; in Intermediate_Rotation it keeps translating
@@ -63,6 +64,11 @@ class StateMachine:
         """The monitor engages (starts in Normal), disengages, holds, or wakes the machine up."""
         if d.engaged and not self.engaged:
             self._go(now, "ON", S.NORMAL)
+        elif d.engaged and d.go_back:
+            # a failsafe's return replaces the route: wait (hover) for the new route, which
+            # wakes the machine up at the next decision (E6), this cycle's differences being
+            # those of the old route
+            self._go(now, "RETURN", S.WAITING)
         self.engaged = d.engaged
         self.hold = d.hold
         if self.state is S.IN_DESTINATION and self.reported and (d.wake_up or not d.engaged):

@@ -25,6 +25,8 @@ class DroneController(Controller):
             discover.action("Flight", "Drone").land()
         elif not decision.engaged:
             discover.action("Pilot", "Drone").hover()
+        if decision.go_back:
+            discover.action("Return", "FlightRoute").return_to(decision.back)
         discover.action("DisplayStatus", "UserInterface").display(decision)
 
     def on_destination_reached(self, reached: bool, discover: Discover) -> None:

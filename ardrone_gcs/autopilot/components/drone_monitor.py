@@ -26,6 +26,8 @@ class Monitor:
         self.has_route = False
         self.route_changed = False
         self.failsafe_landing: str | None = None
+        self.returning: str | None = None        # a failsafe's return under way: its name
+        self.returned = False                    # ... and the drone is back at the point
         self._order = FlightOrder.NONE
         self._order_t = float("-inf")
         self.status = "off"
@@ -37,10 +39,13 @@ class Monitor:
         self.on = on
         if on:
             self.failsafe_landing = None
+            self.returning = None
         else:
             self.status = self._off_status()
 
     def _off_status(self) -> str:
+        if self.failsafe_landing and self.returning:
+            return f"off (returned and landed: {self.failsafe_landing})"
         why = f" (landed by failsafe: {self.failsafe_landing})" if self.failsafe_landing else ""
         return "off" + why
 
@@ -71,12 +76,11 @@ class Monitor:
         if mode is DroneMode.UNKNOWN:
             return MonitorDecision(status="waiting for navdata", failsafes=fs)
         if safety.land:
-            reason = next((f for f in fs if f != "pilot_stop"), "failsafe")
+            reason = safety.reason or next((f for f in fs if f != "pilot_stop"), "failsafe")
             if mode is DroneMode.LANDED:
                 self.on = False
                 if self.failsafe_landing is not None:
-                    return MonitorDecision(status=f"off (landed by failsafe: {self.failsafe_landing})",
-                                           failsafes=fs)
+                    return MonitorDecision(status=self._off_status(), failsafes=fs)
                 return MonitorDecision(status=f"off: {reason}, no take-off", failsafes=fs)
             self.failsafe_landing = reason
             order = self._emit(FlightOrder.LAND, now) if mode is not DroneMode.LANDING else FlightOrder.NONE
@@ -84,8 +88,7 @@ class Monitor:
         if mode is DroneMode.LANDED:
             if self.failsafe_landing is not None:
                 self.on = False
-                return MonitorDecision(status=f"off (landed by failsafe: {self.failsafe_landing})",
-                                       failsafes=fs)
+                return MonitorDecision(status=self._off_status(), failsafes=fs)
             if self.has_route:
                 return MonitorDecision(order=self._emit(FlightOrder.TAKE_OFF, now),
                                        status="taking off", failsafes=fs)
@@ -94,14 +97,29 @@ class Monitor:
             return MonitorDecision(status="taking off", failsafes=fs)
         if mode is DroneMode.LANDING:
             return MonitorDecision(status="landing", failsafes=fs)
+        if safety.go_back and self.returning is None:
+            # the route becomes the point alone (the controller's Return on the Flight Route);
+            # its change comes back through validCD and wakes the state machine
+            self.returning = safety.reason or "failsafe"
+            self.returned = False
+            return MonitorDecision(engaged=True, wake_up=False, hold=safety.hover,
+                                   status=f"returning: {self.returning}", failsafes=fs,
+                                   go_back=True, back=safety.back)
         if not self.has_route:
             self.route_changed = False
+            if self.returning is not None:
+                self.failsafe_landing = self.returning
+                return MonitorDecision(order=self._emit(FlightOrder.LAND, now),
+                                       status=f"landing: returned ({self.returning})", failsafes=fs)
             return MonitorDecision(order=self._emit(FlightOrder.LAND, now), status="landing: plan done",
                                    failsafes=fs)
         wake = self.route_changed
         self.route_changed = False
         hold = safety.hover
-        status = ("holding: " + ", ".join(fs)) if hold else "flying the plan"
+        if self.returning is not None:
+            status = f"returning: {self.returning}" + (" (holding)" if hold else "")
+        else:
+            status = ("holding: " + ", ".join(fs)) if hold else "flying the plan"
         return MonitorDecision(engaged=True, wake_up=wake, hold=hold, status=status, failsafes=fs)
 
 

@@ -29,6 +29,7 @@ makes them too weak (the drone overshoots by metres).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from ardrone_gcs.autopilot.config import AutopilotConfig
 from ardrone_gcs.autopilot.datatypes import CommandType, NavigationCommand, TranslationCommand, Velocity
@@ -173,9 +174,17 @@ class TranslationSpeed(Context):
     def __init__(self, cfg: AutopilotConfig) -> None:
         self.cfg = cfg
         self.integral = PositionIntegral(cfg)
+        self._slow: AutopilotConfig | None = None
 
     def on_command(self, cmd: NavigationCommand, discover: Discover) -> TranslationCommand:
         vel = discover.source("velXYZ", "Drone")
         psi = discover.source("psi", "Drone")
-        bias = self.integral.update(cmd, psi, discover.now) if self.cfg.limiter != "seed" else (0.0, 0.0)
-        return translation(cmd, vel, psi, self.cfg, bias)
+        dest = discover.source("currDest", "FlightRoute")
+        cfg = self.cfg
+        speed = float(getattr(dest, "speed", 0.0) or 0.0)
+        if 0.0 < speed < cfg.max_velocity:       # a slower destination (a failsafe's return)
+            if self._slow is None or self._slow.max_velocity != speed:
+                self._slow = replace(cfg, max_velocity=speed)
+            cfg = self._slow
+        bias = self.integral.update(cmd, psi, discover.now) if cfg.limiter != "seed" else (0.0, 0.0)
+        return translation(cmd, vel, psi, cfg, bias)
