@@ -34,8 +34,8 @@ class TagsPanel(Panel):
     def render_snapshot(self, snap: Snapshot) -> Text:
         t = Text(no_wrap=True, overflow="crop")
         if not snap.sightings:
-            t.append("no tag seen yet" if _airborne(snap) else "no tag seen yet "
-                     "(checked after take-off)", "dim")
+            t.append("no tag seen yet" if _airborne(snap) else "no tag seen yet:\n"
+                     "checked after take-off", "dim")
             return t
         seen: dict[int, SightingView] = {}
         for s in snap.sightings:
@@ -48,10 +48,10 @@ class TagsPanel(Panel):
             if len(lines) + pic > rows and lines:
                 break
             style = "bold green" if s.known and s.age_s < 1 else "green" if s.known else "bold red"
-            words = [Text(f"#{s.value:<2d} {s.age_s:4.1f}s", style),
-                     Text(f"rot {s.rotation_deg:+.0f}°", ""),
-                     Text(" ".join(f"{k} {c}" for k, c in zip("BCD", s.colours))[:max(0, width - 2 * pic - 1)], "dim"),
-                     Text("in table" if s.known else "NOT in table", "" if s.known else "bold red")]
+            colours = [f"{k} {c}" for k, c in zip("BCD", s.colours)]
+            words = [Text(f"#{s.value:<2d} {s.age_s:4.1f}s rot {s.rotation_deg:+.0f}°", style),
+                     Text("in table" if s.known else "NOT in table", "" if s.known else "bold red"),
+                     Text(" ".join(colours[:2]), "dim"), Text(" ".join(colours[2:]), "dim")]
             if width < 2 * pic + 8:              # too narrow for the picture: words only
                 lines.append(words[0])
                 continue
