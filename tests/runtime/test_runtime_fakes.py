@@ -34,8 +34,12 @@ def test_snapshot_before_and_after_navdata():
     assert 13.0 <= s.link.detect_fps <= 17.0
     assert [w.status for w in s.plan.waypoints] == ["current", "next"] + ["pending"] * 3
     assert s.table is not None and len(s.table.tags) == 16
-    assert s.sightings and s.sightings[0].value == 5 and s.sightings[0].known
     assert abs(s.time_s - 1.0) < 1e-9
+    assert not s.sightings                   # on the floor no whole tag fits the camera's view
+    rt.takeoff()
+    rt.step(1.5)
+    s = rt.snapshot()
+    assert s.sightings and s.sightings[0].value == 5 and s.sightings[0].known
 
 
 def test_checklist_refuses_low_battery_then_allows():
