@@ -76,7 +76,7 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
         table=table_view(p.table, p.untrusted_tags(), cover_radius_mm(p.plan)) if p.table is not None else None,
         sightings=sightings, trail=tuple(p.trail), odometry_trail=tuple(p.odo_trail),
         events=events, checklist=build_checklist(p, config, now), last_command=p.last_sent,
-        truth=truth, errors=p.errors, camera=camera_view(p, now))
+        truth=truth, errors=p.errors, camera=camera_view(p, now), alerts=p.alerts.pending())
 
 
 def camera_view(p: Pipeline, now: float) -> CameraView:

@@ -420,6 +420,82 @@ class Runtime:
             self.pipe.send(DroneCommand(motion=motion))
         self._wake.set()
 
+    # -- the plan in flight -----------------------------------------------------------------
+    def edit_plan(self, command: str) -> tuple[bool, str]:
+        """Change the running plan (``plan.edit``'s commands: add, insert, delete, skip, hold,
+        fly to tag N, return home); checked against the tag table and its area. Applied to the
+        queue the autopilot flies (its Flight Route device is told at the next cycle). Returns
+        (done, what happened or why not); both go to the event log."""
+        from ardrone_gcs.plan.edit import PlanEditError, apply_edit, parse_edit
+
+        with self._lock:
+            now = self.time_s()
+            pipe = self.pipe
+            if pipe.queue is None or pipe.plan is None:
+                self.events.warning(now, "plan edit: no plan loaded")
+                return False, "no plan loaded"
+            c = pipe.current
+            here = (float(c.x), float(c.y)) if c is not None and c.fix_age_s is not None else None
+            try:
+                edit = parse_edit(command, pipe.table, here)
+                text = apply_edit(pipe.queue, edit, first=pipe.plan.waypoints[0]
+                                  if pipe.plan.waypoints else None)
+            except PlanEditError as exc:
+                self.events.warning(now, f"plan edit refused: {exc}")
+                return False, str(exc)
+            pipe.plan_edited = True
+            self.events.info(now, f"plan edit: {text}")
+        self._wake.set()
+        return True, text
+
+    def edited_waypoints(self) -> list[Any]:
+        """The plan as it stands: the waypoints reached, then the ones still to fly."""
+        with self._lock:
+            q = self.pipe.queue
+            if q is None:
+                return []
+            state = q.state()
+            return list(state.reached) + list(state.remaining)
+
+    def save_plan(self, path: str | Path, *, overwrite: bool = False) -> tuple[bool, str]:
+        """Write the plan as it stands to ``path`` (YAML, the table's path relative to it).
+
+        An existing file (the plan's own above all) is written only with ``overwrite``."""
+        from ardrone_gcs.plan.edit import plan_yaml
+
+        target = Path(path)
+        with self._lock:
+            now = self.time_s()
+            plan = self.pipe.plan
+            if plan is None:
+                return False, "no plan loaded"
+            if target.exists() and not overwrite:
+                return False, f"{target} exists"
+            table_path = getattr(self.pipe.table, "path", None)
+            name = plan.name if not getattr(self.pipe, "plan_edited", False) else f"{plan.name} (edited)"
+            text = plan_yaml(name, table_path, self.edited_waypoints(), target.parent)
+            try:
+                target.parent.mkdir(parents=True, exist_ok=True)
+                target.write_text(text, encoding="utf-8")
+            except OSError as exc:
+                self.events.error(now, f"plan not saved: {target}: {exc.strerror or exc}")
+                return False, f"{target}: {exc.strerror or exc}"
+            self.events.info(now, f"plan saved: {target}")
+        return True, str(target)
+
+    def is_plan_file(self, path: str | Path) -> bool:
+        """True when ``path`` is the loaded plan's own file."""
+        plan = self.pipe.plan
+        try:
+            return plan is not None and Path(path).resolve() == Path(plan.path).resolve()
+        except OSError:
+            return False
+
+    def acknowledge_alerts(self) -> int:
+        """The pilot has seen every alert so far: the banner goes; returns how many."""
+        with self._lock:
+            return self.pipe.alerts.acknowledge(self.time_s())
+
     def switch_camera(self) -> bool:
         """Show the other camera (AT*CONFIG ``video:video_channel``: 1 bottom, 0 front).
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import collections
 import threading
 
-from ardrone_gcs.runtime.snapshot import Event
+from ardrone_gcs.runtime.snapshot import Alert, Event
 
 LEVELS = ("info", "warning", "error")
 
@@ -41,3 +41,34 @@ class EventLog:
         """All kept events, oldest first."""
         with self._lock:
             return tuple(self._events)
+
+
+class AlertBoard:
+    """Alerts (a failsafe, low battery, a lost link) kept until the pilot acknowledges them.
+
+    Each alert has a growing number, so that the UI rings the bell once per new one; an alert
+    raised again while still shown is not added twice.
+    """
+
+    def __init__(self) -> None:
+        self._alerts: list[Alert] = []
+        self._seq = 0
+        self.acknowledged = 0
+
+    def raise_(self, time_s: float, kind: str, text: str) -> None:
+        """A new alert (``kind``: failsafe, battery, link), unless the same one is shown."""
+        if any(a.kind == kind and a.text == text for a in self.pending()):
+            return
+        self._seq += 1
+        self._alerts.append(Alert(self._seq, round(time_s, 3), kind, text))
+        del self._alerts[:-20]
+
+    def pending(self) -> tuple[Alert, ...]:
+        """The alerts not yet acknowledged, oldest first."""
+        return tuple(a for a in self._alerts if a.seq > self.acknowledged)
+
+    def acknowledge(self, time_s: float) -> int:
+        """Every alert so far has been seen; returns how many were pending."""
+        n = len(self.pending())
+        self.acknowledged = self._seq
+        return n

@@ -8,7 +8,7 @@ from typing import Any
 
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.runtime.config import RuntimeConfig
-from ardrone_gcs.runtime.events import EventLog
+from ardrone_gcs.runtime.events import AlertBoard, EventLog
 from ardrone_gcs.runtime.meters import RateMeter, SequenceLoss
 from ardrone_gcs.runtime.parts import LinkBundle, PartsFactory, autopilot_report
 from ardrone_gcs.protocol.navdata import control_name
@@ -126,6 +126,8 @@ class Pipeline:
         self.last_sent: DroneCommand | None = None
         self.last_step_t = -1e9
         self.errors = 0
+        self.alerts = AlertBoard()
+        self.plan_edited = False
         #: why the autopilot is off after finishing ("plan done: landed"), until it is on again
         self.finished: str | None = None
         self._prev: dict[str, Any] = {}
@@ -287,6 +289,7 @@ class Pipeline:
                 self._prev["lost_at"] = now
                 self.events.warning(now, f"navdata lost: nothing from {target} for "
                                          f"{self.config.silence_s:.1f} s: still trying")
+                self.alerts.raise_(now, "link", f"LINK LOST: no navdata from {target}")
         elif (self.nav_time is None and "warned" not in self._prev and self.started_at is not None
               and now - self.started_at >= self.config.bringup_s):
             self._prev["warned"] = True         # once: the drone never answered
@@ -303,6 +306,7 @@ class Pipeline:
                 low = demo.battery_pct < self.config.station.ui.takeoff_battery_pct
                 if self._changed("low", low) and low:
                     self.events.warning(now, f"battery low: {demo.battery_pct}%")
+                    self.alerts.raise_(now, "battery", f"LOW BATTERY: {demo.battery_pct}%")
             emergency = bool(state & EMERGENCY_BIT)
             if self._changed("emergency", emergency) or (emergency and "em0" not in self._prev):
                 self._prev["em0"] = True
@@ -322,8 +326,12 @@ class Pipeline:
             old = self._prev.get("ap")
             if self._changed("ap", state):
                 self.events.info(now, f"autopilot {old} -> {state}")
+            old_fs = self._prev.get("fs", ())
             if self._changed("fs", failsafes) and failsafes:
                 self.events.warning(now, "failsafe: " + ", ".join(failsafes))
+                new = [f for f in failsafes if f not in old_fs and f != "pilot_stop"]
+                if new:
+                    self.alerts.raise_(now, "failsafe", f"FAILSAFE {', '.join(new)}: {monitor}")
         if self.engaged and self.queue is not None and self.reached and \
                 self.queue.state().current is None and self._landed():
             # the plan is flown and the drone is down: the switch goes off, so that the status

@@ -143,6 +143,16 @@ class Event:
 
 
 @dataclass(frozen=True, slots=True)
+class Alert:
+    """Something the pilot must see now (shown in red, the bell rung once) until acknowledged."""
+
+    seq: int                    # grows with each new alert
+    time_s: float
+    kind: str                   # "failsafe", "battery" or "link"
+    text: str
+
+
+@dataclass(frozen=True, slots=True)
 class CheckItem:
     """One item of the pre-flight checklist."""
 
@@ -175,6 +185,7 @@ class Snapshot:
     truth: tuple[float, float, float, float] | None = None   # simulator's true (x, y, z, yaw); lockstep only
     errors: int = 0                               # pipeline errors caught so far
     camera: CameraView | None = None              # the camera picture and its tags
+    alerts: tuple[Alert, ...] = ()                # not yet acknowledged, oldest first
 
     @property
     def ready(self) -> bool:

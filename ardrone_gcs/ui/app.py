@@ -20,6 +20,7 @@ from textual.screen import Screen
 from ardrone_gcs.messages import Motion
 from ardrone_gcs.runtime import Runtime
 from ardrone_gcs.runtime.signals import defer_signals
+from ardrone_gcs.ui.alerts import AlertBanner
 from ardrone_gcs.ui.autopilot import AutopilotPanel
 from ardrone_gcs.ui.camera import CameraPanel
 from ardrone_gcs.ui.checklist import ChecklistPanel
@@ -29,6 +30,7 @@ from ardrone_gcs.ui.map import MapPanel
 from ardrone_gcs.ui.panel import Panel
 from ardrone_gcs.ui.position import PositionPanel
 from ardrone_gcs.ui.events import event_lines
+from ardrone_gcs.ui.plan_prompt import ConfirmScreen, PlanEditScreen
 from ardrone_gcs.ui.screens import EventLogScreen, HelpScreen, LoadPlanScreen
 from ardrone_gcs.ui.status import StatusBar
 from ardrone_gcs.ui.tags import TagsPanel
@@ -42,7 +44,7 @@ MANUAL_HOLD_S = 0.5        # presses further apart than this start again from on
 #: the panels an operator key changes at once (the autopilot switch in the status line and the
 #: autopilot panel, the event log); what the drone does in answer arrives with its navdata and
 #: shows at the next poll, so a key's frame repaints a few boxes, not the whole screen
-KEY_PANELS = ("status", "autopilot", "events")
+KEY_PANELS = ("status", "alerts", "autopilot", "events")
 
 
 class GcsApp(App[int]):
@@ -57,6 +59,8 @@ class GcsApp(App[int]):
         Binding("l", "land", "land"),
         Binding("h", "hover", "hover"),
         Binding("o", "load_plan", "plan"),
+        Binding("colon,i", "edit_plan", "edit plan", show=False),
+        Binding("x", "acknowledge", "ack alert", show=False),
         Binding("c", "camera", "camera", show=False),
         Binding("v", "fold_camera", "picture", show=False),
         Binding("e", "event_log", "events", show=False),
@@ -87,6 +91,7 @@ class GcsApp(App[int]):
         self._collector = PacedCollector()
         self._panels: dict[str, Panel] = {}
         self._last_poll: float | None = None
+        self._rung = 0                      # the newest alert the bell has rung for
         #: narrow screens show the map, or (``v``) the camera in its place; wide ones both,
         #: unless folded away
         self.camera_shown: bool | None = None
@@ -94,6 +99,7 @@ class GcsApp(App[int]):
     # -- composition and polling -----------------------------------------------------------
     def compose(self) -> ComposeResult:
         yield StatusBar(id="status")
+        yield AlertBanner(id="alerts")
         with Horizontal(id="body"):
             with Vertical(classes="column"):
                 yield TelemetryPanel(id="telemetry")
@@ -195,6 +201,60 @@ class GcsApp(App[int]):
             only = self._panels
         for panel_id in only:
             self._panels[panel_id].show(snap)
+        if snap.alerts and snap.alerts[-1].seq > self._rung:
+            self._rung = snap.alerts[-1].seq
+            self.bell()                          # once per new alert; the banner stays
+
+    def action_acknowledge(self) -> None:
+        """The pilot has seen the alerts: the banner goes (until the next one)."""
+        self.runtime.acknowledge_alerts()
+        self.refresh_panels(("alerts",))
+
+    # -- the plan in flight ----------------------------------------------------------------
+    def action_edit_plan(self, initial: str = "") -> None:
+        if not isinstance(self.screen, PlanEditScreen):
+            self.push_screen(PlanEditScreen(initial), self._edit_plan)
+
+    def _edit_plan(self, command: str | None) -> None:
+        if not command:
+            return
+        word, _, rest = command.strip().partition(" ")
+        if word.lower() == "save":
+            self.save_plan(rest.strip())
+            return
+        ok, text = self.runtime.edit_plan(command)
+        self.notify(text if ok else f"plan not changed: {text}",
+                    severity="information" if ok else "error", timeout=4)
+        self.refresh_panels()
+
+    def save_plan(self, path: str) -> None:
+        """Save the plan as it stands; an existing file (the original plan above all) is
+        overwritten only after a yes."""
+        if not path:
+            self.notify("save: give a file name (save plans/edited.yaml)", severity="error")
+            return
+        target = Path(path)
+        if target.exists():
+            whose = "the original plan" if self.runtime.is_plan_file(target) else "a file"
+            self.push_screen(ConfirmScreen(f"{target} is {whose}: overwrite it?"),
+                             lambda yes: self._save(target, bool(yes)))
+            return
+        self._save(target, False)
+
+    def _save(self, target: Path, overwrite: bool) -> None:
+        if target.exists() and not overwrite:
+            self.notify(f"plan not saved: {target} kept as it was", timeout=3)
+            return
+        ok, text = self.runtime.save_plan(target, overwrite=overwrite)
+        self.notify(f"plan saved: {text}" if ok else f"plan not saved: {text}",
+                    severity="information" if ok else "error", timeout=4)
+        self.refresh_panels(KEY_PANELS)
+
+    def _plan_command(self, command: str) -> None:
+        ok, text = self.runtime.edit_plan(command)
+        self.notify(text if ok else f"plan not changed: {text}",
+                    severity="information" if ok else "error", timeout=4)
+        self.refresh_panels()
 
     # -- operator actions ------------------------------------------------------------------
     def action_emergency(self) -> None:
@@ -295,6 +355,22 @@ class GcsApp(App[int]):
         yield SystemCommand("Reset emergency", "leave the emergency state (key: r)",
                             self.action_reset_emergency)
         yield SystemCommand("Load plan", "load another flight plan (key: o)", self.action_load_plan)
+        yield SystemCommand("Plan: change it", "add X,Y / add tag N / insert K ... / delete K / "
+                            "skip / hold / save FILE (key: i or :)", self.action_edit_plan)
+        yield SystemCommand("Plan: skip to the next waypoint", "drop the current one",
+                            lambda: self._plan_command("skip"))
+        yield SystemCommand("Plan: hold here", "stop at the position now until skip",
+                            lambda: self._plan_command("hold"))
+        yield SystemCommand("Return home", "fly to the first waypoint and land there",
+                            lambda: self._plan_command("return home"))
+        yield SystemCommand("Plan: save as...", "write the plan as it stands (YAML)",
+                            lambda: self.action_edit_plan("save "))
+        table = self.runtime.snapshot().table
+        for value, x, y in table.tags if table is not None else ():
+            yield SystemCommand(f"Fly to tag {value}", f"({x:.0f}, {y:.0f}) now, then the plan",
+                                lambda v=value: self._plan_command(f"fly to tag {v}"))
+        yield SystemCommand("Acknowledge alerts", "the red banner goes (key: x)",
+                            self.action_acknowledge)
         yield SystemCommand("Camera: bottom / front", "switch the camera shown (key: c)",
                             self.action_camera)
         yield SystemCommand("Camera picture: show / fold", "the camera panel (key: v)",

@@ -21,6 +21,10 @@ HELP = """\
  [b]↑ ↓ ← →[/]  fly by hand: forward, back, left, right
  [b]w s[/]      climb / descend      [b]a d[/]  turn left / right
           holding a key grows the command; release: hover (dead-man)
+ [b]i[/] [b]:[/]      change the plan in flight: add X,Y / add tag N / insert K X,Y /
+          delete K / skip / hold / fly to tag N / return home / save FILE
+ [b]c[/]        camera bottom / front         [b]v[/]  show / fold the camera picture
+ [b]x[/]        acknowledge the red alert banner
  [b]o[/]        load another flight plan      [b]e[/]  the whole event log
  [b]?[/] [b]F1[/]     this help           [b]ctrl+q[/]  quit (twice while flying)
 

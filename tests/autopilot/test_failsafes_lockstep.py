@@ -168,6 +168,8 @@ def landed_back(rt: Runtime, name: str) -> float:
     assert point is not None and good is not None
     assert ((point[0] - good[0]) ** 2 + (point[1] - good[1]) ** 2) ** 0.5 < 100.0
     assert f"returning: {name}" in status(rt).monitor
+    alerts = rt.snapshot().alerts              # the pilot's red banner (until acknowledged)
+    assert any(a.kind == "failsafe" and name in a.text for a in alerts), alerts
     until(rt, lambda: ctrl(rt) == "LANDED", 60.0)
     rt.step(0.5)
     assert f"off (returned and landed: {name})" in status(rt).monitor and not status(rt).on

@@ -175,3 +175,27 @@ async def test_after_the_plan_every_panel_and_the_status_line_agree(fake_runtime
         assert not app.runtime.snapshot().autopilot.engaged
         assert any("plan done: landed, autopilot off" in e.text
                    for e in app.runtime.snapshot().events)
+
+
+async def test_a_lost_link_rings_once_and_shows_a_red_banner_until_acknowledged(fake_runtime):
+    """Navdata stops in flight: the bell rings once, the banner says LINK LOST and stays over
+    several polls; x acknowledges it; a new alert (low battery) rings again."""
+    app = GcsApp(fake_runtime)
+    rings = []
+    app.bell = lambda: rings.append(1)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("t")
+        await step(app, pilot, 2.0, dt=0.1)
+        assert text(app, "alerts") == "" and not rings
+        fake_runtime.fake_link.answers = False
+        await step(app, pilot, 2.0, dt=0.1)
+        for _ in range(5):
+            await step(app, pilot, 0.2, dt=0.1)
+            assert "LINK LOST" in text(app, "alerts")
+        assert app.query_one("#alerts").has_class("-active") and len(rings) == 1
+        await pilot.press("x")
+        assert text(app, "alerts") == "" and not app.query_one("#alerts").has_class("-active")
+        fake_runtime.fake_link.answers = True
+        fake_runtime.fake_link.battery = 15
+        await step(app, pilot, 1.0, dt=0.1)
+        assert "LOW BATTERY: 15%" in text(app, "alerts") and len(rings) == 2
