@@ -448,6 +448,13 @@ class Runtime:
         self._wake.set()
         return True, text
 
+    @property
+    def plan_edit_syntax(self) -> str:
+        """The plan commands in one line (the UI's reminder)."""
+        from ardrone_gcs.plan.edit import SYNTAX
+
+        return SYNTAX
+
     def edited_waypoints(self) -> list[Any]:
         """The plan as it stands: the waypoints reached, then the ones still to fly."""
         with self._lock:

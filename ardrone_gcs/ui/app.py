@@ -213,7 +213,8 @@ class GcsApp(App[int]):
     # -- the plan in flight ----------------------------------------------------------------
     def action_edit_plan(self, initial: str = "") -> None:
         if not isinstance(self.screen, PlanEditScreen):
-            self.push_screen(PlanEditScreen(initial), self._edit_plan)
+            self.push_screen(PlanEditScreen(initial, self.runtime.plan_edit_syntax),
+                             self._edit_plan)
 
     def _edit_plan(self, command: str | None) -> None:
         if not command:

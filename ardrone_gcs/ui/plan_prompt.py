@@ -8,7 +8,6 @@ from textual.containers import Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Input, Static
 
-from ardrone_gcs.plan.edit import SYNTAX
 
 
 class PlanEditScreen(ModalScreen["str | None"]):
@@ -17,14 +16,15 @@ class PlanEditScreen(ModalScreen["str | None"]):
 
     BINDINGS = [Binding("escape", "cancel", "cancel")]
 
-    def __init__(self, initial: str = "") -> None:
+    def __init__(self, initial: str = "", syntax: str = "") -> None:
         super().__init__()
         self._initial = initial
+        self._syntax = syntax
 
     def compose(self) -> ComposeResult:
         with Vertical(id="load-box"):
             yield Static("Change the plan (enter to apply, escape to cancel):")
-            yield Static(SYNTAX, classes="hint")
+            yield Static(self._syntax, classes="hint")
             yield Input(value=self._initial, placeholder="add 2000,2000", id="edit-input")
 
     def on_mount(self) -> None:
