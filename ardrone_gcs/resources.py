@@ -1,4 +1,4 @@
-"""Where the shipped plans and tag tables are: the source tree, or the installed share folder.
+"""Where files are: the shipped plans and tag tables (source tree or share folder), the flight logs.
 
 ``plans/`` and ``tag_tables/`` live at the top of the repository (hand-editable); ``pip install .``
 also copies them to ``<prefix>/share/ardrone-gcs/`` so that an installed ``ardrone-gcs --sim``
@@ -7,6 +7,7 @@ finds its demonstration plan from any working directory.
 
 from __future__ import annotations
 
+import datetime as _dt
 import sys
 import sysconfig
 from pathlib import Path
@@ -49,3 +50,20 @@ def demo_plan() -> Path | None:
 def demo_table() -> Path | None:
     """The demonstration tag table of the simulator's floor and the shipped plans."""
     return shipped_file("tag_tables", DEMO_TABLE)
+
+
+#: the folder of the automatic flight logs, relative to the working directory
+LOG_DIR = Path("logs")
+LOG_SUFFIX = ".gcslog"
+
+
+def default_log_path(label: str, when: _dt.datetime | None = None, folder: Path = LOG_DIR) -> Path:
+    """``logs/2026-12-13T05-40-12-sim.gcslog``: a dated name (local time) that sorts by date."""
+    stamp = (when or _dt.datetime.now()).strftime("%Y-%m-%dT%H-%M-%S")
+    safe = "".join(c if c.isalnum() or c in "-_" else "-" for c in label) or "flight"
+    path = folder / f"{stamp}-{safe}{LOG_SUFFIX}"
+    n = 1
+    while path.exists():
+        n += 1
+        path = folder / f"{stamp}-{safe}-{n}{LOG_SUFFIX}"
+    return path

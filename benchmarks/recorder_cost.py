@@ -4,7 +4,7 @@ Flies ``plans/hop.yaml`` in real time against the simulator served in-process on
 (``Runtime`` with ``sim=True``: UDP, the link's threads, the pipeline thread), once with the
 flight recorder and once without, for ``--seconds`` each. Two figures:
 
-- **inside the recorder**: the CPU time (thread time) spent in the recorder's methods (taps,
+- **inside the recorder**: the CPU time (thread time) spent in the recorder's methods (its subscriptions,
   cycle and estimate records, writes, flushes), divided by the flight's wall time;
 - **process CPU difference**: process CPU seconds per wall second with recording minus without
   (this includes the simulator and decoding, so it is noisy on a shared machine).
@@ -26,16 +26,22 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from ardrone_gcs.record.log import LogReader  # noqa: E402
+from ardrone_gcs.record.recorder import FlightRecorder  # noqa: E402
 from ardrone_gcs.runtime import Runtime, RuntimeConfig  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 PLAN = ROOT / "plans" / "hop.yaml"
 
 
+def _busy(rt: Runtime) -> float:
+    """CPU seconds the runtime's flight recorder has spent (0 without one)."""
+    return sum(o.busy_s for o in rt.observers if isinstance(o, FlightRecorder))
+
+
 def flight(seconds: float, record: Path | None) -> dict[str, float]:
     """One real-time flight; process CPU and recorder figures over the flying window."""
     rt = Runtime(RuntimeConfig(mode="realtime", sim=True, sim_address="127.0.0.2", plan=PLAN,
-                               record=record))
+                               record=record, recorder=FlightRecorder.attach))
     try:
         rt.start()
         deadline = time.monotonic() + 10.0
@@ -43,11 +49,11 @@ def flight(seconds: float, record: Path | None) -> dict[str, float]:
             if time.monotonic() > deadline:
                 raise RuntimeError("the autopilot would not start (no navdata or tags?)")
             time.sleep(0.1)
-        busy0 = rt.recorder.busy_s if rt.recorder is not None else 0.0
+        busy0 = _busy(rt)
         cpu0, wall0 = time.process_time(), time.monotonic()
         time.sleep(seconds)
         cpu1, wall1 = time.process_time(), time.monotonic()
-        busy1 = rt.recorder.busy_s if rt.recorder is not None else 0.0
+        busy1 = _busy(rt)
         snap = rt.snapshot()
     finally:
         rt.close()

@@ -18,8 +18,17 @@ import of ``pkg.mod`` when that is a module. The rules, by the package of the im
   (only), ``plan``, the base modules and ``sim`` itself; never ``ui``.
 - ``ui/``: ``runtime``, the base modules, ``ui`` itself and ``vision.preview`` (ASCII
   rendering of a picture, if it exists); no sockets.
-- Nothing but ``cli`` and ``__main__`` imports ``cli``; nothing but ``ui``, ``cli`` and
-  ``runtime`` imports ``ui``.
+- Nothing but ``cli`` and ``__main__`` imports ``cli``; nothing but ``ui`` and ``cli`` imports
+  ``ui``.
+- The base modules import only base modules and ``protocol`` (the drone's address, ports and
+  state decoding); ``config`` also takes ``autopilot.config`` (the autopilot section's type).
+- ``runtime/`` builds and runs the layers below it (``link``, ``protocol``, ``vision``,
+  ``position``, ``plan``, ``autopilot``, ``sim``): never ``record``, ``ui`` or ``cli`` (the
+  recorder subscribes to what the runtime publishes).
+- ``record/``: ``link``, ``protocol``, ``position``, ``plan``, ``vision`` and the runtime's public
+  interface (the package ``runtime`` and its ``observer``, ``snapshot``, ``events``, ``config``
+  modules), never its internals, nor ``sim``, ``ui``, ``cli``.
+- ``cli/`` and ``__main__``: anything (the top of the stack).
 """
 
 from __future__ import annotations
@@ -37,6 +46,8 @@ IO_MODULES = {"socket", "socketserver", "ssl", "select", "selectors", "asyncio",
               "multiprocessing", "concurrent", "subprocess"}
 PROTOCOL_BANNED = IO_MODULES | {"time"}
 MIDDLE = {"vision", "position", "plan", "autopilot"}
+RECORD_SEES_OF_RUNTIME = {f"{PKG}.runtime", f"{PKG}.runtime.observer", f"{PKG}.runtime.snapshot",
+                          f"{PKG}.runtime.events", f"{PKG}.runtime.config"}
 MIDDLE_BANNED_STDLIB = {"socket", "socketserver", "ssl", "select", "selectors", "asyncio",
                         "threading", "multiprocessing", "concurrent"}
 
@@ -102,12 +113,32 @@ def violation(importer: str, imported: str) -> str | None:
         return None
     if target == "cli" and layer not in ("cli", "__main__"):
         return "only the command line imports cli/"
-    if target == "ui" and layer not in ("ui", "cli", "runtime"):
-        return "only cli and runtime may import ui/"
+    if target == "ui" and layer not in ("ui", "cli"):
+        return "only cli may import ui/"
     if layer == "protocol":
         return None if target in ("errors", "messages") else \
             f"protocol/ imports only errors and messages of the package, not {imported}"
+    if layer in BASE or layer == "":
+        if target in BASE or target == "" or target == "protocol":
+            return None
+        if layer == "config" and imported == f"{PKG}.autopilot.config":
+            return None
+        return f"the base module {layer or importer} imports only base modules and protocol/, " \
+               f"not {imported}"
     if target in BASE or target == "":
+        return None
+    if layer == "runtime":
+        if target in ("record", "ui", "cli"):
+            return f"runtime/ never imports {target}/ (it publishes; the recorder subscribes)"
+        return None
+    if layer == "record":
+        if target in ("link", "protocol", "position", "plan", "vision"):
+            return None
+        if target == "runtime":
+            return None if imported in RECORD_SEES_OF_RUNTIME else \
+                f"record/ uses the runtime's public interface only, not {imported}"
+        return f"record/ may not import {imported}"
+    if layer in ("cli", "__main__"):
         return None
     if layer == "link":
         return None if target == "protocol" else f"link/ imports only protocol/ and base modules, not {imported}"
@@ -161,7 +192,13 @@ def test_import_direction():
     ("ardrone_gcs.link.x", "from ardrone_gcs.vision import detector", "link/ imports only"),
     ("ardrone_gcs.position.x", "import threading", "must not use threading"),
     ("ardrone_gcs.autopilot.x", "from ardrone_gcs.link.sender import X", "may not import"),
-    ("ardrone_gcs.vision.x", "def f():\n    from ardrone_gcs.ui import app", "only cli and runtime"),
+    ("ardrone_gcs.vision.x", "def f():\n    from ardrone_gcs.ui import app", "only cli may import ui"),
+    ("ardrone_gcs.runtime.x", "def f():\n    from ardrone_gcs.record import recorder", "never imports record"),
+    ("ardrone_gcs.runtime.x", "from ardrone_gcs.ui.app import GcsApp", "only cli may import ui"),
+    ("ardrone_gcs.record.x", "from ardrone_gcs.runtime.pipeline import Pipeline", "public interface"),
+    ("ardrone_gcs.record.x", "from ardrone_gcs.sim import SimDrone", "may not import"),
+    ("ardrone_gcs.config", "from ardrone_gcs.runtime import Runtime", "base module"),
+    ("ardrone_gcs.errors", "def f():\n    from ardrone_gcs.link import transport", "base module"),
     ("ardrone_gcs.sim.x", "from ardrone_gcs.link.sender import X", "may not import"),
     ("ardrone_gcs.sim.x", "from ardrone_gcs.position.estimator import E", "may not import"),
     ("ardrone_gcs.sim.x", "from ..autopilot import A", "may not import"),
@@ -183,6 +220,12 @@ def test_rule_catches_violations(importer, source, expect):
                           "from ardrone_gcs.position.camera import CameraPose\nimport threading"),
     ("ardrone_gcs.position.x", "from ardrone_gcs.vision.tagcode import T\nfrom ardrone_gcs import config"),
     ("ardrone_gcs.ui.x", "from ardrone_gcs.runtime import Runtime\nfrom ardrone_gcs.messages import Motion"),
+    ("ardrone_gcs.record.x", "from ardrone_gcs.runtime import Runtime\n"
+                             "from ardrone_gcs.runtime.observer import CycleReport"),
+    ("ardrone_gcs.runtime.x", "from ardrone_gcs.sim import SimDrone\nfrom ardrone_gcs.link import lockstep"),
+    ("ardrone_gcs.config", "from ardrone_gcs.autopilot.config import AutopilotConfig\n"
+                           "from ardrone_gcs.protocol.wire import AT_PORT"),
+    ("ardrone_gcs.cli.x", "from ardrone_gcs.record.recorder import FlightRecorder"),
 ])
 def test_rule_allows_the_intended_imports(importer, source):
     """Allowed edges stay allowed (the rule is not simply 'refuse everything')."""

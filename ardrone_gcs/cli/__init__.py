@@ -1,15 +1,13 @@
 """The ``ardrone-gcs`` command line: the TUI by default, and one subcommand per module here.
 
 Each subcommand lives in its own module of this package, named in ``SUBCOMMANDS``, and provides
-``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``. A module that does not
-exist yet is simply not offered, so the command always shows what exists.
+``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 import os
 import sys
 from types import ModuleType
@@ -34,11 +32,8 @@ SUBCOMMANDS: dict[str, str] = {
 }
 
 
-def _load(name: str) -> ModuleType | None:
-    full = f"ardrone_gcs.cli.{name}"
-    if importlib.util.find_spec(full) is None:
-        return None
-    return importlib.import_module(full)
+def _load(name: str) -> ModuleType:
+    return importlib.import_module(f"ardrone_gcs.cli.{name}")
 
 
 def add_session_arguments(parser: argparse.ArgumentParser) -> None:
@@ -84,8 +79,6 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, module_name in SUBCOMMANDS.items():
         module = _load(module_name)
-        if module is None:
-            continue
         modules[name] = module
         p = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
@@ -102,11 +95,11 @@ UI_FPS = "120"
 
 
 def _run_tui(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    if importlib.util.find_spec("ardrone_gcs.ui.app") is None:
-        parser.print_help()
-        print("\nThe terminal UI is not built yet; the subcommands above are what exists.")
-        return 0
     os.environ.setdefault("TEXTUAL_FPS", UI_FPS)        # before Textual is first imported
+    if args is not None:                 # the runtime publishes, the recorder subscribes
+        from ardrone_gcs.record.recorder import FlightRecorder
+
+        args.recorder = FlightRecorder.attach
     from ardrone_gcs.ui.app import run_app
 
     return run_app(args)

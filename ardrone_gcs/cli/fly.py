@@ -22,6 +22,8 @@ from ardrone_gcs.autopilot.ideal import ideal_flight
 from ardrone_gcs.config import AUTOPILOT_PRESETS, StationConfig, resolve_station_config
 from ardrone_gcs.runtime.signals import defer_signals, signal_name, signals_raise
 from ardrone_gcs.errors import ArdroneError
+from ardrone_gcs.record.recorder import FlightRecorder
+from ardrone_gcs.resources import default_log_path
 from ardrone_gcs.runtime import Runtime
 from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.parts import PartsFactory
@@ -89,6 +91,7 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
     factory = FlyFactory(scenario, cfg)
     options: dict[str, Any] = dict(plan=Path(plan), sim_config=Path(sim_config) if sim_config else None,
                                    seed=seed, record=Path(record) if record else None,
+                                   recorder=FlightRecorder.attach,
                                    station=station)
     if fast:
         rt = Runtime(RuntimeConfig(mode="lockstep", sim=True, **options), factory)
@@ -342,8 +345,6 @@ def run(args: argparse.Namespace) -> int:
     say = None if args.quiet else (lambda line: print(line, flush=True))
     record = None
     if not (args.fly_no_record or getattr(args, "no_record", False)):
-        from ardrone_gcs.record.recorder import default_log_path
-
         record = args.fly_record or getattr(args, "record", None) or \
             default_log_path("sim" if sim else "drone")
     station = resolve_station_config(args.fly_config or getattr(args, "config", None))

@@ -10,7 +10,7 @@ from ardrone_gcs.clock import Clock, MonotonicClock
 from ardrone_gcs.config import StationConfig
 from ardrone_gcs.errors import LinkError
 from ardrone_gcs.link.decoder_process import ProcessDecoder
-from ardrone_gcs.link.interface import NavdataCallback
+from ardrone_gcs.link.interface import NavdataCallback, Wire
 from ardrone_gcs.link.navdata_session import NavdataSession
 from ardrone_gcs.link.realtime import SwitchInterval, raise_thread_priority
 from ardrone_gcs.link.sender import CommandSender, LinkOptions
@@ -227,6 +227,7 @@ class DroneLink(SessionLink):
             item = transport.recv(_RECV_TIMEOUT_S)
             now = self._clock.now()
             if item is not None:
+                self._heard(Wire.NAVDATA_RX, item[0], item[1], self._drone_host, now)
                 with self._nav_lock:
                     nav = self.navdata.on_datagram(item[0], item[1], now)
                 if nav is not None:
@@ -254,6 +255,8 @@ class DroneLink(SessionLink):
                         break
                     batch.append(more)
                 now = self._clock.now()
+                for data, addr in batch:
+                    self._heard(Wire.VIDEO_RX, data, addr, self._drone_host, now)
                 picture = self.video.on_datagrams(batch, now)
                 if picture is not None:
                     with self._nav_lock:
@@ -269,8 +272,9 @@ class DroneLink(SessionLink):
     def _sender_loop(self) -> None:
         def step() -> None:
             with self._lock:
-                datagrams = self.sender.poll(self._clock.now())
-                self._emit(datagrams)
+                now = self._clock.now()
+                datagrams = self.sender.poll(now)
+                self._out(datagrams, now)
                 deadline = self.sender.next_deadline
             if datagrams:
                 self.cadence.mark(self._clock.now())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable, Protocol
 
@@ -14,6 +15,19 @@ if TYPE_CHECKING:                      # the codecs are imported lazily by the i
 
 #: called with each accepted navdata and its receive time; may return a command to send at once
 NavdataCallback = Callable[["Navdata", float], "DroneCommand | None"]
+
+
+class Wire(enum.Enum):
+    """What crossed the wire: a datagram from the drone (navdata, video) or to it (AT)."""
+
+    NAVDATA_RX = "navdata_rx"
+    VIDEO_RX = "video_rx"
+    AT_TX = "at_tx"
+
+
+#: told every datagram from the drone's host and every AT datagram the sender produced, with
+#: its link time (called from the link's threads; it must be quick and must not raise)
+WireListener = Callable[[Wire, bytes, float], None]
 
 
 @dataclass(frozen=True)
@@ -52,6 +66,10 @@ class Link(Protocol):
 
     def send_now(self) -> None:
         """Send one full cycle (REF + PCMD + queued) immediately, off the 30 ms grid."""
+        ...
+
+    def watch(self, listener: WireListener | None) -> None:
+        """Tell ``listener`` what crosses the wire from now on (None: nobody)."""
         ...
 
     def configure(self, key: str, value: str | bool | int | float) -> None:

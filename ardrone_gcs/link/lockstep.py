@@ -10,7 +10,7 @@ from __future__ import annotations
 from contextlib import nullcontext
 from typing import Any
 
-from ardrone_gcs.link.interface import NavdataCallback
+from ardrone_gcs.link.interface import NavdataCallback, Wire
 from ardrone_gcs.link.navdata_session import NavdataSession
 from ardrone_gcs.link.sender import CommandSender, LinkOptions
 from ardrone_gcs.link.session_link import SessionLink
@@ -105,7 +105,7 @@ class LockstepLink(SessionLink):
             self.sim.on_datagram(NAVDATA_PORT, data, self._client[NAVDATA_PORT], t)
         for data, _ in self.video.poll(t):
             self.sim.on_datagram(VIDEO_PORT, data, self._client[VIDEO_PORT], t)
-        self._emit(self.sender.poll(t))
+        self._out(self.sender.poll(t), t)
 
     def _emit(self, datagrams: list[bytes]) -> None:
         for data in datagrams:
@@ -115,10 +115,12 @@ class LockstepLink(SessionLink):
         addr = (self._drone_host, src_port)
         try:
             if src_port == NAVDATA_PORT:
+                self._heard(Wire.NAVDATA_RX, data, addr, self._drone_host, t)
                 nav = self.navdata.on_datagram(data, addr, t)
                 if nav is not None:
                     self._accepted(nav, t)       # t is the time reached (_at), as _time() says
             elif src_port == VIDEO_PORT:
+                self._heard(Wire.VIDEO_RX, data, addr, self._drone_host, t)
                 picture = self.video.on_datagram(data, addr, t)
                 if picture is not None:
                     self._capture = self.navdata.pair(picture, t)

@@ -10,7 +10,7 @@ from __future__ import annotations
 from contextlib import AbstractContextManager
 from typing import Any
 
-from ardrone_gcs.link.interface import Capture, NavdataCallback
+from ardrone_gcs.link.interface import Capture, NavdataCallback, Wire, WireListener
 from ardrone_gcs.link.navdata_session import NavdataSession
 from ardrone_gcs.link.sender import CommandSender
 from ardrone_gcs.link.video_session import VideoSession
@@ -29,6 +29,7 @@ class SessionLink:
         self._on_navdata = on_navdata
         self._lock = lock                      # sender state + AT datagrams (keeps seq order)
         self._capture: Capture | None = None
+        self._wire: WireListener | None = None
         self._errors = 0
         self._last_error: str | None = None
 
@@ -40,12 +41,33 @@ class SessionLink:
         """Send AT datagrams to the drone, in order (the caller holds ``_lock``)."""
         raise NotImplementedError
 
+    # ---- what crosses the wire --------------------------------------------------------
+
+    def watch(self, listener: WireListener | None) -> None:
+        """Tell ``listener`` every datagram from the drone's host and every AT datagram sent."""
+        self._wire = listener
+
+    def _heard(self, kind: Wire, data: bytes, addr: tuple[str, int], host: str, t: float) -> None:
+        """A datagram received at link time ``t``: told to the listener if from the drone."""
+        listener = self._wire
+        if listener is not None and addr[0] == host:
+            listener(kind, data, t)
+
+    def _out(self, datagrams: list[bytes], t: float) -> None:
+        """The sender's AT datagrams of link time ``t``: told to the listener, then emitted."""
+        listener = self._wire
+        if listener is not None:
+            for data in datagrams:
+                listener(Wire.AT_TX, data, t)
+        self._emit(datagrams)
+
     # ---- commands -----------------------------------------------------------------------
 
     def send(self, cmd: DroneCommand) -> None:
         """Apply a command; land and emergency leave at once (from the calling thread)."""
         with self._lock:
-            self._emit(self.sender.send(cmd, self._time()))
+            t = self._time()
+            self._out(self.sender.send(cmd, t), t)
 
     def set_motion(self, motion: Motion | None) -> None:
         """The motion repeated every cycle; None = hover."""
@@ -55,7 +77,8 @@ class SessionLink:
     def send_now(self) -> None:
         """One full cycle now (off the 30 ms grid)."""
         with self._lock:
-            self._emit(self.sender.send_now(self._time()))
+            t = self._time()
+            self._out(self.sender.send_now(t), t)
 
     def configure(self, key: str, value: str | bool | int | float) -> None:
         """AT*CONFIG ``key`` = ``value`` with the ACK handshake."""
@@ -93,7 +116,7 @@ class SessionLink:
             if cmd is not None:
                 with self._lock:
                     t = self._time()
-                    self._emit(self.sender.send(cmd, t) or self.sender.send_now(t))
+                    self._out(self.sender.send(cmd, t) or self.sender.send_now(t), t)
 
     def _count_error(self, where: str, exc: Exception) -> None:
         """An error of a loop step: counted and kept as the last one, never raised."""

@@ -1,12 +1,12 @@
-"""FlightRecorder: writes one flight's log from the runtime (datagrams, cycles, estimates, events).
+"""FlightRecorder: writes one flight's log from what the runtime publishes (an observer).
 
-``FlightRecorder.attach(runtime, path)`` wraps the runtime's link sessions, command sender and
-estimator (``record.taps``) so that every datagram received from the drone and every AT datagram
-sent is written with its link time; the runtime calls ``after_cycle(now, pipe)`` after each
-pipeline cycle (TICK with what the cycle used, then ESTIMATE + TRUTH at each new navdata, and
-the EventLog's new lines). Times in the log are runtime times (link time minus the runtime's
-t0), so a replay sees the very numbers the pipeline saw. Thread-safe; a failing disk stops the
-recording (one error event), never the flight.
+``FlightRecorder.attach(runtime, path)`` subscribes a recorder to the runtime
+(``Runtime.subscribe``): every datagram the link received from the drone and every AT datagram
+it sent (with its time), each pipeline cycle (TICK with what the cycle used, then ESTIMATE +
+TRUTH at each new navdata), each accepted tag fix with its correction, each event. Times in the
+log are runtime times, so a replay sees the very numbers the pipeline saw. Thread-safe; a
+failing disk stops the recording (one error event), never the flight. The runtime knows nothing
+of it: it publishes, the recorder subscribes.
 """
 
 from __future__ import annotations
@@ -20,23 +20,22 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ardrone_gcs import __version__
+from ardrone_gcs.config import config_text
+from ardrone_gcs.link.interface import Wire
+from ardrone_gcs.messages import DroneCommand
 from ardrone_gcs.record.log import TICK_PAYLOAD, Kind, LogWriter
+from ardrone_gcs.resources import LOG_DIR, LOG_SUFFIX, default_log_path
+from ardrone_gcs.runtime import Runtime
+from ardrone_gcs.runtime.events import EventLog
+from ardrone_gcs.runtime.observer import CycleReport, FixReport, SightingsReport
+from ardrone_gcs.runtime.snapshot import Event
 
-#: the folder of the automatic logs, relative to the working directory
-LOG_DIR = Path("logs")
-SUFFIX = ".gcslog"
+SUFFIX = LOG_SUFFIX
+#: the log's record kind of each wire direction
+WIRE_KINDS = {Wire.NAVDATA_RX: Kind.NAVDATA_RX, Wire.VIDEO_RX: Kind.VIDEO_RX, Wire.AT_TX: Kind.AT_TX}
 
-
-def default_log_path(label: str, when: _dt.datetime | None = None, folder: Path = LOG_DIR) -> Path:
-    """``logs/2026-12-13T05-40-12-sim.gcslog``: a dated name (local time) that sorts by date."""
-    stamp = (when or _dt.datetime.now()).strftime("%Y-%m-%dT%H-%M-%S")
-    safe = "".join(c if c.isalnum() or c in "-_" else "-" for c in label) or "flight"
-    path = folder / f"{stamp}-{safe}{SUFFIX}"
-    n = 1
-    while path.exists():
-        n += 1
-        path = folder / f"{stamp}-{safe}-{n}{SUFFIX}"
-    return path
+__all__ = ["LOG_DIR", "SUFFIX", "FlightRecorder", "default_log_path", "estimate_payload",
+           "fix_info", "flight_meta", "sightings_info", "tick_payload", "truth_payload"]
 
 
 def _num(v: Any) -> Any:
@@ -87,61 +86,85 @@ class FlightRecorder:
     """One flight log being written; every method is thread-safe and never raises."""
 
     def __init__(self, path: str | Path, meta: dict[str, Any], *, t0: float,
-                 truth: Callable[[float], Any] | None = None, events: Any = None) -> None:
+                 truth: Callable[[float], Any] | None = None,
+                 events: EventLog | None = None) -> None:
         self.path = Path(path)
         self.writer = LogWriter(self.path, meta, t0=t0)
         self.t0 = t0
         self._truth = truth
-        self._events = events
+        self._events = events           # where a failing disk is reported
         self._lock = threading.Lock()
         self._last_nav: Any = None
-        self._seen_event: Any = None
         self.failed: str | None = None
         self.busy_s = 0.0               # CPU seconds spent inside the recorder (thread time)
 
     # -- attaching to a runtime ------------------------------------------------------------
     @classmethod
-    def attach(cls, runtime: Any, path: str | Path) -> "FlightRecorder":
-        """Record ``runtime`` (built, not started) into ``path``; returns the recorder."""
-        from ardrone_gcs.record.taps import wrap_estimator, wrap_factory, wrap_link
-
-        pipe = runtime.pipe
-        bundle = pipe.bundle
-        meta = flight_meta(runtime)
-        rec = cls(path, meta, t0=getattr(runtime, "_t0", 0.0), truth=bundle.truth, events=runtime.events)
-        wrap_link(bundle.link, rec)
-        pipe.estimator = wrap_estimator(pipe.estimator, rec)
-        runtime.factory = wrap_factory(runtime.factory, rec)
+    def attach(cls, runtime: Runtime, path: str | Path) -> "FlightRecorder":
+        """Record ``runtime`` (built, not started) into ``path``: a subscriber of it."""
+        rec = cls(path, flight_meta(runtime), t0=0.0, truth=runtime.truth_at,
+                  events=runtime.events)
+        runtime.subscribe(rec)
         runtime.events.info(runtime.time_s(), f"recording to {rec.path}")
         return rec
 
-    # -- what the taps and the runtime call ------------------------------------------------
+    # -- the runtime's publications (runtime times) ----------------------------------------
+    def on_datagram(self, kind: Wire, data: bytes, t: float) -> None:
+        """A datagram that crossed the wire at runtime time ``t``."""
+        self.datagram(WIRE_KINDS[kind], data, t + self.t0)
+
+    def on_cycle(self, cycle: CycleReport) -> None:
+        """A pipeline cycle: TICK, and ESTIMATE (+ TRUTH) when it took a new navdata."""
+        self.after_cycle(cycle.now, cycle)
+
+    def on_sightings(self, seen: SightingsReport) -> None:
+        """Every tag of a searched picture (known to the table or not)."""
+        self.sightings(seen.now, sightings_info(seen.sightings, seen.nav, seen.t_capture,
+                                                seen.known))
+
+    def on_fix(self, fix: FixReport) -> None:
+        """An accepted tag fix and the correction it made."""
+        self.fix(fix.now, fix_info(fix.result, fix.before, fix.after, fix.sightings,
+                                   fix.t_capture))
+
+    def on_command(self, now: float, command: DroneCommand) -> None:
+        """A command decided (its AT datagrams are recorded as they leave)."""
+
+    def on_event(self, event: Event) -> None:
+        """An event of the log, as it happens."""
+        self._write_json(Kind.EVENT, float(event.time_s),
+                         {"type": "event", "level": event.level, "text": event.text})
+
+    def on_close(self, now: float) -> None:
+        """The runtime is closing: the closing record, flushed."""
+        self.close(now)
+
+    # -- writing -----------------------------------------------------------------------------
     def datagram(self, kind: Kind, data: bytes, t_link: float) -> None:
         """A datagram received (NAVDATA_RX, VIDEO_RX) or sent (AT_TX) at link time ``t_link``."""
         start = time.thread_time()
         self._write(kind, t_link - self.t0, bytes(data))
         self.add_cost(time.thread_time() - start)
 
-    def after_cycle(self, now: float, pipe: Any) -> None:
+    def after_cycle(self, now: float, cycle: CycleReport) -> None:
         """After the cycle at ``now``: TICK (with the navdata and picture the cycle used), the
-        estimate (and truth) when it took a new navdata, and the EventLog's new lines."""
+        estimate (and truth) when it took a new navdata."""
         if self.failed is not None:
             return
         start = time.thread_time()
-        self._write(Kind.TICK, now, tick_payload(pipe.nav, pipe.pic_token, self.t0))
-        nav = pipe.nav
-        if nav is not None and nav is not self._last_nav and pipe.current is not None:
+        self._write(Kind.TICK, now, tick_payload(cycle.nav, cycle.capture, 0.0))
+        nav = cycle.nav
+        if nav is not None and nav is not self._last_nav and cycle.current is not None:
             self._last_nav = nav
             self._write_json(Kind.ESTIMATE, now,
-                             estimate_payload(pipe.current, nav, pipe.nav_time, pipe.reached))
+                             estimate_payload(cycle.current, nav, cycle.nav_time, cycle.reached))
             if self._truth is not None:
                 try:
-                    truth = self._truth(now + self.t0)
+                    truth = self._truth(now)
                 except Exception:                  # the truth is a nicety, never fatal
                     truth = None
                 if truth is not None:
                     self._write_json(Kind.TRUTH, now, truth_payload(truth))
-        self._poll_events()
         self.add_cost(time.thread_time() - start)
 
     def fix(self, now: float, info: dict[str, Any]) -> None:
@@ -161,11 +184,10 @@ class FlightRecorder:
             self.busy_s += seconds
 
     def close(self, now: float | None = None) -> None:
-        """Write the last events and a closing META record, flush and close (idempotent)."""
+        """Write a closing META record, flush and close (idempotent)."""
         with self._lock:
             if self.writer.closed:
                 return
-        self._poll_events()
         if now is not None:
             self._write_json(Kind.META, now, {"type": "end", "records": self.writer.records})
         with self._lock:
@@ -175,23 +197,6 @@ class FlightRecorder:
                 self._fail(exc)
 
     # -- internals -------------------------------------------------------------------------
-    def _poll_events(self) -> None:
-        events = self._events
-        if events is None:
-            return
-        all_events = events.events()
-        if not all_events or all_events[-1] is self._seen_event:
-            return
-        start = 0
-        for i in range(len(all_events) - 1, -1, -1):
-            if all_events[i] is self._seen_event:
-                start = i + 1
-                break
-        self._seen_event = all_events[-1]
-        for e in all_events[start:]:
-            self._write_json(Kind.EVENT, float(e.time_s),
-                             {"type": "event", "level": e.level, "text": e.text})
-
     def _write_json(self, kind: Kind, t: float, obj: Any) -> None:
         self._write(kind, t, json.dumps(obj, separators=(",", ":")).encode("utf-8"))
 
@@ -212,16 +217,51 @@ class FlightRecorder:
             self._events.error(0.0, f"recording stopped: {self.failed}")
 
 
-def flight_meta(runtime: Any) -> dict[str, Any]:
+def sightings_info(sightings: Any, nav: Any, t_capture: float, known: Any) -> dict[str, Any]:
+    """What a sightings record holds: every tag of one picture, known to the table or not, with
+    its four circle centres (px) and the attitude and altitude of the capture's navdata."""
+    demo = getattr(nav, "demo", None)
+    info: dict[str, Any] = {"t_capture": float(t_capture), "nav": None, "tags": []}
+    if demo is not None:
+        info["nav"] = {"seq": int(getattr(nav, "sequence", -1)), "alt": float(demo.altitude_mm),
+                       "roll": float(demo.phi_mdeg) / 1000.0, "pitch": float(demo.theta_mdeg) / 1000.0,
+                       "psi": float(demo.psi_mdeg) / 1000.0}
+    for s in sightings:
+        circles = [[float(u), float(v)] for u, v in getattr(s, "circles", ())]
+        info["tags"].append({"v": int(s.value), "c": circles,
+                             "conf": float(getattr(s, "confidence", 1.0)),
+                             "known": int(s.value) in known})
+    return info
+
+
+def fix_info(result: Any, before: Any, after: Any, sightings: Any, t_capture: float) -> dict[str, Any]:
+    """What a fix record holds: the tags, the fix pose and the correction of the estimate."""
+    tags = getattr(result, "tags", None)
+    if tags is None:
+        tags = [int(s.value) for s in sightings]
+    info: dict[str, Any] = {"t_capture": t_capture, "tags": [int(v) for v in tags]}
+    for key, attr in (("x", "x"), ("y", "y"), ("yaw", "yaw_deg"), ("residual", "residual_mm")):
+        value = getattr(result, attr, None)
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            info[key] = float(value)
+    if before is not None and after is not None:
+        anchor = getattr(before, "fix_age_s", 0.0) is None
+        info["anchor"] = bool(anchor)
+        info["dx"] = float(after.x - before.x)
+        info["dy"] = float(after.y - before.y)
+        info["dyaw"] = float((after.yaw_deg - before.yaw_deg + 180.0) % 360.0 - 180.0)
+        info["since_fix_s"] = None if anchor or before.fix_age_s is None \
+            or not math.isfinite(before.fix_age_s) else float(before.fix_age_s)
+    return info
+
+
+def flight_meta(runtime: Runtime) -> dict[str, Any]:
     """The header of a runtime's log: what flew where, with the plan and table texts embedded."""
     cfg = runtime.config
-    pipe = runtime.pipe
-    plan_path = Path(pipe.plan.path) if pipe.plan is not None and getattr(pipe.plan, "path", None) \
-        else cfg.plan
-    table_path = cfg.tags or (Path(pipe.table.path) if pipe.table is not None
-                              and getattr(pipe.table, "path", None) else None)
-    link = pipe.bundle.link
-    drone = getattr(getattr(link, "navdata", None), "drone", None)
+    plan, table = runtime.plan, runtime.table
+    plan_path = Path(plan.path) if plan is not None and getattr(plan, "path", None) else cfg.plan
+    table_path = cfg.tags or (Path(table.path) if table is not None
+                              and getattr(table, "path", None) else None)
     return {
         "format": "ardrone-gcs flight log", "program": f"ardrone-gcs {__version__}",
         "started": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
@@ -230,8 +270,9 @@ def flight_meta(runtime: Any) -> dict[str, Any]:
         "sim_config": str(cfg.sim_config) if cfg.sim_config else None,
         "plan": str(plan_path) if plan_path else None, "plan_yaml": _text(plan_path),
         "tags": str(table_path) if table_path else None, "tags_yaml": _text(table_path),
-        "drone_host": drone[0] if drone else None,
-        "estimator": type(pipe.estimator).__name__ if pipe.estimator is not None else None,
+        "drone_host": runtime.drone_host,
+        "estimator": runtime.estimator_name,
+        "config": config_text(cfg.station, title="the configuration of this flight"),
     }
 
 

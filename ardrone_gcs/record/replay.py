@@ -23,10 +23,10 @@ from ardrone_gcs.clock import ManualClock
 from ardrone_gcs.config import EstimatorConfig, StationConfig
 from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.record.log import Kind, LogReader
-from ardrone_gcs.record.recorder import estimate_payload
+from ardrone_gcs.record.recorder import estimate_payload, fix_info
 from ardrone_gcs.record.replay_link import ReplayLink
-from ardrone_gcs.record.taps import wrap_estimator, wrap_factory
 from ardrone_gcs.runtime import LinkBundle, PartsFactory, Runtime, RuntimeConfig
+from ardrone_gcs.runtime.observer import CycleReport, FixReport, NullObserver
 
 ESTIMATORS = ("ours", "seed")
 
@@ -58,32 +58,24 @@ class ReplayConfig(RuntimeConfig):
         return self.label
 
 
-class EstimateSink:
-    """The replay runtime's "recorder": keeps the estimates and fixes in memory, writes nothing."""
+class EstimateSink(NullObserver):
+    """The replay runtime's subscriber: keeps the estimates and fixes in memory, writes nothing."""
 
     def __init__(self) -> None:
         self.estimates: list[tuple[float, dict[str, Any]]] = []
         self.fixes: list[tuple[float, dict[str, Any]]] = []
         self._last_nav: Any = None
 
-    def tick(self, now: float) -> None:
-        """Nothing to keep."""
-
-    def after_cycle(self, now: float, pipe: Any) -> None:
-        nav = pipe.nav
-        if nav is not None and nav is not self._last_nav and pipe.current is not None:
+    def on_cycle(self, cycle: CycleReport) -> None:
+        nav = cycle.nav
+        if nav is not None and nav is not self._last_nav and cycle.current is not None:
             self._last_nav = nav
-            self.estimates.append((now, estimate_payload(pipe.current, nav, pipe.nav_time,
-                                                         pipe.reached)))
+            self.estimates.append((cycle.now, estimate_payload(cycle.current, nav,
+                                                               cycle.nav_time, cycle.reached)))
 
-    def datagram(self, kind: Kind, data: bytes, t_link: float) -> None:
-        """Nothing to keep."""
-
-    def fix(self, now: float, info: dict[str, Any]) -> None:
-        self.fixes.append((now, info))
-
-    def close(self, now: float | None = None) -> None:
-        """Nothing to close."""
+    def on_fix(self, fix: FixReport) -> None:
+        self.fixes.append((fix.now, fix_info(fix.result, fix.before, fix.after, fix.sightings,
+                                             fix.t_capture)))
 
 
 class ReplayFactory(PartsFactory):
@@ -168,9 +160,7 @@ class Replay:
         self.link: ReplayLink = self.factory.link
         self.sink = EstimateSink()
         rt = self.runtime
-        rt.recorder = self.sink
-        rt.pipe.estimator = wrap_estimator(rt.pipe.estimator, self.sink)
-        rt.factory = wrap_factory(rt.factory, self.sink)
+        rt.subscribe(self.sink)
         self._k = 0
         self._event_i = 0
         self._recorded_i = 0
@@ -232,10 +222,8 @@ class Replay:
         t = self.ticks[self._k]
         self.link.choose(self._choices[self._k])
         self._k += 1
-        rt = self.runtime
-        rt.step_to(t)
-        with rt._lock:
-            self._show_recorded(t)
+        self.runtime.step_to(t)
+        self._show_recorded(t)
         return True
 
     def run(self) -> None:
@@ -245,21 +233,16 @@ class Replay:
 
     def _show_recorded(self, t: float) -> None:
         """The recorded command, events and plan progress up to ``t``, into the runtime's view."""
-        rt = self.runtime
-        if self.link.recorded_command is not None:
-            rt.pipe.last_sent = self.link.recorded_command
+        events = []
         while self._event_i < len(self.events) and self.events[self._event_i][0] <= t:
             et, e = self.events[self._event_i]
             self._event_i += 1
-            rt.events.add(et, str(e.get("level", "info")), f"[rec] {e.get('text', '')}")
+            events.append((et, str(e.get("level", "info")), f"[rec] {e.get('text', '')}"))
         reached = None
         while self._recorded_i < len(self.recorded) and self.recorded[self._recorded_i][0] <= t:
             reached = self.recorded[self._recorded_i][1].get("wp")
             self._recorded_i += 1
-        queue = rt.pipe.queue
-        if reached is not None and queue is not None:
-            while len(queue.state().reached) < reached and queue.advance() is not None:
-                pass
+        self.runtime.show_recorded(self.link.recorded_command, events, reached)
 
     def truth_at(self, now: float) -> Any:
         """The recorded true pose at or before ``now`` (None before the first)."""

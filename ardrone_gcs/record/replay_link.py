@@ -18,7 +18,7 @@ from typing import Any, Sequence
 
 from ardrone_gcs.config import LINK_LOST_S
 from ardrone_gcs.errors import ATError
-from ardrone_gcs.link.interface import Capture
+from ardrone_gcs.link.interface import Capture, WireListener
 from ardrone_gcs.link.navdata_session import NavdataSession
 from ardrone_gcs.link.stats import LinkStats, SenderStats
 from ardrone_gcs.link.video_session import Decoder, VideoSession
@@ -179,6 +179,9 @@ class ReplayLink:
 
     def send_now(self) -> None:
         """Nothing to send."""
+
+    def watch(self, listener: WireListener | None) -> None:
+        """Nothing crosses a wire in a replay: the listener is never called."""
 
     def configure(self, key: str, value: str | bool | int | float) -> None:
         """Dropped (counted)."""

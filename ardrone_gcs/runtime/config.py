@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass, field
+from typing import Any, Callable
 from pathlib import Path
 
 from ardrone_gcs.config import StationConfig, resolve_station_config
-from ardrone_gcs.resources import demo_plan
+from ardrone_gcs.resources import default_log_path, demo_plan
 
 SIM_ADDRESS = "127.0.0.2"
 DEFAULT_PLAN = "plans/square.yaml"
@@ -29,6 +30,10 @@ class RuntimeConfig:
     seed: int | None = None                # lockstep: overrides the scenario's seed
     tick_s: float = 0.01                   # lockstep: the largest step of the pipeline
     record: Path | None = None             # flight log to write (issue 10); None: no recording
+    #: how the flight log is written: called with the built runtime and ``record`` (the
+    #: command line gives ``record.recorder.FlightRecorder.attach``; the runtime never
+    #: imports the recorder: it publishes, the recorder subscribes)
+    recorder: Callable[[Any, Path], object] | None = field(default=None, compare=False)
     station: StationConfig = field(default_factory=StationConfig)   # the configuration file's
 
     @property
@@ -90,6 +95,7 @@ def config_from_args(args: argparse.Namespace, *, mode: str = "realtime") -> Run
         tags=Path(tags) if tags else None,
         seed=seed,
         record=record_path(args, sim),
+        recorder=getattr(args, "recorder", None),
     )
 
 
@@ -103,6 +109,4 @@ def record_path(args: argparse.Namespace, sim: bool) -> Path | None:
     chosen = getattr(args, "record", None)
     if chosen:
         return Path(chosen)
-    from ardrone_gcs.record.recorder import default_log_path
-
     return default_log_path("sim" if sim else "drone")

@@ -14,11 +14,13 @@ from ardrone_gcs.errors import InternalError
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.runtime.assemble import build_checklist, build_snapshot
 from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
+from ardrone_gcs.link.interface import Wire
 from ardrone_gcs.runtime.events import EventLog
+from ardrone_gcs.runtime.observer import Observer
 from ardrone_gcs.runtime.files import install, read_files
 from ardrone_gcs.runtime.parts import PartsFactory, autopilot_switch
 from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, decode
-from ardrone_gcs.runtime.snapshot import CheckItem, Snapshot
+from ardrone_gcs.runtime.snapshot import CheckItem, Event, Snapshot
 from ardrone_gcs.runtime.views import is_airborne
 
 #: leaving while airborne: LAND is repeated until the navdata says landed, at most this long
@@ -42,7 +44,8 @@ class Runtime:
     def __init__(self, config: RuntimeConfig, factory: PartsFactory | None = None) -> None:
         self.config = config
         self.factory = factory or PartsFactory()
-        self.events = EventLog(config.station.ui.event_len)
+        self._observers: list[Observer] = []
+        self.events = EventLog(config.station.ui.event_len, listener=self._on_event)
         self._lock = threading.RLock()
         self._wake = threading.Event()
         self._stop = threading.Event()
@@ -53,7 +56,7 @@ class Runtime:
         self._closed = False
         self.clock: Clock = ManualClock() if config.mode == "lockstep" else MonotonicClock()
         self._t0 = self.clock.now()
-        self.pipe = Pipeline(config, self.factory, self.events, self._t0)
+        self.pipe = Pipeline(config, self.factory, self.events, self._t0, self._observers)
         self._load_files(config.plan, config.tags)
         first = self.pipe.plan.waypoints[0] if self.pipe.plan is not None and \
             self.pipe.plan.waypoints else None
@@ -70,11 +73,65 @@ class Runtime:
             address = config.sim_address if config.sim else config.drone_address
             self.pipe.bundle = self.factory.make_realtime_link(
                 address, scenario, config.station, on_navdata=self._on_navdata)
-        self.recorder: Any = None              # the flight recorder (issue 10), when recording
+        self.pipe.bundle.link.watch(self._on_wire)
         if config.record is not None:
-            from ardrone_gcs.record.recorder import FlightRecorder
+            if config.recorder is None:
+                self.events.warning(self.time_s(), f"no recorder given: {config.record} is not "
+                                                   "written")
+            else:
+                config.recorder(self, config.record)
 
-            self.recorder = FlightRecorder.attach(self, config.record)
+    # -- observers ---------------------------------------------------------------------------
+    def subscribe(self, observer: Observer) -> None:
+        """Tell ``observer`` from now on what crosses the wire, each cycle, fix, command and
+        event, and the end (``runtime.observer``)."""
+        self._observers.append(observer)
+
+    @property
+    def observers(self) -> tuple[Observer, ...]:
+        """The subscribers, in subscription order."""
+        return tuple(self._observers)
+
+    @property
+    def plan(self) -> Any:
+        """The flight plan in place (None without one)."""
+        return self.pipe.plan
+
+    @property
+    def table(self) -> Any:
+        """The tag table in place (None without one)."""
+        return self.pipe.table
+
+    @property
+    def estimator_name(self) -> str | None:
+        """The class name of the position calculator in place."""
+        return type(self.pipe.estimator).__name__ if self.pipe.estimator is not None else None
+
+    @property
+    def drone_host(self) -> str:
+        """The address the link talks to (the simulator's in lockstep and with --sim)."""
+        c = self.config
+        return c.sim_address if c.sim or c.mode == "lockstep" else c.drone_address
+
+    def truth_at(self, now: float) -> Any:
+        """The simulator's true pose at runtime time ``now`` (None: no simulator, or not yet)."""
+        truth = self.pipe.bundle.truth
+        return None if truth is None else truth(self._t0 + now)
+
+    def _on_wire(self, kind: Wire, data: bytes, t_link: float) -> None:
+        """The link's wire listener (its threads): every datagram, in runtime time."""
+        if self._observers:
+            t = t_link - self._t0
+            self.pipe.tell(lambda o: o.on_datagram(kind, data, t))
+
+    def _on_event(self, event: Event) -> None:
+        if self._observers:
+            self.pipe.tell(lambda o: o.on_event(event))
+
+    def _published_cycle(self, now: float) -> None:
+        if self._observers:
+            report = self.pipe.cycle_report(now)
+            self.pipe.tell(lambda o: o.on_cycle(report))
 
     # -- construction helpers --------------------------------------------------------------
     @classmethod
@@ -155,8 +212,8 @@ class Runtime:
                 with self._lock:
                     self.events.error(self.time_s(), f"close: {type(exc).__name__}: {exc}")
         with self._lock:
-            if self.recorder is not None:
-                self.recorder.close(self.time_s())
+            now = self.time_s()
+            self.pipe.tell(lambda o: o.on_close(now))
 
     def land_before_leaving(self, timeout_s: float = LEAVE_LAND_TIMEOUT_S,
                             say: Callable[[str], None] | None = None) -> str | None:
@@ -233,8 +290,7 @@ class Runtime:
             now = self.time_s() if self.config.mode == "realtime" else \
                 min(self.time_s(), t - self._t0)
             self.pipe.answer_navdata(now)
-            if self.recorder is not None:    # this is a cycle too: a replay feeds the same
-                self.recorder.after_cycle(now, self.pipe)
+            self._published_cycle(now)       # a cycle too: a replay feeds the same navdata
         return None
 
     def _run(self) -> None:
@@ -280,8 +336,7 @@ class Runtime:
         with self._lock:
             now = self.time_s()
             self.pipe.tick(now, decoded)
-            if self.recorder is not None:
-                self.recorder.after_cycle(now, self.pipe)
+            self._published_cycle(now)
 
     def step(self, dt: float) -> None:
         """Lockstep only: advance simulated time by ``dt`` seconds, in ticks of ``tick_s``."""
@@ -357,7 +412,7 @@ class Runtime:
         """Disengage the autopilot and hover."""
         with self._lock:
             self._disengage("autopilot OFF")
-            self.pipe.send(DroneCommand())
+            self.pipe.send(DroneCommand(), self.time_s())
         self._wake.set()
 
     def _disengage(self, why: str) -> None:
@@ -372,7 +427,7 @@ class Runtime:
         with self._lock:
             self._disengage(f"autopilot OFF ({text})")
             self.pipe.manual = None
-            self.pipe.send(DroneCommand(action=action))
+            self.pipe.send(DroneCommand(action=action), self.time_s())
             self.events.info(self.time_s(), f"operator: {text}")
         self._wake.set()
 
@@ -417,7 +472,7 @@ class Runtime:
             motion = motion.clipped()
             self.pipe.manual = motion
             self.pipe.manual_deadline = self.time_s() + self.config.station.ui.deadman_s
-            self.pipe.send(DroneCommand(motion=motion))
+            self.pipe.send(DroneCommand(motion=motion), self.time_s())
         self._wake.set()
 
     # -- the plan in flight -----------------------------------------------------------------
@@ -547,6 +602,20 @@ class Runtime:
                 return False
             self._install(plan, table, None, None)
             return True
+
+    def show_recorded(self, command: DroneCommand | None,
+                      events: list[tuple[float, str, str]], reached: int | None) -> None:
+        """A replay's view of what was recorded: the command sent, events (time, level, text)
+        and the waypoints reached by then (the queue advances to that count)."""
+        with self._lock:
+            if command is not None:
+                self.pipe.last_sent = command
+            for t, level, text in events:
+                self.events.add(t, level, text)
+            queue = self.pipe.queue
+            if reached is not None and queue is not None:
+                while len(queue.state().reached) < reached and queue.advance() is not None:
+                    pass
 
     # -- what the UI sees ------------------------------------------------------------------
     def _checklist(self, now: float) -> tuple[CheckItem, ...]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import collections
 import threading
+from typing import Callable
 
 from ardrone_gcs.runtime.snapshot import Alert, Event
 
@@ -13,10 +14,11 @@ LEVELS = ("info", "warning", "error")
 class EventLog:
     """The last ``maxlen`` events; repeated identical lines are folded into one."""
 
-    def __init__(self, maxlen: int = 200) -> None:
+    def __init__(self, maxlen: int = 200, listener: Callable[[Event], None] | None = None) -> None:
         self._events: collections.deque[Event] = collections.deque(maxlen=maxlen)
         self._lock = threading.Lock()
         self._last_text: str | None = None
+        self._listener = listener          # told each new event (after it is kept)
 
     def add(self, time_s: float, level: str, text: str) -> None:
         """Append one event (``level`` is info, warning or error)."""
@@ -26,7 +28,10 @@ class EventLog:
             if text == self._last_text and self._events:
                 return
             self._last_text = text
-            self._events.append(Event(round(time_s, 3), level, text))
+            event = Event(round(time_s, 3), level, text)
+            self._events.append(event)
+        if self._listener is not None:
+            self._listener(event)
 
     def info(self, time_s: float, text: str) -> None:
         self.add(time_s, "info", text)

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import collections
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.events import AlertBoard, EventLog
 from ardrone_gcs.runtime.meters import RateMeter, SequenceLoss
+from ardrone_gcs.runtime.observer import CycleReport, FixReport, Observer, SightingsReport
 from ardrone_gcs.runtime.parts import LinkBundle, PartsFactory, autopilot_report
 from ardrone_gcs.protocol.navdata import control_name
 from ardrone_gcs.runtime.views import EMERGENCY_BIT
@@ -84,8 +85,9 @@ class Pipeline:
     """The runtime's mutable state and the cycle that moves it; callers hold the runtime lock."""
 
     def __init__(self, config: RuntimeConfig, factory: PartsFactory, events: EventLog,
-                 t0: float) -> None:
+                 t0: float, observers: list[Observer] | None = None) -> None:
         self.config = config
+        self.observers: list[Observer] = observers if observers is not None else []
         self.factory = factory
         self.bundle = LinkBundle(link=None)
         self.t0 = t0                  # link times minus t0 = runtime times
@@ -131,12 +133,14 @@ class Pipeline:
         #: why the autopilot is off after finishing ("plan done: landed"), until it is on again
         self.finished: str | None = None
         self._prev: dict[str, Any] = {}
+        self._now = 0.0                   # the time of the cycle running (for observers)
 
     # -- sense to act -----------------------------------------------------------------------
     def answer_navdata(self, now: float) -> None:
         """A navdata was just accepted (the link's navdata callback, in its wake-up): the
         position calculator takes it and the autopilot's answer leaves at once (``send_now``);
         the sender's 30 ms grid repeats it. Events and the rest wait for ``tick``."""
+        self._now = now
         try:
             if self._take_navdata(now):
                 self._update_current(now)
@@ -149,6 +153,7 @@ class Pipeline:
     def tick(self, now: float, decoded: Decoded | None) -> None:
         """Take what the link received (a navdata not answered yet, a searched picture), update
         position, run the autopilot when due, watch the state for events."""
+        self._now = now
         try:
             new_nav = self._take_navdata(now)
             if decoded is not None:
@@ -178,10 +183,27 @@ class Pipeline:
         if new_nav and cmd is not None and cmd.action not in _SENT_AT_ONCE:
             self.bundle.link.send_now()          # the answer: REF + PCMD now, off the grid
 
-    def send(self, cmd: DroneCommand) -> None:
-        """Hand one command to the link's command sender."""
+    def send(self, cmd: DroneCommand, now: float | None = None) -> None:
+        """Hand one command to the link's command sender (and tell the observers)."""
         self.bundle.link.send(cmd)
         self.last_sent = cmd
+        if self.observers:
+            self.tell(lambda o: o.on_command(self._now if now is None else now, cmd))
+
+    def tell(self, call: Callable[[Observer], None]) -> None:
+        """``call`` each observer; an observer's error is counted and reported, never raised."""
+        for observer in self.observers:
+            try:
+                call(observer)
+            except Exception as exc:
+                self.errors += 1
+                self.events.error(self._now, f"observer {type(observer).__name__}: "
+                                              f"{type(exc).__name__}: {exc}")
+
+    def cycle_report(self, now: float) -> CycleReport:
+        """What the cycle at ``now`` used and estimated (for the observers)."""
+        return CycleReport(now, self.nav, self.nav_time, self.pic_token, self.current,
+                           self.reached)
 
     def wants_picture(self) -> Any:
         """The link's latest capture if it is one this pipeline has not handled yet."""
@@ -225,7 +247,17 @@ class Pipeline:
         for s, preview, crop in zip(decoded.sightings, decoded.previews, crops):
             self.sightings.appendleft((now, s, preview, int(s.value) in known, crop))
         if self.estimator is not None and self.nav is not None:
-            self.estimator.on_sightings(list(decoded.sightings), decoded.nav, t_capture, now)
+            sightings = list(decoded.sightings)
+            if self.observers:
+                seen = SightingsReport(now, tuple(sightings), decoded.nav, t_capture,
+                                       frozenset(known))
+                self.tell(lambda o: o.on_sightings(seen))
+            before = self.estimator.current(now) if self.observers else None
+            result = self.estimator.on_sightings(sightings, decoded.nav, t_capture, now)
+            if result and self.observers:    # current() is pure: asking it changes nothing
+                report = FixReport(now, result, before, self.estimator.current(now),
+                                   tuple(sightings), t_capture)
+                self.tell(lambda o: o.on_fix(report))
             self._report_moved(now)
 
     def _report_moved(self, now: float) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ardrone_gcs.record.recorder import FlightRecorder
 from ardrone_gcs.runtime import Runtime
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -15,7 +16,8 @@ SCENARIO = "seed: 11\nstart: {x: 1000, y: 1000, yaw: 0}\nyaw_drift_deg_s: 2.0\no
 
 def fly(record: Path | None, scenario: Path, seconds: float = 9.0) -> Runtime:
     """Take off, engage the autopilot towards the hop's waypoints, stop after ``seconds``."""
-    rt = Runtime.lockstep(plan=HOP, sim_config=scenario, record=record)
+    rt = Runtime.lockstep(plan=HOP, sim_config=scenario, record=record,
+                          recorder=FlightRecorder.attach)
     rt.step(1.0)
     assert rt.start_autopilot()
     rt.step(seconds - 1.0)

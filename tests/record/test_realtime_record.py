@@ -13,6 +13,7 @@ import pytest
 
 from ardrone_gcs.record.compare import first_difference
 from ardrone_gcs.record.log import Kind, LogReader
+from ardrone_gcs.record.recorder import FlightRecorder
 from ardrone_gcs.record.replay import Replay
 from ardrone_gcs.runtime import Runtime, RuntimeConfig
 
@@ -37,7 +38,8 @@ def test_a_realtime_flight_is_on_disk_within_a_second_and_replays(tmp_path):
     recorded estimates sample for sample, although threads decided the order in flight."""
     log = tmp_path / "rt.gcslog"
     rt = Runtime(RuntimeConfig(mode="realtime", sim=True, sim_address="127.0.0.2",
-                               plan=ROOT / "plans" / "hop.yaml", record=log))
+                               plan=ROOT / "plans" / "hop.yaml", record=log,
+                               recorder=FlightRecorder.attach))
     try:
         rt.start()
         end = time.monotonic() + 8.0

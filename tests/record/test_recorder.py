@@ -1,4 +1,4 @@
-"""The recorder's own rules: default names, taps that change nothing, a failing disk."""
+"""The recorder's own rules: default names, a wire listener that changes nothing, a failing disk."""
 
 from __future__ import annotations
 
@@ -9,20 +9,8 @@ import pytest
 from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.record.log import Kind, LogReader, LogWriter
 from ardrone_gcs.record.recorder import FlightRecorder, default_log_path
-from ardrone_gcs.record.taps import NavdataTap, SenderTap
 from ardrone_gcs.runtime.config import record_path
 from ardrone_gcs.runtime.events import EventLog
-
-
-class ListSink:
-    def __init__(self):
-        self.seen = []
-
-    def datagram(self, kind, data, t_link):
-        self.seen.append((kind, data, t_link))
-
-    def fix(self, now, info):
-        self.seen.append(("fix", now, info))
 
 
 def test_default_log_names_are_dated_and_never_overwrite(tmp_path):
@@ -50,36 +38,45 @@ def test_record_options_of_the_command_line(tmp_path):
         parser.parse_args(["--record", "x", "--no-record"])
 
 
-def test_taps_record_and_pass_everything_through():
-    """A tapped session/sender returns exactly what the wrapped one returns and records only
-    the drone's datagrams."""
-    class Session:
-        drone = ("127.0.0.2", 5554)
-        accepted = 7
+def test_the_link_tells_what_crosses_the_wire_and_changes_nothing():
+    """The link's wire listener is told the drone's datagrams (not another host's) and every
+    AT datagram exactly as it leaves, with its link time; the datagrams are the same with and
+    without a listener."""
+    from ardrone_gcs.link.interface import Wire
+    from ardrone_gcs.link.lockstep import LockstepLink
 
-        def on_datagram(self, data, addr, now):
-            return ("nav", data, addr, now)
+    class Sim:
+        now = 0.0
 
-    class Sender:
-        def poll(self, now):
-            return [b"AT*REF=1,0\r", b"AT*PCMD=2,0,0,0,0,0\r"]
+        def __init__(self):
+            self.got = []
 
-        def send(self, cmd, now):
+        def on_datagram(self, port, data, src, t):
+            self.got.append((port, data, t))
+
+        def advance(self, t):
+            pass
+
+        def outgoing(self):
             return []
 
-        def send_now(self, now):
-            return [b"AT*REF=3,0\r"]
+        def next_event_time(self):
+            return 1e9
 
-    sink = ListSink()
-    nav = NavdataTap(Session(), sink)
-    assert nav.on_datagram(b"abc", ("127.0.0.2", 5554), 1.5) == ("nav", b"abc", ("127.0.0.2", 5554), 1.5)
-    assert nav.on_datagram(b"x", ("127.0.0.9", 5554), 1.6)[0] == "nav"     # passed on, not recorded
-    assert nav.accepted == 7
-    sender = SenderTap(Sender(), sink)
-    assert sender.poll(2.0) == [b"AT*REF=1,0\r", b"AT*PCMD=2,0,0,0,0,0\r"]
-    assert sender.send(None, 2.1) == [] and sender.send_now(2.2) == [b"AT*REF=3,0\r"]
-    assert sink.seen == [(Kind.NAVDATA_RX, b"abc", 1.5), (Kind.AT_TX, b"AT*REF=1,0\r", 2.0),
-                         (Kind.AT_TX, b"AT*PCMD=2,0,0,0,0,0\r", 2.0), (Kind.AT_TX, b"AT*REF=3,0\r", 2.2)]
+    seen = []
+    told, quiet = Sim(), Sim()
+    link = LockstepLink(told)
+    link.watch(lambda kind, data, t: seen.append((kind, data, t)))
+    plain = LockstepLink(quiet)
+    for lk in (link, plain):
+        lk.step(0.1)
+        lk.send_now()
+    link._heard(Wire.NAVDATA_RX, b"abc", ("127.0.0.2", 5554), "127.0.0.2", 0.1)
+    link._heard(Wire.NAVDATA_RX, b"x", ("127.0.0.9", 5554), "127.0.0.2", 0.1)   # not the drone
+    at = [(data, t) for port, data, t in told.got if port == 5556]
+    assert at and at == [(data, t) for port, data, t in quiet.got if port == 5556]
+    assert [(d, t) for k, d, t in seen if k is Wire.AT_TX] == at
+    assert [(k, d) for k, d, t in seen if k is not Wire.AT_TX] == [(Wire.NAVDATA_RX, b"abc")]
 
 
 def test_a_failing_disk_stops_the_recording_not_the_flight(tmp_path):

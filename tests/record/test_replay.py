@@ -53,7 +53,7 @@ def test_recording_changes_nothing_in_the_flight(flight, scenario):
     """The same seeded flight without a recorder ends with the very same estimator state."""
     _, recorded = flight
     plain = fly(None, scenario)
-    assert plain.recorder is None
+    assert plain.observers == ()
     a, b = plain.pipe.estimator, recorded.pipe.estimator
     assert (a.accepted, a.rejected, a.last_fix) == (b.accepted, b.rejected, b.last_fix)
     assert plain.pipe.current == recorded.pipe.current

@@ -46,6 +46,9 @@ class FakeLink:
     def send_now(self) -> None:
         self.answered += 1
 
+    def watch(self, listener: Any) -> None:
+        self.listener = listener            # a fake link has no wire: never called
+
     def start(self) -> None:
         self.started = True
 
