@@ -152,7 +152,7 @@ class FlightRecorder:
         if self.failed is not None:
             return
         start = time.thread_time()
-        self._write(Kind.TICK, now, tick_payload(cycle.nav, cycle.capture, 0.0))
+        self._write(Kind.TICK, now, tick_payload(cycle.nav, cycle.capture, cycle.link_t0))
         nav = cycle.nav
         if nav is not None and nav is not self._last_nav and cycle.current is not None:
             self._last_nav = nav

@@ -34,6 +34,7 @@ class CycleReport:
     capture: Capture | None             # the latest picture taken (None before the first)
     current: CurrentData | None         # the estimate after the cycle
     reached: int                        # waypoints reached so far
+    link_t0: float = 0.0                # link times (the capture's) minus this = runtime times
 
 
 @dataclass(frozen=True)

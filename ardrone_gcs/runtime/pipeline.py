@@ -203,7 +203,7 @@ class Pipeline:
     def cycle_report(self, now: float) -> CycleReport:
         """What the cycle at ``now`` used and estimated (for the observers)."""
         return CycleReport(now, self.nav, self.nav_time, self.pic_token, self.current,
-                           self.reached)
+                           self.reached, self.t0)
 
     def wants_picture(self) -> Any:
         """The link's latest capture if it is one this pipeline has not handled yet."""
