@@ -58,7 +58,9 @@ def test_failsafes_section_sets_the_autopilot_thresholds_and_actions():
                              "    land_after_s: 3\n  geofence:\n    margin_mm: 250\n")
     ap = c.autopilot_config()
     assert (ap.navdata_lost_action, ap.link_land_s, ap.geofence_margin_mm) == ("land", 3.0, 250.0)
-    assert ap.no_fix_action == "hover_land" and ap.battery_low_action == "land"
+    defaults = AutopilotConfig()                 # what the file does not set stays the default
+    assert (ap.no_fix_action, ap.battery_low_action) == (defaults.no_fix_action,
+                                                         defaults.battery_low_action)
     with pytest.raises(UserFileError) as info:
         parse_station_config("failsafes:\n  no_fix:\n    action: panic\n"
                              "autopilot:\n  link_land_s: 1\n", "f.yaml")
