@@ -96,8 +96,8 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
     if fast:
         rt = Runtime(RuntimeConfig(mode="lockstep", sim=True, **options), factory)
     else:
-        extra = {"drone": drone} if drone else {}
-        rt = Runtime(RuntimeConfig(mode="realtime", sim=sim, **options, **extra), factory)
+        rt = Runtime(RuntimeConfig(mode="realtime", sim=sim, drone=drone or None, **options),
+                     factory)
     say = progress or (lambda line: None)
     try:
         rt.start()

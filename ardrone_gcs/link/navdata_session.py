@@ -10,6 +10,7 @@ latest accepted packet is published with its receive time.
 from __future__ import annotations
 
 from collections import deque
+from typing import TYPE_CHECKING, cast
 
 from ardrone_gcs.errors import NavdataError
 from ardrone_gcs.link.interface import Capture
@@ -17,6 +18,9 @@ from ardrone_gcs.link.stats import NavdataStats
 from ardrone_gcs.link.stream import TRIGGER, StreamSession
 from ardrone_gcs.link.transport import Address
 from ardrone_gcs.protocol.navdata import Navdata, NavdataState, decode_navdata, split_time
+
+if TYPE_CHECKING:
+    from ardrone_gcs.protocol.uvlc import Picture
 
 __all__ = ["TRIGGER", "NavdataSession"]     # TRIGGER: also known by its first home here
 
@@ -84,7 +88,7 @@ class NavdataSession(StreamSession[Navdata]):
         """``picture``, received at ``received_at``, with the navdata of its capture
         (``at_frame`` of its frame number); navdata None when none had arrived by then."""
         paired = self.at_frame(int(getattr(picture, "frame_number", -1)), received_at)
-        return Capture(picture, received_at, paired[0] if paired else None,
+        return Capture(cast("Picture", picture), received_at, paired[0] if paired else None,
                        paired[1] if paired else None)
 
     def stats(self, now: float) -> NavdataStats:

@@ -106,7 +106,7 @@ class ReplayFactory(PartsFactory):
         from ardrone_gcs.position.estimator import PositionEstimator
 
         if self.options.settings:
-            config = replace(config, **dict(self.options.settings))
+            config = replace(config, **dict(self.options.settings))  # type: ignore[arg-type]
         return PositionEstimator(table, config)
 
 

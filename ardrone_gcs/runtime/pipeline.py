@@ -346,18 +346,19 @@ class Pipeline:
                     self.events.error(now, "EMERGENCY: motors cut")
                 else:
                     self.events.info(now, "emergency cleared")
-        video = self.pic_rate.age(now) is not None and self.pic_rate.age(now) <= self.config.station.ui.video_silence_s
+        pic_age = self.pic_rate.age(now)
+        video = pic_age is not None and pic_age <= self.config.station.ui.video_silence_s
         if self._changed("video", video):
             self.events.info(now, "video flowing") if video else self.events.warning(now, "video stopped")
         if self.autopilot is not None:
             report = autopilot_report(self.autopilot)
-            state, monitor, failsafes, on = report.state, report.monitor, report.failsafes, report.on
+            ap_state, monitor, failsafes, on = report.state, report.monitor, report.failsafes, report.on
             if self.engaged and on is False:          # the monitor switched itself off
                 self.engaged = False
                 self.events.warning(now, f"autopilot switched itself off: {monitor}")
             old = self._prev.get("ap")
-            if self._changed("ap", state):
-                self.events.info(now, f"autopilot {old} -> {state}")
+            if self._changed("ap", ap_state):
+                self.events.info(now, f"autopilot {old} -> {ap_state}")
             old_fs = self._prev.get("fs", ())
             if self._changed("fs", failsafes) and failsafes:
                 self.events.warning(now, "failsafe: " + ", ".join(failsafes))
