@@ -36,6 +36,7 @@ from ardrone_gcs.ui.status import StatusBar
 from ardrone_gcs.ui.tags import TagsPanel
 from ardrone_gcs.ui.telemetry import TelemetryPanel
 from ardrone_gcs.ui.waypoints import WaypointPanel
+from ardrone_gcs.ui.textual_private import app_exception
 
 MANUAL_STEP = 0.1          # each key press (or key repeat) adds this much to its axis
 MANUAL_MAX = 0.5           # a manual axis never goes beyond this fraction
@@ -457,8 +458,8 @@ def serve(runtime: Runtime, run: Callable[["GcsApp"], object]) -> int:
         code = app.return_code or 0
         if app.stop_signal is not None:
             why = signal.Signals(app.stop_signal).name
-        elif app._exception is not None:         # Textual printed it; the drone still lands
-            why = f"the UI failed ({type(app._exception).__name__})"
+        elif (died := app_exception(app)) is not None:   # Textual printed it; the drone lands
+            why = f"the UI failed ({type(died).__name__})"
             code = code or 1
         else:
             why = "quit"

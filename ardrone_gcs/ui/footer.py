@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from textual._styles_cache import StylesCache
 from textual.widgets import Footer
+
+from ardrone_gcs.ui.textual_private import clear_styles_cache, drop_watchers_of_removed
 
 
 class GcsFooter(Footer):
@@ -20,10 +21,5 @@ class GcsFooter(Footer):
 
     async def recompose(self) -> None:
         await super().recompose()
-        watchers = getattr(self, "__watchers", None)     # Textual's attribute (reactive._watch)
-        for entries in (watchers or {}).values():
-            entries[:] = [(node, callback) for node, callback in entries
-                          if not (getattr(node, "_closing", False) or getattr(node, "_closed", False))]
-        clear = getattr(StylesCache.get_inner_outer, "cache_clear", None)
-        if clear is not None:
-            clear()
+        drop_watchers_of_removed(self)
+        clear_styles_cache()

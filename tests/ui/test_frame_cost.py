@@ -73,14 +73,14 @@ async def test_an_unchanged_panel_is_not_repainted(fake_runtime):
 
 def _stray_widget_objects() -> tuple[int, int]:
     """Removed footer keys still alive, and line caches of widgets that no longer exist."""
-    from textual._styles_cache import StylesCache
     from textual.widget import Widget
-    from textual.widgets._footer import FooterKey
+
+    from ardrone_gcs.ui.textual_private import FooterKey, StylesCache, styles_cache_of
 
     gc.collect()
     objects = gc.get_objects()
     widgets = [o for o in objects if isinstance(o, Widget)]
-    owned = {id(w._styles_cache) for w in widgets}
+    owned = {id(styles_cache_of(w)) for w in widgets}
     keys = sum(1 for w in widgets if isinstance(w, FooterKey) and not w.is_attached)
     caches = sum(1 for o in objects if isinstance(o, StylesCache) and id(o) not in owned)
     return keys, caches
