@@ -70,7 +70,8 @@ def test_yaml_lines_of_keys_and_items():
 
 
 def test_yaml_errors_are_located(tmp_path):
-    """A syntax error names its line; a missing or non-UTF-8 file is a UserFileError naming it."""
+    """A syntax error names its line; a missing file is a UserFileError naming it, a non-UTF-8
+    one names the line of the first bad byte."""
     with pytest.raises(errors.UserFileError) as info:
         parse_yaml("a: 1\nb: [1, 2\nc: 3\n", "bad.yaml")
     assert info.value.path == "bad.yaml" and info.value.problems[0][0] is not None
@@ -78,7 +79,7 @@ def test_yaml_errors_are_located(tmp_path):
     with pytest.raises(errors.UserFileError, match="file not found"):
         load_yaml(tmp_path / "none.yaml")
     (tmp_path / "latin.yaml").write_bytes(b"a: \xff\xfe\n")
-    with pytest.raises(errors.UserFileError, match="cannot read"):
+    with pytest.raises(errors.UserFileError, match=r"latin.yaml:1: not UTF-8 text: byte 0xff"):
         load_yaml(tmp_path / "latin.yaml")
 
 

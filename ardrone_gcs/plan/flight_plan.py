@@ -24,6 +24,10 @@ from ardrone_gcs.yamlfile import YamlDoc, load_yaml
 AREA_MARGIN_MM = 500.0
 #: altitudes a waypoint may ask for (mm)
 Z_RANGE_MM = (200.0, 5000.0)
+#: x and y a waypoint may have at all (mm), table or not: 100 m either way of the origin
+XY_LIMIT_MM = 100_000.0
+#: the longest hold at one waypoint (s): an hour is longer than any AR.Drone battery lasts
+HOLD_MAX_S = 3600.0
 _PLAN_KEYS = {"name", "tags", "waypoints", "description", "area"}
 _AREA_KEYS = ("x0", "y0", "x1", "y1")
 _POINT_KEYS = {"x", "y", "z", "hold_s"}
@@ -61,7 +65,10 @@ def _load_table(doc: YamlDoc, ref: Any, problems: list[tuple[int | None, str]]) 
         problems.append((line, "'tags' must be the path of a tag table, relative to this plan"))
         return None
     table_path = Path(doc.path).parent / ref
-    if not table_path.is_file():
+    if table_path.is_dir():
+        problems.append((line, f"tag table '{ref}' is a directory, not a file ({table_path})"))
+        return None
+    if not table_path.exists():
         problems.append((line, f"tag table '{ref}' does not exist (looked for {table_path})"))
         return None
     try:
@@ -96,12 +103,19 @@ def _waypoint(doc: YamlDoc, i: int, item: Any, problems: list[tuple[int | None, 
             ok = False
             continue
         values[key] = float(v)
+    for key in ("x", "y"):
+        if key in values and abs(values[key]) > XY_LIMIT_MM:
+            problems.append((doc.line("waypoints", i, key), f"waypoint {i + 1}: {key} = "
+                             f"{values[key]:.6g} mm is outside -{XY_LIMIT_MM:g}..{XY_LIMIT_MM:g} mm"))
+            ok = False
     if "z" in values and not Z_RANGE_MM[0] <= values["z"] <= Z_RANGE_MM[1]:
         problems.append((doc.line("waypoints", i, "z"), f"waypoint {i + 1}: z = {values['z']:g} mm is outside "
                          f"{Z_RANGE_MM[0]:g}..{Z_RANGE_MM[1]:g} mm"))
         ok = False
-    if values.get("hold_s", 0.0) < 0:
-        problems.append((doc.line("waypoints", i, "hold_s"), f"waypoint {i + 1}: hold_s must not be negative"))
+    hold = values.get("hold_s", 0.0)
+    if not 0.0 <= hold <= HOLD_MAX_S:
+        why = "must not be negative" if hold < 0 else f"= {hold:.6g} s is longer than {HOLD_MAX_S:g} s"
+        problems.append((doc.line("waypoints", i, "hold_s"), f"waypoint {i + 1}: hold_s {why}"))
         ok = False
     if not ok:
         return None
@@ -138,7 +152,10 @@ def load_flight_plan(path: str | Path, margin_mm: float = AREA_MARGIN_MM) -> Fli
     problems: list[tuple[int | None, str]] = []
     data = doc.data
     if not isinstance(data, dict):
-        raise UserFileError.single(doc.path, doc.line(), "a flight plan is a mapping with name, tags, waypoints")
+        doc.fail_if([(doc.line(), "a flight plan is a mapping with name, tags, waypoints")])
+    if "waypoints" not in data and isinstance(data.get("tags"), dict):
+        doc.fail_if([(doc.line(), "this is a tag table, not a flight plan (a plan has 'waypoints' "
+                      "and names its table with 'tags: FILE')")])
     for key in data:
         if key not in _PLAN_KEYS:
             problems.append((doc.line(key), f"unknown key '{key}' (allowed: {', '.join(sorted(_PLAN_KEYS))})"))
@@ -175,9 +192,7 @@ def load_flight_plan(path: str | Path, margin_mm: float = AREA_MARGIN_MM) -> Fli
                 problems.append((doc.line("waypoints", i), f"waypoint {i + 1} ({wp.x:g}, {wp.y:g}) is "
                                  f"{math.hypot(dx, dy):.0f} mm outside the tag table's area "
                                  f"x {xmin:g}..{xmax:g}, y {ymin:g}..{ymax:g} (margin {margin_mm:g} mm)"))
-    if problems:
-        problems.sort(key=lambda p: (p[0] is None, p[0] or 0))
-        raise UserFileError(doc.path, problems)
+    doc.fail_if(problems)
     return FlightPlan(name=str(name), path=doc.path, table=table, waypoints=tuple(wp for _, wp in points),
                       area=area)
 

@@ -29,8 +29,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.vision.tagcode import MIN_SPACING_MM, VALUE_COUNT
 from ardrone_gcs.yamlfile import YamlDoc, load_yaml, parse_yaml
@@ -41,6 +39,8 @@ INFO_KEYS = ("sigma_mm", "sigma_deg", "sightings")
 TAG_KEYS = ("x", "y", "yaw") + INFO_KEYS
 #: the values a tag's yaw may take in a file (degrees)
 YAW_RANGE_DEG = (-180.0, 360.0)
+#: a tag may lie this far (mm) from the origin on either axis: 100 m
+COORD_LIMIT_MM = 100_000.0
 
 
 @dataclass(frozen=True)
@@ -107,33 +107,15 @@ def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _duplicate_values(text: str) -> list[tuple[int, Any]]:
-    """(line, key) of every key repeated inside the ``tags`` mapping (YAML keeps only the last)."""
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.YAMLError:
-        return []
-    if not isinstance(root, yaml.MappingNode):
-        return []
-    out: list[tuple[int, Any]] = []
-    for key_node, value_node in root.value:
-        if getattr(key_node, "value", None) != "tags" or not isinstance(value_node, yaml.MappingNode):
-            continue
-        seen: set[str] = set()
-        for k, _ in value_node.value:
-            text_key = str(getattr(k, "value", ""))
-            if text_key in seen:
-                out.append((k.start_mark.line + 1, text_key))
-            seen.add(text_key)
-    return out
-
-
 def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
-    """Validate a parsed YAML document as a tag table; UserFileError lists every problem."""
+    """Validate a parsed YAML document as a tag table; UserFileError lists every problem.
+
+    (``text`` is accepted for older callers and not needed: repeats come with ``doc``.)
+    """
     problems: list[tuple[int | None, str]] = []
     data = doc.data
     if not isinstance(data, dict):
-        raise UserFileError.single(doc.path, doc.line(), "a tag table must be a mapping with 'name' and 'tags'")
+        doc.fail_if([(doc.line(), "a tag table must be a mapping with 'name' and 'tags'")])
     for key in data:
         if key not in TOP_KEYS:
             problems.append((doc.line(key), f"unknown key {key!r} (expected: {', '.join(TOP_KEYS)})"))
@@ -153,8 +135,9 @@ def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
     else:
         if not tags_node:
             problems.append((doc.line("tags"), "'tags' lists no tag"))
-        for line, key in _duplicate_values(text or ""):
-            problems.append((line, f"tag value {key} is listed twice"))
+        for where, key, first, line in doc.duplicates:
+            if where == ("tags",):
+                problems.append((line, f"tag value {key} is listed twice (lines {first} and {line})"))
         for value, entry in tags_node.items():
             line = doc.line("tags", value)
             if isinstance(value, bool) or not isinstance(value, int):
@@ -178,6 +161,11 @@ def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
                 elif not _is_number(entry[k]):
                     problems.append((doc.line("tags", value, k),
                                      f"tag {value}: coordinate '{k}' must be a number of mm, got {entry[k]!r}"))
+                    ok = False
+                elif abs(entry[k]) > COORD_LIMIT_MM:
+                    problems.append((doc.line("tags", value, k),
+                                     f"tag {value}: {k} = {entry[k]:.6g} mm is outside "
+                                     f"-{COORD_LIMIT_MM:g}..{COORD_LIMIT_MM:g} mm"))
                     ok = False
             for k in INFO_KEYS:
                 if k in entry and (not _is_number(entry[k]) or entry[k] < 0):
@@ -208,21 +196,18 @@ def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
             isinstance(v, int) and not isinstance(v, bool) and isinstance(e, dict) for v, e in uncertain.items())):
         problems.append((doc.line("uncertain"), "'uncertain' must map tag values to {x, y, ...} "
                                                 "(tags a survey saw too little to use)"))
-    if problems:
-        problems.sort(key=lambda p: (p[0] is None, p[0] or 0))
-        raise UserFileError(doc.path, problems)
+    doc.fail_if(problems, skip=(("tags",),))
     return TagTable(name=str(name), tags=tags, path=doc.path, yaws=yaws)
 
 
 def load_tag_table(path: str | Path) -> TagTable:
     """Read and validate a tag table file (raises UserFileError with every problem found)."""
-    doc = load_yaml(path)
-    return tag_table_from_doc(doc, Path(path).read_text(encoding="utf-8"))
+    return tag_table_from_doc(load_yaml(path))
 
 
 def parse_tag_table(text: str, path: str = "<string>") -> TagTable:
     """Validate tag-table YAML text (as ``load_tag_table`` does for a file)."""
-    return tag_table_from_doc(parse_yaml(text, path), text)
+    return tag_table_from_doc(parse_yaml(text, path))
 
 
 def grid_tags(cols: int, rows: int, spacing: float, origin: tuple[float, float] = (0.0, 0.0),
@@ -232,9 +217,15 @@ def grid_tags(cols: int, rows: int, spacing: float, origin: tuple[float, float] 
         raise ValueError("a grid needs at least one column and one row")
     if first < 0 or first + cols * rows > VALUE_COUNT:
         raise ValueError(f"values {first}..{first + cols * rows - 1} do not fit in 0..{VALUE_COUNT - 1}")
-    if spacing < MIN_SPACING_MM:
-        raise ValueError(f"spacing {spacing:g} mm is below the minimum of {MIN_SPACING_MM:.0f} mm")
+    if not math.isfinite(spacing) or spacing < MIN_SPACING_MM:
+        raise ValueError(f"spacing {spacing:g} mm: expected a number of mm >= {MIN_SPACING_MM:.0f}")
     ox, oy = origin
+    if not (math.isfinite(ox) and math.isfinite(oy)):
+        raise ValueError(f"origin ({ox:g}, {oy:g}): expected finite numbers of mm")
+    far = max(abs(ox), abs(oy), abs(ox + (cols - 1) * spacing), abs(oy + (rows - 1) * spacing))
+    if far > COORD_LIMIT_MM:
+        raise ValueError(f"the grid reaches {far:.6g} mm from the origin; a table's tags lie "
+                         f"within {COORD_LIMIT_MM:g} mm of it")
     return {first + r * cols + c: (ox + c * spacing, oy + r * spacing) for r in range(rows) for c in range(cols)}
 
 

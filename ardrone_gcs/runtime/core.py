@@ -638,8 +638,10 @@ __all__ = ["Runtime"]
 
 
 def _floor_of_table(scenario: Any, sim_config: Path | None, table: Any) -> Any:
-    """Without a scenario file, the simulator's floor is the plan's own tag table."""
+    """Unless the scenario file names a table, the simulator's floor is the plan's own one."""
     table_path = getattr(table, "path", None)
-    if sim_config is not None or table_path is None or not hasattr(scenario, "tags_path"):
+    own = sim_config is not None and getattr(scenario, "tags_set", True)
+    if own or table_path is None or not hasattr(scenario, "tags_path"):
         return scenario
-    return dataclasses.replace(scenario, tags_path=Path(table_path))
+    extra = {"tags": None} if hasattr(scenario, "tags") else {}     # loaded again from the path
+    return dataclasses.replace(scenario, tags_path=Path(table_path), **extra)

@@ -78,15 +78,12 @@ class PartsFactory:
     # -- links -----------------------------------------------------------------------------
     def load_scenario(self, sim_config: Path | None, seed: int | None,
                       start: tuple[float, float] | None) -> Any:
-        """The simulator's scenario; without a file, the drone starts at ``start`` (x, y)."""
+        """The simulator's scenario; unless its file gives a start, the drone starts at ``start``."""
         from ardrone_gcs.sim.scenario import Scenario, load_scenario
 
-        if sim_config is not None:
-            scenario = load_scenario(sim_config)
-        else:
-            scenario = Scenario()
-            if start is not None:
-                scenario = replace(scenario, start_x=float(start[0]), start_y=float(start[1]))
+        scenario = load_scenario(sim_config) if sim_config is not None else Scenario()
+        if start is not None and not scenario.start_set:    # a file's own start wins
+            scenario = replace(scenario, start_x=float(start[0]), start_y=float(start[1]))
         if seed is not None:
             scenario = replace(scenario, seed=int(seed))
         return scenario

@@ -59,6 +59,10 @@ class Scenario:
     image_noise: float = 2.0
     #: value -> (x, y) or (x, y, yaw_deg): the tags really on the floor (a yaw = laid rotated)
     tags: dict[int, tuple[float, ...]] | None = field(default=None, compare=False)
+    #: the file gave a ``start``; without one the station starts the drone at the plan's start
+    start_set: bool = field(default=False, compare=False)
+    #: the file gave ``tags``; without them the station lays the plan's own table on the floor
+    tags_set: bool = field(default=False, compare=False)
 
     def tag_positions(self) -> dict[int, tuple[float, ...]]:
         """The tags on the floor (value -> centre in mm, and its yaw in degrees when the table
@@ -87,6 +91,14 @@ _NUMBERS = {  # key -> (field, lowest, highest)
     "image_noise": ("image_noise", 0.0, 50.0),
 }
 _PAIRS = {"start": ("x", "y", "yaw"), "wind": ("x", "y")}
+#: (lowest, highest) of each part of ``start`` and ``wind``: 100 m of floor either way; a turn
+#: either way; 10 m/s of wind, twice the AR.Drone 1.0's top speed (no published figure gives a
+#: wind limit: this bound only refuses what no flight could mean)
+_PAIR_RANGES = {("start", "x"): (-100_000.0, 100_000.0), ("start", "y"): (-100_000.0, 100_000.0),
+                ("start", "yaw"): (-360.0, 360.0),
+                ("wind", "x"): (-10_000.0, 10_000.0), ("wind", "y"): (-10_000.0, 10_000.0)}
+#: the largest seed (numpy's and random's generators take any; 32 bits is plenty and printable)
+SEED_MAX = 2**32 - 1
 
 
 def _number(value: Any) -> float | None:
@@ -100,13 +112,13 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
     data = doc.data if doc.data is not None else {}
     problems: list[tuple[int | None, str]] = []
     if not isinstance(data, dict):
-        raise UserFileError.single(doc.path, doc.line(), "a scenario is a mapping of keys")
+        doc.fail_if([(doc.line(), "a scenario is a mapping of keys")])
     values: dict[str, Any] = {}
     for key, value in data.items():
         line = doc.line(key)
         if key == "seed":
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                problems.append((line, f"seed: expected a whole number >= 0, got {value!r}"))
+            if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= SEED_MAX:
+                problems.append((line, f"seed: expected a whole number 0..{SEED_MAX}, got {value!r}"))
             else:
                 values["seed"] = value
         elif key in _PAIRS:
@@ -120,8 +132,14 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
                 elif _number(subval) is None:
                     problems.append((doc.line(key, sub), f"{key}.{sub}: expected a number, "
                                      f"got {subval!r}"))
+                elif not _PAIR_RANGES[key, sub][0] <= subval <= _PAIR_RANGES[key, sub][1]:
+                    lo, hi = _PAIR_RANGES[key, sub]
+                    problems.append((doc.line(key, sub), f"{key}.{sub}: expected a number in "
+                                     f"{lo:g}..{hi:g}, got {subval!r}"))
                 else:
                     values[f"{key}_{sub}"] = _number(subval)
+                    if key == "start":
+                        values["start_set"] = True
         elif key in _NUMBERS:
             name, lo, hi = _NUMBERS[key]
             num = _number(value)
@@ -143,11 +161,11 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
                     problems.append((line, f"tags: no such file: {path}"))
                 else:
                     values["tags_path"] = path
+                    values["tags_set"] = True
         else:
             problems.append((line, f"unknown key {key!r} (expected seed, start, wind, "
                              f"{', '.join(_NUMBERS)}, floor, tags)"))
-    if problems:
-        raise UserFileError(doc.path, problems)
+    doc.fail_if(problems)
     return Scenario(**values)
 
 

@@ -41,9 +41,10 @@ def test_value_outside_range_has_its_line():
 
 
 def test_duplicate_value_is_reported():
-    """A value listed twice is reported at its second line, though YAML would keep only one."""
+    """A value listed twice is reported at its second line naming both, though YAML would keep
+    only one."""
     probs = _problems("name: t\ntags:\n  3: {x: 0, y: 0}\n  3: {x: 1000, y: 0}\n")
-    assert (4, "tag value 3 is listed twice") in probs
+    assert (4, "tag value 3 is listed twice (lines 3 and 4)") in probs
 
 
 def test_missing_and_non_numeric_coordinates():
