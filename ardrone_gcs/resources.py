@@ -8,6 +8,7 @@ finds its demonstration plan from any working directory.
 from __future__ import annotations
 
 import datetime as _dt
+import os
 import sys
 import sysconfig
 from pathlib import Path
@@ -58,12 +59,27 @@ LOG_SUFFIX = ".gcslog"
 
 
 def default_log_path(label: str, when: _dt.datetime | None = None, folder: Path = LOG_DIR) -> Path:
-    """``logs/2026-12-13T05-40-12-sim.gcslog``: a dated name (local time) that sorts by date."""
-    stamp = (when or _dt.datetime.now()).strftime("%Y-%m-%dT%H-%M-%S")
+    """``logs/2026-12-13T05-40-12-345-sim.gcslog``: a dated name (local time, milliseconds) that
+    sorts by date, reserved at once by creating it empty (``O_EXCL``).
+
+    Two flights started in the same millisecond, by this process or another, get ``-2``,
+    ``-3``...: the creation itself decides, so no two flights ever share a log. A folder that
+    cannot be made or written is left to the LogWriter to report.
+    """
+    now = when or _dt.datetime.now()
+    stamp = now.strftime("%Y-%m-%dT%H-%M-%S") + f"-{now.microsecond // 1000:03d}"
     safe = "".join(c if c.isalnum() or c in "-_" else "-" for c in label) or "flight"
-    path = folder / f"{stamp}-{safe}{LOG_SUFFIX}"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return folder / f"{stamp}-{safe}{LOG_SUFFIX}"
     n = 1
-    while path.exists():
-        n += 1
-        path = folder / f"{stamp}-{safe}-{n}{LOG_SUFFIX}"
-    return path
+    while True:
+        path = folder / (f"{stamp}-{safe}{LOG_SUFFIX}" if n == 1 else f"{stamp}-{safe}-{n}{LOG_SUFFIX}")
+        try:
+            os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            return path
+        except FileExistsError:
+            n += 1
+        except OSError:
+            return path

@@ -14,6 +14,7 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import math
+import os
 import threading
 import time
 from pathlib import Path
@@ -87,9 +88,9 @@ class FlightRecorder:
 
     def __init__(self, path: str | Path, meta: dict[str, Any], *, t0: float,
                  truth: Callable[[float], Any] | None = None,
-                 events: EventLog | None = None) -> None:
+                 events: EventLog | None = None, overwrite: bool = False) -> None:
         self.path = Path(path)
-        self.writer = LogWriter(self.path, meta, t0=t0)
+        self.writer = LogWriter(self.path, meta, t0=t0, overwrite=overwrite)
         self.t0 = t0
         self._truth = truth
         self._events = events           # where a failing disk is reported
@@ -101,9 +102,11 @@ class FlightRecorder:
     # -- attaching to a runtime ------------------------------------------------------------
     @classmethod
     def attach(cls, runtime: Runtime, path: str | Path) -> "FlightRecorder":
-        """Record ``runtime`` (built, not started) into ``path``: a subscriber of it."""
+        """Record ``runtime`` (built, not started) into ``path``: a subscriber of it. An existing
+        file there is refused unless the runtime's config says ``record_overwrite``."""
+        overwrite = bool(getattr(getattr(runtime, "config", None), "record_overwrite", False))
         rec = cls(path, flight_meta(runtime), t0=0.0, truth=runtime.truth_at,
-                  events=runtime.events)
+                  events=runtime.events, overwrite=overwrite)
         runtime.subscribe(rec)
         runtime.events.info(runtime.time_s(), f"recording to {rec.path}")
         return rec

@@ -7,7 +7,7 @@ import random
 import pytest
 
 from ardrone_gcs.errors import UserFileError
-from ardrone_gcs.record.log import Kind, LogReader, LogWriter
+from ardrone_gcs.record.log import RECORD_OVERHEAD, Kind, LogReader, LogWriter
 
 
 def _write_sample(path, n=200):
@@ -49,7 +49,7 @@ def test_cut_at_any_byte_reads_up_to_the_cut(tmp_path):
         reader = LogReader.open(cut_path)
         got = [r.payload for r in reader]
         assert got == [p for _, _, p in expected][:len(got)]
-        whole = header_end + sum(17 + len(p) for _, _, p in expected[:len(got)])
+        whole = header_end + sum(RECORD_OVERHEAD + len(p) for _, _, p in expected[:len(got)])
         assert whole <= cut
         if whole < cut:
             assert reader.truncated_at == whole

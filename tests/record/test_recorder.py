@@ -14,12 +14,13 @@ from ardrone_gcs.runtime.events import EventLog
 
 
 def test_default_log_names_are_dated_and_never_overwrite(tmp_path):
-    """logs/<date>T<time>-<label>.gcslog; a second flight in the same second gets -2."""
-    when = dt.datetime(2026, 12, 13, 5, 40, 12)
+    """logs/<date>T<time>-<ms>-<label>.gcslog, reserved at once; the same millisecond gets -2, -3."""
+    when = dt.datetime(2026, 12, 13, 5, 40, 12, 345_678)
     first = default_log_path("sim", when, tmp_path)
-    assert first.name == "2026-12-13T05-40-12-sim.gcslog"
-    first.write_bytes(b"")
-    assert default_log_path("sim", when, tmp_path).name == "2026-12-13T05-40-12-sim-2.gcslog"
+    assert first.name == "2026-12-13T05-40-12-345-sim.gcslog"
+    assert first.exists()                   # reserved: another flight cannot take the name
+    assert default_log_path("sim", when, tmp_path).name == "2026-12-13T05-40-12-345-sim-2.gcslog"
+    assert default_log_path("sim", when, tmp_path).name == "2026-12-13T05-40-12-345-sim-3.gcslog"
 
 
 def test_record_options_of_the_command_line(tmp_path):
