@@ -137,8 +137,9 @@ class YamlDoc:
     def duplicate_problems(self, skip: tuple[PathKey, ...] = ()) -> list[Problem]:
         """One problem per repeated key (at the repeat's line, naming both), except in the
         mappings at ``skip`` (a loader that words those itself)."""
-        return [(line, f"key {key!r} written twice in one mapping (lines {first} and {line}); "
-                       "YAML would keep only the last")
+        return [(line, f"key {key!r} written twice in one mapping "
+                       f"({f'lines {first} and {line}' if first != line else f'both on line {line}'}"
+                       "); YAML would keep only the last")
                 for where, key, first, line in self.duplicates if where not in skip]
 
     def fail_if(self, problems: list[Problem], skip: tuple[PathKey, ...] = ()) -> None:

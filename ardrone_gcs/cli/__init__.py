@@ -7,12 +7,14 @@ Each subcommand lives in its own module of this package, named in ``SUBCOMMANDS`
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import sys
 from types import ModuleType
 
 from ardrone_gcs import __version__
+from ardrone_gcs.cli._options import OneLineParser
 from ardrone_gcs.errors import ArdroneError, UserFileError
 from ardrone_gcs.protocol.wire import DRONE_ADDRESS
 
@@ -67,13 +69,18 @@ def add_record_arguments(parser: argparse.ArgumentParser) -> None:
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
     """The argument parser with every subcommand that exists."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="ardrone-gcs",
         description="Ground-control station and autopilot for the Parrot AR.Drone 1.0. "
                     "Without a subcommand it opens the terminal UI; 'ardrone-gcs --sim' flies "
                     "the built-in simulator, no drone needed.",
     )
     parser.add_argument("--version", action="version", version=f"ardrone-gcs {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="on an internal error, print the full traceback (give it first: "
+                             "ardrone-gcs --debug COMMAND ...)")
+    parser.add_argument("--force", action="store_true",
+                        help="TUI: let --record replace an existing file")
     add_session_arguments(parser)
     modules: dict[str, ModuleType] = {}
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -105,14 +112,73 @@ def _run_tui(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     return run_app(args)
 
 
+#: the options before COMMAND that belong to the TUI (dest -> how the user wrote it)
+TUI_OPTIONS = {"drone": "--drone", "sim": "--sim", "sim_config": "--sim-config", "plan": "--plan",
+               "tags": "--tags", "record": "--record", "no_record": "--no-record",
+               "force": "--force"}
+#: subcommands that read the TUI's options as their own (``fly`` takes --sim, --record...)
+TAKES_TUI_OPTIONS = {"fly": {"drone", "sim", "sim_config", "record", "no_record", "force"},
+                     "sim": {"sim_config"}}
+
+
+def _current_log() -> str | None:
+    """The flight log this process wrote last (named when an internal error stops us)."""
+    recorder = sys.modules.get("ardrone_gcs.record.recorder")
+    paths = getattr(recorder, "LOGS_WRITTEN", None)
+    return str(paths[-1]) if paths else None
+
+
+def _misplaced_options(args: argparse.Namespace) -> list[str]:
+    allowed = TAKES_TUI_OPTIONS.get(args.command, set())
+    return [flag for dest, flag in TUI_OPTIONS.items()
+            if dest not in allowed and getattr(args, dest, None) not in (None, False)]
+
+
+def _quiet_broken_pipe() -> int:
+    """The reader of our output went away (``| head``): stop quietly, as Unix tools do."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())       # no second error when Python flushes at exit
+    except (OSError, ValueError):
+        pass
+    return 128 + 13                                 # what a shell shows for a tool killed by SIGPIPE
+
+
+def _os_error_line(exc: OSError) -> str:
+    from ardrone_gcs.outputs import reason
+
+    if exc.filename is None and exc.errno not in (errno.ENOSPC, errno.EIO, errno.EFBIG):
+        return f"error: {reason(exc)}"
+    where = exc.filename if exc.filename is not None else "standard output"
+    if exc.errno == errno.EISDIR:
+        return f"{where}: is a directory, not a file"
+    return f"{where}: {reason(exc)}"
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``ardrone-gcs`` console script."""
+    """Entry point of the ``ardrone-gcs`` console script.
+
+    Whatever goes wrong ends in one line naming the file and the problem, never a traceback:
+    a bad option exits 2, a bad file or an OS error (full disk, permission denied, a directory
+    where a file was expected, a missing path) exits 1, a closed pipe exits quietly (141), an
+    internal error prints a short message and the flight log path (the traceback with
+    ``--debug``).
+    """
     parser, modules = build_parser()
     args = parser.parse_args(argv)
+    if args.command is not None:
+        misplaced = _misplaced_options(args)
+        if misplaced:
+            parser.error(f"{', '.join(misplaced)} before '{args.command}' "
+                         f"{'is an option' if len(misplaced) == 1 else 'are options'} of the TUI; "
+                         f"'{args.command}' does not take {'it' if len(misplaced) == 1 else 'them'}")
     try:
         if args.command is None:
-            return _run_tui(args, parser)
-        return int(modules[args.command].run(args) or 0)
+            code = _run_tui(args, parser)
+        else:
+            code = int(modules[args.command].run(args) or 0)
+        sys.stdout.flush()                          # a full disk shows here, not at exit
+        return code
     except UserFileError as exc:
         for line in exc.lines():
             print(line, file=sys.stderr)
@@ -124,3 +190,27 @@ def main(argv: list[str] | None = None) -> int:
         from ardrone_gcs.runtime.signals import exit_code
 
         return exit_code(exc)
+    except BrokenPipeError:
+        return _quiet_broken_pipe()
+    except OSError as exc:
+        if args.debug:
+            raise
+        print(f"ardrone-gcs: {_os_error_line(exc)}", file=sys.stderr)
+        _drop_stdout()
+        return 1
+    except Exception as exc:                        # our bug: short, with what lets us find it
+        if args.debug:
+            raise
+        log = f"; the flight log is {_current_log()}" if _current_log() else ""
+        print(f"ardrone-gcs: internal error: {type(exc).__name__}: {str(exc)[:200]}{log} "
+              "(run again with --debug first for the traceback)", file=sys.stderr)
+        return 70                                   # EX_SOFTWARE
+
+
+def _drop_stdout() -> None:
+    """After a failed write to stdout, drop what is still buffered (no error again at exit)."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass

@@ -22,8 +22,10 @@ def read_input(file: str, *, hex_dump: bool = False) -> tuple[Path, bytes]:
         data = path.read_bytes()
     except FileNotFoundError:
         raise UserFileError.single(str(path), None, "file not found") from None
+    except IsADirectoryError:
+        raise UserFileError.single(str(path), None, "is a directory, not a file") from None
     except OSError as exc:
-        raise UserFileError.single(str(path), None, f"cannot read: {exc}") from None
+        raise UserFileError.single(str(path), None, f"cannot read: {exc.strerror or exc}") from None
     return path, _from_hex_dump(path, data) if hex_dump else data
 
 
@@ -39,11 +41,11 @@ def _from_hex_dump(path: Path, data: bytes) -> bytes:
 
 
 def write_output(path: str, data: bytes) -> None:
-    """Write ``data`` to ``path``; a failure is a ``UserFileError`` naming ``path``."""
-    try:
-        Path(path).write_bytes(data)
-    except OSError as exc:
-        raise UserFileError.single(path, None, f"cannot write: {exc}") from None
+    """Write ``data`` to ``path`` atomically (``outputs.atomic_write``); a failure is a
+    ``UserFileError`` naming ``path``. Check it first with ``outputs.check_output``."""
+    from ardrone_gcs.outputs import atomic_write
+
+    atomic_write(path, data)
 
 
 def print_json(value: Any) -> None:

@@ -28,6 +28,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.dot and not args.graph:
+        print("ardrone-gcs diaspec: --dot goes with --graph", file=sys.stderr)
+        return 2
+    if args.stubs:
+        from ardrone_gcs.outputs import check_output_dir
+
+        check_output_dir(args.stubs, what="framework stubs")
     spec = parse_file(args.spec)                   # DiaSpecError -> file:line:col lines, exit 1
     result = check(spec)
     own = str(args.spec) == str(SPEC_PATH)

@@ -19,6 +19,7 @@ from typing import Any, Callable
 
 from ardrone_gcs.autopilot import AutopilotConfig
 from ardrone_gcs.autopilot.ideal import ideal_flight
+from ardrone_gcs.cli import _options
 from ardrone_gcs.config import AUTOPILOT_PRESETS, StationConfig, resolve_station_config
 from ardrone_gcs.runtime.signals import defer_signals, signal_name, signals_raise
 from ardrone_gcs.errors import ArdroneError
@@ -79,12 +80,13 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
                 config: AutopilotConfig | None = None,
                 drone: str | None = None, progress: Callable[[str], None] | None = None,
                 runtime_hook: Callable[[Runtime], None] | None = None,
-                record: str | Path | None = None,
+                record: str | Path | None = None, record_overwrite: bool = False,
                 station: StationConfig | None = None) -> dict[str, Any]:
     """Fly ``plan`` to the end (or ``timeout_s``) and return the report as a dict.
 
-    ``record``: write the flight log there (None: no recording). ``station``: the configuration
-    (default: the built-in one); ``config``, when given, replaces its autopilot numbers.
+    ``record``: write the flight log there (None: no recording); an existing file there is
+    refused unless ``record_overwrite``. ``station``: the configuration (default: the built-in
+    one); ``config``, when given, replaces its autopilot numbers.
     """
     station = station or StationConfig()
     cfg = config or station.autopilot_config()
@@ -92,7 +94,7 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
     options: dict[str, Any] = dict(plan=Path(plan), sim_config=Path(sim_config) if sim_config else None,
                                    seed=seed, record=Path(record) if record else None,
                                    recorder=FlightRecorder.attach,
-                                   station=station)
+                                   record_overwrite=record_overwrite, station=station)
     if fast:
         rt = Runtime(RuntimeConfig(mode="lockstep", sim=True, **options), factory)
     else:
@@ -315,13 +317,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--drone", dest="fly_drone", metavar="ADDR", default=None,
                         help="the drone's address without --sim (default 192.168.1.1, the "
                              "AR.Drone's own Wi-Fi address)")
-    parser.add_argument("--seed", type=int, default=None, help="simulator seed (overrides the scenario's)")
-    parser.add_argument("--report", metavar="FILE", default=None, help="write the JSON report here")
-    parser.add_argument("--timeout", type=float, default=300.0, metavar="S",
+    parser.add_argument("--seed", type=_options.seed, default=None,
+                        help="simulator seed, 0..2^32-1 (overrides the scenario's; needs --sim)")
+    parser.add_argument("--report", metavar="FILE", default=None,
+                        help="write the JSON report here (checked before the flight)")
+    parser.add_argument("--timeout", type=_options.duration, default=300.0, metavar="S",
                         help="give up after S seconds (simulated with --fast; default 300)")
-    parser.add_argument("--connect-timeout", type=float, default=CONNECT_TIMEOUT_S, metavar="S",
-                        help="give up when the drone has not answered after S seconds "
-                             f"(nothing is flown; default {CONNECT_TIMEOUT_S:g})")
+    parser.add_argument("--connect-timeout", type=_options.duration, default=CONNECT_TIMEOUT_S,
+                        metavar="S", help="give up when the drone has not answered after S seconds "
+                                          f"(nothing is flown; default {CONNECT_TIMEOUT_S:g})")
+    parser.add_argument("--force", dest="fly_force", action="store_true",
+                        help="let --record and --report replace an existing file or flight log")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
     parser.add_argument("--config", dest="fly_config", metavar="FILE", default=None,
                         help="the station's configuration (YAML; 'ardrone-gcs config --default' "
@@ -336,17 +342,56 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        help="do not record this flight")
 
 
+def _check_files(args: argparse.Namespace, sim: bool, sim_config: str | None,
+                 record: Path | None, force: bool) -> None:
+    """Read the plan and the scenario and check every output before anything flies: a bad
+    file (every problem of it) or an output that would lose data is a UserFileError now."""
+    from ardrone_gcs.outputs import check_output
+    from ardrone_gcs.plan.flight_plan import load_flight_plan
+
+    plan = load_flight_plan(args.plan_file)
+    inputs: list[Any] = [args.plan_file, plan.table.path if plan.table is not None else None]
+    if sim and sim_config:
+        from ardrone_gcs.sim.scenario import load_scenario
+
+        scenario = load_scenario(sim_config)
+        inputs += [sim_config, scenario.tags_path if scenario.tags_set else None]
+    if record is not None:
+        check_output(record, inputs=inputs, force=force, what="flight log", make_parents=True)
+        if record.exists() and record.stat().st_size > 0 and not force:
+            from ardrone_gcs.errors import UserFileError
+
+            raise UserFileError.single(str(record), None, "already exists: a flight log is never "
+                                       "written over another file (another name, or --force)")
+    if args.report:
+        check_output(args.report, inputs=inputs, force=force, what="report")
+        if record is not None and Path(args.report).resolve() == record.resolve():
+            from ardrone_gcs.errors import UserFileError
+
+            raise UserFileError.single(args.report, None, "is also the flight log (--record): "
+                                       "the report would overwrite it")
+
+
 def run(args: argparse.Namespace) -> int:
     sim = bool(args.fly_sim or getattr(args, "sim", False))
     sim_config = args.fly_sim_config or getattr(args, "sim_config", None)
+    force = bool(args.fly_force or getattr(args, "force", False))
     if args.fast and not sim:
         print("ardrone-gcs fly: --fast needs --sim (lockstep flies only the simulator)", file=sys.stderr)
         return 2
+    for given, flag in ((sim_config, "--sim-config"), (args.seed is not None, "--seed")):
+        if given and not sim:
+            return _options.refuse("ardrone-gcs fly", f"{flag} sets up the simulator: it needs --sim")
     say = None if args.quiet else (lambda line: print(line, flush=True))
     record = None
+    explicit = args.fly_record or getattr(args, "record", None)
     if not (args.fly_no_record or getattr(args, "no_record", False)):
-        record = args.fly_record or getattr(args, "record", None) or \
-            default_log_path("sim" if sim else "drone")
+        record = Path(explicit) if explicit else None
+    _check_files(args, sim, sim_config, record, force)
+    if record is None and not (args.fly_no_record or getattr(args, "no_record", False)):
+        from ardrone_gcs.resources import default_log_path
+
+        record = default_log_path("sim" if sim else "drone")
     station = resolve_station_config(args.fly_config or getattr(args, "config", None))
     station = station.with_preset(args.autopilot)
     with signals_raise():
@@ -354,12 +399,14 @@ def run(args: argparse.Namespace) -> int:
                              seed=args.seed, timeout_s=args.timeout,
                              connect_timeout_s=args.connect_timeout,
                              drone=getattr(args, "fly_drone", None) or getattr(args, "drone", None),
-                             progress=say, record=record, station=station)
+                             progress=say, record=record, record_overwrite=force, station=station)
     if record is not None:
         print(f"flight log: {record}")
     text = json.dumps(report, indent=2)
     if args.report:
-        Path(args.report).write_text(text + "\n", encoding="utf-8")
+        from ardrone_gcs.outputs import atomic_write
+
+        atomic_write(args.report, text + "\n")
     verdict = "success" if report["success"] else "FAILED"
     print(f"{verdict}: {report['reached']}/{len(report['waypoints'])} waypoints, "
           f"landed={report['landed']}, {report['duration_s']:.1f} s "

@@ -22,9 +22,15 @@ def run(args: argparse.Namespace) -> int:
     from ardrone_gcs.errors import UserFileError
     from ardrone_gcs.vision.detector import detect_tags
 
-    img = cv2.imread(args.file, cv2.IMREAD_COLOR)
+    import numpy as np
+
+    from ardrone_gcs.cli._files import read_input
+
+    _, data = read_input(args.file)             # a missing file or a directory: said as such
+    img = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR) if data else None
     if img is None:
-        raise UserFileError.single(args.file, None, "not a picture OpenCV can read")
+        raise UserFileError.single(args.file, None, "not a picture OpenCV can read (PNG, JPEG, "
+                                                    "BMP, ...)")
     sightings = detect_tags(img)
     out = {
         "file": args.file,

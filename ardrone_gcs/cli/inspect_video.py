@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+from pathlib import Path
 
 from ardrone_gcs.cli._files import print_json, read_input, write_output
 from ardrone_gcs.errors import UserFileError
@@ -24,9 +25,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also write the decoded picture as a PNG image")
     parser.add_argument("--yuv", metavar="PATH", default=None,
                         help="also write the decoded picture as planar I420 (Y, Cb, Cr)")
+    parser.add_argument("--force", dest="force_output", action="store_true",
+                        help="let --png / --yuv replace an existing flight log")
 
 
 def run(args: argparse.Namespace) -> int:
+    from ardrone_gcs.outputs import check_output
+
+    for out, what in ((args.yuv, "I420 picture"), (args.png, "PNG picture")):
+        if out:
+            check_output(out, inputs=[args.file], force=args.force_output, what=what)
+    if args.png and args.yuv and Path(args.png).resolve() == Path(args.yuv).resolve():
+        raise UserFileError.single(args.png, None, "is given as both --png and --yuv")
     path, data = read_input(args.file)
     pic = decode_picture(data)                  # VideoError: reported by the CLI's main
     header = {"file": str(path), "bytes": len(data),

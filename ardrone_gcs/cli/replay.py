@@ -15,7 +15,9 @@ import time
 from pathlib import Path
 from typing import Callable
 
+from ardrone_gcs.cli import _options
 from ardrone_gcs.config import resolve_station_config
+from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.record.compare import first_difference, truth_errors
 from ardrone_gcs.record.replay import ESTIMATORS, Replay, ReplayOptions, parse_settings
 
@@ -27,8 +29,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("log", metavar="LOG", help="the flight log (logs/*.gcslog)")
     parser.add_argument("--fast", action="store_true", help="as fast as possible (default: recorded time)")
     parser.add_argument("--headless", action="store_true", help="no TUI: progress lines and a summary")
-    parser.add_argument("--speed", type=float, default=1.0, metavar="X",
-                        help="replay X times faster than recorded (default 1)")
+    parser.add_argument("--speed", type=_options.speed, default=None, metavar="X",
+                        help="replay X times faster than recorded (default 1; > 0; not with --fast)")
     parser.add_argument("--estimator", choices=ESTIMATORS, default="ours",
                         help="position calculator: ours (default) or the seed's method")
     parser.add_argument("--set", dest="settings", action="append", default=[], metavar="NAME=VALUE",
@@ -40,6 +42,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", dest="replay_config", metavar="FILE", default=None,
                         help="the station's configuration to replay with (its estimator section; "
                              "default: $ARDRONE_GCS_CONFIG or the per-user file, else the defaults)")
+
+
+def _check_files(args: argparse.Namespace) -> None:
+    """``--plan`` and ``--tags`` are read now: a missing or bad file is an error (every problem
+    of it), not a replay without fixes."""
+    if args.replay_plan:
+        from ardrone_gcs.plan.flight_plan import load_flight_plan
+
+        load_flight_plan(args.replay_plan)
+    if args.replay_tags:
+        from ardrone_gcs.plan.tag_table import load_tag_table
+
+        load_tag_table(args.replay_tags)
 
 
 class ReplayDriver:
@@ -141,13 +156,21 @@ def _label(options: ReplayOptions) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.fast and args.speed is not None:
+        return _options.refuse("ardrone-gcs replay", "--speed and --fast do not go together "
+                               "(--fast replays as fast as possible)")
+    try:
+        settings = parse_settings(args.settings)
+    except UserFileError as exc:
+        return _options.refuse("ardrone-gcs replay", f"argument --set: {exc.problems[0][1]}")
+    _check_files(args)
     options = ReplayOptions(
-        estimator=args.estimator, settings=parse_settings(args.settings),
+        estimator=args.estimator, settings=settings,
         plan=Path(args.replay_plan) if args.replay_plan else None,
         tags=Path(args.replay_tags) if args.replay_tags else None,
         station=resolve_station_config(args.replay_config or getattr(args, "config", None)))
     replay = Replay(args.log, options)
-    speed = 0.0 if args.fast else max(args.speed, 1e-3)
+    speed = 0.0 if args.fast else (args.speed if args.speed is not None else 1.0)
     try:
         if replay.truncation:
             print(replay.truncation, file=sys.stderr)

@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import argparse
 
+from pathlib import Path
+
+from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.record.analysis import load_flight
 from ardrone_gcs.record.report import text_lines, write_csv, write_png
 
@@ -22,9 +25,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="draw the tracks over the tag table and the plan into this PNG")
     parser.add_argument("--csv", metavar="FILE", default=None,
                         help="write the telemetry (one row per navdata, header row) here")
+    parser.add_argument("--force", dest="report_force", action="store_true",
+                        help="let --png / --csv replace an existing flight log")
 
 
 def run(args: argparse.Namespace) -> int:
+    from ardrone_gcs.outputs import check_output
+
+    outputs = [(args.png, "map"), (args.csv, "telemetry CSV")]
+    for path, what in outputs:
+        if path:
+            check_output(path, inputs=[args.log], force=args.report_force, what=what)
+    if args.png and args.csv and Path(args.png).resolve() == Path(args.csv).resolve():
+        raise UserFileError.single(args.csv, None, "is given as both --png and --csv")
     flight = load_flight(args.log)
     for line in text_lines(flight):
         print(line)

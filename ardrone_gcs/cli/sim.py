@@ -9,6 +9,7 @@ import sys
 import time
 from typing import TYPE_CHECKING
 
+from ardrone_gcs.cli import _options
 from ardrone_gcs.config import resolve_station_config
 from ardrone_gcs.errors import ArdroneError
 from ardrone_gcs.protocol.wire import AT_PORT, CONTROL_PORT, NAVDATA_PORT, VIDEO_PORT
@@ -25,27 +26,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "outside 127.0.0.0/8 needs --allow-non-loopback")
     parser.add_argument("--allow-non-loopback", action="store_true",
                         help="permit --bind outside loopback (e.g. 0.0.0.0: every interface)")
-    parser.add_argument("--navdata-port", type=int, default=None, metavar="PORT",
+    parser.add_argument("--navdata-port", type=_options.port, default=None, metavar="PORT",
                         help=f"navdata port (default: the configuration's, {NAVDATA_PORT}; 0 "
                              "picks a free one)")
-    parser.add_argument("--video-port", type=int, default=None, metavar="PORT",
+    parser.add_argument("--video-port", type=_options.port, default=None, metavar="PORT",
                         help=f"video port (default: the configuration's, {VIDEO_PORT}; 0 picks "
                              "a free one)")
-    parser.add_argument("--at-port", type=int, default=None, metavar="PORT",
+    parser.add_argument("--at-port", type=_options.port, default=None, metavar="PORT",
                         help=f"AT command port (default: the configuration's, {AT_PORT}; 0 "
                              "picks a free one)")
-    parser.add_argument("--control-port", type=int, default=None, metavar="PORT",
+    parser.add_argument("--control-port", type=_options.port, default=None, metavar="PORT",
                         help=f"TCP control port of the configuration dump (default {CONTROL_PORT} "
                              "with the default UDP ports, else a free one)")
     parser.add_argument("--sim-config", metavar="FILE", default=argparse.SUPPRESS,
                         help="scenario (YAML: seed, start, wind, odometry_scale, ...)")
-    parser.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    parser.add_argument("--seed", type=_options.seed, default=None,
+                        help="override the scenario's seed (0..2^32-1)")
     parser.add_argument("--config", dest="sim_station_config", metavar="FILE", default=None,
                         help="the station's configuration: its link section's ports are the "
                              "simulator's defaults (the options above override them)")
-    parser.add_argument("--duration", type=float, default=None, metavar="S",
+    parser.add_argument("--duration", type=_options.duration, default=None, metavar="S",
                         help="stop after S seconds (default: run until Ctrl-C)")
-    parser.add_argument("--status", type=float, default=0.0, metavar="S",
+    parser.add_argument("--status", type=_options.duration, default=None, metavar="S",
                         help="print the true state every S seconds (default: never)")
     parser.add_argument("--quiet", action="store_true",
                         help="do not print the drone's flight-state changes (take-off, landed "
@@ -72,18 +74,23 @@ def run(args: argparse.Namespace) -> int:
     _check_bind(args.bind, args.allow_non_loopback)
     scenario = load_scenario(getattr(args, "sim_config", None), seed=args.seed)
     link = resolve_station_config(args.sim_station_config or getattr(args, "config", None)).link
-    server = SimServer(scenario, bind=args.bind,
-                       navdata_port=_port(args.navdata_port, link.navdata_port),
-                       video_port=_port(args.video_port, link.video_port),
-                       at_port=_port(args.at_port, link.at_port),
-                       control_port=args.control_port)
+    try:
+        server = SimServer(scenario, bind=args.bind,
+                           navdata_port=_port(args.navdata_port, link.navdata_port),
+                           video_port=_port(args.video_port, link.video_port),
+                           at_port=_port(args.at_port, link.at_port),
+                           control_port=args.control_port)
+    except OSError as exc:
+        from ardrone_gcs.outputs import reason
+
+        raise ArdroneError(f"cannot serve on {args.bind}: {reason(exc)}") from None
     ports = server.ports
     print(f"simulated AR.Drone 1.0 on {args.bind}: navdata {ports['navdata']}, "
           f"video {ports['video']}, AT {ports['at']}, control {ports.get('control', '-')} "
           f"(seed {scenario.seed})", flush=True)
     server.start()
     start = time.monotonic()
-    next_status = start + args.status if args.status > 0 else None
+    next_status = start + args.status if args.status is not None else None
     state = None
     try:
         signal.signal(signal.SIGTERM, _stop)       # SIGTERM ends it as Ctrl-C does: cleanly

@@ -10,9 +10,14 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
-from ardrone_gcs.vision.tagcode import VALUE_COUNT
+from ardrone_gcs.cli import _options
+from ardrone_gcs.vision.tagcode import MIN_SPACING_MM, VALUE_COUNT
+
+#: the farthest a tag may lie from the origin, mm (``plan.tag_table.COORD_LIMIT_MM``)
+COORD_LIMIT_MM = 100_000.0
 
 HELP = ("print floor tags (PDF to stdout or PNG files), write grid tag tables, print a "
         "calibration chessboard")
@@ -56,7 +61,17 @@ def _point(text: str) -> tuple[float, float]:
         x, y = (float(v) for v in text.split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: expected X,Y in mm, like 0,0") from None
+    if not all(math.isfinite(v) and abs(v) <= COORD_LIMIT_MM for v in (x, y)):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected X,Y in mm within "
+                                         f"-{COORD_LIMIT_MM:g}..{COORD_LIMIT_MM:g}, like 0,0")
     return x, y
+
+
+#: the options of each mode (their defaults when not given); each refused with the other modes
+OPTION_DEFAULTS = {"spacing": 1000.0, "origin": (0.0, 0.0), "first": 0, "name": None, "paper": "a4",
+                   "table": None, "png": None, "square_mm": 25.0}
+MODE_OPTIONS = {"--grid": {"spacing", "origin", "first", "name"},
+                "--print": {"paper", "table", "png"}, "--board": {"paper", "square_mm"}}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -68,17 +83,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     what.add_argument("--board", type=_grid, metavar="COLSxROWS",
                       help="print a camera-calibration chessboard (PDF to stdout, true scale) "
                            "with COLSxROWS inner corners, like 8x6 (for 'ardrone-gcs calibrate')")
-    parser.add_argument("--square-mm", type=float, default=25.0, metavar="S",
-                        help="board: the side of one square in mm (default 25)")
-    parser.add_argument("--paper", choices=("a4", "letter"), default="a4", help="paper size (default a4)")
+    parser.add_argument("--square-mm", type=_options.number(0.0, 1000.0, lo_open=True, unit=" mm"),
+                        default=None, metavar="S", help="board: the side of one square in mm (default 25)")
+    parser.add_argument("--paper", choices=("a4", "letter"), default=None, help="paper size (default a4)")
     parser.add_argument("--table", metavar="FILE", help="tag table: print each tag's world position")
     parser.add_argument("--png", metavar="DIR", help="write tag_NN.png pictures into DIR instead of a PDF")
-    parser.add_argument("--spacing", type=float, default=1000.0, metavar="MM",
+    parser.add_argument("--spacing", type=_options.number(MIN_SPACING_MM, COORD_LIMIT_MM, unit=" mm"),
+                        default=None, metavar="MM",
                         help="grid: distance between neighbouring tags in mm (default 1000, minimum 400)")
-    parser.add_argument("--origin", type=_point, default=(0.0, 0.0), metavar="X,Y",
+    parser.add_argument("--origin", type=_point, default=None, metavar="X,Y",
                         help="grid: position of the first tag in mm (default 0,0; write "
                              "--origin=-500,0 for a negative X)")
-    parser.add_argument("--first", type=int, default=0, metavar="N", help="grid: first value (default 0)")
+    parser.add_argument("--first", type=_options.whole(0, VALUE_COUNT - 1, "a tag value"), default=None,
+                        metavar="N", help="grid: first value (default 0)")
     parser.add_argument("--name", default=None, help="grid: the table's name (default grid-COLSxROWS)")
 
 
@@ -124,7 +141,25 @@ def _run_board(args: argparse.Namespace) -> int:
     return 0
 
 
+def _refuse_misplaced(args: argparse.Namespace) -> int | None:
+    """Each option only with the mode it belongs to (--print, --grid, --board); the defaults of
+    the mode's options filled in."""
+    mode = "--grid" if args.grid is not None else "--board" if args.board is not None else "--print"
+    given = [f"--{k.replace('_', '-')}" for k in OPTION_DEFAULTS
+             if k not in MODE_OPTIONS[mode] and getattr(args, k) is not None]
+    if given:
+        return _options.refuse("ardrone-gcs tags", f"{', '.join(given)} "
+                               f"{'does' if len(given) == 1 else 'do'} not apply to {mode}")
+    for key in MODE_OPTIONS[mode]:
+        if getattr(args, key) is None:
+            setattr(args, key, OPTION_DEFAULTS[key])
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
+    refused = _refuse_misplaced(args)
+    if refused is not None:
+        return refused
     if args.grid is not None:
         return _run_grid(args)
     if args.board is not None:
@@ -137,6 +172,9 @@ def run(args: argparse.Namespace) -> int:
 
         table = load_tag_table(args.table)
     if args.png:
+        from ardrone_gcs.outputs import check_output_dir
+
+        check_output_dir(args.png, what="tag pictures")
         for path in printing.write_pngs(args.values, args.png, table=table):
             print(path)
         return 0

@@ -15,7 +15,7 @@ from typing import Any
 from ardrone_gcs.errors import ATError, NavdataError
 from ardrone_gcs.protocol import at
 from ardrone_gcs.protocol.navdata import decode_navdata
-from ardrone_gcs.record.log import Kind, LogReader
+from ardrone_gcs.record.log import Kind, LogReader, decoded
 
 Point = tuple[float, float]
 
@@ -100,6 +100,14 @@ class Flight:
         return out
 
 
+#: the fields of a fix event the analysis reads
+FIX_FIELDS = ("x", "y", "yaw")
+
+
+def _is_num(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
 def load_flight(path: str | Path) -> Flight:
     """Read and analyse one flight log (UserFileError if it is not one)."""
     reader = LogReader.open(path)
@@ -115,16 +123,19 @@ def load_flight(path: str | Path) -> Flight:
     for r in reader:
         end = max(end, r.t)
         k = r.kind
-        if k is Kind.ESTIMATE:
-            estimates.append((r.t, r.json()))
-        elif k is Kind.TRUTH:
-            truth.append((r.t, r.json()))
-        elif k is Kind.EVENT:
-            e = r.json()
-            if e.get("type") == "fix":
-                fixes.append((r.t, e))
-            elif e.get("type") != "sightings":     # the survey's raw data, not an event
-                events.append((r.t, e))
+        if k in (Kind.ESTIMATE, Kind.TRUTH, Kind.EVENT):
+            obj = decoded(r)
+            if obj is None:                     # not written by the station: left out
+                continue
+            if k is Kind.ESTIMATE:
+                estimates.append((r.t, obj))
+            elif k is Kind.TRUTH:
+                truth.append((r.t, obj))
+            elif obj.get("type") == "fix":
+                if all(_is_num(obj.get(f)) for f in FIX_FIELDS):
+                    fixes.append((r.t, obj))
+            elif obj.get("type") != "sightings":    # the survey's raw data, not an event
+                events.append((r.t, obj))
         elif k is Kind.NAVDATA_RX:
             nav_t.append(r.t)
             try:

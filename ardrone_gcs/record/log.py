@@ -102,6 +102,30 @@ def _open_new(path: Path, overwrite: bool) -> IO[bytes]:
         raise
 
 
+#: the number fields a record of each JSON kind must have for the replay and the report to use it
+_REQUIRED = {Kind.ESTIMATE: ("x", "y", "yaw", "alt", "vx", "vy", "ox", "oy", "oyaw"),
+             Kind.TRUTH: ("x", "y"), Kind.EVENT: (), Kind.META: ()}
+
+
+def decoded(record: Record) -> dict[str, Any] | None:
+    """A JSON record's object when it is one with the fields its kind needs, else None.
+
+    Records the station wrote always are; this guards the readers against a log that was made
+    or edited by something else (its records checksummed but their contents wrong).
+    """
+    try:
+        obj = record.json()
+    except (UnicodeDecodeError, ValueError, RecursionError):
+        return None
+    if not isinstance(obj, dict):
+        return None
+    for key in _REQUIRED.get(record.kind, ()):
+        v = obj.get(key)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            return None
+    return obj
+
+
 class LogWriter:
     """Appends records to a flight log; ``flush_if_due(now)`` keeps at most a second unflushed."""
 

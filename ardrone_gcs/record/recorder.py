@@ -34,6 +34,9 @@ from ardrone_gcs.runtime.snapshot import Event
 SUFFIX = LOG_SUFFIX
 #: the log's record kind of each wire direction
 WIRE_KINDS = {Wire.NAVDATA_RX: Kind.NAVDATA_RX, Wire.VIDEO_RX: Kind.VIDEO_RX, Wire.AT_TX: Kind.AT_TX}
+#: every flight log this process opened, in order (the command line names the last one when an
+#: internal error stops it)
+LOGS_WRITTEN: list[Path] = []
 
 __all__ = ["LOG_DIR", "SUFFIX", "FlightRecorder", "default_log_path", "estimate_payload",
            "fix_info", "flight_meta", "sightings_info", "tick_payload", "truth_payload"]
@@ -91,6 +94,7 @@ class FlightRecorder:
                  events: EventLog | None = None, overwrite: bool = False) -> None:
         self.path = Path(path)
         self.writer = LogWriter(self.path, meta, t0=t0, overwrite=overwrite)
+        LOGS_WRITTEN.append(self.path)
         self.t0 = t0
         self._truth = truth
         self._events = events           # where a failing disk is reported

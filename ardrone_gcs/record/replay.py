@@ -22,11 +22,12 @@ import yaml
 from ardrone_gcs.clock import ManualClock
 from ardrone_gcs.config import EstimatorConfig, StationConfig
 from ardrone_gcs.errors import UserFileError
-from ardrone_gcs.record.log import Kind, LogReader
+from ardrone_gcs.record.log import Kind, LogReader, decoded
 from ardrone_gcs.record.recorder import estimate_payload, fix_info
 from ardrone_gcs.record.replay_link import ReplayLink
 from ardrone_gcs.runtime import LinkBundle, PartsFactory, Runtime, RuntimeConfig
 from ardrone_gcs.runtime.observer import CycleReport, FixReport, NullObserver
+from ardrone_gcs.yamlfile import parse_yaml
 
 ESTIMATORS = ("ours", "seed")
 
@@ -126,6 +127,8 @@ def parse_settings(items: list[str]) -> tuple[tuple[str, float], ...]:
             number: float = int(value) if "int" in str(known[name]) else float(value)
         except ValueError:
             raise UserFileError.single("--set", None, f"{item!r}: {value!r} is not a number") from None
+        if number != number or abs(number) == float("inf"):
+            raise UserFileError.single("--set", None, f"{item!r}: expected a finite number")
         out.append((name, number))
     return tuple(out)
 
@@ -140,11 +143,13 @@ class Replay:
         self.meta = reader.meta
         self.records = list(reader)
         self.truncation = reader.truncation_message()
-        self.recorded = [(r.t, r.json()) for r in self.records if r.kind is Kind.ESTIMATE]
-        self.truth = [(r.t, r.json()) for r in self.records if r.kind is Kind.TRUTH]
+        self.recorded = [(r.t, e) for r in self.records if r.kind is Kind.ESTIMATE
+                         for e in (decoded(r),) if e is not None]
+        self.truth = [(r.t, e) for r in self.records if r.kind is Kind.TRUTH
+                      for e in (decoded(r),) if e is not None]
         self._truth_t = [t for t, _ in self.truth]
         self.events = [(r.t, e) for r in self.records if r.kind is Kind.EVENT
-                       for e in (r.json(),) if e.get("type") == "event"]
+                       for e in (decoded(r),) if e is not None and e.get("type") == "event"]
         ticks = [r for r in self.records if r.kind is Kind.TICK]
         end = max((r.t for r in self.records), default=0.0)
         step = float(self.meta.get("tick_s") or 0.01)
@@ -182,8 +187,13 @@ class Replay:
             return (Path(plan) if plan and Path(plan).is_file() else None), o.tags
         self._tmp = tempfile.TemporaryDirectory(prefix="gcs-replay-")
         folder = Path(self._tmp.name)
-        data = yaml.safe_load(text)
-        if tags_text and isinstance(data, dict):
+        try:
+            data = parse_yaml(text, "the plan recorded in the log").data
+        except UserFileError:                   # the replay says "no plan" and goes on
+            data = None
+        if not isinstance(data, dict):
+            return None, o.tags
+        if tags_text:
             (folder / "tags.yaml").write_text(tags_text, encoding="utf-8")
             data["tags"] = "tags.yaml"
         (folder / "plan.yaml").write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")

@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import csv
+import io
 import math
 from pathlib import Path
 from typing import Any
 
 import cv2
-import yaml
 
+from ardrone_gcs.errors import UserFileError
+from ardrone_gcs.outputs import atomic_write
 from ardrone_gcs.record import plot
 from ardrone_gcs.record.analysis import Flight
 from ardrone_gcs.record.compare import truth_errors
+from ardrone_gcs.yamlfile import parse_yaml
 
 CSV_COLUMNS = ("t_s", "navdata_t_s", "sequence", "x_mm", "y_mm", "yaw_deg", "altitude_mm",
                "vx_mm_s", "vy_mm_s", "odometry_x_mm", "odometry_y_mm", "odometry_yaw_deg",
@@ -50,8 +53,8 @@ def _yaml(text: str | None, path: str | None) -> Any:
         except OSError:
             return None
     try:
-        return yaml.safe_load(text) if text else None
-    except yaml.YAMLError:
+        return parse_yaml(text, "the file recorded in the log").data if text else None
+    except UserFileError:
         return None
 
 
@@ -68,28 +71,31 @@ def write_png(flight: Flight, path: str | Path, size: tuple[int, int] = plot.SIZ
     """Draw the map and save it; returns the projection used."""
     tags, plan = table_and_plan(flight)
     img, proj = plot.draw_map(tags, plan, tracks(flight), size, title=flight.path.name)
-    if not cv2.imwrite(str(path), img):
+    ok, png = cv2.imencode(".png", img)
+    if not ok:                                  # pragma: no cover - OpenCV failure
         from ardrone_gcs.errors import UserFileError
 
-        raise UserFileError.single(str(path), None, "cannot write the PNG")
+        raise UserFileError.single(str(path), None, "cannot encode the PNG")
+    atomic_write(path, png.tobytes())
     return proj
 
 
 def write_csv(flight: Flight, path: str | Path) -> int:
     """The telemetry, one row per navdata estimate, with a header row; returns the row count."""
     truth = dict(flight.truth)
-    with open(path, "w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(CSV_COLUMNS)
-        for t, e in flight.estimates:
-            tr = truth.get(t)
-            err = math.hypot(e["x"] - tr["x"], e["y"] - tr["y"]) if tr and e.get("fix") is not None else None
-            w.writerow([_f(t), _f(e.get("tn")), e.get("seq"), _f(e["x"]), _f(e["y"]), _f(e["yaw"]),
-                        _f(e["alt"]), _f(e["vx"]), _f(e["vy"]), _f(e["ox"]), _f(e["oy"]),
-                        _f(e["oyaw"]), _f(e.get("fix")), _f(e.get("sxy")), e.get("acc"),
-                        e.get("rej"), e.get("bat"), e.get("ctrl"), int(bool(e.get("fly"))),
-                        e.get("wp"), _f(tr["x"]) if tr else "", _f(tr["y"]) if tr else "",
-                        _f(tr["yaw"]) if tr else "", _f(err)])
+    f = io.StringIO(newline="")                 # the whole CSV, then one atomic write
+    w = csv.writer(f)
+    w.writerow(CSV_COLUMNS)
+    for t, e in flight.estimates:
+        tr = truth.get(t)
+        err = math.hypot(e["x"] - tr["x"], e["y"] - tr["y"]) if tr and e.get("fix") is not None else None
+        w.writerow([_f(t), _f(e.get("tn")), e.get("seq"), _f(e["x"]), _f(e["y"]), _f(e["yaw"]),
+                    _f(e["alt"]), _f(e["vx"]), _f(e["vy"]), _f(e["ox"]), _f(e["oy"]),
+                    _f(e["oyaw"]), _f(e.get("fix")), _f(e.get("sxy")), e.get("acc"),
+                    e.get("rej"), e.get("bat"), e.get("ctrl"), int(bool(e.get("fly"))),
+                    e.get("wp"), _f(tr["x"]) if tr else "", _f(tr["y"]) if tr else "",
+                    _f(tr["yaw"]) if tr else "", _f(err)])
+    atomic_write(path, f.getvalue())
     return len(flight.estimates)
 
 

@@ -136,10 +136,14 @@ def write_pngs(values: list[int], directory: str | Path, px_per_mm: float = 4.0,
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
     out = []
+    from ardrone_gcs.outputs import atomic_write
+
     for v in values:
         p = d / f"tag_{v:02d}.png"
-        if not cv2.imwrite(str(p), tag_png(v, px_per_mm, table)):
-            raise OSError(f"cannot write {p}")
+        ok, png = cv2.imencode(".png", tag_png(v, px_per_mm, table))
+        if not ok:                              # pragma: no cover - OpenCV failure
+            raise OSError(f"cannot encode {p}")
+        atomic_write(p, png.tobytes())          # UserFileError naming the file
         out.append(p)
     return out
 

@@ -94,6 +94,8 @@ class _Parser:
             text = target.read_text(encoding="utf-8")
         except OSError as exc:
             raise DiaSpecError([(tok.loc, f"cannot include {tok.text!r}: {exc.strerror}")]) from None
+        except UnicodeDecodeError:
+            raise DiaSpecError([(tok.loc, f"cannot include {tok.text!r}: not UTF-8 text")]) from None
         self.seen.add(target)
         _Parser(tokenize(text, str(target)), self.spec, target.parent, self.seen).parse()
 
@@ -288,9 +290,21 @@ def parse_file(path: str | Path) -> Spec:
     """Parse a specification file and the files it includes."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        raw = p.read_bytes()
+    except IsADirectoryError:
+        raise DiaSpecError([(Loc(str(p), 1, 1), "is a directory, not a specification")]) from None
     except OSError as exc:
         raise DiaSpecError([(Loc(str(p), 1, 1), f"cannot read: {exc.strerror or exc}")]) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        col = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise DiaSpecError([(Loc(str(p), line, col), f"not UTF-8 text (byte 0x{raw[exc.start]:02x}): "
+                             "not a specification")]) from None
+    if "\0" in text:
+        line = text.count("\n", 0, text.index("\0")) + 1
+        raise DiaSpecError([(Loc(str(p), line, 1), "a NUL byte: not a specification")])
     spec = Spec(path=str(p))
     _Parser(tokenize(text, str(p)), spec, p.resolve().parent, {p.resolve()}).parse()
     return spec

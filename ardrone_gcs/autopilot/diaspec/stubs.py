@@ -104,5 +104,7 @@ def write_stubs(spec: Spec, directory: str | Path) -> Path:
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
     target = d / f"{snake(Path(spec.path).stem)}_framework.py"
-    target.write_text(generate(spec), encoding="utf-8")
+    from ardrone_gcs.outputs import atomic_write
+
+    atomic_write(target, generate(spec))        # UserFileError naming the file
     return target
