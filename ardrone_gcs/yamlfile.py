@@ -254,6 +254,10 @@ def read_text(path: str | Path, what: str = "file", limit: int = MAX_FILE_BYTES)
     if len(data) > limit:
         raise UserFileError.single(str(p), None, f"larger than {limit // 1024} KiB: not a {what} "
                                                  "(refused unread)")
+    nul = data.find(b"\0")
+    if nul >= 0:                                # binary data, whatever else is wrong with it
+        raise UserFileError.single(str(p), data.count(b"\n", 0, nul) + 1,
+                                   "a NUL byte: this is not a text file a person wrote (binary data?)")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
