@@ -35,6 +35,10 @@ WHITE_RATIO = 0.85             # the white centre: at least this fraction of the
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
 _LUMA = np.array([0.114, 0.587, 0.299])
 DEEP_RATIOS = (CORE_RATIO, BLACK_RATIO)   # second look, when the first found no tag
+#: at most this many circle candidates are searched for squares (the largest first). A floor
+#: picture gives up to ~30 (the simulator's: 2-24); a picture of noise gave over a thousand, and
+#: the square search, quadratic in them, took 8 s on a 640x480 one (benchmarks/fuzz.py)
+MAX_BLOBS = 80
 MULTISCALE_ABOVE = 360        # pictures larger than this are also searched at halved scales ...
 MULTISCALE_MIN_SIDE = 60       # ... down to this side
 
@@ -104,7 +108,7 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
     if not out:
         # nothing found: look again for the cores of dark circles that a blur merged with a
         # dark floor (this costs a little more on pictures without tags only)
-        extra = [b for ratio in DEEP_RATIOS for b in find_circles(gray, bg, ratio)]
+        extra = _largest([b for ratio in DEEP_RATIOS for b in find_circles(gray, bg, ratio)])
         keep = []
         for b in extra:
             if all(abs(b.x - o.x) + abs(b.y - o.y) > 2.0 for o in blobs + keep):
@@ -114,8 +118,17 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
     return out
 
 
+def _largest(blobs: list[Blob]) -> list[Blob]:
+    """``blobs``, or the ``MAX_BLOBS`` largest of them (in their order) when there are more."""
+    if len(blobs) <= MAX_BLOBS:
+        return blobs
+    keep = set(sorted(range(len(blobs)), key=lambda i: -blobs[i].area)[:MAX_BLOBS])
+    return [b for i, b in enumerate(blobs) if i in keep]
+
+
 def _search(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob]) -> list[TagSighting]:
     """The tags whose circles are among ``blobs`` (or found again where a square lacks one)."""
+    blobs = _largest(blobs)
     quads, partial = find_squares(blobs)
     refined: dict[int, Blob] = {}
 
