@@ -508,6 +508,9 @@ def _type_problem(value: Any, kind: type) -> str | None:
 
 
 Problems = list[tuple[int | None, str]]
+#: the bound of every number in a configuration file that has no range of its own (issue 15:
+#: every numeric field is range-checked; 1e300 was accepted where a field's own check is missing)
+NUMBER_LIMIT = 1e6
 
 
 def _mapping_at(doc: YamlDoc, where: tuple[Any, ...], problems: Problems) -> dict[Any, Any] | None:
@@ -531,6 +534,8 @@ def _value(doc: YamlDoc, where: tuple[Any, ...], key: str, value: Any, f: datacl
     check = f.metadata.get("check")
     if problem is None and check is not None:
         problem = check(value)
+    elif problem is None and kind in (int, float) and abs(value) > NUMBER_LIMIT:
+        problem = f"must be within -{NUMBER_LIMIT:g}..{NUMBER_LIMIT:g}"   # no field means more
     if problem is None and f.metadata.get("read_only"):
         problem = "is read-only on the drone"
     if problem is not None:
@@ -605,6 +610,8 @@ def station_config_from_doc(doc: YamlDoc) -> StationConfig:
     if doc.data is None:
         return StationConfig(source=doc.path)
     problems: Problems = []
+    if not isinstance(doc.data, dict):
+        doc.fail_if([(doc.line(), "a configuration file is a mapping of sections (drone, link, ...)")])
     config = _load_section(doc, StationConfig(), (), problems)
     d = config.drone
     if not problems and d.altitude_min >= d.altitude_max:
@@ -613,9 +620,7 @@ def station_config_from_doc(doc: YamlDoc) -> StationConfig:
     if not problems and config.link.navdata_silence_s <= config.link.command_period_s:
         problems.append((doc.line("link", "navdata_silence_s"),
                          "'link.navdata_silence_s' must exceed 'link.command_period_s'"))
-    if problems:
-        problems.sort(key=lambda p: (p[0] or 0))
-        raise UserFileError(doc.path, problems)
+    doc.fail_if(problems)                   # with every key written twice, sorted by line
     return dataclasses.replace(config, source=doc.path)
 
 

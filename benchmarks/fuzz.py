@@ -292,9 +292,11 @@ def file_targets(folder: Path) -> dict[str, Target]:
     scenarios = [b"seed: 7\nstart: {x: 1000, y: 1000, yaw: 0}\nwind: {x: 100, y: -50}\ngusts: 30\n"
                  b"odometry_scale: 0.87\nnavdata_loss: 0.01\nlatency_ms: 20\nbattery: 90\n"
                  b"floor: wood\ntags: demo.yaml\nlighting: 0.15\nimage_noise: 2.0\n"]
-    configs = [b"drone_address: 127.0.0.2\nnavdata_port: 5554\ncommand_period_s: 0.03\n"
-               b"drone:\n  altitude_max: 3000\n  euler_angle_max: 0.2\n  outdoor: false\n"]
-    load_config = getattr(config, "load_gcs_config", None) or getattr(config, "load_config")
+    configs = [config.default_text().encode("utf-8"),
+               b"link:\n  address: 127.0.0.2\n  navdata_port: 5554\n  command_period_s: 0.03\n"
+               b"drone:\n  altitude_max: 3000\n  euler_angle_max: 0.2\n  outdoor: false\n"
+               b"autopilot:\n  preset: seed\nfailsafes:\n  battery: {action: land}\n"]
+    load_config = config.load_station_config
     out: dict[str, Target] = {}
     specs = {
         "plan": (plans, ["name", "tags", "waypoints", "description"], {}, load_flight_plan),
@@ -303,11 +305,14 @@ def file_targets(folder: Path) -> dict[str, Target]:
                                  "navdata_loss", "video_loss", "latency_ms", "battery", "floor",
                                  "tags", "lighting", "image_noise"],
                      {"start": ["x", "y", "yaw", "z"], "wind": ["x", "y"]}, load_scenario),
-        "config": (configs, ["drone_address", "navdata_port", "video_port", "at_port",
-                             "command_period_s", "navdata_silence_s", "config_retries", "drone",
-                             "bind_address"],
+        "config": (configs, ["drone", "link", "estimator", "autopilot", "failsafes", "camera", "ui"],
                    {"drone": ["altitude_max", "altitude_min", "euler_angle_max", "outdoor",
-                              "video_channel", "control_vz_max", "flight_anim"]}, load_config),
+                              "video_channel", "control_vz_max", "flight_anim", "bitrate"],
+                    "link": ["address", "navdata_port", "command_period_s", "navdata_silence_s"],
+                    "estimator": ["gate", "pixel_sigma", "history_s", "max_step_s"],
+                    "autopilot": ["preset", "max_speed_mm_s", "takeoff_s"],
+                    "camera": ["width", "height", "fx", "fy", "cx", "cy", "k1", "views"],
+                    "failsafes": ["battery", "link_lost", "geofence"]}, load_config),
     }
     for name, (seeds, keys, sub, load) in specs.items():
         t = _FileTarget(folder, name, seeds, keys, sub, load)

@@ -47,9 +47,7 @@ def check_file(path: str) -> str:
     if isinstance(doc.data, dict) and CONFIG_SECTIONS & set(doc.data):
         config = station_config_from_doc(doc)
         return f"{path}: ok (configuration, autopilot preset {config.autopilot.preset})"
-    with open(path, encoding="utf-8") as f:
-        text = f.read()
-    table = tag_table_from_doc(doc, text)
+    table = tag_table_from_doc(doc)
     turned = f", {len(table.yaws)} laid rotated" if table.yaws else ""
     return f"{path}: ok (tag table {table.name}, {len(table.tags)} tags{turned})"
 
