@@ -7,7 +7,7 @@ What a user file may not do, whatever loader reads it:
 - be larger than ``MAX_FILE_BYTES`` (1 MiB: a plan of thousands of waypoints is ~50 kB);
 - hold a NUL, another control character or bytes that are not UTF-8 (reported as
   ``path:line: ...``, the first few of them);
-- use more than ``MAX_ALIASES`` aliases, expand to more than ``MAX_NODES`` values or nest deeper
+- use more than ``MAX_ALIASES`` aliases, hold or expand to more than ``MAX_NODES`` values or nest deeper
   than ``MAX_DEPTH`` (a "billion laughs" file is refused at once, in bounded memory);
 - repeat a key in one mapping: YAML would keep the last silently; here every repeat is a
   problem naming both lines (``YamlDoc.duplicates``, which every loader reports with its own).
@@ -35,8 +35,9 @@ Problem = tuple[int | None, str]
 MAX_FILE_BYTES = 1 << 20
 #: the most aliases (``*name``) a file may use
 MAX_ALIASES = 100
-#: the most values a file may expand to (aliases counted each time they are used)
-MAX_NODES = 100_000
+#: the most values a file may hold or expand to (aliases counted each time they are used): a
+#: plan of 1,000 waypoints has ~9,000; an AR.Drone's battery lasts for ~300 waypoints
+MAX_NODES = 10_000
 #: the deepest nesting of mappings and lists
 MAX_DEPTH = 50
 #: at most this many bad characters are listed
@@ -54,25 +55,29 @@ class _LimitError(yaml.composer.ComposerError):
     """A bound of this module was passed (not a syntax error)."""
 
 
-class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader with YAML 1.2 numbers, an alias budget and a depth limit."""
+_RESOLVERS: dict[Any, Any] = {
+    ch: [(tag, rx) for tag, rx in resolvers
+         if tag not in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")]
+    for ch, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
 
-    yaml_implicit_resolvers: dict[Any, Any] = {
-        ch: [(tag, rx) for tag, rx in resolvers
-             if tag not in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")]
-        for ch, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
-    }
 
-    def __init__(self, text: str) -> None:
-        super().__init__(text)
-        self.aliases = 0
-        self.depth = 0
+class _Bounded:
+    """The composer hooks: an alias budget and a depth limit (mixed into the loaders below)."""
+
+    aliases = 0
+    depth = 0
+    nodes = 0
 
     def compose_node(self, parent: Any, index: Any) -> Any:  # noqa: D102 - PyYAML's hook
-        if self.check_event(yaml.AliasEvent):
+        self.nodes += 1
+        if self.nodes > MAX_NODES:
+            raise _LimitError(None, None, f"the file holds more than {MAX_NODES} values",
+                              self.peek_event().start_mark)   # type: ignore[attr-defined]
+        if self.check_event(yaml.AliasEvent):             # type: ignore[attr-defined]
             self.aliases += 1
             if self.aliases > MAX_ALIASES:
-                event = self.peek_event()
+                event = self.peek_event()                 # type: ignore[attr-defined]
                 raise _LimitError(
                     None, None, f"more than {MAX_ALIASES} aliases (a file of this kind needs "
                                 "none; refused so that it cannot expand without bound)",
@@ -80,12 +85,36 @@ class _Loader(yaml.SafeLoader):
         self.depth += 1
         try:
             if self.depth > MAX_DEPTH:
-                event = self.peek_event()
+                event = self.peek_event()                 # type: ignore[attr-defined]
                 raise _LimitError(
                     None, None, f"nested deeper than {MAX_DEPTH} levels", event.start_mark)
-            return super().compose_node(parent, index)
+            return yaml.composer.Composer.compose_node(self, parent, index)  # type: ignore[arg-type]
         finally:
             self.depth -= 1
+
+
+class _Loader(_Bounded, yaml.SafeLoader):
+    """PyYAML's safe loader (pure Python) with YAML 1.2 numbers and the bounds above."""
+
+    yaml_implicit_resolvers = _RESOLVERS
+
+
+if getattr(yaml, "__with_libyaml__", False):
+    class _FastLoader(_Bounded, yaml.composer.Composer, yaml.cyaml.CParser,
+                      yaml.constructor.SafeConstructor, yaml.resolver.Resolver):
+        """The same, scanned and parsed by libyaml (C, ~10x faster: a 1 MiB file in well under
+        a second) and composed here, so that the bounds hold all the same."""
+
+        yaml_implicit_resolvers = _RESOLVERS
+        yaml_constructors = dict(yaml.SafeLoader.yaml_constructors)
+
+        def __init__(self, text: str) -> None:
+            yaml.cyaml.CParser.__init__(self, text)
+            yaml.composer.Composer.__init__(self)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+else:                                                     # pragma: no cover - no libyaml
+    _FastLoader = _Loader                                 # type: ignore[misc]
 
 
 def _construct_int(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> int:
@@ -110,8 +139,9 @@ for _first in "-+0123456789.":
     _Loader.yaml_implicit_resolvers.setdefault(_first, [])
     _Loader.yaml_implicit_resolvers[_first].append(("tag:yaml.org,2002:int", _INT_12))
     _Loader.yaml_implicit_resolvers[_first].append(("tag:yaml.org,2002:float", _FLOAT_12))
-_Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
-_Loader.add_constructor("tag:yaml.org,2002:float", _construct_float)
+for _cls in {_Loader, _FastLoader}:
+    _cls.add_constructor("tag:yaml.org,2002:int", _construct_int)
+    _cls.add_constructor("tag:yaml.org,2002:float", _construct_float)
 
 
 @dataclass
@@ -217,7 +247,7 @@ def parse_yaml(text: str, path: str = "<string>") -> YamlDoc:
     bad = _character_problems(text)
     if bad:
         raise UserFileError(path, bad)
-    loader = _Loader(text)
+    loader = _FastLoader(text)
     doc = YamlDoc(path=path, data=None)
     try:
         node = loader.get_single_node()

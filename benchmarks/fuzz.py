@@ -58,7 +58,7 @@ HANG_S = 5.0
 FULL = {"navdata": 1_000_000, "at_sim": 1_000_000, "uvlc": 100_000, "plan": 10_000,
         "tag_table": 10_000, "scenario": 10_000, "config": 10_000, "log": 10_000, "image": 10_000}
 #: inputs per target with --quick (the whole run under 30 s on a loaded 2-core machine)
-QUICK = {"navdata": 20_000, "at_sim": 10_000, "uvlc": 150, "plan": 300, "tag_table": 300,
+QUICK = {"navdata": 15_000, "at_sim": 8_000, "uvlc": 150, "plan": 300, "tag_table": 300,
          "scenario": 300, "config": 300, "log": 60, "image": 60}
 
 
@@ -80,11 +80,12 @@ class Result:
     slowest_ms: float = 0.0
     examples: list[str] = field(default_factory=list)
     elapsed_s: float = 0.0
+    slowest_input: bytes = b""
 
     def json(self) -> dict[str, Any]:
         return {"cases": self.cases, "crashes": self.crashes, "hangs": self.hangs,
                 "slowest_ms": round(self.slowest_ms, 2), "elapsed_s": round(self.elapsed_s, 1),
-                "examples": self.examples[:5]}
+                "examples": self.examples[:5], "slowest_input": repr(self.slowest_input[:120])}
 
 
 # -- mutation --------------------------------------------------------------------------------
@@ -169,13 +170,26 @@ def at_target() -> Target:
     return gen, run, ()
 
 
+_FLIGHT: list[bytes] = []
+
+
+def _flight_log() -> bytes:
+    """The bytes of a short real lockstep flight's log (recorded once per run)."""
+    if not _FLIGHT:
+        with tempfile.TemporaryDirectory(prefix="gcs-fuzz-seed-") as tmp:
+            path = Path(tmp) / "seed.gcslog"
+            _record_flight(path)
+            _FLIGHT.append(path.read_bytes())
+    return _FLIGHT[0]
+
+
 def _simulated(kinds: tuple[str, ...], n: int) -> list[tuple[str, bytes, float]]:
     """Datagrams a simulated flight sends (navdata with its options, video pictures)."""
     from ardrone_gcs.record.log import Kind, LogReader
 
     with tempfile.TemporaryDirectory(prefix="gcs-fuzz-seed-") as tmp:
         path = Path(tmp) / "seed.gcslog"
-        _record_flight(path)
+        path.write_bytes(_flight_log())
         wanted = {"navdata": Kind.NAVDATA_RX, "video": Kind.VIDEO_RX}
         out: list[tuple[str, bytes, float]] = []
         for name in kinds:
@@ -325,9 +339,7 @@ def log_target(folder: Path) -> Target:
     from ardrone_gcs.record.log import MAGIC, Kind, LogWriter
     from ardrone_gcs.record.report import text_lines
 
-    real = folder / "real.gcslog"
-    _record_flight(real)
-    seeds = [real.read_bytes()]
+    seeds = [_flight_log()]
     crafted = folder / "crafted.gcslog"
     target = folder / "fuzz.gcslog"
 
@@ -436,7 +448,8 @@ def run_target(name: str, target: Target, n: int, seed: int) -> Result:
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0)
         dt = (time.perf_counter() - t0) * 1000.0
-        res.slowest_ms = max(res.slowest_ms, dt)
+        if dt > res.slowest_ms:
+            res.slowest_ms, res.slowest_input = dt, data
         res.cases += 1
     res.elapsed_s = time.perf_counter() - start
     return res
