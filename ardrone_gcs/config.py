@@ -610,8 +610,6 @@ def station_config_from_doc(doc: YamlDoc) -> StationConfig:
     if doc.data is None:
         return StationConfig(source=doc.path)
     problems: Problems = []
-    if not isinstance(doc.data, dict):
-        doc.fail_if([(doc.line(), "a configuration file is a mapping of sections (drone, link, ...)")])
     config = _load_section(doc, StationConfig(), (), problems)
     d = config.drone
     if not problems and d.altitude_min >= d.altitude_max:

@@ -204,6 +204,8 @@ class LogReader:
     #: (byte offset, bytes skipped, records lost) of each damaged stretch the reader passed
     damage: list[tuple[int, int, int]] = field(default_factory=list)
     records_read: int = 0
+    #: the last record read is the recorder's closing META ``end`` record
+    ended: bool = False
 
     @classmethod
     def open(cls, path: str | Path) -> "LogReader":
@@ -240,11 +242,13 @@ class LogReader:
         return sum(r for _, _, r in self.damage)
 
     def __iter__(self) -> Iterator[Record]:
-        self.truncated_at, self.damage, self.records_read = None, [], 0
-        if self.version == 1:
-            yield from self._iter_v1()
-        else:
-            yield from self._iter_v2()
+        self.truncated_at, self.damage, self.records_read, self.ended = None, [], 0, False
+        last = None
+        for last in (self._iter_v1() if self.version == 1 else self._iter_v2()):
+            yield last
+        if last is not None and last.kind is Kind.META:
+            obj = decoded(last)
+            self.ended = obj is not None and obj.get("type") == "end"
 
     def _record_at(self, pos: int) -> tuple[Record, int, int] | None:
         """(record, index, end) of a whole, valid version-2 record at ``pos``, else None."""
@@ -325,4 +329,8 @@ class LogReader:
             parts.append(f"{self.path}: the log ends in a cut or damaged record at byte "
                          f"{self.truncated_at} (the recorder was stopped abruptly?){old}; "
                          "replaying what comes before it")
+        elif not self.ended and self.meta.get("format") == "ardrone-gcs flight log":
+            parts.append(f"{self.path}: the log ends without the recorder's closing record, cut "
+                         f"between two records at byte {len(self._data)} (the recorder was "
+                         "stopped abruptly?); replaying what it holds")
         return "\n".join(parts) if parts else None

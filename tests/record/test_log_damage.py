@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import random
 
-from ardrone_gcs.record.log import LogReader
+from ardrone_gcs.record.log import RECORD_OVERHEAD, LogReader
 from ardrone_gcs.record.replay import Replay
 
 
@@ -36,7 +36,7 @@ def test_200_random_corruptions_keep_99_percent_of_the_undamaged_records(flight,
     records = list(clean)
     pos = clean._start
     for r in records:
-        end = pos + 25 + len(r.payload)
+        end = pos + RECORD_OVERHEAD + len(r.payload)
         spans.append((pos, end, (r.kind, r.t, r.payload)))
         pos = end
     assert pos == len(data)
@@ -67,12 +67,18 @@ def test_a_log_damaged_in_the_middle_replays_both_halves(flight, tmp_path):
     damaged.write_bytes(bytes(data))
     reader = LogReader.open(damaged)
     n = sum(1 for _ in reader)
-    clean = sum(1 for _ in LogReader.open(path))
-    assert clean - 10 < n < clean
-    assert reader.damage and reader.skipped_records >= 1 and reader.truncated_at is None
+    clean = LogReader.open(path)
+    touched = 0                                 # records with a byte in the zeroed kilobyte
+    pos = clean._start
+    for r in clean:
+        end = pos + RECORD_OVERHEAD + len(r.payload)
+        touched += pos < mid + 1024 and end > mid
+        pos = end
+    assert n == clean.records_read - touched
+    assert reader.damage and reader.skipped_records == touched and reader.truncated_at is None
     message = reader.truncation_message()
     assert "damaged bytes skipped" in message and "record(s) lost" in message
     with Replay(damaged) as rp:
         rp.run()
         assert rp.truncation == message
-        assert rp.now > 0.9 * Replay(path).end_t
+        assert rp.now == rp.end_t and rp.end_t > 5.0

@@ -94,7 +94,10 @@ def test_a_log_cut_at_a_random_byte_replays_up_to_the_cut(flight, tmp_path, caps
         cut_path = tmp_path / "cut.gcslog"
         cut_path.write_bytes(data[:cut])
         with Replay(cut_path) as rp:
-            assert rp.truncation is not None and "cut or damaged record" in rp.truncation
+            # inside a record: "a cut or damaged record at byte N"; exactly between two (one
+            # of these cuts is): "without the recorder's closing record, cut between two"
+            assert rp.truncation is not None and "stopped abruptly" in rp.truncation
+            assert "cut or damaged record" in rp.truncation or "cut between two" in rp.truncation
             rp.run()
             rec, new = rp.recorded, rp.sink.estimates
             assert len(rec) > 10 and abs(len(rec) - len(new)) <= 1
