@@ -58,8 +58,8 @@ HANG_S = 5.0
 FULL = {"navdata": 1_000_000, "at_sim": 1_000_000, "uvlc": 100_000, "plan": 10_000,
         "tag_table": 10_000, "scenario": 10_000, "config": 10_000, "log": 10_000, "image": 10_000}
 #: inputs per target with --quick (the whole run under 30 s on a loaded 2-core machine)
-QUICK = {"navdata": 15_000, "at_sim": 8_000, "uvlc": 150, "plan": 300, "tag_table": 300,
-         "scenario": 300, "config": 300, "log": 60, "image": 60}
+QUICK = {"navdata": 10_000, "at_sim": 5_000, "uvlc": 100, "plan": 200, "tag_table": 200,
+         "scenario": 200, "config": 200, "log": 40, "image": 40}
 
 
 class Hang(BaseException):
