@@ -643,5 +643,7 @@ def _floor_of_table(scenario: Any, sim_config: Path | None, table: Any) -> Any:
     own = sim_config is not None and getattr(scenario, "tags_set", True)
     if own or table_path is None or not hasattr(scenario, "tags_path"):
         return scenario
-    extra = {"tags": None} if hasattr(scenario, "tags") else {}     # loaded again from the path
+    # a file without ``tags`` had the default table loaded: load the plan's instead; a scenario
+    # built in code keeps the tags it was given (a test's true floor)
+    extra = {"tags": None} if sim_config is not None and hasattr(scenario, "tags") else {}
     return dataclasses.replace(scenario, tags_path=Path(table_path), **extra)
