@@ -379,9 +379,11 @@ def log_target(folder: Path) -> Target:
 
 def _record_flight(path: Path) -> None:
     """A short real lockstep flight, recorded: the seed of the log target."""
+    from ardrone_gcs.record.recorder import FlightRecorder
     from ardrone_gcs.runtime import Runtime
 
-    rt = Runtime.lockstep(plan=ROOT / "plans" / "hop.yaml", seed=3, record=path)
+    rt = Runtime.lockstep(plan=ROOT / "plans" / "hop.yaml", seed=3, record=path,
+                          recorder=FlightRecorder.attach)
     try:
         rt.step(1.0)
         rt.start_autopilot()

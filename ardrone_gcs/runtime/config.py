@@ -30,14 +30,11 @@ class RuntimeConfig:
     seed: int | None = None                # lockstep: overrides the scenario's seed
     tick_s: float = 0.01                   # lockstep: the largest step of the pipeline
     record: Path | None = None             # flight log to write (issue 10); None: no recording
-<<<<<<< HEAD
     #: how the flight log is written: called with the built runtime and ``record`` (the
     #: command line gives ``record.recorder.FlightRecorder.attach``; the runtime never
     #: imports the recorder: it publishes, the recorder subscribes)
     recorder: Callable[[Any, Path], object] | None = field(default=None, compare=False)
-=======
     record_overwrite: bool = False         # --force: the flight log may replace an existing file
->>>>>>> 2aad59f (flight log v2: a sync marker and an index in front of every record, so a reader skips damage and reads on (bytes and records lost reported); v1 logs still read; logs never written over a file with something in it (O_EXCL, --force via RuntimeConfig.record_overwrite); default names to the millisecond, reserved by exclusive create; outputs.py: check_output/atomic_write)
     station: StationConfig = field(default_factory=StationConfig)   # the configuration file's
 
     @property
@@ -99,6 +96,7 @@ def config_from_args(args: argparse.Namespace, *, mode: str = "realtime") -> Run
         tags=Path(tags) if tags else None,
         seed=seed,
         record=record_path(args, sim),
+        record_overwrite=bool(getattr(args, "force", False)),
         recorder=getattr(args, "recorder", None),
     )
 

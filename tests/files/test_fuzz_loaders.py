@@ -80,10 +80,12 @@ def test_yaml_loaders_raise_only_user_file_errors(folder, seed, load):
 @pytest.fixture(scope="module")
 def small_flight(tmp_path_factory) -> bytes:
     """A one-second recorded lockstep flight's log."""
+    from ardrone_gcs.record.recorder import FlightRecorder
     from ardrone_gcs.runtime import Runtime
 
     path = tmp_path_factory.mktemp("flight") / "f.gcslog"
-    rt = Runtime.lockstep(plan=ROOT / "plans" / "hop.yaml", seed=2, record=path)
+    rt = Runtime.lockstep(plan=ROOT / "plans" / "hop.yaml", seed=2, record=path,
+                          recorder=FlightRecorder.attach)
     rt.step(1.0)
     rt.close()
     return path.read_bytes()
