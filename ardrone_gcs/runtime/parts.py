@@ -9,6 +9,7 @@ from typing import Any, Callable
 from ardrone_gcs.autopilot.config import AutopilotConfig
 from ardrone_gcs.clock import ManualClock
 from ardrone_gcs.config import EstimatorConfig, StationConfig
+from ardrone_gcs.runtime.protocols import AutopilotPart
 
 
 @dataclass
@@ -158,32 +159,29 @@ def link_options(cfg: StationConfig | None = None) -> Any:
     return LinkOptions.from_config(cfg or StationConfig())
 
 
-def autopilot_switch(autopilot: Any, on: bool) -> None:
+def autopilot_switch(autopilot: AutopilotPart, on: bool) -> None:
     """Turn the autopilot's ON/OFF switch (the User Interface device of the spec)."""
     autopilot.set_enabled(on)
 
 
 @dataclass(frozen=True)
 class AutopilotReport:
-    """What the runtime reads of ``autopilot.status()``, whatever that status type holds."""
+    """What the runtime reads of ``autopilot.status()``."""
 
     state: str
     monitor: str
     failsafes: tuple[str, ...]
-    on: bool | None
+    on: bool
     target: tuple[float, float] | None
     distance_mm: float | None
 
 
-def autopilot_report(autopilot: Any) -> AutopilotReport:
-    """One call of ``autopilot.status()``, read into an AutopilotReport."""
+def autopilot_report(autopilot: AutopilotPart) -> AutopilotReport:
+    """One call of ``autopilot.status()`` (an AutopilotStatus), read into an AutopilotReport."""
     status = autopilot.status()
-    on = getattr(status, "on", None)
-    target = getattr(status, "target", None)
-    distance = getattr(status, "distance_mm", None)
+    target = status.target
     return AutopilotReport(
-        state=str(getattr(status, "state", "-")), monitor=str(getattr(status, "monitor", "")),
-        failsafes=tuple(str(f) for f in getattr(status, "failsafes", ()) or ()),
-        on=None if on is None else bool(on),
+        state=str(status.state), monitor=str(status.monitor),
+        failsafes=tuple(str(f) for f in status.failsafes), on=bool(status.on),
         target=None if target is None else (float(target[0]), float(target[1])),
-        distance_mm=None if distance is None else float(distance))
+        distance_mm=None if status.distance_mm is None else float(status.distance_mm))

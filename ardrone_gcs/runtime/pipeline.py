@@ -10,6 +10,7 @@ from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.events import AlertBoard, EventLog
 from ardrone_gcs.runtime.meters import RateMeter, SequenceLoss
+from ardrone_gcs.runtime.protocols import AutopilotPart, Estimator
 from ardrone_gcs.runtime.observer import CycleReport, FixReport, Observer, SightingsReport
 from ardrone_gcs.runtime.parts import LinkBundle, PartsFactory, autopilot_report
 from ardrone_gcs.protocol.navdata import control_name
@@ -92,8 +93,8 @@ class Pipeline:
         self.bundle = LinkBundle(link=None)
         self.t0 = t0                  # link times minus t0 = runtime times
         self.events = events
-        self.estimator: Any = None
-        self.autopilot: Any = None
+        self.estimator: Estimator | None = None
+        self.autopilot: AutopilotPart | None = None
         self.autopilot_error: str | None = None
         self.plan: Any = None
         self.queue: Any = None

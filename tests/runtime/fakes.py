@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ardrone_gcs.autopilot.autopilot import AutopilotStatus
 from ardrone_gcs.clock import ManualClock
 from ardrone_gcs.link.interface import Capture
 from ardrone_gcs.link.stats import LinkStats, NavdataStats, SenderStats, VideoStats
@@ -165,13 +166,6 @@ class FakeEstimator:
             odometry_yaw_deg=link.psi, link_ok=True)
 
 
-@dataclass(frozen=True)
-class FakeStatus:
-    state: str
-    monitor: str
-    failsafes: tuple[str, ...] = ()
-
-
 class FakeAutopilot:
     """Takes off, flies to each waypoint (nose along +Y), lands when the queue is empty."""
 
@@ -181,8 +175,11 @@ class FakeAutopilot:
     def set_enabled(self, on: bool) -> None:
         self.on = on
 
-    def status(self) -> FakeStatus:
-        return FakeStatus(self.state if self.on else "OFF", "on" if self.on else "off")
+    def status(self) -> AutopilotStatus:
+        """The real autopilot's status type, with what this fake knows."""
+        return AutopilotStatus(on=self.on, engaged=self.on, state=self.state if self.on else "OFF",
+                               monitor="on" if self.on else "off", command=None, failsafes=(),
+                               target=None, distance_mm=None, reached=0, transitions=())
 
     def step(self, c: CurrentData, now: float) -> DroneCommand:
         wp = self.queue.current
