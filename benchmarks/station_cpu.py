@@ -58,6 +58,24 @@ def _tree(root: int) -> dict[int, tuple[str, float]]:
     return out
 
 
+def _threads(pid: int) -> dict[int, tuple[str, float]]:
+    """The threads of a process: tid -> (name, CPU seconds)."""
+    out = {}
+    try:
+        tids = os.listdir(f"/proc/{pid}/task")
+    except OSError:
+        return out
+    for tid in tids:
+        try:
+            raw = Path(f"/proc/{pid}/task/{tid}/stat").read_text()
+            name = Path(f"/proc/{pid}/task/{tid}/comm").read_text().strip()
+        except OSError:
+            continue
+        fields = raw[raw.rindex(")") + 2:].split()
+        out[int(tid)] = (name, (int(fields[11]) + int(fields[12])) / TICK)
+    return out
+
+
 def _cmdline(pid: int) -> str:
     try:
         return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()[:80]
@@ -99,9 +117,9 @@ def measure(size: str = "120x40", seconds: float = 10.0, settle: float = 3.0,
             raise SystemExit(f"the autopilot did not fly:\n{screen()}")
         time.sleep(settle)
         load = os.getloadavg()
-        before, t0 = _tree(pid), time.monotonic()
+        before, t0, th0 = _tree(pid), time.monotonic(), _threads(pid)
         time.sleep(seconds)
-        after, t1 = _tree(pid), time.monotonic()
+        after, t1, th1 = _tree(pid), time.monotonic(), _threads(pid)
         shown = screen()
         wall = t1 - t0
         procs = []
@@ -112,10 +130,13 @@ def measure(size: str = "120x40", seconds: float = 10.0, settle: float = 3.0,
                 total += pct
                 procs.append({"pid": p, "name": name, "cmd": _cmdline(p), "cpu_percent": round(pct, 1)})
         procs.sort(key=lambda d: -d["cpu_percent"])
+        threads = sorted(((round(100.0 * (cpu - th0[t][1]) / wall, 1), "main" if t == pid else name)
+                          for t, (name, cpu) in th1.items() if t in th0), reverse=True)
         still_flying = "FLYING" in shown.splitlines()[0] or "HOVERING" in shown.splitlines()[0]
         return {"station_cpu_percent": round(total, 1), "size": size, "seconds": round(wall, 1),
                 "camera_panel": camera and "Camera" in shown, "flying_at_end": still_flying,
                 "loadavg_before": [round(x, 2) for x in load], "processes": procs,
+                "app_threads": [{"name": n, "cpu_percent": c} for c, n in threads if c > 0],
                 "screen": shown}
     finally:
         try:

@@ -29,6 +29,12 @@ LEAVE_LAND_TIMEOUT_S = 8.0
 _WATCHDOG = ("the drone's own watchdog will act: without commands for general:com_watchdog "
              "(2 s) it hovers, then lands")
 
+#: real time: the pipeline's cycle runs on each navdata, picture and operator command, and at
+#: least this often (the manual dead-man, the autopilot's 0.1 s step); 5 ms cost ~200 idle
+#: cycles a second (issue 19 measured the station's CPU)
+IDLE_CYCLE_S = 0.02
+
+
 class Runtime:
     """Owns the link (or simulator), decoder, detector, estimator and autopilot.
 
@@ -295,7 +301,7 @@ class Runtime:
 
     def _run(self) -> None:
         while not self._stop.is_set():
-            self._wake.wait(0.005)
+            self._wake.wait(IDLE_CYCLE_S)
             self._wake.clear()
             if self._stop.is_set():
                 break

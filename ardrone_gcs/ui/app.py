@@ -42,6 +42,12 @@ MANUAL_STEP = 0.1          # each key press (or key repeat) adds this much to it
 MANUAL_MAX = 0.5           # a manual axis never goes beyond this fraction
 MANUAL_HOLD_S = 0.5        # presses further apart than this start again from one step
 
+#: the panels every poll redraws; the others (telemetry, position, map, plan, checklist, tags,
+#: events, the camera) every ``SLOW_EVERY``-th poll: their figures change too little in 0.1 s
+#: for a pilot to read, and their rows are most of a frame's cost (docs/STATUS.md, issue 19)
+FAST_PANELS = ("status", "alerts", "autopilot")
+SLOW_EVERY = 2
+
 #: the panels an operator key changes at once (the autopilot switch in the status line and the
 #: autopilot panel, the event log); what the drone does in answer arrives with its navdata and
 #: shows at the next poll, so a key's frame repaints a few boxes, not the whole screen
@@ -89,7 +95,7 @@ class GcsApp(App[int]):
         self._quit_asked = -1e9
         self.stop_signal: int | None = None      # SIGINT/SIGTERM that ended the app, if one did
         self.polls = 0
-        self._collector = PacedCollector()
+        self._collector = PacedCollector(every=10)      # once a second (issue 19: CPU)
         self._panels: dict[str, Panel] = {}
         self._last_poll: float | None = None
         self._rung = 0                      # the newest alert the bell has rung for
@@ -199,7 +205,8 @@ class GcsApp(App[int]):
         snap = self.runtime.snapshot()
         if only is None:
             self.polls += 1
-            only = self._panels
+            only = self._panels if self.polls % SLOW_EVERY == 1 or SLOW_EVERY <= 1 \
+                else FAST_PANELS
         for panel_id in only:
             self._panels[panel_id].show(snap)
         if snap.alerts and snap.alerts[-1].seq > self._rung:
