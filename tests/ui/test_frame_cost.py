@@ -11,7 +11,7 @@ import gc
 
 import pytest
 
-from ardrone_gcs.ui.app import KEY_PANELS, GcsApp, PacedCollector
+from ardrone_gcs.ui.app import FAST_PANELS, KEY_PANELS, SLOW_EVERY, GcsApp, PacedCollector
 from ardrone_gcs.ui.panel import Panel
 
 pytestmark = pytest.mark.ui
@@ -54,7 +54,8 @@ async def test_operator_keys_repaint_their_panels_and_the_poll_the_rest(fake_run
         await pilot.press("space")
         assert set(counts) <= set(KEY_PANELS) and "events" in counts
         fake_runtime.step(0.5)
-        app.poll()                               # the checklist now shows the emergency bit
+        for _ in range(SLOW_EVERY):              # one poll in SLOW_EVERY redraws every panel
+            app.poll()                           # the checklist now shows the emergency bit
         assert "checklist" in counts
         assert "✗ emergency" in app.query_one("#checklist", Panel).text.plain
 
@@ -136,3 +137,21 @@ async def test_the_app_paces_the_collector_while_it_runs(fake_runtime):
         await pilot.pause()                      # the collector starts at mount
         assert gc.get_threshold()[2] >= 1 << 30
     assert gc.get_threshold() == before
+
+
+async def test_between_full_polls_only_the_fast_panels_are_redrawn(fake_runtime):
+    """Status, alerts and autopilot every poll; the other panels every SLOW_EVERY-th one."""
+    app = GcsApp(fake_runtime, poll_s=3600.0)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await pilot.pause()
+        shown = []
+        for panel in app.query(Panel):
+            def counted(snap, _id=panel.id, _show=panel.show):
+                shown.append(_id)
+                return _show(snap)
+            panel.show = counted
+        for _ in range(SLOW_EVERY):
+            fake_runtime.step(0.1)
+            app.poll()
+        assert shown.count("telemetry") == 1 and shown.count("camera") == 1
+        assert all(shown.count(i) == SLOW_EVERY for i in FAST_PANELS)
