@@ -17,10 +17,9 @@ from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
 from ardrone_gcs.link.interface import Wire
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.observer import Observer
-from ardrone_gcs.runtime.files import install, read_files
 from ardrone_gcs.runtime.parts import PartsFactory, autopilot_switch
 from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, decode
-from ardrone_gcs.runtime.snapshot import CheckItem, Event, Snapshot
+from ardrone_gcs.runtime.snapshot import Event, Snapshot
 from ardrone_gcs.runtime.views import is_airborne
 
 #: leaving while airborne: LAND is repeated until the navdata says landed, at most this long
@@ -63,7 +62,8 @@ class Runtime:
         self.clock: Clock = ManualClock() if config.mode == "lockstep" else MonotonicClock()
         self._t0 = self.clock.now()
         self.pipe = Pipeline(config, self.factory, self.events, self._t0, self._observers)
-        self._load_files(config.plan, config.tags)
+        now = self.time_s()
+        self.pipe.install(now, *self.pipe.read_files(now, config.plan, config.tags))
         first = self.pipe.plan.waypoints[0] if self.pipe.plan is not None and \
             self.pipe.plan.waypoints else None
         start = (first.x, first.y) if first is not None else None
@@ -156,18 +156,6 @@ class Runtime:
                   factory: PartsFactory | None = None) -> "Runtime":
         """A runtime (not started) from the command line's session options."""
         return cls(config_from_args(args, mode=mode), factory)
-
-    def _load_files(self, plan_path: Path | None, tags_path: Path | None) -> None:
-        self._install(*self._read_files(plan_path, tags_path))
-
-    def _read_files(self, plan_path: Path | None, tags_path: Path | None
-                    ) -> tuple[Any, Any, str | None, str | None]:
-        return read_files(self.factory, self.events, self.time_s(), plan_path, tags_path)
-
-    def _install(self, plan: Any, table: Any, plan_error: str | None,
-                 table_error: str | None) -> None:
-        install(self.pipe, self.factory, self.events, self.time_s(), plan, table,
-                plan_error, table_error)
 
     # -- life cycle ------------------------------------------------------------------------
     def start(self) -> None:
@@ -397,7 +385,7 @@ class Runtime:
                 why = self.pipe.autopilot_error or "no valid plan loaded"
                 self.events.warning(now, f"autopilot not started: {why}")
                 return False
-            failed = [i for i in self._checklist(now) if not i.ok]
+            failed = [i for i in build_checklist(self.pipe, self.config, now) if not i.ok]
             if failed:
                 self.events.warning(now, "autopilot not started: " +
                                     "; ".join(f"{i.name} ({i.detail})" for i in failed))
@@ -600,13 +588,13 @@ class Runtime:
             if self.pipe.engaged:
                 self.events.warning(now, "load plan: stop the autopilot first")
                 return False
-            plan, table, plan_error, table_error = self._read_files(
-                Path(path), _path(tags) or self.config.tags)
+            plan, table, plan_error, table_error = self.pipe.read_files(
+                now, Path(path), _path(tags) or self.config.tags)
             if plan is None or plan_error is not None or table_error is not None:
                 kept = self.pipe.plan.name if self.pipe.plan is not None else "no plan"
                 self.events.warning(now, f"plan {path} not loaded; kept {kept}")
                 return False
-            self._install(plan, table, None, None)
+            self.pipe.install(now, plan, table)
             return True
 
     def show_recorded(self, command: DroneCommand | None,
@@ -624,9 +612,6 @@ class Runtime:
                     pass
 
     # -- what the UI sees ------------------------------------------------------------------
-    def _checklist(self, now: float) -> tuple[CheckItem, ...]:
-        return build_checklist(self.pipe, self.config, now)
-
     def snapshot(self) -> Snapshot:
         """Everything the UI shows, frozen now."""
         with self._lock:

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ardrone_gcs.errors import ArdroneError, UserFileError
 from ardrone_gcs.plan.tag_table import tag_poses
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.parts import PartsFactory
-from ardrone_gcs.runtime.pipeline import Pipeline
+
+if TYPE_CHECKING:
+    from ardrone_gcs.runtime.pipeline import Pipeline
 
 
 def read_files(factory: PartsFactory, events: EventLog, now: float, plan_path: Path | None,
@@ -45,7 +47,7 @@ def _load(loader: Any, path: Path, events: EventLog, now: float) -> tuple[Any, s
         return None, exc.lines()[0]
 
 
-def install(p: Pipeline, factory: PartsFactory, events: EventLog, now: float, plan: Any,
+def install(p: "Pipeline", factory: PartsFactory, events: EventLog, now: float, plan: Any,
             table: Any, plan_error: str | None, table_error: str | None) -> None:
     """Make ``plan`` and ``table`` the current ones: queue, autopilot, estimator."""
     if plan is not None:

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import collections
+from pathlib import Path
 from dataclasses import dataclass
 from typing import Any, Callable
 
 from ardrone_gcs.messages import Action, DroneCommand, Motion
+from ardrone_gcs.runtime import files
 from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.events import AlertBoard, EventLog
 from ardrone_gcs.runtime.meters import RateMeter, SequenceLoss
@@ -135,6 +137,18 @@ class Pipeline:
         self.finished: str | None = None
         self._prev: dict[str, Any] = {}
         self._now = 0.0                   # the time of the cycle running (for observers)
+
+    # -- files -----------------------------------------------------------------------------
+    def read_files(self, now: float, plan_path: Path | None, tags_path: Path | None
+                   ) -> tuple[Any, Any, str | None, str | None]:
+        """(plan, table, plan_error, table_error) of the files; each problem an event."""
+        return files.read_files(self.factory, self.events, now, plan_path, tags_path)
+
+    def install(self, now: float, plan: Any, table: Any, plan_error: str | None = None,
+                table_error: str | None = None) -> None:
+        """Make ``plan`` and ``table`` the current ones: queue, autopilot, estimator."""
+        files.install(self, self.factory, self.events, now, plan, table, plan_error,
+                      table_error)
 
     # -- sense to act -----------------------------------------------------------------------
     def answer_navdata(self, now: float) -> None:
