@@ -58,14 +58,29 @@ def _check_files(args: argparse.Namespace) -> None:
 
 
 class ReplayDriver:
-    """The thread that steps a replay in recorded time (scaled by ``speed``; 0 = as fast as possible)."""
+    """The thread that steps a replay in recorded time (scaled by ``speed``; 0 = as fast as
+    possible), with the pilot's controls: pause, step, seek, speed (``toggle_pause``,
+    ``step_once``, ``seek``, ``faster``, ``slower``; called from the UI, done on this thread).
 
-    def __init__(self, replay: Replay, speed: float) -> None:
+    Seeking back replays from the start (a new ``Replay`` from ``rebuild``, stepped at once to
+    the time asked for) and hands its runtime to ``on_swap``.
+    """
+
+    MAX_SPEED = 16.0
+    MIN_SPEED = 0.125
+
+    def __init__(self, replay: Replay, speed: float,
+                 rebuild: Callable[[], Replay] | None = None) -> None:
         self.replay = replay
         self.speed = speed
+        self.rebuild = rebuild
+        self.on_swap: Callable[[Replay], None] | None = None
         self._stop = threading.Event()
+        self._orders: list[tuple[str, float]] = []
+        self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._run, name="replay-driver", daemon=True)
         self.error: str | None = None
+        self._show()
 
     def start(self) -> None:
         self._thread.start()
@@ -74,11 +89,93 @@ class ReplayDriver:
         self._stop.set()
         self._thread.join(timeout=1.0)
 
+    # -- the pilot's controls (any thread) ---------------------------------------------------
+    def toggle_pause(self) -> None:
+        self._order("pause")
+
+    def step_once(self) -> None:
+        self._order("step")
+
+    def seek(self, seconds: float) -> None:
+        self._order("seek", seconds)
+
+    def faster(self) -> None:
+        self._order("speed", 2.0)
+
+    def slower(self) -> None:
+        self._order("speed", 0.5)
+
+    @property
+    def paused(self) -> bool:
+        return self.replay.paused
+
+    def _order(self, what: str, value: float = 0.0) -> None:
+        with self._lock:
+            self._orders.append((what, value))
+
+    # -- the thread ------------------------------------------------------------------------
+    def _show(self) -> None:
+        self.replay.speed = self.speed
+
     def _run(self) -> None:
         try:
-            pace(self.replay, self.speed, self._stop)
+            self._loop()
         except Exception as exc:                  # shown by the caller, never a hung UI
             self.error = f"{type(exc).__name__}: {exc}"
+
+    def _loop(self) -> None:
+        anchor_wall, anchor_t = time.monotonic(), self.replay.now
+        while not self._stop.is_set():
+            with self._lock:
+                orders, self._orders = self._orders, []
+            for what, value in orders:
+                self._obey(what, value)
+            if orders:
+                anchor_wall, anchor_t = time.monotonic(), self.replay.now
+            rp = self.replay
+            if rp.paused or rp.done:
+                self._stop.wait(0.03)
+                anchor_wall, anchor_t = time.monotonic(), rp.now
+                continue
+            if self.speed > 0:
+                t_next = rp.next_t or rp.now
+                delay = anchor_wall + (t_next - anchor_t) / self.speed - time.monotonic()
+                if delay > 0:
+                    self._stop.wait(min(delay, 0.03))
+                    continue
+            elif rp.cycles % 50 == 0:
+                time.sleep(0)                     # let the UI thread poll now and then
+            rp.step()
+
+    def _obey(self, what: str, value: float) -> None:
+        rp = self.replay
+        if what == "pause":
+            rp.paused = not rp.paused
+            rp.runtime.events.info(rp.now, "replay paused" if rp.paused else "replay goes on")
+        elif what == "step":
+            rp.paused = True
+            rp.step()
+        elif what == "speed":
+            base = self.speed if self.speed > 0 else 1.0
+            self.speed = max(self.MIN_SPEED, min(self.MAX_SPEED, base * value))
+            self._show()
+        elif what == "seek":
+            target = max(0.0, rp.now + value)
+            if target < rp.now and self.rebuild is not None:
+                fresh = self.rebuild()
+                fresh.paused = rp.paused
+                while not fresh.done and fresh.now < target:
+                    fresh.step()
+                self.replay = fresh
+                self._show()
+                if self.on_swap is not None:
+                    self.on_swap(fresh)
+                rp.close()
+                rp = fresh
+            else:
+                while not rp.done and rp.now < target:
+                    rp.step()
+            rp.runtime.events.info(rp.now, f"replay at {rp.now:.1f} s")
 
 
 def pace(replay: Replay, speed: float, stop: threading.Event | None = None,
@@ -179,23 +276,26 @@ def run(args: argparse.Namespace) -> int:
             for line in summary(replay):
                 print(line)
             return 0
-        return _tui(replay, speed)
+        return _tui(replay, speed, rebuild=lambda: Replay(args.log, options))
     finally:
         replay.close()
 
 
-def _tui(replay: Replay, speed: float) -> int:
-    from ardrone_gcs.ui.app import GcsApp
+def _tui(replay: Replay, speed: float, rebuild: Callable[[], Replay] | None = None) -> int:
+    from ardrone_gcs.ui.replay_app import ReplayApp
 
-    driver = ReplayDriver(replay, speed)
-    app = GcsApp(replay.runtime)
+    driver = ReplayDriver(replay, speed, rebuild)
+    app = ReplayApp(replay.runtime, driver)
     app.sub_title = f"replay of {replay.path.name} (nothing is sent)"
+    driver.on_swap = lambda fresh: setattr(app, "runtime", fresh.runtime)
     driver.start()
     try:
         app.run()
     finally:
         driver.close()
-    for line in summary(replay):
+    if driver.replay is not replay:             # a seek back replaced it: close the last one
+        driver.replay.close()
+    for line in summary(driver.replay):
         print(line)
     if driver.error:
         print(f"ardrone-gcs replay: {driver.error}", file=sys.stderr)

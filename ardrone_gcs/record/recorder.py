@@ -100,6 +100,7 @@ class FlightRecorder:
         self._events = events           # where a failing disk is reported
         self._lock = threading.Lock()
         self._last_nav: Any = None
+        self._last_ap: Any = None
         self.failed: str | None = None
         self.busy_s = 0.0               # CPU seconds spent inside the recorder (thread time)
 
@@ -160,6 +161,12 @@ class FlightRecorder:
             return
         start = time.thread_time()
         self._write(Kind.TICK, now, tick_payload(cycle.nav, cycle.capture, cycle.link_t0))
+        ap = getattr(cycle, "autopilot", None)
+        if ap is not None and ap != self._last_ap:
+            self._last_ap = ap                     # the autopilot as the pilot saw it
+            self._write_json(Kind.EVENT, now, {"type": "autopilot", "engaged": ap[0],
+                                               "state": ap[1], "monitor": ap[2],
+                                               "failsafes": list(ap[3])})
         nav = cycle.nav
         if nav is not None and nav is not self._last_nav and cycle.current is not None:
             self._last_nav = nav

@@ -25,6 +25,8 @@ from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.record.log import Kind, LogReader, decoded
 from ardrone_gcs.record.recorder import estimate_payload, fix_info
 from ardrone_gcs.record.replay_link import ReplayLink
+from ardrone_gcs.runtime.events import EventLog
+from ardrone_gcs.runtime.snapshot import ReplayView
 from ardrone_gcs.runtime import LinkBundle, PartsFactory, Runtime, RuntimeConfig
 from ardrone_gcs.runtime.observer import CycleReport, FixReport, NullObserver
 from ardrone_gcs.yamlfile import parse_yaml
@@ -150,6 +152,8 @@ class Replay:
         self._truth_t = [t for t, _ in self.truth]
         self.events = [(r.t, e) for r in self.records if r.kind is Kind.EVENT
                        for e in (decoded(r),) if e is not None and e.get("type") == "event"]
+        self.autopilot = [(r.t, e) for r in self.records if r.kind is Kind.EVENT
+                          for e in (decoded(r),) if e is not None and e.get("type") == "autopilot"]
         ticks = [r for r in self.records if r.kind is Kind.TICK]
         end = max((r.t for r in self.records), default=0.0)
         step = float(self.meta.get("tick_s") or 0.01)
@@ -169,6 +173,14 @@ class Replay:
         self._k = 0
         self._event_i = 0
         self._recorded_i = 0
+        self._ap_i = 0
+        self.speed = 1.0                        # what the driver paces at (the status line)
+        self.paused = False
+        # each event once: the recorded ones are shown; what the replayed pipeline would say
+        # again about the same data goes to a log of its own (``own_events``), not the screen
+        self.own_events = EventLog(rt.config.station.ui.event_len)
+        rt.pipe.events = self.own_events
+        rt.pipe.replay_view = self.view
         rt.events.info(0.0, f"replay of {self.path.name}"
                        + (f" ({self.options.estimator} estimator)" if self.options.changed else ""))
         if self.truncation:
@@ -247,12 +259,25 @@ class Replay:
         while self._event_i < len(self.events) and self.events[self._event_i][0] <= t:
             et, e = self.events[self._event_i]
             self._event_i += 1
-            events.append((et, str(e.get("level", "info")), f"[rec] {e.get('text', '')}"))
+            events.append((et, str(e.get("level", "info")), str(e.get("text", ""))))
         reached = None
         while self._recorded_i < len(self.recorded) and self.recorded[self._recorded_i][0] <= t:
             reached = self.recorded[self._recorded_i][1].get("wp")
             self._recorded_i += 1
-        self.runtime.show_recorded(self.link.recorded_command, events, reached)
+        ap = None
+        while self._ap_i < len(self.autopilot) and self.autopilot[self._ap_i][0] <= t:
+            a = self.autopilot[self._ap_i][1]
+            self._ap_i += 1
+            ap = (bool(a.get("engaged")), str(a.get("state", "-")), str(a.get("monitor", "")),
+                  tuple(str(f) for f in a.get("failsafes", ())))
+        if self.done:
+            events.append((t, "info", f"replay finished: {self.end_t:.1f} s replayed"))
+        self.runtime.show_recorded(self.link.recorded_command, events, reached, ap)
+
+    def view(self) -> ReplayView:
+        """Where the replay stands, for the status line."""
+        return ReplayView(t_s=self.now, end_s=self.end_t, speed=self.speed,
+                          paused=self.paused, finished=self.done)
 
     def truth_at(self, now: float) -> Any:
         """The recorded true pose at or before ``now`` (None before the first)."""

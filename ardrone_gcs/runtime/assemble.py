@@ -7,7 +7,7 @@ from typing import Any
 from ardrone_gcs.runtime import checklist
 from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.parts import autopilot_report
-from ardrone_gcs.runtime.pipeline import Pipeline
+from ardrone_gcs.runtime.pipeline import Pipeline, shown_autopilot
 from ardrone_gcs.runtime.snapshot import (AutopilotView, CameraView, CheckItem, Event,
                                           SightingView, Snapshot, TagMark)
 from ardrone_gcs.protocol.navdata import is_airborne
@@ -40,21 +40,17 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
     """The frozen Snapshot of the pipeline's state at runtime time ``now``."""
     link = link_view(p, now, config)
     target = distance = None
+    engaged = p.engaged
     if p.autopilot is not None:
         report = autopilot_report(p.autopilot)
-        state, monitor, failsafes = report.state, report.monitor, report.failsafes
         target, distance = report.target, report.distance_mm
-        if not p.engaged and report.on:
-            # switched off by the pilot (a key, manual flight): the autopilot is not stepped
-            # while off, so its switch and its last status ("flying the plan") wait for the
-            # next cycle; show what is true now
-            state, monitor = "Off", "off: the pilot flies"
-        if not p.engaged and p.finished is not None:
-            state, monitor = "Off", p.finished
+        _, state, monitor, failsafes = shown_autopilot(p, report)
     else:
         state, monitor, failsafes = "-", p.autopilot_error or "no plan", ()
+    if p.recorded_ap is not None:               # a replay: the autopilot as it was recorded
+        engaged, state, monitor, failsafes = p.recorded_ap
     manual = p.manual if p.manual is not None and now <= p.manual_deadline else None
-    ap = AutopilotView(engaged=p.engaged, state=state, monitor=monitor, failsafes=failsafes,
+    ap = AutopilotView(engaged=engaged, state=state, monitor=monitor, failsafes=failsafes,
                        command=command_text(p.last_sent), manual=manual, target=target,
                        distance_mm=distance)
     sightings = tuple(
@@ -76,7 +72,8 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
         table=table_view(p.table, p.untrusted_tags(), cover_radius_mm(p.plan)) if p.table is not None else None,
         sightings=sightings, trail=tuple(p.trail), odometry_trail=tuple(p.odo_trail),
         events=events, checklist=build_checklist(p, config, now), last_command=p.last_sent,
-        truth=truth, errors=p.errors, camera=camera_view(p, now), alerts=p.alerts.pending())
+        truth=truth, errors=p.errors, camera=camera_view(p, now), alerts=p.alerts.pending(),
+        replay=p.replay_view() if p.replay_view is not None else None)
 
 
 def camera_view(p: Pipeline, now: float) -> CameraView:

@@ -598,10 +598,14 @@ class Runtime:
             return True
 
     def show_recorded(self, command: DroneCommand | None,
-                      events: list[tuple[float, str, str]], reached: int | None) -> None:
-        """A replay's view of what was recorded: the command sent, events (time, level, text)
-        and the waypoints reached by then (the queue advances to that count)."""
+                      events: list[tuple[float, str, str]], reached: int | None,
+                      autopilot: tuple[bool, str, str, tuple[str, ...]] | None = None) -> None:
+        """A replay's view of what was recorded: the command sent, events (time, level, text),
+        the waypoints reached by then (the queue advances to that count) and the autopilot
+        as the pilot saw it (engaged, state, monitor, failsafes)."""
         with self._lock:
+            if autopilot is not None:
+                self.pipe.recorded_ap = autopilot
             if command is not None:
                 self.pipe.last_sent = command
             for t, level, text in events:

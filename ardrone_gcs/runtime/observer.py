@@ -35,6 +35,8 @@ class CycleReport:
     current: CurrentData | None         # the estimate after the cycle
     reached: int                        # waypoints reached so far
     link_t0: float = 0.0                # link times (the capture's) minus this = runtime times
+    #: the autopilot as the pilot saw it: (engaged, state, monitor, failsafes), None: no autopilot
+    autopilot: "tuple[bool, str, str, tuple[str, ...]] | None" = None
 
 
 @dataclass(frozen=True)

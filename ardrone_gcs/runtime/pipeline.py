@@ -132,6 +132,12 @@ class Pipeline:
         self.last_step_t = -1e9
         self.errors = 0
         self.alerts = AlertBoard()
+        #: the autopilot as shown: (engaged, state, monitor, failsafes), for the flight log
+        self.ap_seen: tuple[bool, str, str, tuple[str, ...]] | None = None
+        #: a replay: where it stands (a callable giving a ReplayView), None when live
+        self.replay_view: Any = None
+        #: a replay's recorded autopilot view (shown instead of this pipeline's own)
+        self.recorded_ap: tuple[bool, str, str, tuple[str, ...]] | None = None
         self.plan_edited = False
         #: why the autopilot is off after finishing ("plan done: landed"), until it is on again
         self.finished: str | None = None
@@ -218,7 +224,7 @@ class Pipeline:
     def cycle_report(self, now: float) -> CycleReport:
         """What the cycle at ``now`` used and estimated (for the observers)."""
         return CycleReport(now, self.nav, self.nav_time, self.pic_token, self.current,
-                           self.reached, self.t0)
+                           self.reached, self.t0, self.ap_seen)
 
     def wants_picture(self) -> Any:
         """The link's latest capture if it is one this pipeline has not handled yet."""
@@ -368,6 +374,7 @@ class Pipeline:
         if self.autopilot is not None:
             report = autopilot_report(self.autopilot)
             ap_state, monitor, failsafes, on = report.state, report.monitor, report.failsafes, report.on
+            self.ap_seen = shown_autopilot(self, report)
             if self.engaged and on is False:          # the monitor switched itself off
                 self.engaged = False
                 self.events.warning(now, f"autopilot switched itself off: {monitor}")
@@ -398,5 +405,17 @@ class Pipeline:
 
 
 _UNSET = object()
+
+
+def shown_autopilot(p: "Pipeline", report: Any) -> tuple[bool, str, str, tuple[str, ...]]:
+    """(engaged, state, monitor, failsafes) as the pilot sees them (the snapshot's view)."""
+    state, monitor = report.state, report.monitor
+    if not p.engaged and report.on:
+        # switched off by the pilot (a key, manual flight): the autopilot is not stepped
+        # while off, so its switch and its last status wait for the next cycle
+        state, monitor = "Off", "off: the pilot flies"
+    if not p.engaged and p.finished is not None:
+        state, monitor = "Off", p.finished
+    return (bool(p.engaged), str(state), str(monitor), tuple(report.failsafes))
 #: actions the sender sends at once by itself (and repeats until confirmed)
 _SENT_AT_ONCE = (Action.LAND, Action.EMERGENCY)

@@ -143,6 +143,17 @@ class Event:
 
 
 @dataclass(frozen=True, slots=True)
+class ReplayView:
+    """Where a replay stands (the status line's REPLAY badge)."""
+
+    t_s: float                  # recorded time reached
+    end_s: float                # recorded time of the last cycle
+    speed: float                # times the recorded pace (0: as fast as possible)
+    paused: bool
+    finished: bool
+
+
+@dataclass(frozen=True, slots=True)
 class Alert:
     """Something the pilot must see now (shown in red, the bell rung once) until acknowledged."""
 
@@ -186,6 +197,7 @@ class Snapshot:
     errors: int = 0                               # pipeline errors caught so far
     camera: CameraView | None = None              # the camera picture and its tags
     alerts: tuple[Alert, ...] = ()                # not yet acknowledged, oldest first
+    replay: ReplayView | None = None              # a replay's position; None when live
 
     @property
     def ready(self) -> bool:

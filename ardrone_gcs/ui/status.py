@@ -21,7 +21,19 @@ class StatusBar(Panel):
             t.append(f" {nav.control_state} ", "bold black on cyan" if nav.flying
                      else "bold black on grey70")
         t.append(" ")
-        if snap.link.connected:
+        rp = snap.replay
+        if rp is not None:                      # a replay: no live link, say where it is
+            t.append(" REPLAY ", "bold white on magenta")
+            t.append(f" {rp.t_s:6.1f}/{rp.end_s:.1f}s", "magenta")
+            if rp.finished:
+                t.append("  replay finished", "bold magenta")
+            elif rp.paused:
+                t.append("  PAUSED", "bold yellow")
+            else:
+                t.append(f"  x{rp.speed:g}" if rp.speed > 0 else "  fast", "magenta")
+            t.append(f"  nav {snap.link.navdata_hz:.0f}Hz" if snap.link.connected
+                     else "  navdata lost (as recorded)", "dim" if snap.link.connected else "yellow")
+        elif snap.link.connected:
             t.append("LINK OK", "bold green")
             t.append(f"  {snap.target}", "dim")
         else:                                   # the status line names the target itself

@@ -82,7 +82,10 @@ def test_replay_sends_nothing_and_shows_the_recorded_commands(flight):
         assert rp.link.at_datagrams > 50 and rp.link.recorded_text.startswith("REF")
         snap = rp.runtime.snapshot()
         assert snap.truth is not None and snap.navdata is not None
-        assert any(e.text.startswith("[rec] ") for e in snap.events)
+        recorded = [text for _, e in rp.events for text in (e.get("text"),)
+                    if _ <= rp.now]
+        shown = [e.text for e in snap.events]
+        assert recorded and all(shown.count(t) >= 1 for t in recorded[-5:])
 
 
 def test_a_log_cut_at_a_random_byte_replays_up_to_the_cut(flight, tmp_path, capsys):
