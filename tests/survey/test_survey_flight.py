@@ -69,6 +69,11 @@ def test_a_simulated_survey_makes_a_table_good_enough_to_fly(tmp_path: Path, cap
     log = tmp_path / "survey.gcslog"
     flown = run_mission(plan, scenario=_floor(), timeout_s=300.0, record=log)
     assert flown["success"]
+    from ardrone_gcs.record.log import Kind, LogReader
+    seen = [t for r in LogReader.open(log) if r.kind is Kind.EVENT
+            for e in (r.json(),) if e.get("type") == "sightings" for t in e["tags"]]
+    assert {t["v"] for t in seen if not t["known"]} == set(load_tag_table(TRUTH).tags) - {0}
+    assert all(len(t["c"]) == 4 for t in seen)         # every sighting of an unknown tag is logged
     table = tmp_path / "surveyed.yaml"
     assert main(["survey", "table", str(log), "--out", str(table)]) == 0
     capsys.readouterr()
