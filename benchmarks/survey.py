@@ -4,7 +4,7 @@ For each seed, in lockstep: ``survey plan`` over the 14-tag test floor (``tests/
 irregular places and yaws, only tag 0 at the origin known), the survey flown and recorded,
 ``survey table`` on its log, the table compared with the truth; then a tour of five waypoints
 flown once on the surveyed table and once on the true one (same scenario seed), and a square
-over the demo floor with one tag moved 300 mm (found moved?).
+over the demo floor with tag 6 moved 300 mm (found moved?), and with the check switched off.
 
 Figures: survey flight time, pictures with tags, tags surveyed / uncertain, RMS and largest
 position and yaw errors against the truth, median reported sigma, the solve's wall time; the
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import io
 import json
 import math
@@ -32,6 +33,7 @@ sys.path.insert(0, str(ROOT))
 
 from ardrone_gcs.cli import main as cli_main  # noqa: E402
 from ardrone_gcs.cli.fly import run_mission  # noqa: E402
+from ardrone_gcs.config import EstimatorConfig, StationConfig  # noqa: E402
 from ardrone_gcs.plan.tag_table import load_tag_table  # noqa: E402
 from ardrone_gcs.sim.scenario import Scenario  # noqa: E402
 
@@ -85,13 +87,14 @@ def one_survey(seed: int, folder: Path) -> dict:
 def moved_square(seed: int) -> dict:
     floor = dict(load_tag_table(ROOT / "tag_tables" / "demo.yaml").tags)
     out = {}
-    for moved in (False, True):
+    for name, moved, after in (("untouched", False, 4), ("moved", True, 4), ("moved, check off", True, 10 ** 9)):
         tags = dict(floor)
         if moved:
-            tags[7] = (tags[7][0], tags[7][1] + 300.0)
-        r = run_mission(ROOT / "plans" / "square.yaml", timeout_s=200.0,
+            tags[6] = (tags[6][0], tags[6][1] + 300.0)
+        station = dataclasses.replace(StationConfig(), estimator=EstimatorConfig(moved_after=after))
+        r = run_mission(ROOT / "plans" / "square.yaml", timeout_s=200.0, station=station,
                         scenario=Scenario(seed=seed, start_x=1000.0, start_y=1000.0, tags=tags, tags_path=None))
-        out["moved" if moved else "untouched"] = {
+        out[name] = {
             "success": r["success"], "final_error_mm": r["final_error_mm"],
             "estimate_rms_error_mm": r["estimate_rms_error_mm"],
             "untrusted": [(m["value"], m["distance_mm"]) for m in r["untrusted_tags"]]}
@@ -122,7 +125,7 @@ def main() -> int:
             print(f"  tour on the {name} table: {'success' if t['success'] else 'FAILED'}, final error "
                   f"{t['final_error_mm']} mm, estimate RMS {t['estimate_rms_error_mm']} mm, {t['duration_s']:.1f} s")
     for name, t in square.items():
-        print(f"square, tag 7 {name}: {'success' if t['success'] else 'FAILED'}, final error {t['final_error_mm']} mm, "
+        print(f"square, tag 6 {name}: {'success' if t['success'] else 'FAILED'}, final error {t['final_error_mm']} mm, "
               f"estimate RMS {t['estimate_rms_error_mm']} mm, untrusted {t['untrusted']}")
     return 0
 

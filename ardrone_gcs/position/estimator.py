@@ -30,34 +30,9 @@ from ardrone_gcs.position.current import CurrentData, control_major, is_flying, 
 from ardrone_gcs.position.odometry import NavSample, Odometer, mean_angle_deg, sample_from_navdata
 from ardrone_gcs.position.tagfix import (CIRCLE_OFFSETS_MM, SightingLike, TagFix, heading_offsets,
                                          rigid_fit, solve_fix, wrap_deg)
+from ardrone_gcs.position.tagwatch import MovedTag, TagWatch, seen_offset
 
 __all__ = ["EstimatorConfig", "MovedTag", "PositionEstimator"]
-
-
-@dataclass(frozen=True, slots=True)
-class MovedTag:
-    """A tag seen away from where the table puts it, several times in a row: not used any more
-    in this flight. ``dx_mm``, ``dy_mm``: where it was seen minus the table's position (mean)."""
-
-    value: int
-    t_s: float
-    dx_mm: float
-    dy_mm: float
-    sightings: int
-    evidence: str              # "same picture": other tags in view; "estimate": other tags before
-
-    @property
-    def distance_mm(self) -> float:
-        """How far from its table position the tag was seen."""
-        return math.hypot(self.dx_mm, self.dy_mm)
-
-    def text(self) -> str:
-        """One line for the event log and the report."""
-        by = ("the other tags in the same pictures" if self.evidence == "same picture"
-              else "the tags seen before it and the odometry since")
-        return (f"tag {self.value} is {self.distance_mm:.0f} mm from its table position "
-                f"(seen at dx {self.dx_mm:+.0f} dy {self.dy_mm:+.0f} mm, {self.sightings} sightings "
-                f"in a row; {by} agree): moved? not used for the rest of this flight")
 
 
 @dataclass(slots=True)
@@ -95,10 +70,7 @@ class PositionEstimator:
         # a survey flight (its plan has an area): unknown tags are mapped in flight
         self.survey = getattr(table, "area", None) is not None
         self.provisional: dict[int, float] = {}       # survey: value -> sigma (mm) of a tag mapped in flight
-        self.moved: dict[int, MovedTag] = {}          # tags found moved in this flight
-        self.revoked: list[tuple[MovedTag, int, float]] = []   # (verdict, tag that undid it, t)
-        self._strikes: dict[int, list[tuple[float, float]]] = {}
-        self._agreed: dict[int, float] = {}           # value -> last capture time it agreed
+        self.watch = TagWatch(self.config)            # tags found moved in this flight
         c = self.config
         self._x0 = np.array([0.0, 0.0, 0.0, c.initial_scale])
         self._p0 = np.diag([1e8, 1e8, math.pi ** 2, c.initial_scale_sigma ** 2])
@@ -194,13 +166,10 @@ class PositionEstimator:
             seen = self._seen_at(sightings, value, sample, pose)
             if seen is not None and self._revoke(value, seen, t_capture):
                 status, moved_mm = self._apply_fix(i, fix, sample.psi_deg, t_capture, anchor=True)
-            elif seen is not None and self._corroborated(value, t_capture):
+            elif seen is not None and self.watch.corroborated(value, t_capture):
                 self._strike(value, seen, t_capture, "estimate")
         elif status != "refused":
-            for value in fix.tags:
-                self._strikes.pop(value, None)
-                if status == "accepted" and moved_mm <= self.config.moved_agree_mm:
-                    self._agreed[value] = t_capture
+            self.watch.agreed(fix.tags, t_capture, moved_mm if status == "accepted" else math.inf)
         self._map_unknown(sightings, sample, i)
         return fix if status != "refused" else None
 
@@ -236,59 +205,40 @@ class PositionEstimator:
             self.tags[v] = (float(t[0]), float(t[1]), wrap_deg(math.degrees(yaw)))
             self.provisional[v] = max(sxy, c.fix_xy_floor_mm)
 
-    # -- moved tags --------------------------------------------------------------------------
-    def _corroborated(self, value: int, t: float) -> bool:
-        """Another tag agreed with the estimate within ``moved_window_s`` (odometry since)."""
-        window = self.config.moved_window_s
-        return any(u != value and t - window <= tu <= t + 1e-9 for u, tu in self._agreed.items())
+    # -- moved tags (position/tagwatch.py) -----------------------------------------------------
+    @property
+    def moved(self) -> dict[int, MovedTag]:
+        """The tags found moved in this flight (value -> where they were seen): not used."""
+        return self.watch.moved
+
+    @property
+    def revoked(self) -> list[tuple[MovedTag, int, float]]:
+        """Verdicts withdrawn: (verdict, the tag that disagreed the same way, time)."""
+        return self.watch.revoked
 
     def _seen_at(self, sightings: Sequence[SightingLike], value: int, sample: NavSample,
                  pose: tuple[float, float, float]) -> tuple[float, float] | None:
-        """Where tag ``value`` of ``sightings`` lies on the floor seen from ``pose`` (x, y, yaw
-        deg), minus its table position; None if it is not in the picture or the table."""
+        """Where tag ``value`` of ``sightings`` lies seen from ``pose``, minus its table place."""
         where = self.tags.get(value)
         s = next((s for s in sightings if int(s.value) == value and len(s.circles) == 4), None)
         if where is None or s is None:
             return None
-        try:
-            local = heading_offsets(np.array(s.circles, dtype=float), sample.altitude_mm,
-                                    sample.phi_deg, sample.theta_deg).mean(axis=0)
-        except ValueError:
-            return None
-        h = math.radians(pose[2])
-        wx = pose[0] + local[0] * math.cos(h) + local[1] * math.sin(h)
-        wy = pose[1] - local[0] * math.sin(h) + local[1] * math.cos(h)
-        return (wx - where[0], wy - where[1])
+        return seen_offset(s.circles, sample.altitude_mm, sample.phi_deg, sample.theta_deg, pose, where)
 
     def _revoke(self, value: int, seen: tuple[float, float], t: float) -> bool:
-        """Tag ``value`` disagrees as a tag found moved did: the drone, not those tags, was
-        wrong. The moved verdicts that agree with it are withdrawn (``revoked``); True if any."""
-        spread = self.config.moved_spread_mm
-        undone = [m for m in self.moved.values()
-                  if m.value != value and math.hypot(m.dx_mm - seen[0], m.dy_mm - seen[1]) <= spread]
+        """Withdraw the verdicts ``value`` disagrees like (their tags are used again)."""
+        undone = self.watch.revoke(value, seen, t)
         for m in undone:
-            del self.moved[m.value]
             self.tags[m.value] = self._table[m.value]
-            self.revoked.append((m, value, t))
         return bool(undone)
 
     def _strike(self, value: int, seen: tuple[float, float], t: float, evidence: str) -> None:
-        """One more sighting of ``value`` disagreeing with the table; enough make it moved."""
-        c = self.config
-        if value in self.provisional:    # mapped in this flight: nothing to have moved from
+        """A disagreeing sighting of a table tag; a verdict takes the tag out of use."""
+        if value in self.provisional or value not in self.tags:   # mapped in this flight
             return
-        strikes = self._strikes.setdefault(value, [])
-        strikes.append(seen)
-        if len(strikes) < c.moved_after or value not in self.tags:
-            return
-        pts = np.array(strikes[-c.moved_after:])
-        mean = pts.mean(axis=0)
-        if float(np.sqrt(np.mean(np.sum((pts - mean) ** 2, axis=1)))) > c.moved_spread_mm:
-            return                      # not one consistent place: no verdict yet
-        self.moved[value] = MovedTag(value, t, float(mean[0]), float(mean[1]), len(strikes), evidence)
-        del self.tags[value]
-        self._strikes.pop(value, None)
-        self._refused_in_row = 0        # those refusals are explained: no re-anchoring on them
+        if self.watch.strike(value, seen, t, evidence) is not None:
+            del self.tags[value]
+            self._refused_in_row = 0    # those refusals are explained: no re-anchoring on them
 
     def _index_at(self, t: float) -> int | None:
         times = [e.sample.t for e in self._history]
