@@ -55,28 +55,37 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help="write the table here (created, never overwritten; default: standard output)")
 
 
-def write_new(path: str, text: str, inputs: list[str]) -> None:
-    """Create ``path`` with ``text``; an existing file (an input above all) is never replaced."""
-    target = Path(path)
-    for src in inputs:
-        try:
-            if target.resolve() == Path(src).resolve():
-                raise UserFileError.single(path, None, "this is one of the inputs: choose another output file")
-        except OSError:
-            pass
+def write_new(path: str, text: str) -> None:
+    """Create ``path`` with ``text`` (``O_EXCL``): a table or plan already there is never replaced."""
+    from ardrone_gcs.outputs import exclusive_create, reason
+
     try:
-        with open(target, "x", encoding="utf-8") as f:
-            f.write(text)
+        fd = exclusive_create(path)
     except FileExistsError:
         raise UserFileError.single(path, None, "exists already: choose another name "
-                                               "(the survey never overwrites a file)") from None
+                                               "(the survey never replaces a file)") from None
     except OSError as exc:
-        raise UserFileError.single(path, None, f"cannot write: {exc}") from None
+        raise UserFileError.single(path, None, f"cannot write: {reason(exc)}") from None
+    with os.fdopen(fd, "w", encoding="utf-8") as f:
+        f.write(text)
+
+
+def check_new(path: str | None, inputs: list[str]) -> None:
+    """Before any work: ``path`` may be written (outputs.check_output) and does not exist."""
+    if path is None:
+        return
+    from ardrone_gcs.outputs import check_output
+
+    check_output(path, inputs=inputs, what="survey output")
+    if Path(path).exists():
+        raise UserFileError.single(path, None, "exists already: choose another name "
+                                               "(the survey never replaces a file)")
 
 
 def _plan(args: argparse.Namespace) -> int:
     from ardrone_gcs.plan.survey import lawn_mower, plan_yaml
 
+    check_new(args.survey_out, [args.survey_tags])
     table = load_tag_table(args.survey_tags)
     if not any(math.hypot(x, y) <= 50.0 for x, y in table.tags.values()):
         raise UserFileError.single(args.survey_tags, None, "the survey starts over the origin tag at "
@@ -90,7 +99,7 @@ def _plan(args: argparse.Namespace) -> int:
     ref = os.path.relpath(Path(args.survey_tags).resolve(), base)
     text = plan_yaml(plan, ref, args.name)
     if args.survey_out:
-        write_new(args.survey_out, text, [args.survey_tags])
+        write_new(args.survey_out, text)
     else:
         sys.stdout.write("# 'tags' is relative to the working directory: save this plan there.\n" + text)
     print(f"survey plan: {plan.passes} passes {plan.spacing_mm:.0f} mm apart at {plan.altitude_mm:.0f} mm, "
@@ -156,6 +165,7 @@ def _table(args: argparse.Namespace) -> int:
     from ardrone_gcs.position.mapping import MapConfig, survey
     from ardrone_gcs.record.sightings import read_survey_flight
 
+    check_new(args.survey_out, list(args.logs) + ([args.survey_tags] if args.survey_tags else []))
     flights = [read_survey_flight(p) for p in args.logs]
     for f in flights:
         if f.truncated:
@@ -168,9 +178,10 @@ def _table(args: argparse.Namespace) -> int:
         return 1
     pictures = sum(len(f.pictures) for f in flights)
     text, notes = table_text(result, args.name, known_from, len(flights), pictures)
-    parse_tag_table(text, "<surveyed table>") if not any("closer than" in n for n in notes) else None
+    if not any("closer than" in n for n in notes):
+        parse_tag_table(text, "<surveyed table>")        # what is written loads as a table
     if args.survey_out:
-        write_new(args.survey_out, text, list(args.logs) + ([args.survey_tags] if args.survey_tags else []))
+        write_new(args.survey_out, text)
     else:
         sys.stdout.write(text)
     usable = sum(1 for t in result.tags.values() if not t.uncertain)

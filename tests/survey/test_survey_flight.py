@@ -51,7 +51,10 @@ def test_survey_plan_cli_writes_a_plan_that_loads(tmp_path: Path, capsys) -> Non
     assert "passes" in capsys.readouterr().err
     assert main(["survey", "plan", "--tags", str(ORIGIN), "--width", "3000", "--height", "2400",
                  "--out", str(out)]) == 1
-    assert "never overwrites" in capsys.readouterr().err
+    assert "never replaces a file" in capsys.readouterr().err
+    assert main(["survey", "plan", "--tags", str(ORIGIN), "--width", "3000", "--height", "2400",
+                 "--out", str(ORIGIN)]) == 1                       # an input: refused before any work
+    assert "input" in capsys.readouterr().err
     assert main(["survey", "plan", "--tags", str(ORIGIN), "--width", "3000", "--height", "2400",
                  "--spacing", "2000"]) == 2
     assert "detector" in capsys.readouterr().err
