@@ -15,6 +15,7 @@ from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.runtime.assemble import build_checklist, build_snapshot
 from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
 from ardrone_gcs.link.interface import Wire
+from ardrone_gcs.link.realtime import raise_thread_priority
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.observer import Observer
 from ardrone_gcs.runtime.parts import PartsFactory, autopilot_switch
@@ -57,6 +58,7 @@ class Runtime:
         self._thread: threading.Thread | None = None
         self._detector: threading.Thread | None = None
         self._decoded: Decoded | None = None     # the detector's latest result, not yet applied
+        self.priority = "normal"                 # what runtime-pipeline got (fifo, nice -10)
         self._started = False
         self._closed = False
         self.clock: Clock = ManualClock() if config.mode == "lockstep" else MonotonicClock()
@@ -288,6 +290,10 @@ class Runtime:
         return None
 
     def _run(self) -> None:
+        # it holds the runtime's lock the navdata's answer waits for: preempted while holding
+        # it (a loaded machine), it would delay that answer; so it runs at the link threads'
+        # priority (best effort; short cycles, it cannot starve anything)
+        self.priority = raise_thread_priority()
         while not self._stop.is_set():
             self._wake.wait(IDLE_CYCLE_S)
             self._wake.clear()
