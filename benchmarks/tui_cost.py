@@ -6,12 +6,14 @@
 * ``snapshot_ms``: ``Runtime.snapshot()`` mid-flight (median of 200);
 * ``refresh_ms``: ``GcsApp.refresh_panels()`` (snapshot + every panel's text) mid-flight, headless,
   at 80x24 and 200x50 (median and max of 40, a lockstep step of 50 ms between redraws);
+* ``station_cpu_percent``: the whole station (TUI, decoder, simulator) in flight, in tmux at
+  120x40 with the camera panel showing, percent of one core (``benchmarks/station_cpu.py``);
 * ``frame_ms``: what one poll costs the event loop mid-flight, headless at 200x50: ``poll()`` plus
   the screen update it causes (layout and compositor render, Textual's ``_on_timer_update``),
   per 100 ms poll (median and max of 60); ``key_frame_ms``: the same for a manual key press
   (``action_manual`` plus its screen update), the part of a key's visible effect the app owns.
 
-Usage: ``python benchmarks/tui_cost.py [--json]``. Wall-clock figures: the machine is shared,
+Usage: ``python benchmarks/tui_cost.py [--json] [--frames-only | --station-only]``. Wall-clock figures: the machine is shared,
 run it a few times and keep the best.
 """
 
@@ -135,18 +137,35 @@ def frame_ms(size: tuple[int, int] = (200, 50), verbose: bool = False) -> dict[s
             for name, v in (("frame_ms", polls), ("key_frame_ms", keys))}
 
 
+def station() -> dict[str, object]:
+    """``station_cpu_percent``: the CPU of the TUI, decoder and simulator in flight at 120x40
+    with the camera panel showing (``station_cpu.measure``), and its details."""
+    from station_cpu import measure
+
+    result = measure("120x40", 10.0)
+    result.pop("screen", None)
+    return {"station_cpu_percent": result.pop("station_cpu_percent"), "station": result}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true")
     parser.add_argument("-v", action="store_true", help="print every frame figure")
     parser.add_argument("--frames-only", action="store_true", help="only frame_ms / key_frame_ms")
+    parser.add_argument("--station-only", action="store_true",
+                        help="only station_cpu_percent (benchmarks/station_cpu.py: the whole "
+                             "station in flight in tmux at 120x40, camera panel shown)")
     args = parser.parse_args()
+    if args.station_only:
+        result = station()
+        print(json.dumps(result) if args.json else result)
+        return 0
     if args.frames_only:
         result = frame_ms(verbose=args.v)
         print(json.dumps(result) if args.json else result)
         return 0
     result = {"lockstep": lockstep(), "snapshot_ms": snapshot_ms(),
-              "refresh_ms_80x24": refresh_ms((80, 24)), "refresh_ms_200x50": refresh_ms((200, 50))} | frame_ms(verbose=args.v)
+              "refresh_ms_80x24": refresh_ms((80, 24)), "refresh_ms_200x50": refresh_ms((200, 50))} | frame_ms(verbose=args.v) | station()
     if args.json:
         print(json.dumps(result))
     else:
