@@ -212,6 +212,11 @@ USER_CONFIG_NAME = "ardrone-gcs/config.yaml"
 CONFIG_ENV = "ARDRONE_GCS_CONFIG"
 
 
+#: the drone settings that bound a flight, always sent at bring-up and read back (spec 4.8)
+ENVELOPE_KEYS = ("outdoor", "flight_without_shell", "euler_angle_max", "control_vz_max",
+                 "control_yaw", "altitude_max")
+
+
 def station_drone() -> DroneConfig:
     """The drone settings the station sends at bring-up (the firmware's, where not listed)."""
     return DroneConfig(
@@ -464,9 +469,24 @@ class StationConfig:
         return dataclasses.replace(self.estimator, link_timeout_s=self.link.navdata_silence_s)
 
     def startup_settings(self) -> list[tuple[str, str]]:
-        """(key, value) to send after bootstrap: navdata_demo first, then every other change."""
+        """(key, value) to send after bootstrap: navdata_demo first, then every other change
+        (``control:outdoor`` before the limits it selects)."""
         first = ("general:navdata_demo", self.drone.value_text("navdata_demo"))
-        return [first] + [kv for kv in self.drone.changes() if kv[0] != first[0]]
+        out = [first] + [kv for kv in self.drone.changes() if kv[0] != first[0]]
+        # control:outdoor selects the indoor_/outdoor_ limits on the drone: it goes before them
+        out.sort(key=lambda kv: 0 if kv[0] in (first[0], "control:outdoor") else 1)
+        return out
+
+    def expected_settings(self) -> list[tuple[str, str]]:
+        """(key, value) the drone's dump must show: the start-up settings, then the flight
+        envelope (``ENVELOPE_KEYS``) even where it is the firmware's default and so not sent
+        (a drone keeps its settings across power cycles: another application's limits may
+        still be set; the link then sends the ones that differ and reads the dump again)."""
+        out = self.startup_settings()
+        sent = {k for k, _ in out}
+        out += [(DroneConfig.key_of(n), self.drone.value_text(n)) for n in ENVELOPE_KEYS
+                if DroneConfig.key_of(n) not in sent]
+        return out
 
     def with_address(self, address: str | None) -> "StationConfig":
         """The same configuration with the drone at ``address`` (None: unchanged)."""

@@ -9,6 +9,7 @@ from typing import Any, Callable
 from ardrone_gcs.clock import Clock, MonotonicClock
 from ardrone_gcs.config import StationConfig
 from ardrone_gcs.errors import LinkError
+from ardrone_gcs.link.control_client import ControlClient
 from ardrone_gcs.link.decoder_process import ProcessDecoder
 from ardrone_gcs.link.interface import NavdataCallback, Wire
 from ardrone_gcs.link.navdata_session import NavdataSession
@@ -58,7 +59,7 @@ class DroneLink(SessionLink):
                  transports: tuple[DatagramTransport, DatagramTransport, DatagramTransport]
                  | None = None, switch_interval_s: float | None = 0.001,
                  nice: int | None = -10, realtime: bool = True,
-                 decode_in_process: bool = True) -> None:
+                 decode_in_process: bool = True, control_port: int | None = None) -> None:
         self.options = options or LinkOptions()
         self._drone_host = drone_host
         self._ports = ports
@@ -72,6 +73,11 @@ class DroneLink(SessionLink):
         self.priority: dict[str, str] = {}    # thread name -> "fifo", "nice -10" or "normal"
         self.local_notes: list[str] = []       # local ports that had to differ (see _bind)
         self._decoder = ProcessDecoder() if decode is None and decode_in_process else None
+        #: the drone's control port (TCP, the configuration dump): read by ``link-control``
+        #: when given (``from_config`` gives the configuration's ``link.control_port``)
+        self.control: ControlClient | None = None
+        if control_port is not None:
+            self.control = ControlClient((drone_host, control_port), self._dump_bytes)
         super().__init__(
             NavdataSession((drone_host, ports.navdata), trigger_s=self.options.trigger_s),
             VideoSession((drone_host, ports.video), trigger_s=self.options.video_trigger_s,
@@ -93,6 +99,7 @@ class DroneLink(SessionLink):
         ports = DronePorts(link.navdata_port, link.video_port, link.at_port)
         local = ports if link.bind_equal_ports else DronePorts(0, 0, 0)
         kwargs.setdefault("options", options)
+        kwargs.setdefault("control_port", link.control_port)
         return cls(link.address, ports=ports, local_host=link.bind_address,
                    local_ports=local, **kwargs)
 
@@ -115,6 +122,8 @@ class DroneLink(SessionLink):
             thread = threading.Thread(target=target, name=name, daemon=True)
             self._threads.append(thread)
             thread.start()
+        if self.control is not None:
+            self.control.start()
 
     def _bind(self) -> tuple[UdpTransport, UdpTransport, UdpTransport]:
         """The three UDP endpoints on ``local_host``: all three or none (LinkError names why).
@@ -157,6 +166,8 @@ class DroneLink(SessionLink):
         self._closed = True
         self._stop.set()
         deadline = self._clock.now() + timeout_s
+        if self.control is not None:
+            self.control.close(min(0.3, timeout_s / 3))
         for thread in self._threads:
             thread.join(max(0.0, deadline - 0.4 - self._clock.now()))
         if self._decoder is not None:
@@ -171,7 +182,10 @@ class DroneLink(SessionLink):
 
     def alive_threads(self) -> list[str]:
         """Names of the link's threads still running."""
-        return [t.name for t in self._threads if t.is_alive()]
+        names = [t.name for t in self._threads if t.is_alive()]
+        if self.control is not None and self.control.alive:
+            names.append("link-control")
+        return names
 
     def __enter__(self) -> "DroneLink":
         self.start()

@@ -10,6 +10,7 @@ from ardrone_gcs.link.stats import LinkStats
 from ardrone_gcs.messages import DroneCommand, Motion
 
 if TYPE_CHECKING:                      # the codecs are imported lazily by the implementations
+    from ardrone_gcs.link.profile import DroneProfile
     from ardrone_gcs.protocol.navdata import Navdata
     from ardrone_gcs.protocol.uvlc import Picture
 
@@ -94,4 +95,8 @@ class Link(Protocol):
 
     def stats(self) -> LinkStats:
         """A frozen snapshot of every counter of the link."""
+        ...
+
+    def profile(self) -> "DroneProfile":
+        """The drone's profile: configuration dump, firmware, settings read back."""
         ...

@@ -43,6 +43,7 @@ class LockstepLink(SessionLink):
             lock=nullcontext())
         self._started = False
         self._closed = False
+        self._dumps_seen = 0
 
     # ---- life cycle ---------------------------------------------------------------------
 
@@ -98,6 +99,7 @@ class LockstepLink(SessionLink):
         self.sim.advance(t)
         for src_port, data, _dst in self.sim.outgoing():
             self._from_drone(src_port, data, t)
+        self._control(t)
         self._io(t)
 
     def _io(self, t: float) -> None:
@@ -106,6 +108,15 @@ class LockstepLink(SessionLink):
         for data, _ in self.video.poll(t):
             self.sim.on_datagram(VIDEO_PORT, data, self._client[VIDEO_PORT], t)
         self._out(self.sender.poll(t), t)
+
+    def _control(self, t: float) -> None:
+        """The control port in lockstep: each dump the simulator was asked for (CTRL 4), as
+        TCP 5559 would carry it (a simulator without one has no control port)."""
+        firmware = getattr(self.sim, "firmware", None)
+        requests = int(getattr(firmware, "dump_requests", 0))
+        if requests > self._dumps_seen:
+            self._dumps_seen = requests
+            self._dump_bytes(self.sim.config_dump().encode("ascii", "replace"))
 
     def _emit(self, datagrams: list[bytes]) -> None:
         for data in datagrams:

@@ -42,6 +42,8 @@ class LinkOptions:
     emergency_hold_s: float = _L.emergency_hold_s     # emergency bit held at most this long
     ids: tuple[str, str, str] = DEFAULT_IDS          # AT*CONFIG_IDS session, user, application
     startup: tuple[tuple[str, str], ...] = ()       # CONFIG (key, value) queued at start
+    #: (key, value) the configuration dump must show (the start-up ones and the envelope)
+    expected: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         if not 0.02 <= self.period_s <= 0.03:
@@ -59,7 +61,7 @@ class LinkOptions:
             navdata_demo=bool(cfg.drone.navdata_demo), config_retries=link.config_retries,
             config_timeout_s=link.config_ack_timeout_s, emergency_hold_s=link.emergency_hold_s,
             ids=(link.session_id, link.user_id, link.application_id),
-            startup=tuple(cfg.startup_settings()))
+            startup=tuple(cfg.startup_settings()), expected=tuple(cfg.expected_settings()))
 
 
 _TAG_VIDEO_STREAM = 19         # navdata option video_stream: carries atcmd_ref_seq (spec 3.5)
@@ -151,6 +153,10 @@ class CommandSender:
     def configure(self, key: str, value: str | bool | int | float) -> None:
         """Queue AT*CONFIG ``key`` = ``value``, acknowledged with the ACK handshake."""
         self.configs.put(key, value)
+
+    def request_config_dump(self) -> None:
+        """Queue ``AT*CTRL=<seq>,4,0``: the drone writes its configuration on TCP 5559 (4.9)."""
+        self._queue.append(lambda seq: at.ctrl(seq, at.CTRL_CFG_GET, 0))
 
     def led(self, anim: int, freq_hz: float, duration_s: int) -> None:
         """Queue one AT*LED animation."""

@@ -12,6 +12,7 @@ from typing import Any
 
 from ardrone_gcs.link.interface import Capture, NavdataCallback, Wire, WireListener
 from ardrone_gcs.link.navdata_session import NavdataSession
+from ardrone_gcs.link.profile import DroneProfile, ProfileReader
 from ardrone_gcs.link.sender import CommandSender
 from ardrone_gcs.link.video_session import VideoSession
 from ardrone_gcs.messages import DroneCommand, Motion
@@ -30,6 +31,8 @@ class SessionLink:
         self._lock = lock                      # sender state + AT datagrams (keeps seq order)
         self._capture: Capture | None = None
         self._wire: WireListener | None = None
+        #: the drone's configuration dump and the start-up settings read back (link/profile.py)
+        self.profile_reader = ProfileReader(sender.options.expected or sender.options.startup)
         self._errors = 0
         self._last_error: str | None = None
 
@@ -104,6 +107,14 @@ class SessionLink:
         """The latest picture with the navdata of its capture."""
         return self._capture
 
+    def profile(self) -> DroneProfile:
+        """The drone's profile: firmware, hardware, each start-up setting configured vs read back."""
+        with self._lock:
+            reader = self.profile_reader
+            for r in self.sender.configs.results:
+                reader.note_result(r.key, r.ok)
+            return reader.profile(self._time())
+
     # ---- for the subclasses -------------------------------------------------------------
 
     def _accepted(self, nav: Any, now: float) -> None:
@@ -111,12 +122,22 @@ class SessionLink:
         command leaves at once (an action's datagrams, else a full cycle)."""
         with self._lock:
             self.sender.on_navdata(nav, now)
+            if self.profile_reader.due(self.sender.configs.pending(), now):
+                self.sender.request_config_dump()
         if self._on_navdata is not None:
             cmd = self._on_navdata(nav, now)
             if cmd is not None:
                 with self._lock:
                     t = self._time()
                     self._out(self.sender.send(cmd, t) or self.sender.send_now(t), t)
+
+    def _dump_bytes(self, data: bytes) -> None:
+        """Bytes of the configuration dump (control port, or the simulator in lockstep)."""
+        with self._lock:
+            reader = self.profile_reader
+            reader.feed(data)
+            for key, value in reader.corrections():
+                self.sender.configure(key, value)
 
     def _count_error(self, where: str, exc: Exception) -> None:
         """An error of a loop step: counted and kept as the last one, never raised."""

@@ -20,6 +20,7 @@ from ardrone_gcs.config import LINK_LOST_S
 from ardrone_gcs.errors import ATError
 from ardrone_gcs.link.interface import Capture, WireListener
 from ardrone_gcs.link.navdata_session import NavdataSession
+from ardrone_gcs.link.profile import REPLAY_PROFILE, DroneProfile
 from ardrone_gcs.link.stats import LinkStats, SenderStats
 from ardrone_gcs.link.video_session import Decoder, VideoSession
 from ardrone_gcs.messages import Action, DroneCommand, Motion
@@ -203,6 +204,10 @@ class ReplayLink:
     def latest_picture(self) -> tuple[Any, float] | None:
         capture = self.latest_capture()
         return (capture.picture, capture.received_at) if capture is not None else None
+
+    def profile(self) -> DroneProfile:
+        """A replay has no control port: the profile says so (state "replay")."""
+        return REPLAY_PROFILE
 
     def latest_capture(self) -> Capture | None:
         if self._choice is not None:

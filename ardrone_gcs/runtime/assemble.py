@@ -29,7 +29,8 @@ def build_checklist(p: Pipeline, config: RuntimeConfig, now: float) -> tuple[Che
         table_ok=p.table is not None and p.table_error is None,
         table_detail=p.table_error or (f"{len(p.table.tags)} tags" if p.table is not None
                                        else "none"),
-        airborne=demo is not None and is_airborne(demo.ctrl_state))
+        airborne=demo is not None and is_airborne(demo.ctrl_state),
+        profile=p.bundle.link.profile(), camera=config.station.camera)
     ui = config.station.ui
     return checklist.evaluate(inp, battery_floor=ui.takeoff_battery_pct, silence_s=config.silence_s,
                               video_silence_s=ui.video_silence_s, tag_recent_s=ui.tag_recent_s)
@@ -73,7 +74,8 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
         sightings=sightings, trail=tuple(p.trail), odometry_trail=tuple(p.odo_trail),
         events=events, checklist=build_checklist(p, config, now), last_command=p.last_sent,
         truth=truth, errors=p.errors, camera=camera_view(p, now), alerts=p.alerts.pending(),
-        replay=p.replay_view() if p.replay_view is not None else None)
+        replay=p.replay_view() if p.replay_view is not None else None,
+        profile=p.bundle.link.profile(), camera_model=config.station.camera)
 
 
 def camera_view(p: Pipeline, now: float) -> CameraView:

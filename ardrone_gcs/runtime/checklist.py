@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from ardrone_gcs.runtime.snapshot import CheckItem
 
@@ -21,6 +22,8 @@ class ChecklistInput:
     table_ok: bool
     table_detail: str
     airborne: bool = False
+    profile: Any = None          # link.profile.DroneProfile (None: the link has none)
+    camera: Any = None           # config.CameraConfig (None: the default model)
 
 
 def evaluate(inp: ChecklistInput, *, battery_floor: int, silence_s: float,
@@ -53,7 +56,35 @@ def evaluate(inp: ChecklistInput, *, battery_floor: int, silence_s: float,
         items.append(CheckItem("tag in view", False, f"last seen {inp.tag_age_s:.1f} s ago"))
     items.append(CheckItem("plan valid", inp.plan_ok, inp.plan_detail))
     items.append(CheckItem("table valid", inp.table_ok, inp.table_detail))
+    items.append(settings_item(inp.profile))
+    items.append(camera_item(inp.camera))
     return tuple(items)
+
+
+def settings_item(profile: Any) -> CheckItem:
+    """"settings applied": the configuration's drone: settings read back from the drone's dump
+    as they were configured (the 'i' screen lists each)."""
+    name = "settings applied"
+    if profile is None or profile.state == "replay":
+        return CheckItem(name, True, "not checked (no drone to ask)")
+    if profile.state in ("waiting", "requested"):
+        return CheckItem(name, False, "reading the dump (TCP 5559)")
+    if profile.state == "correcting":
+        bad = profile.mismatches()
+        return CheckItem(name, False, f"{len(bad)} differed: sent again, reading back")
+    if profile.state == "no dump":
+        return CheckItem(name, False, "no dump on TCP 5559: not confirmed")
+    bad = profile.mismatches()
+    if bad:
+        return CheckItem(name, False, f"{len(bad)} differ: {bad[0].key} (see i)")
+    return CheckItem(name, True, f"{len(profile.settings)} read back as configured")
+
+
+def camera_item(camera: Any) -> CheckItem:
+    """"camera calibrated": a notice, never a blocker; the default model is said to be in use."""
+    if camera is None or int(camera.views) == 0:
+        return CheckItem("camera calibrated", True, "no: default model in use")
+    return CheckItem("camera calibrated", True, f"{camera.views} views, {camera.rms_px:g} px")
 
 
 def _flow(name: str, age: float | None, limit: float) -> CheckItem:

@@ -117,7 +117,8 @@ class PartsFactory:
             ports = server.ports            # free ports: never in the way of another simulator
             cfg = replace(cfg, link=replace(
                 cfg.link, bind_address="127.0.0.1", bind_equal_ports=False,
-                navdata_port=ports["navdata"], video_port=ports["video"], at_port=ports["at"]))
+                navdata_port=ports["navdata"], video_port=ports["video"], at_port=ports["at"],
+                control_port=ports.get("control", cfg.link.control_port)))
             link = self.make_drone_link(cfg, callback)
         except BaseException:
             server.close()

@@ -198,6 +198,8 @@ class Snapshot:
     camera: CameraView | None = None              # the camera picture and its tags
     alerts: tuple[Alert, ...] = ()                # not yet acknowledged, oldest first
     replay: ReplayView | None = None              # a replay's position; None when live
+    profile: Any | None = None                    # link.profile.DroneProfile: dump, settings read back
+    camera_model: Any | None = None               # config.CameraConfig the tag fix uses
 
     @property
     def ready(self) -> bool:

@@ -10,7 +10,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-FIRMWARE_VERSION = "1.7.11"
+FIRMWARE_VERSION = "1.7.11"      # the firmware of the captures in tests/fixtures/navdata
+#: the motherboard version the dump reports (general:num_version_mb). No published value for an
+#: AR.Drone 1.0 was found: a stated plausible one (the SDK prints it in hexadecimal)
+HARDWARE_VERSION = "0x11"
 
 
 @dataclass(frozen=True, slots=True)
@@ -24,7 +27,11 @@ class Key:
 
 #: spec 4.8 (SDK 1.8 config_keys.h), with the drone's defaults
 KEYS: dict[str, Key] = {
+    "general:num_version_config": Key("int", 1, writable=False),
+    "general:num_version_mb": Key("str", HARDWARE_VERSION, writable=False),
     "general:num_version_soft": Key("str", FIRMWARE_VERSION, writable=False),
+    "general:soft_build_date": Key("str", "simulated", writable=False),
+    "general:ardrone_name": Key("str", "My ARDrone"),          # the SDK's default name
     "general:navdata_demo": Key("bool", False),
     "general:navdata_options": Key("int", (1 << 0) | (1 << 16)),
     "general:com_watchdog": Key("int", 2),

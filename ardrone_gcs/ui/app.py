@@ -29,6 +29,7 @@ from ardrone_gcs.ui.footer import GcsFooter
 from ardrone_gcs.ui.map import MapPanel
 from ardrone_gcs.ui.panel import Panel
 from ardrone_gcs.ui.position import PositionPanel
+from ardrone_gcs.ui.profile import ProfileScreen
 from ardrone_gcs.ui.events import event_lines
 from ardrone_gcs.ui.plan_prompt import ConfirmScreen, PlanEditScreen
 from ardrone_gcs.ui.screens import EventLogScreen, HelpScreen, LoadPlanScreen
@@ -71,6 +72,7 @@ class GcsApp(App[int]):
         Binding("c", "camera", "camera", show=False),
         Binding("v", "fold_camera", "picture", show=False),
         Binding("e", "event_log", "events", show=False),
+        Binding("i", "profile", "drone profile", show=False),
         Binding("question_mark,f1", "help", "help"),
         Binding("f", "flat_trim", "flat trim", show=False),
         Binding("r", "reset_emergency", "reset emergency", show=False),
@@ -337,6 +339,10 @@ class GcsApp(App[int]):
     def action_event_log(self) -> None:
         if not isinstance(self.screen, EventLogScreen):
             self.push_screen(EventLogScreen(event_lines(self.runtime.snapshot().events)))
+
+    def action_profile(self) -> None:
+        if not isinstance(self.screen, ProfileScreen):
+            self.push_screen(ProfileScreen(self.runtime.snapshot))
 
     def action_load_plan(self) -> None:
         plan = self.runtime.snapshot().plan

@@ -9,7 +9,7 @@ from ardrone_gcs.ui.panel import Panel
 
 _SHORT = {"battery": "bat", "emergency clear": "emg", "navdata flowing": "nav",
           "video flowing": "vid", "tag in view": "tag", "plan valid": "plan",
-          "table valid": "tbl"}
+          "table valid": "tbl", "settings applied": "set", "camera calibrated": "cam"}
 
 
 class ChecklistPanel(Panel):

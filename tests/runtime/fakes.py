@@ -10,6 +10,7 @@ from typing import Any
 from ardrone_gcs.autopilot.autopilot import AutopilotStatus
 from ardrone_gcs.clock import ManualClock
 from ardrone_gcs.link.interface import Capture
+from ardrone_gcs.link.profile import DroneProfile
 from ardrone_gcs.link.stats import LinkStats, NavdataStats, SenderStats, VideoStats
 from ardrone_gcs.messages import Action, DroneCommand
 from ardrone_gcs.position.current import CurrentData
@@ -43,6 +44,8 @@ class FakeLink:
         self._pic: bytes | None = None
         self.started = self.closed = False
         self.answered = 0                   # send_now calls: answers off the 30 ms grid
+        #: a drone whose dump was read and had nothing to set
+        self.drone_profile = DroneProfile("read", "1.7.11", "17", (), 0, 1)
 
     def send_now(self) -> None:
         self.answered += 1
@@ -65,6 +68,9 @@ class FakeLink:
 
     def latest_capture(self) -> Capture | None:
         return self._pic
+
+    def profile(self) -> DroneProfile:
+        return self.drone_profile
 
     def send(self, cmd: DroneCommand) -> None:
         self.sent.append(cmd)

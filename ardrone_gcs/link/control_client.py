@@ -1,0 +1,91 @@
+"""ControlClient: the TCP connection to the drone's control port (5559), read on its own thread.
+
+The SDK keeps a TCP connection to 5559 open and reads the configuration dump from it whenever
+it sent ``AT*CTRL=<seq>,4,0`` (spec 4.9); so does this client, for ``DroneLink``: it connects
+to (drone, control port), hands every byte it receives to ``on_bytes`` (the link's
+``ProfileReader`` cuts the dumps at their NUL) and, when the connection fails or closes,
+connects again after ``retry_s``. One named thread (``link-control``), a stop event, a bounded
+join, errors counted, never fatal.
+"""
+
+from __future__ import annotations
+
+import socket
+import threading
+from typing import Callable
+
+CONNECT_TIMEOUT_S = 1.0
+RECV_TIMEOUT_S = 0.1
+
+
+class ControlClient:
+    """Reads the drone's control port into ``on_bytes`` until ``close()``."""
+
+    def __init__(self, address: tuple[str, int], on_bytes: Callable[[bytes], None], *,
+                 retry_s: float = 1.0) -> None:
+        self.address = address
+        self._on_bytes = on_bytes
+        self._retry_s = retry_s
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._sock: socket.socket | None = None
+        self.connected = False
+        self.connects = 0
+        self.errors = 0
+        self.bytes_read = 0
+        self.last_error: str | None = None
+
+    @property
+    def alive(self) -> bool:
+        """The thread runs."""
+        return self._thread is not None and self._thread.is_alive()
+
+    def start(self) -> None:
+        """Start the ``link-control`` thread."""
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._run, name="link-control", daemon=True)
+            self._thread.start()
+
+    def close(self, timeout_s: float = 0.5) -> bool:
+        """Stop and join (bounded); True when the thread has ended."""
+        self._stop.set()
+        sock = self._sock
+        if sock is not None:
+            try:
+                sock.close()
+            except OSError:
+                pass
+        if self._thread is not None:
+            self._thread.join(timeout_s)
+            return not self._thread.is_alive()
+        return True
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            try:
+                self._session()
+            except Exception as exc:            # counted, never fatal to the loop
+                self.errors += 1
+                self.last_error = f"{type(exc).__name__}: {exc}"
+            self.connected = False
+            self._stop.wait(self._retry_s)
+
+    def _session(self) -> None:
+        sock = socket.create_connection(self.address, timeout=CONNECT_TIMEOUT_S)
+        self._sock = sock
+        try:
+            sock.settimeout(RECV_TIMEOUT_S)
+            self.connected = True
+            self.connects += 1
+            while not self._stop.is_set():
+                try:
+                    data = sock.recv(65536)
+                except (socket.timeout, TimeoutError):
+                    continue
+                if not data:
+                    return                      # the drone closed it: connect again
+                self.bytes_read += len(data)
+                self._on_bytes(data)
+        finally:
+            self._sock = None
+            sock.close()

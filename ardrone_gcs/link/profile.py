@@ -1,0 +1,177 @@
+"""The drone's profile: its configuration dump (TCP 5559), firmware, and settings read back.
+
+At bring-up the sender sends the configuration's ``drone:`` settings with the ACK handshake
+(``link/config_ack.py``). Once every one has been answered, ``ProfileReader.due`` asks for the
+dump (``AT*CTRL=<seq>,4,0``, spec 4.9); the dump's bytes (from the control-port client of
+``DroneLink``, or straight from the simulator in lockstep) go to ``feed``, which cuts them at
+the NUL byte that ends a dump. ``profile()`` then says what the drone runs (firmware
+``general:num_version_soft``, hardware ``general:num_version_mb``: the SDK's config_keys.h
+names) and, per setting, the value configured against the value read back. The settings
+checked are the start-up ones and the flight envelope (``StationConfig.expected_settings``:
+sent only where they differ from the firmware's defaults, but a drone keeps another
+application's values across power cycles); a setting read back different is sent once more
+(``corrections``) and the dump read again. Sans-I/O: bytes and times in, values out. Without
+an answer in ``retry_s`` the dump is asked for again, up to ``attempts`` times; then the
+profile says so ("no dump").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+FIRMWARE_KEY = "general:num_version_soft"
+HARDWARE_KEY = "general:num_version_mb"
+#: a dump longer than this is not one (the real one is about 6 kB)
+MAX_DUMP_BYTES = 256 * 1024
+
+
+@dataclass(frozen=True, slots=True)
+class SettingCheck:
+    """One setting of the configuration's ``drone:`` section, as configured and as read back."""
+
+    key: str
+    configured: str
+    read_back: str | None          # None: not in the dump (or no dump yet)
+    acknowledged: bool | None      # the ACK handshake's outcome (None: still pending)
+
+    @property
+    def ok(self) -> bool:
+        """Read back equals configured (numbers compared as numbers, to the dump's %f)."""
+        return self.read_back is not None and same_value(self.configured, self.read_back)
+
+
+@dataclass(frozen=True, slots=True)
+class DroneProfile:
+    """What the station knows of the drone's configuration (plain data, for snapshots)."""
+
+    state: str              # "waiting", "requested", "correcting", "read", "no dump", "replay"
+    firmware: str | None
+    hardware: str | None
+    settings: tuple[SettingCheck, ...]
+    values: int                                 # keys in the dump
+    dumps: int                                  # dumps received
+
+    @property
+    def applied(self) -> bool | None:
+        """Every setting read back as configured (None until a dump was read)."""
+        if self.state != "read":
+            return None
+        return all(s.ok for s in self.settings)
+
+    def mismatches(self) -> list[SettingCheck]:
+        """The settings whose read-back value differs (or is missing)."""
+        return [s for s in self.settings if not s.ok]
+
+
+def same_value(a: str, b: str) -> bool:
+    """Two configuration texts mean the same value: TRUE/FALSE case-blind, numbers to 1e-6."""
+    a, b = a.strip(), b.strip()
+    if a.upper() in ("TRUE", "FALSE") or b.upper() in ("TRUE", "FALSE"):
+        return a.upper() == b.upper()
+    try:
+        x, y = float(a), float(b)
+    except ValueError:
+        return a == b
+    return math.isclose(x, y, rel_tol=1e-6, abs_tol=1e-6)
+
+
+def parse_dump(text: str) -> dict[str, str]:
+    """``section:key = value`` lines -> {key: value}; spaces trimmed, other lines ignored."""
+    out: dict[str, str] = {}
+    for line in text.replace("\r", "\n").split("\n"):
+        key, sep, value = line.partition("=")
+        key = key.strip()
+        if sep and ":" in key and " " not in key:
+            out[key.lower()] = value.strip()
+    return out
+
+
+class ProfileReader:
+    """Asks for the dump once the start-up settings are answered, reads it, compares."""
+
+    def __init__(self, configured: tuple[tuple[str, str], ...] | list[tuple[str, str]], *,
+                 retry_s: float = 2.0, attempts: int = 3) -> None:
+        seen: dict[str, str] = {}
+        for k, v in configured:
+            seen.setdefault(k.lower(), v)
+        self._configured = tuple(seen.items())
+        self._corrected: set[str] = set()
+        self._correcting = False
+        self._retry_s = retry_s
+        self._attempts = attempts
+        self._asked = 0
+        self._asked_at: float | None = None
+        self._buffer = bytearray()
+        self._values: dict[str, str] = {}
+        self._dumps = 0
+        self._acks: dict[str, bool] = {}
+        self.errors = 0
+
+    def note_result(self, key: str, ok: bool) -> None:
+        """The ACK handshake's outcome of ``key``."""
+        self._acks[key.lower()] = ok
+
+    def due(self, configs_pending: bool, now: float) -> bool:
+        """True when the dump should be asked for now (the caller sends CTRL 4)."""
+        if configs_pending or (self._dumps > 0 and not self._correcting) \
+                or self._asked >= self._attempts:
+            return False
+        if self._asked_at is not None and now - self._asked_at < self._retry_s:
+            return False
+        self._asked += 1
+        self._asked_at = now
+        return True
+
+    def feed(self, data: bytes) -> None:
+        """Bytes from the control port; a NUL ends a dump."""
+        self._buffer.extend(data)
+        if len(self._buffer) > MAX_DUMP_BYTES:
+            self._buffer.clear()
+            self.errors += 1
+        while (end := self._buffer.find(b"\0")) >= 0:
+            text = bytes(self._buffer[:end]).decode("ascii", "replace")
+            del self._buffer[:end + 1]
+            values = parse_dump(text)
+            if values:
+                self._values = values
+                self._dumps += 1
+                self._correcting = False
+
+    def corrections(self) -> list[tuple[str, str]]:
+        """After a dump: the settings read back different, to be sent once more (each at most
+        once); the dump is then asked for again when they have been answered."""
+        if not self._dumps or self._correcting:
+            return []
+        out = [(k, v) for k, v in self._configured if k not in self._corrected
+               and not same_value(v, self._values.get(k, "\0"))]
+        if out:
+            self._corrected.update(k for k, _ in out)
+            self._correcting = True
+            self._asked = 0
+            self._asked_at = None
+        return out
+
+    def profile(self, now: float | None = None) -> DroneProfile:
+        """The profile as known now."""
+        if self._correcting:
+            state = "correcting" if self._asked < self._attempts or now is None or \
+                self._asked_at is None or now - self._asked_at < self._retry_s else "read"
+        elif self._dumps:
+            state = "read"
+        elif self._asked >= self._attempts and (
+                now is None or self._asked_at is None or now - self._asked_at >= self._retry_s):
+            state = "no dump"
+        elif self._asked:
+            state = "requested"
+        else:
+            state = "waiting"
+        vals = self._values
+        checks = tuple(SettingCheck(k, v, vals.get(k), self._acks.get(k))
+                       for k, v in self._configured)
+        return DroneProfile(state, vals.get(FIRMWARE_KEY), vals.get(HARDWARE_KEY), checks,
+                            len(vals), self._dumps)
+
+
+#: the profile of a replayed flight (no drone to ask)
+REPLAY_PROFILE = DroneProfile("replay", None, None, (), 0, 0)

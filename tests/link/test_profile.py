@@ -1,0 +1,167 @@
+"""The drone's profile: the configuration dump read at bring-up, settings configured vs read back."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import pytest
+
+from ardrone_gcs.config import StationConfig
+from ardrone_gcs.link.lockstep import LockstepLink
+from ardrone_gcs.link.profile import ProfileReader, parse_dump, same_value
+from ardrone_gcs.link.sender import LinkOptions
+from ardrone_gcs.runtime.checklist import camera_item, settings_item
+
+
+def test_dump_lines_and_values():
+    """`key = value` lines (spaces, CR, junk tolerated); TRUE/FALSE and %f numbers compare by
+    meaning."""
+    d = parse_dump("general:num_version_soft = 1.7.11\r\ncontrol:altitude_max=3000 \njunk\n= x\n")
+    assert d == {"general:num_version_soft": "1.7.11", "control:altitude_max": "3000"}
+    assert same_value("0.25", "0.250000") and same_value("TRUE", "true")
+    assert not same_value("0.25", "0.209440") and not same_value("TRUE", "FALSE")
+    assert same_value("0,0,0", "0,0,0") and not same_value("1", "TRUE")
+
+
+def test_reader_asks_after_the_settings_and_cuts_at_the_nul():
+    """The dump is asked for only once no CONFIG is pending, again after retry_s without an
+    answer, at most `attempts` times ("no dump" then); a dump split over reads is whole at
+    its NUL."""
+    r = ProfileReader([("control:altitude_max", "2500")], retry_s=2.0, attempts=2)
+    assert not r.due(True, 0.0) and r.profile(0.0).state == "waiting"
+    assert r.due(False, 0.1) and not r.due(False, 1.0) and r.profile(1.0).state == "requested"
+    assert r.due(False, 2.2) and not r.due(False, 9.0)
+    assert r.profile(9.0).state == "no dump" and r.profile(9.0).applied is None
+    r.feed(b"general:num_version_soft = 1.7.11\ngeneral:num_version_mb = 0x11\ncontrol:alti")
+    assert r.profile(9.0).state == "no dump"
+    r.feed(b"tude_max = 2500\n\0")
+    p = r.profile(9.0)
+    assert (p.state, p.firmware, p.hardware, p.values, p.applied) == ("read", "1.7.11", "0x11", 3, True)
+
+
+def test_a_setting_read_back_different_is_sent_once_more():
+    """A mismatch is offered for correction once; after the next dump the profile says
+    whether it holds; a setting that still differs is not sent a third time."""
+    r = ProfileReader([("control:euler_angle_max", "0.209440")])
+    assert r.due(False, 0.0)
+    r.feed(b"control:euler_angle_max = 0.349066\n\0")
+    assert r.corrections() == [("control:euler_angle_max", "0.209440")]
+    p = r.profile(0.5)
+    assert p.state == "correcting" and not settings_item(p).ok
+    assert r.corrections() == []                       # not twice while correcting
+    assert r.due(False, 0.6)                           # asked again once the CONFIG is answered
+    r.feed(b"control:euler_angle_max = 0.349066\n\0")
+    p = r.profile(1.0)
+    assert p.state == "read" and p.applied is False and r.corrections() == []
+    item = settings_item(p)
+    assert not item.ok and item.detail == "1 differ: control:euler_angle_max (see i)"
+    bad = p.mismatches()[0]
+    assert (bad.configured, bad.read_back) == ("0.209440", "0.349066")
+
+
+def test_checklist_items_say_what_holds():
+    """"settings applied" fails while reading, when no dump came and on a mismatch; "camera
+    calibrated" never blocks and names the default model when it is in use."""
+    from ardrone_gcs.config import CameraConfig
+    from ardrone_gcs.link.profile import REPLAY_PROFILE
+
+    r = ProfileReader([("video:video_channel", "1")])
+    assert not settings_item(r.profile(0.0)).ok
+    r.feed(b"video:video_channel = 1\n\0")
+    assert settings_item(r.profile(0.0)).ok
+    assert settings_item(REPLAY_PROFILE).ok
+    default = camera_item(CameraConfig())
+    assert default.ok and "default model in use" in default.detail
+    calibrated = camera_item(dataclasses.replace(CameraConfig(), views=18, rms_px=0.1))
+    assert calibrated.ok and "18 views" in calibrated.detail
+
+
+def _lockstep(sim, station: StationConfig) -> LockstepLink:
+    link = LockstepLink(sim, options=LinkOptions.from_config(station))
+    link.start()
+    return link
+
+
+def _run_until(link: LockstepLink, predicate, until: float) -> None:
+    t = link.now
+    while t < until:
+        t += 0.05
+        link.step(t)
+        if predicate():
+            return
+    raise AssertionError(f"not by {until} s: {link.profile()}")
+
+
+def test_lockstep_bring_up_reads_the_profile_and_fixes_a_persisted_limit():
+    """The simulated drone kept another application's tilt limit (0.35 rad): the envelope is
+    not sent (it equals the firmware default in the configuration), the dump shows the
+    difference, the link sends it, reads the dump again, and the drone then flies with the
+    configured 12 deg limit; firmware and hardware come from the dump."""
+    from ardrone_gcs.sim.drone import SimDrone
+
+    sim = SimDrone()
+    assert sim.settings.write("control:euler_angle_max", "0.349066")      # persisted
+    station = StationConfig()
+    link = _lockstep(sim, station)
+    _run_until(link, lambda: link.profile().state == "read", 6.0)
+    p = link.profile()
+    assert p.applied and p.firmware == "1.7.11" and p.hardware == "0x11"
+    keys = {s.key: s for s in p.settings}
+    assert keys["control:euler_angle_max"].read_back == "0.209440"
+    assert keys["control:altitude_max"].ok and keys["video:video_channel"].acknowledged
+    assert math.isclose(sim.settings.euler_angle_max_deg, 12.0, abs_tol=0.01)
+    assert sim.firmware.dump_requests == 2                       # read, corrected, read again
+
+
+def test_lockstep_configured_limits_are_sent_and_read_back():
+    """A drone: section with non-default limits: each is sent with the ACK handshake and read
+    back equal; the simulator's firmware uses them."""
+    from ardrone_gcs.sim.drone import SimDrone
+
+    station = StationConfig()
+    drone = dataclasses.replace(station.drone, euler_angle_max=0.15, control_vz_max=500.0,
+                                control_yaw=1.0, altitude_max=2000)
+    station = dataclasses.replace(station, drone=drone)
+    sim = SimDrone()
+    link = _lockstep(sim, station)
+    _run_until(link, lambda: link.profile().state == "read", 6.0)
+    p = link.profile()
+    assert p.applied and len(p.settings) >= 9
+    assert all(s.acknowledged for s in p.settings if s.key in (
+        "control:euler_angle_max", "control:control_vz_max", "control:control_yaw",
+        "control:altitude_max"))
+    assert math.isclose(sim.settings.euler_angle_max_deg, math.degrees(0.15), abs_tol=0.01)
+    assert sim.settings.control_vz_max == 500.0 and sim.settings.get("control:altitude_max") == 2000
+
+
+@pytest.mark.integration
+def test_drone_link_reads_the_dump_over_tcp_on_loopback():
+    """DroneLink against the UDP simulator on 127.0.0.2: its link-control thread connects to
+    the TCP control port, the dump is read after the start-up settings, and close() stops
+    the thread."""
+    from ardrone_gcs.link.drone_link import DroneLink
+    from ardrone_gcs.sim import Scenario
+    from ardrone_gcs.sim.server import SimServer
+
+    with SimServer(Scenario(tags={}), bind="127.0.0.2", navdata_port=0, video_port=0,
+                   at_port=0) as server:
+        ports = server.ports
+        station = StationConfig()
+        station = dataclasses.replace(station, link=dataclasses.replace(
+            station.link, address="127.0.0.2", bind_address="127.0.0.1", bind_equal_ports=False,
+            navdata_port=ports["navdata"], video_port=ports["video"], at_port=ports["at"],
+            control_port=ports["control"]))
+        link = DroneLink.from_config(station, decode_in_process=False, realtime=False, nice=None)
+        link.start()
+        try:
+            end = time.monotonic() + 20.0
+            while time.monotonic() < end and link.profile().state != "read":
+                time.sleep(0.1)
+            p = link.profile()
+            assert p.state == "read" and p.applied and p.firmware == "1.7.11", p
+            assert link.control is not None and link.control.connects >= 1
+        finally:
+            assert link.close()
+        assert "link-control" not in link.alive_threads()
