@@ -67,7 +67,7 @@ class GcsApp(App[int]):
         Binding("l", "land", "land"),
         Binding("h", "hover", "hover"),
         Binding("o", "load_plan", "plan"),
-        Binding("colon,i", "edit_plan", "edit plan", show=False),
+        Binding("colon", "edit_plan", "edit plan", show=False),   # i: the drone profile
         Binding("x", "acknowledge", "ack alert", show=False),
         Binding("c", "camera", "camera", show=False),
         Binding("v", "fold_camera", "picture", show=False),

@@ -21,7 +21,7 @@ HELP = """\
  [b]↑ ↓ ← →[/]  fly by hand: forward, back, left, right
  [b]w s[/]      climb / descend      [b]a d[/]  turn left / right
           holding a key grows the command; release: hover (dead-man)
- [b]i[/] [b]:[/]      change the plan in flight: add X,Y / add tag N / insert K X,Y /
+ [b]:[/]        change the plan in flight: add X,Y / add tag N / insert K X,Y /
           delete K / skip / hold / fly to tag N / return home / save FILE
  [b]c[/]        camera bottom / front         [b]v[/]  show / fold the camera picture
  [b]x[/]        acknowledge the red alert banner

@@ -13,8 +13,8 @@ pytestmark = pytest.mark.ui
 
 
 async def command(app, pilot, line: str) -> None:
-    """Open the plan prompt (i), type ``line``, enter."""
-    await pilot.press("i")
+    """Open the plan prompt (:), type ``line``, enter."""
+    await pilot.press("colon")
     await pilot.pause()
     app.screen.query_one("#edit-input").value = line
     await pilot.press("enter")
