@@ -30,6 +30,7 @@ SUBCOMMANDS: dict[str, str] = {
     "report": "report",      # post-flight report of a flight log
     "config": "config",      # print the default or the effective configuration
     "calibrate": "calibrate",  # camera model from chessboard pictures
+    "identify": "identify",  # the drone's response fitted from flight logs
     "survey": "survey",      # survey plans and tag tables surveyed from flight logs
 }
 

@@ -81,12 +81,14 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
                 drone: str | None = None, progress: Callable[[str], None] | None = None,
                 runtime_hook: Callable[[Runtime], None] | None = None,
                 record: str | Path | None = None, record_overwrite: bool = False,
-                station: StationConfig | None = None) -> dict[str, Any]:
+                station: StationConfig | None = None, excite: bool = False) -> dict[str, Any]:
     """Fly ``plan`` to the end (or ``timeout_s``) and return the report as a dict.
 
     ``record``: write the flight log there (None: no recording); an existing file there is
     refused unless ``record_overwrite``. ``station``: the configuration (default: the built-in
-    one); ``config``, when given, replaces its autopilot numbers.
+    one); ``config``, when given, replaces its autopilot numbers. ``excite``: instead of the
+    plan's waypoints, take off where the plan starts, fly the identification steps and turns
+    of ``plan/excite.py`` by hand, land (for ``identify``).
     """
     station = station or StationConfig()
     cfg = config or station.autopilot_config()
@@ -103,7 +105,10 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
     say = progress or (lambda line: None)
     try:
         rt.start()
-        report = _fly(rt, fast, timeout_s, connect_timeout_s, cfg, say, runtime_hook)
+        if excite:
+            report = _excite(rt, fast, timeout_s, connect_timeout_s, say)
+        else:
+            report = _fly(rt, fast, timeout_s, connect_timeout_s, cfg, say, runtime_hook)
         if report["airborne_at_end"]:          # --timeout expired in the air
             report["left"] = _leave(rt, say, f"--timeout {timeout_s:g} s expired")
         return report
@@ -232,6 +237,66 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, connect_s: float, cfg: Autop
     return report
 
 
+def _excite(rt: Runtime, fast: bool, timeout_s: float, connect_s: float,
+            say: Callable[[str], None]) -> dict[str, Any]:
+    """Bring-up, take-off, the excitation flown by hand (renewed every 50 ms), landing."""
+    from ardrone_gcs.plan.excite import DURATION_S, motion_at
+
+    def wait(dt: float) -> None:
+        if fast:
+            rt.step(dt)
+        else:
+            time.sleep(dt)
+
+    deadline = rt.time_s() + timeout_s
+    bring_up = BringUp(rt.config.target, say)
+    phase, t0 = "bring-up", None
+    landed = completed = False
+    while rt.time_s() < deadline:
+        wait(0.05)
+        snap = rt.snapshot()
+        ctrl = snap.navdata.control_state if snap.navdata is not None else "?"
+        if phase == "bring-up":
+            if bring_up.ready(snap):
+                rt.takeoff()
+                phase = "take-off"
+                say(f"{rt.time_s():7.2f} s  take-off for the identification steps "
+                    f"({DURATION_S:.0f} s)")
+            elif snap.navdata is None and rt.time_s() >= connect_s:
+                break
+        elif phase == "take-off" and ctrl == "HOVERING":
+            phase, t0 = "excite", rt.time_s()
+        elif phase == "excite":
+            assert t0 is not None
+            t = rt.time_s() - t0
+            if t >= DURATION_S:
+                completed = True
+                rt.land()
+                phase = "landing"
+                say(f"{rt.time_s():7.2f} s  steps done: landing")
+            else:
+                m = motion_at(t)
+                if m is None:
+                    rt.hover()
+                else:
+                    rt.manual(m)
+        elif phase == "landing" and ctrl == "LANDED":
+            landed = True
+            break
+        if snap.navdata is not None and snap.navdata.emergency and phase != "bring-up":
+            break
+    snap = rt.snapshot()
+    if phase == "bring-up" and snap.navdata is None:
+        raise NoAnswer(f"no answer from {rt.config.target} after {rt.time_s():.1f} s: nothing "
+                       f"was flown. {NO_ANSWER_HINT}")
+    return {"plan": str(rt.pipe.plan.path) if rt.pipe.plan is not None else None,
+            "excite": True, "success": completed and landed, "landed": landed,
+            "completed": completed, "duration_s": round(rt.time_s(), 3),
+            "airborne_at_end": bool(snap.navdata is not None and snap.navdata.flying
+                                    and not landed and not snap.navdata.emergency),
+            "mode": "lockstep" if fast else "realtime"}
+
+
 #: what a pilot checks when the drone does not answer
 NO_ANSWER_HINT = ("Is the drone switched on, and this computer on its Wi-Fi network? "
                   "(A simulated drone: is `ardrone-gcs sim --bind ADDR` running?)")
@@ -335,6 +400,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--autopilot", metavar="PRESET", choices=AUTOPILOT_PRESETS, default=None,
                         help="the autopilot preset: default (the station's numbers) or seed "
                              "(the seed's own, chapter 5); overrides the configuration's")
+    parser.add_argument("--excite", action="store_true",
+                        help="fly the identification steps and turns (about 90 s, within about "
+                             "a metre of the plan's start) instead of the plan's waypoints; "
+                             "then 'ardrone-gcs identify LOG'")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--record", dest="fly_record", metavar="FILE", default=None,
                        help="write the flight log here (default: logs/<date>-<sim|drone>.gcslog)")
@@ -399,7 +468,8 @@ def run(args: argparse.Namespace) -> int:
                              seed=args.seed, timeout_s=args.timeout,
                              connect_timeout_s=args.connect_timeout,
                              drone=getattr(args, "fly_drone", None) or getattr(args, "drone", None),
-                             progress=say, record=record, record_overwrite=force, station=station)
+                             progress=say, record=record, record_overwrite=force, station=station,
+                             excite=args.excite)
     if record is not None:
         print(f"flight log: {record}")
     text = json.dumps(report, indent=2)
@@ -407,6 +477,11 @@ def run(args: argparse.Namespace) -> int:
         from ardrone_gcs.outputs import atomic_write
 
         atomic_write(args.report, text + "\n")
+    if args.excite:
+        print(f"{'success' if report['success'] else 'FAILED'}: identification steps "
+              f"{'flown' if report['completed'] else 'not completed'}, landed={report['landed']}"
+              + (f"; next: ardrone-gcs identify {record}" if record and report["success"] else ""))
+        return 0 if report["success"] else 1
     verdict = "success" if report["success"] else "FAILED"
     print(f"{verdict}: {report['reached']}/{len(report['waypoints'])} waypoints, "
           f"landed={report['landed']}, {report['duration_s']:.1f} s "

@@ -160,16 +160,19 @@ def _read_one(path: Path) -> FlightData:
 
 # ---- the lag model -------------------------------------------------------------------------
 
-def _lag(u: np.ndarray, tau: float, y0: float = 0.0) -> np.ndarray:
-    """First-order lag of the piecewise-constant input ``u`` (on the GRID_S grid), exact."""
+def _lag(u: np.ndarray, tau: float) -> np.ndarray:
+    """First-order lag, from rest, of the input ``u`` held over each GRID_S step (exact):
+    y[n] = sum_k<n (1 - a) a^(n-1-k) u[k], a = exp(-GRID_S / tau), as one FFT convolution
+    (the kernel cut where a^j < 1e-13)."""
+    n = len(u)
+    if n == 0:
+        return u.copy()
     a = math.exp(-GRID_S / tau)
-    out = np.empty_like(u)
-    y = y0
-    b = 1.0 - a
-    for i, x in enumerate(u.tolist()):
-        out[i] = y
-        y = a * y + b * x
-    return out
+    length = min(n, int(math.ceil(30.0 * tau / GRID_S)) + 1)
+    h = (1.0 - a) * a ** np.arange(length)
+    size = 1 << int(math.ceil(math.log2(n + length)))
+    y = np.fft.irfft(np.fft.rfft(u, size) * np.fft.rfft(h, size), size)[:n]
+    return np.concatenate([[0.0], y[:-1]])
 
 
 @dataclass

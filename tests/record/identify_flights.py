@@ -32,10 +32,19 @@ class DynamicsFactory(PartsFactory):
 
 
 def fly_excitation(log: Path, params: Any, *, scenario: Path | None = None, seed: int = 3,
-                   length_s: float | None = None, moves: bool = True) -> Path:
-    """Take off, fly the excitation (``moves`` False: hover only), land; the flight log."""
+                   length_s: float | None = None, moves: bool = True,
+                   full_navdata: bool = False) -> Path:
+    """Take off, fly the excitation (``moves`` False: hover only), land; the flight log.
+
+    ``full_navdata``: the drone sends full navdata (200 Hz, ``drone: navdata_demo: false``)."""
+    from ardrone_gcs.config import StationConfig
+
+    station = StationConfig()
+    if full_navdata:
+        station = dataclasses.replace(station, drone=dataclasses.replace(station.drone,
+                                                                         navdata_demo=False))
     rt = Runtime.lockstep(plan=ROOT / "plans" / "identify.yaml", sim_config=scenario, seed=seed,
-                          factory=DynamicsFactory(params), record=log)
+                          factory=DynamicsFactory(params), record=log, station=station)
     try:
         rt.step(1.0)
         rt.takeoff()
