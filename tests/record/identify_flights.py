@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ardrone_gcs.plan.excite import DURATION_S, motion_at
+from ardrone_gcs.record.recorder import FlightRecorder
 from ardrone_gcs.runtime import Runtime
 from ardrone_gcs.runtime.parts import LinkBundle, PartsFactory
 
@@ -44,7 +45,8 @@ def fly_excitation(log: Path, params: Any, *, scenario: Path | None = None, seed
         station = dataclasses.replace(station, drone=dataclasses.replace(station.drone,
                                                                          navdata_demo=False))
     rt = Runtime.lockstep(plan=ROOT / "plans" / "identify.yaml", sim_config=scenario, seed=seed,
-                          factory=DynamicsFactory(params), record=log, station=station)
+                          factory=DynamicsFactory(params), record=log, station=station,
+                          recorder=FlightRecorder.attach)
     try:
         rt.step(1.0)
         rt.takeoff()
