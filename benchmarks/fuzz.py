@@ -174,13 +174,39 @@ _FLIGHT: list[bytes] = []
 
 
 def _flight_log() -> bytes:
-    """The bytes of a short real lockstep flight's log (recorded once per run)."""
+    """The bytes of a short real lockstep flight's log (recorded once per run); with --quick a
+    log written from the fixtures' captured datagrams instead (no flight to wait for)."""
     if not _FLIGHT:
         with tempfile.TemporaryDirectory(prefix="gcs-fuzz-seed-") as tmp:
             path = Path(tmp) / "seed.gcslog"
-            _record_flight(path)
+            if FLIGHT_S[0] > 0:
+                _record_flight(path)
+            else:
+                _fixture_log(path)
             _FLIGHT.append(path.read_bytes())
     return _FLIGHT[0]
+
+
+def _fixture_log(path: Path) -> None:
+    """A log of the captured navdata and the SDK's QCIF picture, with estimates (--quick)."""
+    from ardrone_gcs.protocol import at
+    from ardrone_gcs.record.log import Kind, LogWriter
+
+    navdata = [p.read_bytes() for p in sorted((FIXTURES / "navdata").glob("*.bin"))]
+    picture = (FIXTURES / "video" / "synthetic" / "uvlc_qcif_q31_random.uvlc").read_bytes()
+    w = LogWriter(path, {"format": "ardrone-gcs flight log", "plan_yaml": "name: q\n"}, t0=0.0)
+    for i in range(60):
+        t = 0.03 * i
+        w.write_at(Kind.AT_TX, t, at.ref(i + 1))
+        w.write_at(Kind.NAVDATA_RX, t, navdata[i % len(navdata)])
+        if i % 4 == 0:
+            w.write_at(Kind.VIDEO_RX, t, picture)
+        estimate = {"x": 10.0 * i, "y": 0.0, "yaw": 1.0, "alt": 500.0, "vx": 1.0, "vy": 0.0,
+                    "ox": 9.0 * i, "oy": 0.0, "oyaw": 0.5, "fix": 0.1 if i > 5 else None}
+        w.write_at(Kind.ESTIMATE, t, json.dumps(estimate).encode())
+        w.write_at(Kind.TRUTH, t, json.dumps({"x": 10.0 * i, "y": 1.0, "yaw": 1.0}).encode())
+    w.write_at(Kind.META, 2.0, json.dumps({"type": "end", "records": w.records}).encode())
+    w.close()
 
 
 def _simulated(kinds: tuple[str, ...], n: int) -> list[tuple[str, bytes, float]]:
@@ -211,23 +237,11 @@ def uvlc_target() -> Target:
 
 
 def _floor_pictures(n: int) -> list[Any]:
-    """QCIF pictures of the simulated floor (BGR), as the bottom camera renders them."""
-    import numpy as np
+    """QCIF pictures of the simulated floor (BGR), as the bottom camera sent them in the
+    recorded flight (decoded from its video records)."""
+    from ardrone_gcs.protocol.uvlc import decode_picture, to_bgr
 
-    from ardrone_gcs.position.camera import CameraPose
-    from ardrone_gcs.resources import demo_table
-    from ardrone_gcs.sim.floor import FloorRenderer
-    from ardrone_gcs.plan.tag_table import load_tag_table
-
-    tags = load_tag_table(demo_table()).tags
-    rng = np.random.default_rng(15)
-    out = []
-    for i in range(n):
-        renderer = FloorRenderer(tags, ("carpet", "wood", "plain")[i % 3], i)
-        pose = CameraPose(x=1000.0 + 300 * i, y=1000.0, altitude=1000.0 + 200 * i,
-                          yaw_deg=30.0 * i, roll_deg=0.0, pitch_deg=0.0)
-        out.append(renderer.render(pose, rng=rng))
-    return out
+    return [to_bgr(decode_picture(d)) for _, d, _ in _simulated(("video",), n)]
 
 
 def _yaml_value(rng: random.Random, depth: int = 0) -> str:
@@ -377,6 +391,10 @@ def log_target(folder: Path) -> Target:
     return gen, run, (UserFileError,)
 
 
+#: seconds of the recorded seed flight after take-off (0: --quick, a log of the fixtures)
+FLIGHT_S = [2.0]
+
+
 def _record_flight(path: Path) -> None:
     """A short real lockstep flight, recorded: the seed of the log target."""
     from ardrone_gcs.record.recorder import FlightRecorder
@@ -387,7 +405,7 @@ def _record_flight(path: Path) -> None:
     try:
         rt.step(1.0)
         rt.start_autopilot()
-        rt.step(2.0)
+        rt.step(FLIGHT_S[0])
     finally:
         rt.close()
 
@@ -466,6 +484,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=15)
     args = ap.parse_args(argv)
     counts = dict(QUICK if args.quick else FULL)
+    if args.quick:
+        FLIGHT_S[0] = 0.0                       # the fixtures' log: no flight to wait for
     only = args.only.split(",") if args.only else list(counts)
     unknown = set(only) - set(counts)
     if unknown:

@@ -100,14 +100,6 @@ class Flight:
         return out
 
 
-#: the fields of a fix event the analysis reads
-FIX_FIELDS = ("x", "y", "yaw")
-
-
-def _is_num(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-
 def load_flight(path: str | Path) -> Flight:
     """Read and analyse one flight log (UserFileError if it is not one)."""
     reader = LogReader.open(path)
@@ -132,8 +124,7 @@ def load_flight(path: str | Path) -> Flight:
             elif k is Kind.TRUTH:
                 truth.append((r.t, obj))
             elif obj.get("type") == "fix":
-                if all(_is_num(obj.get(f)) for f in FIX_FIELDS):
-                    fixes.append((r.t, obj))
+                fixes.append((r.t, obj))
             elif obj.get("type") != "sightings":    # the survey's raw data, not an event
                 events.append((r.t, obj))
         elif k is Kind.NAVDATA_RX:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import enum
 import json
+import math
 import os
 import struct
 import zlib
@@ -102,9 +103,18 @@ def _open_new(path: Path, overwrite: bool) -> IO[bytes]:
         raise
 
 
-#: the number fields a record of each JSON kind must have for the replay and the report to use it
-_REQUIRED = {Kind.ESTIMATE: ("x", "y", "yaw", "alt", "vx", "vy", "ox", "oy", "oyaw"),
-             Kind.TRUTH: ("x", "y"), Kind.EVENT: (), Kind.META: ()}
+#: (required, optional) number fields of each JSON record the replay and the report read; a
+#: required one must be a finite number, an optional one a finite number or null
+_FIELDS: dict[Any, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    Kind.ESTIMATE: (("x", "y", "yaw", "alt", "vx", "vy", "ox", "oy", "oyaw", "bat"),
+                    ("tn", "seq", "fix", "sxy", "syaw", "k", "acc", "rej", "ctrl", "wp")),
+    Kind.TRUTH: (("x", "y"), ("z", "yaw", "roll", "pitch", "bat")),
+    "fix": (("x", "y", "yaw"), ("t_capture", "residual", "dx", "dy", "dyaw", "since_fix_s")),
+}
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def decoded(record: Record) -> dict[str, Any] | None:
@@ -119,10 +129,21 @@ def decoded(record: Record) -> dict[str, Any] | None:
         return None
     if not isinstance(obj, dict):
         return None
-    for key in _REQUIRED.get(record.kind, ()):
-        v = obj.get(key)
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
+    kind: Any = record.kind
+    if kind is Kind.EVENT and obj.get("type") == "fix":
+        kind = "fix"
+        if "tags" in obj and not (isinstance(obj["tags"], list)
+                                  and all(isinstance(v, int) for v in obj["tags"])):
             return None
+        if ("dx" in obj) != ("dy" in obj):
+            return None
+    elif kind is Kind.EVENT and not isinstance(obj.get("text", ""), str):
+        return None
+    required, optional = _FIELDS.get(kind, ((), ()))
+    if not all(_finite(obj.get(k)) for k in required):
+        return None
+    if not all(obj.get(k) is None or _finite(obj[k]) for k in optional):
+        return None
     return obj
 
 

@@ -180,3 +180,23 @@ def test_navdata_and_uvlc_raise_only_their_protocol_errors():
             pass
     navdata()
     video()
+
+
+def test_an_estimate_without_battery_or_with_nan_is_left_out(tmp_path):
+    """Found by benchmarks/fuzz.py: a checksummed ESTIMATE lacking ``bat`` stopped ``report``
+    with a KeyError; one with NaN would stop it with a ValueError. Both are left out."""
+    from ardrone_gcs.record.analysis import load_flight
+    from ardrone_gcs.record.log import Kind, LogWriter
+    from ardrone_gcs.record.report import text_lines
+
+    good = {"x": 1.0, "y": 2.0, "yaw": 0.0, "alt": 500.0, "vx": 0.0, "vy": 0.0, "ox": 1.0,
+            "oy": 2.0, "oyaw": 0.0, "bat": 90}
+    path = tmp_path / "e.gcslog"
+    w = LogWriter(path, {})
+    w.write_at(Kind.ESTIMATE, 0.1, json.dumps({k: v for k, v in good.items() if k != "bat"}).encode())
+    w.write_at(Kind.ESTIMATE, 0.2, json.dumps(dict(good, bat=float("nan"))).encode())
+    w.write_at(Kind.ESTIMATE, 0.3, json.dumps(good).encode())
+    w.close()
+    flight = load_flight(path)
+    assert [t for t, _ in flight.estimates] == [0.3]
+    assert any("battery" in line or "90" in line for line in text_lines(flight))
