@@ -65,6 +65,13 @@ def _load_table(doc: YamlDoc, ref: Any, problems: list[tuple[int | None, str]]) 
         problems.append((line, "'tags' must be the path of a tag table, relative to this plan"))
         return None
     table_path = Path(doc.path).parent / ref
+    try:
+        table_path.stat()
+    except FileNotFoundError:
+        pass
+    except OSError as exc:                      # a name too long, a loop of links...
+        problems.append((line, f"tag table '{ref[:80]}' cannot be opened: {exc.strerror or exc}"))
+        return None
     if table_path.is_dir():
         problems.append((line, f"tag table '{ref}' is a directory, not a file ({table_path})"))
         return None

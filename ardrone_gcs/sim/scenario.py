@@ -157,7 +157,12 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
                 problems.append((line, f"tags: expected a path to a tag table, got {value!r}"))
             else:
                 path = (Path(doc.path).parent / value) if doc.path != "<string>" else Path(value)
-                if not path.is_file():
+                try:
+                    path.stat()
+                    usable = path.is_file()
+                except OSError:                 # missing, a name too long, ...
+                    usable = False
+                if not usable:
                     problems.append((line, f"tags: no such file: {path}"))
                 else:
                     values["tags_path"] = path

@@ -132,3 +132,16 @@ def test_an_empty_scenario_starts_the_drone_at_the_plan_start(tmp_path):
         finally:
             rt.close()
     assert load_scenario(empty).start_set is False
+
+
+def test_a_table_path_too_long_to_open_is_a_problem_not_an_os_error(tmp_path):
+    """Found by benchmarks/fuzz.py: ``tags: 'zzz...'`` (300 characters) made pathlib raise
+    "File name too long" out of the plan and scenario loaders."""
+    long = "z" * 300
+    p = _plan(tmp_path, "  - {x: 1000, y: 1000}\n").read_text().replace(str(DEMO), long)
+    (tmp_path / "long.yaml").write_text(p)
+    lines = _lines(lambda: load_flight_plan(tmp_path / "long.yaml"))
+    assert any("cannot be opened" in line or "does not exist" in line for line in lines)
+    (tmp_path / "s.yaml").write_text(f"tags: {long}\n")
+    lines = _lines(lambda: load_scenario(tmp_path / "s.yaml"))
+    assert any("tags: no such file" in line for line in lines)
