@@ -69,8 +69,9 @@ def _load_table(doc: YamlDoc, ref: Any, problems: list[tuple[int | None, str]]) 
         table_path.stat()
     except FileNotFoundError:
         pass
-    except OSError as exc:                      # a name too long, a loop of links...
-        problems.append((line, f"tag table '{ref[:80]}' cannot be opened: {exc.strerror or exc}"))
+    except (OSError, ValueError) as exc:        # a name too long, a NUL in it, a loop of links
+        why = getattr(exc, "strerror", None) or str(exc)
+        problems.append((line, f"tag table {ref[:80]!r} cannot be opened: {why}"))
         return None
     if table_path.is_dir():
         problems.append((line, f"tag table '{ref}' is a directory, not a file ({table_path})"))

@@ -160,10 +160,10 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
                 try:
                     path.stat()
                     usable = path.is_file()
-                except OSError:                 # missing, a name too long, ...
+                except (OSError, ValueError):   # missing, a name too long, a NUL in it
                     usable = False
                 if not usable:
-                    problems.append((line, f"tags: no such file: {path}"))
+                    problems.append((line, f"tags: no such file: {str(path)!r}"))
                 else:
                     values["tags_path"] = path
                     values["tags_set"] = True

@@ -135,8 +135,8 @@ def test_an_empty_scenario_starts_the_drone_at_the_plan_start(tmp_path):
 
 
 def test_a_table_path_too_long_to_open_is_a_problem_not_an_os_error(tmp_path):
-    """Found by benchmarks/fuzz.py: ``tags: 'zzz...'`` (300 characters) made pathlib raise
-    "File name too long" out of the plan and scenario loaders."""
+    """Found by benchmarks/fuzz.py: ``tags: 'zzz...'`` (300 characters) or a name holding an
+    escaped NUL made pathlib raise out of the plan and scenario loaders."""
     long = "z" * 300
     p = _plan(tmp_path, "  - {x: 1000, y: 1000}\n").read_text().replace(str(DEMO), long)
     (tmp_path / "long.yaml").write_text(p)
@@ -145,3 +145,8 @@ def test_a_table_path_too_long_to_open_is_a_problem_not_an_os_error(tmp_path):
     (tmp_path / "s.yaml").write_text(f"tags: {long}\n")
     lines = _lines(lambda: load_scenario(tmp_path / "s.yaml"))
     assert any("tags: no such file" in line for line in lines)
+    # an escaped NUL in the name ("\u0000", not a NUL byte): "embedded null byte" ValueError
+    (tmp_path / "n.yaml").write_text('tags: "a\\u0000b"\n')
+    assert any("tags: no such file" in line for line in _lines(lambda: load_scenario(tmp_path / "n.yaml")))
+    (tmp_path / "long.yaml").write_text(p.replace(long, '"a\\u0000b"'))
+    assert any("cannot be opened" in line for line in _lines(lambda: load_flight_plan(tmp_path / "long.yaml")))
