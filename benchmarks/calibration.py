@@ -14,6 +14,8 @@
    (``vision.calibration.undistort_to``). Printed: RMS position and yaw error of each.
 
     python benchmarks/calibration.py [--json] [--views N] [--poses N] [--seed S]
+    python benchmarks/calibration.py --write-views DIR     (the pictures only, for the README's
+                                                            worked example of 'calibrate')
 """
 
 from __future__ import annotations
@@ -111,9 +113,21 @@ def main() -> int:
     ap.add_argument("--k2", type=float, default=0.03)
     ap.add_argument("--p1", type=float, default=0.001)
     ap.add_argument("--p2", type=float, default=-0.0015)
+    ap.add_argument("--write-views", metavar="DIR", default=None,
+                    help="only write the simulated pictures of the board into DIR as PNGs")
     a = ap.parse_args()
     k = camera_matrix(a.fx, a.fy, a.cx, a.cy)
     dist = np.array([a.k1, a.k2, a.p1, a.p2, 0.0])
+    if a.write_views:
+        import cv2
+
+        out = Path(a.write_views)
+        out.mkdir(parents=True, exist_ok=True)
+        cam = BoardCamera(BoardFloor(8, 6, 25.0), k, dist, seed=a.seed)
+        for i, pose in enumerate(calibration_views(cam, a.views, seed=a.seed)):
+            cv2.imwrite(str(out / f"view{i:02d}.png"), cam.render(pose))
+        print(f"{a.views} pictures of the 8x6 board (25 mm) in {out}/")
+        return 0
     t0 = time.perf_counter()
     cal, found = calibrate_simulated(k, dist, a.views, a.seed)
     truth = {"fx": a.fx, "fy": a.fy, "cx": a.cx, "cy": a.cy, "k1": a.k1, "k2": a.k2, "p1": a.p1,

@@ -8,15 +8,14 @@ SOURCE is a picture file (PNG, JPEG, ...) or a flight log (its video pictures of
 camera: 176x144 bottom, 320x240 front; at most one every ``--every`` seconds, and only when the
 board has moved since the last one kept). The result is YAML with a top-level ``camera:``
 mapping: the ``camera`` section of the station configuration (``--config``). Without ``--out``
-it is printed. Too few or poor views are refused with what to do.
+it is printed (an --out that is an input or a flight log is refused before any work, and the
+file is written atomically: ``outputs.py``). Too few or poor views are refused with what to do.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -175,40 +174,12 @@ def camera_yaml(section: dict[str, float | int], board: tuple[int, int], square_
     return "\n".join(lines) + "\n"
 
 
-def _safe_output(out: str, sources: list[str]) -> Path:
-    """The output path once it is known not to be one of the inputs, nor a directory."""
-    p = Path(out)
-    if p.is_dir():
-        raise UserFileError.single(out, None, "is a directory; give a file name for --out")
-    for src in sources:
-        try:
-            if p.exists() and os.path.samefile(p, src):
-                raise UserFileError.single(out, None, "is one of the inputs; choose another "
-                                           "--out (an input is never overwritten)")
-        except OSError:
-            continue
-    if _is_log(p):
-        raise UserFileError.single(out, None, "is a flight log; choose another --out")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise UserFileError.single(out, None, f"cannot write: the directory {parent} does not exist")
-    return p
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent if str(path.parent) else ".")
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise UserFileError.single(str(path), None, f"cannot write: {exc.strerror or exc}") from None
-
-
 def run(args: argparse.Namespace) -> int:
     from ardrone_gcs.vision.calibration import Board, CalibrationRefused, calibrate
 
-    out = _safe_output(args.out, args.sources) if args.out else None
+    from ardrone_gcs.outputs import atomic_write, check_output
+
+    out = check_output(args.out, inputs=args.sources, what="camera YAML") if args.out else None
     board = Board(args.board[0], args.board[1], args.square_mm)
     views, size, pictures, notes = collect_views(args.sources, board, args.camera, args.every)
     for note in notes:
@@ -233,6 +204,6 @@ def run(args: argparse.Namespace) -> int:
     if out is None:
         sys.stdout.write(text)
     else:
-        _write_atomic(out, text)
+        atomic_write(out, text)
         print(f"ardrone-gcs calibrate: wrote {out}", file=sys.stderr)
     return 0

@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 from ardrone_gcs.errors import UserFileError
@@ -31,44 +30,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also draw measured vs predicted per channel into this PNG")
 
 
-def _check_output(out: str, inputs: list[str], what: str) -> Path:
-    p = Path(out)
-    if p.is_dir():
-        raise UserFileError.single(out, None, f"is a directory; give a file name for {what}")
-    for src in inputs:
-        try:
-            if p.exists() and os.path.samefile(p, src):
-                raise UserFileError.single(out, None, f"is one of the inputs; choose another "
-                                           f"{what} (an input is never overwritten)")
-        except OSError:
-            continue
-    try:
-        with open(p, "rb") as f:
-            if f.read(16) == b"ARDRONE-GCS-LOG\n":
-                raise UserFileError.single(out, None, f"is a flight log; choose another {what}")
-    except OSError:
-        pass
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise UserFileError.single(out, None, f"cannot write: the directory {parent} does not exist")
-    return p
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent if str(path.parent) else ".")
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise UserFileError.single(str(path), None, f"cannot write: {exc.strerror or exc}") from None
-
-
 def run(args: argparse.Namespace) -> int:
     from ardrone_gcs.record.identify import identify, plot_png, read_log, result_yaml, summary
 
-    out = _check_output(args.out, args.logs, "--out") if args.out else None
-    png = _check_output(args.png, args.logs, "--png") if args.png else None
+    from ardrone_gcs.outputs import atomic_write, check_output
+
+    out = check_output(args.out, inputs=args.logs, what="model YAML") if args.out else None
+    png = check_output(args.png, inputs=args.logs, what="fit PNG") if args.png else None
     for log in args.logs:
         if not Path(log).is_file():
             raise UserFileError.single(log, None, "file not found")
@@ -83,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     if out is None:
         sys.stdout.write(text)
     else:
-        _write_atomic(out, text.encode("utf-8"))
+        atomic_write(out, text)
         print(f"ardrone-gcs identify: wrote {out}", file=sys.stderr)
     if png is not None:
         tmp = png.with_name(f".{png.stem}.tmp.png")

@@ -79,7 +79,7 @@ def test_cli_writes_dynamics_a_scenario_accepts_and_a_png(flight_log, tmp_path, 
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     before = flight_log.read_bytes()
     assert main(["identify", str(flight_log), "--out", str(flight_log)]) == 1
-    assert "is one of the inputs" in capsys.readouterr().err
+    assert "is also an input" in capsys.readouterr().err
     assert flight_log.read_bytes() == before
 
 

@@ -161,7 +161,7 @@ def test_cli_from_pictures_writes_the_camera_section(views, tmp_path, capsys):
     assert station.camera.fx == cam["fx"] and station.camera.views == cam["views"]
     before = Path(paths[0]).read_bytes()
     assert main(["calibrate", *paths, "--board", "8x6", "--square-mm", "25", "--out", paths[0]]) == 1
-    assert "is one of the inputs" in capsys.readouterr().err
+    assert "is also an input" in capsys.readouterr().err
     assert Path(paths[0]).read_bytes() == before
 
 
