@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ardrone_gcs.messages import DroneCommand, Motion
+from ardrone_gcs.position.current import CurrentData
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,7 +184,7 @@ class Snapshot:
     running: bool
     navdata: NavdataView | None
     link: LinkView
-    current: Any | None                           # position.CurrentData (frozen) or None
+    current: CurrentData | None                   # the estimate (frozen), None before navdata
     autopilot: AutopilotView
     plan: PlanView | None
     table: TableView | None

@@ -15,7 +15,7 @@ from ardrone_gcs.protocol.navdata import ControlState, NavdataState, encode_navd
 
 from .relay import Relay
 
-server_mod = pytest.importorskip("ardrone_gcs.sim.server")
+import ardrone_gcs.sim.server as server_mod  # noqa: E402  (a broken import fails, never skips)
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(60)]
 

@@ -9,7 +9,7 @@ from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.protocol.at import decode_datagram
 from ardrone_gcs.protocol.navdata import ControlState, NavdataState
 
-sim_drone = pytest.importorskip("ardrone_gcs.sim.drone")
+import ardrone_gcs.sim.drone as sim_drone  # noqa: E402  (a broken import fails, never skips)
 
 
 class MutedSim:

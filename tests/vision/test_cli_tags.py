@@ -136,7 +136,7 @@ def test_check_reports_every_problem(tmp_path, capsys):
 
 def test_check_sends_plans_to_the_plan_loader(tmp_path, capsys):
     """A file with 'waypoints' is checked as a flight plan (through plan/flight_plan.py)."""
-    pytest.importorskip("ardrone_gcs.plan.flight_plan")
+    import ardrone_gcs.plan.flight_plan  # noqa: F401  (a broken import fails, never skips)
     plan = tmp_path / "p.yaml"
     plan.write_text("waypoints: 12\n")
     assert main(["check", str(plan)]) == 1

@@ -22,7 +22,7 @@ from ardrone_gcs.vision.detector import detect_tags
 
 from vision_helpers import ALL_TAGS, angle_diff, as_in_flight, random_pose, true_rotation
 
-pytest.importorskip("ardrone_gcs.protocol.uvlc.encoder")
+import ardrone_gcs.protocol.uvlc.encoder  # noqa: E402,F401  (a broken import fails, never skips)
 
 
 def _run(floors, band: str, per_value: int, seed: int):

@@ -44,7 +44,7 @@ def test_no_tag_on_bare_floor(bare_floors, texture):
 @pytest.mark.parametrize("texture", TEXTURES)
 def test_no_tag_on_bare_floor_in_flight(bare_floors, texture):
     """200 bare-floor pictures per texture through the UVLC codec: no tag reported either."""
-    pytest.importorskip("ardrone_gcs.protocol.uvlc.encoder")
+    import ardrone_gcs.protocol.uvlc.encoder  # noqa: F401  (a broken import fails, never skips)
     fr = bare_floors[texture]
     rng = np.random.default_rng(50 + TEXTURES.index(texture))
     for i in range(200):
