@@ -167,7 +167,3 @@ class Autopilot:
     def transitions(self) -> list[Transition]:
         """Every state change so far (the last 50)."""
         return list(self._command.machine.transitions)
-
-    def is_action(self, action: Action) -> bool:
-        """True when the last command was ``action``."""
-        return self._last is not None and self._last.action is action
