@@ -24,7 +24,7 @@ from ardrone_gcs.autopilot.config import AutopilotConfig
 from ardrone_gcs.autopilot.diaspec.model import Spec
 from ardrone_gcs.autopilot.diaspec.parser import parse_file
 from ardrone_gcs.autopilot.diaspec.runtime import Application
-from ardrone_gcs.messages import Action, DroneCommand
+from ardrone_gcs.messages import DroneCommand
 
 SPEC_PATH = Path(__file__).with_name("autopilot.diaspec")
 
