@@ -61,10 +61,13 @@ class TagsPanel(Panel):
                     row.append(" ")
                     row.append_text(words[i])
                 lines.append(row)
-        for i, line in enumerate(lines[:rows]):
+        # always ``rows`` lines: a text whose height changes costs a layout pass of the whole
+        # screen (tags come and go several times a second in flight)
+        lines = (lines + [Text()] * rows)[:rows]
+        for i, line in enumerate(lines):
             line.truncate(width)
             t.append_text(line)
-            if i < min(len(lines), rows) - 1:
+            if i < rows - 1:
                 t.append("\n")
         return t
 
