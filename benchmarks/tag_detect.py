@@ -30,7 +30,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from ardrone_gcs.position.camera import CameraPose, floor_to_pixel, pixel_to_floor  # noqa: E402
+from ardrone_gcs.cameramodel import CameraPose, floor_to_pixel, pixel_to_floor  # noqa: E402
 from ardrone_gcs.sim.floor import TEXTURES, FloorRenderer  # noqa: E402
 from ardrone_gcs.vision.detector import detect_tags  # noqa: E402
 

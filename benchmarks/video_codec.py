@@ -70,7 +70,7 @@ def sim_pictures(n: int, seed: int = 7) -> tuple[list[np.ndarray], str]:
     From the simulator's ``FloorRenderer`` when it can be imported, else from ``synthetic_floor``.
     """
     try:
-        from ardrone_gcs.position.camera import CameraPose
+        from ardrone_gcs.cameramodel import CameraPose
         from ardrone_gcs.sim.floor import FloorRenderer
     except Exception as exc:                     # the simulator is not there (or broken)
         print(f"(sim.floor unavailable: {exc!r}; synthetic floor used)", file=sys.stderr)

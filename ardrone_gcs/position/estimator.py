@@ -28,6 +28,7 @@ from ardrone_gcs.config import EstimatorConfig
 from ardrone_gcs.plan.tag_table import tag_poses
 from ardrone_gcs.position.current import CurrentData, control_major, is_flying, unknown_current_data
 from ardrone_gcs.position.odometry import NavSample, Odometer, mean_angle_deg, sample_from_navdata
+from ardrone_gcs.cameramodel import NOMINAL, CameraModel
 from ardrone_gcs.position.tagfix import (CIRCLE_OFFSETS_MM, SightingLike, TagFix, heading_offsets,
                                          rigid_fit, solve_fix, wrap_deg)
 from ardrone_gcs.position.tagwatch import MovedTag, TagWatch, seen_offset
@@ -52,9 +53,11 @@ class PositionEstimator:
     """Our position calculator: ``on_navdata``, ``on_sightings``, ``current``."""
 
     def __init__(self, table: Mapping[int, tuple[float, float]] | Any,
-                 config: EstimatorConfig | None = None) -> None:
+                 config: EstimatorConfig | None = None, camera: CameraModel | None = None) -> None:
         self.tags: dict[int, tuple[float, float, float]] = tag_poses(table)   # value -> x, y, yaw
         self.config = config or EstimatorConfig()
+        #: the station's model of the bottom camera (the configuration's ``camera:`` section)
+        self.camera = camera if camera is not None else NOMINAL
         self.odometer = Odometer(self.config.max_step_s)
         self._history: list[_Entry] = []
         self._anchored = False
@@ -147,7 +150,7 @@ class PositionEstimator:
             sample = self._history[i].sample
         try:
             fix = solve_fix(sightings, self.tags, sample.altitude_mm, sample.phi_deg, sample.theta_deg,
-                            self.config.pixel_sigma)
+                            self.config.pixel_sigma, self.camera)
         except ValueError:
             fix = None
         if fix is None:

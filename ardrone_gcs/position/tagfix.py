@@ -6,6 +6,10 @@ camera, expressed in the drone's *heading frame* (x right, y forward, level). Th
 the same circles in the world frame. A 2-D rigid fit (yaw and x, y; least squares over every
 circle point of every tag in view) then gives the drone's pose; with exact inputs it is exact
 for any yaw and tilt. The navdata heading is not used: the fix is what corrects it.
+
+The pixels are those of the real, distorted picture: each circle centre is undistorted with the
+station's camera model (``cameramodel.CameraModel``, from the configuration's ``camera:``
+section; ``cameramodel.NOMINAL`` by default) before it becomes a ray.
 """
 
 from __future__ import annotations
@@ -17,7 +21,8 @@ from typing import Protocol
 
 import numpy as np
 
-from ardrone_gcs.position import camera
+from ardrone_gcs import cameramodel as camera
+from ardrone_gcs.cameramodel import CameraModel
 from ardrone_gcs.vision.tagcode import CIRCLE_NAMES, CIRCLE_POSITIONS
 
 #: circle centres in the tag frame (mm from the tag centre; docs/tags.md): A black
@@ -51,14 +56,17 @@ class TagFix:
     dropped: tuple[int, ...] = ()   # known tags in view left out: they disagreed with the others
 
 
-def heading_offsets(pixels: np.ndarray, altitude_mm: float, roll_deg: float, pitch_deg: float) -> np.ndarray:
-    """Floor offsets (N x 2, mm, heading frame: right, forward) seen at ``pixels`` (N x 2)."""
+def heading_offsets(pixels: np.ndarray, altitude_mm: float, roll_deg: float, pitch_deg: float,
+                    model: CameraModel | None = None) -> np.ndarray:
+    """Floor offsets (N x 2, mm, heading frame: right, forward) seen at ``pixels`` (N x 2).
+
+    ``model``: the camera that took the picture (None: ``cameramodel.NOMINAL``).
+    """
     if altitude_mm <= 0:
         raise ValueError(f"altitude must be positive for a tag fix (got {altitude_mm} mm)")
+    model = camera.NOMINAL if model is None else model
     rot = camera.world_from_camera(roll_deg, pitch_deg, 0.0)
-    rays = np.column_stack([(pixels[:, 0] - camera.CX) / camera.FX,
-                            (pixels[:, 1] - camera.CY) / camera.FY,
-                            np.ones(len(pixels))]) @ rot.T
+    rays = model.pixels_to_rays(pixels) @ rot.T
     if np.any(rays[:, 2] >= 0):
         raise ValueError("a circle ray does not meet the floor")
     t = -altitude_mm / rays[:, 2]
@@ -123,7 +131,7 @@ def _points(sightings: Sequence[SightingLike], table: Mapping[int, Sequence[floa
 
 def solve_fix(sightings: Sequence[SightingLike], table: Mapping[int, Sequence[float]],
               altitude_mm: float, roll_deg: float, pitch_deg: float,
-              pixel_sigma: float = 0.5) -> TagFix | None:
+              pixel_sigma: float = 0.5, model: CameraModel | None = None) -> TagFix | None:
     """The pose from every known tag in ``sightings`` (None if none is in ``table``).
 
     ``table`` maps a value to its tag's (x, y) or (x, y, yaw_deg) (``TagTable.poses()``).
@@ -134,7 +142,8 @@ def solve_fix(sightings: Sequence[SightingLike], table: Mapping[int, Sequence[fl
     values, pix, world = _points(sightings, table)
     if not values:
         return None
-    local = heading_offsets(pix, altitude_mm, roll_deg, pitch_deg)
+    model = camera.NOMINAL if model is None else model
+    local = heading_offsets(pix, altitude_mm, roll_deg, pitch_deg, model)
     dropped: list[int] = []
     while True:
         yaw, t, resid = rigid_fit(local, world)
@@ -153,7 +162,7 @@ def solve_fix(sightings: Sequence[SightingLike], table: Mapping[int, Sequence[fl
     n = len(local)
     rms = float(np.sqrt(np.mean(resid ** 2)))
     # per-point noise: pixel noise at this altitude, or the misfit if larger (dof-corrected)
-    mm_per_px = altitude_mm / camera.FX
+    mm_per_px = altitude_mm / model.fx
     dof = max(1, 2 * n - 3)
     point_sigma = max(pixel_sigma * mm_per_px, rms * math.sqrt(2 * n / dof) / math.sqrt(2))
     spread = float(np.sqrt(np.sum((local - local.mean(axis=0)) ** 2)))

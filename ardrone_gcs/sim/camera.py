@@ -1,8 +1,10 @@
 """The simulated drone's two cameras: the bottom one over the tag floor, the front one's scene.
 
-Bottom camera (channel 1): ``sim/floor.py``'s pinhole view of the floor from the TRUE pose,
-tilt included, under slowly changing light (a gain that wanders by ``lighting``) with sensor
-noise. Front camera (channel 0): a cheap QVGA scene, a 360-degree panorama of walls turned by
+Bottom camera (channel 1): ``sim/floor.py``'s floor seen from the TRUE pose, tilt included,
+through the scenario's ``camera:`` (``sim/optics.py``: lens, rolling shutter, motion blur over
+the exposure, vignetting, auto-gain lag, white balance, washed-out colour), under slowly
+changing light (a gain that wanders by ``lighting``) with sensor noise. ``camera: {ideal:
+true}`` gives the first builds' pinhole picture (``FloorRenderer.render``). Front camera (channel 0): a cheap QVGA scene, a 360-degree panorama of walls turned by
 the heading and moved by the pitch, enough to stream and to be looked at. Channels 2 and 3
 (picture in picture) are served as the bottom and the front picture. ``encode`` turns a BGR
 picture into a UVLC datagram with the project's encoder.
@@ -16,7 +18,8 @@ import threading
 
 import numpy as np
 
-from ardrone_gcs.position.camera import HEIGHT, WIDTH, CameraPose
+from ardrone_gcs.cameramodel import HEIGHT, WIDTH, CameraPose
+from ardrone_gcs.sim.optics import IDEAL_EFFECTS, CameraEffects, Motion, RealCamera
 
 FRONT_WIDTH, FRONT_HEIGHT = 320, 240
 FRONT_PX_PER_DEG = 320 / 93.0           # the front camera's 93 deg horizontal aperture
@@ -24,10 +27,13 @@ MIN_CAMERA_ALTITUDE_MM = 40.0           # the bottom camera's height over the fl
 PLAIN_GREY = (128, 128, 128)
 
 
-def encode(bgr: np.ndarray, frame_number: int) -> bytes:
-    """One UVLC picture datagram (the project's encoder, spec 5.14)."""
+def encode(bgr: np.ndarray, frame_number: int, python_ardrone: bool = False) -> bytes:
+    """One UVLC picture datagram (the project's encoder, spec 5.14; ``python_ardrone``: AC
+    levels capped at +-127 as python-ardrone's decoder needs)."""
     from ardrone_gcs.protocol.uvlc import encode_bgr
 
+    if python_ardrone:
+        return encode_bgr(bgr, frame_number, max_level=127)
     return encode_bgr(bgr, frame_number)
 
 
@@ -49,8 +55,11 @@ class BottomCamera:
     """The 176x144 bottom camera over the scenario's floor and tags."""
 
     def __init__(self, tags: dict[int, tuple[float, float]], texture: str, seed: int,
-                 noise_sigma: float) -> None:
+                 noise_sigma: float, effects: CameraEffects | None = None) -> None:
         self.tags = dict(tags)
+        self.effects = effects if effects is not None else CameraEffects()
+        self._ideal = self.effects == IDEAL_EFFECTS
+        self._real = None if self._ideal else RealCamera(self.effects, seed)
         self.texture = texture
         self.seed = seed
         self.noise_sigma = noise_sigma
@@ -73,14 +82,19 @@ class BottomCamera:
                 self._renderer = FloorRenderer(self.tags, self.texture, self.seed)
             return self._renderer
 
-    def render(self, pose: CameraPose, gain: float) -> np.ndarray:
-        """The BGR picture (144, 176, 3) seen from ``pose`` (altitude floored at 40 mm)."""
+    def render(self, pose: CameraPose, gain: float, motion: Motion | None = None,
+               now: float | None = None) -> np.ndarray:
+        """The BGR picture (144, 176, 3) seen from ``pose`` moving by ``motion`` (altitude
+        floored at 40 mm)."""
         if pose.altitude < MIN_CAMERA_ALTITUDE_MM:
             pose = CameraPose(pose.x, pose.y, MIN_CAMERA_ALTITUDE_MM, pose.yaw_deg,
                               pose.roll_deg, pose.pitch_deg)
         floor = self._floor()
         if floor is None:
             return np.full((HEIGHT, WIDTH, 3), PLAIN_GREY, np.uint8)
+        if self._real is not None:
+            return self._real.render(floor, pose, motion or Motion(), light=gain,
+                                     noise_sigma=self.noise_sigma, rng=self._rng, now=now)
         return floor.render(pose, gain=gain, noise_sigma=self.noise_sigma,  # type: ignore[attr-defined]
                             rng=self._rng)
 

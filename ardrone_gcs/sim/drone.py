@@ -22,15 +22,16 @@ import random
 from collections import deque
 from dataclasses import dataclass
 
-from ardrone_gcs.position.camera import CameraPose
+from ardrone_gcs.cameramodel import CameraPose
 from ardrone_gcs.protocol.wire import AT_PORT, NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.sim import telemetry
 from ardrone_gcs.sim.camera import BottomCamera, FrontCamera, Lighting, encode
 from ardrone_gcs.sim.commands import CommandInput
 from ardrone_gcs.sim.dynamics import Body, DynamicsParams, Setpoint, step
+from ardrone_gcs.sim.optics import Motion
 from ardrone_gcs.sim.firmware import Firmware
 from ardrone_gcs.sim.scenario import Scenario
-from ardrone_gcs.sim.sensors import Sensors, SensorParams
+from ardrone_gcs.sim.sensors import TEXTURE_QUALITY, Sensors, SensorParams
 from ardrone_gcs.sim.settings import Settings
 
 TICK_S = 0.005                       # the firmware's 200 Hz control loop
@@ -81,20 +82,28 @@ class SimDrone:
                  params: DynamicsParams | None = None) -> None:
         sc = scenario if scenario is not None else Scenario()
         self.scenario = sc
-        self.params = params or DynamicsParams()
+        self.params = params or sc.dynamics
         self.settings = Settings()
         self.firmware = Firmware(self.settings, self.params, sc.battery, now=start_time)
         self.sensors = Sensors(SensorParams(odometry_scale=sc.odometry_scale,
-                                            yaw_drift_deg_s=sc.yaw_drift_deg_s),
+                                            yaw_drift_deg_s=sc.yaw_drift_deg_s,
+                                            odometry_scale_per_m=sc.odometry_scale_per_m,
+                                            hover_drift_mm_s=sc.hover_drift_mm_s,
+                                            texture_quality=TEXTURE_QUALITY.get(sc.floor, 1.0)),
                                random.Random(sc.seed * 7919 + 1))
         self._loss_rng = random.Random(sc.seed * 7919 + 2)
         self._gust_rng = random.Random(sc.seed * 7919 + 4)
         self._gust = (0.0, 0.0)
         self.lighting = Lighting(sc.lighting, random.Random(sc.seed * 7919 + 3))
-        self.bottom = BottomCamera(sc.tag_positions(), sc.floor, sc.seed, sc.image_noise)
+        self.bottom = BottomCamera(sc.tag_positions(), sc.floor, sc.seed, sc.image_noise, sc.camera)
         self._front: FrontCamera | None = None
         self.body = Body(x=sc.start_x, y=sc.start_y, yaw_deg=sc.start_yaw)
         self.setpoint = Setpoint()
+        p = self.params
+        #: set-points wait command_delay_s before the body answers them; the sensors read the
+        #: velocities and altitude of navdata_delay_s ago (sim/dynamics.py, tum_ardrone delays)
+        self._sp_queue: deque[Setpoint] = deque(maxlen=max(1, int(round(p.command_delay_s / TICK_S))) + 1)
+        self._bodies: deque[Body] = deque(maxlen=max(1, int(round(p.navdata_delay_s / TICK_S))) + 1)
         self._t0 = start_time
         self._ticks = 0
         self._latency = sc.latency_ms / 1000.0
@@ -167,10 +176,10 @@ class SimDrone:
         """The configuration as TCP 5559 would send it (``key = value`` lines, NUL-ended)."""
         return self.settings.dump()
 
-    def _send(self, port: int, data: bytes, dst: Address, t: float) -> None:
-        if self._latency > 0:
+    def _send(self, port: int, data: bytes, dst: Address, t: float, extra: float = 0.0) -> None:
+        if self._latency + extra > 0:
             self._order += 1
-            heapq.heappush(self._delayed, (t + self._latency, self._order, port, data, dst))
+            heapq.heappush(self._delayed, (t + self._latency + extra, self._order, port, data, dst))
         else:
             self._out.append((port, data, dst))
 
@@ -185,11 +194,16 @@ class SimDrone:
             _, _, port, data, src = heapq.heappop(self._inbox)
             self._receive(port, data, src, t)
         self._release(t)
-        sp = self.firmware.update(self.body, t, TICK_S)
+        late = self._bodies[0] if self._bodies else self.body
+        sp = self.firmware.update(self.body, t, TICK_S, self.sensors.flow(late))
         self.setpoint = sp
+        self._sp_queue.append(sp)
+        # the body answers the set-point of command_delay_s ago (a motor cut at once)
+        acting = self._sp_queue[0] if sp.motors else sp
         wind = self._wind()
-        self.body = step(self.body, sp, TICK_S, self.params, wind)
-        self.sensors.update(self.body, t, TICK_S)
+        self.body = step(self.body, acting, TICK_S, self.params, wind)
+        self._bodies.append(self.body)
+        self.sensors.update(self._bodies[0], t, TICK_S)
         captured = t + 1e-9 >= self._next_frame
         if captured:
             self._next_frame += FRAME_S
@@ -246,7 +260,7 @@ class SimDrone:
         self._nav_seq += 1
         if not self.navdata_clients:
             return self._nav_seq
-        reading = None if self.firmware.bootstrap else self.sensors.read(self.body)
+        reading = None if self.firmware.bootstrap else self.sensors.read(self.body, self._bodies[0])
         data = telemetry.packet(self._telemetry(t), reading)
         for dst in self.navdata_clients:
             if self.scenario.navdata_loss and self._loss_rng.random() < self.scenario.navdata_loss:
@@ -264,12 +278,16 @@ class SimDrone:
             gain = self.lighting.gain(t)
             try:
                 if channel in (1, 3):
-                    bgr = self.bottom.render(pose, gain)
+                    sp, tau = self.setpoint, self.params.tau_tilt_s
+                    motion = Motion(b.vx, b.vy, b.vz, b.yaw_rate_deg_s,
+                                    (sp.roll_deg - b.roll_deg) / tau if sp.motors else 0.0,
+                                    (sp.pitch_deg - b.pitch_deg) / tau if sp.motors else 0.0)
+                    bgr = self.bottom.render(pose, gain, motion, t)
                 else:
                     if self._front is None:
                         self._front = FrontCamera(self.scenario.seed, self.scenario.image_noise)
                     bgr = self._front.render(b.yaw_deg, b.pitch_deg, gain)
-                data = encode(bgr, self.frame_number)
+                data = encode(bgr, self.frame_number, self.scenario.python_ardrone_video)
             except (ImportError, ValueError):
                 self.counters["video_errors"] += 1
                 streaming = False
@@ -280,5 +298,5 @@ class SimDrone:
                         self.counters["video_lost"] += 1
                         continue
                     self.counters["video_sent"] += 1
-                    self._send(VIDEO_PORT, data, dst, t)
+                    self._send(VIDEO_PORT, data, dst, t, self.params.video_delay_s)
         self.captures.append(Capture(self.frame_number, t, channel, pose, seq, streaming))

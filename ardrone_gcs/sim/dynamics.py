@@ -1,10 +1,27 @@
 """The simulated drone's rigid-body model: first-order responses to set-points, ground, wind.
 
-The identified AR.Drone model (the seed's references) is a set of first-order lags: roll and
-pitch follow their set-point with tau ~0.14 s, the yaw rate with ~0.04 s, the climb rate with
-~1.25 s, and the horizontal speed (relative to the air) follows ``speed_per_deg x tilt`` with
-~1.7 s. ``speed_per_deg`` is our choice: 2500/12 mm/s per degree, so that the indoor full tilt
-of 12 deg gives a steady 2.5 m/s, a plausible figure for the AR.Drone 1.0 indoors.
+The model is the one Engel, Sturm and Cremers identified from flight data of the AR.Drone
+("Camera-Based Navigation of a Low-Cost Quadrocopter", IROS 2012; "Scale-Aware Navigation of a
+Low-Cost Quadrocopter with a Monocular Camera", RAS 2014, section on the state prediction), as
+its published EKF (tum-vision/tum_ardrone) runs it. Every lag is first order::
+
+    d roll/dt  = c3 (roll_ref - roll)        d yaw_rate/dt = c5 (c6 u_yaw - yaw_rate)
+    d v/dt     = c1 (c2 f(roll, pitch) - v)  d vz/dt       = c7 (c8 u_gaz (x2 if < 0) - vz)
+
+with f the horizontal component of the thrust direction (forward -sin(pitch), right
+sin(roll) cos(pitch)) and the constants of its parameter file, ``cfg/StateestimationParams.cfg``
+lines 33-40 (commit 12f59835): c1 = 0.58 1/s, c2 = 17.5 m/s, c3 = 7 1/s, c4 = 24 deg (x the
+command, clamped to +-0.5, i.e. 12 deg), c5 = 25 1/s, c6 = 90 deg/s, c7 = 0.8 1/s, c8 = 0.6 m/s.
+(The constructor of ``src/stateestimation/DroneKalmanFilter.cpp`` holds older values, c1 = 0.58,
+c2 = 17.8, c3 = 10, c4 = 35, c5 = 10, c6 = 25, c7 = 1.4, c8 = 1.0, which the parameter file's
+defaults replace at start-up: we take the parameter file, the values the published system flies.)
+
+Hence tau_tilt = 1/c3 = 0.143 s, tau_yaw = 1/c5 = 0.04 s, tau_speed = 1/c1 = 1.72 s,
+tau_climb = 1/c7 = 1.25 s; the steady air speed is c2 sin(tilt) = 305 mm/s per degree at small
+tilt (the first builds guessed 208); the climb rate 0.6 m/s per unit of gaz up and 1.2 m/s down
+(scaled here to the firmware's ``control:control_vz_max``, whose SDK default 700 mm/s is what
+the fit was flown with: 0.857 and 1.714 x vz_max); the yaw rate c6 = 90 deg/s per unit command,
+0.9 x the SDK default ``control:control_yaw`` of 100 deg/s.
 
 Each lag is integrated exactly for a piecewise-constant set-point (x += (target - x) *
 (1 - exp(-dt / tau))), so the step responses hold for any ``dt``. With the motors off the body
@@ -20,16 +37,53 @@ from dataclasses import dataclass, replace
 GRAVITY_MM_S2 = 9806.65
 
 
+#: tum_ardrone cfg/StateestimationParams.cfg, lines 33-40 (see the module text)
+TUM_C1, TUM_C2_MM_S, TUM_C3, TUM_C5, TUM_C6_DEG_S, TUM_C7, TUM_C8_MM_S = 0.58, 17500.0, 7.0, 25.0, 90.0, 0.8, 600.0
+#: the SDK 1.x defaults the identification was flown with (control:control_vz_max, control_yaw)
+SDK_VZ_MAX_MM_S, SDK_YAW_DEG_S = 700.0, 100.0
+_SIN_1DEG = math.sin(math.radians(1.0))
+
+
 @dataclass(frozen=True, slots=True)
 class DynamicsParams:
-    """The constants of the model (defaults: the identified AR.Drone 1.0 values)."""
+    """The constants of the model (defaults: the published identification; the scenario's
+    ``dynamics:`` section overrides any of them by name)."""
 
-    tau_tilt_s: float = 0.14
-    tau_yaw_s: float = 0.04
-    tau_speed_s: float = 1.7
-    tau_climb_s: float = 1.25
-    speed_per_deg: float = 2500.0 / 12.0      # mm/s of steady air speed per degree of tilt
-    drag_tau_s: float = 1.7                   # horizontal speed decay with the motors off
+    tau_tilt_s: float = 1.0 / TUM_C3          # 0.143 s, tum_ardrone c3
+    tau_yaw_s: float = 1.0 / TUM_C5           # 0.040 s, c5
+    tau_speed_s: float = 1.0 / TUM_C1         # 1.724 s, c1
+    tau_climb_s: float = 1.0 / TUM_C7         # 1.250 s, c7
+    speed_per_deg_mm_s: float = TUM_C2_MM_S * _SIN_1DEG   # 305.4 mm/s per degree (small tilt), c2
+    climb_gain: float = TUM_C8_MM_S / SDK_VZ_MAX_MM_S     # 0.857 x vz_max per unit gaz up, c8
+    descent_gain: float = 2 * TUM_C8_MM_S / SDK_VZ_MAX_MM_S  # 1.714 down: the fit's factor 2
+    yaw_rate_gain: float = TUM_C6_DEG_S / SDK_YAW_DEG_S   # 0.9 x control_yaw per unit, c6
+    #: horizontal drag with the motors off: no published figure; the fitted drag of the flying
+    #: drone (1/c1) is the nearest measured one, so the same by default
+    drag_tau_s: float = 1.0 / TUM_C1
+    #: delays the published EKF compensates (DroneKalmanFilter.cpp, "assumed delays in ms"):
+    #: control 100 ms = base_delayControl 50 ms + twice the 25 ms navdata ping it assumes; the
+    #: link's own latency is the scenario's latency_ms, so the drone adds the base 50 ms
+    command_delay_s: float = 0.050
+    #: velocities and altitude lag the attitude by base_delayXYZ = 40 ms (same file)
+    navdata_delay_s: float = 0.040
+    #: a picture is ready base_delayVideo = 50 ms after the attitude of its instant (same file)
+    video_delay_s: float = 0.050
+
+    @property
+    def speed_per_deg(self) -> float:
+        """mm/s of steady air speed per degree of tilt at small tilt (the old name)."""
+        return self.speed_per_deg_mm_s
+
+    def steady_speed(self, tilt_deg: float) -> float:
+        """The steady air speed (mm/s) at a held tilt: c2 sin(tilt), scaled to our constant."""
+        return self.speed_per_deg_mm_s * math.sin(math.radians(tilt_deg)) / _SIN_1DEG
+
+
+#: the first builds' guessed model (speed 2500/12 mm/s per degree, no delays), for comparison
+GUESSED = DynamicsParams(tau_tilt_s=0.14, tau_yaw_s=0.04, tau_speed_s=1.7, tau_climb_s=1.25,
+                         speed_per_deg_mm_s=2500.0 / 12.0, climb_gain=1.0, descent_gain=1.0,
+                         yaw_rate_gain=1.0, drag_tau_s=1.7, command_delay_s=0.0,
+                         navdata_delay_s=0.0, video_delay_s=0.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,9 +157,13 @@ def step(body: Body, sp: Setpoint, dt: float, params: DynamicsParams,
         roll = _lag(body.roll_deg, sp.roll_deg, dt, params.tau_tilt_s)
         pitch = _lag(body.pitch_deg, sp.pitch_deg, dt, params.tau_tilt_s)
         rate = _lag(body.yaw_rate_deg_s, sp.yaw_rate_deg_s, dt, params.tau_yaw_s)
-        # the speed follows the tilt of this step (the tilt lag is much the faster one)
-        fwd_t = -params.speed_per_deg * 0.5 * (pitch + body.pitch_deg)
-        right_t = params.speed_per_deg * 0.5 * (roll + body.roll_deg)
+        # the speed follows the thrust's horizontal part at this step's mean tilt (tum_ardrone's
+        # f: forward -sin(pitch), right sin(roll) cos(pitch))
+        p_mid = math.radians(0.5 * (pitch + body.pitch_deg))
+        r_mid = math.radians(0.5 * (roll + body.roll_deg))
+        k = params.speed_per_deg_mm_s / _SIN_1DEG
+        fwd_t = -k * math.sin(p_mid)
+        right_t = k * math.sin(r_mid) * math.cos(p_mid)
         tx, ty = body_to_world(fwd_t, right_t, body.yaw_deg)
         air_vx = _lag(body.air_vx, tx, dt, params.tau_speed_s)
         air_vy = _lag(body.air_vy, ty, dt, params.tau_speed_s)

@@ -9,7 +9,10 @@ Behaviour (spec 3.8, 4.4-4.8):
 - AT*REF bit 9: a rising edge takes off (climb to ~1 m, then hover), 0 while flying lands;
   bit 8: each rising edge toggles the emergency state (in flight: motors cut, the drone falls;
   landed in emergency: back to normal);
-- AT*PCMD flag bit 0 = 1 flies the four fractions; flag 0 hovers, braking to zero velocity;
+- AT*PCMD flag bit 0 = 1 flies the four fractions (tilt = fraction x euler_angle_max; yaw rate
+  and climb with the identified gains of sim/dynamics.py); flag 0 hovers: it brakes the
+  *optical-flow* velocity (``sim/sensors.py``'s estimate, with its bias) to zero, as the drone
+  does (Bristeau et al. 2011, section V), so it drifts where the flow is biased;
 - bit 30 (COM_WATCHDOG) after more than 50 ms without AT input, cleared only by AT*COMWDG
   (clients that never send it keep flying normally); no input for ``general:com_watchdog`` s:
   hover (HOVERING / LOST_COM, bit 13), ``LOST_COM_LAND_S`` s later land;
@@ -48,7 +51,7 @@ FLIGHT_DRAIN_PCT_S = 100.0 / 720.0        # 100 % in 12 minutes of flight
 IDLE_DRAIN_PCT_S = 100.0 / 7200.0         # electronics only: 2 hours
 ALT_KP = 1.25                             # 1/s   } altitude hold and limits: critically damped
 ALT_KD = 1.5                              # -     } with the 1.25 s climb lag (omega 1 rad/s)
-HOVER_GAIN = 3.0                          # braking: tilt = gain x speed / speed_per_deg
+HOVER_GAIN = 3.0                          # braking: tilt = gain x speed / speed_per_deg (no source)
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,6 +101,7 @@ class Firmware:
         self._ref_takeoff = False
         self._ref_emergency = False
         self._z_ref = TAKEOFF_ALTITUDE_MM
+        self._flow: tuple[float, float] | None = None
 
     # ---- what the client sends -------------------------------------------------------
     def on_input(self, now: float) -> None:
@@ -209,8 +213,14 @@ class Firmware:
         return bits
 
     # ---- one control tick ----------------------------------------------------------------
-    def update(self, body: Body, now: float, dt: float) -> Setpoint:
-        """Advance the state machine to ``now`` and return the set-point for the next ``dt``."""
+    def update(self, body: Body, now: float, dt: float,
+               flow: tuple[float, float] | None = None) -> Setpoint:
+        """Advance the state machine to ``now`` and return the set-point for the next ``dt``.
+
+        ``flow``: the drone's own velocity estimate (forward, right) mm/s that the hover
+        brakes on (None: the true velocity).
+        """
+        self._flow = flow
         self._watchdogs(now)
         self._battery(dt)
         if self.emergency:
@@ -250,8 +260,8 @@ class Firmware:
         vz_max = self.settings.control_vz_max
         hover = self.major != FLYING
         if hover:
-            fwd, right = body.body_velocity()
-            k = self.params.speed_per_deg
+            fwd, right = self._flow if self._flow is not None else body.body_velocity()
+            k = self.params.speed_per_deg_mm_s
             pitch = _clip(HOVER_GAIN * fwd / k, -emax, emax)
             roll = _clip(-HOVER_GAIN * right / k, -emax, emax)
             rate = 0.0
@@ -260,7 +270,7 @@ class Firmware:
             p = self.pcmd
             roll = _clip(p.roll, -1.0, 1.0) * emax
             pitch = _clip(p.pitch, -1.0, 1.0) * emax
-            rate = _clip(p.yaw, -1.0, 1.0) * self.settings.control_yaw_deg_s
+            rate = _clip(p.yaw, -1.0, 1.0) * self.settings.control_yaw_deg_s * self.params.yaw_rate_gain
             gaz = _clip(p.gaz, -1.0, 1.0)
         if self.major == TRANS_LANDING:
             vz = -_clip(0.8 * body.z, 300.0, vz_max)
@@ -269,7 +279,7 @@ class Firmware:
             vz = min(vz_max, _hold(self._z_ref, body))
             return Setpoint(True, roll, pitch, rate, vz)
         if gaz != 0.0:
-            vz = gaz * vz_max
+            vz = gaz * vz_max * (self.params.climb_gain if gaz > 0 else self.params.descent_gain)
             self._z_ref = body.z
         else:
             vz = _clip(_hold(self._z_ref, body), -vz_max, vz_max)

@@ -4,7 +4,7 @@
 "plain", "wood", "carpet", generated from ``seed``) with every tag of ``table`` drawn at its
 position and yaw (a table entry's ``yaw``, or the third item of a mapping's value) by
 ``vision.draw``, and a Gaussian pyramid of it. ``render(pose)`` gives the 176x144 BGR
-picture of the bottom camera at ``pose``: the homography of ``position.camera`` applied with
+picture of the bottom camera at ``pose``: the homography of ``cameramodel`` applied with
 ``cv2.warpPerspective`` to the pyramid level that matches the picture's ground resolution (so
 that the picture is not aliased), then a lighting gain and Gaussian sensor noise. Outside the
 raster the floor is plain.
@@ -19,7 +19,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from ardrone_gcs.position.camera import FX, FY, HEIGHT, WIDTH, CameraPose, floor_to_image_homography
+from ardrone_gcs.cameramodel import FX, FY, HEIGHT, WIDTH, CameraPose, floor_to_image_homography
 from ardrone_gcs.vision import tagcode
 from ardrone_gcs.vision.draw import draw_tag
 
@@ -157,6 +157,10 @@ class FloorRenderer:
         level = int(math.floor(math.log2(max(ratio, 1.0) / 1.2))) if ratio > 1.2 else 0
         return max(0, min(level, len(self._levels) - 1))
 
+    def level_pick(self, pose: CameraPose) -> tuple[np.ndarray, np.ndarray]:
+        """The pyramid level for ``pose`` and its matrix: (X, Y, 1) of the world = M @ (i, j, 1)."""
+        return self._levels[self.level_for(pose)]
+
     def render(self, pose: CameraPose, *, gain: float = 1.0, noise_sigma: float = DEFAULT_NOISE_SIGMA,
                rng: np.random.Generator | None = None) -> np.ndarray:
         """The bottom camera's BGR picture (144, 176, 3) uint8 at ``pose``, lit by ``gain``, noisy."""
@@ -178,7 +182,7 @@ class FloorRenderer:
 
     def tag_in_view(self, value: int, pose: CameraPose, *, margin_px: float = 0.0) -> bool:
         """Whether the whole 200 mm square of tag ``value`` is in the picture at ``pose``."""
-        from ardrone_gcs.position.camera import floor_to_pixel
+        from ardrone_gcs.cameramodel import floor_to_pixel
 
         if value not in self.tags:
             return False

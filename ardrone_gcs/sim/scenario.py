@@ -12,10 +12,23 @@ A scenario file is a mapping with any of these keys (all optional)::
     video_loss: 0.0              # fraction of pictures lost
     latency_ms: 0                # one-way delay, each direction
     battery: 100                 # percent at start
-    floor: plain                 # plain | wood | carpet
+    floor: plain                 # plain | wood | carpet (procedural) | photo-brick |
+                                 #   photo-grass | photo-gravel (CC0 photographs, sim/textures)
     tags: tags.yaml              # tag table, relative to this file (default tag_tables/demo.yaml)
     lighting: 0.15               # amplitude of the slow light changes (fraction of gain)
     image_noise: 2.0             # sensor noise of the cameras (grey levels, sigma)
+    hover_drift_mm_s: 20         # sigma of the optical-flow velocity bias (sim/sensors.py)
+    odometry_scale_per_m: 0.03   # flow scale change per metre above 1 m
+    python_ardrone_video: false  # cap the encoder's AC levels at +-127 as python-ardrone's decoder needs
+    dynamics:                    # any DynamicsParams field (sim/dynamics.py), in its units
+      speed_per_deg_mm_s: 305.4  #   e.g.; also tau_tilt_s, tau_yaw_s, tau_speed_s, tau_climb_s,
+      command_delay_s: 0.05      #   climb_gain, descent_gain, yaw_rate_gain, drag_tau_s,
+                                 #   navdata_delay_s, video_delay_s; ``guessed: true`` = the old model
+    camera:                      # any CameraEffects field (sim/optics.py): k1 k2 p1 p2 k3,
+      exposure_ms: 8             #   exposure_ms, rolling_shutter_ms, vignetting, gain_lag_s,
+                                 #   white_balance_error, saturation, washed_out, shadow,
+                                 #   shadow_angle_deg, shadow_offset_px, glare, glare_radius_px,
+                                 #   glare_u, glare_v; ``ideal: true`` = the old pinhole camera
 
 Unknown keys and bad values are reported as ``path:line: message`` (UserFileError), all at once.
 """
@@ -29,9 +42,11 @@ from typing import Any
 
 from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.resources import demo_table
+from ardrone_gcs.sim.dynamics import GUESSED, DynamicsParams
+from ardrone_gcs.sim.optics import IDEAL_EFFECTS, CameraEffects
 from ardrone_gcs.yamlfile import YamlDoc, load_yaml, parse_yaml
 
-FLOORS = ("plain", "wood", "carpet")
+FLOORS = ("plain", "wood", "carpet", "photo-brick", "photo-grass", "photo-gravel")
 #: the demo table shipped with the project (see ardrone_gcs.resources)
 DEFAULT_TAGS = demo_table()
 
@@ -57,6 +72,11 @@ class Scenario:
     tags_path: Path | None = DEFAULT_TAGS
     lighting: float = 0.15
     image_noise: float = 2.0
+    hover_drift_mm_s: float = 20.0
+    odometry_scale_per_m: float = 0.03
+    python_ardrone_video: bool = False
+    dynamics: DynamicsParams = DynamicsParams()
+    camera: CameraEffects = CameraEffects()
     #: value -> (x, y) or (x, y, yaw_deg): the tags really on the floor (a yaw = laid rotated)
     tags: dict[int, tuple[float, ...]] | None = field(default=None, compare=False)
     #: the file gave a ``start``; without one the station starts the drone at the plan's start
@@ -89,7 +109,54 @@ _NUMBERS = {  # key -> (field, lowest, highest)
     "lighting": ("lighting", 0.0, 0.9),
     "gusts": ("gusts", 0.0, 2000.0),
     "image_noise": ("image_noise", 0.0, 50.0),
+    "hover_drift_mm_s": ("hover_drift_mm_s", 0.0, 500.0),
+    "odometry_scale_per_m": ("odometry_scale_per_m", -0.5, 0.5),
 }
+#: bounds of the ``dynamics:`` keys (field -> lowest, highest)
+_DYNAMICS = {"tau_tilt_s": (0.005, 5.0), "tau_yaw_s": (0.005, 5.0), "tau_speed_s": (0.05, 20.0),
+             "tau_climb_s": (0.05, 20.0), "speed_per_deg_mm_s": (10.0, 2000.0),
+             "climb_gain": (0.1, 5.0), "descent_gain": (0.1, 5.0), "yaw_rate_gain": (0.1, 5.0),
+             "drag_tau_s": (0.05, 60.0), "command_delay_s": (0.0, 1.0),
+             "navdata_delay_s": (0.0, 1.0), "video_delay_s": (0.0, 1.0)}
+#: bounds of the ``camera:`` keys
+_CAMERA = {"k1": (-1.0, 1.0), "k2": (-1.0, 1.0), "p1": (-0.1, 0.1), "p2": (-0.1, 0.1),
+           "k3": (-1.0, 1.0), "exposure_ms": (0.0, 100.0), "rolling_shutter_ms": (0.0, 66.0),
+           "vignetting": (0.0, 0.9), "gain_lag_s": (0.0, 10.0), "white_balance_error": (0.0, 0.5),
+           "saturation": (0.0, 2.0), "washed_out": (0.0, 0.6), "shadow": (0.0, 0.95),
+           "shadow_angle_deg": (-360.0, 360.0), "shadow_offset_px": (-200.0, 200.0),
+           "glare": (0.0, 2.0), "glare_radius_px": (1.0, 200.0), "glare_u": (-100.0, 300.0),
+           "glare_v": (-100.0, 300.0)}
+_SECTIONS = {"dynamics": (_DYNAMICS, DynamicsParams, GUESSED, "guessed"),
+             "camera": (_CAMERA, CameraEffects, IDEAL_EFFECTS, "ideal")}
+
+
+def _section(doc: YamlDoc, key: str, value: Any, problems: list[tuple[int | None, str]]) -> Any:
+    """A ``dynamics:`` or ``camera:`` mapping as its dataclass (problems appended)."""
+    bounds, cls, preset, preset_key = _SECTIONS[key]
+    if not isinstance(value, dict):
+        problems.append((doc.line(key), f"{key}: expected a mapping of {', '.join(bounds)}"))
+        return None
+    base = cls()
+    if value.get(preset_key) is True:
+        base = preset
+    values: dict[str, float] = {}
+    for sub, subval in value.items():
+        line = doc.line(key, sub)
+        if sub == preset_key:
+            if not isinstance(subval, bool):
+                problems.append((line, f"{key}.{sub}: expected true or false, got {subval!r}"))
+            continue
+        if sub not in bounds:
+            problems.append((line, f"{key}: unknown key {sub!r} (expected {preset_key}, "
+                             f"{', '.join(bounds)})"))
+            continue
+        lo, hi = bounds[sub]
+        num = _number(subval)
+        if num is None or not lo <= num <= hi:
+            problems.append((line, f"{key}.{sub}: expected a number in {lo:g}..{hi:g}, got {subval!r}"))
+        else:
+            values[sub] = num
+    return replace(base, **values)
 _PAIRS = {"start": ("x", "y", "yaw"), "wind": ("x", "y")}
 #: (lowest, highest) of each part of ``start`` and ``wind``: 100 m of floor either way; a turn
 #: either way; 10 m/s of wind, twice the AR.Drone 1.0's top speed (no published figure gives a
@@ -147,6 +214,15 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
                 problems.append((line, f"{key}: expected a number in {lo:g}..{hi:g}, got {value!r}"))
             else:
                 values[name] = num
+        elif key in _SECTIONS:
+            section = _section(doc, key, value, problems)
+            if section is not None:
+                values[key] = section
+        elif key == "python_ardrone_video":
+            if not isinstance(value, bool):
+                problems.append((line, f"python_ardrone_video: expected true or false, got {value!r}"))
+            else:
+                values[key] = value
         elif key == "floor":
             if value not in FLOORS:
                 problems.append((line, f"floor: expected one of {', '.join(FLOORS)}, got {value!r}"))
@@ -169,7 +245,8 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
                     values["tags_set"] = True
         else:
             problems.append((line, f"unknown key {key!r} (expected seed, start, wind, "
-                             f"{', '.join(_NUMBERS)}, floor, tags)"))
+                             f"{', '.join(_NUMBERS)}, floor, tags, dynamics, camera, "
+                             f"python_ardrone_video)"))
     doc.fail_if(problems)
     return Scenario(**values)
 

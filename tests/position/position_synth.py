@@ -23,10 +23,13 @@ class Sighting:
     confidence: float = 1.0
 
 
-def sighting(value: int, tag_xy: tuple[float, float], pose: camera.CameraPose) -> Sighting:
-    """The exact sighting of tag ``value`` lying at ``tag_xy`` seen from ``pose``."""
-    circles = tuple(camera.floor_to_pixel(tag_xy[0] + ox, tag_xy[1] + oy, pose) for ox, oy in CIRCLE_OFFSETS_MM)
-    center = camera.floor_to_pixel(tag_xy[0], tag_xy[1], pose)
+def sighting(value: int, tag_xy: tuple[float, float], pose: camera.CameraPose,
+             model: camera.CameraModel = camera.NOMINAL) -> Sighting:
+    """The exact sighting of tag ``value`` lying at ``tag_xy`` seen from ``pose`` through the
+    camera ``model`` (by default the station's default model, lens included)."""
+    circles = tuple(camera.floor_to_pixel(tag_xy[0] + ox, tag_xy[1] + oy, pose, model)
+                    for ox, oy in CIRCLE_OFFSETS_MM)
+    center = camera.floor_to_pixel(tag_xy[0], tag_xy[1], pose, model)
     return Sighting(value, center, -pose.yaw_deg, circles)
 
 

@@ -17,7 +17,13 @@ from ardrone_gcs.protocol.uvlc.idct import fdct_blocks
 from ardrone_gcs.protocol.uvlc.tables import (
     END_GOB, START_CODE, ZIGZAG, format_of_size, layout, quant_factors)
 
-MAX_LEVEL = 127           #: python-ardrone's limit; keeps every pair <= 27 bits
+#: python-ardrone's decoder cannot read AC levels beyond +-127 (its limit, not the drone's): the
+#: ``max_level`` to pass (the simulator's ``python_ardrone_video`` scenario key) for it
+PYTHON_ARDRONE_MAX_LEVEL = 127
+#: the largest AC level the UVLC code carries here (10 magnitude bits); the SDK 1.8 encoder
+#: applies no cap below it, and no 8-bit picture quantised at Q >= 1 comes near it
+MAX_AC_LEVEL = 1023
+MAX_LEVEL = MAX_AC_LEVEL  # the default cap (was python-ardrone's 127 up to issue 17)
 MAX_DC = 1023
 EOB_CODE, EOB_LEN = 0b101, 3
 
@@ -35,20 +41,23 @@ def _blocks(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, gobs: int, mbs: int) 
     return out.reshape(gobs * mbs * 6, 8, 8)
 
 
-def quantise(blocks: np.ndarray, quants: Sequence[int]) -> np.ndarray:
+def quantise(blocks: np.ndarray, quants: Sequence[int], max_level: int = MAX_LEVEL) -> np.ndarray:
     """Intra quantisation of spec 5.14: zig-zag ordered int64 levels, shape (n, 64).
 
     ``quants`` holds the quantiser field of each GOB (blocks split evenly between GOBs).
     level = F / Q truncated toward zero (C division) on the rounded coefficient; DC forced
-    to 1..1023; AC clipped to +-127.
+    to 1..1023; AC clipped to +-``max_level`` (1023: no cap in practice, as the SDK's encoder;
+    127 for python-ardrone).
     """
+    if not 1 <= max_level <= MAX_AC_LEVEL:
+        raise VideoError(f"max_level must be 1..{MAX_AC_LEVEL}, got {max_level}")
     f = np.rint(fdct_blocks(blocks).reshape(-1, 64)).astype(np.int64)
     per_gob = np.stack([quant_factors(q) for q in quants]).astype(np.int64)
     q = np.repeat(per_gob, f.shape[0] // len(quants), axis=0)
     lev = np.sign(f) * (np.abs(f) // q)
     lev = lev[:, ZIGZAG]
     lev[:, 0] = np.clip(lev[:, 0], 1, MAX_DC)
-    lev[:, 1:] = np.clip(lev[:, 1:], -MAX_LEVEL, MAX_LEVEL)
+    lev[:, 1:] = np.clip(lev[:, 1:], -max_level, max_level)
     return lev
 
 
@@ -173,7 +182,8 @@ def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int
 
 
 def encode_picture(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: int,
-                   quant: int = 31, gob_quants: Sequence[int] | None = None) -> bytes:
+                   quant: int = 31, gob_quants: Sequence[int] | None = None,
+                   max_level: int = MAX_LEVEL) -> bytes:
     """Encode YCbCr 4:2:0 planes (uint8; chroma half size) as one UVLC datagram.
 
     PQUANT = GQUANT = ``quant`` (31: the drone's table mode), unless ``gob_quants`` gives
@@ -185,14 +195,15 @@ def encode_picture(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: 
         raise VideoError(f"chroma planes {cb.shape}/{cr.shape} do not match luma {y.shape}")
     _fmt, quants = _check(width, height, quant, gob_quants)
     gobs, mbs = layout(width, height)
-    levels = quantise(_blocks(y, cb, cr, gobs, mbs), quants)
+    levels = quantise(_blocks(y, cb, cr, gobs, mbs), quants, max_level)
     return encode_levels(levels, width, height, frame_number, quant, quants)
 
 
-def encode_bgr(bgr: np.ndarray, frame_number: int, quant: int = 31) -> bytes:
+def encode_bgr(bgr: np.ndarray, frame_number: int, quant: int = 31,
+               max_level: int = MAX_LEVEL) -> bytes:
     """Encode a BGR image (H x W x 3 uint8, OpenCV order) as one UVLC datagram."""
     try:
         y, cb, cr = bgr_to_ycbcr(bgr)
     except ValueError as exc:
         raise VideoError(str(exc)) from None
-    return encode_picture(y, cb, cr, frame_number, quant)
+    return encode_picture(y, cb, cr, frame_number, quant, max_level=max_level)

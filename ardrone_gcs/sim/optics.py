@@ -1,0 +1,255 @@
+"""The bottom camera as a real one takes pictures: lens, rolling shutter, exposure, sensor, ISP.
+
+``CameraEffects`` is the scenario's ``camera:`` section; ``RealCamera`` renders a picture of a
+``FloorRenderer`` floor from a pose *and its motion* (velocity, yaw rate, tilt rates):
+
+1. geometry, per output pixel: the lens (``cameramodel.CameraModel``, OpenCV's radial-tangential
+   model) turns the distorted pixel into a ray; the rolling shutter gives each row its own time
+   (rows read top to bottom over ``rolling_shutter_ms``); the exposure (``exposure_ms``) is
+   integrated by averaging sub-exposures spread over it (as many as the motion needs for about
+   one pixel of blur each), so translation and rotation both blur; each ray meets the floor at
+   the pose of its instant (the pose moves linearly over the few ms of one picture);
+2. light and sensor: the scene light (``Lighting``), the drone's own shadow edge and a lamp's
+   glare spot (``shadow``, ``glare``), vignetting (cos^4 fall-off, ``vignetting`` = fraction
+   lost in the corners), the auto-gain that follows the picture's mean with a lag
+   (``gain_lag_s``), a white-balance error (per-channel gains, ``white_balance_error``), washed-out
+   colour (``saturation``, ``washed_out``: lifted blacks, lost contrast), Gaussian sensor noise.
+
+Sources: none of these constants is published for the AR.Drone 1.0's bottom camera (its
+specification gives only 176x144, 64 deg diagonal, 60 fps: seed appendix A). Each default is
+a stated plausible value (see docs/simulator-fidelity.md) and a scenario key; the 60 fps rate
+bounds exposure and readout to under 16.7 ms, hence the defaults below it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import cv2
+import numpy as np
+
+from ardrone_gcs.cameramodel import NOMINAL, CameraModel, CameraPose, world_from_camera
+
+#: frame period of the bottom camera's sensor (60 fps: seed appendix A, Parrot specification)
+SENSOR_FRAME_S = 1.0 / 60.0
+MAX_SUBFRAMES = 12
+AUTO_GAIN_TARGET = 118.0          # grey level the auto-gain aims the mean at (no source)
+
+
+@dataclass(frozen=True, slots=True)
+class CameraEffects:
+    """The ``camera:`` section of a scenario (each a stated plausible value, no source)."""
+
+    k1: float = NOMINAL.k1            # lens (cameramodel.NOMINAL: no published 1.0 calibration)
+    k2: float = NOMINAL.k2
+    p1: float = NOMINAL.p1
+    p2: float = NOMINAL.p2
+    k3: float = NOMINAL.k3
+    exposure_ms: float = 8.0          # < 16.7 ms (60 fps); indoor light: about half the period
+    rolling_shutter_ms: float = 10.0  # top-to-bottom readout, < 16.7 ms
+    vignetting: float = 0.25          # light lost in the corners (cos^4 alone: 48 %, ISP-corrected)
+    gain_lag_s: float = 0.4           # auto-gain time constant
+    white_balance_error: float = 0.06  # sigma of the blue and red gains around 1
+    saturation: float = 0.75          # colour kept (1 = the floor's own colour)
+    washed_out: float = 0.10          # blacks lifted to this fraction of white, contrast lost alike
+    shadow: float = 0.0               # depth of the drone's shadow edge across the picture (0 = none)
+    shadow_angle_deg: float = 30.0
+    shadow_offset_px: float = 0.0     # signed distance of the edge from the picture centre
+    glare: float = 0.0                # peak of a lamp's glare spot (fraction of white)
+    glare_radius_px: float = 18.0
+    glare_u: float = 110.0
+    glare_v: float = 60.0
+
+    @property
+    def lens(self) -> CameraModel:
+        """The simulated camera's lens and intrinsics."""
+        return replace(NOMINAL, k1=self.k1, k2=self.k2, p1=self.p1, p2=self.p2, k3=self.k3)
+
+
+#: the first builds' camera: a pinhole, instantaneous, no ISP (``camera: {ideal: true}``)
+IDEAL_EFFECTS = CameraEffects(k1=0.0, k2=0.0, p1=0.0, p2=0.0, k3=0.0, exposure_ms=0.0,
+                              rolling_shutter_ms=0.0, vignetting=0.0, gain_lag_s=0.0,
+                              white_balance_error=0.0, saturation=1.0, washed_out=0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class Motion:
+    """How the pose moves during one picture: world mm/s, deg/s (yaw clockwise)."""
+
+    vx: float = 0.0
+    vy: float = 0.0
+    vz: float = 0.0
+    yaw_rate_deg_s: float = 0.0
+    roll_rate_deg_s: float = 0.0
+    pitch_rate_deg_s: float = 0.0
+
+
+def _pose_at(pose: CameraPose, motion: Motion, dt: float) -> CameraPose:
+    return CameraPose(pose.x + motion.vx * dt, pose.y + motion.vy * dt,
+                      max(1.0, pose.altitude + motion.vz * dt),
+                      pose.yaw_deg + motion.yaw_rate_deg_s * dt,
+                      pose.roll_deg + motion.roll_rate_deg_s * dt,
+                      pose.pitch_deg + motion.pitch_rate_deg_s * dt)
+
+
+class RealCamera:
+    """Renders a floor through a lens, a rolling shutter, an exposure and a sensor (stateful:
+    the auto-gain remembers the previous pictures)."""
+
+    def __init__(self, effects: CameraEffects, seed: int = 0) -> None:
+        self.effects = effects
+        self.lens = effects.lens
+        lens = self.lens
+        h, w = lens.height, lens.width
+        u, v = np.meshgrid(np.arange(w, dtype=float), np.arange(h, dtype=float))
+        rays = lens.pixels_to_rays(np.column_stack([u.ravel(), v.ravel()]))
+        self._rays = rays.astype(np.float32)                        # (h*w, 3)
+        # row time within the readout: -0.5 .. +0.5 of it, top row first
+        row_frac = (v.ravel() / max(h - 1, 1)) - 0.5
+        self._row_t = (row_frac * effects.rolling_shutter_ms / 1000.0).astype(np.float32)
+        xn, yn = rays[:, 0].reshape(h, w), rays[:, 1].reshape(h, w)
+        cos4 = (1.0 / (1.0 + xn * xn + yn * yn)) ** 2
+        corner = cos4.min()
+        fall = (1.0 - cos4) / max(1.0 - corner, 1e-9)
+        self._vignette = (1.0 - effects.vignetting * fall).astype(np.float32)
+        rng = np.random.default_rng(seed + 101)
+        e = effects.white_balance_error
+        wb = np.array([1.0 + e * rng.standard_normal(), 1.0, 1.0 + e * rng.standard_normal()])
+        self._wb = np.clip(wb, 0.5, 1.5).astype(np.float32)         # B, G, R
+        field = self._shading_map(h, w) * self._vignette
+        self._field3 = np.repeat(field[..., None], 3, axis=2).astype(np.float32)
+        glare = self._glare(h, w)
+        self._glare_map = None if glare is None else np.repeat(glare[..., None], 3, axis=2)
+        self._gain = 1.0
+        self._last_t: float | None = None
+        self.subframes_last = 0
+
+    def _shading_map(self, h: int, w: int) -> np.ndarray:
+        """Multiplicative shadow and additive glare, in picture coordinates (attached to the drone)."""
+        e = self.effects
+        u, v = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+        shade = np.ones((h, w), np.float32)
+        if e.shadow > 0:
+            a = math.radians(e.shadow_angle_deg)
+            d = (u - (w - 1) / 2) * math.cos(a) + (v - (h - 1) / 2) * math.sin(a) - e.shadow_offset_px
+            shade *= 1.0 - e.shadow * (1.0 / (1.0 + np.exp(-d / 1.5)))      # 1.5 px penumbra
+        return shade
+
+    def _glare(self, h: int, w: int) -> np.ndarray | None:
+        e = self.effects
+        if e.glare <= 0:
+            return None
+        u, v = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+        r2 = (u - e.glare_u) ** 2 + (v - e.glare_v) ** 2
+        return (255.0 * e.glare * np.exp(-r2 / (2 * e.glare_radius_px ** 2))).astype(np.float32)
+
+    def blur_px(self, pose: CameraPose, motion: Motion) -> float:
+        """Longest image motion (px) over the exposure: translation, yaw and tilt rates."""
+        lens = self.lens
+        f = max(lens.fx, lens.fy)
+        t = self.effects.exposure_ms / 1000.0
+        speed = math.hypot(motion.vx, motion.vy) / max(pose.altitude, 1.0) * f
+        r = math.hypot(lens.width, lens.height) / 2
+        rot = math.radians(abs(motion.yaw_rate_deg_s)) * r
+        tilt = math.radians(math.hypot(motion.roll_rate_deg_s, motion.pitch_rate_deg_s)) * f
+        return (speed + rot + tilt) * t
+
+    def render(self, floor: object, pose: CameraPose, motion: Motion = Motion(), *,
+               light: float = 1.0, noise_sigma: float = 2.0, rng: np.random.Generator | None = None,
+               now: float | None = None) -> np.ndarray:
+        """The BGR picture (h, w, 3) uint8 of ``floor`` (a ``FloorRenderer``) at ``pose``."""
+        lens, e = self.lens, self.effects
+        h, w = lens.height, lens.width
+        src, m = floor.level_pick(pose)                     # type: ignore[attr-defined]
+        inv = [[float(c) for c in row] for row in np.linalg.inv(m)]   # world (X, Y) -> level pixel
+        n = 1
+        if e.exposure_ms > 0:
+            n = int(min(MAX_SUBFRAMES, max(1, math.ceil(self.blur_px(pose, motion) / 1.0))))
+        self.subframes_last = n
+        acc = None
+        for k in range(n):
+            s = ((k + 0.5) / n - 0.5) * e.exposure_ms / 1000.0 if n > 1 else 0.0
+            mapx, mapy = self._map(pose, motion, s, inv)
+            img = cv2.remap(src, mapx, mapy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                            borderValue=floor.background)   # type: ignore[attr-defined]
+            if n == 1:
+                acc = img
+            elif acc is None:
+                acc = img.astype(np.float32)
+            else:
+                acc += img
+        assert acc is not None
+        if n > 1:
+            acc *= np.float32(1.0 / n)
+        return self._sensor(acc, light, noise_sigma, rng, now)
+
+    def _map(self, pose: CameraPose, motion: Motion, s: float, inv: list[list[float]]
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """Source-level pixel of every output pixel at sub-exposure offset ``s`` (seconds)."""
+        lens = self.lens
+        h, w = lens.height, lens.width
+        eps = 1e-3
+        r0 = world_from_camera(pose.roll_deg + motion.roll_rate_deg_s * s,
+                               pose.pitch_deg + motion.pitch_rate_deg_s * s,
+                               pose.yaw_deg + motion.yaw_rate_deg_s * s)
+        a = self._rays @ r0.T.astype(np.float32)                   # directions at the centre time
+        t_row = self._row_t
+        moving = (e_rs := self.effects.rolling_shutter_ms) > 0 and any(
+            (motion.vx, motion.vy, motion.vz, motion.yaw_rate_deg_s, motion.roll_rate_deg_s,
+             motion.pitch_rate_deg_s))
+        x0, y0, z0 = (pose.x + motion.vx * s, pose.y + motion.vy * s,
+                      max(1.0, pose.altitude + motion.vz * s))
+        if moving and e_rs > 0:
+            r1 = world_from_camera(pose.roll_deg + motion.roll_rate_deg_s * (s + eps),
+                                   pose.pitch_deg + motion.pitch_rate_deg_s * (s + eps),
+                                   pose.yaw_deg + motion.yaw_rate_deg_s * (s + eps))
+            b = self._rays @ ((r1 - r0) / eps).T.astype(np.float32)
+            d = a + t_row[:, None] * b
+            px = x0 + float(motion.vx) * t_row
+            py = y0 + float(motion.vy) * t_row
+            pz = z0 + float(motion.vz) * t_row
+        else:
+            d = a
+            px, py, pz = x0, y0, z0  # type: ignore[assignment]
+        dz = np.minimum(d[:, 2], -1e-3)
+        t = -pz / dz
+        fx = px + t * d[:, 0]
+        fy = py + t * d[:, 1]
+        mx = (inv[0][0] * fx + inv[0][1] * fy + inv[0][2]).astype(np.float32).reshape(h, w)
+        my = (inv[1][0] * fx + inv[1][1] * fy + inv[1][2]).astype(np.float32).reshape(h, w)
+        return mx, my
+
+    def _sensor(self, img: np.ndarray, light: float, noise_sigma: float,
+                rng: np.random.Generator | None, now: float | None) -> np.ndarray:
+        """Light, shadow, vignetting, auto-gain, white balance, washed-out colour, noise."""
+        e = self.effects
+        img = cv2.multiply(img, self._field3, dtype=cv2.CV_32F)
+        glare = self._glare_map
+        if glare is not None:
+            img = cv2.add(img, glare)
+        # auto-gain: aims the picture's mean at mid-grey, with a lag (first picture: at once)
+        mean = float(sum(cv2.mean(img)[:3]) / 3.0) * light + 1e-3
+        target = float(np.clip(AUTO_GAIN_TARGET / mean, 0.4, 4.0))
+        if e.gain_lag_s <= 0:
+            self._gain = 1.0                       # no auto-gain: the scene light passes through
+        elif self._last_t is None or now is None:
+            self._gain = target                    # the first picture: settled
+        else:
+            dt = max(0.0, now - self._last_t)
+            self._gain = target + (self._gain - target) * math.exp(-dt / e.gain_lag_s)
+        if now is not None:
+            self._last_t = now
+        # one affine colour map: white balance x gain x light, then saturation, then washed out
+        s, w = e.saturation, e.washed_out
+        mix = s * np.eye(3) + (1.0 - s) / 3.0 * np.ones((3, 3))
+        a = (1.0 - w) * mix @ np.diag(self._wb * (self._gain * light))
+        affine = np.column_stack([a, np.full(3, 255.0 * w)]).astype(np.float32)
+        img = cv2.transform(img, affine)
+        if noise_sigma <= 0:
+            return cv2.convertScaleAbs(np.maximum(img, 0.0))
+        gen = rng if rng is not None else np.random.default_rng()
+        cv2.setRNGSeed(int(gen.integers(1 << 31)))      # OpenCV's RNG is per thread
+        noise = np.empty((img.shape[0], img.shape[1] * 3), np.float32)
+        cv2.randn(noise, 0.0, float(noise_sigma))
+        return cv2.add(img, noise.reshape(img.shape), dtype=cv2.CV_8U)
