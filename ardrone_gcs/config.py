@@ -297,6 +297,10 @@ class EstimatorConfig:
     moved_spread_mm: float = 80.0          # the disagreeing sightings must agree with each other
     map_sigma_mm: float = 40.0             # survey flights map new tags only while this sure of x, y
     map_sigma_deg: float = 2.0             # deg: ... and of the heading
+    #: the drone's optical flow has a slowly wandering bias (sim/sensors.py; the real drone's
+    #: hover drifts): two more states, the bias (forward, right) of the reported velocity
+    initial_bias_sigma_mm_s: float = 20.0  # mm/s: its one-sigma before any fix
+    bias_walk_mm_s_sqrt_s: float = 5.0     # mm/s/sqrt(s): its random walk
 
 
 @dataclass(frozen=True)

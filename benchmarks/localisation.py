@@ -261,12 +261,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--video-loss", type=float, default=0.0, help="fraction of pictures lost")
     ap.add_argument("--latency-ms", type=float, default=0.0, help="one-way network latency")
     ap.add_argument("--wind", type=float, default=0.0, help="wind along +X, mm/s")
+    ap.add_argument("--scenario", default=None, metavar="FILE",
+                    help="scenario file whose dynamics, camera, floor and odometry keys apply "
+                         "(default: the simulator's defaults: published dynamics, realistic camera)")
     ap.add_argument("--tell-latency", action="store_true",
                     help="give our estimator the link latency (EstimatorConfig.navdata_latency_s)")
     args = ap.parse_args(argv)
     config = EstimatorConfig(navdata_latency_s=args.latency_ms / 1000.0) if args.tell_latency else None
     faults = {"navdata_loss": args.navdata_loss, "video_loss": args.video_loss,
               "latency_ms": args.latency_ms, "wind_x": args.wind}
+    if args.scenario:
+        from ardrone_gcs.sim.scenario import load_scenario
+
+        base = load_scenario(args.scenario)
+        faults.update(dynamics=base.dynamics, camera=base.camera, floor=base.floor,
+                      hover_drift_mm_s=base.hover_drift_mm_s,
+                      odometry_scale_per_m=base.odometry_scale_per_m)
     table = load_tag_table(args.table)
     total = {"ours": Errors(), "seed": Errors()}
     started = time.perf_counter()
@@ -297,7 +307,9 @@ def main(argv: list[str] | None = None) -> int:
                     "odometry_scale": 0.87, "yaw_drift_deg_s": 0.3, "simulated_s": round(flown, 1),
                     "pictures": pictures, "pictures_with_tags": detections,
                     "wall_s": round(time.perf_counter() - started, 1),
-                    "ours_fixes_rejected": rejected, "told_latency": bool(args.tell_latency), **faults}
+                    "ours_fixes_rejected": rejected, "told_latency": bool(args.tell_latency),
+                    "scenario": args.scenario,
+                    **{k: v for k, v in faults.items() if isinstance(v, (int, float, str))}}
     if args.json:
         print(json.dumps(out))
         return 0

@@ -24,11 +24,12 @@ from typing import Any
 
 import numpy as np
 
+from ardrone_gcs.cameramodel import NOMINAL, CameraModel
+from ardrone_gcs.cameramodel import NOMINAL, CameraModel
 from ardrone_gcs.config import EstimatorConfig
 from ardrone_gcs.plan.tag_table import tag_poses
 from ardrone_gcs.position.current import CurrentData, control_major, is_flying, unknown_current_data
 from ardrone_gcs.position.odometry import NavSample, Odometer, mean_angle_deg, sample_from_navdata
-from ardrone_gcs.cameramodel import NOMINAL, CameraModel
 from ardrone_gcs.position.tagfix import (CIRCLE_OFFSETS_MM, SightingLike, TagFix, heading_offsets,
                                          rigid_fit, solve_fix, wrap_deg)
 from ardrone_gcs.position.tagwatch import MovedTag, TagWatch, seen_offset
@@ -75,8 +76,10 @@ class PositionEstimator:
         self.provisional: dict[int, float] = {}       # survey: value -> sigma (mm) of a tag mapped in flight
         self.watch = TagWatch(self.config)            # tags found moved in this flight
         c = self.config
-        self._x0 = np.array([0.0, 0.0, 0.0, c.initial_scale])
-        self._p0 = np.diag([1e8, 1e8, math.pi ** 2, c.initial_scale_sigma ** 2])
+        # state: x, y (mm), heading offset b (rad), odometry scale k, flow bias uf, ur (mm/s)
+        self._x0 = np.array([0.0, 0.0, 0.0, c.initial_scale, 0.0, 0.0])
+        self._p0 = np.diag([1e8, 1e8, math.pi ** 2, c.initial_scale_sigma ** 2]
+                           + [c.initial_bias_sigma_mm_s ** 2] * 2)
 
     # -- odometry ----------------------------------------------------------------------------
     def on_navdata(self, nav: Any, now: float) -> None:
@@ -108,8 +111,8 @@ class PositionEstimator:
         dt = cur.t - prev.t
         if dt <= 0.0:
             return x.copy(), p.copy()
-        vf = (prev.vx + cur.vx) / 2.0
-        vr = (prev.vy + cur.vy) / 2.0
+        vf = (prev.vx + cur.vx) / 2.0 - x[4]             # reported velocity less the flow's bias
+        vr = (prev.vy + cur.vy) / 2.0 - x[5]
         h = math.radians(mean_angle_deg(prev.psi_deg, cur.psi_deg)) + x[2]
         ch, sh = math.cos(h), math.sin(h)
         wx, wy = vr * ch + vf * sh, -vr * sh + vf * ch        # reported world velocity
@@ -117,15 +120,18 @@ class PositionEstimator:
         xn = x.copy()
         xn[0] += k * wx * dt
         xn[1] += k * wy * dt
-        f = np.eye(4)
+        f = np.eye(6)
         f[0, 2] = k * dt * (-vr * sh + vf * ch)
         f[1, 2] = k * dt * (-vr * ch - vf * sh)
         f[0, 3] = wx * dt
         f[1, 3] = wy * dt
+        f[0, 4], f[0, 5] = -k * dt * sh, -k * dt * ch
+        f[1, 4], f[1, 5] = -k * dt * ch, k * dt * sh
         # a navdata gap longer than max_step_s: the speed in between is a guess
         v_sigma = c.velocity_sigma_mm_s if dt <= c.max_step_s else c.gap_velocity_sigma_mm_s
         q = np.diag([(v_sigma * dt) ** 2] * 2
-                    + [math.radians(c.heading_walk_deg_sqrt_s) ** 2 * dt, c.scale_walk_per_sqrt_s ** 2 * dt])
+                    + [math.radians(c.heading_walk_deg_sqrt_s) ** 2 * dt, c.scale_walk_per_sqrt_s ** 2 * dt]
+                    + [c.bias_walk_mm_s_sqrt_s ** 2 * dt] * 2)
         return xn, f @ p @ f.T + q
 
     # -- tag fixes ---------------------------------------------------------------------------
@@ -297,9 +303,9 @@ class PositionEstimator:
         entry = self._history[i]
         x = entry.post.copy()
         x[:3] = z
-        p = np.zeros((4, 4))
+        p = np.zeros((6, 6))
         p[:3, :3] = r
-        p[3, 3] = entry.post_cov[3, 3]
+        p[3:, 3:] = entry.post_cov[3:, 3:]
         entry.anchor, entry.fixes = (x, p), []
         self._anchored = True
         self._replay(i)
@@ -315,9 +321,9 @@ class PositionEstimator:
         gain = p[:, :3] @ np.linalg.inv(s)
         xn = x + gain @ innov
         xn[2] = math.atan2(math.sin(xn[2]), math.cos(xn[2]))
-        h = np.zeros((3, 4))
+        h = np.zeros((3, 6))
         h[:, :3] = np.eye(3)
-        ikh = np.eye(4) - gain @ h
+        ikh = np.eye(6) - gain @ h
         pn = ikh @ p @ ikh.T + gain @ r @ gain.T                 # Joseph form: stays symmetric
         return xn, pn
 
@@ -353,7 +359,7 @@ class PositionEstimator:
             if 0.0 < s.t - prev.t <= self.config.max_step_s:
                 rate = wrap_deg(s.psi_deg - prev.psi_deg) / (s.t - prev.t)
         heading = s.psi_deg + math.degrees(x[2]) + rate * ahead
-        vx, vy = _world_velocity(s, heading - rate * ahead / 2.0, x[3])
+        vx, vy = _world_velocity(s, heading - rate * ahead / 2.0, x[3], (float(x[4]), float(x[5])))
         nav_age = now - s.t - self.config.navdata_latency_s
         return CurrentData(
             battery_pct=s.battery_pct, control_state=control_major(s.ctrl_state),
@@ -368,7 +374,9 @@ class PositionEstimator:
             fixes_accepted=self.accepted, fixes_rejected=self.rejected, navdata_age_s=nav_age)
 
 
-def _world_velocity(s: NavSample, heading_deg: float, scale: float) -> tuple[float, float]:
+def _world_velocity(s: NavSample, heading_deg: float, scale: float,
+                    bias: tuple[float, float] = (0.0, 0.0)) -> tuple[float, float]:
     h = math.radians(heading_deg)
     c, sn = math.cos(h), math.sin(h)
-    return (scale * (s.vy * c + s.vx * sn), scale * (-s.vy * sn + s.vx * c))
+    vf, vr = s.vx - bias[0], s.vy - bias[1]
+    return (scale * (vr * c + vf * sn), scale * (-vr * sn + vf * c))

@@ -195,7 +195,7 @@ class SimDrone:
             self._receive(port, data, src, t)
         self._release(t)
         late = self._bodies[0] if self._bodies else self.body
-        sp = self.firmware.update(self.body, t, TICK_S, self.sensors.flow(late))
+        sp = self.firmware.update(self.body, t, TICK_S, self.sensors.flow(late, noisy=False))
         self.setpoint = sp
         self._sp_queue.append(sp)
         # the body answers the set-point of command_delay_s ago (a motor cut at once)

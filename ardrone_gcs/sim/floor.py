@@ -1,7 +1,8 @@
 """The simulator's floor and bottom camera: a textured floor raster with tags, seen through a pinhole.
 
 ``FloorRenderer(table, texture, seed)`` builds, once, a world-aligned floor raster (textures
-"plain", "wood", "carpet", generated from ``seed``) with every tag of ``table`` drawn at its
+"plain", "wood", "carpet", generated from ``seed``; "photo-brick", "photo-grass", "photo-gravel",
+tiled from the CC0 photographs of ``sim/textures``) with every tag of ``table`` drawn at its
 position and yaw (a table entry's ``yaw``, or the third item of a mapping's value) by
 ``vision.draw``, and a Gaussian pyramid of it. ``render(pose)`` gives the 176x144 BGR
 picture of the bottom camera at ``pose``: the homography of ``cameramodel`` applied with
@@ -23,13 +24,42 @@ from ardrone_gcs.cameramodel import FX, FY, HEIGHT, WIDTH, CameraPose, floor_to_
 from ardrone_gcs.vision import tagcode
 from ardrone_gcs.vision.draw import draw_tag
 
-TEXTURES = ("plain", "wood", "carpet")
+TEXTURES = ("plain", "wood", "carpet", "photo-brick", "photo-grass", "photo-gravel")
 #: BGR of each texture's mean colour (also the floor outside the raster)
 BASE_COLOUR: dict[str, tuple[int, int, int]] = {
     "plain": (128, 140, 152),
     "wood": (62, 104, 150),
     "carpet": (112, 104, 98),
+    "photo-brick": (70, 90, 150),
+    "photo-grass": (70, 130, 95),
+    "photo-gravel": (120, 125, 130),
 }
+#: the photographs (sim/textures/README.md: CC0) and the floor size of one of their pixels
+PHOTOS: dict[str, tuple[str, float]] = {
+    "photo-brick": ("brick.png", 1.4),
+    "photo-grass": ("grass.png", 1.0),
+    "photo-gravel": ("gravel.png", 1.0),
+}
+
+
+def _photo(kind: str, shape: tuple[int, int], mm_per_px: float, rng: np.random.Generator) -> np.ndarray:
+    """A floor tiled (mirrored, from a random offset) with a photograph, tinted by its colour."""
+    from pathlib import Path
+
+    name, photo_mm = PHOTOS[kind]
+    path = Path(__file__).resolve().parent / "textures" / name
+    grey = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if grey is None:
+        raise ValueError(f"the floor photograph {path} is missing or unreadable")
+    scale = photo_mm / mm_per_px
+    grey = cv2.resize(grey, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    tile = np.vstack([np.hstack([grey, grey[:, ::-1]]), np.hstack([grey[::-1], grey[::-1, ::-1]])])
+    h, w = shape
+    oy, ox = int(rng.integers(tile.shape[0])), int(rng.integers(tile.shape[1]))
+    reps = (h + oy) // tile.shape[0] + 1, (w + ox) // tile.shape[1] + 1
+    big = np.tile(tile, reps)[oy:oy + h, ox:ox + w].astype(np.float32)
+    big *= np.float32(1.0 / max(float(big.mean()), 1.0))
+    return _colour(big, np.array(BASE_COLOUR[kind], np.float32))
 DEFAULT_NOISE_SIGMA = 2.0
 FLOOR_MARGIN_MM = 2000.0        # floor drawn around the tags' bounding box
 FINEST_MM_PER_PX = 2.0
@@ -110,6 +140,8 @@ def _texture(kind: str, shape: tuple[int, int], mm_per_px: float, rng: np.random
         tint *= base
         tint *= fine[..., None]
         return cv2.convertScaleAbs(tint)
+    if kind in PHOTOS:
+        return _photo(kind, shape, mm_per_px, rng)
     raise ValueError(f"unknown floor texture {kind!r}; choose one of {', '.join(TEXTURES)}")
 
 

@@ -33,7 +33,7 @@ FLOW_BIAS_TAU_S = 20.0            # correlation time of the flow bias (no source
 #: how well the optical flow sees each floor (1 = richly textured); noise / quality, bias /
 #: quality. No published figure: plain (nearly uniform) floors are known to make the AR.Drone
 #: drift (the manual asks for a textured floor), the factors are our plausible values
-TEXTURE_QUALITY = {"plain": 0.3, "wood": 0.8, "carpet": 1.0, "photo-brick": 1.0,
+TEXTURE_QUALITY = {"plain": 0.5, "wood": 0.8, "carpet": 1.0, "photo-brick": 1.0,
                    "photo-grass": 1.0, "photo-gravel": 1.0}
 
 
@@ -43,7 +43,7 @@ class SensorParams:
 
     odometry_scale: float = 0.87
     odometry_scale_per_m: float = 0.03        # scale change per metre above 1 m (plausible)
-    hover_drift_mm_s: float = 20.0            # sigma of the flow bias (plausible)
+    hover_drift_mm_s: float = 15.0            # sigma of the flow bias (plausible)
     texture_quality: float = 1.0
     yaw_drift_deg_s: float = 0.02
     psi_noise_deg: float = 0.05

@@ -88,11 +88,14 @@ def _fly_line(scale: float, drift: float, table: dict | None = None) -> tuple[Po
 
 
 def test_the_odometry_scale_is_learnt_from_the_fixes() -> None:
-    """Flying over tags with odometry that under-reads by 13 %, the scale estimate tends to
-    1/0.87 and the position follows the truth within a few mm while tags are seen."""
+    """Flying over tags with odometry that under-reads by 13 %, the corrected velocity
+    (scale x (reported - flow bias)) tends to the true 400 mm/s and the position follows the
+    truth within a few mm while tags are seen. (At one constant speed a scale error and a flow
+    bias look alike, so the estimator may split the 13 % between them: issue 17 added the bias.)"""
     est, f = _fly_line(0.87, 0.3)
     cd = est.current(f.t)
-    assert cd.odometry_scale == pytest.approx(1 / 0.87, abs=0.03)
+    assert math.hypot(cd.vx, cd.vy) == pytest.approx(400.0, rel=0.03)
+    assert 1.0 < cd.odometry_scale < 1 / 0.87 + 0.03
     assert f.error(cd) < 10.0
 
 

@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 import pytest
 
-from ardrone_gcs.position.camera import floor_to_pixel
+from ardrone_gcs.cameramodel import NOMINAL, floor_to_pixel
 from ardrone_gcs.protocol import at
 from ardrone_gcs.protocol.uvlc import decode_picture, to_bgr
 from ardrone_gcs.sim import Scenario, SimDrone
@@ -101,7 +101,9 @@ def test_tags_appear_where_the_camera_geometry_predicts(start_yaw):
     from ardrone_gcs.vision.detector import detect_tags
 
     tags = {7: (150.0, -120.0)}
-    c = CoreClient(SimDrone(Scenario(tags=tags, start_yaw=start_yaw, seed=2, lighting=0.1)))
+    # no flow bias: the hovering drone stays level (the bias makes it drift, tilted a little)
+    c = CoreClient(SimDrone(Scenario(tags=tags, start_yaw=start_yaw, seed=2, lighting=0.1,
+                                     hover_drift_mm_s=0.0)))
     c.boot(video=True)
     c.send(lambda s: at.config(s, "video:video_channel", 1))
     c.every = HOVER
@@ -113,7 +115,7 @@ def test_tags_appear_where_the_camera_geometry_predicts(start_yaw):
         cap = caps[picture.frame_number]
         assert abs(cap.pose.roll_deg) < 0.01 and abs(cap.pose.pitch_deg) < 0.01
         assert 900 < cap.pose.altitude < 1100
-        expected = floor_to_pixel(*tags[7], cap.pose)
+        expected = floor_to_pixel(*tags[7], cap.pose, NOMINAL)       # the simulated lens
         found = _square_centre(to_bgr(picture))
         assert np.hypot(found[0] - expected[0], found[1] - expected[1]) <= 1.0, (found, expected)
         (sighting,) = detect_tags(to_bgr(picture))

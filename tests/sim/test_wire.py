@@ -91,8 +91,9 @@ def test_psi_drifts_slowly(make_client):
 
 
 def test_odometry_reads_a_flown_distance_short(make_client):
-    """Integrating navdata vx over a flight of ~1.5 m gives ~1.3 m (odometry_scale 0.87)."""
-    c = make_client(seed=9)
+    """Integrating navdata vx over a flight of ~1.5 m gives ~1.3 m (odometry_scale 0.87; the
+    flow bias off, so that the scale alone is measured)."""
+    c = make_client(seed=9, hover_drift_mm_s=0.0)
     c.boot()
     c.every = HOVER
     c.wait(6.0)
@@ -126,7 +127,9 @@ def test_body_frame_velocities(make_client):
 
 
 def test_yaw_command_turns_clockwise(make_client):
-    """PCMD yaw +0.5 turns at ~50 deg/s clockwise (psi increases)."""
+    """PCMD yaw +0.5 turns at ~45 deg/s clockwise (psi increases): half of control_yaw's
+    100 deg/s times the identified yaw gain 0.9 (tum_ardrone c6 = 90 deg/s per unit command;
+    the first builds assumed the full 50 deg/s)."""
     c = make_client()
     c.boot()
     c.every = HOVER
@@ -135,7 +138,7 @@ def test_yaw_command_turns_clockwise(make_client):
     c.wait(1.0)
     a = c.drone.truth().yaw_deg
     c.wait(1.0)
-    assert (c.drone.truth().yaw_deg - a) == pytest.approx(50.0, abs=2.0)
+    assert (c.drone.truth().yaw_deg - a) == pytest.approx(45.0, abs=2.0)
 
 
 def test_wind_pushes_a_hovering_drone_only_a_little(make_client):
@@ -175,13 +178,13 @@ def test_no_datagram_breaks_the_drone(datagrams):
 
 def test_gusts_make_a_hovering_drone_wander_a_little(make_client):
     """gusts 150 mm/s: the hovering drone (velocity hold, no position hold) wanders by some
-    decimetres in 20 s; without gusts it stays put."""
-    calm = make_client(seed=4)
+    decimetres in 20 s; without gusts (and without the optical flow's bias) it stays put."""
+    calm = make_client(seed=4, hover_drift_mm_s=0.0)
     calm.boot()
     calm.every = HOVER
     calm.wait(20.0, period=0.1)
     assert (calm.drone.truth().x, calm.drone.truth().y) == (0.0, 0.0)
-    gusty = make_client(seed=4, gusts=150.0)
+    gusty = make_client(seed=4, gusts=150.0, hover_drift_mm_s=0.0)
     gusty.boot()
     gusty.every = HOVER
     spread = []
