@@ -278,8 +278,10 @@ class EstimatorConfig:
     velocity_sigma_mm_s: float = 25.0      # odometry velocity noise (white)
     heading_walk_deg_sqrt_s: float = 0.6   # random walk of the heading offset b
     scale_walk_per_sqrt_s: float = 0.002   # random walk of the odometry scale k
-    initial_scale: float = 1.0             # the odometry scale k before any fix
-    initial_scale_sigma: float = 0.15      # its one-sigma uncertainty
+    initial_scale: float = 1.15            # the odometry scale k before any fix: the seed saw
+                                           # 1.5 m read as 1.3 m (thesis 2.2), 1/0.87 (1.0 up to
+                                           # issue 17, the scale then learnt from nothing)
+    initial_scale_sigma: float = 0.10      # its one-sigma uncertainty
     fix_xy_floor_mm: float = 8.0           # tilt/altitude errors the pixel noise does not show
     fix_yaw_floor_deg: float = 0.4         # deg: the same for the fix's heading
     pixel_sigma: float = 0.5               # px: noise of a circle centre in the picture

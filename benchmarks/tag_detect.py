@@ -12,8 +12,18 @@ value, heading, tilt up to 12 deg, gain 0.6-1.4 and noise; the whole tag in view
 read rate per band, the worst centre error (px) and rotation error (deg), and the tags
 reported on ``--bare`` pictures without tags.
 
+``--realistic N``: N pictures per altitude band (0.6-1.0, 1.0-1.6, 1.6-2.0 m) through the
+realistic camera (``sim/optics.py`` defaults: lens, rolling shutter, 8 ms exposure blur,
+vignetting, auto-gain lag, white balance, washed-out colour, noise), tilt <= 10 deg, speed
+<= 0.7 m/s, yaw rate <= 60 deg/s, every floor (procedural and photographic), UVLC-encoded and
+decoded: ``read_rate`` per band, ``wrong_values`` (a value reported that is not the tag's), the
+detector's mean time on them; and the *harsh* set of a real room (30 ms exposure, 1 m/s,
+120 deg/s, the drone's shadow edge across the tag, a lamp's glare spot near it). ``--photo-bare
+N``: N pictures of the photographic floors without tags through the same camera:
+``false_tags_per_10k``.
+
 Usage: ``python benchmarks/tag_detect.py [--pictures 300] [--repeat 5] [--matrix 2000]
-[--bare 10000] [--json]``
+[--bare 10000] [--realistic 1000] [--photo-bare 10000] [--json]``
 """
 
 from __future__ import annotations
@@ -150,12 +160,113 @@ def run_bare(n: int, seed: int = 9) -> int:
     return false
 
 
+BANDS = ((600, 1000), (1000, 1600), (1600, 2000))
+
+
+def _realistic_pose(rng: np.random.Generator, fr: FloorRenderer, v: int, lo: float, hi: float,
+                    max_tilt: float) -> CameraPose:
+    x, y = ALL_TAGS[v]
+    while True:
+        alt = rng.uniform(lo, hi)
+        tilt, az = rng.uniform(0, max_tilt), rng.uniform(0, 2 * math.pi)
+        pose = CameraPose(x + rng.uniform(-0.3, 0.3) * alt, y + rng.uniform(-0.3, 0.3) * alt, alt,
+                          rng.uniform(-180, 180), tilt * math.cos(az), tilt * math.sin(az))
+        if fr.tag_in_view(v, pose, margin_px=2.0):
+            return pose
+
+
+def run_realistic(n: int, harsh: bool, seed: int = 11) -> dict[str, object]:
+    """Read rates per band through the realistic camera (``harsh``: a real room's worst)."""
+    from dataclasses import replace
+
+    from ardrone_gcs.cameramodel import NOMINAL
+    from ardrone_gcs.protocol import uvlc
+    from ardrone_gcs.sim.optics import CameraEffects, Motion, RealCamera
+
+    floors = {t: FloorRenderer(ALL_TAGS, t, seed=7, margin_mm=2200) for t in TEXTURES}
+    rng = np.random.default_rng(seed + (1000 if harsh else 0))
+    speed_max, yaw_max = (1000.0, 120.0) if harsh else (700.0, 60.0)
+    out: dict[str, object] = {}
+    detect_s = 0.0
+    detected_pictures = 0
+    wrong_total = 0
+    for lo, hi in BANDS:
+        ok = wrong = 0
+        for i in range(n):
+            v = int(rng.integers(64))
+            fr = floors[TEXTURES[i % len(TEXTURES)]]
+            pose = _realistic_pose(rng, fr, v, lo, hi, 10.0)
+            heading = rng.uniform(0, 2 * math.pi)
+            speed = speed_max if harsh else rng.uniform(0, speed_max)
+            yaw_rate = (1 if rng.random() < 0.5 else -1) * (yaw_max if harsh else rng.uniform(0, yaw_max))
+            motion = Motion(speed * math.cos(heading), speed * math.sin(heading), rng.uniform(-100, 100),
+                            yaw_rate, rng.uniform(-20, 20), rng.uniform(-20, 20))
+            effects = CameraEffects()
+            if harsh:
+                cu, cv = floor_to_pixel(*ALL_TAGS[v], pose, NOMINAL)
+                ang = rng.uniform(0, 360)
+                a = math.radians(ang)
+                # the shadow edge passes within 8 px of the tag centre; the glare within 30 px
+                off = (cu - 87.5) * math.cos(a) + (cv - 71.5) * math.sin(a) + rng.uniform(-8, 8)
+                effects = replace(effects, exposure_ms=30.0, shadow=0.5, shadow_angle_deg=ang,
+                                  shadow_offset_px=off, glare=0.5,
+                                  glare_u=cu + rng.uniform(-30, 30), glare_v=cv + rng.uniform(-30, 30))
+            cam = RealCamera(effects, seed=int(rng.integers(1 << 30)))
+            light = rng.uniform(0.6, 1.4)
+            cam.render(fr, pose, motion, light=light, noise_sigma=0.0, rng=rng, now=0.0)   # settles
+            light *= rng.uniform(0.8, 1.25)           # the light changed: the auto-gain lags
+            img = cam.render(fr, pose, motion, light=light, noise_sigma=rng.uniform(0.5, 4.0),
+                             rng=rng, now=1 / 15)
+            img = uvlc.to_bgr(uvlc.decode_picture(uvlc.encode_bgr(img, i)))
+            t0 = time.perf_counter()
+            found = detect_tags(img)
+            detect_s += time.perf_counter() - t0
+            detected_pictures += 1
+            if any(s.value == v for s in found):
+                ok += 1
+            wrong += sum(1 for s in found if s.value != v)
+        wrong_total += wrong
+        out[f"{lo / 1000:.1f}-{hi / 1000:.1f}m"] = {"pictures": n, "read_rate": round(ok / n, 4),
+                                                   "wrong_values": wrong}
+    out["wrong_values"] = wrong_total
+    out["detect_ms"] = round(detect_s / max(detected_pictures, 1) * 1e3, 4)
+    return out
+
+
+def run_photo_bare(n: int, seed: int = 13) -> dict[str, object]:
+    """Tags reported on n pictures of the photographic floors (no tags), realistic camera."""
+    from ardrone_gcs.protocol import uvlc
+    from ardrone_gcs.sim.optics import CameraEffects, Motion, RealCamera
+
+    photos = [t for t in TEXTURES if t.startswith("photo-")]
+    floors = {t: FloorRenderer(None, t, seed=seed + i, margin_mm=2200) for i, t in enumerate(photos)}
+    rng = np.random.default_rng(seed)
+    cam = RealCamera(CameraEffects(), seed=seed)
+    false = 0
+    for i in range(n):
+        tilt, az = rng.uniform(0, 12), rng.uniform(0, 2 * math.pi)
+        pose = CameraPose(rng.uniform(-1000, 1000), rng.uniform(-1000, 1000), rng.uniform(400, 2200),
+                          rng.uniform(-180, 180), tilt * math.cos(az), tilt * math.sin(az))
+        h = rng.uniform(0, 2 * math.pi)
+        sp = rng.uniform(0, 1000)
+        motion = Motion(sp * math.cos(h), sp * math.sin(h), 0.0, rng.uniform(-120, 120))
+        img = cam.render(floors[photos[i % len(photos)]], pose, motion, light=rng.uniform(0.6, 1.4),
+                         noise_sigma=rng.uniform(0.5, 6.0), rng=rng, now=i / 15)
+        img = uvlc.to_bgr(uvlc.decode_picture(uvlc.encode_bgr(img, i)))
+        false += len(detect_tags(img))
+    return {"pictures": n, "false_tags": false, "false_tags_per_10k": round(false * 10000 / max(n, 1), 2)}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--pictures", type=int, default=300)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--matrix", type=int, default=0, metavar="N", help="in-flight pictures per altitude band")
     ap.add_argument("--bare", type=int, default=0, metavar="N", help="bare-floor pictures to check")
+    ap.add_argument("--realistic", type=int, default=0, metavar="N",
+                    help="pictures per band through the realistic camera (and as many harsh ones)")
+    ap.add_argument("--photo-bare", type=int, default=0, metavar="N",
+                    help="pictures of the photographic floors without tags")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     pics, truth = speed_pictures(args.pictures)
@@ -185,6 +296,18 @@ def main() -> int:
     if args.bare:
         result["bare_pictures"] = args.bare
         result["bare_false_tags"] = run_bare(args.bare)
+    if args.realistic:
+        real = run_realistic(args.realistic, harsh=False)
+        result["read_rate"] = {k: v["read_rate"] for k, v in real.items() if isinstance(v, dict)}
+        result["wrong_values"] = real["wrong_values"]
+        result["realistic"] = real
+        harsh = run_realistic(args.realistic, harsh=True)
+        result["harsh_read_rate"] = {k: v["read_rate"] for k, v in harsh.items() if isinstance(v, dict)}
+        result["harsh"] = harsh
+    if args.photo_bare:
+        photo = run_photo_bare(args.photo_bare)
+        result["false_tags_per_10k"] = photo["false_tags_per_10k"]
+        result["photo_bare"] = photo
     if args.json:
         print(json.dumps(result))
         return 0
@@ -198,6 +321,9 @@ def main() -> int:
         print(f"matrix {band}: {r}")
     if args.bare:
         print(f"bare floor: {result['bare_false_tags']} tags reported on {args.bare} pictures")
+    for key in ("realistic", "harsh", "photo_bare"):
+        if key in result:
+            print(f"{key}: {result[key]}")
     return 0
 
 

@@ -45,8 +45,9 @@ class AutopilotConfig:
     landing_drift_s: float = 0.6             # s: drift during the landing = wind x this
                                              # (identified on the simulator: 124 mm at 200 mm/s)
     # conversion from an acceleration to a tilt command (first-order horizontal model)
-    horizontal_tau_s: float = 1.7            # s: velocity lag behind the tilt
-    speed_per_tilt_mm_s: float = 2500.0      # mm/s: steady-state speed at full tilt (cmd 1.0)
+    horizontal_tau_s: float = 1.72           # s: velocity lag behind the tilt (1/c1, tum_ardrone)
+    speed_per_tilt_mm_s: float = 3638.0      # mm/s at full tilt (cmd 1.0 = 12 deg): 17.5 m/s x sin 12 deg,
+                                             # tum_ardrone c2 (sim/dynamics.py; was 2500, a guess)
     max_tilt_cmd: float = 0.6                # |roll|, |pitch| command bound
     tilt_model: str = "lag"                  # "lag": cmd = (v + tau a) / K (cancels the drag);
                                              # "rest": cmd = tau a / K (the drag stays)

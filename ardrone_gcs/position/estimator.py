@@ -1,8 +1,10 @@
 """The position calculator: odometry and tag fixes blended by an extended Kalman filter.
 
 State: world position x, y (mm), the heading offset b = true heading - navdata psi (rad, the
-seed's "AxisDifference") and the odometry scale k (true distance / reported distance). Each
-navdata moves the state by k * R(psi + b) * v * dt; each tag fix (seed 4.2.1, from
+seed's "AxisDifference"), the odometry scale k (true distance / reported distance) and the
+bias u = (uf, ur) of the reported body-frame velocity (the drone's optical flow wanders: its
+hover drifts; issue 17). Each navdata moves the state by k * R(psi + b) * (v - u) * dt; each
+tag fix (seed 4.2.1, from
 ``tagfix.solve_fix``) measures x, y and b. Pictures are late: a fix is applied at its capture
 time on the stored history and the later odometry is replayed up to now. A fix whose innovation
 is far outside its uncertainty is refused and counted (several refusals in a row re-anchor the

@@ -15,13 +15,16 @@ from position_synth import Flight, navdata, sighting, visible
 LINE = {v: (1000.0 * v, 0.0) for v in range(6)}           # tags every metre along y = 0
 DENSE = {v: (500.0 * v, 0.0) for v in range(12)}          # every 0.5 m: two in view at a time
 DT = 1 / 30
+#: the synthetic flights' odometry reads true distances (scale 1), unlike the drone's (0.87):
+#: the estimator is told so, rather than starting from the drone's 1/0.87 prior
+EXACT = EstimatorConfig(initial_scale=1.0)
 
 
 @pytest.mark.parametrize("yaw,roll,pitch", [(0, 0, 0), (77, 12, -12), (-150, -8, 11), (180, 5, 5), (-33, -12, 0)])
 def test_first_fix_anchors_the_estimate_exactly(yaw: float, roll: float, pitch: float) -> None:
     """The first accepted fix sets x, y within 1 mm and yaw within 0.1 deg, whatever the
     drone's own heading reference says."""
-    est = PositionEstimator(LINE)
+    est = PositionEstimator(LINE, EXACT)
     f = Flight(2040.0, -60.0, yaw, psi_offset=40.0)
     f.roll, f.pitch = roll, pitch
     est.on_navdata(f.nav(), 0.0)
@@ -38,7 +41,7 @@ def test_a_late_picture_is_applied_at_its_capture_time() -> None:
     """A picture delivered 0.3 s late, with the navdata of its capture (tilted then, level
     now), anchors the estimate as of the capture instant and the odometry since then is
     replayed: exact now. Applied as if taken now it would be ~150 mm behind and tilted wrong."""
-    est = PositionEstimator(LINE)
+    est = PositionEstimator(LINE, EXACT)
     f = Flight(1000.0, 0.0, 90.0, psi_offset=10.0)
     f.vx_world = 500.0                                      # fly east at 0.5 m/s
     f.roll = 8.0
@@ -53,7 +56,7 @@ def test_a_late_picture_is_applied_at_its_capture_time() -> None:
     cd = est.current(f.t)
     assert f.error(cd) < 1.0 and abs(wrap_deg(cd.yaw_deg - f.yaw)) < 0.1
     assert cd.fix_age_s == pytest.approx(0.3, abs=1e-6)
-    naive = PositionEstimator(LINE)
+    naive = PositionEstimator(LINE, EXACT)
     naive.on_navdata(f.nav(), f.t)
     naive.on_sightings(seen, f.nav(), f.t, f.t)
     assert f.error(naive.current(f.t)) > 140.0
@@ -61,7 +64,7 @@ def test_a_late_picture_is_applied_at_its_capture_time() -> None:
 
 def test_capture_navdata_defaults_to_the_history() -> None:
     """Without nav_at_capture the estimator uses its stored navdata nearest the capture time."""
-    est = PositionEstimator(LINE)
+    est = PositionEstimator(LINE, EXACT)
     f = Flight(1000.0, 30.0, 0.0)
     f.roll = 10.0
     est.on_navdata(f.nav(), 0.0)
@@ -176,7 +179,7 @@ def test_a_small_disagreement_is_corrected_smoothly() -> None:
 
 def test_pictures_older_than_the_history_are_counted_not_applied() -> None:
     """A picture older than the kept history (2 s) cannot be placed and is counted."""
-    est = PositionEstimator(LINE, EstimatorConfig(history_s=0.5))
+    est = PositionEstimator(LINE, EstimatorConfig(history_s=0.5, initial_scale=1.0))
     f = Flight(1000.0, 0.0, 0.0)
     est.on_navdata(f.nav(), 0.0)
     seen, nav0 = visible(LINE, f.pose()), f.nav()
@@ -189,7 +192,7 @@ def test_pictures_older_than_the_history_are_counted_not_applied() -> None:
 def test_current_data_carries_the_navdata_and_link_health() -> None:
     """Battery, flying, emergency, altitude and world velocity come from the navdata; the
     link is reported down when the navdata is older than the timeout; bad packets are ignored."""
-    est = PositionEstimator(LINE)
+    est = PositionEstimator(LINE, EXACT)
     est.on_navdata(navdata(psi=90.0, vx=200.0, vy=0.0, battery=55, altitude=1234, state=1 << 31), 1.0)
     cd = est.current(1.1)
     assert cd.battery_pct == 55 and cd.flying and cd.emergency and cd.altitude_mm == 1234
@@ -202,7 +205,7 @@ def test_current_data_carries_the_navdata_and_link_health() -> None:
 
 def test_raw_odometry_is_kept_apart() -> None:
     """odometry_x/y/yaw are the drone's own dead reckoning, untouched by the fixes."""
-    est = PositionEstimator(LINE)
+    est = PositionEstimator(LINE, EXACT)
     f = Flight(1000.0, 0.0, 0.0, psi_offset=30.0)
     f.vy_world = 300.0
     est.on_navdata(f.nav(), f.t)
@@ -220,7 +223,7 @@ def test_raw_odometry_is_kept_apart() -> None:
 def test_current_is_predicted_to_now_within_a_limit() -> None:
     """current(now) moves the last navdata's state on by its velocity and turn rate, up to
     extrapolate_s past that navdata, never further."""
-    est = PositionEstimator(LINE)
+    est = PositionEstimator(LINE, EXACT)
     f = Flight(1000.0, 0.0, 90.0)
     f.vx_world = 500.0
     f.yaw_rate = 30.0
@@ -252,7 +255,7 @@ def test_estimator_recovers_exact_poses_from_one_or_several_tags(yaw: float, rol
     f.roll, f.pitch = roll, pitch
     seen = visible(GRID, f.pose())
     assume(seen)
-    est = PositionEstimator(GRID)
+    est = PositionEstimator(GRID, EXACT)
     est.on_navdata(f.nav(), 0.0)
     assert est.on_sightings(seen, f.nav(), 0.0, 0.0) is not None
     est.on_navdata(f.step(DT), f.t)
@@ -265,7 +268,7 @@ def test_a_navdata_gap_widens_the_uncertainty() -> None:
     """After a 2 s silence of the navdata, the position is less certain than after 2 s of
     regular navdata (the speed in between was not measured)."""
     def run(gap: bool) -> float:
-        est = PositionEstimator(LINE)
+        est = PositionEstimator(LINE, EXACT)
         f = Flight(1000.0, 0.0, 0.0)
         f.vy_world = 300.0
         est.on_navdata(f.nav(), f.t)
@@ -282,7 +285,7 @@ def test_a_navdata_gap_widens_the_uncertainty() -> None:
 def test_a_capture_between_two_navdata_is_placed_in_time() -> None:
     """A picture taken between two navdata packets (no navdata of its own) is moved back to the
     earlier packet by the odometry of the fraction of the interval: still exact."""
-    est = PositionEstimator(LINE)
+    est = PositionEstimator(LINE, EXACT)
     f = Flight(1000.0, 0.0, 90.0)
     f.vx_world = 600.0
     est.on_navdata(f.nav(), f.t)
@@ -302,7 +305,7 @@ def test_a_known_link_latency_is_compensated() -> None:
     """With navdata_latency_s set, a navdata received at t counts as measured at t - latency,
     and current(t) is predicted over the latency: the estimate is of now, not 40 ms ago."""
     lat = 0.04
-    est = PositionEstimator(LINE, EstimatorConfig(navdata_latency_s=lat))
+    est = PositionEstimator(LINE, EstimatorConfig(navdata_latency_s=lat, initial_scale=1.0))
     f = Flight(1000.0, 0.0, 90.0)
     f.vx_world = 500.0
     est.on_navdata(f.nav(), f.t + lat)
