@@ -175,6 +175,20 @@ def _realistic_pose(rng: np.random.Generator, fr: FloorRenderer, v: int, lo: flo
             return pose
 
 
+def _where_printed(s, pose: CameraPose, tolerance_px: float = 6.0) -> bool:
+    """Whether a sighting's value is the one printed where it was seen (other tags of the
+    floor are often in view too: those are right, not wrong values)."""
+    from ardrone_gcs.cameramodel import NOMINAL
+
+    if s.value not in ALL_TAGS:
+        return False
+    try:
+        u, v = floor_to_pixel(*ALL_TAGS[s.value], pose, NOMINAL)
+    except ValueError:
+        return False
+    return math.dist((u, v), s.center) <= tolerance_px
+
+
 def run_realistic(n: int, harsh: bool, seed: int = 11) -> dict[str, object]:
     """Read rates per band through the realistic camera (``harsh``: a real room's worst)."""
     from dataclasses import replace
@@ -224,7 +238,7 @@ def run_realistic(n: int, harsh: bool, seed: int = 11) -> dict[str, object]:
             detected_pictures += 1
             if any(s.value == v for s in found):
                 ok += 1
-            wrong += sum(1 for s in found if s.value != v)
+            wrong += sum(1 for s in found if not _where_printed(s, pose))
         wrong_total += wrong
         out[f"{lo / 1000:.1f}-{hi / 1000:.1f}m"] = {"pictures": n, "read_rate": round(ok / n, 4),
                                                    "wrong_values": wrong}

@@ -133,7 +133,7 @@ class RealCamera:
         if e.shadow > 0:
             a = math.radians(e.shadow_angle_deg)
             d = (u - (w - 1) / 2) * math.cos(a) + (v - (h - 1) / 2) * math.sin(a) - e.shadow_offset_px
-            shade *= 1.0 - e.shadow * (1.0 / (1.0 + np.exp(-d / 1.5)))      # 1.5 px penumbra
+            shade *= 1.0 - e.shadow * (1.0 / (1.0 + np.exp(np.clip(-d / 1.5, -50, 50))))  # penumbra
         return shade
 
     def _glare(self, h: int, w: int) -> np.ndarray | None:
