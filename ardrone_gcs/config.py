@@ -408,8 +408,9 @@ class FailsafesConfig:
 #: AutopilotConfig fields set by the failsafes section (not keys of the autopilot section)
 FAILSAFE_FIELDS = frozenset(FailsafesConfig().autopilot_fields())
 
-# the bottom camera's ideal pinhole (the same numbers as position/camera.py, which tracker
-# issue 17 makes read this section): 176x144 pixels, 51.62 x 43.18 deg field of view
+# the bottom camera's pinhole (the numbers of cameramodel.py): 176x144 pixels, 51.62 x 43.18 deg
+# field of view. cameramodel.CameraModel.from_config reads this section; views 0 (no calibration)
+# gives cameramodel.NOMINAL, the lens the simulator flies by default (k1 -0.10 ...)
 _CAM_W, _CAM_H = 176, 144
 _CAM_FX = (_CAM_W / 2) / math.tan(math.radians(51.62) / 2)
 _CAM_FY = (_CAM_H / 2) / math.tan(math.radians(43.18) / 2)
@@ -417,7 +418,8 @@ _CAM_FY = (_CAM_H / 2) / math.tan(math.radians(43.18) / 2)
 
 @dataclass(frozen=True)
 class CameraConfig:
-    """The bottom camera model the tag fix uses (plain data; views 0 = the default model)."""
+    """The bottom camera model the tag fix uses (plain data; views 0 = the default model,
+    ``cameramodel.NOMINAL``; a calibration's values otherwise)."""
 
     width: int = _check(_between(16, 4096), "px: picture width", _CAM_W)
     height: int = _check(_between(16, 4096), "px: picture height", _CAM_H)

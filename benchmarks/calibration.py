@@ -33,7 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from ardrone_gcs.plan.tag_table import load_tag_table  # noqa: E402
 from ardrone_gcs.position import camera as nominal  # noqa: E402
-from ardrone_gcs.position.camera import CameraPose  # noqa: E402
+from ardrone_gcs.cameramodel import IDEAL, CameraPose  # noqa: E402
 from ardrone_gcs.position.tagfix import solve_fix, wrap_deg  # noqa: E402
 from ardrone_gcs.sim.chessboard import (BoardCamera, BoardFloor, calibration_views,  # noqa: E402
                                         camera_matrix, floor_view, pixel_rays)
@@ -85,7 +85,8 @@ def fix_errors(k: np.ndarray, dist: np.ndarray, cal, poses: int, seed: int) -> d
             px = undistort_to(np.array(s.circles, float), cal, nominal.K)
             fixed.append(_Sighting(s.value, [tuple(map(float, p)) for p in px]))
         for name, sights in (("raw", sightings), ("calibrated", fixed)):
-            fix = solve_fix(sights, table.tags, pose.altitude, pose.roll_deg, pose.pitch_deg)
+            fix = solve_fix(sights, table.tags, pose.altitude, pose.roll_deg, pose.pitch_deg,
+                            model=IDEAL)   # pixels taken as a pinhole's
             if fix is None:
                 continue
             errs[name].append((math.hypot(fix.x - pose.x, fix.y - pose.y),

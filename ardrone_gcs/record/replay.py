@@ -101,7 +101,7 @@ class ReplayFactory(PartsFactory):
         return LinkBundle(link=self.link, advance=self.link.step,
                           truth=rp.truth_at if rp.truth else None)
 
-    def make_estimator(self, table: Any, config: EstimatorConfig) -> Any:
+    def make_estimator(self, table: Any, config: EstimatorConfig, camera: Any = None) -> Any:
         if self.options.estimator == "seed":
             from ardrone_gcs.record.seed_estimator import SeedEstimator
 
@@ -110,7 +110,7 @@ class ReplayFactory(PartsFactory):
 
         if self.options.settings:
             config = replace(config, **dict(self.options.settings))  # type: ignore[arg-type]
-        return PositionEstimator(table, config)
+        return PositionEstimator(table, config, camera)
 
 
 def parse_settings(items: list[str]) -> tuple[tuple[str, float], ...]:

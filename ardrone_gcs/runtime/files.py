@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ardrone_gcs.cameramodel import CameraModel
 from ardrone_gcs.errors import ArdroneError, UserFileError
 from ardrone_gcs.plan.tag_table import tag_poses
 from ardrone_gcs.runtime.events import EventLog
@@ -58,7 +59,8 @@ def install(p: "Pipeline", factory: PartsFactory, events: EventLog, now: float, 
     p.queue, p.autopilot, p.reached = None, None, 0
     if not same_table:              # a new floor: the estimate starts again
         p.estimator = factory.make_estimator(table if table is not None else {},
-                                             p.config.station.estimator_config())
+                                             p.config.station.estimator_config(),
+                                             CameraModel.from_config(p.config.station.camera))
     if plan is not None:
         p.queue = factory.make_queue(plan)
         try:

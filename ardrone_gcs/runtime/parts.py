@@ -48,10 +48,11 @@ class PartsFactory:
         return FlightPlanQueue.from_plan(plan)
 
     # -- the pipeline ----------------------------------------------------------------------
-    def make_estimator(self, table: Any, config: EstimatorConfig) -> Any:
+    def make_estimator(self, table: Any, config: EstimatorConfig, camera: Any = None) -> Any:
+        """The position calculator; ``camera``: the station's ``CameraModel`` (None: nominal)."""
         from ardrone_gcs.position.estimator import PositionEstimator
 
-        return PositionEstimator(table, config)
+        return PositionEstimator(table, config, camera)
 
     def make_autopilot(self, queue: Any, table: Any, config: AutopilotConfig) -> Any:
         from ardrone_gcs.autopilot import Autopilot

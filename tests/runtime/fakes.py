@@ -221,7 +221,7 @@ class FakeFactory(PartsFactory):
             self.link.x, self.link.y = start
         return None
 
-    def make_estimator(self, table: Any, config: Any) -> FakeEstimator:
+    def make_estimator(self, table: Any, config: Any, camera: Any = None) -> FakeEstimator:
         return FakeEstimator(self.link)
 
     def make_autopilot(self, queue: Any, table: Any, config: Any) -> FakeAutopilot:

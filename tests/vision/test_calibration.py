@@ -21,7 +21,7 @@ import yaml
 
 from ardrone_gcs.cli import main
 from ardrone_gcs.position import camera as nominal
-from ardrone_gcs.position.camera import CameraPose
+from ardrone_gcs.cameramodel import IDEAL, CameraPose
 from ardrone_gcs.sim.chessboard import BoardCamera, BoardFloor, calibration_views, camera_matrix
 from ardrone_gcs.vision.calibration import (Board, CalibrationRefused, calibrate, find_corners,
                                             undistort_to)
@@ -90,11 +90,13 @@ def test_tag_fix_improves_with_the_calibration(calibration):
                      if s.value in table.tags]
         if not sightings:
             continue
-        fix = solve_fix(sightings, table.tags, pose.altitude, pose.roll_deg, pose.pitch_deg)
+        fix = solve_fix(sightings, table.tags, pose.altitude, pose.roll_deg, pose.pitch_deg,
+                        model=IDEAL)
         sightings = [dataclasses.replace(s, circles=tuple(
             tuple(map(float, p)) for p in undistort_to(np.array(s.circles, float), calibration,
                                                        nominal.K))) for s in sightings]
-        fixed = solve_fix(sightings, table.tags, pose.altitude, pose.roll_deg, pose.pitch_deg)
+        fixed = solve_fix(sightings, table.tags, pose.altitude, pose.roll_deg, pose.pitch_deg,
+                          model=IDEAL)
         raw.append(math.hypot(fix.x - pose.x, fix.y - pose.y))
         cal.append(math.hypot(fixed.x - pose.x, fixed.y - pose.y))
     rms_raw = float(np.sqrt(np.mean(np.square(raw))))
