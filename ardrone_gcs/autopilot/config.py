@@ -43,6 +43,8 @@ class AutopilotConfig:
     wind_tau_s: float = 2.0                  # s: low-pass of the wind estimate
     wind_learn_mm_s: float = 250.0           # learn only below this ground speed
     landing_drift_s: float = 0.6             # s: drift during the landing = wind x this
+    hover_drift_s: float = 3.0               # s: ... + the hover's own drift (flow bias) x this:
+                                             # it lasts the whole landing (landing_s)
                                              # (identified on the simulator: 124 mm at 200 mm/s)
     # conversion from an acceleration to a tilt command (first-order horizontal model)
     horizontal_tau_s: float = 1.72           # s: velocity lag behind the tilt (1/c1, tum_ardrone)

@@ -87,6 +87,10 @@ class Velocity:
     vx: float = 0.0
     vy: float = 0.0
     vz: float = 0.0
+    #: where the firmware's hover would take the drone: its optical flow's bias, which the
+    #: estimator learns (world mm/s; issue 17)
+    drift_vx: float = 0.0
+    drift_vy: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -44,6 +44,10 @@ class CurrentData:
     vz: float = 0.0
     time_s: float = 0.0
     odometry_scale: float = 1.0
+    #: the velocity the firmware's hover drifts at: the optical flow's bias the estimator learnt,
+    #: as a world velocity (the hover holds the flow, not the position, at zero)
+    hover_drift_vx: float = 0.0
+    hover_drift_vy: float = 0.0
     fixes_accepted: int = 0
     fixes_rejected: int = 0
     navdata_age_s: float | None = None

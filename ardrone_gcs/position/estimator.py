@@ -362,6 +362,9 @@ class PositionEstimator:
                 rate = wrap_deg(s.psi_deg - prev.psi_deg) / (s.t - prev.t)
         heading = s.psi_deg + math.degrees(x[2]) + rate * ahead
         vx, vy = _world_velocity(s, heading - rate * ahead / 2.0, x[3], (float(x[4]), float(x[5])))
+        h = math.radians(heading)
+        uf, ur = -float(x[4]) * float(x[3]), -float(x[5]) * float(x[3])   # flow held at 0: v = -k u
+        drift = (ur * math.cos(h) + uf * math.sin(h), -ur * math.sin(h) + uf * math.cos(h))
         nav_age = now - s.t - self.config.navdata_latency_s
         return CurrentData(
             battery_pct=s.battery_pct, control_state=control_major(s.ctrl_state),
@@ -373,7 +376,8 @@ class PositionEstimator:
             sigma_yaw_deg=math.degrees(math.sqrt(max(0.0, p[2, 2]))),
             odometry_x=self.odometer.x, odometry_y=self.odometer.y, odometry_yaw_deg=self.odometer.yaw_deg,
             link_ok=nav_age <= self.config.link_timeout_s, time_s=now, odometry_scale=float(x[3]),
-            fixes_accepted=self.accepted, fixes_rejected=self.rejected, navdata_age_s=nav_age)
+            fixes_accepted=self.accepted, fixes_rejected=self.rejected, navdata_age_s=nav_age,
+            hover_drift_vx=drift[0], hover_drift_vy=drift[1])
 
 
 def _world_velocity(s: NavSample, heading_deg: float, scale: float,

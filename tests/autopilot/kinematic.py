@@ -28,8 +28,8 @@ class KinematicDrone:
     mode: int = LANDED
     battery: int = 90
     emergency: bool = False
-    tau: float = 1.7
-    k: float = 2500.0
+    tau: float = 1.72                # the autopilot's own model: tum_ardrone 1/c1
+    k: float = 3638.0                # mm/s at full tilt: 17.5 m/s x sin 12 deg (tum c2)
     transition_s: float = 1.5
     wind: tuple[float, float] = (0.0, 0.0)
     fix: bool = True                 # tag fixes keep arriving

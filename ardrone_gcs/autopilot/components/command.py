@@ -89,7 +89,10 @@ class StateMachine:
         cfg = self.cfg
         if wind is not None and rel.current_valid and not rel.next_valid \
                 and rel.current.distance < cfg.near_mm and cfg.landing_drift_s > 0:
-            rel = upwind(rel, wind, psi_deg, cfg.landing_drift_s)
+            # the landing's drift: the wind's, and the hover's own (optical-flow bias)
+            total = Velocity(wind.vx + vel.drift_vx * cfg.hover_drift_s / cfg.landing_drift_s,
+                             wind.vy + vel.drift_vy * cfg.hover_drift_s / cfg.landing_drift_s)
+            rel = upwind(rel, total, psi_deg, cfg.landing_drift_s)
         cur, nxt = rel.current, rel.next
         if self.hold:
             return self._command(self.state, CommandType.HOVER, rel, Target.NONE)

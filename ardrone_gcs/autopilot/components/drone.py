@@ -38,7 +38,9 @@ class Drone(Device):
         self.publish("droneMode", drone_mode(current))
         self.publish("psi", float(current.yaw_deg))
         self.publish("velXYZ", Velocity(float(current.vx), float(current.vy),
-                                        float(getattr(current, "vz", 0.0))))
+                                        float(getattr(current, "vz", 0.0)),
+                                        float(getattr(current, "hover_drift_vx", 0.0)),
+                                        float(getattr(current, "hover_drift_vy", 0.0))))
         self.publish("xyz", Position(float(current.x), float(current.y), float(current.altitude_mm)))
         age = current.fix_age_s
         self.publish("fix", Fix(valid=age is not None, age=float(age) if age is not None else 0.0,
