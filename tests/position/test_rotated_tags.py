@@ -16,8 +16,9 @@ from tests.position.position_synth import Sighting
 
 
 def _rotated_sighting(value: int, tag: tuple[float, float, float], pose: camera.CameraPose) -> Sighting:
-    circles = tuple(camera.floor_to_pixel(x, y, pose) for x, y in tag_circles_world(tag))
-    return Sighting(value, camera.floor_to_pixel(tag[0], tag[1], pose), tag[2] - pose.yaw_deg, circles)
+    circles = tuple(camera.floor_to_pixel(x, y, pose, camera.NOMINAL) for x, y in tag_circles_world(tag))
+    return Sighting(value, camera.floor_to_pixel(tag[0], tag[1], pose, camera.NOMINAL), tag[2] - pose.yaw_deg,
+                    circles)
 
 
 def test_yaw_is_read_wrapped_and_defaults_to_zero() -> None:
