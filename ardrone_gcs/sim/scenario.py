@@ -17,7 +17,7 @@ A scenario file is a mapping with any of these keys (all optional)::
     tags: tags.yaml              # tag table, relative to this file (default tag_tables/demo.yaml)
     lighting: 0.15               # amplitude of the slow light changes (fraction of gain)
     image_noise: 2.0             # sensor noise of the cameras (grey levels, sigma)
-    hover_drift_mm_s: 15         # sigma of the optical-flow velocity bias (sim/sensors.py)
+    hover_drift_mm_s: 0          # sigma of the optical-flow velocity bias (no published figure; e.g. 15)
     odometry_scale_per_m: 0.03   # flow scale change per metre above 1 m
     python_ardrone_video: false  # cap the encoder's AC levels at +-127 as python-ardrone's decoder needs
     dynamics:                    # any DynamicsParams field (sim/dynamics.py), in its units
@@ -72,7 +72,7 @@ class Scenario:
     tags_path: Path | None = DEFAULT_TAGS
     lighting: float = 0.15
     image_noise: float = 2.0
-    hover_drift_mm_s: float = 15.0
+    hover_drift_mm_s: float = 0.0       # no published figure: off unless the scenario sets it
     odometry_scale_per_m: float = 0.03
     python_ardrone_video: bool = False
     dynamics: DynamicsParams = DynamicsParams()

@@ -43,7 +43,7 @@ class SensorParams:
 
     odometry_scale: float = 0.87
     odometry_scale_per_m: float = 0.03        # scale change per metre above 1 m (plausible)
-    hover_drift_mm_s: float = 15.0            # sigma of the flow bias (plausible)
+    hover_drift_mm_s: float = 0.0             # sigma of the flow bias (no published figure: off)
     texture_quality: float = 1.0
     yaw_drift_deg_s: float = 0.02
     psi_noise_deg: float = 0.05

@@ -40,6 +40,7 @@ def test_200_random_corruptions_keep_99_percent_of_the_undamaged_records(flight,
         spans.append((pos, end, (r.kind, r.t, r.payload)))
         pos = end
     assert pos == len(data)
+    distinct = {(r.kind, r.t, r.payload) for r in records}
     rng = random.Random(15)
     kept = expected = 0
     damaged = tmp_path / "damaged.gcslog"
@@ -51,7 +52,7 @@ def test_200_random_corruptions_keep_99_percent_of_the_undamaged_records(flight,
         got = {(r.kind, r.t, r.payload) for r in reader}
         expected += len(untouched)
         kept += len(untouched & got)
-        if len(got) < len(records):
+        if len(got) < len(distinct):       # records lost (a set: a log may hold twin records)
             assert reader.truncation_message() is not None
             assert reader.skipped_bytes > 0 or reader.truncated_at is not None
     assert kept >= 0.99 * expected, (kept, expected)
