@@ -18,7 +18,7 @@ import yaml
 
 from ardrone_gcs.cli import main
 from ardrone_gcs.record.identify import identify, read_log
-from ardrone_gcs.sim.dynamics import DynamicsParams
+from ardrone_gcs.sim.dynamics import GUESSED, DynamicsParams
 
 from identify_flights import fly_excitation
 
@@ -35,7 +35,9 @@ def true_params() -> DynamicsParams:
     values = dict(TRUE)
     if "speed_per_deg_mm_s" not in names:          # the first builds' name
         values["speed_per_deg"] = values.pop("speed_per_deg_mm_s")
-    return DynamicsParams(**{k: v for k, v in values.items()})
+    # on the first builds' model (gains 1, no delays), as this test assumes; since issue 17 the
+    # defaults are the published ones (0.9 yaw gain, 0.86 / 1.71 climb, 50 ms command delay)
+    return dataclasses.replace(GUESSED, **values)
 
 
 @pytest.fixture(scope="module")
