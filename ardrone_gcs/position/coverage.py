@@ -100,9 +100,13 @@ def dead_reckoning_error(distance_mm: float, config: EstimatorConfig | None = No
 
     cfg = config or EstimatorConfig()
     est = PositionEstimator({}, cfg)
-    x = np.array([0.0, 0.0, 0.0, 1.0])
-    p = np.diag([cfg.fix_xy_floor_mm ** 2, cfg.fix_xy_floor_mm ** 2,
-                 math.radians(cfg.fix_yaw_floor_deg) ** 2, scale_sigma ** 2])
+    # the filter's own state and covariance at start (whatever states it has), with what a fix
+    # leaves for position and heading and a learnt scale; the rest as the filter starts them
+    x = est._x0.copy()
+    x[:4] = (0.0, 0.0, 0.0, 1.0)
+    p = est._p0.copy()
+    p[:4, :4] = np.diag([cfg.fix_xy_floor_mm ** 2, cfg.fix_xy_floor_mm ** 2,
+                         math.radians(cfg.fix_yaw_floor_deg) ** 2, scale_sigma ** 2])
     steps = max(1, int(math.ceil(distance_mm / speed_mm_s / NAVDATA_DT_S)))
     prev = NavSample(0.0, speed_mm_s, 0.0, 0.0, 0.0, 0.0, 0.0, 1000.0)
     for i in range(1, steps + 1):

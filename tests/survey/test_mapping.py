@@ -7,6 +7,7 @@ import random
 
 import pytest
 
+from ardrone_gcs.cameramodel import NOMINAL
 from ardrone_gcs.position import camera
 from ardrone_gcs.position.mapping import MapConfig, survey
 from ardrone_gcs.position.tagfix import tag_circles_world, wrap_deg
@@ -38,7 +39,8 @@ def _flight(floor: dict, seed: int = 1, scale: float = 0.87, drift: float = 0.3,
             tags = []
             for v, tag in floor.items():
                 try:
-                    px = [camera.floor_to_pixel(cx, cy, pose) for cx, cy in tag_circles_world(tag)]
+                    px = [camera.floor_to_pixel(cx, cy, pose, NOMINAL)      # the station's lens
+                          for cx, cy in tag_circles_world(tag)]
                 except ValueError:
                     continue
                 if all(4 <= u <= camera.WIDTH - 5 and 4 <= w <= camera.HEIGHT - 5 for u, w in px):
