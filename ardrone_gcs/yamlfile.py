@@ -255,8 +255,12 @@ def parse_yaml(text: str, path: str = "<string>") -> YamlDoc:
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
+        problem = exc.problem or str(exc)
+        if "maximum nesting depth" in problem:   # PyYAML >= 6.0.5's own limit, met before ours
+            raise UserFileError.single(path, line, f"refused: nested deeper than {MAX_DEPTH} "
+                                                   f"levels (the YAML parser: {problem})") from None
         what = "refused: " if isinstance(exc, _LimitError) else "YAML syntax error: "
-        raise UserFileError.single(path, line, f"{what}{exc.problem or exc}") from None
+        raise UserFileError.single(path, line, f"{what}{problem}") from None
     except yaml.YAMLError as exc:
         raise UserFileError.single(path, None, f"YAML error: {exc}") from None
     except (ValueError, RecursionError, OverflowError) as exc:   # a scalar PyYAML cannot build

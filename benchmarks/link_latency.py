@@ -50,9 +50,11 @@ HOST = "127.0.0.2"
 
 class StampedUdp(UdpTransport):
     """The link's UdpTransport, also recording kernel receive stamps (navdata) and the return
-    times of ``sendto`` (AT)."""
+    times of ``sendto`` (AT), for the link-only figure (``Recorder``) and the whole station's
+    (``StationRecorder``)."""
 
-    def __init__(self, bind: tuple[str, int], recorder: "Recorder", kind: str) -> None:
+    def __init__(self, bind: tuple[str, int], recorder: "Recorder | StationRecorder",
+                 kind: str) -> None:
         super().__init__(bind)
         self._sock.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
         self._rec = recorder
@@ -61,7 +63,7 @@ class StampedUdp(UdpTransport):
     def send(self, data: bytes, addr: tuple[str, int]) -> None:
         super().send(data, addr)
         if self._kind == "at":
-            self._rec.sent(time.time(), threading.current_thread().name)
+            self._rec.sent(data, time.time(), threading.current_thread().name)
 
     def _recvfrom(self) -> tuple[bytes, tuple[str, int]]:
         data, anc, _flags, addr = self._sock.recvmsg(self.MAX_DATAGRAM, socket.CMSG_SPACE(16))
@@ -86,7 +88,7 @@ class Recorder:
     def arrived(self, seq: int, t: float) -> None:
         self.arrival.setdefault(seq, t)
 
-    def sent(self, t: float, thread: str) -> None:
+    def sent(self, data: bytes, t: float, thread: str) -> None:
         if not self.active:
             return
         if thread == "link-sender":
@@ -205,30 +207,6 @@ class StationRecorder:
             self.grid_pcmds += 1
 
 
-class StationUdp(UdpTransport):
-    """UdpTransport recording navdata receive stamps (kernel) and AT send times for the station."""
-
-    def __init__(self, bind: tuple[str, int], recorder: StationRecorder, kind: str) -> None:
-        super().__init__(bind)
-        self._sock.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
-        self._rec = recorder
-        self._kind = kind
-
-    def send(self, data: bytes, addr: tuple[str, int]) -> None:
-        super().send(data, addr)
-        if self._kind == "at":
-            self._rec.sent(data, time.time(), threading.current_thread().name)
-
-    def _recvfrom(self) -> tuple[bytes, tuple[str, int]]:
-        data, anc, _flags, addr = self._sock.recvmsg(self.MAX_DATAGRAM, socket.CMSG_SPACE(16))
-        if self._kind == "navdata" and len(data) >= 12:
-            for level, kind, payload in anc:
-                if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS:
-                    sec, nsec = struct.unpack("qq", payload[:16])
-                    self._rec.arrived(struct.unpack_from("<I", data, 8)[0], sec + nsec * 1e-9)
-        return data, addr
-
-
 def sense_to_act(seconds: float) -> dict:
     """The whole station flying a plan on the simulator: navdata on the wire -> its answer."""
     from ardrone_gcs.link.drone_link import DroneLink as _Link
@@ -238,7 +216,7 @@ def sense_to_act(seconds: float) -> dict:
 
     class Factory(PartsFactory):
         def make_drone_link(self, cfg, on_navdata):      # the product's link, stamped sockets
-            transports = tuple(StationUdp(("127.0.0.1", 0), rec, kind)
+            transports = tuple(StampedUdp(("127.0.0.1", 0), rec, kind)
                                for kind in ("navdata", "video", "at"))
             return _Link.from_config(cfg, on_navdata=on_navdata, transports=transports)
 
