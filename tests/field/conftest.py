@@ -2,7 +2,7 @@
 
 ``field_drone`` starts ``ardrone-gcs sim --bind ADDR`` as a child process on a loopback address
 of its own, on the drone's standard ports (navdata 5554, video 5555, AT 5556, control 5559),
-exactly as a real AR.Drone serves them at 192.168.1.1; the station under test reaches it through
+exactly as a real AR.Drone serves them on its own Wi-Fi address; the station under test reaches it through
 the same sockets and code as a real drone. At teardown the drone process is stopped (SIGTERM)
 and must report that it received AT commands: a test marked ``field`` really flew that path.
 """

@@ -1,6 +1,6 @@
 """``ardrone-gcs fly --drone ADDR`` against a separate drone process, as on a flying day.
 
-Every test here flies the path a real AR.Drone at 192.168.1.1 takes; only the address differs
+Every test here flies the path a real AR.Drone takes (at its own Wi-Fi address); only the address differs
 (a loopback one). A flight of plans/hop.yaml takes about 25 s of real time.
 """
 
