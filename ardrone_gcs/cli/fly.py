@@ -21,7 +21,7 @@ from ardrone_gcs.autopilot import AutopilotConfig
 from ardrone_gcs.autopilot.ideal import ideal_flight
 from ardrone_gcs.cli import _options
 from ardrone_gcs.config import AUTOPILOT_PRESETS, StationConfig, resolve_station_config
-from ardrone_gcs.runtime.signals import defer_signals, signal_name, signals_raise
+from ardrone_gcs.runtime.signals import land_before_leaving, signal_name, signals_raise
 from ardrone_gcs.errors import ArdroneError
 from ardrone_gcs.record.recorder import FlightRecorder
 from ardrone_gcs.resources import default_log_path
@@ -110,32 +110,15 @@ def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
         else:
             report = _fly(rt, fast, timeout_s, connect_timeout_s, cfg, say, runtime_hook)
         if report["airborne_at_end"]:          # --timeout expired in the air
-            report["left"] = _leave(rt, say, f"--timeout {timeout_s:g} s expired")
+            report["left"] = land_before_leaving(rt, f"--timeout {timeout_s:g} s expired")
         return report
     except BaseException as exc:               # Ctrl-C, SIGTERM, an error of any layer
         why = (signal_name(exc) if isinstance(exc, KeyboardInterrupt)
                else f"{type(exc).__name__}: {exc}")
-        _leave(rt, say, why)
+        land_before_leaving(rt, why)
         raise
     finally:
         rt.close()
-
-
-def _leave(rt: Runtime, say: Callable[[str], None], why: str) -> str | None:
-    """Land first if the drone is in the air (signals wait meanwhile); the outcome line."""
-    with defer_signals():
-        outcome = rt.land_before_leaving(say=lambda line: _always(f"{why}: {line} ...", end=" "))
-    if outcome is not None:
-        _always(outcome)
-    return outcome
-
-
-def _always(line: str, end: str = "\n") -> None:
-    """What the pilot must see even with --quiet: one line, the landing and its outcome."""
-    try:
-        print(line, end=end, flush=True)
-    except OSError:                             # a closed stdout must not stop the landing
-        pass
 
 
 def _fly(rt: Runtime, fast: bool, timeout_s: float, connect_s: float, cfg: AutopilotConfig,

@@ -15,6 +15,10 @@ import sys
 import threading
 from collections.abc import Iterator
 from types import FrameType
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ardrone_gcs.runtime.core import Runtime
 
 HANDLED = (signal.SIGINT, signal.SIGTERM)
 
@@ -75,3 +79,22 @@ def defer_signals() -> Iterator[None]:
         yield
     finally:
         _deferred.on = before
+
+
+def land_before_leaving(runtime: "Runtime", why: str) -> str | None:
+    """Land first if the drone is in the air, saying so in one line on stdout (even with
+    --quiet: ``why: the drone is in the air ... landed before leaving (...)``); further signals
+    wait meanwhile. The outcome line, or None when the drone was not in the air."""
+    with defer_signals():
+        outcome = runtime.land_before_leaving(
+            say=lambda line: _print(f"{why}: {line} ...", end=" "))
+    if outcome is not None:
+        _print(outcome)
+    return outcome
+
+
+def _print(line: str, end: str = "\n") -> None:
+    try:
+        print(line, end=end, flush=True)
+    except OSError:                             # a closed stdout must not stop the landing
+        pass

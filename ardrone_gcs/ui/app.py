@@ -19,7 +19,7 @@ from textual.screen import Screen
 
 from ardrone_gcs.messages import Motion
 from ardrone_gcs.runtime import Runtime
-from ardrone_gcs.runtime.signals import defer_signals
+from ardrone_gcs.runtime.signals import land_before_leaving
 from ardrone_gcs.ui.alerts import AlertBanner
 from ardrone_gcs.ui.autopilot import AutopilotPanel
 from ardrone_gcs.ui.camera import CameraPanel
@@ -444,15 +444,6 @@ class PacedCollector:
             gc.unfreeze()
 
 
-def _land_before_leaving(runtime: Runtime, why: str) -> None:
-    """After the TUI is gone (terminal restored): land first if airborne, one line on stdout."""
-    with defer_signals():
-        outcome = runtime.land_before_leaving(
-            say=lambda line: print(f"{why}: {line} ...", end=" ", flush=True))
-    if outcome is not None:
-        print(outcome, flush=True)
-
-
 def run_app(args: argparse.Namespace) -> int:
     """``ardrone-gcs`` without a subcommand: build the runtime, run the TUI, stop everything."""
     return serve(Runtime.from_args(args), lambda app: app.run())
@@ -477,7 +468,7 @@ def serve(runtime: Runtime, run: Callable[["GcsApp"], object]) -> int:
         else:
             why = "quit"
     finally:
-        _land_before_leaving(runtime, why)
+        land_before_leaving(runtime, why)      # after the TUI is gone: the terminal restored
         runtime.close()
         if runtime.config.record is not None:
             print(f"flight log: {runtime.config.record}", flush=True)
