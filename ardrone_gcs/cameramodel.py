@@ -87,7 +87,7 @@ class CameraModel:
         views = get("views", None)
         if views is not None and int(views) == 0:
             return NOMINAL
-        values = {}
+        values: dict[str, Any] = {}     # int or float by field (replace() types each name)
         for f in fields(cls):
             v = get(f.name, None)
             if v is not None:

@@ -135,9 +135,9 @@ def tag_table_from_doc(doc: YamlDoc, text: str | None = None) -> TagTable:
     else:
         if not tags_node:
             problems.append((doc.line("tags"), "'tags' lists no tag"))
-        for where, key, first, line in doc.duplicates:
+        for where, key, first, again in doc.duplicates:
             if where == ("tags",):
-                problems.append((line, f"tag value {key} is listed twice (lines {first} and {line})"))
+                problems.append((again, f"tag value {key} is listed twice (lines {first} and {again})"))
         for value, entry in tags_node.items():
             line = doc.line("tags", value)
             if isinstance(value, bool) or not isinstance(value, int):

@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -110,7 +111,28 @@ class SurveyResult:
     track: list[tuple[int, float, float, float, float]] = field(default_factory=list)  # flight, t, x, y, yaw
 
 
-def make_nodes(flights: Sequence[Sequence[object]], config: MapConfig | None = None) -> list[Node]:
+class SurveyPicture(Protocol):
+    """What the survey reads of a picture with tags (``record.sightings.Picture``)."""
+
+    @property
+    def t(self) -> float: ...
+    @property
+    def odo_x(self) -> float: ...
+    @property
+    def odo_y(self) -> float: ...
+    @property
+    def psi_deg(self) -> float: ...
+    @property
+    def altitude_mm(self) -> float: ...
+    @property
+    def roll_deg(self) -> float: ...
+    @property
+    def pitch_deg(self) -> float: ...
+    @property
+    def tags(self) -> Sequence[tuple[int, Sequence[tuple[float, float]]]]: ...
+
+
+def make_nodes(flights: Sequence[Sequence[SurveyPicture]], config: MapConfig | None = None) -> list[Node]:
     """The graph's nodes from each flight's pictures (``record.sightings.Picture``-like)."""
     cfg = config or MapConfig()
     nodes: list[Node] = []
@@ -118,21 +140,21 @@ def make_nodes(flights: Sequence[Sequence[object]], config: MapConfig | None = N
     for f, pictures in enumerate(flights):
         last = -math.inf
         for p in pictures:
-            rare = any(kept.get(int(v), 0) < cfg.keep_sightings for v, _ in p.tags)  # type: ignore[attr-defined]
-            if p.t - last < cfg.node_every_s and not rare:   # type: ignore[attr-defined]
+            rare = any(kept.get(int(v), 0) < cfg.keep_sightings for v, _ in p.tags)
+            if p.t - last < cfg.node_every_s and not rare:
                 continue
             tags: dict[int, np.ndarray] = {}
-            for value, circles in p.tags:            # type: ignore[attr-defined]
+            for value, circles in p.tags:
                 try:
                     tags[int(value)] = heading_offsets(np.array(circles, dtype=float), p.altitude_mm,
-                                                       p.roll_deg, p.pitch_deg)  # type: ignore[attr-defined]
+                                                       p.roll_deg, p.pitch_deg)
                 except ValueError:
                     continue
             if tags:
-                last = p.t                           # type: ignore[attr-defined]
+                last = p.t
                 for v in tags:
                     kept[v] = kept.get(v, 0) + 1
-                nodes.append(Node(f, p.t, (p.odo_x, p.odo_y), p.psi_deg, tags))  # type: ignore[attr-defined]
+                nodes.append(Node(f, p.t, (p.odo_x, p.odo_y), p.psi_deg, tags))
     return nodes
 
 
@@ -225,7 +247,7 @@ def _solve(graph: Graph, s: np.ndarray, cfg: MapConfig) -> tuple[np.ndarray, flo
     return s, cost, h, iterations
 
 
-def survey(flights: Sequence[Sequence[object]], known: Mapping[int, tuple[float, float, float]],
+def survey(flights: Sequence[Sequence[SurveyPicture]], known: Mapping[int, tuple[float, float, float]],
            config: MapConfig | None = None) -> SurveyResult:
     """Every tag of the flights' pictures and the flights' tracks, jointly (ValueError when no
     known tag was ever seen: nothing ties the map to the world)."""
@@ -253,7 +275,7 @@ def survey(flights: Sequence[Sequence[object]], known: Mapping[int, tuple[float,
             break
         for v in bad_anchors:                 # a known tag that is not where its table says
             anchors.pop(v)
-        drop = {}
+        drop: dict[int, set[int]] = {}
         for i, v in bad_sightings:           # a misread or a bad picture
             drop.setdefault(i, set()).add(v)
             rejected.append((nodes[i].t, v))
@@ -273,7 +295,7 @@ def survey(flights: Sequence[Sequence[object]], known: Mapping[int, tuple[float,
     counts: dict[int, int] = {}
     for pictures in flights:
         for p in pictures:
-            for v, _ in p.tags:                      # type: ignore[attr-defined]
+            for v, _ in p.tags:
                 counts[int(v)] = counts.get(int(v), 0) + 1
     tags: dict[int, SurveyedTag] = {}
     for j, v in enumerate(values):

@@ -63,8 +63,8 @@ def draw_map(tags: dict[int, Point], plan: Sequence[Point], tracks: Sequence[tup
     half = TAG_SIZE_MM / 2.0
     extent: list[Point] = [p for x, y in tags.values() for p in ((x - half, y - half), (x + half, y + half))]
     extent += list(plan)
-    for _, pts, _ in tracks:
-        extent += list(pts)
+    for _, track, _ in tracks:
+        extent += list(track)
     proj = Projection.fit(extent, size)
     w, h = size
     img = np.full((h, w, 3), BACKGROUND, np.uint8)

@@ -120,13 +120,13 @@ def text_lines(flight: Flight) -> list[str]:
     for leg in flight.legs:
         name = f"to waypoint {leg.index + 1}" if leg.index < len(table_and_plan(flight)[1]) \
             else "after the last waypoint"
-        corr = (f"correction mean {leg.mean_correction_mm:.1f} mm, max {leg.max_correction_mm:.1f} mm"
+        shift = (f"correction mean {leg.mean_correction_mm:.1f} mm, max {leg.max_correction_mm:.1f} mm"
                 if leg.mean_correction_mm is not None else "no correction")
         gap = f", longest without a fix {leg.longest_gap_s:.1f} s" if leg.longest_gap_s is not None else ""
         tags = ",".join(map(str, leg.tags)) or "-"
         lines.append(f"  leg {leg.index + 1} ({name}, {leg.start_t:.1f}-{leg.end_t:.1f} s): "
                      f"{leg.fixes} fixes on tags {tags}"
-                     + (f" ({leg.refused} refused)" if leg.refused else "") + f"; {corr}{gap}")
+                     + (f" ({leg.refused} refused)" if leg.refused else "") + f"; {shift}{gap}")
     corr = flight.corrections()
     if corr:
         sizes = sorted(c[1] for c in corr)

@@ -54,7 +54,7 @@ class Lighting:
 class BottomCamera:
     """The 176x144 bottom camera over the scenario's floor and tags."""
 
-    def __init__(self, tags: dict[int, tuple[float, float]], texture: str, seed: int,
+    def __init__(self, tags: dict[int, tuple[float, ...]], texture: str, seed: int,
                  noise_sigma: float, effects: CameraEffects | None = None) -> None:
         self.tags = dict(tags)
         self.effects = effects if effects is not None else CameraEffects()

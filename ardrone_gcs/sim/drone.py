@@ -245,7 +245,7 @@ class SimDrone:
     def _telemetry(self, t: float) -> telemetry.Telemetry:
         fw, sp = self.firmware, self.setpoint
         demo_mode = bool(self.settings.get("general:navdata_demo"))
-        options = int(self.settings.get("general:navdata_options"))  # type: ignore[arg-type]
+        options = int(self.settings.number("general:navdata_options"))
         mask = options if demo_mode else telemetry.FULL_MASK
         return telemetry.Telemetry(
             state=fw.state_bits(), sequence=self._nav_seq, vision_defined=fw.vision_defined,

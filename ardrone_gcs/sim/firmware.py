@@ -152,7 +152,7 @@ class Firmware:
         if key == "general:navdata_demo":
             self.bootstrap = False
         elif key == "video:video_channel":
-            self.video_channel = int(self.settings.get(key))  # type: ignore[arg-type]
+            self.video_channel = int(self.settings.number(key))
         self.ack = True
         return True
 
@@ -241,7 +241,7 @@ class Firmware:
         silent = now - (self.last_input if self.last_input is not None else self._boot)
         if silent > COM_WATCHDOG_BIT_S:
             self.com_watchdog = True
-        limit = float(self.settings.get("general:com_watchdog"))  # type: ignore[arg-type]
+        limit = float(self.settings.number("general:com_watchdog"))
         if self.flying and self.last_input is not None and silent > limit:
             self.com_lost = True
             if self.major in (HOVERING, FLYING):
@@ -283,8 +283,8 @@ class Firmware:
             self._z_ref = body.z
         else:
             vz = _clip(_hold(self._z_ref, body), -vz_max, vz_max)
-        alt_max = float(self.settings.get("control:altitude_max"))  # type: ignore[arg-type]
-        alt_min = float(self.settings.get("control:altitude_min"))  # type: ignore[arg-type]
+        alt_max = float(self.settings.number("control:altitude_max"))
+        alt_min = float(self.settings.number("control:altitude_min"))
         vz = min(vz, _hold(alt_max, body))
         vz = max(vz, _hold(alt_min, body))
         return Setpoint(True, roll, pitch, rate, vz)

@@ -128,7 +128,7 @@ def _texture(kind: str, shape: tuple[int, int], mm_per_px: float, rng: np.random
         return _colour(grain, base)
     if kind == "carpet":
         fine = rng.standard_normal(shape, dtype=np.float32)
-        fine = cv2.GaussianBlur(fine, (0, 0), 0.8)
+        fine = np.asarray(cv2.GaussianBlur(fine, (0, 0), 0.8), np.float32)  # (typed: a no-op)
         fine *= np.float32(0.18)
         blot = _smooth_noise(rng, shape, 60 / mm_per_px)
         blot *= np.float32(0.07)
@@ -209,7 +209,7 @@ class FloorRenderer:
         gen = rng if rng is not None else self._rng
         cv2.setRNGSeed(int(gen.integers(1 << 31)))      # OpenCV's RNG is per thread
         noise = np.empty((HEIGHT, WIDTH * 3), np.float32)           # one channel: randn's scalars
-        cv2.randn(noise, 0.0, float(noise_sigma))
+        cv2.randn(noise, 0.0, float(noise_sigma))   # type: ignore[call-overload]  # stub: arrays only
         return cv2.addWeighted(img, float(gain), noise.reshape(img.shape), 1.0, 0.0, dtype=cv2.CV_8U)
 
     def tag_in_view(self, value: int, pose: CameraPose, *, margin_px: float = 0.0) -> bool:

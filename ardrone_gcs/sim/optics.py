@@ -167,7 +167,7 @@ class RealCamera:
         if e.exposure_ms > 0:
             n = int(min(MAX_SUBFRAMES, max(1, math.ceil(self.blur_px(pose, motion) / 1.0))))
         self.subframes_last = n
-        acc = None
+        acc: np.ndarray | None = None
         for k in range(n):
             s = ((k + 0.5) / n - 0.5) * e.exposure_ms / 1000.0 if n > 1 else 0.0
             mapx, mapy = self._map(pose, motion, s, inv)
@@ -251,5 +251,5 @@ class RealCamera:
         gen = rng if rng is not None else np.random.default_rng()
         cv2.setRNGSeed(int(gen.integers(1 << 31)))      # OpenCV's RNG is per thread
         noise = np.empty((img.shape[0], img.shape[1] * 3), np.float32)
-        cv2.randn(noise, 0.0, float(noise_sigma))
+        cv2.randn(noise, 0.0, float(noise_sigma))   # type: ignore[call-overload]  # stub: arrays only
         return cv2.add(img, noise.reshape(img.shape), dtype=cv2.CV_8U)

@@ -111,6 +111,13 @@ class Settings:
         """The current typed value of ``key`` (KeyError for an unknown key)."""
         return self._values[key]
 
+    def number(self, key: str) -> float:
+        """The current value of a numeric key (int or float; KeyError for an unknown key)."""
+        value = self._values[key]
+        if not isinstance(value, (int, float)):
+            raise TypeError(f"{key} holds {value!r}, not a number")
+        return value
+
     def write(self, key: str, text: str) -> bool:
         """Apply AT*CONFIG ``key`` = ``text``; False (and nothing changed) if refused."""
         spec = KEYS.get(key.strip().lower())

@@ -126,7 +126,7 @@ class GcsApp(App[int]):
         yield GcsFooter(compact=True)
 
     def on_mount(self) -> None:
-        self._panels = {panel.id: panel for panel in self.query(Panel)}   # looked up per poll
+        self._panels = {panel.id: panel for panel in self.query(Panel) if panel.id}   # looked up per poll
         self._adapt(self.size.width, self.size.height)
         self.set_interval(self.poll_s, self.poll)
         self.poll()

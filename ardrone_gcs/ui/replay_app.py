@@ -40,7 +40,7 @@ class ReplayApp(GcsApp, inherit_bindings=False):
     BINDINGS = [
         Binding("space", "pause", "pause", priority=True),
         Binding("right", "forward", "step/+5s"),
-        Binding("left", "back", "-5s"),
+        Binding("left", "seek_back", "-5s"),
         Binding("up", "seek(30)", "+30s", show=False),
         Binding("down", "seek(-30)", "-30s", show=False),
         Binding("plus,equals_sign", "faster", "faster"),
@@ -68,7 +68,7 @@ class ReplayApp(GcsApp, inherit_bindings=False):
         else:
             self.controls.seek(5.0)
 
-    def action_back(self) -> None:
+    def action_seek_back(self) -> None:        # (not App.action_back: screens)
         self.controls.seek(-5.0)
 
     def action_seek(self, seconds: float) -> None:

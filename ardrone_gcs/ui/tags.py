@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from rich.text import Text
 
 from ardrone_gcs.runtime.snapshot import SightingView, Snapshot
@@ -12,10 +13,10 @@ from ardrone_gcs.ui.picture import picture_strips
 CROP_ROWS = 4
 
 
-def crop_lines(crop: object, rows: int) -> list[Text]:
+def crop_lines(crop: np.ndarray | None, rows: int) -> list[Text]:
     """A tag's crop as ``rows`` lines of ``2 rows`` half-block cells (blank when there is none)."""
     cols = 2 * rows
-    if crop is None or getattr(crop, "ndim", 0) != 3 or min(crop.shape[:2]) < 2:
+    if crop is None or crop.ndim != 3 or min(crop.shape[:2]) < 2:
         return [Text(" " * cols) for _ in range(rows)]
     lines = []
     for strip in picture_strips(crop, cols, rows):

@@ -109,7 +109,7 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
         # nothing found: look again for the cores of dark circles that a blur merged with a
         # dark floor (this costs a little more on pictures without tags only)
         extra = _largest([b for ratio in DEEP_RATIOS for b in find_circles(gray, bg, ratio)])
-        keep = []
+        keep: list[Blob] = []
         for b in extra:
             if all(abs(b.x - o.x) + abs(b.y - o.y) > 2.0 for o in blobs + keep):
                 keep.append(b)

@@ -17,11 +17,16 @@ SIDE_PER_RADIUS = SIDE_MM / CIRCLE_RADIUS_MM      # 100 mm side / 30 mm radius
 
 
 class Point(Protocol):
-    """Anything with a centre (x, y) and a radius r, in pixels."""
+    """Anything with a centre (x, y) and a radius r, in pixels (read only: a frozen Blob)."""
 
-    x: float
-    y: float
-    r: float
+    @property
+    def x(self) -> float: ...
+
+    @property
+    def y(self) -> float: ...
+
+    @property
+    def r(self) -> float: ...
 
 
 def _close(a: float, b: float, tol: float) -> bool:

@@ -80,9 +80,9 @@ def _check_devices(spec: Spec, r: CheckResult) -> None:
             _type(spec, s.type, r)
             for i in s.index:
                 _type(spec, i.type, r)
-        for a in d.actions:
-            if a.name not in spec.actions:
-                r.errors.append((a.loc, f"device {d.name} carries {a.name!r}, which is not an action"))
+        for act in d.actions:
+            if act.name not in spec.actions:
+                r.errors.append((act.loc, f"device {d.name} carries {act.name!r}, which is not an action"))
 
 
 def _inherits(spec: Spec, start: str, target: str, seen: set[str]) -> bool:
@@ -208,9 +208,9 @@ def _check_usage(spec: Spec, r: CheckResult) -> None:
                 r.warnings.append((s.loc, f"source {s.name} of {d.name} is not used by any component"))
     for ctl in spec.controllers.values():
         for c in ctl.contracts:
-            ctx = spec.contexts.get(c.input.name) if c.input else None
-            if ctx and not any(k.publish in ("always", "maybe") for k in ctx.contracts):
-                r.warnings.append((c.loc, f"{ctl.name} waits for {ctx.name}, which never publishes"))
+            waited = spec.contexts.get(c.input.name) if c.input else None
+            if waited and not any(k.publish in ("always", "maybe") for k in waited.contracts):
+                r.warnings.append((c.loc, f"{ctl.name} waits for {waited.name}, which never publishes"))
 
 
 def check_implementation(spec: Spec, impls: dict[str, object]) -> CheckResult:

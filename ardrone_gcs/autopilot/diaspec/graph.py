@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ardrone_gcs.autopilot.diaspec.model import Contract, Spec
+from ardrone_gcs.autopilot.diaspec.model import Contract, ContextDecl, ControllerDecl, Spec
 
 
 def _contract_text(c: Contract) -> str:
@@ -53,11 +53,13 @@ def dot_graph(spec: Spec) -> str:
     out = ["digraph DiaSpec {", "  rankdir=LR;", "  node [fontname=Helvetica];"]
     for d in spec.devices.values():
         out.append(f"  {_id(d.name)} [shape=box, style=filled, fillcolor=lightgrey];")
-    for c in spec.contexts.values():
-        out.append(f"  {_id(c.name)} [shape=ellipse, label=\"{c.name}\\n{c.type}\"];")
-    for c in spec.controllers.values():
-        out.append(f"  {_id(c.name)} [shape=diamond];")
-    for decl in list(spec.contexts.values()) + list(spec.controllers.values()):
+    for ctx in spec.contexts.values():
+        out.append(f"  {_id(ctx.name)} [shape=ellipse, label=\"{ctx.name}\\n{ctx.type}\"];")
+    for ctl in spec.controllers.values():
+        out.append(f"  {_id(ctl.name)} [shape=diamond];")
+    components: list[ContextDecl | ControllerDecl] = [*spec.contexts.values(),
+                                                      *spec.controllers.values()]
+    for decl in components:
         for c in decl.contracts:
             if c.input is not None:
                 src = c.input.device or c.input.name

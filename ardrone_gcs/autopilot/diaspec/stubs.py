@@ -86,10 +86,10 @@ def generate(spec: Spec) -> str:
             out += ["", "    @abc.abstractmethod", f"    def {callback_name(c)}({sig}) -> {ret}:",
                     f'        """{_contract_doc(c)}"""']
         out.append("")
-    for decl in spec.controllers.values():
-        out += ["", f"class Abstract{decl.name}(Controller, abc.ABC):",
-                f'    """controller {decl.name}."""', "", f"    spec_name = {decl.name!r}"]
-        for c in decl.contracts:
+    for ctl in spec.controllers.values():
+        out += ["", f"class Abstract{ctl.name}(Controller, abc.ABC):",
+                f'    """controller {ctl.name}."""', "", f"    spec_name = {ctl.name!r}"]
+        for c in ctl.contracts:
             assert c.input is not None
             arg_t = py_type(spec.contexts[c.input.name].type) if c.input.name in spec.contexts else "object"
             out += ["", "    @abc.abstractmethod",

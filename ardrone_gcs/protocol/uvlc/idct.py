@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 C0298, C0390, C0541, C0765 = 2446, 3196, 4433, 6270
@@ -9,7 +11,7 @@ C0899, C1175, C1501, C1847 = 7373, 9633, 12299, 15137
 C1961, C2053, C2562, C3072 = 16069, 16819, 20995, 25172
 
 
-def _kernel(x: np.ndarray) -> list[np.ndarray]:
+def _kernel(x: Sequence[np.ndarray]) -> list[np.ndarray]:
     """The 1-D LL&M kernel K of spec 5.10 on x[0..7] (each an int32 array), 32-bit wrapping."""
     x0, x1, x2, x3, x4, x5, x6, x7 = x
     z1 = (x2 + x6) * C0541
@@ -81,7 +83,7 @@ CHUNK = 256
 def _idct_chunk(coef: np.ndarray) -> np.ndarray:
     n = coef.shape[0]
     f = coef.reshape(n, 8, 8).transpose(1, 0, 2).astype(np.float64).reshape(8, n * 8)
-    w = (_wrap32(_K @ f) + 2048) >> 12                   # (8 rows, n blocks x 8 columns)
+    w: np.ndarray = (_wrap32(_K @ f) + 2048) >> 12                   # (8 rows, n blocks x 8 columns)
     w = w.reshape(8, n, 8).transpose(1, 0, 2).astype(np.float64).reshape(n * 8, 8)
     return (_wrap32(w @ _KT) >> 17).reshape(n, 8, 8)     # rows of every block times K^T
 

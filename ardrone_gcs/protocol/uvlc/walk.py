@@ -33,10 +33,10 @@ class Walk:
         gobs, mbs = layout(width, height)
         self.width, self.height = width, height
         self.bs = bs
-        self.win = memoryview(bs.win)
-        self.end = memoryview(bs.chain_end)
-        self.jump = memoryview(bs.jump)
-        self.packed = memoryview(bs.packed)
+        self.win = bs.win.data                  # memoryviews (ndarray.data: typed on 3.11 too)
+        self.end = bs.chain_end.data
+        self.jump = bs.jump.data
+        self.packed = bs.packed.data
         self.gobs, self.mbs = gobs, mbs
         self.dc = np.zeros(gobs * mbs * 6, dtype=np.int32)
         self.mb_quant = np.zeros(gobs * mbs, dtype=np.int32)
