@@ -161,21 +161,8 @@ def collect_views(sources: list[str], board: object, camera: str, every_s: float
     return views, size, pictures, notes
 
 
-def camera_yaml(section: dict[str, float | int], board: tuple[int, int], square_mm: float,
-                coverage: float, tilted: int) -> str:
-    """The YAML text: a comment saying how it was measured, then the ``camera:`` mapping."""
-    lines = [f"# ardrone-gcs calibrate: {section['views']} views of a {board[0]}x{board[1]} board "
-             f"({square_mm:g} mm squares), reprojection RMS {section['rms_px']} px,",
-             f"# corners over {coverage:.0%} of the picture, {tilted} tilted views. Use it as the "
-             "camera: section of the station configuration (--config).",
-             "camera:"]
-    for key, value in section.items():
-        lines.append(f"  {key}: {value}")
-    return "\n".join(lines) + "\n"
-
-
 def run(args: argparse.Namespace) -> int:
-    from ardrone_gcs.vision.calibration import Board, CalibrationRefused, calibrate
+    from ardrone_gcs.vision.calibration import Board, CalibrationRefused, calibrate, camera_yaml
 
     from ardrone_gcs.outputs import atomic_write, check_output
 

@@ -19,6 +19,7 @@ import threading
 import numpy as np
 
 from ardrone_gcs.cameramodel import HEIGHT, WIDTH, CameraPose
+from ardrone_gcs.sim.chessboard import BoardFloor
 from ardrone_gcs.sim.optics import IDEAL_EFFECTS, CameraEffects, Motion, RealCamera
 
 FRONT_WIDTH, FRONT_HEIGHT = 320, 240
@@ -55,8 +56,10 @@ class BottomCamera:
     """The 176x144 bottom camera over the scenario's floor and tags."""
 
     def __init__(self, tags: dict[int, tuple[float, ...]], texture: str, seed: int,
-                 noise_sigma: float, effects: CameraEffects | None = None) -> None:
+                 noise_sigma: float, effects: CameraEffects | None = None,
+                 board: BoardFloor | None = None) -> None:
         self.tags = dict(tags)
+        self.board = board                  # the scenario's chessboard on the floor, if any
         self.effects = effects if effects is not None else CameraEffects()
         self._ideal = self.effects == IDEAL_EFFECTS
         self._real = None if self._ideal else RealCamera(self.effects, seed)
@@ -79,7 +82,8 @@ class BottomCamera:
                     from ardrone_gcs.sim.floor import FloorRenderer
                 except ImportError:       # the floor renderer is another part; grey until then
                     return None
-                self._renderer = FloorRenderer(self.tags, self.texture, self.seed)
+                self._renderer = FloorRenderer(self.tags, self.texture, self.seed,
+                                               board=self.board)
             return self._renderer
 
     def render(self, pose: CameraPose, gain: float, motion: Motion | None = None,

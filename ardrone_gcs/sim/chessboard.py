@@ -38,24 +38,47 @@ TEXTURE_PX_PER_MM = 4.0
 class BoardFloor:
     """A chessboard of ``cols`` x ``rows`` inner corners and ``square_mm`` squares on the floor.
 
-    World frame: first inner corner at (0, 0), columns along +X, rows along -Y (so that the
-    board reads like its printed page seen from above, top row first).
+    World frame: first inner corner at (``x``, ``y``) (default the origin), columns along +X,
+    rows along -Y (so that the board reads like its printed page seen from above, top row
+    first).
     """
 
     cols: int
     rows: int
     square_mm: float
+    x: float = 0.0
+    y: float = 0.0
 
     def corners_world(self) -> np.ndarray:
         """The inner corners (N x 3, mm, z = 0), row by row, as OpenCV's pattern orders them."""
         xs, ys = np.meshgrid(np.arange(self.cols), np.arange(self.rows))
-        pts = np.column_stack([xs.ravel() * self.square_mm, -ys.ravel() * self.square_mm,
-                               np.zeros(xs.size)])
+        pts = np.column_stack([self.x + xs.ravel() * self.square_mm,
+                               self.y - ys.ravel() * self.square_mm, np.zeros(xs.size)])
         return pts.astype(float)
 
     def centre(self) -> tuple[float, float]:
         """The board's centre on the floor (mm)."""
-        return ((self.cols - 1) * self.square_mm / 2, -(self.rows - 1) * self.square_mm / 2)
+        return (self.x + (self.cols - 1) * self.square_mm / 2,
+                self.y - (self.rows - 1) * self.square_mm / 2)
+
+    def extent(self) -> tuple[float, float, float, float]:
+        """(x0, y0, x1, y1): the printed sheet's rectangle on the floor (squares and the one
+        square of white margin), mm."""
+        s = self.square_mm
+        return (self.x - 2 * s, self.y - (self.rows + 1) * s, self.x + (self.cols + 1) * s,
+                self.y + 2 * s)
+
+    def shade(self, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
+        """1.0 where floor points (fx, fy) are white paper, 0.0 on a black square, NaN off the
+        sheet (same layout as ``texture``: the top-left square black)."""
+        s = self.square_mm
+        a = np.floor((fx - (self.x - s)) / s)
+        b = np.floor(((self.y + s) - fy) / s)
+        on_squares = (a >= 0) & (a <= self.cols) & (b >= 0) & (b <= self.rows)
+        black = on_squares & ((a + b) % 2 == 0)
+        x0, y0, x1, y1 = self.extent()
+        out = np.where(black, 0.0, 1.0)
+        return np.where((fx >= x0) & (fx < x1) & (fy > y0) & (fy <= y1), out, np.nan)
 
     def texture(self) -> tuple[np.ndarray, float, float]:
         """A grey raster of the board with one square of white margin; (image, x0, y0) where
@@ -75,7 +98,7 @@ class BoardFloor:
                     img[y0:int(round((margin + (j + 1) * s) * px)),
                         x0:int(round((margin + (i + 1) * s) * px))] = 0
         # world of the raster's top-left: the first inner corner is 1 square + margin in
-        return img, -(s + margin), (s + margin)
+        return img, self.x - (s + margin), self.y + (s + margin)
 
 
 def camera_matrix(fx: float, fy: float, cx: float, cy: float) -> np.ndarray:
@@ -167,29 +190,42 @@ class BoardCamera:
     def pose_for(self, u: float, v: float, altitude: float, roll_deg: float = 0.0,
                  pitch_deg: float = 0.0, yaw_deg: float = 0.0) -> CameraPose:
         """The pose from which the board's centre is seen near pixel (u, v) (ideal pixel)."""
-        k = self.k
-        ray = np.array([(u - k[0, 2]) / k[0, 0], (v - k[1, 2]) / k[1, 1], 1.0])
-        d = world_from_camera(roll_deg, pitch_deg, yaw_deg) @ ray
-        t = altitude / -d[2]
-        bx, by = self.board.centre()
-        return CameraPose(bx - t * d[0], by - t * d[1], altitude, yaw_deg, roll_deg, pitch_deg)
+        return pose_over(self.board, self.k, u, v, altitude, roll_deg, pitch_deg, yaw_deg)
+
+
+def pose_over(board: BoardFloor, k: np.ndarray, u: float, v: float, altitude: float,
+              roll_deg: float = 0.0, pitch_deg: float = 0.0, yaw_deg: float = 0.0) -> CameraPose:
+    """The camera pose from which a pinhole ``k`` sees the board's centre at pixel (u, v)."""
+    ray = np.array([(u - k[0, 2]) / k[0, 0], (v - k[1, 2]) / k[1, 1], 1.0])
+    d = world_from_camera(roll_deg, pitch_deg, yaw_deg) @ ray
+    t = altitude / -d[2]
+    bx, by = board.centre()
+    return CameraPose(bx - t * d[0], by - t * d[1], altitude, yaw_deg, roll_deg, pitch_deg)
 
 
 def calibration_views(camera: BoardCamera, count: int = 18, seed: int = 1) -> list[CameraPose]:
     """Poses a pilot would take: the board over the whole picture, heights, tilts and turns."""
+    return calibration_poses(camera.board, camera.k, camera.size, count, seed)
+
+
+def calibration_poses(board: BoardFloor, k: np.ndarray, size: tuple[int, int] = (176, 144),
+                      count: int = 18, seed: int = 1) -> list[CameraPose]:
+    """``calibration_views`` for any camera matrix ``k`` (the simulated drone's, held by hand
+    over the scenario's ``board:``): the board in the middle and near each corner and edge,
+    380-520 mm away for 25 mm squares (in proportion for others)."""
     rng = np.random.default_rng(seed)
-    w, h = camera.size
+    w, h = size
     spots = [(0.5, 0.5), (0.3, 0.3), (0.7, 0.3), (0.3, 0.7), (0.7, 0.7), (0.5, 0.3), (0.5, 0.7),
              (0.3, 0.5), (0.7, 0.5)]
     poses = []
     for i in range(count):
         fu, fv = spots[i % len(spots)]
-        alt = float(rng.uniform(380.0, 520.0))
+        alt = float(rng.uniform(380.0, 520.0)) * board.square_mm / 25.0
         tilt = float(rng.uniform(8.0, 28.0)) if i % 3 else float(rng.uniform(0.0, 6.0))
         az = float(rng.uniform(0.0, 2 * math.pi))
         roll, pitch = tilt * math.cos(az), tilt * math.sin(az)
         yaw = float(rng.uniform(-25.0, 25.0))
-        poses.append(camera.pose_for(fu * (w - 1), fv * (h - 1), alt, roll, pitch, yaw))
+        poses.append(pose_over(board, k, fu * (w - 1), fv * (h - 1), alt, roll, pitch, yaw))
     return poses
 
 

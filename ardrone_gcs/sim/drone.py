@@ -95,9 +95,11 @@ class SimDrone:
         self._gust_rng = random.Random(sc.seed * 7919 + 4)
         self._gust = (0.0, 0.0)
         self.lighting = Lighting(sc.lighting, random.Random(sc.seed * 7919 + 3))
-        self.bottom = BottomCamera(sc.tag_positions(), sc.floor, sc.seed, sc.image_noise, sc.camera)
+        self.bottom = BottomCamera(sc.tag_positions(), sc.floor, sc.seed, sc.image_noise, sc.camera,
+                                   board=sc.board)
         self._front: FrontCamera | None = None
         self.body = Body(x=sc.start_x, y=sc.start_y, yaw_deg=sc.start_yaw)
+        self._held: Body | None = None
         self.setpoint = Setpoint()
         p = self.params
         #: set-points wait command_delay_s before the body answers them; the sensors read the
@@ -123,6 +125,21 @@ class SimDrone:
                          "navdata_lost": 0, "video_sent": 0, "video_lost": 0,
                          "video_errors": 0, "ignored": 0}
         self.commands = CommandInput(self.firmware, self.sensors, self.counters)
+
+    def hold(self, pose: CameraPose | None) -> None:
+        """The pilot carries the landed drone by hand (motors off), as for a calibration over
+        the link: from the next tick the body stays at ``pose`` (its camera at ``pose.altitude``
+        over the floor, tilted and turned), at rest. ``None`` sets it down level where it is.
+        Running motors end the hold (the firmware's body then answers the set-points)."""
+        if pose is None:
+            if self._held is not None:
+                self.body = Body(x=self._held.x, y=self._held.y, yaw_deg=self._held.yaw_deg)
+            self._held = None
+            return
+        self._held = Body(x=pose.x, y=pose.y, z=pose.altitude, yaw_deg=pose.yaw_deg,
+                          roll_deg=pose.roll_deg, pitch_deg=pose.pitch_deg, on_ground=True)
+        if not self.setpoint.motors:
+            self.body = self._held
 
     # ---- time --------------------------------------------------------------------------
     @property
@@ -202,6 +219,8 @@ class SimDrone:
         acting = self._sp_queue[0] if sp.motors else sp
         wind = self._wind()
         self.body = step(self.body, acting, TICK_S, self.params, wind)
+        if self._held is not None and not acting.motors:
+            self.body = self._held
         self._bodies.append(self.body)
         self.sensors.update(self._bodies[0], t, TICK_S)
         captured = t + 1e-9 >= self._next_frame

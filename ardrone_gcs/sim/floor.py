@@ -145,11 +145,41 @@ def _texture(kind: str, shape: tuple[int, int], mm_per_px: float, rng: np.random
     raise ValueError(f"unknown floor texture {kind!r}; choose one of {', '.join(TEXTURES)}")
 
 
+#: grey levels of the printed board under room light: paper and toner (as sim.chessboard's
+#: pictures: 30 + 200/255 of the print; a stated plausible contrast, no published figure)
+PAPER_GREY, TONER_GREY = 230.0, 30.0
+
+
+def _draw_board(raster: np.ndarray, board: Any, x0: float, y1: float, s: float) -> None:
+    """Paint ``board`` (a BoardFloor) into the floor raster whose pixel (i, j) has its centre at
+    world (x0 + i s, y1 - j s): 4 x 4 samples a pixel, the sheet covering the floor."""
+    bx0, by0, bx1, by1 = board.extent()
+    i0, i1 = max(0, int(math.floor((bx0 - x0) / s)) - 1), min(raster.shape[1], int(math.ceil((bx1 - x0) / s)) + 2)
+    j0, j1 = max(0, int(math.floor((y1 - by1) / s)) - 1), min(raster.shape[0], int(math.ceil((y1 - by0) / s)) + 2)
+    if i1 <= i0 or j1 <= j0:
+        return
+    n = 4
+    off = ((np.arange(n) + 0.5) / n - 0.5) * s
+    ii = x0 + np.arange(i0, i1) * s
+    jj = y1 - np.arange(j0, j1) * s
+    fx = (ii[None, :, None, None] + off[None, None, None, :]) + np.zeros((len(jj), 1, n, 1))
+    fy = (jj[:, None, None, None] - off[None, None, :, None]) + np.zeros((1, len(ii), 1, n))
+    shade = board.shade(fx, fy)                               # (rows, cols, n, n), NaN off it
+    on = np.isfinite(shade)
+    grey = np.where(on, TONER_GREY + shade * (PAPER_GREY - TONER_GREY), 0.0).sum(axis=(2, 3))
+    cover = on.sum(axis=(2, 3)) / float(n * n)
+    patch = raster[j0:j1, i0:i1].astype(np.float64)
+    mixed = patch * (1.0 - cover[..., None]) + (grey / float(n * n))[..., None]
+    raster[j0:j1, i0:i1] = np.clip(np.rint(mixed), 0, 255).astype(np.uint8)
+
+
 class FloorRenderer:
     """The floor under the simulated drone and the picture its bottom camera takes."""
 
     def __init__(self, table: Any = None, texture: str = "plain", seed: int = 0, *,
-                 margin_mm: float = FLOOR_MARGIN_MM) -> None:
+                 margin_mm: float = FLOOR_MARGIN_MM, board: Any = None) -> None:
+        """``board``: a ``sim.chessboard.BoardFloor`` lying on the floor too (the scenario's
+        ``board:``, for ``calibrate`` over the link), printed black on white paper."""
         if texture not in TEXTURES:
             raise ValueError(f"unknown floor texture {texture!r}; choose one of {', '.join(TEXTURES)}")
         self.texture = texture
@@ -160,6 +190,11 @@ class FloorRenderer:
         self._rng = np.random.default_rng(self.seed + 1)
         xs = [p[0] for p in self.tags.values()] or [0.0]
         ys = [p[1] for p in self.tags.values()] or [0.0]
+        self.board = board
+        if board is not None:
+            bx0, by0, bx1, by1 = board.extent()
+            xs += [bx0, bx1]
+            ys += [by0, by1]
         x0, x1 = min(xs) - margin_mm, max(xs) + margin_mm
         y0, y1 = min(ys) - margin_mm, max(ys) + margin_mm
         s = max(FINEST_MM_PER_PX, (x1 - x0) / MAX_RASTER_SIDE, (y1 - y0) / MAX_RASTER_SIDE)
@@ -169,6 +204,8 @@ class FloorRenderer:
         raster = _texture(texture, (h, w), s, np.random.default_rng(self.seed))
         for value, (x, y, yaw) in self.poses.items():
             draw_tag(raster, value, ((x - x0) / s, (y1 - y) / s), 1.0 / s, yaw_deg=yaw)
+        if board is not None:
+            _draw_board(raster, board, x0, y1, s)
         self.raster = raster
         self._levels: list[tuple[np.ndarray, np.ndarray]] = []
         level, scale = raster, 1

@@ -20,6 +20,9 @@ A scenario file is a mapping with any of these keys (all optional)::
     hover_drift_mm_s: 0          # sigma of the optical-flow velocity bias (no published figure; e.g. 15)
     odometry_scale_per_m: 0.03   # flow scale change per metre above 1 m
     python_ardrone_video: false  # cap the encoder's AC levels at +-127 as python-ardrone's decoder needs
+    board: {cols: 8, rows: 6, square_mm: 25, x: -900, y: -900}
+                                 # a printed chessboard on the floor (inner corners, mm; x, y =
+                                 #   its first inner corner): ``calibrate`` over the link
     dynamics:                    # any DynamicsParams field (sim/dynamics.py), in its units
       speed_per_deg_mm_s: 305.4  #   e.g.; also tau_tilt_s, tau_yaw_s, tau_speed_s, tau_climb_s,
       command_delay_s: 0.05      #   climb_gain, descent_gain, yaw_rate_gain, drag_tau_s,
@@ -42,6 +45,7 @@ from typing import Any
 
 from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.resources import demo_table
+from ardrone_gcs.sim.chessboard import BoardFloor
 from ardrone_gcs.sim.dynamics import GUESSED, DynamicsParams
 from ardrone_gcs.sim.optics import IDEAL_EFFECTS, CameraEffects
 from ardrone_gcs.yamlfile import YamlDoc, load_yaml, parse_yaml
@@ -77,6 +81,8 @@ class Scenario:
     python_ardrone_video: bool = False
     dynamics: DynamicsParams = DynamicsParams()
     camera: CameraEffects = CameraEffects()
+    #: a printed chessboard lying on the floor (``sim.chessboard.BoardFloor``), or None
+    board: BoardFloor | None = None
     #: value -> (x, y) or (x, y, yaw_deg): the tags really on the floor (a yaw = laid rotated)
     tags: dict[int, tuple[float, ...]] | None = field(default=None, compare=False)
     #: the file gave a ``start``; without one the station starts the drone at the plan's start
@@ -158,6 +164,38 @@ def _section(doc: YamlDoc, key: str, value: Any, problems: list[tuple[int | None
             values[sub] = num
     return replace(base, **values)
 _PAIRS = {"start": ("x", "y", "yaw"), "wind": ("x", "y")}
+#: the ``board:`` keys and their bounds (cols and rows: whole numbers of inner corners)
+_BOARD = {"cols": (2.0, 40.0), "rows": (2.0, 40.0), "square_mm": (2.0, 500.0),
+          "x": (-100_000.0, 100_000.0), "y": (-100_000.0, 100_000.0)}
+
+
+def _board(doc: YamlDoc, value: Any, problems: list[tuple[int | None, str]]) -> BoardFloor | None:
+    """The ``board:`` mapping as a BoardFloor (problems appended)."""
+    if not isinstance(value, dict):
+        problems.append((doc.line("board"), f"board: expected a mapping of {', '.join(_BOARD)}"))
+        return None
+    got: dict[str, float] = {}
+    for sub, subval in value.items():
+        line = doc.line("board", sub)
+        if sub not in _BOARD:
+            problems.append((line, f"board: unknown key {sub!r} (expected {', '.join(_BOARD)})"))
+            continue
+        lo, hi = _BOARD[sub]
+        num = _number(subval)
+        whole = sub in ("cols", "rows")
+        if num is None or not lo <= num <= hi or (whole and num != int(num)):
+            kind = "a whole number" if whole else "a number"
+            problems.append((line, f"board.{sub}: expected {kind} in {lo:g}..{hi:g}, got {subval!r}"))
+        else:
+            got[sub] = num
+    missing = [k for k in ("cols", "rows", "square_mm") if k not in got and k not in value]
+    if missing:
+        problems.append((doc.line("board"), f"board: {', '.join(missing)} missing (the inner "
+                         "corners COLS x ROWS and the square's side, as 'tags --board' prints)"))
+    if missing or len(got) < len(value):
+        return None
+    return BoardFloor(int(got["cols"]), int(got["rows"]), got["square_mm"], got.get("x", 0.0),
+                      got.get("y", 0.0))
 #: (lowest, highest) of each part of ``start`` and ``wind``: 100 m of floor either way; a turn
 #: either way; 10 m/s of wind, twice the AR.Drone 1.0's top speed (no published figure gives a
 #: wind limit: this bound only refuses what no flight could mean)
@@ -218,6 +256,10 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
             section = _section(doc, key, value, problems)
             if section is not None:
                 values[key] = section
+        elif key == "board":
+            board = _board(doc, value, problems)
+            if board is not None:
+                values["board"] = board
         elif key == "python_ardrone_video":
             if not isinstance(value, bool):
                 problems.append((line, f"python_ardrone_video: expected true or false, got {value!r}"))
@@ -246,7 +288,7 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
         else:
             problems.append((line, f"unknown key {key!r} (expected seed, start, wind, "
                              f"{', '.join(_NUMBERS)}, floor, tags, dynamics, camera, "
-                             f"python_ardrone_video)"))
+                             f"python_ardrone_video, board)"))
     doc.fail_if(problems)
     return Scenario(**values)
 

@@ -22,6 +22,7 @@ from ardrone_gcs.runtime import Runtime
 from ardrone_gcs.runtime.signals import land_before_leaving
 from ardrone_gcs.ui.alerts import AlertBanner
 from ardrone_gcs.ui.autopilot import AutopilotPanel
+from ardrone_gcs.ui.calibration_screen import calibration_hook
 from ardrone_gcs.ui.camera import CameraPanel
 from ardrone_gcs.ui.checklist import ChecklistPanel
 from ardrone_gcs.ui.events import EventPanel
@@ -73,6 +74,7 @@ class GcsApp(App[int]):
         Binding("v", "fold_camera", "picture", show=False),
         Binding("e", "event_log", "events", show=False),
         Binding("i", "profile", "drone profile", show=False),
+        Binding("b", "calibrate", "calibrate camera", show=False),
         Binding("question_mark,f1", "help", "help"),
         Binding("f", "flat_trim", "flat trim", show=False),
         Binding("r", "reset_emergency", "reset emergency", show=False),
@@ -104,6 +106,7 @@ class GcsApp(App[int]):
         #: narrow screens show the map, or (``v``) the camera in its place; wide ones both,
         #: unless folded away
         self.camera_shown: bool | None = None
+        self.calibration_state: dict[str, object] = {}    # the live calibration's views (b)
 
     # -- composition and polling -----------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -344,6 +347,10 @@ class GcsApp(App[int]):
         if not isinstance(self.screen, ProfileScreen):
             self.push_screen(ProfileScreen(self.runtime.snapshot))
 
+    def action_calibrate(self) -> None:
+        """The camera calibration over the link (ui/calibration_screen.py)."""
+        calibration_hook(self, self.runtime, self.calibration_state)
+
     def action_load_plan(self) -> None:
         plan = self.runtime.snapshot().plan
         self.push_screen(LoadPlanScreen(plan.path if plan is not None else ""), self._load_plan)
@@ -391,6 +398,8 @@ class GcsApp(App[int]):
         yield SystemCommand("Camera picture: show / fold", "the camera panel (key: v)",
                             self.action_fold_camera)
         yield SystemCommand("Event log", "every event kept so far (key: e)", self.action_event_log)
+        yield SystemCommand("Calibrate the camera", "chessboard views from the live picture "
+                            "(key: b)", self.action_calibrate)
         yield SystemCommand("Keys", "the help page (key: ?)", self.action_help)
 
 

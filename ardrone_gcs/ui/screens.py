@@ -27,6 +27,7 @@ HELP = """\
  [b]x[/]        acknowledge the red alert banner
  [b]o[/]        load another flight plan      [b]e[/]  the whole event log
  [b]i[/]        the drone's profile: firmware, settings configured vs read back, camera
+ [b]b[/]        calibrate the camera: chessboard views from the live picture
  [b]?[/] [b]F1[/]     this help           [b]ctrl+q[/]  quit (twice while flying)
 
 Manual keys, take-off, land and hover switch the autopilot off.

@@ -103,10 +103,15 @@ def _grey(image: np.ndarray) -> np.ndarray:
     return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else image
 
 
-def find_corners(image: np.ndarray, board: Board) -> np.ndarray | None:
-    """The board's inner corners (N x 1 x 2 float32, row by row) in ``image``, or None."""
+def find_corners(image: np.ndarray, board: Board, *, fast: bool = False) -> np.ndarray | None:
+    """The board's inner corners (N x 1 x 2 float32, row by row) in ``image``, or None.
+
+    ``fast``: OpenCV's quick check first (``CALIB_CB_FAST_CHECK``), so that a picture without
+    a board is given up in a millisecond or two (live pictures, several a second)."""
     grey = _grey(image)
     flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
+    if fast:
+        flags |= cv2.CALIB_CB_FAST_CHECK
     found, corners = cv2.findChessboardCorners(grey, board.pattern, flags=flags)
     if not found:
         big = cv2.resize(grey, None, fx=2, fy=2, interpolation=cv2.INTER_CUBIC)
@@ -135,7 +140,7 @@ def coverage(corners: Sequence[np.ndarray], size: tuple[int, int], grid: int = C
     return float(seen.mean())
 
 
-def _tilt_deg(rvec: np.ndarray) -> float:
+def tilt_deg(rvec: np.ndarray) -> float:
     """Angle between the board's normal and the camera's optical axis (deg)."""
     rot, _ = cv2.Rodrigues(rvec)
     return math.degrees(math.acos(min(1.0, abs(float(rot[2, 2])))))
@@ -170,7 +175,7 @@ def calibrate(corners: Sequence[np.ndarray], board: Board, size: tuple[int, int]
             break
         del keep[worst]                     # a view with misplaced corners: fit without it
     n_used = len(keep)
-    tilted = sum(1 for r in rvecs if _tilt_deg(r) >= MIN_TILT_DEG)
+    tilted = sum(1 for r in rvecs if tilt_deg(r) >= MIN_TILT_DEG)
     if tilted < MIN_TILTED:
         raise CalibrationRefused(
             f"only {tilted} view{'s' if tilted != 1 else ''} with the board tilted "
@@ -215,3 +220,18 @@ def undistort_to(pixels: np.ndarray, calibration: Calibration, target_k: np.ndar
     pts = np.asarray(pixels, np.float64).reshape(-1, 1, 2)
     out = cv2.undistortPoints(pts, calibration.matrix, calibration.dist, P=target_k)
     return out.reshape(-1, 2)
+
+
+def camera_yaml(section: dict[str, float | int], board: tuple[int, int], square_mm: float,
+                coverage: float, tilted: int, source: str = "") -> str:
+    """The YAML text ``calibrate`` writes: a comment saying how it was measured, then the
+    ``camera:`` mapping (``Calibration.camera_section``)."""
+    how = f" ({source})" if source else ""
+    lines = [f"# ardrone-gcs calibrate: {section['views']} views of a {board[0]}x{board[1]} board "
+             f"({square_mm:g} mm squares){how}, reprojection RMS {section['rms_px']} px,",
+             f"# corners over {coverage:.0%} of the picture, {tilted} tilted views. Use it as the "
+             "camera: section of the station configuration (--config).",
+             "camera:"]
+    for key, value in section.items():
+        lines.append(f"  {key}: {value}")
+    return "\n".join(lines) + "\n"

@@ -10,7 +10,7 @@ import pytest
 
 from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.sim import SimDrone, load_scenario
-from ardrone_gcs.sim.scenario import DEFAULT_TAGS
+from ardrone_gcs.sim.scenario import DEFAULT_TAGS, Scenario, parse_scenario
 
 FULL = """\
 seed: 7
@@ -124,3 +124,45 @@ def test_floor_names_are_the_renderers():
     from ardrone_gcs.sim.scenario import FLOORS
 
     assert FLOORS == TEXTURES
+
+
+def test_board_lies_on_the_floor_and_bad_boards_are_located():
+    """``board:`` puts a printed chessboard on the floor: the bottom camera held over it sees
+    the whole board (its 48 inner corners found); a bad board is reported with its lines."""
+    from ardrone_gcs.cameramodel import K
+    from ardrone_gcs.sim.chessboard import pose_over
+    from ardrone_gcs.sim.drone import SimDrone
+    from ardrone_gcs.vision.calibration import Board, find_corners
+
+    sc = parse_scenario("board: {cols: 8, rows: 6, square_mm: 25, x: -1200, y: -800}\n")
+    assert sc.board is not None and (sc.board.cols, sc.board.rows, sc.board.x) == (8, 6, -1200.0)
+    drone = SimDrone(sc)
+    pose = pose_over(sc.board, K, 87.5, 71.5, 450.0, 5.0, -8.0, 20.0)
+    corners = find_corners(drone.bottom.render(pose, 1.0), Board(8, 6, 25.0))
+    assert corners is not None and len(corners) == 48
+    away = pose_over(sc.board, K, 87.5, 71.5, 450.0)
+    away = type(away)(away.x + 600, away.y, 450.0, 0.0, 0.0, 0.0)
+    assert find_corners(drone.bottom.render(away, 1.0), Board(8, 6, 25.0)) is None
+    with pytest.raises(UserFileError) as err:
+        parse_scenario("board:\n  cols: 8.5\n  rows: 6\n  square_mm: -2\n  side: 3\n")
+    text = str(err.value)
+    assert ":2:" in text and "board.cols" in text and ":4:" in text and "board.square_mm" in text
+    assert "unknown key 'side'" in text
+    with pytest.raises(UserFileError, match="square_mm missing"):
+        parse_scenario("board: {cols: 8, rows: 6}\n")
+
+
+def test_a_drone_held_by_hand_stays_at_its_pose_and_is_set_down():
+    """``SimDrone.hold``: the landed drone carried over the floor (motors off) stays at the
+    pose given; None sets it down level where it was."""
+    from ardrone_gcs.cameramodel import CameraPose
+    from ardrone_gcs.sim.drone import SimDrone
+
+    drone = SimDrone(Scenario())
+    drone.hold(CameraPose(300.0, -200.0, 450.0, 30.0, 10.0, -5.0))
+    drone.advance(1.0)
+    b = drone.body
+    assert (b.x, b.y, b.z, b.yaw_deg, b.roll_deg, b.pitch_deg) == (300.0, -200.0, 450.0, 30.0, 10.0, -5.0)
+    drone.hold(None)
+    drone.advance(2.0)
+    assert drone.body.z == 0.0 and drone.body.x == 300.0 and drone.body.roll_deg == 0.0
