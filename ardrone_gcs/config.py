@@ -448,7 +448,7 @@ class UiConfig:
                                  "recent", 1.0)
     deadman_s: float = _check(_positive_max(10.0), "s: a manual motion not renewed in time "
                               "falls back to hover", 0.35)
-    poll_s: float = _check(_range(0.02, 1.0, " s"), "s: the TUI reads a snapshot this often", 0.1)
+    poll_s: float = _check(_range(0.02, 1.0, " s"), "s: the TUI reads a snapshot this often", 0.2)
     trail_len: int = _check(_between(1, 100_000), "points of the map's trails", 600)
     trail_every_s: float = _check(_positive_max(60.0), "s: one trail point this often", 0.2)
     event_len: int = _check(_between(1, 100_000), "events kept in the log panel", 200)

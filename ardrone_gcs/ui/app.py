@@ -44,10 +44,11 @@ MANUAL_STEP = 0.1          # each key press (or key repeat) adds this much to it
 MANUAL_MAX = 0.5           # a manual axis never goes beyond this fraction
 MANUAL_HOLD_S = 0.5        # presses further apart than this start again from one step
 
-#: the panels every poll redraws; the others (telemetry, position, map, plan, checklist, tags,
-#: events, the camera) every ``SLOW_EVERY``-th poll: their figures change too little in 0.1 s
-#: for a pilot to read, and their rows are most of a frame's cost (docs/STATUS.md, issue 19)
-FAST_PANELS = ("status", "alerts", "autopilot")
+#: the panels every poll (5 a second) redraws; the others (position, map, plan, checklist, tags,
+#: events) every ``SLOW_EVERY``-th poll: their figures change too little in 0.2 s for a pilot to
+#: read, and their rows are most of a frame's cost (docs/STATUS.md, issue 19). The camera is
+#: offered every poll; its own governor decides whether a new picture is drawn.
+FAST_PANELS = ("status", "alerts", "autopilot", "telemetry", "camera")
 SLOW_EVERY = 2
 
 #: the panels an operator key changes at once (the autopilot switch in the status line and the
@@ -57,7 +58,8 @@ KEY_PANELS = ("status", "alerts", "autopilot", "events")
 
 
 class GcsApp(App[int]):
-    """Shows Snapshots of a Runtime ~10 times a second and turns keys into operator commands."""
+    """Shows Snapshots of a Runtime 5 times a second (``ui.poll_s``) and turns keys into
+    operator commands (each key redraws what it changes at once, not at the next poll)."""
 
     CSS_PATH = "app.tcss"
     TITLE = "ardrone-gcs"
@@ -88,7 +90,7 @@ class GcsApp(App[int]):
         Binding("d", "manual('yaw', 1)", "turn right", show=False),
     ]
 
-    def __init__(self, runtime: Runtime, *, poll_s: float = 0.1,
+    def __init__(self, runtime: Runtime, *, poll_s: float = 0.2,
                  drive_lockstep: float | None = None) -> None:
         """``drive_lockstep``: step a lockstep runtime by this many simulated seconds per real one."""
         super().__init__()
@@ -99,7 +101,8 @@ class GcsApp(App[int]):
         self._quit_asked = -1e9
         self.stop_signal: int | None = None      # SIGINT/SIGTERM that ended the app, if one did
         self.polls = 0
-        self._collector = PacedCollector(every=10)      # once a second (issue 19: CPU)
+        # a full collection about once a second, whatever the poll period (issue 19: CPU)
+        self._collector = PacedCollector(every=max(1, round(1.0 / poll_s)))
         self._panels: dict[str, Panel] = {}
         self._last_poll: float | None = None
         self._rung = 0                      # the newest alert the bell has rung for

@@ -2,12 +2,65 @@
 
 from __future__ import annotations
 
+from rich.segment import Segment
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.containers import Container
-from textual.widgets import Static
+from textual.geometry import Size
+from textual.strip import Strip
+from textual.widget import Widget
 
 from ardrone_gcs.runtime.snapshot import Snapshot
+
+
+class TextView(Widget):
+    """A panel's text as one Strip per line (Textual's line API), without wrapping.
+
+    What ``Static`` does with the same Rich ``Text`` costs ~0.2 ms a line at each change (its
+    Content conversion, style resolution and wrapping); here the Text is rendered once by Rich
+    into segments, cut into lines, and each line is cropped to the width, under the widget's
+    own style (colour and background from the stylesheet). Measured mid-flight at 120x40: the
+    telemetry panel's 8 lines 1.9 ms -> ~0.2 ms per change (benchmarks/tui_cost.py).
+    """
+
+    DEFAULT_CSS = "TextView { width: 100%; height: auto; }"
+
+    def __init__(self, *, classes: str | None = None) -> None:
+        super().__init__(classes=classes)
+        self.text = Text()
+        self._lines: list[list[Segment]] = [[]]
+        self._strips: list[Strip] | None = None
+        self._width = -1
+
+    def update(self, text: Text, *, layout: bool = False) -> None:
+        """Show ``text``; ``layout`` when its number of lines changed (the box's height)."""
+        self.text = text
+        self._lines = list(Segment.split_lines(text.render(self.app.console)))
+        if text.plain.endswith("\n") or not self._lines:
+            self._lines.append([])
+        self._strips = None
+        self.refresh(layout=layout)
+
+    def get_content_height(self, container: Size, viewport: Size, width: int) -> int:
+        return len(self._lines)
+
+    def get_content_width(self, container: Size, viewport: Size) -> int:
+        return max((Segment.get_line_length(line) for line in self._lines), default=0)
+
+    def notify_style_update(self) -> None:
+        self._strips = None                  # a new colour or background from the stylesheet
+        super().notify_style_update()
+
+    def render_line(self, y: int) -> Strip:
+        width = self.size.width
+        if self._strips is None or width != self._width:
+            base = self.rich_style
+            self._width = width
+            self._strips = [Strip(line).adjust_cell_length(width).apply_style(base)
+                            for line in self._lines]
+        if y < len(self._strips):
+            return self._strips[y]
+        return Strip.blank(width, self.rich_style)
 
 
 class Panel(Container):
@@ -24,8 +77,8 @@ class Panel(Container):
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__(id=id, classes="panel")
         self.border_title = self._title = self.TITLE
-        self.body = Static("", classes="panel-body")
-        self._last: str | None = None
+        self.body = TextView(classes="panel-body")
+        self._last: Text | None = None
         self._rows = 0
         self.snapshot: Snapshot | None = None
         self.text = Text()              # what the panel shows now (tests read ``text.plain``)
@@ -38,9 +91,8 @@ class Panel(Container):
         self.snapshot = snap
         text = self.render_snapshot(snap)
         self.text = text
-        key = text.plain + "|" + repr(text.spans)
-        if key != self._last:
-            self._last = key
+        if text != self._last:                  # the same characters and spans: nothing to draw
+            self._last = text
             rows = text.plain.count("\n")
             # a layout pass of the whole screen only when the text's height changes
             self.body.update(text, layout=rows != self._rows)

@@ -140,7 +140,8 @@ async def test_the_app_paces_the_collector_while_it_runs(fake_runtime):
 
 
 async def test_between_full_polls_only_the_fast_panels_are_redrawn(fake_runtime):
-    """Status, alerts and autopilot every poll; the other panels every SLOW_EVERY-th one."""
+    """Status, alerts, autopilot, telemetry and the camera every poll (5 a second); the other
+    panels (map, position, plan, checklist, tags, events) every SLOW_EVERY-th one."""
     app = GcsApp(fake_runtime, poll_s=3600.0)
     async with app.run_test(size=(120, 40)) as pilot:
         await pilot.pause()
@@ -153,5 +154,8 @@ async def test_between_full_polls_only_the_fast_panels_are_redrawn(fake_runtime)
         for _ in range(SLOW_EVERY):
             fake_runtime.step(0.1)
             app.poll()
-        assert shown.count("telemetry") == 1 and shown.count("camera") == 1
+        assert {"telemetry", "camera"} <= set(FAST_PANELS)
+        slow = [p.id for p in app.query(Panel) if p.id not in FAST_PANELS]
+        assert {"map", "position", "tags", "events"} <= set(slow)
+        assert all(shown.count(i) == 1 for i in slow)
         assert all(shown.count(i) == SLOW_EVERY for i in FAST_PANELS)
