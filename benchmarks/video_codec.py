@@ -6,6 +6,18 @@ tags, seen from a drone drifting at 0.8-2.5 m; QVGA: the same pictures resized t
 fresh sensor noise, as a stand-in for the front camera). Each figure is the best of several
 rounds (the machine is shared): wall-clock, with the process CPU time beside it.
 
+The photographic set (issue 17, point 6): natural pictures, not simulator drawings. The three
+CC0 photographs the simulator's floors use (``ardrone_gcs/sim/textures``: brick, grass,
+gravel, 512x512 grey) cut into QCIF and QVGA pictures at several scales (``photo_pictures``),
+given a chroma (the photographs are grey: each picture's Cb and Cr come from the low-passed
+grey levels of another photograph, +-16 levels, our stand-in for a colour photograph's smooth
+chroma), plus, for QCIF, the simulator's realistic bottom camera (``sim/optics.py``: lens,
+blur, vignetting, white balance, noise) over the three photographic floors. Each is encoded with
+our SDK-faithful encoder at the drone's quantiser (PQUANT 31, the q = 2 table) and at two
+bit-rate-control quantisers (GQUANT 8 and 20), then decoded. Peer figures beside ours: the SDK
+1.8 C decoder on SDK-encoded photographs (about 5,000 QCIF / 1,400 QVGA pictures/s; the figures
+of tracker issue 17, not measured here: no C compiler is assumed) and the goal (1,000 / 300).
+
     python benchmarks/video_codec.py            # a table, next to the anchors
     python benchmarks/video_codec.py --json     # one JSON object
 """
@@ -27,7 +39,7 @@ from pathlib import Path                                   # noqa: E402
 import cv2                                                 # noqa: E402
 import numpy as np                                         # noqa: E402
 
-from ardrone_gcs.protocol.uvlc import bgr_to_ycbcr, decode_picture, encode_bgr  # noqa: E402
+from ardrone_gcs.protocol.uvlc import bgr_to_ycbcr, decode_picture, encode_bgr, to_bgr  # noqa: E402
 from ardrone_gcs.protocol.uvlc import decoder as dec                           # noqa: E402
 from ardrone_gcs.protocol.uvlc import encoder as enc                           # noqa: E402
 from ardrone_gcs.protocol.uvlc.bits import Bitstream                           # noqa: E402
@@ -39,6 +51,14 @@ ANCHORS = {"python-ardrone (pure Python)": {"qcif": 25.0, "qvga": 9.5},
            "SDK 1.8 C decoder": {"qcif": 3000.0, "qvga": 1300.0}}
 TARGET = {"decode_qcif": 250.0, "decode_qvga": 95.0, "encode_qcif": 60.0}
 FIXTURES = Path(__file__).resolve().parents[1] / "tests" / "fixtures"
+TEXTURES = Path(__file__).resolve().parents[1] / "ardrone_gcs" / "sim" / "textures"
+PHOTOS = ("brick", "grass", "gravel")
+#: the SDK 1.8 C decoder on SDK-encoded photographs (tracker issue 17; not measured here)
+SDK_PHOTO_FPS = {"qcif": 5000.0, "qvga": 1400.0}
+PHOTO_GOAL_FPS = {"qcif": 1000.0, "qvga": 300.0}
+#: quantisers of the photographic set: the drone's PQUANT 31 (q = 2) and two bit-rate-control
+#: GQUANTs within the 2-30 the drone uses (docs/protocol.md 5.9)
+PHOTO_QUANTS = (31, 8, 20)
 
 
 def rate(fn: Callable[[object], object], items: list, rounds: int) -> tuple[float, float]:
@@ -130,6 +150,102 @@ def busy_scene(w: int, h: int, seed: int) -> np.ndarray:
     return cv2.GaussianBlur(img, (0, 0), 0.6)
 
 
+def load_photographs() -> list[np.ndarray]:
+    """The three CC0 floor photographs (grey, 512x512) the repository carries."""
+    out = []
+    for name in PHOTOS:
+        img = cv2.imread(str(TEXTURES / f"{name}.png"), cv2.IMREAD_GRAYSCALE)
+        if img is None:
+            raise SystemExit(f"the photograph {TEXTURES / name}.png is missing or unreadable")
+        out.append(img)
+    return out
+
+
+def photo_pictures(w: int, h: int, n: int, seed: int = 11) -> list[np.ndarray]:
+    """``n`` BGR w x h pictures cut from the photographs at scales 1 to 2.5 (area-resampled).
+
+    Chroma: the photographs are grey, so Cb and Cr are the grey levels of two other photographs,
+    low-passed (sigma 6 px), standard deviation 8 levels: a smooth chroma, as colour photographs have.
+    """
+    photos = load_photographs()
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n):
+        grey, oa, ob = (photos[(i + k) % 3] for k in range(3))
+        side = photos[0].shape[0]
+        scale = min(float(rng.uniform(1.0, 2.5)), side / w, side / h)
+        cw, ch = int(w * scale), int(h * scale)
+        x0, y0 = int(rng.integers(0, side - cw + 1)), int(rng.integers(0, side - ch + 1))
+
+        def cut(p: np.ndarray) -> np.ndarray:
+            c = p[y0:y0 + ch, x0:x0 + cw].astype(np.float32)
+            return cv2.resize(c, (w, h), interpolation=cv2.INTER_AREA)
+
+        y = cut(grey)
+        ca, cb = (cv2.GaussianBlur(cut(o), (0, 0), 6.0) for o in (oa, ob))
+        ca = 8.0 * (ca - ca.mean()) / max(float(ca.std()), 1.0)
+        cb = 8.0 * (cb - cb.mean()) / max(float(cb.std()), 1.0)
+        # full-range BT.601 inverse (color.bgr_to_ycbcr's forward): Cb -> B, Cr -> R, both -> G
+        r = y + 1.402 * cb
+        b = y + 1.772 * ca
+        g = y - 0.344136 * ca - 0.714136 * cb
+        out.append(np.clip(np.rint(np.stack((b, g, r), -1)), 0, 255).astype(np.uint8))
+    return out
+
+
+def camera_photo_pictures(n: int, seed: int = 5) -> list[np.ndarray]:
+    """QCIF pictures of the three photographic floors through the simulator's realistic camera."""
+    from ardrone_gcs.cameramodel import CameraPose
+    from ardrone_gcs.sim.floor import FloorRenderer
+    from ardrone_gcs.sim.optics import CameraEffects, Motion, RealCamera
+
+    rng = np.random.default_rng(seed)
+    floors = [FloorRenderer(None, f"photo-{name}", seed) for name in PHOTOS]
+    camera = RealCamera(CameraEffects(), seed)
+    out = []
+    for i in range(n):
+        pose = CameraPose(x=float(rng.uniform(-500, 500)), y=float(rng.uniform(-500, 500)),
+                          altitude=float(rng.uniform(700, 2200)), yaw_deg=float(rng.uniform(-180, 180)),
+                          roll_deg=float(rng.normal(0, 3)), pitch_deg=float(rng.normal(0, 3)))
+        motion = Motion(vx=float(rng.normal(0, 300)), vy=float(rng.normal(0, 300)),
+                        yaw_rate_deg_s=float(rng.normal(0, 20)))
+        out.append(camera.render(floors[i % 3], pose, motion, rng=rng, now=0.1 * i))
+    return out
+
+
+def photo_sets(n: int) -> dict[str, tuple[list[bytes], int, str]]:
+    """The photographic workloads: name -> (datagrams, quantiser, picture source)."""
+    qcif = photo_pictures(176, 144, n) + camera_photo_pictures(n)
+    qvga = photo_pictures(320, 240, n, seed=12)
+    sets = {}
+    for q in PHOTO_QUANTS:
+        sets[f"qcif_q{q}"] = ([encode_bgr(p, i, quant=q) for i, p in enumerate(qcif)], q,
+                              "photographs and the simulated camera over photographic floors")
+        sets[f"qvga_q{q}"] = ([encode_bgr(p, i, quant=q) for i, p in enumerate(qvga)], q,
+                              "photographs")
+    return sets
+
+
+def photo_figures(rounds: int, n: int) -> dict[str, object]:
+    """Decode rates of the photographic sets, with the SDK's and the goal beside them."""
+    sets = {}
+    for name, (data, q, source) in photo_sets(n).items():
+        wall, cpu = rate(decode_picture, data, rounds)
+        to_bgr_wall, _ = rate(lambda d: to_bgr(decode_picture(d)), data, rounds)
+        size = name.split("_")[0]
+        sets[name] = {"decode_fps": round(wall, 1), "decode_cpu_fps": round(cpu, 1),
+                      "decode_to_bgr_fps": round(to_bgr_wall, 1),
+                      "bytes_mean": round(float(np.mean([len(d) for d in data]))),
+                      "quant": q, "pictures": len(data), "source": source,
+                      "sdk_decode_fps": SDK_PHOTO_FPS[size], "goal_fps": PHOTO_GOAL_FPS[size]}
+    return {"photo_decode_fps": {"qcif": sets["qcif_q31"]["decode_fps"],
+                                 "qvga": sets["qvga_q31"]["decode_fps"]},
+            "photo_decode_cpu_fps": {"qcif": sets["qcif_q31"]["decode_cpu_fps"],
+                                     "qvga": sets["qvga_q31"]["decode_cpu_fps"]},
+            "photo_sdk_decode_fps": SDK_PHOTO_FPS, "photo_goal_fps": PHOTO_GOAL_FPS,
+            "photo_sets": sets}
+
+
 def decode_stages(data: bytes, rounds: int) -> dict[str, float]:
     """Milliseconds per stage of decoding one datagram (stages measured separately)."""
     parsed = dec.Parsed(data)
@@ -202,6 +318,10 @@ def run(rounds: int, n: int) -> dict[str, object]:
     for stages in result["stages_ms"].values():
         for k, v in stages.items():
             stages[k] = round(v, 3)
+    result.update(photo_figures(rounds, n))
+    heavy = max(photo_sets(2)["qvga_q31"][0], key=len)
+    result["stages_ms"]["decode_qvga_photo"] = {k: round(v, 3) for k, v in
+                                                decode_stages(heavy, rounds).items()}
     result["anchors_decode_fps"] = ANCHORS
     result["targets"] = TARGET
     result["workload"] = source
@@ -232,6 +352,13 @@ def main(argv: list[str] | None = None) -> int:
     busy = res["busy_qvga"]
     print(f"{'decode, photo-like QVGA':34s}{'':10s}{busy['decode_fps']:10.1f}   "
           f"({busy['bytes_mean']} bytes per picture; CPU-time rate {busy['decode_cpu_fps']})")
+    print("\ndecode, photographic sets (pictures/s, wall; the SDK 1.8 C decoder's figure on "
+          "SDK-encoded photographs from the issue, not measured here):")
+    print(f"  {'set':12s}{'bytes':>8s}{'ours':>10s}{'ours CPU':>10s}{'+to_bgr':>10s}"
+          f"{'SDK':>10s}{'goal':>8s}")
+    for name, f in res["photo_sets"].items():
+        print(f"  {name:12s}{f['bytes_mean']:8d}{f['decode_fps']:10.1f}{f['decode_cpu_fps']:10.1f}"
+              f"{f['decode_to_bgr_fps']:10.1f}{f['sdk_decode_fps']:10.0f}{f['goal_fps']:8.0f}")
     print(f"\nCPU-time rates: {res['cpu_fps']}")
     print(f"mean datagram size: {res['sim_picture_bytes']}; pictures from {res['workload']}")
     print("\ndecode of the reference vectors (fps, wall / CPU time):")
