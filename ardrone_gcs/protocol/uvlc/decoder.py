@@ -4,17 +4,21 @@ Design: ``Bitstream`` decodes the (run, level) pair at every bit position with n
 Python walk over macroblocks (``walk.Parsed``) then only jumps (one lookup skips a block's
 whole AC list); the coefficients of all blocks are gathered pair index by pair index for all
 blocks at once; dequantisation and the integer IDCT run as one batched numpy computation over
-every block of the picture.
+every block of the picture. Clean pictures (every GOB in order, every code valid, an end code:
+what the drone sends) take ``fast.decode_fast`` instead, which gives the same picture with
+fewer steps and reused buffers; any other datagram takes this careful path.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ardrone_gcs.errors import VideoError
+from ardrone_gcs.protocol.uvlc.fast import decode_fast
 from ardrone_gcs.protocol.uvlc.idct import idct_blocks
 from ardrone_gcs.protocol.uvlc.picture import Picture
 from ardrone_gcs.protocol.uvlc.tables import ZIGZAG, quant_factor_rows
-from ardrone_gcs.protocol.uvlc.walk import Parsed, Walk
+from ardrone_gcs.protocol.uvlc.walk import MAX_DATAGRAM, Parsed, Walk, _header
 
 _RASTER_TO_ZZ = np.argsort(ZIGZAG)        #: raster index -> zig-zag index
 
@@ -23,8 +27,18 @@ def decode_picture(data: bytes) -> Picture:
     """Decode one UVLC datagram; raise ``VideoError`` when no GOB of it can be decoded.
 
     Damaged GOBs are skipped (the walk resynchronises at the next byte-aligned start code)
-    and the picture is then returned with ``complete=False``.
+    and the picture is then returned with ``complete=False``. A clean picture takes the fast
+    path (``fast.decode_fast``), anything else the careful one (``decode_careful``): both give
+    the same picture for a clean datagram.
     """
+    if len(data) > MAX_DATAGRAM:
+        raise VideoError(f"datagram of {len(data)} bytes: larger than any UDP payload")
+    picture = decode_fast(data, _header(data))
+    return picture if picture is not None else decode_careful(data)
+
+
+def decode_careful(data: bytes) -> Picture:
+    """``decode_picture`` by the careful path only: the macroblock walk that resynchronises."""
     parsed = Parsed(data)
     done = parsed.done
     planes, bad_gobs = _reconstruct(parsed.walk, done)

@@ -1,0 +1,326 @@
+"""The decoder's fast path for undamaged pictures: same result as the careful walk, fewer steps.
+
+``decode_fast(data)`` returns the ``Picture`` that ``walk.Parsed`` + ``decoder._reconstruct``
+give, or ``None`` when the datagram is anything but a clean picture (a GOB out of order, a bad
+code, a list past coefficient 63, an MBDIFF, a coefficient beyond int16, no end code ...): the
+caller then takes the careful path, which handles damage. What makes it faster:
+
+- the per-bit-position tables (``bits.Bitstream``'s, with 5 doubling rounds: a hop skips 32
+  pairs) are computed into per-thread scratch buffers reused from picture to picture: a fresh
+  megabyte-sized numpy array costs its page faults every time, and on a virtual machine those
+  cost more than the arithmetic;
+- the macroblock walk only hops (position after the DC, after the AC list and its EOB) and
+  records where each block starts; DCs, validity and the AC lists are then read for all blocks
+  at once;
+- dequantisation happens per decoded pair, and the coefficients are scattered straight into the
+  layout the two IDCT passes want, so that each pass is one matrix product over all blocks;
+- the IDCT runs in float64 (exact: every value is an integer below 2**53, and scaling by 2**-12
+  or 2**-17 then flooring is the arithmetic shift); the 32-bit wrap of the SDK's second pass is
+  applied only when a bound says it could happen (pass one cannot wrap on int16 inputs).
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+from ardrone_gcs.protocol.uvlc.bits import PAD_WORDS, TAIL, UNKNOWN, PAIR16, _long_pairs
+from ardrone_gcs.protocol.uvlc.idct import _K, _KT
+from ardrone_gcs.protocol.uvlc.picture import Picture
+from ardrone_gcs.protocol.uvlc.tables import END_GOB, ZIGZAG, effective_quant, layout
+
+ROUNDS = 4                      #: doubling rounds: a hop skips 16 pairs (the walk hops on)
+_SHIFTS = (32 - np.arange(32, dtype=np.uint64)).astype(np.uint64)
+#: the pair length of every 16-bit prefix (``PAIR16``'s low byte; UNKNOWN: longer pair)
+_JUMP16 = (PAIR16 & 0xFF).astype(np.uint8)
+#: the length of the EOB that starts a 16-bit prefix (an EOB always fits in 16 bits)
+_EOB16 = ((PAIR16 >> 16) & 0xFF).tolist()
+_BLOCK_BITS = (1, 2, 4, 8, 16, 32)
+#: zig-zag index -> 1 + row + column (the dequantisation factor is 1 + this x q)
+_RC1_ZZ = (1 + ZIGZAG // 8 + ZIGZAG % 8).astype(np.intp)
+_ROW_ZZ = (ZIGZAG // 8).astype(np.intp)
+_COL_ZZ = (ZIGZAG % 8).astype(np.intp)
+_K12 = _K / 4096.0              #: pass one's K with its >> 12 (the + 2048 is a + 0.5)
+_KT17 = _KT / float(1 << 17)    #: pass two's K^T with its >> 17
+_K_ROW_ABS = float(np.abs(_K).sum(axis=1).max())   #: 61214: |K x| <= this x max |x|
+_INT32 = float(1 << 31)
+#: the largest second-pass input for which K never leaves int32 (else the wrap is applied)
+_PASS2_SAFE = (_INT32 - 1) / _K_ROW_ABS
+
+
+class _Scratch(threading.local):
+    """Per-thread buffers, grown on demand and reused by every picture."""
+
+    def __init__(self) -> None:
+        self.bufs: dict[str, np.ndarray] = {}
+
+    def get(self, name: str, n: int, dtype: type) -> np.ndarray:
+        a = self.bufs.get(name)
+        if a is None or a.size < n:
+            a = np.empty(max(n, 2 * (0 if a is None else a.size)), dtype=dtype)
+            self.bufs[name] = a
+        return a[:n]
+
+    def arange(self, n: int) -> np.ndarray:
+        a = self.bufs.get("arange")
+        if a is None or a.size < n:
+            a = np.arange(max(n, 2 * (0 if a is None else a.size)), dtype=np.intp)
+            self.bufs["arange"] = a
+        return a[:n]
+
+
+_SCRATCH = _Scratch()
+
+
+class _NotClean(Exception):
+    """The datagram is not a clean picture: take the careful path."""
+
+
+class _Tables:
+    """``bits.Bitstream``'s tables (``win``, ``packed``, ``jump``, ``end``) in scratch buffers."""
+
+    def __init__(self, data: bytes, s: _Scratch) -> None:
+        n = len(data)
+        nwords = (n + 3) // 4
+        buf = bytes(data) + bytes(4 * (nwords + PAD_WORDS) - n)
+        words = np.frombuffer(buf, dtype="<u4").astype(np.uint64)
+        pairs = (words[:-1] << np.uint64(32)) | words[1:]
+        nwin = pairs.size * 32
+        win = s.get("win", nwin, np.uint32)
+        np.right_shift(pairs[:, None], _SHIFTS[None, :], out=win.reshape(-1, 32), casting="unsafe")
+        self.nbits = nbits = 8 * n
+        npos = nbits + 64
+        self.sentinel = npos
+        h = s.get("h", npos, np.intp)
+        np.right_shift(win[:npos], 16, out=h, casting="unsafe")
+        jl = s.get("jl", npos, np.uint8)            # pair lengths (255: not in 16 bits)
+        _JUMP16.take(h, out=jl, mode="clip")
+        jump = s.get("jump", npos + TAIL, np.intp)
+        np.add(s.arange(npos), jl, out=jump[:npos])
+        jump[npos:] = npos
+        longs = np.flatnonzero(jl == UNKNOWN)
+        self.long_pos = longs
+        self.long_rec = np.zeros(0, dtype=np.intp)
+        if longs.size:
+            rec, ok = _long_pairs(win, h, longs)
+            self.long_rec = rec
+            jump[longs] = np.where(ok, longs + (rec & 0xFF), npos)
+        powers = [jump]                        # powers[r][p]: the position 2**r pairs after p
+        for r in range(1, ROUNDS + 1):
+            prev = powers[-1]
+            nxt = s.get(f"jump{r}", npos + TAIL, np.intp)
+            prev.take(prev, out=nxt, mode="clip")
+            powers.append(nxt)
+        self.win, self.h, self.jump, self.end = win, h, jump, powers[-1]
+        self.powers = powers
+
+    def records(self, pos: np.ndarray) -> np.ndarray:
+        """``bits.Bitstream.packed`` at positions ``pos``: the pair record that starts there."""
+        rec = PAIR16.take(self.h.take(pos))
+        odd = np.flatnonzero(rec == UNKNOWN)
+        if odd.size:
+            rec[odd] = self.long_rec.take(np.searchsorted(self.long_pos, pos.take(odd)))
+        return rec
+
+
+def _start_code(win: memoryview, p: int, nbits: int) -> tuple[int, int] | None:
+    """As ``walk.Walk.start_code``: skip zero bytes at byte-aligned ``p`` to a start code."""
+    while p + 22 <= nbits:
+        w = win[p]
+        if (w >> 15) == 1:
+            return (w >> 10) & 0x1F, p + 22
+        if w >> 24:
+            return None
+        p += 8
+    return None
+
+
+def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
+          ) -> tuple[list[int], list[int], list[int], list[int], list[int]]:
+    """Hop over every macroblock of a clean picture.
+
+    Returns the DC positions of the blocks of coded macroblocks (6 per macroblock), those
+    macroblocks' indexes, MBDESCs and effective quantisers, and the GQUANT field of each GOB.
+    """
+    win, end, jump, h = (memoryview(a) for a in (t.win, t.end, t.jump, t.h))
+    eob = _EOB16
+    nbits = t.nbits
+    starts: list[int] = []
+    coded: list[int] = []
+    descs: list[int] = []
+    quants: list[int] = []
+    gob_quants: list[int] = []
+    add_start, add_coded, add_desc, add_quant = starts.append, coded.append, descs.append, quants.append
+    quant = pquant
+    mb = 0
+    for gob in range(gobs):
+        if gob:
+            found = _start_code(win, (p + 7) & ~7, nbits)
+            if found is None or found[0] != gob or found[1] + 5 > nbits:
+                raise _NotClean
+            p = found[1]
+            quant = win[p] >> 27
+            p += 5
+        gob_quants.append(quant)
+        q = effective_quant(quant)
+        for _ in range(mbs):
+            if p >= nbits:
+                raise _NotClean
+            w = win[p]
+            if w >> 31:                       # MBC = 1: not coded, all-zero macroblock
+                p += 1
+                mb += 1
+                continue
+            desc = (w >> 23) & 0xFF
+            if desc & 0x40:                   # MBDIFF (the SDK's broken delta): careful path
+                raise _NotClean
+            p += 9
+            add_coded(mb)
+            add_desc(desc)
+            add_quant(q)
+            mb += 1
+            for mask in _BLOCK_BITS:
+                add_start(p)
+                p += 10
+                if desc & mask:
+                    e = end[p]
+                    while jump[e] != e:       # more than 16 pairs: hop on (to an EOB or the
+                        e = end[e]            # sentinel: positions only grow)
+                    p = e + eob[h[e]]
+        if p > nbits:
+            raise _NotClean
+    found = _start_code(win, (p + 7) & ~7, nbits)
+    if found is None or found[0] != END_GOB:
+        raise _NotClean
+    return starts, coded, descs, quants, gob_quants
+
+
+SEGMENT = 8                     #: pairs per segment of a list in ``_gather`` (8 x 8 = 64)
+
+
+def _gather(t: _Tables, ac: np.ndarray, eob: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every AC pair of the lists that start at ``ac`` and end on the EOBs at ``eob``.
+
+    Returns (list index, zig-zag index, level) per pair, in stream order. Each list is cut
+    into segments of 8 pairs (their starts 8 pairs apart, from the doubling table); the
+    segments that start before the list's EOB are then walked 8 steps at once. Positions
+    past an EOB stay on it (EOBs absorb) and are dropped.
+    """
+    jump, j8 = t.jump, t.powers[3]
+    rows = [ac]
+    for _ in range(SEGMENT - 1):
+        rows.append(j8.take(rows[-1]))
+    seg = np.stack(rows, axis=1)                # (list, segment) start positions
+    live = seg != eob[:, None]
+    live[:, 0] = True                           # (an empty list keeps one, all EOB)
+    cur = seg[live]
+    steps = np.empty((cur.size, SEGMENT), dtype=np.intp)
+    steps[:, 0] = cur
+    for i in range(1, SEGMENT):
+        cur = jump.take(cur)
+        steps[:, i] = cur
+    rec = t.records(steps.reshape(-1))
+    per_list = live.sum(axis=1) * SEGMENT
+    which = np.repeat(np.arange(ac.size, dtype=np.intp), per_list)
+    zz = np.cumsum((rec >> 8) & 0xFF)           # run + 1 summed: the zig-zag index ...
+    before = np.concatenate(([0], zz))          # ... counted from each list's start
+    zz -= before.take(np.cumsum(per_list) - per_list).take(which)
+    real = (rec & 0xFF00) != 0                  # run + 1 > 0: a pair, not an EOB
+    zz, which, rec = zz[real], which[real], rec[real]
+    if zz.size and int(zz.max()) > 63:          # a list runs past coefficient 63
+        raise _NotClean
+    return which, zz, rec >> 24
+
+
+def decode_fast(data: bytes, header: tuple[int, int, int, int, int]) -> Picture | None:
+    """The picture of a clean datagram, or None (see the module docstring)."""
+    try:
+        return _decode(data, header, _SCRATCH)
+    except (_NotClean, IndexError):
+        return None
+
+
+def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) -> Picture:
+    p, width, height, pquant, frame = header
+    gobs, mbs = layout(width, height)
+    t = _Tables(data, s)
+    starts, coded, descs, quants, gob_quants = _walk(t, p, pquant, gobs, mbs)
+    nb = gobs * mbs * 6
+    coef = s.get("coef", 64 * nb, np.float64)
+    coef.fill(0.0)
+    biggest = 0.0
+    if coded:
+        st = np.array(starts, dtype=np.intp)
+        mbi = np.array(coded, dtype=np.intp)
+        slot = (mbi[:, None] * 6 + np.arange(6, dtype=np.intp)[None, :]).reshape(-1)
+        qblk = np.repeat(np.array(quants, dtype=np.intp), 6)
+        has_ac = ((np.array(descs, dtype=np.intp)[:, None] >> np.arange(6)) & 1).reshape(-1) == 1
+        ac = st[has_ac] + 10
+        if ac.size:                             # every AC list ends on an EOB within 64 pairs
+            e = t.end.take(ac)
+            for _ in range((64 >> ROUNDS) - 1):
+                e = t.end.take(e)
+            if (e >= t.nbits).any() or (t.jump.take(e) != e).any():
+                raise _NotClean
+        # DC: the 10 bits at each block's start, times the factor of raster (0, 0): 1 + q
+        dcw = _int16((t.win.take(st) >> 22).astype(np.intp) * (1 + qblk))
+        if ac.size:
+            which, zz, lev = _gather(t, ac, e)
+            b = slot[has_ac].take(which)
+            qslot = np.zeros(nb, dtype=np.intp)
+            qslot[slot] = qblk
+            w = _int16(lev * (1 + _RC1_ZZ.take(zz) * qslot.take(b)))
+            # pass one's layout: (row u, block, column v)
+            coef[_ROW_ZZ.take(zz) * (8 * nb) + b * 8 + _COL_ZZ.take(zz)] = w
+            biggest = float(np.abs(w).max()) if w.size else 0.0
+        coef[slot * 8] = dcw
+        biggest = max(biggest, float(np.abs(dcw).max()))
+    pix = _idct(coef, nb, biggest, s)
+    return _picture(pix, gobs, mbs, width, height, frame, pquant, gob_quants)
+
+
+def _int16(v: np.ndarray) -> np.ndarray:
+    """The SDK stores dequantised coefficients as int16: wrap (only unrealistic levels need it)."""
+    if v.size and (int(v.max()) > 32767 or int(v.min()) < -32768):
+        return ((v + 32768) & 0xFFFF) - 32768
+    return v
+
+
+def _idct(coef: np.ndarray, nb: int, biggest: float, s: _Scratch) -> np.ndarray:
+    """Spec 5.10 on all blocks: (8 rows, nb blocks, 8 columns) uint8 samples, clamped.
+
+    The shifts are folded into the matrices: K / 2**12 and K / 2**17 are exact in float64, and
+    so are the products and sums (integers times powers of two, far below 2**53).
+    """
+    y1 = s.get("y1", 64 * nb, np.float64)
+    np.matmul(_K12, coef.reshape(8, 8 * nb), out=y1.reshape(8, 8 * nb))   # columns: K over u
+    y1 += 0.5
+    np.floor(y1, out=y1)                                 # (y + 2048) >> 12
+    y2 = s.get("y2", 64 * nb, np.float64)
+    np.matmul(y1.reshape(8 * nb, 8), _KT17, out=y2.reshape(8 * nb, 8))   # rows: K over v, / 2**17
+    if biggest * _K_ROW_ABS / 4096.0 + 1.0 >= _PASS2_SAFE:
+        if max(float(y1.max()), -float(y1.min())) >= _PASS2_SAFE:   # the SDK's int32 wrap
+            wide = np.rint(y2 * float(1 << 17)).astype(np.int64)
+            y2[:] = wide.astype(np.int32) * (1.0 / (1 << 17))
+    pix = s.get("pix", 64 * nb, np.uint8)
+    np.clip(y2, 0.0, 255.0, out=y2)                      # >> 17 and clamp: the cast floors
+    np.copyto(pix, y2, casting="unsafe")
+    return pix
+
+
+def _picture(pix: np.ndarray, gobs: int, mbs: int, width: int, height: int, frame: int,
+             pquant: int, gob_quants: list[int]) -> Picture:
+    from ardrone_gcs.protocol.uvlc.decoder import _embed
+
+    p = pix.reshape(8, gobs, mbs, 6, 8)
+    y = p[:, :, :, :4].reshape(8, gobs, mbs, 2, 2, 8).transpose(1, 3, 0, 2, 4, 5)
+    y = y.reshape(gobs * 16, mbs * 16)
+    cb = p[:, :, :, 4].transpose(1, 0, 2, 3).reshape(gobs * 8, mbs * 8)
+    cr = p[:, :, :, 5].transpose(1, 0, 2, 3).reshape(gobs * 8, mbs * 8)
+    if (width, height) != (mbs * 16, gobs * 16):
+        y, cb, cr = (_embed(y, width, height, 0), _embed(cb, width // 2, height // 2, 128),
+                     _embed(cr, width // 2, height // 2, 128))
+    return Picture(y=y, cb=cb, cr=cr, width=width, height=height, frame_number=frame,
+                   quant=pquant, complete=True, gobs=(True,) * gobs,
+                   gob_quants=tuple(gob_quants))
