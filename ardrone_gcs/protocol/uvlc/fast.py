@@ -2,11 +2,11 @@
 
 ``decode_fast(data)`` returns the ``Picture`` that ``walk.Parsed`` + ``decoder._reconstruct``
 give, or ``None`` when the datagram is anything but a clean picture (a GOB out of order, a bad
-code, a list past coefficient 63, an MBDIFF, a coefficient beyond int16, no end code ...): the
+code, a list past coefficient 63, an MBDIFF, no end code ...): the
 caller then takes the careful path, which handles damage. What makes it faster:
 
-- the per-bit-position tables (``bits.Bitstream``'s, with 5 doubling rounds: a hop skips 32
-  pairs) are computed into per-thread scratch buffers reused from picture to picture: a fresh
+- the per-bit-position tables (``bits.Bitstream``'s) are computed into scratch buffers reused
+  from picture to picture (a pool: concurrent decodes never share one): a fresh
   megabyte-sized numpy array costs its page faults every time, and on a virtual machine those
   cost more than the arithmetic;
 - the macroblock walk only hops (position after the DC, after the AC list and its EOB) and
@@ -20,8 +20,6 @@ caller then takes the careful path, which handles damage. What makes it faster:
 """
 
 from __future__ import annotations
-
-import threading
 
 import numpy as np
 
@@ -49,8 +47,8 @@ _INT32 = float(1 << 31)
 _PASS2_SAFE = (_INT32 - 1) / _K_ROW_ABS
 
 
-class _Scratch(threading.local):
-    """Per-thread buffers, grown on demand and reused by every picture."""
+class _Scratch:
+    """Buffers grown on demand and reused by every picture (one decode uses one at a time)."""
 
     def __init__(self) -> None:
         self.bufs: dict[str, np.ndarray] = {}
@@ -70,7 +68,11 @@ class _Scratch(threading.local):
         return a[:n]
 
 
-_SCRATCH = _Scratch()
+_SCRATCH = _Scratch()          #: for tests
+#: free scratch sets: a decode pops one (or makes one) and gives it back, so that decodes in
+#: several threads never share buffers (list pop and append are atomic; no lock needed)
+_POOL: list[_Scratch] = [_SCRATCH]
+_POOL_MAX = 4
 
 
 class _NotClean(Exception):
@@ -236,9 +238,16 @@ def _gather(t: _Tables, ac: np.ndarray, eob: np.ndarray) -> tuple[np.ndarray, np
 def decode_fast(data: bytes, header: tuple[int, int, int, int, int]) -> Picture | None:
     """The picture of a clean datagram, or None (see the module docstring)."""
     try:
-        return _decode(data, header, _SCRATCH)
+        scratch = _POOL.pop()
+    except IndexError:
+        scratch = _Scratch()
+    try:
+        return _decode(data, header, scratch)
     except (_NotClean, IndexError):
         return None
+    finally:
+        if len(_POOL) < _POOL_MAX:
+            _POOL.append(scratch)
 
 
 def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) -> Picture:
