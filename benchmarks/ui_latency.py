@@ -208,12 +208,12 @@ def main() -> int:
                 operator.append(dt)
             time.sleep(0.15)
         for i in range(args.presses // 2):
-            dt = press("?", lambda t: "Press escape to close" in t, label="?")
+            dt = press("?", lambda t: "Press escape (q, ?) to close" in t, label="?")
             if dt is not None:
                 help_open.append(dt)
             time.sleep(0.1)
             # "?" closes it too; escape would add the terminal's escape-sequence wait (~100 ms)
-            dt = press("?", lambda t: "Press escape to close" not in t, label="?")
+            dt = press("?", lambda t: "Press escape (q, ?) to close" not in t, label="?")
             if dt is not None:
                 help_close.append(dt)
             time.sleep(0.1)

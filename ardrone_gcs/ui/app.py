@@ -33,7 +33,7 @@ from ardrone_gcs.ui.position import PositionPanel
 from ardrone_gcs.ui.profile import ProfileScreen
 from ardrone_gcs.ui.events import event_lines
 from ardrone_gcs.ui.plan_prompt import ConfirmScreen, PlanEditScreen
-from ardrone_gcs.ui.screens import EventLogScreen, HelpScreen, LoadPlanScreen
+from ardrone_gcs.ui.screens import EventLogScreen, HelpOverlay, HelpScreen, LoadPlanScreen
 from ardrone_gcs.ui.status import StatusBar
 from ardrone_gcs.ui.tags import TagsPanel
 from ardrone_gcs.ui.telemetry import TelemetryPanel
@@ -55,6 +55,10 @@ SLOW_EVERY = 2
 #: autopilot panel, the event log); what the drone does in answer arrives with its navdata and
 #: shows at the next poll, so a key's frame repaints a few boxes, not the whole screen
 KEY_PANELS = ("status", "alerts", "autopilot", "events")
+
+#: the actions a key may still run while the help shows over the panels: closing it, the
+#: emergency (a priority binding, always), landing, quitting (asks first in flight), the palette
+HELP_OPEN_ACTIONS = frozenset({"help", "close_help", "emergency", "land", "quit", "command_palette"})
 
 
 class GcsApp(App[int]):
@@ -78,6 +82,7 @@ class GcsApp(App[int]):
         Binding("i", "profile", "drone profile", show=False),
         Binding("b", "calibrate", "calibrate camera", show=False),
         Binding("question_mark,f1", "help", "help"),
+        Binding("escape,q", "close_help", "close help", show=False),
         Binding("f", "flat_trim", "flat trim", show=False),
         Binding("r", "reset_emergency", "reset emergency", show=False),
         Binding("up", "manual('pitch', -1)", "forward", show=False),
@@ -104,6 +109,7 @@ class GcsApp(App[int]):
         # a full collection about once a second, whatever the poll period (issue 19: CPU)
         self._collector = PacedCollector(every=max(1, round(1.0 / poll_s)))
         self._panels: dict[str, Panel] = {}
+        self._help = HelpOverlay(classes="overlay")
         self._last_poll: float | None = None
         self._rung = 0                      # the newest alert the bell has rung for
         #: narrow screens show the map, or (``v``) the camera in its place; wide ones both,
@@ -130,6 +136,7 @@ class GcsApp(App[int]):
                 yield CameraPanel(id="camera")
         yield EventPanel(id="events")
         yield GcsFooter(compact=True)
+        yield self._help
 
     def on_mount(self) -> None:
         self._panels = {panel.id: panel for panel in self.query(Panel) if panel.id}   # looked up per poll
@@ -339,8 +346,20 @@ class GcsApp(App[int]):
         self.exit()
 
     def action_help(self) -> None:
-        if not isinstance(self.screen, HelpScreen):
-            self.push_screen(HelpScreen())
+        """Show or hide the keys (``HelpOverlay``: a layer over the panels, not a screen)."""
+        if self._help.shown:
+            self._help.hide()
+        elif self.screen is self.screen_stack[0]:
+            self._help.show(self.size.width, self.size.height)
+
+    def action_close_help(self) -> None:
+        self._help.hide()
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """While the help shows, a key only closes it (escape, q, ?, F1) or cuts the motors."""
+        if self._help is not None and self._help.shown:
+            return action in HELP_OPEN_ACTIONS
+        return action != "close_help"
 
     def action_event_log(self) -> None:
         if not isinstance(self.screen, EventLogScreen):

@@ -26,12 +26,43 @@ HELP = """\
  [b]c[/]        camera bottom / front         [b]v[/]  show / fold the camera picture
  [b]x[/]        acknowledge the red alert banner
  [b]o[/]        load another flight plan      [b]e[/]  the whole event log
- [b]i[/]        the drone's profile: firmware, settings configured vs read back, camera
+ [b]i[/]        the drone's profile: firmware, settings set vs read back, camera
  [b]b[/]        calibrate the camera: chessboard views from the live picture
  [b]?[/] [b]F1[/]     this help           [b]ctrl+q[/]  quit (twice while flying)
 
 Manual keys, take-off, land and hover switch the autopilot off.
-Press escape to close."""
+Press escape (q, ?) to close; meanwhile only space and l act."""
+
+
+class HelpOverlay(Static):
+    """The keys and what they do, drawn over the panels on a layer of the main screen.
+
+    Not a screen of its own: pushing a screen re-applies the stylesheet to every widget and
+    repaints the whole terminal twice (open and close), measured at 55-135 ms of the event
+    loop at 120x40 in flight (a tinted modal: each segment of the panels below blended), so
+    the help key took more than 100 ms to show. Shown, it paints its own box; hidden, the rows
+    it covered are repainted from the panels' cached lines. It never takes the focus (a focus
+    change restyles the whole screen too): while it shows, ``GcsApp.check_action`` refuses
+    every key's action but closing it, the emergency (space) and landing (l).
+    """
+
+    def __init__(self, *, classes: str | None = None) -> None:
+        super().__init__(HELP, id="help-text", classes=classes)
+        plain = Text.from_markup(HELP).plain.splitlines()
+        self.box = (max(len(line) for line in plain) + 4, len(plain) + 2)   # border, padding
+
+    @property
+    def shown(self) -> bool:
+        return self.has_class("-shown")
+
+    def show(self, width: int, height: int) -> None:
+        """Show the box centred in a terminal of ``width`` x ``height``."""
+        w, h = self.box
+        self.styles.offset = (max(0, (width - w) // 2), max(0, (height - h) // 2))
+        self.add_class("-shown")
+
+    def hide(self) -> None:
+        self.remove_class("-shown")
 
 
 class HelpScreen(ModalScreen[None]):

@@ -95,13 +95,26 @@ async def test_refused_start_names_the_failed_checks(fake_runtime):
 
 
 async def test_help_and_load_plan_screens(fake_runtime, tmp_path):
-    """? opens the help and escape closes it; o loads a plan: a bad one is reported, none lost."""
+    """? shows the help over the panels and escape (or q, ?) hides it; while it shows, the
+    other keys do nothing; o loads a plan: a bad one is reported, none lost."""
     app = GcsApp(fake_runtime)
+    link = fake_runtime.fake_link
     async with app.run_test(size=(100, 30)) as pilot:
+        help_box = app.query_one("#help-text")
+        assert not help_box.display
         await pilot.press("question_mark")
-        assert app.screen.__class__.__name__ == "HelpScreen"
+        assert help_box.display and "EMERGENCY" in str(help_box.render())
+        sent = len(link.sent)
+        await pilot.press("t", "p", "o")             # swallowed: no take-off, no plan prompt
+        assert help_box.display and app.screen is app.screen_stack[0]
+        assert not any(getattr(c, "action", None) is Action.TAKEOFF for c in link.sent[sent:])
         await pilot.press("escape")
-        assert app.screen.__class__.__name__ != "HelpScreen"
+        assert not help_box.display
+        for key in ("q", "question_mark"):
+            await pilot.press("question_mark")
+            assert help_box.display
+            await pilot.press(key)
+            assert not help_box.display
         bad = tmp_path / "bad.yaml"
         bad.write_text("name: x\nwaypoints: 3\n")
         await pilot.press("o")
@@ -115,13 +128,15 @@ async def test_help_and_load_plan_screens(fake_runtime, tmp_path):
 
 
 async def test_emergency_key_works_inside_a_modal(fake_runtime):
-    """space is a priority binding: it cuts the motors even with the help screen open."""
+    """space is a priority binding: it cuts the motors even with the help shown."""
     app = GcsApp(fake_runtime)
     link = fake_runtime.fake_link
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("t")
         await step(app, pilot, 2.0, dt=0.1)
         await pilot.press("question_mark")
+        await pilot.press("l")                   # landing works with the help shown, too
+        assert link.sent[-1].action is Action.LAND
         await pilot.press("space")
         assert link.sent[-1].action is Action.EMERGENCY
 

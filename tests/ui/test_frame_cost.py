@@ -88,11 +88,16 @@ def _stray_widget_objects() -> tuple[int, int]:
 
 
 async def test_screen_changes_leave_no_widgets_behind(fake_runtime):
-    """Each help page opened used to keep ~8 footer keys and their rendered lines alive."""
+    """Each screen opened (the help page was one) used to keep ~8 footer keys and their
+    rendered lines alive; the help is now an overlay, the event log is a screen."""
     app = GcsApp(fake_runtime, poll_s=3600.0)
     async with app.run_test(size=(200, 50)) as pilot:
         await pilot.pause()
         for _ in range(20):
+            await pilot.press("e")
+            await pilot.pause()
+            await pilot.press("escape")
+            await pilot.pause()
             await pilot.press("question_mark")
             await pilot.pause()
             await pilot.press("question_mark")
