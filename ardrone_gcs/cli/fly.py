@@ -125,7 +125,7 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, connect_s: float, cfg: Autop
          say: Callable[[str], None], hook: Callable[[Runtime], None] | None) -> dict[str, Any]:
     pipe = rt.pipe
     if pipe.plan is None or pipe.queue is None:
-        raise ArdroneError(pipe.plan_error or "no plan")
+        raise ArdroneError(pipe.slot.plan_error or "no plan")
     waypoints = list(pipe.plan.waypoints)
     seen_events = 0
     track = _Track()

@@ -71,7 +71,6 @@ class DroneLink(SessionLink):
         self._nice = nice
         self._realtime = realtime
         self.priority: dict[str, str] = {}    # thread name -> "fifo", "nice -10" or "normal"
-        self.local_notes: list[str] = []       # local ports that had to differ (see _bind)
         self._decoder = ProcessDecoder() if decode is None and decode_in_process else None
         #: the drone's control port (TCP, the configuration dump): read by ``link-control``
         #: when given (``from_config`` gives the configuration's ``link.control_port``)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, Protocol
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from ardrone_gcs.link.stats import LinkStats
 from ardrone_gcs.messages import DroneCommand, Motion
@@ -46,6 +47,7 @@ class Capture:
     navdata_at: float | None
 
 
+@runtime_checkable
 class Link(Protocol):
     """What the runtime owns: a started link, fed with commands, read for latest values."""
 
@@ -53,8 +55,13 @@ class Link(Protocol):
         """Open the transports and (real time) start the worker threads."""
         ...
 
-    def close(self) -> None:
-        """Stop the workers (bounded joins) and release the transports; idempotent."""
+    def close(self) -> bool:
+        """Stop the workers (bounded joins) and release the transports; idempotent. True when
+        every worker stopped in time."""
+        ...
+
+    def notes(self) -> Sequence[str]:
+        """What the pilot should know of the local set-up (a local port that had to differ)."""
         ...
 
     def send(self, cmd: DroneCommand) -> None:
@@ -83,10 +90,6 @@ class Link(Protocol):
 
     def latest_navdata(self) -> "tuple[Navdata, float] | None":
         """The latest accepted navdata and its receive time."""
-        ...
-
-    def latest_picture(self) -> "tuple[Picture, float] | None":
-        """The latest complete decoded picture and its receive time."""
         ...
 
     def latest_capture(self) -> Capture | None:

@@ -8,7 +8,7 @@ accepted navdata and with the latest values is the same, and lives here once.
 from __future__ import annotations
 
 from contextlib import AbstractContextManager
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ardrone_gcs.link.interface import Capture, NavdataCallback, Wire, WireListener
 from ardrone_gcs.link.navdata_session import NavdataSession
@@ -16,6 +16,9 @@ from ardrone_gcs.link.profile import DroneProfile, ProfileReader
 from ardrone_gcs.link.sender import CommandSender
 from ardrone_gcs.link.video_session import VideoSession
 from ardrone_gcs.messages import DroneCommand, Motion
+
+if TYPE_CHECKING:
+    from ardrone_gcs.protocol.navdata import Navdata
 
 
 class SessionLink:
@@ -35,6 +38,8 @@ class SessionLink:
         self.profile_reader = ProfileReader(sender.options.expected or sender.options.startup)
         self._errors = 0
         self._last_error: str | None = None
+        #: what the pilot should know of the local set-up (DroneLink: local ports that differ)
+        self.local_notes: list[str] = []
 
     def _time(self) -> float:
         """The link's current time (wall clock or simulated)."""
@@ -95,13 +100,13 @@ class SessionLink:
 
     # ---- latest values ------------------------------------------------------------------
 
-    def latest_navdata(self) -> tuple[Any, float] | None:
+    def latest_navdata(self) -> "tuple[Navdata, float] | None":
         """The latest accepted navdata and its receive time."""
         return self.navdata.latest()
 
-    def latest_picture(self) -> tuple[Any, float] | None:
-        """The latest complete picture and its receive time."""
-        return self.video.latest()
+    def notes(self) -> tuple[str, ...]:
+        """What the pilot should know of the local set-up (``local_notes``)."""
+        return tuple(self.local_notes)
 
     def latest_capture(self) -> Capture | None:
         """The latest picture with the navdata of its capture."""

@@ -15,10 +15,13 @@ import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.yamlfile import YamlDoc, load_yaml
+
+if TYPE_CHECKING:                      # (the loader imports it when a plan names a table)
+    from ardrone_gcs.plan.tag_table import TagTable
 
 #: a waypoint may lie this far (mm) outside the rectangle of the table's tags
 AREA_MARGIN_MM = 500.0
@@ -49,7 +52,7 @@ class FlightPlan:
 
     name: str
     path: str
-    table: Any
+    table: "TagTable | None"
     waypoints: tuple[Waypoint, ...]
     area: tuple[float, float, float, float] | None = None   # the floor a survey flies over
 
@@ -58,7 +61,7 @@ def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _load_table(doc: YamlDoc, ref: Any, problems: list[tuple[int | None, str]]) -> Any:
+def _load_table(doc: YamlDoc, ref: Any, problems: list[tuple[int | None, str]]) -> "TagTable | None":
     from ardrone_gcs.plan.tag_table import load_tag_table
     line = doc.line("tags")
     if not isinstance(ref, str) or not ref.strip():

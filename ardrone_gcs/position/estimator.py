@@ -22,19 +22,18 @@ import bisect
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from ardrone_gcs.cameramodel import NOMINAL, CameraModel
-from ardrone_gcs.cameramodel import NOMINAL, CameraModel
 from ardrone_gcs.config import EstimatorConfig
-from ardrone_gcs.plan.tag_table import tag_poses
+from ardrone_gcs.plan.tag_table import TagTable, tag_poses
 from ardrone_gcs.position.current import CurrentData, control_major, is_flying, unknown_current_data
 from ardrone_gcs.position.odometry import NavSample, Odometer, mean_angle_deg, sample_from_navdata
 from ardrone_gcs.position.tagfix import (CIRCLE_OFFSETS_MM, SightingLike, TagFix, heading_offsets,
                                          rigid_fit, solve_fix, wrap_deg)
 from ardrone_gcs.position.tagwatch import MovedTag, TagWatch, seen_offset
+from ardrone_gcs.protocol.navdata import Navdata
 
 __all__ = ["EstimatorConfig", "MovedTag", "PositionEstimator"]
 
@@ -55,7 +54,7 @@ class _Entry:
 class PositionEstimator:
     """Our position calculator: ``on_navdata``, ``on_sightings``, ``current``."""
 
-    def __init__(self, table: Mapping[int, tuple[float, float]] | Any,
+    def __init__(self, table: TagTable | Mapping[int, tuple[float, float]],
                  config: EstimatorConfig | None = None, camera: CameraModel | None = None) -> None:
         self.tags: dict[int, tuple[float, float, float]] = tag_poses(table)   # value -> x, y, yaw
         self.config = config or EstimatorConfig()
@@ -74,7 +73,7 @@ class PositionEstimator:
         self._table = dict(self.tags)                 # the table as given
         c = self.config
         # a survey flight (its plan has an area): unknown tags are mapped in flight
-        self.survey = getattr(table, "area", None) is not None
+        self.survey = isinstance(table, TagTable) and table.area is not None
         self.provisional: dict[int, float] = {}       # survey: value -> sigma (mm) of a tag mapped in flight
         self.watch = TagWatch(self.config)            # tags found moved in this flight
         c = self.config
@@ -84,9 +83,9 @@ class PositionEstimator:
                            + [c.initial_bias_sigma_mm_s ** 2] * 2)
 
     # -- odometry ----------------------------------------------------------------------------
-    def on_navdata(self, nav: Any, now: float) -> None:
+    def on_navdata(self, nav: Navdata, now: float) -> None:
         """Integrate one decoded navdata received at ``now`` (packets with a bad checksum are ignored)."""
-        if getattr(nav, "checksum_ok", True) is False:
+        if not nav.checksum_ok:
             return
         sample = sample_from_navdata(nav, now - self.config.navdata_latency_s)
         if sample is not None:
@@ -137,7 +136,7 @@ class PositionEstimator:
         return xn, f @ p @ f.T + q
 
     # -- tag fixes ---------------------------------------------------------------------------
-    def on_sightings(self, sightings: Sequence[SightingLike], nav_at_capture: Any | None,
+    def on_sightings(self, sightings: Sequence[SightingLike], nav_at_capture: Navdata | None,
                      t_capture: float, now: float) -> TagFix | None:
         """Apply the tags of a picture taken at ``t_capture`` (seen at ``now``); the fix, or None.
 

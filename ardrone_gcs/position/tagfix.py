@@ -34,11 +34,16 @@ TAG_RESIDUAL_LIMIT_MM = 40.0
 
 
 class SightingLike(Protocol):
-    """What the fix needs of ``vision.detector.TagSighting``."""
+    """What the fix needs of a sighting (``vision.sighting.Sighting``; read only)."""
 
-    value: int
-    center: tuple[float, float]
-    circles: Sequence[tuple[float, float]]
+    @property
+    def value(self) -> int: ...
+
+    @property
+    def center(self) -> tuple[float, float]: ...
+
+    @property
+    def circles(self) -> Sequence[tuple[float, float]]: ...
 
 
 @dataclass(frozen=True, slots=True)

@@ -273,9 +273,8 @@ def flight_meta(runtime: Runtime) -> dict[str, Any]:
     """The header of a runtime's log: what flew where, with the plan and table texts embedded."""
     cfg = runtime.config
     plan, table = runtime.plan, runtime.table
-    plan_path = Path(plan.path) if plan is not None and getattr(plan, "path", None) else cfg.plan
-    table_path = cfg.tags or (Path(table.path) if table is not None
-                              and getattr(table, "path", None) else None)
+    plan_path = Path(plan.path) if plan is not None and plan.path else cfg.plan
+    table_path = cfg.tags or (Path(table.path) if table is not None and table.path else None)
     return {
         "format": "ardrone-gcs flight log", "program": f"ardrone-gcs {__version__}",
         "started": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),

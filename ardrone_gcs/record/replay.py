@@ -14,11 +14,12 @@ import bisect
 import tempfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from types import SimpleNamespace
+from collections.abc import Mapping
 from typing import Any
 
 import yaml
 
+from ardrone_gcs.cameramodel import CameraModel
 from ardrone_gcs.clock import ManualClock
 from ardrone_gcs.config import EstimatorConfig, StationConfig
 from ardrone_gcs.errors import UserFileError
@@ -27,11 +28,28 @@ from ardrone_gcs.record.recorder import estimate_payload, fix_info
 from ardrone_gcs.record.replay_link import ReplayLink
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.snapshot import ReplayView
-from ardrone_gcs.runtime import LinkBundle, PartsFactory, Runtime, RuntimeConfig
+from ardrone_gcs.runtime import Estimator, LinkBundle, PartsFactory, Runtime, RuntimeConfig
 from ardrone_gcs.runtime.observer import CycleReport, FixReport, NullObserver
+from ardrone_gcs.link.interface import NavdataCallback
+from ardrone_gcs.plan.tag_table import TagTable
+from ardrone_gcs.protocol.navdata import Navdata
 from ardrone_gcs.yamlfile import parse_yaml
 
 ESTIMATORS = ("ours", "seed")
+
+
+@dataclass(frozen=True)
+class RecordedTruth:
+    """A TRUTH record of the log (the simulator's true pose then): a ``TruePose``."""
+
+    x: float
+    y: float
+    z: float
+    yaw_deg: float
+    roll_deg: float
+    pitch_deg: float
+    on_ground: bool
+    battery_pct: float
 
 
 @dataclass(frozen=True)
@@ -67,7 +85,7 @@ class EstimateSink(NullObserver):
     def __init__(self) -> None:
         self.estimates: list[tuple[float, dict[str, Any]]] = []
         self.fixes: list[tuple[float, dict[str, Any]]] = []
-        self._last_nav: Any = None
+        self._last_nav: Navdata | None = None
 
     def on_cycle(self, cycle: CycleReport) -> None:
         nav = cycle.nav
@@ -90,18 +108,21 @@ class ReplayFactory(PartsFactory):
         self.link: ReplayLink | None = None
 
     def load_scenario(self, sim_config: Path | None, seed: int | None,
-                      start: tuple[float, float] | None) -> Any:
+                      start: tuple[float, float] | None) -> None:
+        """No simulator: the recorded wire is the drone."""
         return None
 
-    def make_lockstep_link(self, scenario: Any, clock: ManualClock, station: StationConfig,
-                           on_navdata: Any = None) -> LinkBundle:
+    def make_lockstep_link(self, scenario: object, clock: ManualClock,
+                           station: StationConfig,
+                           on_navdata: NavdataCallback | None = None) -> LinkBundle:
         rp = self.replay
         self.link = ReplayLink(rp.records, drone_host=rp.meta.get("drone_host"),
                                link_timeout_s=station.link.navdata_silence_s)
         return LinkBundle(link=self.link, advance=self.link.step,
                           truth=rp.truth_at if rp.truth else None)
 
-    def make_estimator(self, table: Any, config: EstimatorConfig, camera: Any = None) -> Any:
+    def make_estimator(self, table: TagTable | Mapping[int, tuple[float, float]],
+                       config: EstimatorConfig, camera: CameraModel | None = None) -> Estimator:
         if self.options.estimator == "seed":
             from ardrone_gcs.record.seed_estimator import SeedEstimator
 
@@ -179,8 +200,7 @@ class Replay:
         # each event once: the recorded ones are shown; what the replayed pipeline would say
         # again about the same data goes to a log of its own (``own_events``), not the screen
         self.own_events = EventLog(rt.config.station.ui.event_len)
-        rt.pipe.events = self.own_events
-        rt.pipe.replay_view = self.view
+        rt.follow_replay(self.view, self.own_events)
         rt.events.info(0.0, f"replay of {self.path.name}"
                        + (f" ({self.options.estimator} estimator)" if self.options.changed else ""))
         if self.truncation:
@@ -279,13 +299,16 @@ class Replay:
         return ReplayView(t_s=self.now, end_s=self.end_t, speed=self.speed,
                           paused=self.paused, finished=self.done)
 
-    def truth_at(self, now: float) -> Any:
+    def truth_at(self, now: float) -> "RecordedTruth | None":
         """The recorded true pose at or before ``now`` (None before the first)."""
         i = bisect.bisect_right(self._truth_t, now + 1e-9) - 1
         if i < 0:
             return None
         d = self.truth[i][1]
-        return SimpleNamespace(x=d["x"], y=d["y"], z=d.get("z", 0.0), yaw_deg=d.get("yaw", 0.0))
+        return RecordedTruth(x=d["x"], y=d["y"], z=d.get("z", 0.0), yaw_deg=d.get("yaw", 0.0),
+                             roll_deg=d.get("roll") or 0.0, pitch_deg=d.get("pitch") or 0.0,
+                             on_ground=bool(d.get("ground", False)),
+                             battery_pct=d.get("bat") or 0.0)
 
     def close(self) -> None:
         """Close the runtime and remove the temporary plan files."""

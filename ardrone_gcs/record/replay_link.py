@@ -25,6 +25,7 @@ from ardrone_gcs.link.stats import LinkStats, SenderStats
 from ardrone_gcs.link.video_session import Decoder, VideoSession
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.protocol import at
+from ardrone_gcs.protocol.navdata import Navdata
 from ardrone_gcs.protocol.wire import NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.record.log import TICK_PAYLOAD, Kind, Record
 
@@ -50,7 +51,7 @@ class ReplayLink:
         self.navdata = NavdataSession((host, NAVDATA_PORT))
         self.video = VideoSession((host, VIDEO_PORT), decode=decode)
         self._capture: Capture | None = None
-        self._navs: dict[int, tuple[Any, float]] = {}           # sequence -> (navdata, t)
+        self._navs: dict[int, tuple[Navdata, float]] = {}           # sequence -> (navdata, t)
         self._pictures: dict[float, Any] = {}                   # receive time -> picture
         self._captures: dict[tuple[float, int], Capture] = {}
         self._choice: tuple[int, float, int] | None = None
@@ -192,7 +193,7 @@ class ReplayLink:
         """Dropped (counted)."""
         self.not_sent += 1
 
-    def latest_navdata(self) -> tuple[Any, float] | None:
+    def latest_navdata(self) -> "tuple[Navdata, float] | None":
         if self._choice is not None:
             seq = self._choice[0]
             if seq < 0:
@@ -201,9 +202,9 @@ class ReplayLink:
                 return self._navs[seq]
         return self.navdata.latest()
 
-    def latest_picture(self) -> tuple[Any, float] | None:
-        capture = self.latest_capture()
-        return (capture.picture, capture.received_at) if capture is not None else None
+    def notes(self) -> tuple[str, ...]:
+        """Nothing local to tell: no sockets."""
+        return ()
 
     def profile(self) -> DroneProfile:
         """A replay has no control port: the profile says so (state "replay")."""

@@ -8,31 +8,38 @@ navdata sample) so that a replay can run the seed's method through the same pipe
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Mapping, Sequence
 
 from ardrone_gcs.config import LINK_LOST_S
+from ardrone_gcs.plan.tag_table import TagTable
 from ardrone_gcs.position.current import CurrentData, control_major, is_flying, unknown_current_data
 from ardrone_gcs.position.seed import SeedPositionCalculator
-
-#: navdata older than this: the link counts as lost (as the default estimator's config)
+from ardrone_gcs.position.tagfix import SightingLike
+from ardrone_gcs.position.tagwatch import MovedTag
+from ardrone_gcs.protocol.navdata import Navdata
 
 
 class SeedEstimator:
     """``on_navdata``, ``on_sightings`` (the fix replaces the position), ``current(now)``."""
 
-    def __init__(self, table: Any, link_timeout_s: float = LINK_LOST_S) -> None:
+    def __init__(self, table: TagTable | Mapping[int, tuple[float, float]],
+                 link_timeout_s: float = LINK_LOST_S) -> None:
         self.link_timeout_s = link_timeout_s
         self.calc = SeedPositionCalculator(table)
         self.accepted = 0
         self.rejected = 0
         self.last_fix_t: float | None = None
 
-    def on_navdata(self, nav: Any, now: float) -> None:
-        if getattr(nav, "checksum_ok", True) is False:
+    #: the seed never finds a tag moved (the interface's ``moved`` and ``revoked`` stay empty)
+    moved: Mapping[int, MovedTag] = {}
+    revoked: Sequence[tuple[MovedTag, int, float]] = ()
+
+    def on_navdata(self, nav: Navdata, now: float) -> None:
+        if not nav.checksum_ok:
             return
         self.calc.on_navdata(nav, now)
 
-    def on_sightings(self, sightings: Sequence[Any], nav_at_capture: Any | None,
+    def on_sightings(self, sightings: Sequence[SightingLike], nav_at_capture: Navdata | None,
                      t_capture: float, now: float) -> bool:
         """The seed fixes on the tag nearest the centre with the *latest* navdata (no delay model)."""
         ok = self.calc.on_sightings(sightings, nav_at_capture, t_capture, now)

@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
+from ardrone_gcs.config import CameraConfig
 from ardrone_gcs.runtime.snapshot import CheckItem
+
+if TYPE_CHECKING:
+    from ardrone_gcs.link.profile import DroneProfile
 
 
 @dataclass(frozen=True)
@@ -22,8 +26,8 @@ class ChecklistInput:
     table_ok: bool
     table_detail: str
     airborne: bool = False
-    profile: Any = None          # link.profile.DroneProfile (None: the link has none)
-    camera: Any = None           # config.CameraConfig (None: the default model)
+    profile: "DroneProfile | None" = None   # None: the link has none
+    camera: CameraConfig | None = None      # None: the default model
 
 
 def evaluate(inp: ChecklistInput, *, battery_floor: int, silence_s: float,
@@ -61,7 +65,7 @@ def evaluate(inp: ChecklistInput, *, battery_floor: int, silence_s: float,
     return tuple(items)
 
 
-def settings_item(profile: Any) -> CheckItem:
+def settings_item(profile: "DroneProfile | None") -> CheckItem:
     """"settings applied": the configuration's drone: settings read back from the drone's dump
     as they were configured (the 'i' screen lists each)."""
     name = "settings applied"
@@ -80,7 +84,7 @@ def settings_item(profile: Any) -> CheckItem:
     return CheckItem(name, True, f"{len(profile.settings)} read back as configured")
 
 
-def camera_item(camera: Any) -> CheckItem:
+def camera_item(camera: CameraConfig | None) -> CheckItem:
     """"camera calibrated": a notice, never a blocker; the default model is said to be in use."""
     if camera is None or int(camera.views) == 0:
         return CheckItem("camera calibrated", True, "no: default model in use")

@@ -7,21 +7,27 @@ import dataclasses
 import threading
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Callable
 
 from ardrone_gcs.clock import Clock, ManualClock, MonotonicClock
 from ardrone_gcs.errors import InternalError
-from ardrone_gcs.messages import Action, DroneCommand, Motion
-from ardrone_gcs.runtime.assemble import build_checklist, build_snapshot
-from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
-from ardrone_gcs.link.interface import Wire
+from ardrone_gcs.link.interface import Capture, Wire
 from ardrone_gcs.link.realtime import raise_thread_priority
+from ardrone_gcs.messages import Action, DroneCommand, Motion
+from ardrone_gcs.plan.flight_plan import FlightPlan, Waypoint
+from ardrone_gcs.plan.tag_table import TagTable
+from ardrone_gcs.protocol.navdata import Navdata
+from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.observer import Observer
-from ardrone_gcs.runtime.parts import PartsFactory, autopilot_switch
-from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, decode
-from ardrone_gcs.runtime.snapshot import Event, Snapshot
-from ardrone_gcs.runtime.views import is_airborne
+from ardrone_gcs.runtime.parts import PartsFactory
+from ardrone_gcs.runtime.pipeline import EMERGENCY_BIT, Decoded, Pipeline, ShownAutopilot, decode
+from ardrone_gcs.runtime.protocols import TruePose
+from ardrone_gcs.runtime.snapshot import Event, ReplayView, Snapshot
+from ardrone_gcs.runtime.views import build_checklist, build_snapshot, is_airborne
+
+if TYPE_CHECKING:
+    from ardrone_gcs.sim.scenario import Scenario
 
 #: leaving while airborne: LAND is repeated until the navdata says landed, at most this long
 #: (the drone's own landing takes 2-4 s from 1 m)
@@ -66,8 +72,8 @@ class Runtime:
         self.pipe = Pipeline(config, self.factory, self.events, self._t0, self._observers)
         now = self.time_s()
         self.pipe.install(now, *self.pipe.read_files(now, config.plan, config.tags))
-        first = self.pipe.plan.waypoints[0] if self.pipe.plan is not None and \
-            self.pipe.plan.waypoints else None
+        plan = self.pipe.plan
+        first = plan.waypoints[0] if plan is not None and plan.waypoints else None
         start = (first.x, first.y) if first is not None else None
         scenario = None
         if config.mode == "lockstep" or config.sim:
@@ -75,13 +81,14 @@ class Runtime:
             scenario = _floor_of_table(scenario, config.sim_config, self.pipe.table)
         if config.mode == "lockstep":
             assert isinstance(self.clock, ManualClock)
-            self.pipe.bundle = self.factory.make_lockstep_link(scenario, self.clock, config.station,
-                                                               on_navdata=self._on_navdata)
+            bundle = self.factory.make_lockstep_link(scenario, self.clock, config.station,
+                                                     on_navdata=self._on_navdata)
         else:
             address = config.sim_address if config.sim else config.drone_address
-            self.pipe.bundle = self.factory.make_realtime_link(
+            bundle = self.factory.make_realtime_link(
                 address, scenario, config.station, on_navdata=self._on_navdata)
-        self.pipe.bundle.link.watch(self._on_wire)
+        self.pipe.attach(bundle)
+        bundle.link.watch(self._on_wire)
         if config.record is not None:
             if config.recorder is None:
                 self.events.warning(self.time_s(), f"no recorder given: {config.record} is not "
@@ -101,12 +108,12 @@ class Runtime:
         return tuple(self._observers)
 
     @property
-    def plan(self) -> Any:
+    def plan(self) -> FlightPlan | None:
         """The flight plan in place (None without one)."""
         return self.pipe.plan
 
     @property
-    def table(self) -> Any:
+    def table(self) -> TagTable | None:
         """The tag table in place (None without one)."""
         return self.pipe.table
 
@@ -121,7 +128,7 @@ class Runtime:
         c = self.config
         return c.sim_address if c.sim or c.mode == "lockstep" else c.drone_address
 
-    def truth_at(self, now: float) -> Any:
+    def truth_at(self, now: float) -> TruePose | None:
         """The simulator's true pose at runtime time ``now`` (None: no simulator, or not yet)."""
         truth = self.pipe.bundle.truth
         return None if truth is None else truth(self._t0 + now)
@@ -145,10 +152,11 @@ class Runtime:
     @classmethod
     def lockstep(cls, plan: str | Path | None = None, tags: str | Path | None = None,
                  sim_config: str | Path | None = None, seed: int | None = None,
-                 factory: PartsFactory | None = None, **options: Any) -> "Runtime":
+                 factory: PartsFactory | None = None, **options: object) -> "Runtime":
         """A started lockstep runtime with the simulator in-process (deterministic with a seed)."""
         config = RuntimeConfig(mode="lockstep", sim=True, plan=_path(plan), tags=_path(tags),
-                               sim_config=_path(sim_config), seed=seed, **options)
+                               sim_config=_path(sim_config), seed=seed,
+                               **options)  # type: ignore[arg-type]  # RuntimeConfig checks names
         runtime = cls(config, factory)
         runtime.start()
         return runtime
@@ -168,9 +176,9 @@ class Runtime:
             if self._closed:
                 raise InternalError("a closed runtime cannot start again")
             self._started = True
-            self.pipe.started_at = self.time_s()
-            self.pipe.bundle.link.start()
-            for note in getattr(self.pipe.bundle.link, "local_notes", ()):
+            self.pipe.started(self.time_s())
+            self.pipe.link.start()
+            for note in self.pipe.link.notes():
                 self.events.info(self.time_s(), note)
             if self.pipe.bundle.poller is not None:
                 self.pipe.bundle.poller.start()
@@ -198,10 +206,12 @@ class Runtime:
                 return
             self._closed = True
         bundle = self.pipe.bundle
-        for closer in (getattr(bundle.poller, "close", None), bundle.link.close,
-                       getattr(bundle.server, "close", None)):
-            if closer is None:
-                continue
+        closers: list[Callable[[], object]] = [bundle.link.close]
+        if bundle.poller is not None:
+            closers.insert(0, bundle.poller.close)
+        if bundle.server is not None:
+            closers.append(bundle.server.close)
+        for closer in closers:
             try:
                 closer()
             except Exception as exc:            # closing must go on with the rest
@@ -274,7 +284,7 @@ class Runtime:
         return self.clock.now() - self._t0
 
     # -- running ---------------------------------------------------------------------------
-    def _on_navdata(self, nav: Any, t: float) -> None:
+    def _on_navdata(self, nav: Navdata, t: float) -> None:
         """The link's navdata callback (its navdata thread, or lockstep's step): position and
         autopilot now, so that the answer leaves in this wake-up. Returns None: the pipeline
         hands its command to the link itself."""
@@ -304,17 +314,16 @@ class Runtime:
                 self._cycle(decoded)
             except Exception as exc:                # the loop never dies of one bad cycle
                 with self._lock:
-                    self.pipe.errors += 1
-                    self.events.error(self.time_s(), f"runtime: {type(exc).__name__}: {exc}")
+                    self.pipe.count_error(self.time_s(), "runtime", exc)
 
     def _detect_loop(self) -> None:
         """``runtime-detector``: each new picture converted and searched for tags, without the
         runtime's lock; the result waits in one slot for ``runtime-pipeline``."""
-        last: Any = None
+        last: Capture | None = None
         while not self._stop.is_set():
             self._stop.wait(0.005)
             try:
-                token = self.pipe.bundle.link.latest_capture()
+                token = self.pipe.link.latest_capture()
                 if token is None or token is last:
                     continue
                 last = token
@@ -323,8 +332,7 @@ class Runtime:
                 self._wake.set()
             except Exception as exc:                # counted and reported, never fatal
                 with self._lock:
-                    self.pipe.errors += 1
-                    self.events.error(self.time_s(), f"detector: {type(exc).__name__}: {exc}")
+                    self.pipe.count_error(self.time_s(), "detector", exc)
 
     def _cycle(self, decoded: Decoded | None = None, *, search: bool = False) -> None:
         """One pipeline cycle with ``decoded`` (real time: the detector's); ``search``: look for
@@ -388,7 +396,7 @@ class Runtime:
         with self._lock:
             now = self.time_s()
             if self.pipe.autopilot is None:
-                why = self.pipe.autopilot_error or "no valid plan loaded"
+                why = self.pipe.slot.autopilot_error or "no valid plan loaded"
                 self.events.warning(now, f"autopilot not started: {why}")
                 return False
             failed = [i for i in build_checklist(self.pipe, self.config, now) if not i.ok]
@@ -396,14 +404,7 @@ class Runtime:
                 self.events.warning(now, "autopilot not started: " +
                                     "; ".join(f"{i.name} ({i.detail})" for i in failed))
                 return False
-            queue, plan = self.pipe.queue, self.pipe.plan
-            if queue is not None and plan is not None and queue.state().current is None:
-                queue.replace(plan.waypoints, plan.name)
-                self.events.info(now, f"plan {plan.name} queued again from its first waypoint")
-            self.pipe.manual = None
-            self.pipe.engaged = True
-            self.pipe.finished = None
-            autopilot_switch(self.pipe.autopilot, True)
+            self.pipe.engage(now)
             self.events.info(now, "autopilot ON")
         self._wake.set()
         return True
@@ -416,17 +417,12 @@ class Runtime:
         self._wake.set()
 
     def _disengage(self, why: str) -> None:
-        self.pipe.finished = None
-        if self.pipe.engaged:
-            self.pipe.engaged = False
-            if self.pipe.autopilot is not None:
-                autopilot_switch(self.pipe.autopilot, False)
-            self.events.info(self.time_s(), why)
+        self.pipe.disengage(self.time_s(), why)
 
     def _operator(self, action: Action | None, text: str) -> None:
         with self._lock:
             self._disengage(f"autopilot OFF ({text})")
-            self.pipe.manual = None
+            self.pipe.release_manual()
             self.pipe.send(DroneCommand(action=action), self.time_s())
             self.events.info(self.time_s(), f"operator: {text}")
         self._wake.set()
@@ -451,7 +447,7 @@ class Runtime:
         """Cut the motors at once, from any state (does nothing more while already in emergency)."""
         with self._lock:
             nav = self.pipe.nav
-            if nav is not None and int(nav.state) & (1 << 31):
+            if nav is not None and int(nav.state) & EMERGENCY_BIT:
                 self.events.warning(self.time_s(), "emergency: already in emergency (motors cut)")
                 return
         self._operator(Action.EMERGENCY, "EMERGENCY")
@@ -460,7 +456,7 @@ class Runtime:
         """Leave the emergency state (only when the drone reports it)."""
         with self._lock:
             nav = self.pipe.nav
-            if nav is None or not int(nav.state) & (1 << 31):
+            if nav is None or not int(nav.state) & EMERGENCY_BIT:
                 self.events.info(self.time_s(), "reset emergency: not in emergency")
                 return
         self._operator(Action.EMERGENCY, "reset emergency")
@@ -470,8 +466,7 @@ class Runtime:
         with self._lock:
             self._disengage("autopilot OFF (manual)")
             motion = motion.clipped()
-            self.pipe.manual = motion
-            self.pipe.manual_deadline = self.time_s() + self.config.station.ui.deadman_s
+            self.pipe.hold_manual(motion, self.time_s() + self.config.station.ui.deadman_s)
             self.pipe.send(DroneCommand(motion=motion), self.time_s())
         self._wake.set()
 
@@ -498,7 +493,7 @@ class Runtime:
             except PlanEditError as exc:
                 self.events.warning(now, f"plan edit refused: {exc}")
                 return False, str(exc)
-            pipe.plan_edited = True
+            pipe.mark_plan_edited()
             self.events.info(now, f"plan edit: {text}")
         self._wake.set()
         return True, text
@@ -510,7 +505,7 @@ class Runtime:
 
         return SYNTAX
 
-    def edited_waypoints(self) -> list[Any]:
+    def edited_waypoints(self) -> list[Waypoint]:
         """The plan as it stands: the waypoints reached, then the ones still to fly."""
         with self._lock:
             q = self.pipe.queue
@@ -533,8 +528,8 @@ class Runtime:
                 return False, "no plan loaded"
             if target.exists() and not overwrite:
                 return False, f"{target} exists"
-            table_path = getattr(self.pipe.table, "path", None)
-            name = plan.name if not getattr(self.pipe, "plan_edited", False) else f"{plan.name} (edited)"
+            table_path = self.pipe.table.path if self.pipe.table is not None else None
+            name = plan.name if not self.pipe.plan_edited else f"{plan.name} (edited)"
             text = plan_yaml(name, table_path, self.edited_waypoints(), target.parent)
             try:
                 target.parent.mkdir(parents=True, exist_ok=True)
@@ -572,12 +567,11 @@ class Runtime:
                 return False
             channel = 0 if self.pipe.video_channel == 1 else 1
             try:
-                self.pipe.bundle.link.configure("video:video_channel", channel)
+                self.pipe.link.configure("video:video_channel", channel)
             except Exception as exc:            # a link that cannot configure: say so, no crash
                 self.events.error(now, f"camera switch failed: {type(exc).__name__}: {exc}")
                 return False
-            self.pipe.video_channel = channel
-            self.pipe.frame = None              # the other camera's first picture comes next
+            self.pipe.select_camera(channel)    # the other camera's first picture comes next
             self.events.info(now, f"camera: {'bottom' if channel == 1 else 'front'}"
                                   " (video:video_channel " f"{channel})")
         self._wake.set()
@@ -605,21 +599,21 @@ class Runtime:
 
     def show_recorded(self, command: DroneCommand | None,
                       events: list[tuple[float, str, str]], reached: int | None,
-                      autopilot: tuple[bool, str, str, tuple[str, ...]] | None = None) -> None:
+                      autopilot: ShownAutopilot | None = None) -> None:
         """A replay's view of what was recorded: the command sent, events (time, level, text),
         the waypoints reached by then (the queue advances to that count) and the autopilot
         as the pilot saw it (engaged, state, monitor, failsafes)."""
         with self._lock:
-            if autopilot is not None:
-                self.pipe.recorded_ap = autopilot
-            if command is not None:
-                self.pipe.last_sent = command
             for t, level, text in events:
                 self.events.add(t, level, text)
-            queue = self.pipe.queue
-            if reached is not None and queue is not None:
-                while len(queue.state().reached) < reached and queue.advance() is not None:
-                    pass
+            self.pipe.show_recorded(command, reached, autopilot)
+
+    def follow_replay(self, view: Callable[[], ReplayView], own_events: EventLog) -> None:
+        """A replay drives this runtime: the status line shows ``view()``; what the replayed
+        pipeline would say again about the recorded data goes to ``own_events``, not the
+        screen's log (each recorded event is shown once, by ``show_recorded``)."""
+        with self._lock:
+            self.pipe.follow_replay(view, own_events)
 
     # -- what the UI sees ------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
@@ -638,13 +632,14 @@ def _path(value: str | Path | None) -> Path | None:
 __all__ = ["Runtime"]
 
 
-def _floor_of_table(scenario: Any, sim_config: Path | None, table: Any) -> Any:
+def _floor_of_table(scenario: "Scenario | None", sim_config: Path | None,
+                    table: TagTable | None) -> "Scenario | None":
     """Unless the scenario file names a table, the simulator's floor is the plan's own one."""
-    table_path = getattr(table, "path", None)
-    own = sim_config is not None and getattr(scenario, "tags_set", True)
-    if own or table_path is None or not hasattr(scenario, "tags_path"):
+    table_path = table.path if table is not None else None
+    if scenario is None or table_path is None or (sim_config is not None and scenario.tags_set):
         return scenario
     # a file without ``tags`` had the default table loaded: load the plan's instead; a scenario
     # built in code keeps the tags it was given (a test's true floor)
-    extra = {"tags": None} if sim_config is not None and hasattr(scenario, "tags") else {}
-    return dataclasses.replace(scenario, tags_path=Path(table_path), **extra)
+    if sim_config is not None:
+        return dataclasses.replace(scenario, tags_path=Path(table_path), tags=None)
+    return dataclasses.replace(scenario, tags_path=Path(table_path))

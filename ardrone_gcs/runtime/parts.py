@@ -2,25 +2,52 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
 
 from ardrone_gcs.autopilot.config import AutopilotConfig
+from ardrone_gcs.cameramodel import CameraModel
 from ardrone_gcs.clock import ManualClock
 from ardrone_gcs.config import EstimatorConfig, StationConfig
-from ardrone_gcs.runtime.protocols import AutopilotPart
+from ardrone_gcs.link.interface import Link, NavdataCallback
+from ardrone_gcs.plan.flight_plan import FlightPlan, FlightPlanQueue
+from ardrone_gcs.plan.tag_table import TagTable
+from ardrone_gcs.runtime.protocols import AutopilotPart, Estimator, Sighting, TruePose
+from ardrone_gcs.runtime.truth import TruthPoller
+
+if TYPE_CHECKING:                       # built lazily: the simulator only with --sim
+    from ardrone_gcs.link.drone_link import DroneLink
+    from ardrone_gcs.link.sender import LinkOptions
+    from ardrone_gcs.protocol.navdata import Navdata
+    from ardrone_gcs.protocol.uvlc import Picture
+    from ardrone_gcs.sim.scenario import Scenario
+
+
+class SimServing(Protocol):
+    """The real-time simulator served for ``--sim`` (``SimProcess``, or ``SimServer``)."""
+
+    @property
+    def ports(self) -> Mapping[str, int]: ...
+
+    def truth(self) -> TruePose: ...
+
+    def close(self) -> None: ...
 
 
 @dataclass
 class LinkBundle:
     """A link and what comes with it: the lockstep driver, the simulator's truth, a UDP server."""
 
-    link: Any                                           # DroneLink or LockstepLink
+    link: Link                                          # DroneLink, LockstepLink, ReplayLink
     advance: Callable[[float], None] | None = None      # lockstep: move sim + link to ``now``
-    truth: Callable[[float], Any] | None = None         # lockstep: the simulator's true pose
-    server: Any | None = None                           # realtime --sim: SimProcess to close
-    poller: Any | None = None                           # realtime --sim: the TruthPoller
+    #: the simulator's true pose at a link time (None: not yet)
+    truth: Callable[[float], TruePose | None] | None = None
+    server: SimServing | None = None                    # realtime --sim: the server to close
+    poller: TruthPoller | None = None                   # realtime --sim: the TruthPoller
 
 
 class PartsFactory:
@@ -32,45 +59,47 @@ class PartsFactory:
     sim_in_process = False          # --sim: the UDP simulator in a child process (see below)
 
     # -- files -----------------------------------------------------------------------------
-    def load_plan(self, path: Path) -> Any:
+    def load_plan(self, path: Path) -> FlightPlan:
         from ardrone_gcs.plan.flight_plan import load_flight_plan
 
         return load_flight_plan(path)
 
-    def load_table(self, path: Path) -> Any:
+    def load_table(self, path: Path) -> TagTable:
         from ardrone_gcs.plan.tag_table import load_tag_table
 
         return load_tag_table(path)
 
-    def make_queue(self, plan: Any) -> Any:
+    def make_queue(self, plan: FlightPlan) -> FlightPlanQueue:
         from ardrone_gcs.plan.flight_plan import FlightPlanQueue
 
         return FlightPlanQueue.from_plan(plan)
 
     # -- the pipeline ----------------------------------------------------------------------
-    def make_estimator(self, table: Any, config: EstimatorConfig, camera: Any = None) -> Any:
+    def make_estimator(self, table: TagTable | Mapping[int, tuple[float, float]],
+                       config: EstimatorConfig, camera: CameraModel | None = None) -> Estimator:
         """The position calculator; ``camera``: the station's ``CameraModel`` (None: nominal)."""
         from ardrone_gcs.position.estimator import PositionEstimator
 
         return PositionEstimator(table, config, camera)
 
-    def make_autopilot(self, queue: Any, table: Any, config: AutopilotConfig) -> Any:
+    def make_autopilot(self, queue: FlightPlanQueue, table: TagTable | None,
+                       config: AutopilotConfig) -> AutopilotPart:
         from ardrone_gcs.autopilot import Autopilot
 
-        bounds = table.bounds() if table is not None and getattr(table, "tags", None) else None
+        bounds = table.bounds() if table is not None and table.tags else None
         return Autopilot(queue, config, geofence=bounds)
 
-    def to_bgr(self, picture: Any) -> Any:
+    def to_bgr(self, picture: "Picture") -> np.ndarray:
         from ardrone_gcs.protocol.uvlc import to_bgr
 
         return to_bgr(picture)
 
-    def detect_tags(self, bgr: Any) -> list[Any]:
+    def detect_tags(self, bgr: np.ndarray) -> Sequence[Sighting]:
         from ardrone_gcs.vision.detector import detect_tags
 
         return detect_tags(bgr)
 
-    def preview(self, bgr: Any, sighting: Any) -> tuple[str, ...]:
+    def preview(self, bgr: np.ndarray, sighting: Sighting) -> tuple[str, ...]:
         """The sighting's preview as Rich-markup lines: the circle grid, then the colours."""
         from ardrone_gcs.vision.preview import GRID_H, preview_lines
 
@@ -79,7 +108,7 @@ class PartsFactory:
 
     # -- links -----------------------------------------------------------------------------
     def load_scenario(self, sim_config: Path | None, seed: int | None,
-                      start: tuple[float, float] | None) -> Any:
+                      start: tuple[float, float] | None) -> "Scenario | None":
         """The simulator's scenario; unless its file gives a start, the drone starts at ``start``."""
         from ardrone_gcs.sim.scenario import Scenario, load_scenario
 
@@ -90,8 +119,9 @@ class PartsFactory:
             scenario = replace(scenario, seed=int(seed))
         return scenario
 
-    def make_lockstep_link(self, scenario: Any, clock: ManualClock, station: StationConfig,
-                           on_navdata: Callable[[Any, float], None] | None = None) -> LinkBundle:
+    def make_lockstep_link(self, scenario: "Scenario | None", clock: ManualClock,
+                           station: StationConfig,
+                           on_navdata: NavdataCallback | None = None) -> LinkBundle:
         from ardrone_gcs.link.lockstep import LockstepLink
         from ardrone_gcs.sim import SimDrone
 
@@ -99,10 +129,11 @@ class PartsFactory:
         link = LockstepLink(drone, options=link_options(station), on_navdata=on_navdata)
         return LinkBundle(link=link, advance=link.step, truth=drone.truth)
 
-    def make_realtime_link(self, address: str, scenario: Any | None, station: StationConfig,
-                           on_navdata: Callable[[Any, float], None] | None = None) -> LinkBundle:
+    def make_realtime_link(self, address: str, scenario: "Scenario | None",
+                           station: StationConfig,
+                           on_navdata: NavdataCallback | None = None) -> LinkBundle:
         """A DroneLink to ``address``; with a scenario, first the UDP simulator served there."""
-        def callback(nav: Any, t: float) -> None:
+        def callback(nav: "Navdata", t: float) -> None:
             if on_navdata is not None:
                 on_navdata(nav, t)
             return None
@@ -124,19 +155,16 @@ class PartsFactory:
         except BaseException:
             server.close()
             raise
-        from ardrone_gcs.runtime.truth import TruthPoller
-
         poller = TruthPoller(server.truth)
         return LinkBundle(link=link, server=server, truth=poller.latest, poller=poller)
 
-    def make_drone_link(self, cfg: StationConfig,
-                        on_navdata: Callable[[Any, float], None]) -> Any:
+    def make_drone_link(self, cfg: StationConfig, on_navdata: NavdataCallback) -> "DroneLink":
         """The real-time UDP link of ``cfg`` (a benchmark may give it its own transports)."""
         from ardrone_gcs.link.drone_link import DroneLink
 
         return DroneLink.from_config(cfg, on_navdata=on_navdata)
 
-    def make_sim_server(self, scenario: Any, address: str) -> Any:
+    def make_sim_server(self, scenario: "Scenario", address: str) -> SimServing:
         """The started real-time simulator on ``address`` (free ports), for ``--sim``.
 
         In a child process (``SimProcess``): in this one, its rendering and encoding would hold
@@ -153,7 +181,7 @@ class PartsFactory:
         return SimProcess(scenario, host=address).start()
 
 
-def link_options(cfg: StationConfig | None = None) -> Any:
+def link_options(cfg: StationConfig | None = None) -> "LinkOptions":
     """The link's options from the station's configuration (start-up CONFIG: navdata demo,
     bottom camera)."""
     from ardrone_gcs.link.sender import LinkOptions

@@ -3,10 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
+import numpy as np
+
+from ardrone_gcs.config import CameraConfig
 from ardrone_gcs.messages import DroneCommand, Motion
 from ardrone_gcs.position.current import CurrentData
+
+if TYPE_CHECKING:
+    from ardrone_gcs.link.profile import DroneProfile
 
 
 @dataclass(frozen=True, slots=True)
@@ -108,7 +114,7 @@ class SightingView:
     age_s: float
     known: bool                 # the value is in the tag table
     preview: tuple[str, ...]    # the ASCII preview, lines of Rich markup (may be empty)
-    crop: Any = None            # the tag cut out of the picture (BGR numpy, read-only), or None
+    crop: np.ndarray | None = None  # the tag cut out of the picture (BGR, read-only), or None
     colours: tuple[str, ...] = ()   # the colours read for circles B, C, D
 
 
@@ -128,7 +134,7 @@ class CameraView:
     """The latest camera picture, as the camera panel draws it."""
 
     channel: str                # "bottom" or "front"
-    frame: Any                  # BGR numpy array (read-only), None before the first picture
+    frame: np.ndarray | None    # BGR (read-only), None before the first picture
     age_s: float | None         # since the picture was handled
     marks: tuple[TagMark, ...]  # tags found in it (bottom camera only)
     stamp: float = -1.0         # runtime time of the picture (tells a new picture from the last)
@@ -199,8 +205,8 @@ class Snapshot:
     camera: CameraView | None = None              # the camera picture and its tags
     alerts: tuple[Alert, ...] = ()                # not yet acknowledged, oldest first
     replay: ReplayView | None = None              # a replay's position; None when live
-    profile: Any | None = None                    # link.profile.DroneProfile: dump, settings read back
-    camera_model: Any | None = None               # config.CameraConfig the tag fix uses
+    profile: "DroneProfile | None" = None         # the drone's dump, its settings read back
+    camera_model: CameraConfig | None = None      # the camera model the tag fix uses
 
     @property
     def ready(self) -> bool:

@@ -158,6 +158,8 @@ def draw(cam: CameraView, cols: int, rows: int) -> list[Strip]:
     """The camera picture at ``cols`` x ``rows`` cells with rings around the circles found and
     each tag's value at its centre (yellow: in the table, red: unknown)."""
     frame = cam.frame
+    if frame is None:                       # (the panel draws a picture only when it has one)
+        return []
     h, w = frame.shape[:2]
     rgb = np.ascontiguousarray(scaled(frame, cols, rows))
     sx, sy = cols / w, 2 * rows / h

@@ -7,7 +7,7 @@ the value, the rotation and the colour names.
 
 from __future__ import annotations
 
-from ardrone_gcs.vision.detector import TagSighting
+from ardrone_gcs.vision.sighting import Sighting
 
 GRID_W, GRID_H = 15, 5
 CODES = {"black": "Bk", "blue": "Bl", "red": "Rd", "green": "Gn", "gray": "Gy"}
@@ -20,7 +20,7 @@ MARKUP = {
 }
 
 
-def preview_lines(s: TagSighting, *, markup: bool = False) -> list[str]:
+def preview_lines(s: Sighting, *, markup: bool = False) -> list[str]:
     """The preview of ``s`` as lines: GRID_H lines of circles, then the value/rotation lines."""
     names = ("black",) + tuple(s.colours)
     cx, cy = s.center
@@ -43,6 +43,6 @@ def preview_lines(s: TagSighting, *, markup: bool = False) -> list[str]:
     return lines
 
 
-def preview_text(s: TagSighting, *, markup: bool = False) -> str:
+def preview_text(s: Sighting, *, markup: bool = False) -> str:
     """``preview_lines`` joined with newlines."""
     return "\n".join(preview_lines(s, markup=markup))

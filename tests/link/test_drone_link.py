@@ -142,7 +142,7 @@ def test_pictures_latest_damaged_malformed_and_pairing(rig):
     rig.nav.send(navbytes(2, num_frames=8), rig.client_nav)
     wait_for(lambda: rig.link.stats().navdata.accepted == 2)
     rig.vid.send(b"PIC7", rig.client_vid)
-    wait_for(lambda: rig.link.latest_picture() is not None)
+    wait_for(lambda: rig.link.latest_capture() is not None)
     capture = rig.link.latest_capture()
     assert capture.picture.frame_number == 7 and capture.navdata.sequence == 1
     rig.vid.send(b"BAD8", rig.client_vid)
@@ -150,7 +150,7 @@ def test_pictures_latest_damaged_malformed_and_pairing(rig):
     rig.vid.send(b"junk", rig.client_vid)
     wait_for(lambda: rig.link.stats().video.malformed == 1)
     rig.vid.send(b"PIC10", rig.client_vid)
-    wait_for(lambda: rig.link.latest_picture()[0].frame_number == 10)
+    wait_for(lambda: rig.link.latest_capture().picture.frame_number == 10)
     v = rig.link.stats().video
     assert v.decoded == 2 and v.dropped == 1          # frame 9 never came
 
@@ -168,7 +168,7 @@ def test_a_backlog_of_pictures_is_skipped_to_the_newest():
         time.sleep(0.03)                          # PIC1 is being decoded now
         for n in range(2, 7):
             r.vid.send(b"PIC%d" % n, r.client_vid)
-        wait_for(lambda: (r.link.latest_picture() or (FakePicture(0), 0))[0].frame_number == 6)
+        wait_for(lambda: (c := r.link.latest_capture()) is not None and c.picture.frame_number == 6)
         v = r.link.stats().video
         assert v.decoded == 2 and v.dropped == 4 and v.received == 6
     finally:
@@ -189,7 +189,7 @@ def test_worker_errors_are_counted_and_not_fatal():
         wait_for(lambda: r.link.stats().errors == 1)
         assert "decoder bug" in r.link.stats().last_error
         r.vid.send(b"PIC1", r.client_vid)
-        wait_for(lambda: r.link.latest_picture() is not None)
+        wait_for(lambda: r.link.latest_capture() is not None)
         assert "link-video" in r.link.alive_threads()
     finally:
         r.link.close()

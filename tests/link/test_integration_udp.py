@@ -227,7 +227,7 @@ def test_malformed_flood_and_foreign_datagrams_change_nothing(flight):
     assert st.video.malformed > before.video.malformed
     wait_for(lambda: flight.link.stats().video.decoded > st.video.decoded, 1.0,
              f"pictures go on {st} {flight.server.counters()}")
-    assert flight.link.latest_picture()[0].complete
+    assert flight.link.latest_capture().picture.complete
     nav, t = flight.link.latest_navdata()
     assert not nav.has(NavdataState.EMERGENCY) and nav.sequence < 2**31
     assert st.navdata.accepted > before.navdata.accepted          # the real stream goes on

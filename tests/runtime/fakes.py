@@ -1,10 +1,15 @@
-"""Test-only placeholders behind the runtime's interfaces: a tiny drone, estimator, autopilot."""
+"""Test-only placeholders behind the runtime's interfaces: a tiny drone, estimator, autopilot.
+
+Each implements the runtime's Protocol (``link.interface.Link``, ``runtime.protocols``):
+mypy checks this file with the package ([tool.mypy] in pyproject.toml) and
+``tests/runtime/test_protocols.py`` checks each with ``isinstance``.
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from ardrone_gcs.autopilot.autopilot import AutopilotStatus
@@ -12,10 +17,13 @@ from ardrone_gcs.clock import ManualClock
 from ardrone_gcs.link.interface import Capture
 from ardrone_gcs.link.profile import DroneProfile
 from ardrone_gcs.link.stats import LinkStats, NavdataStats, SenderStats, VideoStats
-from ardrone_gcs.messages import Action, DroneCommand
+from ardrone_gcs.link.interface import WireListener
+from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.position.current import CurrentData
+from ardrone_gcs.position.tagwatch import MovedTag
 from ardrone_gcs.protocol.navdata import ControlState, Demo, Navdata
 from ardrone_gcs.runtime.parts import LinkBundle, PartsFactory
+from ardrone_gcs.runtime.protocols import Sighting
 
 EMERGENCY = 1 << 31
 FLY = 1 << 0
@@ -33,15 +41,16 @@ class FakeLink:
         self._nav_t = 0.0
         self.vx = self.vy = 0.0
         self.battery = battery
-        self.motion = None
+        self.motion: Motion | None = None
         self.sent: list[DroneCommand] = []
+        self.configured: list[tuple[str, str | bool | int | float]] = []
         self._t = 0.0
         self._trans_until = 0.0
         self._seq = 0
         self._next_nav = 0.0
         self._next_pic = 0.0
         self._nav: Navdata | None = None
-        self._pic: bytes | None = None
+        self._pic: Capture | None = None
         self.started = self.closed = False
         self.answered = 0                   # send_now calls: answers off the 30 ms grid
         #: a drone whose dump was read and had nothing to set
@@ -50,14 +59,27 @@ class FakeLink:
     def send_now(self) -> None:
         self.answered += 1
 
-    def watch(self, listener: Any) -> None:
+    def watch(self, listener: WireListener | None) -> None:
         self.listener = listener            # a fake link has no wire: never called
 
     def start(self) -> None:
         self.started = True
 
-    def close(self) -> None:
+    def close(self) -> bool:
         self.closed = True
+        return True
+
+    def set_motion(self, motion: Motion | None) -> None:
+        self.send(DroneCommand(motion=motion))
+
+    def configure(self, key: str, value: str | bool | int | float) -> None:
+        self.configured.append((key, value))
+
+    def led(self, anim: int, freq_hz: float, duration_s: int) -> None:
+        pass
+
+    def notes(self) -> tuple[str, ...]:
+        return ()
 
     def stats(self) -> LinkStats:
         return LinkStats(NavdataStats(accepted=self._seq, latency_s=0.002, rate_hz=15.0),
@@ -117,7 +139,21 @@ class FakeLink:
             self._nav_t = now
         if now >= self._next_pic:
             self._next_pic += 1 / 15
-            self._pic = Capture(b"pic%d" % self._seq, now, self._nav, self._nav_t)
+            self._pic = Capture(b"pic%d" % self._seq, now, self._nav, self._nav_t)  # type: ignore[arg-type]  # the fake factory's to_bgr reads no picture
+
+
+@dataclass(frozen=True)
+class FakeTruth:
+    """The fake drone's true pose (a ``runtime.protocols.TruePose``)."""
+
+    x: float
+    y: float
+    z: float
+    yaw_deg: float
+    roll_deg: float
+    pitch_deg: float
+    on_ground: bool
+    battery_pct: float
 
 
 @dataclass(frozen=True)
@@ -153,15 +189,19 @@ class FakeEstimator:
 
     def __init__(self, link: FakeLink) -> None:
         self.link = link
-        self.nav = None
+        self.nav: Navdata | None = None
+        self.moved: dict[int, MovedTag] = {}                      # a fake finds no tag moved
+        self.revoked: list[tuple[MovedTag, int, float]] = []
 
     def on_navdata(self, nav: Navdata, now: float) -> None:
         self.nav = nav
 
-    def on_sightings(self, sightings: list[Any], nav: Any, t_capture: float, now: float) -> None:
+    def on_sightings(self, sightings: Sequence[Sighting], nav_at_capture: Navdata | None,
+                     t_capture: float, now: float) -> None:
         pass
 
     def current(self, now: float) -> CurrentData:
+        assert self.nav is not None and self.nav.demo is not None
         d, link = self.nav.demo, self.link
         return CurrentData(
             battery_pct=d.battery_pct, control_state=d.ctrl_state >> 16,
@@ -187,7 +227,8 @@ class FakeAutopilot:
                                monitor="on" if self.on else "off", command=None, failsafes=(),
                                target=None, distance_mm=None, reached=0, transitions=())
 
-    def step(self, c: CurrentData, now: float) -> DroneCommand:
+    def step(self, current: CurrentData, now: float) -> DroneCommand:
+        c = current
         wp = self.queue.current
         if wp is None:
             self.state = "LANDING" if c.flying else "DONE"
@@ -204,7 +245,6 @@ class FakeAutopilot:
             self.state = "ARRIVED"
             return DroneCommand()
         self.state = "GOTO"
-        from ardrone_gcs.messages import Motion
         return DroneCommand(motion=Motion(roll=max(-0.3, min(0.3, dx / 500)),
                                           pitch=-max(-0.3, min(0.3, dy / 500))))
 
@@ -247,7 +287,8 @@ class FakeFactory(PartsFactory):
     def make_lockstep_link(self, scenario: Any, clock: ManualClock, station: Any,
                            on_navdata: Any = None) -> LinkBundle:
         link = self.link
-        return LinkBundle(link=link, advance=link.advance, truth=lambda now: (link.x, link.y, link.alt, link.psi))
+        return LinkBundle(link=link, advance=link.advance, truth=lambda now: FakeTruth(
+            link.x, link.y, link.alt, link.psi, 0.0, 0.0, link.alt <= 0.0, float(link.battery)))
 
     def make_realtime_link(self, address: str, scenario: Any, station: Any,
                            on_navdata: Any = None) -> LinkBundle:
