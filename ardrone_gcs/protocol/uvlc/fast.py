@@ -145,7 +145,7 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
     Returns the DC positions of the blocks of coded macroblocks (6 per macroblock), those
     macroblocks' indexes, MBDESCs and effective quantisers, and the GQUANT field of each GOB.
     """
-    win, end, jump, h = (memoryview(a) for a in (t.win, t.end, t.jump, t.h))
+    win, end, jump, h = (a.data for a in (t.win, t.end, t.jump, t.h))    # memoryviews
     eob = _EOB16
     nbits = t.nbits
     starts: list[int] = []
