@@ -37,8 +37,9 @@ _WATCHDOG = ("the drone's own watchdog will act: without commands for general:co
 
 #: real time: the pipeline's cycle runs on each navdata, picture and operator command, and at
 #: least this often (the manual dead-man, the autopilot's 0.1 s step); 5 ms cost ~200 idle
-#: cycles a second (issue 19 measured the station's CPU)
-IDLE_CYCLE_S = 0.02
+#: cycles a second (issue 19 measured the station's CPU); at 20 ms, between the 15 Hz navdata
+#: and the 15 fps pictures, ~60 cycles a second ran; at 40 ms ~40 (each 0.15-0.3 ms)
+IDLE_CYCLE_S = 0.04
 
 
 class Runtime:
