@@ -32,13 +32,14 @@ ROUNDS = 4                      #: doubling rounds: a hop skips 16 pairs (the wa
 _SHIFTS = (32 - np.arange(32, dtype=np.uint64)).astype(np.uint64)
 #: the pair length of every 16-bit prefix (``PAIR16``'s low byte; UNKNOWN: longer pair)
 _JUMP16 = (PAIR16 & 0xFF).astype(np.uint8)
+#: run + 1 (0: an EOB; UNKNOWN: a longer pair) and level of the pair at every 16-bit prefix
+_STEP16 = np.where(PAIR16 == UNKNOWN, UNKNOWN, (PAIR16 >> 8) & 0xFF).astype(np.uint8)
+_LEVEL16 = np.where(PAIR16 == UNKNOWN, 0, PAIR16 >> 24).astype(np.int16)
 #: the length of the EOB that starts a 16-bit prefix (an EOB always fits in 16 bits)
 _EOB16 = ((PAIR16 >> 16) & 0xFF).tolist()
 _BLOCK_BITS = (1, 2, 4, 8, 16, 32)
 #: zig-zag index -> 1 + row + column (the dequantisation factor is 1 + this x q)
 _RC1_ZZ = (1 + ZIGZAG // 8 + ZIGZAG % 8).astype(np.intp)
-_ROW_ZZ = (ZIGZAG // 8).astype(np.intp)
-_COL_ZZ = (ZIGZAG % 8).astype(np.intp)
 _K12 = _K / 4096.0              #: pass one's K with its >> 12 (the + 2048 is a + 0.5)
 _KT17 = _KT / float(1 << 17)    #: pass two's K^T with its >> 17
 _K_ROW_ABS = float(np.abs(_K).sum(axis=1).max())   #: 61214: |K x| <= this x max |x|
@@ -101,7 +102,7 @@ class _Tables:
         jump = s.get("jump", npos + TAIL, np.intp)
         np.add(s.arange(npos), jl, out=jump[:npos])
         jump[npos:] = npos
-        longs = np.flatnonzero(jl == UNKNOWN)
+        longs = np.flatnonzero(np.equal(jl, UNKNOWN, out=s.get("unknown", npos, np.bool_)))
         self.long_pos = longs
         self.long_rec = np.zeros(0, dtype=np.intp)
         if longs.size:
@@ -117,13 +118,23 @@ class _Tables:
         self.win, self.h, self.jump, self.end = win, h, jump, powers[-1]
         self.powers = powers
 
-    def records(self, pos: np.ndarray) -> np.ndarray:
-        """``bits.Bitstream.packed`` at positions ``pos``: the pair record that starts there."""
-        rec = PAIR16.take(self.h.take(pos))
-        odd = np.flatnonzero(rec == UNKNOWN)
+    def pairs(self, pos: np.ndarray, s: _Scratch) -> tuple[np.ndarray, np.ndarray]:
+        """(run + 1, level) of the pair at each of ``pos``; an EOB gives (0, 0).
+
+        From two small tables on the 16 bits at each position (64 and 128 kB: they stay in the
+        cache, where ``PAIR16``'s 512 kB of records would not), the longer pairs from
+        ``long_rec``.
+        """
+        n = pos.size
+        hp = self.h.take(pos, out=s.get("hp", n, np.intp), mode="clip")
+        step = _STEP16.take(hp, out=s.get("step", n, np.uint8), mode="clip")
+        level = _LEVEL16.take(hp, out=s.get("level", n, np.int16), mode="clip")
+        odd = np.flatnonzero(step == UNKNOWN)
         if odd.size:
-            rec[odd] = self.long_rec.take(np.searchsorted(self.long_pos, pos.take(odd)))
-        return rec
+            rec = self.long_rec.take(np.searchsorted(self.long_pos, pos.take(odd)))
+            step[odd] = (rec >> 8) & 0xFF
+            level[odd] = rec >> 24
+        return step, level
 
 
 def _start_code(win: memoryview, p: int, nbits: int) -> tuple[int, int] | None:
@@ -198,41 +209,75 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
     return starts, coded, descs, quants, gob_quants
 
 
-SEGMENT = 8                     #: pairs per segment of a list in ``_gather`` (8 x 8 = 64)
+SEGMENT = 8                     #: pairs per segment of a list in ``_scatter`` (8 x 8 = 64)
+EOB_STEP = 1 << 16              #: what an EOB adds to the zig-zag count: beyond any real index
+#: run + 1 of a record's byte 1 -> the step of the zig-zag count (an EOB: EOB_STEP)
+_ZZ_STEP = np.arange(256, dtype=np.intp)
+_ZZ_STEP[0] = EOB_STEP
+_JUNK = 64                      #: zig-zag index given to the EOB entries (scattered to a junk row)
+#: zig-zag index -> row and column; the junk index -> row 8 (past the 8 rows of pass one)
+_ROW_J = np.append(ZIGZAG // 8, 8).astype(np.intp)
+_COL_J = np.append(ZIGZAG % 8, 0).astype(np.intp)
+_RC1_J = np.append(_RC1_ZZ, 0)
 
 
-def _gather(t: _Tables, ac: np.ndarray, eob: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every AC pair of the lists that start at ``ac`` and end on the EOBs at ``eob``.
+def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, eob: np.ndarray,
+             slot: np.ndarray, q: np.ndarray, s: _Scratch) -> float:
+    """Dequantise every AC pair of the lists at ``ac`` (ending on the EOBs at ``eob``, in block
+    ``slot``, quantiser ``q``) into ``coef`` (pass one's layout); return the largest |value|.
 
-    Returns (list index, zig-zag index, level) per pair, in stream order. Each list is cut
-    into segments of 8 pairs (their starts 8 pairs apart, from the doubling table); the
-    segments that start before the list's EOB are then walked 8 steps at once. Positions
-    past an EOB stay on it (EOBs absorb) and are dropped.
+    Each list is cut into segments of 8 pairs (their starts 8 pairs apart, from the doubling
+    table); the segments that start before their list's EOB are walked 8 steps at once, as an
+    (8, segments) array. Steps past an EOB stay on it (EOBs absorb); each adds EOB_STEP to the
+    zig-zag count, so that those entries land in a junk row instead of being filtered out.
+    Arrays of the size of the pair count live in scratch buffers (see the module docstring).
     """
     jump, j8 = t.jump, t.powers[3]
-    rows = [ac]
-    for _ in range(SEGMENT - 1):
-        rows.append(j8.take(rows[-1]))
-    seg = np.stack(rows, axis=1)                # (list, segment) start positions
-    live = seg != eob[:, None]
-    live[:, 0] = True                           # (an empty list keeps one, all EOB)
-    cur = seg[live]
-    steps = np.empty((cur.size, SEGMENT), dtype=np.intp)
-    steps[:, 0] = cur
+    nac = ac.size
+    seg = s.get("seg", SEGMENT * nac, np.intp).reshape(SEGMENT, nac)   # (segment, list) starts
+    seg[0] = ac
     for i in range(1, SEGMENT):
-        cur = jump.take(cur)
-        steps[:, i] = cur
-    rec = t.records(steps.reshape(-1))
-    per_list = live.sum(axis=1) * SEGMENT
-    which = np.repeat(np.arange(ac.size, dtype=np.intp), per_list)
-    zz = np.cumsum((rec >> 8) & 0xFF)           # run + 1 summed: the zig-zag index ...
-    before = np.concatenate(([0], zz))          # ... counted from each list's start
-    zz -= before.take(np.cumsum(per_list) - per_list).take(which)
-    real = (rec & 0xFF00) != 0                  # run + 1 > 0: a pair, not an EOB
-    zz, which, rec = zz[real], which[real], rec[real]
-    if zz.size and int(zz.max()) > 63:          # a list runs past coefficient 63
+        j8.take(seg[i - 1], out=seg[i], mode="clip")    # (clip: unbuffered; all in range)
+    live = seg != eob[None, :]
+    live[0] = True                              # (an empty list keeps one, all EOB)
+    col, lst = np.nonzero(live)
+    nseg = lst.size
+    n = SEGMENT * nseg
+    steps = s.get("steps", n, np.intp).reshape(SEGMENT, nseg)
+    steps[0] = seg[col, lst]
+    for i in range(1, SEGMENT):
+        jump.take(steps[i - 1], out=steps[i], mode="clip")
+    step, level = t.pairs(steps.reshape(-1), s)
+    zz = s.get("zz", n, np.intp)
+    zz.fill(EOB_STEP)
+    np.copyto(zz, step, where=step != 0)
+    zz = zz.reshape(SEGMENT, nseg)
+    np.cumsum(zz, axis=0, out=zz)               # the count within each segment ...
+    totals = np.zeros((SEGMENT, nac), dtype=np.intp)
+    totals[col, lst] = zz[-1]
+    before = np.cumsum(totals, axis=0) - totals  # ... plus its list's segments before it
+    zz += before[col, lst][None, :]
+    if int((zz[-1] & (EOB_STEP - 1)).max()) > 63:   # a list runs past coefficient 63
         raise _NotClean
-    return which, zz, rec >> 24
+    np.minimum(zz, _JUNK, out=zz)
+    w = s.get("w", n, np.intp).reshape(SEGMENT, nseg)
+    _RC1_J.take(zz, out=w, mode="clip")
+    w *= q.take(lst)[None, :]
+    w += 1
+    w *= level.reshape(SEGMENT, nseg)
+    hi, lo = int(w.max()), int(w.min())
+    if hi > 32767 or lo < -32768:               # the SDK's int16 store (unrealistic levels)
+        w[:] = ((w + 32768) & 0xFFFF) - 32768
+        hi, lo = int(w.max()), int(w.min())
+    idx = s.get("idx", n, np.intp).reshape(SEGMENT, nseg)
+    col_of = s.get("col_of", n, np.intp).reshape(SEGMENT, nseg)
+    _ROW_J.take(zz, out=idx, mode="clip")
+    idx *= 8 * nb
+    _COL_J.take(zz, out=col_of, mode="clip")
+    idx += col_of
+    idx += (slot.take(lst) * 8)[None, :]
+    coef[idx] = w
+    return float(max(hi, -lo))
 
 
 def decode_fast(data: bytes, header: tuple[int, int, int, int, int]) -> Picture | None:
@@ -256,7 +301,7 @@ def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) ->
     t = _Tables(data, s)
     starts, coded, descs, quants, gob_quants = _walk(t, p, pquant, gobs, mbs)
     nb = gobs * mbs * 6
-    coef = s.get("coef", 64 * nb, np.float64)
+    coef = s.get("coef", 72 * nb, np.float64)   # 64 per block, then the junk row (8 per block)
     coef.fill(0.0)
     biggest = 0.0
     if coded:
@@ -272,20 +317,12 @@ def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) ->
                 e = t.end.take(e)
             if (e >= t.nbits).any() or (t.jump.take(e) != e).any():
                 raise _NotClean
+            biggest = _scatter(t, coef, nb, ac, e, slot[has_ac], qblk[has_ac], s)
         # DC: the 10 bits at each block's start, times the factor of raster (0, 0): 1 + q
         dcw = _int16((t.win.take(st) >> 22).astype(np.intp) * (1 + qblk))
-        if ac.size:
-            which, zz, lev = _gather(t, ac, e)
-            b = slot[has_ac].take(which)
-            qslot = np.zeros(nb, dtype=np.intp)
-            qslot[slot] = qblk
-            w = _int16(lev * (1 + _RC1_ZZ.take(zz) * qslot.take(b)))
-            # pass one's layout: (row u, block, column v)
-            coef[_ROW_ZZ.take(zz) * (8 * nb) + b * 8 + _COL_ZZ.take(zz)] = w
-            biggest = float(np.abs(w).max()) if w.size else 0.0
         coef[slot * 8] = dcw
         biggest = max(biggest, float(np.abs(dcw).max()))
-    pix = _idct(coef, nb, biggest, s)
+    pix = _idct(coef[:64 * nb], nb, biggest, s)
     return _picture(pix, gobs, mbs, width, height, frame, pquant, gob_quants)
 
 
