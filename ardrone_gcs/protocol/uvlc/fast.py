@@ -165,6 +165,7 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
     quants: list[int] = []
     gob_quants: list[int] = []
     add_start, add_coded, add_desc, add_quant = starts.append, coded.append, descs.append, quants.append
+    add_starts = starts.extend
     quant = pquant
     mb = 0
     for gob in range(gobs):
@@ -193,13 +194,41 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
             add_desc(desc)
             add_quant(q)
             mb += 1
+            if desc & 0x3F == 0x3F:           # all six blocks with AC (most of a photograph)
+                s0 = p
+                e = end[p + 10]
+                while jump[e] != e:           # more than 16 pairs: hop on (to an EOB or the
+                    e = end[e]                # sentinel: positions only grow)
+                s1 = e + eob[h[e]]
+                e = end[s1 + 10]
+                while jump[e] != e:
+                    e = end[e]
+                s2 = e + eob[h[e]]
+                e = end[s2 + 10]
+                while jump[e] != e:
+                    e = end[e]
+                s3 = e + eob[h[e]]
+                e = end[s3 + 10]
+                while jump[e] != e:
+                    e = end[e]
+                s4 = e + eob[h[e]]
+                e = end[s4 + 10]
+                while jump[e] != e:
+                    e = end[e]
+                s5 = e + eob[h[e]]
+                e = end[s5 + 10]
+                while jump[e] != e:
+                    e = end[e]
+                p = e + eob[h[e]]
+                add_starts((s0, s1, s2, s3, s4, s5))
+                continue
             for mask in _BLOCK_BITS:
                 add_start(p)
                 p += 10
                 if desc & mask:
                     e = end[p]
-                    while jump[e] != e:       # more than 16 pairs: hop on (to an EOB or the
-                        e = end[e]            # sentinel: positions only grow)
+                    while jump[e] != e:
+                        e = end[e]
                     p = e + eob[h[e]]
         if p > nbits:
             raise _NotClean
@@ -218,7 +247,7 @@ _JUNK = 64                      #: zig-zag index given to the EOB entries (scatt
 #: zig-zag index -> row and column; the junk index -> row 8 (past the 8 rows of pass one)
 _ROW_J = np.append(ZIGZAG // 8, 8).astype(np.intp)
 _COL_J = np.append(ZIGZAG % 8, 0).astype(np.intp)
-_RC1_J = np.append(_RC1_ZZ, 0)
+_RC1_J = np.append(_RC1_ZZ, 0).astype(np.int16)   #: (factors fit: q <= 30, 1 + 15 q <= 451)
 
 
 def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, eob: np.ndarray,
@@ -240,11 +269,13 @@ def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, eob: np.ndar
         j8.take(seg[i - 1], out=seg[i], mode="clip")    # (clip: unbuffered; all in range)
     live = seg != eob[None, :]
     live[0] = True                              # (an empty list keeps one, all EOB)
-    col, lst = np.nonzero(live)
+    flat = np.flatnonzero(live)
+    col = flat // nac
+    lst = flat - col * nac
     nseg = lst.size
     n = SEGMENT * nseg
     steps = s.get("steps", n, np.intp).reshape(SEGMENT, nseg)
-    steps[0] = seg[col, lst]
+    seg.reshape(-1).take(flat, out=steps[0], mode="clip")
     for i in range(1, SEGMENT):
         jump.take(steps[i - 1], out=steps[i], mode="clip")
     step, level = t.pairs(steps.reshape(-1), s)
@@ -252,23 +283,25 @@ def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, eob: np.ndar
     zz.fill(EOB_STEP)
     np.copyto(zz, step, where=step != 0)
     zz = zz.reshape(SEGMENT, nseg)
-    np.cumsum(zz, axis=0, out=zz)               # the count within each segment ...
+    for i in range(1, SEGMENT):                 # the count within each segment ...
+        zz[i] += zz[i - 1]                      # (row by row: cumsum along axis 0 is slow)
     totals = np.zeros((SEGMENT, nac), dtype=np.intp)
-    totals[col, lst] = zz[-1]
-    before = np.cumsum(totals, axis=0) - totals  # ... plus its list's segments before it
-    zz += before[col, lst][None, :]
+    totals.reshape(-1)[flat] = zz[-1]
+    before = np.empty_like(totals)              # ... plus its list's segments before it
+    before[0] = 0
+    for i in range(1, SEGMENT):
+        np.add(before[i - 1], totals[i - 1], out=before[i])
+    zz += before.reshape(-1).take(flat)[None, :]
     if int((zz[-1] & (EOB_STEP - 1)).max()) > 63:   # a list runs past coefficient 63
         raise _NotClean
     np.minimum(zz, _JUNK, out=zz)
-    w = s.get("w", n, np.intp).reshape(SEGMENT, nseg)
+    # level x (1 + (1 + row + column) q) in int16 arithmetic: its wrap is the SDK's int16 store
+    w = s.get("w", n, np.int16).reshape(SEGMENT, nseg)
     _RC1_J.take(zz, out=w, mode="clip")
-    w *= q.take(lst)[None, :]
+    w *= q.take(lst).astype(np.int16)[None, :]
     w += 1
     w *= level.reshape(SEGMENT, nseg)
     hi, lo = int(w.max()), int(w.min())
-    if hi > 32767 or lo < -32768:               # the SDK's int16 store (unrealistic levels)
-        w[:] = ((w + 32768) & 0xFFFF) - 32768
-        hi, lo = int(w.max()), int(w.min())
     idx = s.get("idx", n, np.intp).reshape(SEGMENT, nseg)
     col_of = s.get("col_of", n, np.intp).reshape(SEGMENT, nseg)
     _ROW_J.take(zz, out=idx, mode="clip")
