@@ -105,6 +105,7 @@ class RealCamera:
         u, v = np.meshgrid(np.arange(w, dtype=float), np.arange(h, dtype=float))
         rays = lens.pixels_to_rays(np.column_stack([u.ravel(), v.ravel()]))
         self._rays = rays.astype(np.float32)                        # (h*w, 3)
+        self._rays_t = np.ascontiguousarray(self._rays.T)           # (3, h*w)
         # row time within the readout: -0.5 .. +0.5 of it, top row first
         row_frac = (v.ravel() / max(h - 1, 1)) - 0.5
         self._row_t = (row_frac * effects.rolling_shutter_ms / 1000.0).astype(np.float32)
@@ -186,38 +187,43 @@ class RealCamera:
 
     def _map(self, pose: CameraPose, motion: Motion, s: float, inv: list[list[float]]
              ) -> tuple[np.ndarray, np.ndarray]:
-        """Source-level pixel of every output pixel at sub-exposure offset ``s`` (seconds)."""
+        """Source-level pixel of every output pixel at sub-exposure offset ``s`` (seconds).
+
+        A ray d = R r (R the attitude at the row's instant, linear in the row time under the
+        rolling shutter: R0 + t R') meets the floor at p + (-p_z / d_z) d, which ``inv`` maps to
+        the level's pixel: both maps are affine in d, so the three needed rows (level column,
+        level row, height) are folded into one 3 x 3 matrix before it meets the 25,344 rays.
+        """
         lens = self.lens
         h, w = lens.height, lens.width
         eps = 1e-3
         r0 = world_from_camera(pose.roll_deg + motion.roll_rate_deg_s * s,
                                pose.pitch_deg + motion.pitch_rate_deg_s * s,
                                pose.yaw_deg + motion.yaw_rate_deg_s * s)
-        a = self._rays @ r0.T.astype(np.float32)                   # directions at the centre time
+        pick = np.array([[inv[0][0], inv[0][1], 0.0], [inv[1][0], inv[1][1], 0.0],
+                         [0.0, 0.0, 1.0]])                      # (level column, level row, z)
         t_row = self._row_t
         moving = (e_rs := self.effects.rolling_shutter_ms) > 0 and any(
             (motion.vx, motion.vy, motion.vz, motion.yaw_rate_deg_s, motion.roll_rate_deg_s,
              motion.pitch_rate_deg_s))
         x0, y0, z0 = (pose.x + motion.vx * s, pose.y + motion.vy * s,
                       max(1.0, pose.altitude + motion.vz * s))
+        c0 = inv[0][0] * x0 + inv[0][1] * y0 + inv[0][2]        # the level pixel under the camera
+        c1 = inv[1][0] * x0 + inv[1][1] * y0 + inv[1][2]
+        d = (pick @ r0).astype(np.float32) @ self._rays_t           # (3, h*w)
         if moving and e_rs > 0:
             r1 = world_from_camera(pose.roll_deg + motion.roll_rate_deg_s * (s + eps),
                                    pose.pitch_deg + motion.pitch_rate_deg_s * (s + eps),
                                    pose.yaw_deg + motion.yaw_rate_deg_s * (s + eps))
-            b = self._rays @ ((r1 - r0) / eps).T.astype(np.float32)
-            d = a + t_row[:, None] * b
-            px = x0 + float(motion.vx) * t_row
-            py = y0 + float(motion.vy) * t_row
-            pz = z0 + float(motion.vz) * t_row
+            d += t_row * ((pick @ ((r1 - r0) / eps)).astype(np.float32) @ self._rays_t)
+            pz = np.float32(z0) + np.float32(motion.vz) * t_row
+            k0 = np.float32(c0) + np.float32(inv[0][0] * motion.vx + inv[0][1] * motion.vy) * t_row
+            k1 = np.float32(c1) + np.float32(inv[1][0] * motion.vx + inv[1][1] * motion.vy) * t_row
         else:
-            d = a
-            px, py, pz = x0, y0, z0  # type: ignore[assignment]
-        dz = np.minimum(d[:, 2], -1e-3)
-        t = -pz / dz
-        fx = px + t * d[:, 0]
-        fy = py + t * d[:, 1]
-        mx = (inv[0][0] * fx + inv[0][1] * fy + inv[0][2]).astype(np.float32).reshape(h, w)
-        my = (inv[1][0] * fx + inv[1][1] * fy + inv[1][2]).astype(np.float32).reshape(h, w)
+            pz, k0, k1 = np.float32(z0), np.float32(c0), np.float32(c1)   # type: ignore[assignment]
+        t = -pz / np.minimum(d[2], np.float32(-1e-3))
+        mx = (k0 + t * d[0]).reshape(h, w)
+        my = (k1 + t * d[1]).reshape(h, w)
         return mx, my
 
     def _sensor(self, img: np.ndarray, light: float, noise_sigma: float,

@@ -51,14 +51,14 @@ def quantise(blocks: np.ndarray, quants: Sequence[int], max_level: int = MAX_LEV
     """
     if not 1 <= max_level <= MAX_AC_LEVEL:
         raise VideoError(f"max_level must be 1..{MAX_AC_LEVEL}, got {max_level}")
-    f = np.rint(fdct_blocks(blocks).reshape(-1, 64)).astype(np.int64)
-    per_gob = np.stack([quant_factors(q) for q in quants]).astype(np.int64)
-    q = np.repeat(per_gob, f.shape[0] // len(quants), axis=0)
-    lev = np.sign(f) * (np.abs(f) // q)
-    lev = lev[:, ZIGZAG]
-    lev[:, 0] = np.clip(lev[:, 0], 1, MAX_DC)
-    lev[:, 1:] = np.clip(lev[:, 1:], -max_level, max_level)
-    return lev
+    f = np.rint(fdct_blocks(blocks)).reshape(len(quants), -1, 64)
+    per_gob = np.stack([quant_factors(q) for q in quants]).astype(np.float32)[:, None, :]
+    # C division in floats: F and Q are small integers, so F / Q is exact when Q divides F and
+    # at least 1 / 451 away from an integer otherwise; truncation is then the C quotient
+    lev = np.trunc(f / per_gob).reshape(-1, 64)[:, ZIGZAG]
+    np.clip(lev[:, 0], 1, MAX_DC, out=lev[:, 0])
+    np.clip(lev[:, 1:], -max_level, max_level, out=lev[:, 1:])
+    return lev.astype(np.int64)
 
 
 class _Packer:
