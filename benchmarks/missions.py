@@ -1,17 +1,23 @@
 """Scenario suite: every shipped plan crossed with the disturbances, flown in lockstep.
 
-Usage: ``python3 benchmarks/missions.py [--plans plans/*.yaml] [--only NAME] [--json]``.
+Usage: ``python3 benchmarks/missions.py [--plans plans/*.yaml] [--only NAME] [--jobs N] [--json]``.
 Prints one line per mission and the summary: success rate, final true error, closest pass of
 the intermediate destinations, and flight time over the ideal. A mission *meets the bar* when
 it succeeds (every destination reached, landed), lands within 100 mm of the last destination,
 passes every intermediate one within 500 mm and takes at most 1.5 x the ideal time.
 ``--json`` prints one object: ``missions``, ``success_rate``, ``final_error_mm_max``,
-``time_ratio_max`` (and more).
+``time_ratio_max``, ``lockstep_realtime_x`` (simulated seconds per wall second of one mission
+flown alone, bottom video included: the sum over the missions, serial runs only; with
+``--jobs`` the per-mission walls share the cores and the figure is given as
+``lockstep_realtime_x_shared``; ``lockstep_realtime_cpu_x`` divides by the missions' CPU time
+instead, steadier on a loaded machine) (and more). ``--jobs N`` flies N missions at once in worker
+processes; each mission is deterministic (seeded), so the rows are those of a serial run.
 """
 
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import glob
 import json
 import random
@@ -78,6 +84,16 @@ def meets_bar(report: dict) -> bool:
                 and report["time_ratio"] is not None and report["time_ratio"] <= 1.5)
 
 
+def fly_one(task: tuple[str, str, Scenario, float, AutopilotConfig]
+            ) -> tuple[str, str, dict, float, float]:
+    """One mission of the suite (in this process or a worker): (plan, name, report, wall s,
+    CPU s of this process: the figure that a shared machine inflates least)."""
+    plan, name, scenario, timeout, config = task
+    t, c = time.perf_counter(), time.process_time()
+    r = run_mission(plan, scenario=scenario, timeout_s=timeout, config=config)
+    return plan, name, r, time.perf_counter() - t, time.process_time() - c
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--plans", nargs="*", default=sorted(glob.glob(str(ROOT / "plans" / "*.yaml"))))
@@ -87,6 +103,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="also fly N-1 more random starts and all-at-once runs per plan")
     parser.add_argument("--timeout", type=float, default=400.0)
     parser.add_argument("--json", action="store_true", help="print one JSON object at the end")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="fly this many missions at once in worker processes (rows as serial)")
     parser.add_argument("--seed-numbers", action="store_true",
                         help="fly with the seed's own limiter (figure 5.2 verbatim) and 250 mm E7 range")
     args = parser.parse_args(argv)
@@ -94,20 +112,32 @@ def main(argv: list[str] | None = None) -> int:
     config = AutopilotConfig().seed() if args.seed_numbers else AutopilotConfig()
     rows = []
     t0 = time.perf_counter()
-    for plan in args.plans:
-        for name, scenario in disturbances(Path(plan), args.seed, args.repeat):
-            if args.only and args.only not in name:
-                continue
-            t = time.perf_counter()
-            r = run_mission(plan, scenario=scenario, timeout_s=args.timeout, config=config)
+    tasks = [(plan, name, scenario, args.timeout, config)
+             for plan in args.plans for name, scenario in disturbances(Path(plan), args.seed, args.repeat)
+             if not args.only or args.only in name]
+    if args.jobs > 1:
+        pool = concurrent.futures.ProcessPoolExecutor(max_workers=args.jobs)
+        results = pool.map(fly_one, tasks)
+    else:
+        pool, results = None, map(fly_one, tasks)
+    sim_s = wall_s = cpu_s = 0.0
+    try:
+        for plan, name, r, wall, cpu in results:        # in the order of the tasks
             inter = [w["error_mm"] or 0.0 for w in r["waypoints"][:-1]]
             ok = meets_bar(r)
             rows.append((Path(plan).stem, name, r, ok))
+            sim_s += r.get("sim_time_s") or 0.0
+            wall_s += wall
+            cpu_s += cpu
             print(f"{Path(plan).stem:8s} {name:16s} {'ok ' if ok else 'BAD'} success={r['success']!s:5s} "
                   f"final={r['final_error_mm']} mm pass_max={max(inter, default=0):.0f} mm "
                   f"ratio={r['time_ratio']} est_rms={r['estimate_rms_error_mm']} "
-                  f"yaw_rms={r['heading_rms_error_deg']} ({time.perf_counter() - t:.1f} s wall) "
+                  f"yaw_rms={r['heading_rms_error_deg']} ({wall:.1f} s wall, "
+                  f"{(r.get('sim_time_s') or 0.0) / max(wall, 1e-9):.1f}x) "
                   f"{'' if r['success'] else r['monitor']}", file=out, flush=True)
+    finally:
+        if pool is not None:
+            pool.shutdown()
     n = len(rows)
     finals = [r["final_error_mm"] for _, _, r, _ in rows if r["final_error_mm"] is not None]
     ratios = [r["time_ratio"] for _, _, r, _ in rows if r["time_ratio"] is not None]
@@ -123,6 +153,11 @@ def main(argv: list[str] | None = None) -> int:
         "time_ratio_mean": round(sum(ratios) / len(ratios), 3) if ratios else None,
         "failed": [f"{p}/{d}" for p, d, _, ok in rows if not ok],
         "wall_s": round(time.perf_counter() - t0, 1),
+        ("lockstep_realtime_x" if args.jobs <= 1 else "lockstep_realtime_x_shared"):
+            round(sim_s / wall_s, 2) if wall_s > 0 else None,
+        "lockstep_realtime_cpu_x": round(sim_s / cpu_s, 2) if cpu_s > 0 else None,
+        "suite_realtime_x": round(sim_s / (time.perf_counter() - t0), 2),
+        "jobs": args.jobs,
         "config": "seed" if args.seed_numbers else "default",
     }
     if args.json:

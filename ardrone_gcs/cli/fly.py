@@ -199,6 +199,7 @@ def _fly(rt: Runtime, fast: bool, timeout_s: float, connect_s: float, cfg: Autop
         "duration_s": round(duration, 3),
         "ideal_duration_s": round(ideal.total_s, 3),
         "time_ratio": round(duration / ideal.total_s, 3) if ideal.total_s > 0 else None,
+        "sim_time_s": round(rt.time_s(), 3),     # the clock at the end, bring-up included
         "waypoints": [
             {"x": wp.x, "y": wp.y, "reached": i < reached,
              "t_s": round(track.reached_t[i], 3) if i in track.reached_t else None,
