@@ -106,8 +106,10 @@ class GcsApp(App[int]):
         self._quit_asked = -1e9
         self.stop_signal: int | None = None      # SIGINT/SIGTERM that ended the app, if one did
         self.polls = 0
-        # a full collection about once a second, whatever the poll period (issue 19: CPU)
-        self._collector = PacedCollector(every=max(1, round(1.0 / poll_s)))
+        # a full collection every ~3 s, whatever the poll period: each one scans the ~20,000
+        # objects the UI keeps alive (~10 ms in flight at 120x40), so once a second cost ~1 %
+        # of a core for the little garbage a second leaves (issue 19: CPU)
+        self._collector = PacedCollector(every=max(1, round(3.0 / poll_s)))
         self._panels: dict[str, Panel] = {}
         self._help = HelpOverlay(classes="overlay")
         self._last_poll: float | None = None
