@@ -4,9 +4,9 @@ Every ``import``/``from ... import`` anywhere in a module counts (also inside fu
 ``TYPE_CHECKING`` blocks); relative imports are resolved; ``from pkg import mod`` counts as an
 import of ``pkg.mod`` when that is a module. The rules, by the package of the importer:
 
-- Base modules ``errors``, ``clock``, ``messages``, ``yamlfile``, ``config``, ``resources``, ``outputs``,
-  ``cameramodel`` may be imported by
-  every layer, except that ``protocol/`` (sans-I/O) takes only ``errors`` and ``messages``.
+- Base modules ``errors``, ``clock``, ``threads``, ``messages``, ``yamlfile``, ``config``,
+  ``resources``, ``outputs``, ``cameramodel`` may be imported by every layer, except that
+  ``protocol/`` (sans-I/O) takes only ``errors`` and ``messages``.
 - ``protocol/``: the standard library (no sockets, threads, processes, event loops or clocks:
   ``socket``, ``socketserver``, ``ssl``, ``select``, ``selectors``, ``asyncio``,
   ``threading``, ``multiprocessing``, ``concurrent``, ``subprocess``, ``time``), numpy, and
@@ -42,7 +42,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "ardrone_gcs"
 PKG = "ardrone_gcs"
-BASE = {"errors", "clock", "messages", "yamlfile", "config", "resources", "outputs", "cameramodel"}
+BASE = {"errors", "clock", "messages", "yamlfile", "config", "resources", "outputs", "cameramodel", "threads"}
 IO_MODULES = {"socket", "socketserver", "ssl", "select", "selectors", "asyncio", "threading",
               "multiprocessing", "concurrent", "subprocess"}
 PROTOCOL_BANNED = IO_MODULES | {"time"}

@@ -20,6 +20,7 @@ from ardrone_gcs.config import resolve_station_config
 from ardrone_gcs.errors import UserFileError
 from ardrone_gcs.record.compare import first_difference, truth_errors
 from ardrone_gcs.record.replay import ESTIMATORS, Replay, ReplayOptions, parse_settings
+from ardrone_gcs.threads import NamedThread
 
 HELP = "replay a flight log through the decoders, detector, position calculator and TUI (sends nothing)"
 PROGRESS_EVERY_S = 5.0
@@ -78,7 +79,7 @@ class ReplayDriver:
         self._stop = threading.Event()
         self._orders: list[tuple[str, float]] = []
         self._lock = threading.Lock()
-        self._thread = threading.Thread(target=self._run, name="replay-driver", daemon=True)
+        self._thread = NamedThread(target=self._run, name="replay-driver", daemon=True)
         self.error: str | None = None
         self._show()
 

@@ -14,6 +14,8 @@ import socket
 import threading
 from typing import Callable
 
+from ardrone_gcs.threads import NamedThread
+
 CONNECT_TIMEOUT_S = 1.0
 RECV_TIMEOUT_S = 0.1
 
@@ -43,7 +45,7 @@ class ControlClient:
     def start(self) -> None:
         """Start the ``link-control`` thread."""
         if self._thread is None:
-            self._thread = threading.Thread(target=self._run, name="link-control", daemon=True)
+            self._thread = NamedThread(target=self._run, name="link-control", daemon=True)
             self._thread.start()
 
     def close(self, timeout_s: float = 0.5) -> bool:

@@ -15,6 +15,7 @@ import threading
 from typing import Any
 
 from ardrone_gcs.errors import LinkError, VideoError
+from ardrone_gcs.threads import name_this_process
 
 
 def _worker(conn: Any) -> None:
@@ -25,6 +26,7 @@ def _worker(conn: Any) -> None:
     meanwhile; the parent ends the child when it closes (SIGTERM as a last resort).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    name_this_process("gcs-decoder")
     from ardrone_gcs.protocol.uvlc import decode_picture
 
     while True:

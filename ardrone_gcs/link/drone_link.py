@@ -20,6 +20,7 @@ from ardrone_gcs.link.stats import IntervalMeter, LinkStats
 from ardrone_gcs.link.transport import DatagramTransport, UdpTransport
 from ardrone_gcs.link.video_session import Decoder, VideoSession
 from ardrone_gcs.protocol.wire import AT_PORT, DRONE_ADDRESS, NAVDATA_PORT, VIDEO_PORT
+from ardrone_gcs.threads import NamedThread
 
 #: how long a receive blocks before the loop looks at its stop event again
 _RECV_TIMEOUT_S = 0.05
@@ -118,7 +119,7 @@ class DroneLink(SessionLink):
         self._switch.apply()
         for name, target in (("link-navdata", self._navdata_loop),
                              ("link-video", self._video_loop), ("link-sender", self._sender_loop)):
-            thread = threading.Thread(target=target, name=name, daemon=True)
+            thread = NamedThread(target=target, name=name, daemon=True)
             self._threads.append(thread)
             thread.start()
         if self.control is not None:

@@ -25,6 +25,7 @@ from ardrone_gcs.runtime.pipeline import EMERGENCY_BIT, Decoded, Pipeline, Shown
 from ardrone_gcs.runtime.protocols import TruePose
 from ardrone_gcs.runtime.snapshot import Event, ReplayView, Snapshot
 from ardrone_gcs.runtime.views import build_checklist, build_snapshot, is_airborne
+from ardrone_gcs.threads import NamedThread
 
 if TYPE_CHECKING:
     from ardrone_gcs.sim.scenario import Scenario
@@ -185,8 +186,8 @@ class Runtime:
                 self.pipe.bundle.poller.start()
             self.events.info(self.time_s(), f"started: {self.config.target}")
         if self.config.mode == "realtime":
-            self._thread = threading.Thread(target=self._run, name="runtime-pipeline", daemon=True)
-            self._detector = threading.Thread(target=self._detect_loop, name="runtime-detector",
+            self._thread = NamedThread(target=self._run, name="runtime-pipeline", daemon=True)
+            self._detector = NamedThread(target=self._detect_loop, name="runtime-detector",
                                               daemon=True)
             self._thread.start()
             self._detector.start()

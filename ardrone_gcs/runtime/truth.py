@@ -5,6 +5,8 @@ from __future__ import annotations
 import threading
 from typing import Any, Callable
 
+from ardrone_gcs.threads import NamedThread
+
 
 class TruthPoller:
     """Calls ``read()`` every ``period_s`` in its own thread; ``latest(now)`` never blocks.
@@ -26,7 +28,7 @@ class TruthPoller:
     def start(self) -> None:
         """Start polling (idempotent)."""
         if self._thread is None:
-            self._thread = threading.Thread(target=self._run, name="runtime-truth", daemon=True)
+            self._thread = NamedThread(target=self._run, name="runtime-truth", daemon=True)
             self._thread.start()
 
     def close(self) -> None:

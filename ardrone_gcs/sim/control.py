@@ -10,6 +10,8 @@ from __future__ import annotations
 import socket
 import threading
 
+from ardrone_gcs.threads import NamedThread
+
 
 class ControlPort:
     """A TCP listener on (host, port) that sends the configuration dump to its clients."""
@@ -38,7 +40,7 @@ class ControlPort:
 
     def start(self) -> None:
         """Accept clients in the ``sim-control`` thread."""
-        self._thread = threading.Thread(target=self._accept, name="sim-control", daemon=True)
+        self._thread = NamedThread(target=self._accept, name="sim-control", daemon=True)
         self._thread.start()
 
     def send_dump(self, text: str) -> None:

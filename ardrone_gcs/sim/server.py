@@ -21,6 +21,7 @@ from ardrone_gcs.sim.control import ControlPort
 from ardrone_gcs.protocol.wire import AT_PORT, CONTROL_PORT, NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.sim.drone import SimDrone, Truth
 from ardrone_gcs.sim.scenario import Scenario
+from ardrone_gcs.threads import NamedThread
 
 DEFAULT_BIND = "127.0.0.2"
 MAX_WAIT_S = 0.05
@@ -93,12 +94,11 @@ class SimServer:
         if self._threads:
             return self
         for logical, transport in self._transports.items():
-            t = threading.Thread(target=self._receive, args=(logical, transport),
-                                 name=f"sim-rx-{logical}", daemon=True)
-            self._threads.append(t)
-        self._threads.append(threading.Thread(target=self._loop, name="sim-loop", daemon=True))
+            self._threads.append(NamedThread(target=self._receive, args=(logical, transport),
+                                             name=f"sim-rx-{logical}", daemon=True))
+        self._threads.append(NamedThread(target=self._loop, name="sim-loop", daemon=True))
         # the floor build is pure computation: a daemon thread, not joined at close
-        threading.Thread(target=self._prepare, name="sim-floor", daemon=True).start()
+        NamedThread(target=self._prepare, name="sim-floor", daemon=True).start()
         for t in self._threads:
             t.start()
         if self.control is not None:
