@@ -28,6 +28,13 @@ from ardrone_gcs.resources import default_log_path
 from ardrone_gcs.runtime import Runtime
 from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.parts import PartsFactory
+from ardrone_gcs.autopilot.autopilot import AutopilotStatus
+from ardrone_gcs.plan.flight_plan import FlightPlanQueue, Waypoint
+from ardrone_gcs.plan.tag_table import TagTable
+from ardrone_gcs.position.current import CurrentData
+from ardrone_gcs.runtime.protocols import AutopilotPart, TruePose
+from ardrone_gcs.runtime.snapshot import Snapshot
+from ardrone_gcs.sim.scenario import Scenario
 
 HELP = "fly a flight plan without the TUI (progress lines, --report JSON); tests always pass --sim"
 
@@ -38,17 +45,19 @@ CONNECT_TIMEOUT_S = 15.0
 class FlyFactory(PartsFactory):
     """The runtime's parts, with a given scenario and an autopilot config (else the station's)."""
 
-    def __init__(self, scenario: Any = None, config: AutopilotConfig | None = None) -> None:
+    def __init__(self, scenario: Scenario | None = None,
+                 config: AutopilotConfig | None = None) -> None:
         self.scenario = scenario
         self.config = config
 
     def load_scenario(self, sim_config: Path | None, seed: int | None,
-                      start: tuple[float, float] | None) -> Any:
+                      start: tuple[float, float] | None) -> Scenario | None:
         if self.scenario is not None:
             return self.scenario
         return super().load_scenario(sim_config, seed, start)
 
-    def make_autopilot(self, queue: Any, table: Any, config: AutopilotConfig) -> Any:
+    def make_autopilot(self, queue: FlightPlanQueue, table: TagTable | None,
+                       config: AutopilotConfig) -> AutopilotPart:
         return super().make_autopilot(queue, table, self.config or config)
 
 
@@ -62,12 +71,11 @@ class _Track:
     yaw_sq: list[float] = field(default_factory=list)
 
 
-def _truth(rt: Runtime) -> Any:
+def _truth(rt: Runtime) -> TruePose | None:
     bundle = rt.pipe.bundle
     if bundle.truth is not None:
         return bundle.truth(rt.clock.now())
-    server = getattr(bundle, "server", None)
-    return server.truth() if server is not None and hasattr(server, "truth") else None
+    return bundle.server.truth() if bundle.server is not None else None
 
 
 def _wrap(a: float) -> float:
@@ -75,7 +83,8 @@ def _wrap(a: float) -> float:
 
 
 def run_mission(plan: str | Path, *, fast: bool = True, sim: bool = True,
-                sim_config: str | Path | None = None, scenario: Any = None, seed: int | None = None,
+                sim_config: str | Path | None = None, scenario: Scenario | None = None,
+                seed: int | None = None,
                 timeout_s: float = 300.0, connect_timeout_s: float = CONNECT_TIMEOUT_S,
                 config: AutopilotConfig | None = None,
                 drone: str | None = None, progress: Callable[[str], None] | None = None,
@@ -305,7 +314,7 @@ class BringUp:
         self.failing: tuple[str, ...] = ()     # names of the items last reported
         say(f"connecting to {target} ...")
 
-    def ready(self, snap: Any) -> bool:
+    def ready(self, snap: Snapshot) -> bool:
         if snap.navdata is None:
             return False
         if self.up_at is None:
@@ -321,31 +330,33 @@ class BringUp:
         return False
 
 
-def _estimated_error(snap: Any, last: Any) -> float | None:
+def _estimated_error(snap: Snapshot, last: Waypoint) -> float | None:
     """The station's own estimate of the final distance to the last waypoint (no truth needed)."""
     c = snap.current
-    if c is None or getattr(c, "fix_age_s", None) is None:
+    if c is None or c.fix_age_s is None:
         return None
     return round(math.hypot(c.x - last.x, c.y - last.y), 1)
 
 
 def _moved_tags(rt: Runtime) -> list[dict[str, Any]]:
     """The tags the estimator found moved in this flight (value, where they were seen)."""
-    moved = getattr(rt.pipe.estimator, "moved", None)
-    if not isinstance(moved, dict):
+    estimator = rt.pipe.estimator
+    if estimator is None:
         return []
+    moved = estimator.moved
     return [{"value": m.value, "t_s": round(m.t_s, 3), "dx_mm": round(m.dx_mm, 1),
              "dy_mm": round(m.dy_mm, 1), "distance_mm": round(m.distance_mm, 1),
              "sightings": m.sightings, "evidence": m.evidence} for m in moved.values()]
 
 
-def _failsafe(ap: Any, cfg: AutopilotConfig, truth: Any, current: Any) -> dict[str, Any] | None:
+def _failsafe(ap: AutopilotStatus | None, cfg: AutopilotConfig, truth: TruePose | None,
+              current: CurrentData | None) -> dict[str, Any] | None:
     """The failsafe that ended the flight: its name, its configured action and where the drone
     landed (the simulator's truth, else the estimate); None when none did."""
-    name = getattr(ap, "landed_by", None) if ap is not None else None
+    name = ap.landed_by if ap is not None else None
     if name is None:
         return None
-    where = truth if truth is not None else current
+    where: TruePose | CurrentData | None = truth if truth is not None else current
     x = round(float(where.x), 1) if where is not None else None
     y = round(float(where.y), 1) if where is not None else None
     return {"name": name, "action": cfg.action(name), "landed_x": x, "landed_y": y}

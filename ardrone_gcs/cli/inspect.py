@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 
 HELP = "decode a captured navdata datagram, UVLC picture or camera image and print it as JSON"
 
@@ -15,10 +14,7 @@ KINDS = {"navdata": "inspect_navdata", "video": "inspect_video", "image": "inspe
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="kind", metavar="KIND", required=True)
     for kind, module_name in KINDS.items():
-        full = f"ardrone_gcs.cli.{module_name}"
-        if importlib.util.find_spec(full) is None:
-            continue
-        module = importlib.import_module(full)
+        module = importlib.import_module(f"ardrone_gcs.cli.{module_name}")
         p = sub.add_parser(kind, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
         p.set_defaults(_inspect_run=module.run)

@@ -18,18 +18,23 @@ import os
 import threading
 import time
 from pathlib import Path
-from typing import Any, Callable
+from collections.abc import Callable, Collection, Sequence
+from typing import Any
 
 from ardrone_gcs import __version__
 from ardrone_gcs.config import config_text
-from ardrone_gcs.link.interface import Wire
+from ardrone_gcs.link.interface import Capture, Wire
 from ardrone_gcs.messages import DroneCommand
+from ardrone_gcs.position.current import CurrentData
+from ardrone_gcs.position.tagfix import TagFix
+from ardrone_gcs.protocol.navdata import Navdata
 from ardrone_gcs.record.log import TICK_PAYLOAD, Kind, LogWriter
 from ardrone_gcs.resources import LOG_DIR, LOG_SUFFIX, default_log_path
-from ardrone_gcs.runtime import Runtime
+from ardrone_gcs.runtime import Runtime, TruePose
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.observer import CycleReport, FixReport, SightingsReport
 from ardrone_gcs.runtime.snapshot import Event
+from ardrone_gcs.vision.sighting import Sighting
 
 SUFFIX = LOG_SUFFIX
 #: the log's record kind of each wire direction
@@ -42,7 +47,7 @@ __all__ = ["LOG_DIR", "SUFFIX", "FlightRecorder", "default_log_path", "estimate_
            "fix_info", "flight_meta", "sightings_info", "tick_payload", "truth_payload"]
 
 
-def _num(v: Any) -> Any:
+def _num(v: float | None) -> float | None:
     """A float for JSON (None stays None; inf/nan become None)."""
     if v is None:
         return None
@@ -50,47 +55,46 @@ def _num(v: Any) -> Any:
     return f if math.isfinite(f) else None
 
 
-def estimate_payload(c: Any, nav: Any, nav_t: float | None, reached: int) -> dict[str, Any]:
+def estimate_payload(c: CurrentData, nav: Navdata, nav_t: float | None,
+                     reached: int) -> dict[str, Any]:
     """The ESTIMATE record of one CurrentData (documented in docs/flight-log.md)."""
     return {
-        "tn": nav_t, "seq": int(getattr(nav, "sequence", 0)),
+        "tn": nav_t, "seq": int(nav.sequence),
         "x": float(c.x), "y": float(c.y), "yaw": float(c.yaw_deg), "alt": float(c.altitude_mm),
         "vx": float(c.vx), "vy": float(c.vy),
         "ox": float(c.odometry_x), "oy": float(c.odometry_y), "oyaw": float(c.odometry_yaw_deg),
         "fix": _num(c.fix_age_s), "sxy": _num(c.sigma_xy_mm), "syaw": _num(c.sigma_yaw_deg),
-        "k": _num(getattr(c, "odometry_scale", None)),
-        "acc": int(getattr(c, "fixes_accepted", 0)), "rej": int(getattr(c, "fixes_rejected", 0)),
+        "k": _num(c.odometry_scale),
+        "acc": int(c.fixes_accepted), "rej": int(c.fixes_rejected),
         "bat": int(c.battery_pct), "ctrl": int(c.control_state), "fly": bool(c.flying),
         "em": bool(c.emergency), "wp": int(reached),
     }
 
 
-def tick_payload(nav: Any, capture: Any, t0: float) -> bytes:
+def tick_payload(nav: Navdata | None, capture: Capture | None, t0: float) -> bytes:
     """What a cycle used: the navdata's sequence, the picture's receive time (runtime time) and
     the sequence of the navdata paired with it (-1 / NaN for none); see docs/flight-log.md."""
     cap_t = math.nan
     cap_seq = -1
-    if capture is not None and getattr(capture, "received_at", None) is not None:
+    if capture is not None:
         cap_t = float(capture.received_at) - t0
-        paired = getattr(capture, "navdata", None)
+        paired = capture.navdata
         cap_seq = int(paired.sequence) if paired is not None else -1
     return TICK_PAYLOAD.pack(int(nav.sequence) if nav is not None else -1, cap_t, cap_seq)
 
 
-def truth_payload(t: Any) -> dict[str, Any]:
+def truth_payload(t: TruePose) -> dict[str, Any]:
     """The TRUTH record of the simulator's true state."""
-    return {"x": float(t.x), "y": float(t.y), "z": float(getattr(t, "z", 0.0)),
-            "yaw": float(getattr(t, "yaw_deg", 0.0)), "roll": _num(getattr(t, "roll_deg", None)),
-            "pitch": _num(getattr(t, "pitch_deg", None)),
-            "ground": bool(getattr(t, "on_ground", False)),
-            "bat": _num(getattr(t, "battery_pct", None))}
+    return {"x": float(t.x), "y": float(t.y), "z": float(t.z), "yaw": float(t.yaw_deg),
+            "roll": _num(t.roll_deg), "pitch": _num(t.pitch_deg), "ground": bool(t.on_ground),
+            "bat": _num(t.battery_pct)}
 
 
 class FlightRecorder:
     """One flight log being written; every method is thread-safe and never raises."""
 
     def __init__(self, path: str | Path, meta: dict[str, Any], *, t0: float,
-                 truth: Callable[[float], Any] | None = None,
+                 truth: Callable[[float], TruePose | None] | None = None,
                  events: EventLog | None = None, overwrite: bool = False) -> None:
         self.path = Path(path)
         self.writer = LogWriter(self.path, meta, t0=t0, overwrite=overwrite)
@@ -99,8 +103,8 @@ class FlightRecorder:
         self._truth = truth
         self._events = events           # where a failing disk is reported
         self._lock = threading.Lock()
-        self._last_nav: Any = None
-        self._last_ap: Any = None
+        self._last_nav: Navdata | None = None
+        self._last_ap: tuple[bool, str, str, tuple[str, ...]] | None = None
         self.failed: str | None = None
         self.busy_s = 0.0               # CPU seconds spent inside the recorder (thread time)
 
@@ -109,7 +113,7 @@ class FlightRecorder:
     def attach(cls, runtime: Runtime, path: str | Path) -> "FlightRecorder":
         """Record ``runtime`` (built, not started) into ``path``: a subscriber of it. An existing
         file there is refused unless the runtime's config says ``record_overwrite``."""
-        overwrite = bool(getattr(getattr(runtime, "config", None), "record_overwrite", False))
+        overwrite = runtime.config.record_overwrite
         rec = cls(path, flight_meta(runtime), t0=0.0, truth=runtime.truth_at,
                   events=runtime.events, overwrite=overwrite)
         runtime.subscribe(rec)
@@ -161,7 +165,7 @@ class FlightRecorder:
             return
         start = time.thread_time()
         self._write(Kind.TICK, now, tick_payload(cycle.nav, cycle.capture, cycle.link_t0))
-        ap = getattr(cycle, "autopilot", None)
+        ap = cycle.autopilot
         if ap is not None and ap != self._last_ap:
             self._last_ap = ap                     # the autopilot as the pilot saw it
             self._write_json(Kind.EVENT, now, {"type": "autopilot", "engaged": ap[0],
@@ -231,35 +235,37 @@ class FlightRecorder:
             self._events.error(0.0, f"recording stopped: {self.failed}")
 
 
-def sightings_info(sightings: Any, nav: Any, t_capture: float, known: Any) -> dict[str, Any]:
+def sightings_info(sightings: Sequence[Sighting], nav: Navdata | None, t_capture: float,
+                   known: Collection[int]) -> dict[str, Any]:
     """What a sightings record holds: every tag of one picture, known to the table or not, with
     its four circle centres (px) and the attitude and altitude of the capture's navdata."""
-    demo = getattr(nav, "demo", None)
+    demo = nav.demo if nav is not None else None
     info: dict[str, Any] = {"t_capture": float(t_capture), "nav": None, "tags": []}
-    if demo is not None:
-        info["nav"] = {"seq": int(getattr(nav, "sequence", -1)), "alt": float(demo.altitude_mm),
+    if nav is not None and demo is not None:
+        info["nav"] = {"seq": int(nav.sequence), "alt": float(demo.altitude_mm),
                        "roll": float(demo.phi_mdeg) / 1000.0, "pitch": float(demo.theta_mdeg) / 1000.0,
                        "psi": float(demo.psi_mdeg) / 1000.0}
     for s in sightings:
-        circles = [[float(u), float(v)] for u, v in getattr(s, "circles", ())]
-        info["tags"].append({"v": int(s.value), "c": circles,
-                             "conf": float(getattr(s, "confidence", 1.0)),
+        circles = [[float(u), float(v)] for u, v in s.circles]
+        info["tags"].append({"v": int(s.value), "c": circles, "conf": float(s.confidence),
                              "known": int(s.value) in known})
     return info
 
 
-def fix_info(result: Any, before: Any, after: Any, sightings: Any, t_capture: float) -> dict[str, Any]:
-    """What a fix record holds: the tags, the fix pose and the correction of the estimate."""
-    tags = getattr(result, "tags", None)
-    if tags is None:
-        tags = [int(s.value) for s in sightings]
+def fix_info(result: TagFix | bool | None, before: CurrentData | None, after: CurrentData | None,
+             sightings: Sequence[Sighting], t_capture: float) -> dict[str, Any]:
+    """What a fix record holds: the tags, the fix pose and the correction of the estimate (the
+    seed's fix is only True: its tags are the picture's)."""
+    fix = result if isinstance(result, TagFix) else None
+    tags = fix.tags if fix is not None else [int(s.value) for s in sightings]
     info: dict[str, Any] = {"t_capture": t_capture, "tags": [int(v) for v in tags]}
-    for key, attr in (("x", "x"), ("y", "y"), ("yaw", "yaw_deg"), ("residual", "residual_mm")):
-        value = getattr(result, attr, None)
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            info[key] = float(value)
+    if fix is not None:
+        for key, value in (("x", fix.x), ("y", fix.y), ("yaw", fix.yaw_deg),
+                           ("residual", fix.residual_mm)):
+            if isinstance(value, (int, float)) and not isinstance(value, bool):
+                info[key] = float(value)
     if before is not None and after is not None:
-        anchor = getattr(before, "fix_age_s", 0.0) is None
+        anchor = before.fix_age_s is None
         info["anchor"] = bool(anchor)
         info["dx"] = float(after.x - before.x)
         info["dy"] = float(after.y - before.y)

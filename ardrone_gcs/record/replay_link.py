@@ -14,7 +14,8 @@ the runtime hands to this link are counted in ``not_sent`` and dropped: a replay
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Hashable, Sequence
+from typing import TypeVar
 
 from ardrone_gcs.config import LINK_LOST_S
 from ardrone_gcs.errors import ATError
@@ -26,6 +27,7 @@ from ardrone_gcs.link.video_session import Decoder, VideoSession
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.protocol import at
 from ardrone_gcs.protocol.navdata import Navdata
+from ardrone_gcs.protocol.uvlc.picture import Picture
 from ardrone_gcs.protocol.wire import NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.record.log import TICK_PAYLOAD, Kind, Record
 
@@ -52,7 +54,7 @@ class ReplayLink:
         self.video = VideoSession((host, VIDEO_PORT), decode=decode)
         self._capture: Capture | None = None
         self._navs: dict[int, tuple[Navdata, float]] = {}           # sequence -> (navdata, t)
-        self._pictures: dict[float, Any] = {}                   # receive time -> picture
+        self._pictures: dict[float, Picture] = {}               # receive time -> picture
         self._captures: dict[tuple[float, int], Capture] = {}
         self._choice: tuple[int, float, int] | None = None
         self.at_datagrams = 0
@@ -104,7 +106,7 @@ class ReplayLink:
 
     advance = step
 
-    def _picture(self, batch: list[tuple[bytes, Any]], t: float) -> None:
+    def _picture(self, batch: list[tuple[bytes, tuple[str, int]]], t: float) -> None:
         if len(batch) == 1:
             picture = self.video.on_datagram(batch[0][0], batch[0][1], t)
         else:
@@ -112,7 +114,7 @@ class ReplayLink:
         if picture is not None:
             self._capture = self.navdata.pair(picture, t)
             nav = self._capture.navdata
-            _keep(self._pictures, t, picture, KEEP_CAPTURES)
+            _keep(self._pictures, t, self._capture.picture, KEEP_CAPTURES)
             _keep(self._captures, (t, int(nav.sequence) if nav is not None else -1), self._capture,
                   KEEP_CAPTURES)
 
@@ -236,7 +238,11 @@ class ReplayLink:
                          last_error=self._last_error)
 
 
-def _keep(table: dict[Any, Any], key: Any, value: Any, limit: int) -> None:
+K = TypeVar("K", bound=Hashable)
+V = TypeVar("V")
+
+
+def _keep(table: dict[K, V], key: K, value: V, limit: int) -> None:
     """Insert ``key`` as the newest entry; forget the oldest beyond ``limit``."""
     table.pop(key, None)
     table[key] = value

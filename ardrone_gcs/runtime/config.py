@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ardrone_gcs.config import StationConfig, resolve_station_config
 from ardrone_gcs.resources import default_log_path, demo_plan
+
+if TYPE_CHECKING:
+    from ardrone_gcs.runtime.core import Runtime
 
 SIM_ADDRESS = "127.0.0.2"
 DEFAULT_PLAN = "plans/square.yaml"
@@ -33,7 +37,7 @@ class RuntimeConfig:
     #: how the flight log is written: called with the built runtime and ``record`` (the
     #: command line gives ``record.recorder.FlightRecorder.attach``; the runtime never
     #: imports the recorder: it publishes, the recorder subscribes)
-    recorder: Callable[[Any, Path], object] | None = field(default=None, compare=False)
+    recorder: "Callable[[Runtime, Path], object] | None" = field(default=None, compare=False)
     record_overwrite: bool = False         # --force: the flight log may replace an existing file
     station: StationConfig = field(default_factory=StationConfig)   # the configuration file's
 

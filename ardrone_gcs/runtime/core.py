@@ -414,16 +414,13 @@ class Runtime:
     def stop_autopilot(self) -> None:
         """Disengage the autopilot and hover."""
         with self._lock:
-            self._disengage("autopilot OFF")
+            self.pipe.disengage(self.time_s(), "autopilot OFF")
             self.pipe.send(DroneCommand(), self.time_s())
         self._wake.set()
 
-    def _disengage(self, why: str) -> None:
-        self.pipe.disengage(self.time_s(), why)
-
     def _operator(self, action: Action | None, text: str) -> None:
         with self._lock:
-            self._disengage(f"autopilot OFF ({text})")
+            self.pipe.disengage(self.time_s(), f"autopilot OFF ({text})")
             self.pipe.release_manual()
             self.pipe.send(DroneCommand(action=action), self.time_s())
             self.events.info(self.time_s(), f"operator: {text}")
@@ -466,7 +463,7 @@ class Runtime:
     def manual(self, motion: Motion) -> None:
         """Fly by hand: takes over from the autopilot; falls back to hover unless renewed."""
         with self._lock:
-            self._disengage("autopilot OFF (manual)")
+            self.pipe.disengage(self.time_s(), "autopilot OFF (manual)")
             motion = motion.clipped()
             self.pipe.hold_manual(motion, self.time_s() + self.config.station.ui.deadman_s)
             self.pipe.send(DroneCommand(motion=motion), self.time_s())

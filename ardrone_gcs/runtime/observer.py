@@ -13,11 +13,12 @@ A subscriber's exception is counted by the runtime and never reaches the flight.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Protocol
 
 from ardrone_gcs.link.interface import Capture, Wire
 from ardrone_gcs.messages import DroneCommand
 from ardrone_gcs.position.current import CurrentData
+from ardrone_gcs.runtime.protocols import FixResult, Sighting
 from ardrone_gcs.runtime.snapshot import Event
 
 if TYPE_CHECKING:
@@ -44,10 +45,10 @@ class FixReport:
     """An accepted tag fix: the estimator's result and the estimate just before and after it."""
 
     now: float
-    result: Any                         # the estimator's fix (TagFix, or a seed fix)
+    result: FixResult                   # the estimator's fix (TagFix, or the seed's True)
     before: CurrentData | None
     after: CurrentData | None
-    sightings: tuple[Any, ...]
+    sightings: tuple[Sighting, ...]
     t_capture: float
 
 
@@ -56,7 +57,7 @@ class SightingsReport:
     """Every tag of one searched picture, before the estimator takes them."""
 
     now: float
-    sightings: tuple[Any, ...]
+    sightings: tuple[Sighting, ...]
     nav: "Navdata | None"               # the navdata of the capture instant, if paired
     t_capture: float
     known: frozenset[int]               # the values of the tag table

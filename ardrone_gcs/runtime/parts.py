@@ -189,11 +189,6 @@ def link_options(cfg: StationConfig | None = None) -> "LinkOptions":
     return LinkOptions.from_config(cfg or StationConfig())
 
 
-def autopilot_switch(autopilot: AutopilotPart, on: bool) -> None:
-    """Turn the autopilot's ON/OFF switch (the User Interface device of the spec)."""
-    autopilot.set_enabled(on)
-
-
 @dataclass(frozen=True)
 class AutopilotReport:
     """What the runtime reads of ``autopilot.status()``."""

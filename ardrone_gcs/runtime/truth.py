@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import threading
-from typing import Any, Callable
+from collections.abc import Callable
+
+from ardrone_gcs.runtime.protocols import TruePose
 
 from ardrone_gcs.threads import NamedThread
 
@@ -17,10 +19,10 @@ class TruthPoller:
     UI and the pipeline; ``latest`` only reads the last answer.
     """
 
-    def __init__(self, read: Callable[[], Any], period_s: float = 0.2) -> None:
+    def __init__(self, read: Callable[[], TruePose], period_s: float = 0.2) -> None:
         self._read = read
         self._period = period_s
-        self._value: Any = None
+        self._value: TruePose | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.errors = 0
@@ -38,7 +40,7 @@ class TruthPoller:
             self._thread.join(timeout=1.0)
             self._thread = None
 
-    def latest(self, now: float | None = None) -> Any:
+    def latest(self, now: float | None = None) -> TruePose | None:
         """The last value read (None before the first read)."""
         return self._value
 

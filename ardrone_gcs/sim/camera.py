@@ -19,14 +19,14 @@ import threading
 import cv2
 import numpy as np
 
-from ardrone_gcs.cameramodel import HEIGHT, WIDTH, CameraPose
+from ardrone_gcs.cameramodel import CameraPose
 from ardrone_gcs.sim.chessboard import BoardFloor
+from ardrone_gcs.sim.floor import FloorRenderer
 from ardrone_gcs.sim.optics import IDEAL_EFFECTS, CameraEffects, Motion, RealCamera
 
 FRONT_WIDTH, FRONT_HEIGHT = 320, 240
 FRONT_PX_PER_DEG = 320 / 93.0           # the front camera's 93 deg horizontal aperture
 MIN_CAMERA_ALTITUDE_MM = 40.0           # the bottom camera's height over the floor when landed
-PLAIN_GREY = (128, 128, 128)
 
 
 #: BGR -> full-range BT.601 Y, Cb, Cr (the rows of ``protocol.uvlc.color.bgr_to_ycbcr``'s
@@ -88,7 +88,7 @@ class BottomCamera:
         self.texture = texture
         self.seed = seed
         self.noise_sigma = noise_sigma
-        self._renderer: object | None = None
+        self._renderer: FloorRenderer | None = None
         self._build = threading.Lock()     # the server builds the floor in a helper thread
         self._rng = np.random.default_rng(seed + 7)
 
@@ -97,13 +97,9 @@ class BottomCamera:
         first picture."""
         self._floor()
 
-    def _floor(self) -> object | None:
+    def _floor(self) -> FloorRenderer:
         with self._build:
             if self._renderer is None:
-                try:
-                    from ardrone_gcs.sim.floor import FloorRenderer
-                except ImportError:       # the floor renderer is another part; grey until then
-                    return None
                 self._renderer = FloorRenderer(self.tags, self.texture, self.seed,
                                                board=self.board)
             return self._renderer
@@ -116,13 +112,10 @@ class BottomCamera:
             pose = CameraPose(pose.x, pose.y, MIN_CAMERA_ALTITUDE_MM, pose.yaw_deg,
                               pose.roll_deg, pose.pitch_deg)
         floor = self._floor()
-        if floor is None:
-            return np.full((HEIGHT, WIDTH, 3), PLAIN_GREY, np.uint8)
         if self._real is not None:
             return self._real.render(floor, pose, motion or Motion(), light=gain,
                                      noise_sigma=self.noise_sigma, rng=self._rng, now=now)
-        return floor.render(pose, gain=gain, noise_sigma=self.noise_sigma,  # type: ignore[attr-defined]
-                            rng=self._rng)
+        return floor.render(pose, gain=gain, noise_sigma=self.noise_sigma, rng=self._rng)
 
 
 class FrontCamera:
