@@ -158,3 +158,26 @@ def test_a_bad_configuration_stops_fly_with_its_lines(tmp_path, capsys):
                  "--config", str(bad)]) == 1
     err = capsys.readouterr().err
     assert err.startswith(f"{bad}:2: ") and "Traceback" not in err
+
+
+def test_fly_with_the_default_file_flies_as_without_it_and_the_preset_changes_the_flight(
+        tmp_path, capsys):
+    """The Done-when of tracker issue 16: ``config --default > c.yaml`` then ``fly --config
+    c.yaml`` reports exactly the flight of ``fly`` without a file; ``preset: seed`` in that file
+    flies another one (the seed's numbers)."""
+    c = tmp_path / "c.yaml"
+    assert main(["config", "--default"]) == 0
+    c.write_text(capsys.readouterr().out, encoding="utf-8")
+    seed = tmp_path / "seed.yaml"
+    text = c.read_text(encoding="utf-8")
+    assert text.count('preset: "default"') == 1
+    seed.write_text(text.replace('preset: "default"', "preset: seed"), encoding="utf-8")
+    reports = {}
+    for name, extra in (("none", []), ("default", ["--config", str(c)]),
+                        ("seed", ["--config", str(seed)])):
+        out = tmp_path / f"{name}.json"
+        assert main(["fly", str(HOP), "--sim", "--fast", "--no-record", "--quiet",
+                     "--report", str(out)] + extra) == 0
+        reports[name] = out.read_bytes()
+    assert reports["default"] == reports["none"]
+    assert reports["seed"] != reports["none"]
