@@ -25,6 +25,7 @@ from ardrone_gcs.autopilot.diaspec.model import Spec
 from ardrone_gcs.autopilot.diaspec.parser import parse_file
 from ardrone_gcs.autopilot.diaspec.runtime import Application
 from ardrone_gcs.messages import DroneCommand
+from ardrone_gcs.position.current import CurrentData
 
 SPEC_PATH = Path(__file__).with_name("autopilot.diaspec")
 
@@ -116,7 +117,7 @@ class Autopilot:
         self._ui.stop = active
 
     # -- the cycle ------------------------------------------------------------------------
-    def step(self, current: Any, now: float) -> DroneCommand:
+    def step(self, current: CurrentData, now: float) -> DroneCommand:
         """One cycle on a ``CurrentData``; returns what the drone should do now."""
         with self.app.cycle(now):
             self._ui.refresh()

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from ardrone_gcs.autopilot.datatypes import DroneMode, Fix, MotionCommand, Position, Velocity
 from ardrone_gcs.autopilot.diaspec.runtime import Device
 from ardrone_gcs.messages import Action, DroneCommand, Motion
+from ardrone_gcs.position.current import CurrentData
 
 #: major control state (spec 3.6.1) -> mode
 _MODES = {0: DroneMode.UNKNOWN, 1: DroneMode.LANDED, 2: DroneMode.LANDED, 3: DroneMode.FLYING,
@@ -14,7 +13,7 @@ _MODES = {0: DroneMode.UNKNOWN, 1: DroneMode.LANDED, 2: DroneMode.LANDED, 3: Dro
           7: DroneMode.FLYING, 8: DroneMode.LANDING}
 
 
-def drone_mode(current: Any) -> DroneMode:
+def drone_mode(current: CurrentData) -> DroneMode:
     """The spec's DroneMode from a ``CurrentData`` (emergency first)."""
     if current.emergency:
         return DroneMode.EMERGENCY
@@ -32,15 +31,14 @@ class Drone(Device):
         self.motion: Motion | None = None
         self.hovered = False
 
-    def update(self, current: Any) -> None:
+    def update(self, current: CurrentData) -> None:
         """Publish battery, mode, heading, velocity, position and, last, the fix (Safety's trigger)."""
         self.publish("battery", int(current.battery_pct))
         self.publish("droneMode", drone_mode(current))
         self.publish("psi", float(current.yaw_deg))
         self.publish("velXYZ", Velocity(float(current.vx), float(current.vy),
-                                        float(getattr(current, "vz", 0.0)),
-                                        float(getattr(current, "hover_drift_vx", 0.0)),
-                                        float(getattr(current, "hover_drift_vy", 0.0))))
+                                        float(current.vz), float(current.hover_drift_vx),
+                                        float(current.hover_drift_vy)))
         self.publish("xyz", Position(float(current.x), float(current.y), float(current.altitude_mm)))
         age = current.fix_age_s
         self.publish("fix", Fix(valid=age is not None, age=float(age) if age is not None else 0.0,
