@@ -19,7 +19,10 @@ def _steps() -> list[tuple[float, Motion | None]]:
     for sign in (1, -1, 1, -1):
         out += [(1.2, Motion(pitch=-0.5 * sign)), (1.8, _H), (1.2, Motion(pitch=0.5 * sign)), (1.8, _H)]
         out += [(1.2, Motion(roll=0.5 * sign)), (1.8, _H), (1.2, Motion(roll=-0.5 * sign)), (1.8, _H)]
-    for gaz in (0.6, -0.6, 0.4, -0.4):
+    # the firmware descends twice as fast per unit of gaz as it climbs (tum_ardrone's factor 2,
+    # sim/dynamics.py) and brakes a descent well above control:altitude_min: half the command
+    # down keeps each descent as deep as the climb before it, well clear of the floor
+    for gaz in (0.6, -0.3, 0.4, -0.2):
         out += [(2.0, Motion(gaz=gaz)), (1.5, _H)]
     for yaw in (0.6, -0.6, 0.3, -0.3, 1.0, -1.0):
         out += [(1.5, Motion(yaw=yaw)), (1.0, _H)]

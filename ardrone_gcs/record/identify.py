@@ -11,14 +11,22 @@ firmware defaults where none was sent) and the tag fixes (EVENT "fix"). Channels
   delay ``command_delay_s``;
 - **speed**: the measured tilt -> the navdata speed in the world frame (rotated by psi), all
   airborne states: gain G = odometry_scale x ``speed_per_deg_mm_s`` (steady speed per degree,
-  ``sin(tilt)/sin(1 deg)`` as the simulator has it), ``tau_speed_s``;
+  ``sin(tilt)/sin(1 deg)`` as the simulator has it), ``tau_speed_s``, and how much the speeds
+  lag the attitude in the navdata, ``navdata_delay_s`` (unmodelled, 40 ms of it made the gain
+  5 % and the lag 8 % too high);
 - **climb**: gaz x control_vz_max -> navdata vz while climbing or descending on command:
-  ``climb_gain`` (up), ``descent_gain`` (down), ``tau_climb_s``;
+  ``climb_gain`` (up), ``descent_gain`` (down), ``tau_climb_s``; each step's starting speed is
+  fitted too (before it the firmware's altitude hold was braking, and one noisy sample is a
+  poor start: taken as measured, tau_climb came out 10-28 % off);
 - **yaw**: yaw command x control_yaw -> psi (integrated rate; hover = rate 0), with a constant
   drift: ``yaw_rate_gain``, ``tau_yaw_s`` (from the delay of the whole response, less the tilt
-  channel's command delay; a 15 Hz navdata resolves it coarsely);
-- **odometry**: the navdata displacement between two tag fixes against the fixes' own
-  (``odometry_scale``, and a constant body-frame speed bias ``odometry_bias_mm_s``); then
+  channel's command delay: tau_yaw is as good as that delay; 15 Hz demo navdata gives both
+  within 3 % for a 50-80 ms delay, but a drone with no delay at all, as the first builds'
+  simulator, is read 13 ms late at the search's edge, and a 0.08 s tau_yaw 19 % short);
+- **odometry**: the navdata displacement between two tag fixes against the fixes' own (the
+  speeds integrated over exactly the fixes' interval, as of ``navdata_delay_s`` earlier)
+  (``odometry_scale``, and a constant body-frame speed bias, the scenario's ``odometry_bias``,
+  ``Identification.odometry_bias_mm_s``); then
   ``speed_per_deg_mm_s`` = G / odometry_scale. Without fixes the scale is not identified and
   the speed gain is given in navdata units only.
 
@@ -44,6 +52,8 @@ MIN_R2 = 0.6
 MIN_TILT_STD_DEG = 1.0
 MIN_COMMAND_STD = 0.05
 MAX_DELAY_S = 0.3
+#: the longest lag of the navdata's speeds behind its attitude searched for
+MAX_NAVDATA_DELAY_S = 0.2
 #: ControlState majors (spec 3.4): FLYING 3, HOVERING 4
 FLYING, HOVERING = 3, 4
 
@@ -221,7 +231,8 @@ def _hold(times: np.ndarray, values: np.ndarray, at: np.ndarray) -> np.ndarray:
 
 def _fit_lag(stretches: list[_Stretch], *, delays: tuple[float, float] | float,
              taus: tuple[float, float], integrate: bool = False, drift: bool = False,
-             groups: int = 0) -> tuple[float, float, np.ndarray, np.ndarray, np.ndarray]:
+             groups: int = 0, free_start: bool = False
+             ) -> tuple[float, float, np.ndarray, np.ndarray, np.ndarray]:
     """Best (tau, delay, gains, predicted, measured) over the stretches, by mean squared error.
 
     For each tau every input is lagged once on its grid (from rest); a delay shifts the lagged
@@ -231,6 +242,9 @@ def _fit_lag(stretches: list[_Stretch], *, delays: tuple[float, float] | float,
     ``delays`` is a (lowest, highest) range to search, or one fixed value. ``groups`` constant
     offsets of the measurement (an attitude's trim bias) are fitted too, the stretches naming
     theirs (``bias_group``): measured = true + b, so b enters as b (1 - exp(-t / tau)).
+    ``free_start``: each stretch's state where its response begins is an unknown too (fitted,
+    not read from one noisy sample; before a command the firmware's own hold was acting), one
+    more column per stretch after the gains.
     """
     cache: dict[float, list[list[np.ndarray]]] = {}
 
@@ -267,9 +281,18 @@ def _fit_lag(stretches: list[_Stretch], *, delays: tuple[float, float] | float,
             for g in range(groups):
                 cols.append((1.0 - np.exp(-rel / tau)) if s.bias_group == g
                             else np.zeros(len(tt)))
+            if free_start and not integrate:
+                cols.append(np.exp(-rel / tau))
+                base = np.zeros(len(tt))
             rows.append(np.column_stack(cols))
             ys.append(s.meas[sel])
             offs.append(base)
+        if free_start:                      # each stretch's own start column, zero elsewhere
+            n_shared = rows[0].shape[1] - 1
+            total = n_shared + len(rows)
+            rows = [np.column_stack([r[:, :n_shared], np.zeros((len(r), i)), r[:, n_shared:],
+                                     np.zeros((len(r), total - n_shared - i - 1))])
+                    for i, r in enumerate(rows)]
         a, y, off = np.vstack(rows), np.concatenate(ys), np.concatenate(offs)
         k, *_ = np.linalg.lstsq(a, y - off, rcond=None)
         pred = a @ k + off
@@ -396,10 +419,11 @@ def fit_speed(flights: list[FlightData]) -> ChannelFit:
     if float(np.std(np.concatenate(spread))) < MIN_TILT_STD_DEG:
         return ChannelFit("speed", False, why="the drone hardly tilted: fly steps forward, back, "
                           "left and right ('ardrone-gcs fly --excite')")
-    tau, _, k, pred, y = _fit_lag(stretches, delays=0.0, taus=(0.1, 10.0))
+    # the navdata's speeds lag its attitude (navdata_delay_s): the tilt leads by that much
+    tau, d, k, pred, y = _fit_lag(stretches, delays=(0.0, MAX_NAVDATA_DELAY_S), taus=(0.1, 10.0))
     g = float(k[0])
     return _finish("speed", y, pred, stretches, "mm/s",
-                   {"tau_speed_s": tau, "speed_gain_navdata_mm_s": g,
+                   {"tau_speed_s": tau, "navdata_delay_s": d, "speed_gain_navdata_mm_s": g,
                     "trim_bias_theta_deg": float(k[1]) / g if g else 0.0,
                     "trim_bias_phi_deg": float(k[2]) / g if g else 0.0})
 
@@ -427,7 +451,8 @@ def fit_climb(flights: list[FlightData]) -> ChannelFit:
     if not stretches or float(np.std(np.concatenate(spread))) < MIN_COMMAND_STD:
         return ChannelFit("climb", False, why="no climb or descent held 0.8 s or more on "
                           "command: fly altitude steps ('ardrone-gcs fly --excite')")
-    tau, d, k, pred, y = _fit_lag(stretches, delays=(0.0, MAX_DELAY_S), taus=(0.05, 10.0))
+    tau, d, k, pred, y = _fit_lag(stretches, delays=(0.0, MAX_DELAY_S), taus=(0.05, 10.0),
+                                  free_start=True)
     values = {"tau_climb_s": tau, "climb_delay_s": d}
     if up_seen:
         values["climb_gain"] = float(k[0])
@@ -460,15 +485,21 @@ def fit_yaw(flights: list[FlightData], command_delay_s: float | None) -> Channel
     return _finish("yaw", y, pred, stretches, "deg", values)
 
 
-def fit_odometry(flights: list[FlightData], min_gap_s: float = 1.0) -> ChannelFit:
+def fit_odometry(flights: list[FlightData], min_gap_s: float = 1.0,
+                 navdata_delay_s: float = 0.0) -> ChannelFit:
     """The navdata displacement between tag fixes (about ``min_gap_s`` apart) against the
-    fixes': odometry = scale x true + the integral of a constant body-frame bias."""
+    fixes': odometry = scale x true + the integral of a constant body-frame bias.
+
+    The speeds are integrated over exactly the fixes' interval (interpolated at its ends: the
+    navdata's samples do not fall on the pictures' instants), each speed taken as of
+    ``navdata_delay_s`` before it was received (the speed channel's delay)."""
     rows, ys = [], []
     samples = 0
     for f in flights:
         if len(f.nav_t) < 3:
             continue
-        fx = [x for x in f.fixes if f.nav_t[0] <= x[0] <= f.nav_t[-1]]
+        vt = f.nav_t - navdata_delay_s                   # when each speed was true
+        fx = [x for x in f.fixes if vt[0] <= x[0] <= vt[-1]]
         pairs = []
         a = 0
         for b in range(1, len(fx)):
@@ -477,15 +508,17 @@ def fit_odometry(flights: list[FlightData], min_gap_s: float = 1.0) -> ChannelFi
                     pairs.append((fx[a], fx[b]))
                 a = b
         for (ta, xa, ya, yawa), (tb, xb, yb, _) in pairs:
-            m = (f.nav_t >= ta) & (f.nav_t <= tb)
-            if m.sum() < 3:
+            inside = (vt > ta) & (vt < tb)
+            if inside.sum() < 2:
                 continue
-            t = f.nav_t[m]
+            t = np.concatenate([[ta], vt[inside], [tb]])
+            vx, vy = (np.interp(t, vt, v) for v in (f.vx, f.vy))
+            psi = np.interp(t, f.nav_t, f.psi)
             off = yawa - float(np.interp(ta, f.nav_t, f.psi))      # the fix corrects psi
-            h = np.radians(f.psi[m] + off)
+            h = np.radians(psi + off)
             s, c = np.sin(h), np.cos(h)
-            wx = f.vx[m] * s + f.vy[m] * c
-            wy = f.vx[m] * c - f.vy[m] * s
+            wx = vx * s + vy * c
+            wy = vx * c - vy * s
             odo = np.array([_trapz(wx, t), _trapz(wy, t)])
             true = np.array([xb - xa, yb - ya])
             ib = np.array([[_trapz(s, t), _trapz(c, t)], [_trapz(c, t), _trapz(-s, t)]])
@@ -545,7 +578,8 @@ def identify(flights: list[FlightData]) -> Identification:
     speed = fit_speed(flights)
     climb = fit_climb(flights)
     yaw = fit_yaw(flights, tilt.values.get("command_delay_s") if tilt.ok else None)
-    odo = fit_odometry(flights)
+    odo = fit_odometry(flights, navdata_delay_s=speed.values.get("navdata_delay_s", 0.0)
+                       if speed.ok else 0.0)
     dyn: dict[str, float] = {}
     if tilt.ok:
         dyn["tau_tilt_s"] = tilt.values["tau_tilt_s"]
@@ -555,6 +589,7 @@ def identify(flights: list[FlightData]) -> Identification:
                          "is control:euler_angle_max what the log says?")
     if speed.ok:
         dyn["tau_speed_s"] = speed.values["tau_speed_s"]
+        dyn["navdata_delay_s"] = speed.values["navdata_delay_s"]
         if odo.ok:
             dyn["speed_per_deg_mm_s"] = (speed.values["speed_gain_navdata_mm_s"]
                                          / odo.values["odometry_scale"])
@@ -579,7 +614,9 @@ def identify(flights: list[FlightData]) -> Identification:
 
 
 def result_yaml(ident: Identification, sources: list[str]) -> str:
-    """The YAML: ``dynamics:`` (scenario keys), ``odometry_scale``, ``fit:`` per channel."""
+    """The YAML: ``dynamics:`` (scenario keys), ``odometry_scale`` and ``odometry_bias`` (scenario
+    keys too), ``fit:`` per channel (a scenario file reads and ignores it): the file is a
+    simulator scenario as it stands (``--sim-config``)."""
     lines = [f"# ardrone-gcs identify: {', '.join(sources)}"]
     lines += [f"# {n}" for n in ident.notes]
     for f in ident.not_identified():
@@ -592,8 +629,8 @@ def result_yaml(ident: Identification, sources: list[str]) -> str:
     if ident.odometry_scale is not None:
         lines.append(f"odometry_scale: {ident.odometry_scale:.4g}")
         assert ident.odometry_bias_mm_s is not None
-        lines.append(f"odometry_bias_mm_s: [{ident.odometry_bias_mm_s[0]:.3g}, "
-                     f"{ident.odometry_bias_mm_s[1]:.3g}]        # forward, right")
+        lines.append(f"odometry_bias: {{forward: {ident.odometry_bias_mm_s[0]:.3g}, "
+                     f"right: {ident.odometry_bias_mm_s[1]:.3g}}}        # mm/s, body frame")
     lines.append("fit:")
     for f in ident.fits:
         lines.append(f"  {f.name}:")

@@ -89,6 +89,8 @@ class SimDrone:
                                             yaw_drift_deg_s=sc.yaw_drift_deg_s,
                                             odometry_scale_per_m=sc.odometry_scale_per_m,
                                             hover_drift_mm_s=sc.hover_drift_mm_s,
+                                            flow_bias_mm_s=(sc.odometry_bias_forward,
+                                                            sc.odometry_bias_right),
                                             texture_quality=TEXTURE_QUALITY.get(sc.floor, 1.0)),
                                random.Random(sc.seed * 7919 + 1))
         self._loss_rng = random.Random(sc.seed * 7919 + 2)

@@ -18,6 +18,8 @@ A scenario file is a mapping with any of these keys (all optional)::
     lighting: 0.15               # amplitude of the slow light changes (fraction of gain)
     image_noise: 2.0             # sensor noise of the cameras (grey levels, sigma)
     hover_drift_mm_s: 0          # sigma of the optical-flow velocity bias (no published figure; e.g. 15)
+    odometry_bias: {forward: 0, right: 0}   # a constant optical-flow velocity bias, body frame,
+                                 #   mm/s (no published figure: off; what identify fits)
     odometry_scale_per_m: 0.03   # flow scale change per metre above 1 m
     python_ardrone_video: false  # cap the encoder's AC levels at +-127 as python-ardrone's decoder needs
     board: {cols: 8, rows: 6, square_mm: 25, x: -900, y: -900}
@@ -77,6 +79,8 @@ class Scenario:
     lighting: float = 0.15
     image_noise: float = 2.0
     hover_drift_mm_s: float = 0.0       # no published figure: off unless the scenario sets it
+    odometry_bias_forward: float = 0.0  # constant flow bias, mm/s (no published figure: off)
+    odometry_bias_right: float = 0.0
     odometry_scale_per_m: float = 0.03
     python_ardrone_video: bool = False
     dynamics: DynamicsParams = DynamicsParams()
@@ -163,7 +167,7 @@ def _section(doc: YamlDoc, key: str, value: Any, problems: list[tuple[int | None
         else:
             values[sub] = num
     return replace(base, **values)
-_PAIRS = {"start": ("x", "y", "yaw"), "wind": ("x", "y")}
+_PAIRS = {"start": ("x", "y", "yaw"), "wind": ("x", "y"), "odometry_bias": ("forward", "right")}
 #: the ``board:`` keys and their bounds (cols and rows: whole numbers of inner corners)
 _BOARD = {"cols": (2.0, 40.0), "rows": (2.0, 40.0), "square_mm": (2.0, 500.0),
           "x": (-100_000.0, 100_000.0), "y": (-100_000.0, 100_000.0)}
@@ -201,7 +205,9 @@ def _board(doc: YamlDoc, value: Any, problems: list[tuple[int | None, str]]) -> 
 #: wind limit: this bound only refuses what no flight could mean)
 _PAIR_RANGES = {("start", "x"): (-100_000.0, 100_000.0), ("start", "y"): (-100_000.0, 100_000.0),
                 ("start", "yaw"): (-360.0, 360.0),
-                ("wind", "x"): (-10_000.0, 10_000.0), ("wind", "y"): (-10_000.0, 10_000.0)}
+                ("wind", "x"): (-10_000.0, 10_000.0), ("wind", "y"): (-10_000.0, 10_000.0),
+                ("odometry_bias", "forward"): (-500.0, 500.0),
+                ("odometry_bias", "right"): (-500.0, 500.0)}
 #: the largest seed (numpy's and random's generators take any; 32 bits is plenty and printable)
 SEED_MAX = 2**32 - 1
 
@@ -256,6 +262,11 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
             section = _section(doc, key, value, problems)
             if section is not None:
                 values[key] = section
+        elif key == "fit":
+            # ``identify``'s report of its fit (R^2 per channel): a scenario written by identify
+            # is read as it stands; the report is not part of the simulation
+            if not isinstance(value, dict):
+                problems.append((line, "fit: expected identify's mapping of channels"))
         elif key == "board":
             board = _board(doc, value, problems)
             if board is not None:
@@ -287,8 +298,8 @@ def scenario_from_doc(doc: YamlDoc) -> Scenario:
                     values["tags_set"] = True
         else:
             problems.append((line, f"unknown key {key!r} (expected seed, start, wind, "
-                             f"{', '.join(_NUMBERS)}, floor, tags, dynamics, camera, "
-                             f"python_ardrone_video, board)"))
+                             f"{', '.join(_NUMBERS)}, odometry_bias, floor, tags, dynamics, "
+                             f"camera, python_ardrone_video, board)"))
     doc.fail_if(problems)
     return Scenario(**values)
 

@@ -44,6 +44,8 @@ class SensorParams:
     odometry_scale: float = 0.87
     odometry_scale_per_m: float = 0.03        # scale change per metre above 1 m (plausible)
     hover_drift_mm_s: float = 0.0             # sigma of the flow bias (no published figure: off)
+    #: a constant part of the flow bias, (forward, right) mm/s (no published figure: off)
+    flow_bias_mm_s: tuple[float, float] = (0.0, 0.0)
     texture_quality: float = 1.0
     yaw_drift_deg_s: float = 0.02
     psi_noise_deg: float = 0.05
@@ -114,7 +116,8 @@ class Sensors:
         p = self.params
         f, r = body.body_velocity()
         k = self.scale(body.z)
-        fwd, right = f * k + self.flow_bias[0], r * k + self.flow_bias[1]
+        c = p.flow_bias_mm_s
+        fwd, right = f * k + self.flow_bias[0] + c[0], r * k + self.flow_bias[1] + c[1]
         if noisy and p.velocity_noise_mm_s > 0:
             sigma = p.velocity_noise_mm_s * max(body.z, 300.0) / 1000.0 / max(p.texture_quality, 0.05)
             fwd += self._rng.gauss(0.0, sigma)

@@ -1,11 +1,11 @@
 """``identify``: the simulated drone's own dynamics read back from the logs of its flights.
 
 The flights are flown in the lockstep runtime by hand (the excitation of ``plan/excite.py``),
-through the real link, estimator and recorder, over the demo floor; the simulator's dynamics
-are set to values unlike its defaults. Demo navdata (15 Hz, the station's default) resolves the
-lags of 0.2 s and more; the yaw lag (0.08 s here) and the command delay need the full 200 Hz
-navdata (``drone: navdata_demo: false``): benchmarks/identify.py measures them so (a test
-would take minutes).
+through the real link, estimator and recorder, over the demo floor (15 Hz demo navdata, the
+station's default); the simulator's dynamics start from its defaults (the published
+tum_ardrone identification, ``sim/dynamics.py``) with every value the issue names set unlike
+them: attitude lag, speed per degree and its lag, climb and descent gains and the climb lag,
+the yaw-rate gain and lag, the command delay, and the odometry's scale and (constant) bias.
 """
 
 from __future__ import annotations
@@ -18,47 +18,52 @@ import yaml
 
 from ardrone_gcs.cli import main
 from ardrone_gcs.record.identify import identify, read_log
-from ardrone_gcs.sim.dynamics import GUESSED, DynamicsParams
+from ardrone_gcs.sim.dynamics import DynamicsParams
 
 from identify_flights import fly_excitation
 
 pytestmark = pytest.mark.scenario
 
-#: the simulated drone of these tests: every lag and gain unlike the defaults
-TRUE = {"tau_tilt_s": 0.2, "tau_speed_s": 1.2, "tau_climb_s": 0.8, "tau_yaw_s": 0.08,
-        "speed_per_deg_mm_s": 260.0}
+#: the simulated drone of these tests: every value the issue names unlike the defaults
+#: (defaults: tau_tilt 0.143, 305.4 mm/s/deg, tau_speed 1.72, climb 0.857 / descent 1.714,
+#: tau_climb 1.25, yaw gain 0.9, tau_yaw 0.04, command delay 0.05, odometry 0.87, no bias)
+TRUE = {"tau_tilt_s": 0.2, "speed_per_deg_mm_s": 260.0, "tau_speed_s": 1.2, "climb_gain": 0.7,
+        "descent_gain": 1.4, "tau_climb_s": 0.8, "yaw_rate_gain": 0.75, "tau_yaw_s": 0.08,
+        "command_delay_s": 0.08}
 ODOMETRY_SCALE = 0.8
+ODOMETRY_BIAS = (30.0, -20.0)          # forward, right mm/s (scenario odometry_bias)
+SCENARIO = (f"seed: 3\nodometry_scale: {ODOMETRY_SCALE}\n"
+            f"odometry_bias: {{forward: {ODOMETRY_BIAS[0]}, right: {ODOMETRY_BIAS[1]}}}\n")
 
 
 def true_params() -> DynamicsParams:
-    names = {f.name for f in dataclasses.fields(DynamicsParams)}
-    values = dict(TRUE)
-    if "speed_per_deg_mm_s" not in names:          # the first builds' name
-        values["speed_per_deg"] = values.pop("speed_per_deg_mm_s")
-    # on the first builds' model (gains 1, no delays), as this test assumes; since issue 17 the
-    # defaults are the published ones (0.9 yaw gain, 0.86 / 1.71 climb, 50 ms command delay)
-    return dataclasses.replace(GUESSED, **values)
+    """The published defaults with the values of TRUE (the other delays kept: the navdata's
+    speeds lag its attitude by 40 ms)."""
+    defaults = DynamicsParams()
+    for key, value in TRUE.items():
+        assert getattr(defaults, key) != pytest.approx(value, rel=0.15), key   # non-default
+    return dataclasses.replace(defaults, **TRUE)
 
 
 @pytest.fixture(scope="module")
 def flight_log(tmp_path_factory) -> Path:
     d = tmp_path_factory.mktemp("identify")
     scenario = d / "scenario.yaml"
-    scenario.write_text(f"seed: 3\nodometry_scale: {ODOMETRY_SCALE}\n")
+    scenario.write_text(SCENARIO)
     return fly_excitation(d / "excite.gcslog", true_params(), scenario=scenario)
 
 
 def test_each_value_comes_back_within_ten_percent(flight_log):
-    """tau_tilt, tau_speed, speed per degree, tau_climb, the climb, descent and yaw-rate gains
-    (1: the simulator scales the command by the configured limits) and the odometry scale,
-    each within 10 % of the simulator's; every channel fits with R^2 > 0.95."""
+    """Every value of TRUE, the odometry scale and both components of its bias, each within
+    10 % of the simulator's; every channel fits with R^2 > 0.95."""
     ident = identify(read_log([flight_log]))
     d = ident.dynamics
-    for key in ("tau_tilt_s", "tau_speed_s", "tau_climb_s", "speed_per_deg_mm_s"):
-        assert d[key] == pytest.approx(TRUE[key], rel=0.10), (key, d[key])
-    for key in ("climb_gain", "descent_gain", "yaw_rate_gain"):
-        assert d[key] == pytest.approx(1.0, rel=0.10), (key, d[key])
+    for key, value in TRUE.items():
+        assert d[key] == pytest.approx(value, rel=0.10), (key, d[key])
     assert ident.odometry_scale == pytest.approx(ODOMETRY_SCALE, rel=0.10)
+    assert ident.odometry_bias_mm_s is not None
+    for got, true in zip(ident.odometry_bias_mm_s, ODOMETRY_BIAS):
+        assert got == pytest.approx(true, rel=0.10), ident.odometry_bias_mm_s
     assert not ident.not_identified()
     assert all(f.r2 > 0.95 for f in ident.fits), [(f.name, f.r2) for f in ident.fits]
 
@@ -71,10 +76,14 @@ def test_cli_writes_dynamics_a_scenario_accepts_and_a_png(flight_log, tmp_path, 
     assert main(["identify", str(flight_log), "--out", str(out), "--png", str(png)]) == 0
     doc = yaml.safe_load(out.read_text())
     fields = {f.name for f in dataclasses.fields(DynamicsParams)}
-    aliases = {"speed_per_deg_mm_s": "speed_per_deg", "climb_gain": None, "descent_gain": None,
-               "yaw_rate_gain": None, "command_delay_s": None}
-    for key in doc["dynamics"]:
-        assert key in fields or key in aliases, key
+    assert set(doc["dynamics"]) <= fields, set(doc["dynamics"]) - fields
+    assert set(TRUE) <= set(doc["dynamics"])
+    from ardrone_gcs.sim.scenario import load_scenario
+
+    scenario = load_scenario(out)                  # the file is a scenario as it stands
+    assert scenario.dynamics.tau_tilt_s == pytest.approx(TRUE["tau_tilt_s"], rel=0.10)
+    assert scenario.odometry_scale == pytest.approx(ODOMETRY_SCALE, rel=0.10)
+    assert scenario.odometry_bias_forward == pytest.approx(ODOMETRY_BIAS[0], rel=0.10)
     assert doc["odometry_scale"] == pytest.approx(ODOMETRY_SCALE, rel=0.10)
     assert set(doc["fit"]) == {"tilt", "speed", "climb", "yaw", "odometry"}
     assert all({"r2", "residual_rms", "samples"} <= set(v) for v in doc["fit"].values())

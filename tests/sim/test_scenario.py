@@ -166,3 +166,17 @@ def test_a_drone_held_by_hand_stays_at_its_pose_and_is_set_down():
     drone.hold(None)
     drone.advance(2.0)
     assert drone.body.z == 0.0 and drone.body.x == 300.0 and drone.body.roll_deg == 0.0
+
+
+def test_a_constant_odometry_bias_is_read_and_biases_the_flow():
+    """``odometry_bias: {forward, right}`` (mm/s) is added to the optical-flow speeds; out of
+    range it is a located error."""
+    from ardrone_gcs.sim.dynamics import Body
+
+    sc = parse_scenario("odometry_bias: {forward: 30, right: -20}\n")
+    assert (sc.odometry_bias_forward, sc.odometry_bias_right) == (30.0, -20.0)
+    drone = SimDrone(sc)
+    fwd, right = drone.sensors.flow(Body(z=1000.0, on_ground=False), noisy=False)
+    assert (fwd, right) == (30.0, -20.0)
+    with pytest.raises(UserFileError, match=r":2: odometry_bias.forward: expected a number in"):
+        parse_scenario("odometry_bias:\n  forward: 900\n")
