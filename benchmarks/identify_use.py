@@ -10,7 +10,8 @@ values of benchmarks/identify.py's ``TRUE``, an odometry scale 0.8 and a constan
 3. **prediction**: the same mission rehearsed on the default simulator and on the identified
    model (``--sim-config model.yaml``): how far each rehearsal's true track is from the real
    one at the same time since the autopilot started (RMS and max over the shorter flight),
-   and the error of the predicted flight time and of each waypoint's reached time;
+   and the error of the predicted flight time and of each waypoint's reached time; the path's
+   shape whatever the timing (each real point to the nearest rehearsed one, RMS);
 4. **retuned autopilot**: the mission on the real drone with the autopilot's drone model
    (``autopilot: horizontal_tau_s, speed_per_tilt_mm_s, control_yaw_deg_s, control_vz_mm_s``)
    taken from the identification instead of the published defaults: flight time, final error,
@@ -39,9 +40,6 @@ from ardrone_gcs.config import StationConfig  # noqa: E402
 from ardrone_gcs.record.identify import identify, read_log, result_yaml  # noqa: E402
 
 from identify import TRUE  # noqa: E402
-
-SIN_1DEG = math.sin(math.radians(1.0))
-
 
 def real_scenario(seed: int) -> str:
     lines = [f"seed: {seed}", "odometry_scale: 0.8", "odometry_bias: {forward: 30, right: -20}",
@@ -80,6 +78,18 @@ def track_error(a: list[tuple[float, float, float]], b: list[tuple[float, float,
     return float(np.sqrt(np.mean(d ** 2))), float(d.max())
 
 
+def path_error(a: list[tuple[float, float, float]], b: list[tuple[float, float, float]]) -> float:
+    """RMS (mm) of the distance from each point of ``b`` to the path of ``a`` (resampled every
+    10 ms): the path's shape, whatever the timing."""
+    import numpy as np
+
+    ta, pb = np.array(a), np.array(b)[:, 1:]
+    t = np.arange(ta[0, 0], ta[-1, 0], 0.01)
+    pa = np.column_stack([np.interp(t, ta[:, 0], ta[:, 1]), np.interp(t, ta[:, 0], ta[:, 2])])
+    d = np.array([float(np.sqrt(((pa - p) ** 2).sum(axis=1)).min()) for p in pb])
+    return float(np.sqrt(np.mean(d ** 2)))
+
+
 def reached_error(a: dict[str, Any], b: dict[str, Any]) -> float:
     """RMS (s) of the difference of each waypoint's reached time."""
     pairs = [(x["t_s"], y["t_s"]) for x, y in zip(a["waypoints"], b["waypoints"])
@@ -114,12 +124,9 @@ def main() -> int:
         default = fly(plan, a.seed, None)
         rehearsed = fly(plan, a.seed, model)
         dyn = ident.dynamics
-        k = dyn["speed_per_deg_mm_s"] * math.sin(math.radians(12.0)) / SIN_1DEG
-        base = StationConfig()
-        tuned_ap = dataclasses.replace(base.autopilot_config(), horizontal_tau_s=dyn["tau_speed_s"],
-                                       speed_per_tilt_mm_s=k,
-                                       control_yaw_deg_s=100.0 * dyn["yaw_rate_gain"],
-                                       control_vz_mm_s=700.0 * dyn["climb_gain"])
+        constants = ident.autopilot_constants()
+        k = constants["speed_per_tilt_mm_s"]
+        tuned_ap = dataclasses.replace(StationConfig().autopilot_config(), **constants)
         retuned = run_mission(plan, seed=a.seed, sim_config=real, config=tuned_ap)
     out: dict[str, Any] = {"plan": str(plan), "identified": dyn,
                            "real": summary(flown), "prediction": {}, "autopilot": {}}
@@ -127,6 +134,7 @@ def main() -> int:
         rms, mx = track_error(r["track"], flown["track"])
         out["prediction"][name] = {
             "track_rms_mm": round(rms, 1), "track_max_mm": round(mx, 1),
+            "path_rms_mm": round(path_error(r["track"], flown["track"]), 1),
             "duration_error_s": round(r["duration_s"] - flown["duration_s"], 2),
             "reached_rms_s": round(reached_error(r, flown), 2), **summary(r)}
     out["autopilot"] = {"default_model": summary(flown), "identified_model": summary(retuned),
@@ -141,7 +149,7 @@ def main() -> int:
           f"{flown['final_error_mm']} mm")
     for name, p in out["prediction"].items():
         print(f"rehearsal on the {name:10} model: track off the real one by {p['track_rms_mm']} mm "
-              f"RMS (max {p['track_max_mm']}), flight time {p['duration_s']:.2f} s "
+              f"RMS (max {p['track_max_mm']}; path shape {p['path_rms_mm']} mm), flight time {p['duration_s']:.2f} s "
               f"({p['duration_error_s']:+.2f} s), waypoint times {p['reached_rms_s']} s RMS")
     for name, s in out["autopilot"].items():
         if name != "identified_constants":

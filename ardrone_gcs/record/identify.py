@@ -566,9 +566,31 @@ class Identification:
     odometry_bias_mm_s: tuple[float, float] | None
     fits: list[ChannelFit]
     notes: list[str]
+    #: the command scaling the log was flown with: euler_angle_max (deg), control_vz_max
+    #: (mm/s), control_yaw (deg/s)
+    limits: tuple[float, float, float] = (12.0, 700.0, 100.0)
 
     def not_identified(self) -> list[ChannelFit]:
         return [f for f in self.fits if not f.ok]
+
+    def autopilot_constants(self) -> dict[str, float]:
+        """The autopilot's drone model (``autopilot:`` keys of the station configuration) the
+        identified dynamics give, for a drone flown with the same limits as the log: the
+        velocity lag, the steady speed at full tilt command, the yaw rate and the climb rate
+        per unit command."""
+        d = self.dynamics
+        emax, vz_max, yaw_max = self.limits
+        out: dict[str, float] = {}
+        if "tau_speed_s" in d:
+            out["horizontal_tau_s"] = d["tau_speed_s"]
+        if "speed_per_deg_mm_s" in d:
+            out["speed_per_tilt_mm_s"] = (d["speed_per_deg_mm_s"] * math.sin(math.radians(emax))
+                                          / math.sin(math.radians(1.0)))
+        if "yaw_rate_gain" in d:
+            out["control_yaw_deg_s"] = yaw_max * d["yaw_rate_gain"]
+        if "climb_gain" in d:
+            out["control_vz_mm_s"] = vz_max * d["climb_gain"]
+        return out
 
 
 def identify(flights: list[FlightData]) -> Identification:
@@ -610,7 +632,9 @@ def identify(flights: list[FlightData]) -> Identification:
     notes.append(f"command scaling: euler_angle_max {flights[0].emax_deg:.2f} deg, "
                  f"control_vz_max {flights[0].vz_max:g} mm/s, control_yaw "
                  f"{flights[0].yaw_max_deg_s:.1f} deg/s ({flights[0].settings_source})")
-    return Identification(dyn, scale, bias, [tilt, speed, climb, yaw, odo], notes)
+    f0 = flights[0]
+    return Identification(dyn, scale, bias, [tilt, speed, climb, yaw, odo], notes,
+                          (f0.emax_deg, f0.vz_max, f0.yaw_max_deg_s))
 
 
 def result_yaml(ident: Identification, sources: list[str]) -> str:
@@ -631,6 +655,11 @@ def result_yaml(ident: Identification, sources: list[str]) -> str:
         assert ident.odometry_bias_mm_s is not None
         lines.append(f"odometry_bias: {{forward: {ident.odometry_bias_mm_s[0]:.3g}, "
                      f"right: {ident.odometry_bias_mm_s[1]:.3g}}}        # mm/s, body frame")
+    ap = ident.autopilot_constants()
+    if ap:
+        lines.append("# the autopilot's drone model from these dynamics (the station configuration's")
+        lines.append("# autopilot: section; not a scenario key):")
+        lines.append("#   autopilot: {" + ", ".join(f"{k}: {v:.4g}" for k, v in ap.items()) + "}")
     lines.append("fit:")
     for f in ident.fits:
         lines.append(f"  {f.name}:")

@@ -11,6 +11,7 @@ the yaw-rate gain and lag, the command delay, and the odometry's scale and (cons
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import pytest
@@ -81,6 +82,12 @@ def test_cli_writes_dynamics_a_scenario_accepts_and_a_png(flight_log, tmp_path, 
     from ardrone_gcs.sim.scenario import load_scenario
 
     scenario = load_scenario(out)                  # the file is a scenario as it stands
+    text = out.read_text()
+    line = next(x for x in text.splitlines() if x.startswith("#   autopilot: {"))
+    autopilot = yaml.safe_load(line[len("#   autopilot: "):])
+    assert autopilot["horizontal_tau_s"] == pytest.approx(TRUE["tau_speed_s"], rel=0.10)
+    full_tilt = TRUE["speed_per_deg_mm_s"] * math.sin(math.radians(12)) / math.sin(math.radians(1))
+    assert autopilot["speed_per_tilt_mm_s"] == pytest.approx(full_tilt, rel=0.10)
     assert scenario.dynamics.tau_tilt_s == pytest.approx(TRUE["tau_tilt_s"], rel=0.10)
     assert scenario.odometry_scale == pytest.approx(ODOMETRY_SCALE, rel=0.10)
     assert scenario.odometry_bias_forward == pytest.approx(ODOMETRY_BIAS[0], rel=0.10)
