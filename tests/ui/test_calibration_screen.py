@@ -164,23 +164,40 @@ async def test_an_input_of_the_session_is_never_written(board_runtime):
     assert rt.scenario_file.read_text() == before
 
 
-def test_calibration_screen_120x40(snap_compare, board_runtime, tmp_path):
-    """The screen after four views: the picture with the board's corners and the coverage cells
-    tinted, the views, the cells' counts, the tilts, what is still needed, the keys."""
-    rt = board_runtime
+def test_calibration_screen_120x40(snap_compare, fake_runtime):
+    """The screen after five pictures, four views (the board is not found in the second): the picture with the board's corners and the coverage cells
+    tinted, the views, the cells' counts, the tilts, what is still needed, the keys. The
+    pictures are ``sim/chessboard.py``'s (no UVLC, fixed noise seed), so that a change to the
+    simulator's camera or codec does not change this picture of the screen."""
+    import dataclasses
+
+    import numpy as np
+
+    from ardrone_gcs.runtime.calibration import parse_setup
+    from ardrone_gcs.runtime.snapshot import CameraView
+    from ardrone_gcs.sim.chessboard import BoardCamera
+
+    lens = np.array([NOMINAL.k1, NOMINAL.k2, NOMINAL.p1, NOMINAL.p2, NOMINAL.k3])
+    camera = BoardCamera(BOARD, K, lens, seed=5)
+    frames = [camera.render(p, uvlc=False) for p in calibration_poses(BOARD, K, (176, 144), 5, seed=3)]
+    base = fake_runtime.snapshot()
+    shown = {"i": 0}
+
+    def snapshot():
+        i = shown["i"]
+        return dataclasses.replace(base, camera=CameraView("bottom", frames[i], 0.1, (), float(i)))
 
     async def run_before(pilot) -> None:
         app = pilot.app
-        await pilot.press("b")
+        screen = CalibrationScreen(snapshot, parse_setup("8x6 25 camera.yaml"), every_s=60.0)
+        await app.push_screen(screen)
         await pilot.pause()
-        app.screen.query_one("#calib-setup-input").value = "8x6 25 camera.yaml"
-        await pilot.press("enter")
-        await pilot.pause()
-        for pose in calibration_poses(BOARD, K, (176, 144), 4, seed=3):
-            held(rt, pose)
-            app.screen.refresh_view()
+        for i in range(len(frames)):
+            shown["i"] = i
+            screen.refresh_view()
             await pilot.press("enter")
             await pilot.pause()
-        app.screen.refresh_view()
+        screen.refresh_view()
         await pilot.pause()
-    assert snap_compare(GcsApp(rt), terminal_size=(120, 40), run_before=run_before)
+        assert "views 4" in status(app) and "board found (48 corners)" in status(app), status(app)
+    assert snap_compare(GcsApp(fake_runtime), terminal_size=(120, 40), run_before=run_before)
