@@ -14,6 +14,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ardrone_gcs.plan.tag_table import TagTable
 from ardrone_gcs.vision import tagcode
 from ardrone_gcs.vision.draw import tag_image
 
@@ -29,19 +30,19 @@ def _caption(value: int) -> str:
     return f"tag {value}   B {b}, C {c}, D {d}   bits {s[0:2]} {s[2:4]} {s[4:6]}"
 
 
-def _where(value: int, table: object | None) -> str | None:
+def _where(value: int, table: TagTable | None) -> str | None:
     if table is None:
         return None
-    pos = getattr(table, "tags", {}).get(value)
-    name = getattr(table, "name", "?")
+    pos = table.tags.get(value)
+    name = table.name
     if pos is None:
         return f"not in tag table {name}"
-    yaw = getattr(table, "yaw", lambda v: 0.0)(value)
+    yaw = table.yaw(value)
     turned = f", yaw = {yaw:g} deg (lay its Y arrow turned clockwise from world +Y)" if yaw else ""
     return f"world position x = {pos[0]:g} mm, y = {pos[1]:g} mm{turned} (tag table {name})"
 
 
-def tags_pdf(values: list[int], paper: str = "a4", table: object | None = None) -> bytes:
+def tags_pdf(values: list[int], paper: str = "a4", table: TagTable | None = None) -> bytes:
     """A PDF with one page per value, each tag at 1:1 scale."""
     from fpdf import FPDF
 
@@ -111,7 +112,7 @@ def tags_pdf(values: list[int], paper: str = "a4", table: object | None = None) 
     return bytes(pdf.output())
 
 
-def tag_png(value: int, px_per_mm: float = 4.0, table: object | None = None) -> np.ndarray:
+def tag_png(value: int, px_per_mm: float = 4.0, table: TagTable | None = None) -> np.ndarray:
     """A BGR picture of the tag with a 25 mm white border carrying its value and colours."""
     border = 25.0
     img = tag_image(value, px_per_mm, border_mm=border)
@@ -131,7 +132,7 @@ def tag_png(value: int, px_per_mm: float = 4.0, table: object | None = None) -> 
 
 
 def write_pngs(values: list[int], directory: str | Path, px_per_mm: float = 4.0,
-               table: object | None = None) -> list[Path]:
+               table: TagTable | None = None) -> list[Path]:
     """Write ``tag_NN.png`` for each value into ``directory`` (made if missing); the paths."""
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
