@@ -51,6 +51,12 @@ MANUAL_HOLD_S = 0.5        # presses further apart than this start again from on
 FAST_PANELS = ("status", "alerts", "autopilot", "telemetry", "camera")
 SLOW_EVERY = 2
 
+#: while a screen covers the panels (the plan prompt, the event log, the profile, ...), a poll
+#: redraws them only every COVERED_EVERY-th time: a tinted screen repaints every segment of the
+#: panels below it at each change (~50 ms of the event loop at 120x40 in flight), so five
+#: redraws a second took a quarter of a core while the pilot typed; alerts still ring at once
+COVERED_EVERY = 5
+
 #: the panels an operator key changes at once (the autopilot switch in the status line and the
 #: autopilot panel, the event log); what the drone does in answer arrives with its navdata and
 #: shows at the next poll, so a key's frame repaints a few boxes, not the whole screen
@@ -222,8 +228,11 @@ class GcsApp(App[int]):
         snap = self.runtime.snapshot()
         if only is None:
             self.polls += 1
-            only = self._panels if self.polls % SLOW_EVERY == 1 or SLOW_EVERY <= 1 \
-                else FAST_PANELS
+            if len(self.screen_stack) > 1 and self.polls % COVERED_EVERY:
+                only = ()
+            else:
+                only = self._panels if self.polls % SLOW_EVERY == 1 or SLOW_EVERY <= 1 \
+                    else FAST_PANELS
         for panel_id in only:
             self._panels[panel_id].show(snap)
         if snap.alerts and snap.alerts[-1].seq > self._rung:
