@@ -1,7 +1,8 @@
 """Circle candidates of the tag detector: dark disk-like blobs on a lighter local background.
 
-A pixel is "dark" when it is clearly darker than its local background (a grey-level dilation:
-near a tag, the paper); dark pixels are opened (to cut one-pixel bridges between a circle and
+A pixel is "dark" when it is clearly darker than its local background (a grey-level closing:
+near a tag, the paper; unlike a dilation it follows a straight shadow edge, so that shaded
+paper next to lit paper is not "dark"); dark pixels are opened (to cut one-pixel bridges between a circle and
 a dark floor beyond the paper's thin margin) and grouped into connected components, which are
 kept when their size, aspect and fill ratio are those of a disk that does not touch the
 picture's edge. ``find_core`` looks again, in a small window, where a square's fourth circle
@@ -22,6 +23,10 @@ import numpy as np
 BACKGROUND_HALF = 12
 DARK_RATIO = 0.74               # darker than this fraction of the local background ...
 DARK_MIN = 24                   # ... and by at least this many grey levels
+#: where a square lacks its fourth circle, a light one is looked for too: a gray circle under a
+#: glare spot, or beside paper the auto-gain clipped (the paper's true level is higher than 255,
+#: so the circle looks lighter against it) is only this dark
+LIGHT_RATIO, LIGHT_MIN = 0.9, 10
 CORE_RATIO = 0.45               # the cores of the dark circles (black, blue, red)
 BLACK_RATIO = 0.3               # the core of the black circle
 MIN_AREA, MAX_AREA = 4, 900     # circle areas in px after the opening (2.5 m .. 0.4 m)
@@ -46,19 +51,24 @@ class Blob:
 
 
 def background(gray: np.ndarray) -> np.ndarray:
-    """The local background (a grey-level dilation) of a grey picture."""
-    return cv2.dilate(gray, _KERNEL)
+    """The local background of a grey picture: a grey-level closing (dilation, then erosion).
+
+    The dilation alone takes the lit paper across a shadow edge for the background of the
+    shaded paper (which then counts as dark and swallows its circles: the harsh set's shadow
+    edge read 30-35 %); the erosion brings a straight edge back where it is.
+    """
+    return cv2.erode(cv2.dilate(gray, _KERNEL), _KERNEL)
 
 
 @functools.lru_cache(maxsize=8)
-def _limit_table(ratio: float) -> np.ndarray:
+def _limit_table(ratio: float, least: int = DARK_MIN) -> np.ndarray:
     """background level -> the level a pixel must be below to count as dark (a cv2.LUT)."""
     levels = np.arange(256, dtype=np.float64)
-    return np.clip(np.minimum(np.round(levels * ratio), levels - DARK_MIN), 0, 255).astype(np.uint8)
+    return np.clip(np.minimum(np.round(levels * ratio), levels - least), 0, 255).astype(np.uint8)
 
 
-def _dark(gray: np.ndarray, bg: np.ndarray, ratio: float) -> np.ndarray:
-    return cv2.compare(gray, cv2.LUT(bg, _limit_table(ratio)), cv2.CMP_LT)
+def _dark(gray: np.ndarray, bg: np.ndarray, ratio: float, least: int = DARK_MIN) -> np.ndarray:
+    return cv2.compare(gray, cv2.LUT(bg, _limit_table(ratio, least)), cv2.CMP_LT)
 
 
 def find_circles(gray: np.ndarray, bg: np.ndarray, ratio: float = DARK_RATIO) -> list[Blob]:
@@ -96,8 +106,9 @@ def find_core(gray: np.ndarray, bg: np.ndarray, guess: tuple[float, float], r: f
     g, b = gray[ya:yb, xa:xb], bg[ya:yb, xa:xb]
     k = max(3, int(round(r)) | 1)
     disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))
-    for ratio in (BLACK_RATIO, CORE_RATIO, DARK_RATIO):
-        mask = cv2.morphologyEx(_dark(g, b, ratio), cv2.MORPH_OPEN, disk)
+    for ratio, least in ((BLACK_RATIO, DARK_MIN), (CORE_RATIO, DARK_MIN), (DARK_RATIO, DARK_MIN),
+                         (LIGHT_RATIO, LIGHT_MIN)):
+        mask = cv2.morphologyEx(_dark(g, b, ratio, least), cv2.MORPH_OPEN, disk)
         n, labels, stats, cent = cv2.connectedComponentsWithStats(mask, connectivity=8)
         best, best_d = None, r * r
         for i in range(1, n):

@@ -19,6 +19,16 @@ from ardrone_gcs.vision.tagcode import CODED_COLOURS, PALETTE
 
 MIN_CONTRAST = 40.0             # grey levels between the black circle and the white centre
 GRAY_CHROMA = 0.095             # chroma below this (in black..white units) is gray
+#: a gray circle is printed half way between black and white: one read darker than this (in
+#: black..white units) is a floor's dark spot, not a gray circle (the simulated camera's gray
+#: circles read 0.36-0.72 even in the harsh set; four dark spots of a bare photographic floor
+#: read "gray" at -0.04-0.34: benchmarks/tag_detect.py)
+GRAY_MIN_LIGHTNESS = 0.3
+#: a tag whose weakest colour reading has a lower confidence (0.3 + 0.7 x margin) is not
+#: reported: a washed-out colour read as another is a wrong value, a missed picture is not
+MIN_CONFIDENCE = 0.55
+WHITE_CLIP = 250.0              # a paper channel this bright may be clipped ...
+WHITE_OVER_CLIP = 1.5           # ... its true level at most this much higher (a plausible bound)
 
 
 def _chroma_dir(name: str) -> np.ndarray:
@@ -68,15 +78,29 @@ def luma(bgr: Sequence[float]) -> float:
     return 0.114 * bgr[0] + 0.587 * bgr[1] + 0.299 * bgr[2]
 
 
+def _chroma_mag(n: Sequence[float]) -> float:
+    mean = (n[0] + n[1] + n[2]) / 3
+    return math.sqrt((n[0] - mean) ** 2 + (n[1] - mean) ** 2 + (n[2] - mean) ** 2)
+
+
 def classify_one(colour: Sequence[float], black: Sequence[float],
                  white: Sequence[float]) -> tuple[str, float]:
     """The coded colour name of one circle and a margin in 0..1 (0 = on a decision boundary)."""
     n = [(colour[i] - black[i]) / max(white[i] - black[i], 8.0) for i in range(3)]
+    mag = _chroma_mag(n)
+    if mag < GRAY_CHROMA:
+        # where the paper is clipped in a channel its true white is higher: that channel's
+        # normalised value is an upper bound (down to 1 / WHITE_OVER_CLIP of it); a gray's margin
+        # is judged at the most neutral value the bound allows
+        clipped = [white[i] >= WHITE_CLIP for i in range(3)]
+        if any(clipped) and not all(clipped):
+            free = [n[i] for i in range(3) if not clipped[i]]
+            level = sum(free) / len(free)
+            n = [max(n[i] / WHITE_OVER_CLIP, min(n[i], level)) if clipped[i] else n[i] for i in range(3)]
+            mag = min(mag, _chroma_mag(n))
+        return "gray", min(1.0, (GRAY_CHROMA - mag) / GRAY_CHROMA * 2)
     mean = (n[0] + n[1] + n[2]) / 3
     chroma = [n[0] - mean, n[1] - mean, n[2] - mean]
-    mag = math.sqrt(chroma[0] ** 2 + chroma[1] ** 2 + chroma[2] ** 2)
-    if mag < GRAY_CHROMA:
-        return "gray", min(1.0, (GRAY_CHROMA - mag) / GRAY_CHROMA * 2)
     sims = sorted(((chroma[0] * d[0] + chroma[1] * d[1] + chroma[2] * d[2]) / mag, name)
                   for name, d in _DIRS.items())
     best, name = sims[-1]
@@ -86,23 +110,32 @@ def classify_one(colour: Sequence[float], black: Sequence[float],
 
 
 def classify(black: Sequence[float], white: Sequence[float], coded: Sequence[Sequence[float]],
-             lum_sorted: Sequence[float]) -> tuple[tuple[str, str, str], float] | None:
-    """Names of the three coded circles (B, C, D) and a confidence, or None if not a tag."""
+             lum_sorted: Sequence[float],
+             whites: Sequence[Sequence[float]] | None = None) -> tuple[tuple[str, str, str], float] | None:
+    """Names of the three coded circles (B, C, D) and a confidence, or None if not a tag.
+
+    ``lum_sorted``: the four circles' lightness, sorted (each scaled to the centre's paper
+    level when ``whites`` is given). ``whites``: the paper's colour beside each coded circle (under
+    uneven light: a shadow edge, a glare spot); by default ``white`` (the tag's centre) for all.
+    """
     lb = luma(black)
     contrast = luma(white) - lb
     if contrast < MIN_CONTRAST:
         return None
     if lum_sorted[1] - lum_sorted[0] < 0.05 * contrast:
         return None                                  # no clearly darkest circle
-    for c in coded:
-        if (luma(c) - lb) / contrast > 0.85:
+    refs = list(whites) if whites is not None else [white] * len(coded)
+    for c, w in zip(coded, refs):
+        if (luma(c) - lb) / max(luma(w) - lb, 1.0) > 0.85:
             return None                              # a "circle" as light as the paper
     names = []
     conf = 1.0
-    for c in coded:
-        name, margin = classify_one(c, black, white)
+    for c, w in zip(coded, refs):
+        name, margin = classify_one(c, black, w)
+        if name == "gray" and (luma(c) - lb) / max(luma(w) - lb, 1.0) < GRAY_MIN_LIGHTNESS:
+            return None                              # darker than a printed gray
         names.append(name)
         conf = min(conf, 0.3 + 0.7 * margin)
-    if not math.isfinite(conf):
+    if not math.isfinite(conf) or conf < MIN_CONFIDENCE:
         return None
     return (names[0], names[1], names[2]), conf

@@ -8,12 +8,16 @@ Steps (the seed's 4.1.3, Appendices B and C; docs/tags.md):
    diagonals, a mean diagonal longer than the mean side, about equal radii and a side about
    100/30 of the radius (which rejects "phantom" squares made of circles of several tags); where
    three circles make a right angle, the fourth is looked for again where it should be;
-3. checks: the centre is white paper (as light as the local background), and so is the paper
-   between neighbouring circles;
-4. order: A = the darkest circle, D = the farthest from A, B = the one met first going
-   clockwise (on the picture) from A to D, C = the last;
+3. checks, each against the paper's level *beside* the sample (the local background, a grey
+   closing that follows a shadow edge or a glare spot across the tag): the centre is white
+   paper, and so is the paper between neighbouring circles, of the centre's tint;
+4. order: A = the darkest colourless circle (relative to the paper beside it: a glare spot can
+   lift the black circle above a coloured one, never give it a colour), D = the farthest from
+   A, B = the one met first going clockwise (on the picture) from A to D, C = the last;
 5. colours (``vision/colour.py``): each coded circle is judged against the black circle and the
-   white centre: its chroma direction (blue, red, green) or the lack of chroma (gray).
+   paper beside it (the centre's tint at the local paper level): its chroma direction (blue,
+   red, green) or the lack of chroma (gray); a gray must be lighter than a floor's dark spot,
+   a weak reading is no reading (a wrong value costs more than a missed picture).
 """
 
 from __future__ import annotations
@@ -32,6 +36,24 @@ from ardrone_gcs.vision.tagcode import value_of
 __all__ = ["TagSighting", "detect_tags", "order_circles"]
 
 WHITE_RATIO = 0.85             # the white centre: at least this fraction of the local background
+#: the black circle's colour spread (max - min channel) is below this fraction of the paper's
+#: level (coded colours: 0.4-0.55 of it through the simulated camera, gray and black < 0.1)
+BLACK_SPREAD = 0.2
+#: with a gray circle, the black one is at most this fraction of the paper beside it (printed
+#: black reads 0.08-0.41 through the simulated camera, harsh set included; the dark spots of a
+#: photographic floor that pass for four gray circles read 0.46-0.64)
+GRAY_BLACK_MAX = 0.45
+#: the paper between neighbouring circles has the centre's tint (colour / lightness, per channel,
+#: within this): shade and glare change the paper's level, not its colour; a brown floor's
+#: lightest streaks between two circles of a tag and two dark knots of the wood do not
+PAPER_TINT = 0.15
+#: every coded circle is ringed by paper: the mean lightness of 8 points at 1.5 radii from its
+#: centre, relative to the paper level there, is at least this (the simulated camera's tags:
+#: 0.2 % of them below, the harsh set included; the floor's dark spots that made a square with
+#: two circles of a tag cut by the picture's edge: 0.76-0.83)
+RING_RADII = 1.5
+RING_MIN = 0.85
+_RING = np.column_stack([np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) * np.pi / 4)])
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
 _LUMA = np.array([0.114, 0.587, 0.299])
 DEEP_RATIOS = (CORE_RATIO, BLACK_RATIO)   # second look, when the first found no tag
@@ -183,20 +205,47 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting 
     got = bilinear(bgr, xs, ys)
     big = got[:5 * k].reshape(5, k, 3).sum(axis=1) * np.float32(1.0 / k)
     lum_all = (big @ _LUMA).tolist()
-    lum = lum_all[:4]
-    black = lum.index(min(lum))
-    lw, lb = lum_all[4], lum[black]
-    if lw < WHITE_RATIO * float(bg[cv, cu]):
-        return None                             # the centre is not the paper's white
-    if float((got[5 * k:] @ _LUMA).min()) < lb + PAPER_RATIO * (lw - lb):
-        return None                             # no paper between neighbouring circles
+    # the paper's level at each circle, at the centre and between neighbours (the local
+    # background: a grey closing, so it follows a shadow edge or a glare spot across the tag)
+    paper = bilinear(bg[:, :, None], np.concatenate([centres[:, 0], mids[:, 0]]),
+                     np.concatenate([centres[:, 1], mids[:, 1]]))[:, 0].tolist()
+    rel = [lum_all[i] / max(paper[i], 1.0) for i in range(4)]
     cols = big.tolist()
+    # the black circle: the darkest of the colourless ones (a glare spot can lift it above a
+    # coloured circle's lightness, never give it a colour)
+    spread = [(max(c) - min(c)) / max(paper[i], 1.0) for i, c in enumerate(cols[:4])]
+    black = min(range(4), key=lambda i: (spread[i] >= BLACK_SPREAD, rel[i]))
+    lw, lb = lum_all[4], lum_all[black]
+    if lw < WHITE_RATIO * paper[4]:
+        return None                             # the centre is not the paper's white
+    rb = rel[black]
+    if spread[black] >= BLACK_SPREAD:
+        return None                             # no colourless circle: no black one
+    mid_rel = (got[5 * k:] @ _LUMA) / np.maximum(np.array(paper[5:], np.float32), 1.0)
+    if float(mid_rel.min()) < rb + PAPER_RATIO * (lw / max(paper[4], 1.0) - rb):
+        return None                             # no paper between neighbouring circles
+    # each circle's white: the centre's colour (the light's tint) at the paper's level there
     white = cols[4]
+    tint = [c / max(lw, 1.0) for c in white]
+    mid_cols = got[5 * k:]
+    mid_tint = mid_cols / np.maximum(mid_cols @ _LUMA, 1.0)[:, None]
+    tint_dev = float(np.abs(mid_tint - np.array(tint, np.float32)).max())
+    if tint_dev > PAPER_TINT:
+        return None                             # "paper" of another colour than the centre's
+    whites = [[min(255.0, t * paper[i]) for t in tint] for i in range(4)]
     a, b, c, d = order_circles(pts, black)
-    result = classify(cols[a], white, [cols[b], cols[c], cols[d]], lum_sorted=sorted(lum))
+    result = classify(cols[a], white, [cols[b], cols[c], cols[d]], lum_sorted=sorted(r * paper[4] for r in rel),
+                      whites=[whites[b], whites[c], whites[d]])
     if result is None:
         return None
     names, colour_conf = result
+    ring_x = (centres[[b, c, d], 0:1] + RING_RADII * radius * _RING[None, :, 0]).ravel()
+    ring_y = (centres[[b, c, d], 1:2] + RING_RADII * radius * _RING[None, :, 1]).ravel()
+    ring_rel = (bilinear(bgr, ring_x, ring_y) @ _LUMA) / np.maximum(bilinear(bg[:, :, None], ring_x, ring_y)[:, 0], 1.0)
+    if float(ring_rel.reshape(3, len(_RING)).mean(axis=1).min()) < RING_MIN:
+        return None                             # a coded "circle" without paper around it
+    if rb > GRAY_BLACK_MAX and "gray" in names:
+        return None                             # a gray circle beside a black one this light: a floor
     (ax, ay), (bx, by), (qx, qy), (dx, dy) = (pts[i] for i in (a, b, c, d))
     up = (ax - qx + bx - dx, ay - qy + by - dy)          # the tag's +Y axis, twice
     right = (bx - ax + dx - qx, by - ay + dy - qy)       # the tag's +X axis, twice

@@ -49,3 +49,21 @@ def test_bilinear_sampling():
     assert got[:, 0].tolist() == pytest.approx([100.0, 0.0, 200.0], abs=0.5)
     assert patch_offsets(1).tolist() == [[0.0, 0.0]]
     assert sorted(map(tuple, patch_offsets(2).tolist())) == [(-0.5, -0.5), (-0.5, 0.5), (0.5, -0.5), (0.5, 0.5)]
+
+
+def test_gray_darker_than_printed_gray_is_no_tag():
+    """A "gray" circle much darker than half way from black to white is a floor's dark spot."""
+    black, white = _bgr("black"), _bgr("white")
+    dark_gray = [40.0, 40.0, 40.0]                      # 0.16 of the way: not a printed gray
+    assert classify(black, white, [dark_gray, _bgr("red"), _bgr("blue")], [0.0, 40.0, 70.0, 80.0]) is None
+    mid_gray = [128.0, 128.0, 128.0]
+    got = classify(black, white, [mid_gray, _bgr("red"), _bgr("blue")], [0.0, 70.0, 80.0, 128.0])
+    assert got is not None and got[0] == ("gray", "red", "blue")
+
+
+def test_gray_under_clipped_paper_keeps_its_margin():
+    """Paper clipped in one channel (a warm cast saturating blue): a gray reads gray with a
+    confident margin (that channel's normalised value is only an upper bound)."""
+    black, white = [0.0, 0.0, 0.0], [255.0, 255.0, 191.0]
+    got, margin = classify_one([153.0, 128.0, 96.0], black, white)
+    assert got == "gray" and margin > 0.5
