@@ -14,13 +14,14 @@ import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from ardrone_gcs.autopilot import components as comps
 from ardrone_gcs.autopilot.components.command import Command, Transition
+from ardrone_gcs.autopilot.components.flight_route import RouteQueue
 from ardrone_gcs.autopilot.components.drone_monitor import DroneMonitor
 from ardrone_gcs.autopilot.components.safety import Bounds, Safety
 from ardrone_gcs.autopilot.config import AutopilotConfig
+from ardrone_gcs.autopilot.datatypes import Position
 from ardrone_gcs.autopilot.diaspec.model import Spec
 from ardrone_gcs.autopilot.diaspec.parser import parse_file
 from ardrone_gcs.autopilot.diaspec.runtime import Application
@@ -36,10 +37,8 @@ def load_spec(path: str = str(SPEC_PATH)) -> Spec:
     return parse_file(path)
 
 
-def _home(queue: Any) -> Any:
+def _home(queue: RouteQueue | None) -> Position | None:
     """The plan's first waypoint as a Position (a return's point without a good fix)."""
-    from ardrone_gcs.autopilot.datatypes import Position
-
     state = queue.state() if queue is not None else None
     if state is None:
         return None
@@ -71,7 +70,7 @@ class AutopilotStatus:
 class Autopilot:
     """The seed's autopilot: one instance per flight session; pure, time is an argument."""
 
-    def __init__(self, queue: Any = None, config: AutopilotConfig | None = None,
+    def __init__(self, queue: RouteQueue | None = None, config: AutopilotConfig | None = None,
                  geofence: Bounds | None = None, spec_path: Path | str = SPEC_PATH) -> None:
         self.config = config or AutopilotConfig()
         devices, components = comps.build(self.config, geofence)
@@ -88,7 +87,7 @@ class Autopilot:
         self._position: tuple[float, float] | None = None
 
     # -- operator switches ----------------------------------------------------------------
-    def set_route(self, queue: Any) -> None:
+    def set_route(self, queue: RouteQueue | None) -> None:
         """Fly another ``FlightPlanQueue`` (or None)."""
         self._route.set_queue(queue)
         self._safety.failsafes.home = _home(queue)

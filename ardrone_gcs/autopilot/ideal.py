@@ -16,9 +16,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 from ardrone_gcs.autopilot.config import AutopilotConfig
+from ardrone_gcs.plan.flight_plan import Waypoint
 
 
 @dataclass(frozen=True)
@@ -69,7 +69,7 @@ def _turn(a: float, b: float) -> float:
     return abs((b - a + 180.0) % 360.0 - 180.0)
 
 
-def ideal_flight(start: tuple[float, float, float], waypoints: Sequence[Any],
+def ideal_flight(start: tuple[float, float, float], waypoints: Sequence[Waypoint],
                  cfg: AutopilotConfig, takeoff_s: float, landing_s: float) -> IdealFlight:
     """The ideal flight from ``start`` (x, y, yaw) through ``waypoints`` (x, y, hold_s)."""
     v, a, w = cfg.max_velocity, cfg.max_acceleration, cfg.max_yaw_rate_deg_s
@@ -80,7 +80,7 @@ def ideal_flight(start: tuple[float, float, float], waypoints: Sequence[Any],
         dx, dy = float(wp.x) - x, float(wp.y) - y
         length = math.hypot(dx, dy)
         bearing = math.degrees(math.atan2(dx, dy)) if length > 1.0 else None
-        legs.append((length, bearing, float(getattr(wp, "hold_s", 0.0) or 0.0)))
+        legs.append((length, bearing, float(wp.hold_s or 0.0)))
         x, y = float(wp.x), float(wp.y)
     heading = start[2]
     translation = rotation = hold = 0.0

@@ -7,27 +7,28 @@ Reaching the point empties the route, so the monitor lands there.
 
 from __future__ import annotations
 
-from typing import Any, Protocol
+from typing import Protocol
 
 from ardrone_gcs.autopilot.datatypes import Destination, Position
 from ardrone_gcs.autopilot.diaspec.runtime import Device
+from ardrone_gcs.plan.flight_plan import PlanState, Waypoint
 
 
 class RouteQueue(Protocol):
     """What the device needs of ``plan.flight_plan.FlightPlanQueue``."""
 
-    def state(self) -> Any: ...          # PlanState: current, next, version
+    def state(self) -> PlanState: ...
 
-    def advance(self) -> Any: ...
+    def advance(self) -> Waypoint | None: ...
 
 
-def destination(wp: Any) -> Destination:
+def destination(wp: Waypoint | None) -> Destination:
     """A plan ``Waypoint`` (x, y, z or None, hold_s) as the spec's Destination."""
     if wp is None:
         return Destination()
-    z = getattr(wp, "z", None)
+    z = wp.z
     return Destination(x=float(wp.x), y=float(wp.y), z=float(z) if z is not None else 0.0,
-                       has_z=z is not None, hold=float(getattr(wp, "hold_s", 0.0) or 0.0))
+                       has_z=z is not None, hold=float(wp.hold_s or 0.0))
 
 
 class FlightRoute(Device):
