@@ -153,7 +153,8 @@ async def test_views_over_the_link_give_the_simulated_camera(board_runtime, tmp_
 
 
 async def test_an_input_of_the_session_is_never_written(board_runtime):
-    """The file to write is the scenario (an input): m refuses before measuring anything."""
+    """The file to write is the scenario (an input): m refuses before measuring anything. The
+    station's keys work on the screen: space cuts the motors."""
     rt = board_runtime
     before = rt.scenario_file.read_text()
     app = GcsApp(rt)
@@ -161,6 +162,10 @@ async def test_an_input_of_the_session_is_never_written(board_runtime):
         await open_screen(app, pilot, f"8x6 25 {rt.scenario_file}")
         await measure(app, pilot)
         assert "not written" in status(app) and "input" in status(app), status(app)
+        await pilot.press("space")
+        rt.step(0.5)
+        assert isinstance(app.screen, CalibrationScreen)
+        assert rt.snapshot().navdata.emergency
     assert rt.scenario_file.read_text() == before
 
 
