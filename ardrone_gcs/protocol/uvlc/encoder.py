@@ -155,13 +155,16 @@ def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int
     head = START_CODE << 8 | fmt_res[0] << 6 | fmt_res[1] << 3       # PSC, format, res, PTYPE 0
     pk.add([0, 30, 35], [30, 5, 32], [head, quant, frame_number & 0xFFFFFFFF])
     pos_bits = 67
-    for g in range(gobs):
+    head_at, head_val = [], []
+    for g, bits in enumerate(body.tolist()):
         if g:
             pos_bits = (pos_bits + 7) & ~7
-            pk.add(pos_bits, 27, (START_CODE | g) << 5 | quants[g])
+            head_at.append(pos_bits)
+            head_val.append((START_CODE | g) << 5 | quants[g])
             pos_bits += 27
         gob_start[g] = pos_bits
-        pos_bits += int(body[g])
+        pos_bits += bits
+    pk.add(head_at, [27] * len(head_at), head_val)
     pos_bits = (pos_bits + 7) & ~7
     pk.add(pos_bits, 22, START_CODE | END_GOB)
     total = ((pos_bits + 22 + 31) // 32) * 32
