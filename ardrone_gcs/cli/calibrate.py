@@ -3,6 +3,7 @@
     ardrone-gcs tags --board 8x6 --square-mm 25 > board.pdf        (print it at 100 %)
     ardrone-gcs calibrate views/*.png --board 8x6 --square-mm 25 --out camera.yaml
     ardrone-gcs calibrate logs/2026-12-17-drone.gcslog --board 8x6 --square-mm 25
+    ardrone-gcs calibrate --drone 192.168.1.1 --board 8x6 --square-mm 25 --out camera.yaml
 
 SOURCE is a picture file (PNG, JPEG, ...) or a flight log (its video pictures of the chosen
 camera: 176x144 bottom, 320x240 front; at most one every ``--every`` seconds, and only when the
@@ -10,14 +11,22 @@ board has moved since the last one kept). The result is YAML with a top-level ``
 mapping: the ``camera`` section of the station configuration (``--config``). Without ``--out``
 it is printed (an --out that is an input or a flight log is refused before any work, and the
 file is written atomically: ``outputs.py``). Too few or poor views are refused with what to do.
+
+``--drone ADDR`` takes the views live instead (``runtime.calibration.LiveCalibration``, as the
+TUI's ``b`` screen does): the pilot holds the board under the landed drone or carries the drone
+over it; at most one view every ``--every`` seconds is kept when the whole board is seen and
+has moved since the views kept, each said on stderr with the coverage and what is still
+missing, for ``--duration`` seconds or until ``ENOUGH_VIEWS`` views leave nothing missing.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -29,6 +38,8 @@ HELP = "measure the camera (intrinsics, lens) from pictures of a printed chessbo
 CAMERA_SIZES = {"bottom": (176, 144), "front": (320, 240)}
 #: a log view is kept only if the board's corners moved this much (px, mean) since the last one
 MIN_MOVE_PX = 4.0
+#: --drone stops early once this many views leave nothing missing
+ENOUGH_VIEWS = 20
 LOG_MAGIC = b"ARDRONE-GCS-LOG\n"
 
 
@@ -55,8 +66,9 @@ def _positive(text: str) -> float:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("sources", nargs="+", metavar="SOURCE",
-                        help="picture files and/or flight logs (.gcslog) showing the board")
+    parser.add_argument("sources", nargs="*", metavar="SOURCE",
+                        help="picture files and/or flight logs (.gcslog) showing the board "
+                        "(or --drone)")
     parser.add_argument("--board", type=_board, required=True, metavar="COLSxROWS",
                         help="the board's inner corners, as printed by 'tags --board', like 8x6")
     parser.add_argument("--square-mm", type=_positive, required=True, metavar="S",
@@ -66,7 +78,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="FILE", default=None,
                         help="write the YAML here (default: print it)")
     parser.add_argument("--every", type=_positive, default=0.5, metavar="SECONDS",
-                        help="flight logs: at most one picture this often (default 0.5)")
+                        help="flight logs and --drone: at most one picture this often "
+                        "(default 0.5)")
+    parser.add_argument("--drone", dest="calibrate_drone", metavar="ADDR", default=None,
+                        help="take the views live from the drone at ADDR instead of SOURCE files: "
+                        "hold the board under it or carry it over the board")
+    parser.add_argument("--duration", type=_positive, default=90.0, metavar="SECONDS",
+                        help="--drone: how long to take views (default 90; stops earlier with "
+                        f"{ENOUGH_VIEWS} views and nothing missing)")
 
 
 def _is_log(path: Path) -> bool:
@@ -161,23 +180,109 @@ def collect_views(sources: list[str], board: object, camera: str, every_s: float
     return views, size, pictures, notes
 
 
+def live_views(rt: Any, cal: Any, duration_s: float, every_s: float, camera: str,
+               wait: Callable[[float], None], say: Callable[[str], None]) -> int:
+    """Views of the board from ``rt``'s live pictures into ``cal`` (a LiveCalibration): one at
+    most every ``every_s`` when the whole board is seen and has moved; for ``duration_s`` or
+    until ENOUGH_VIEWS views leave nothing missing. Returns the pictures looked at."""
+    start = rt.time_s()
+    last = -math.inf
+    switched = False
+    while rt.time_s() - start < duration_s:
+        wait(0.1)
+        cam = rt.snapshot().camera
+        if cam is None or cam.frame is None:
+            continue
+        if cam.channel != camera:
+            if not switched:
+                switched = True
+                rt.switch_camera()
+            continue
+        look = cal.look(cam.frame, cam.stamp)
+        if look.corners is None or rt.time_s() - last < every_s:
+            continue
+        taken, text = cal.capture()
+        if not taken:
+            continue
+        last = rt.time_s()
+        cells = cal.cells()
+        missing = cal.missing()
+        say(f"{rt.time_s() - start:6.1f} s  {text}; corners in {int((cells > 0).sum())}/"
+            f"{cells.size} cells, {cal.tilted()} tilted"
+            + (f"; still needed: {'; '.join(missing)}" if missing else "; enough views"))
+        if not missing and len(cal.views) >= ENOUGH_VIEWS:
+            break
+    return cal.looked
+
+
+def _live(args: argparse.Namespace, board: Any) -> tuple[list[np.ndarray], tuple[int, int] | None,
+                                                     int]:
+    """``--drone``: the views taken live (corners, size, pictures looked at)."""
+    import time
+
+    from ardrone_gcs.config import resolve_station_config
+    from ardrone_gcs.runtime import Runtime, RuntimeConfig
+    from ardrone_gcs.runtime.calibration import LiveCalibration
+    from ardrone_gcs.runtime.signals import land_before_leaving
+
+    station = resolve_station_config(getattr(args, "config", None))
+    rt = Runtime(RuntimeConfig(mode="realtime", sim=False, drone=args.calibrate_drone,
+                               station=station))
+    cal = LiveCalibration(board)
+
+    def say(line: str) -> None:
+        print(f"ardrone-gcs calibrate: {line}", file=sys.stderr, flush=True)
+
+    why = "calibration done"
+    try:
+        rt.start()
+        say(f"connecting to {args.calibrate_drone}; show the whole board to the {args.camera} "
+            f"camera, moved and tilted between views ({args.duration:g} s)")
+        looked = live_views(rt, cal, args.duration, args.every, args.camera, time.sleep, say)
+        if rt.snapshot().navdata is None:
+            say(f"no answer from {args.calibrate_drone}: no picture was taken")
+    except KeyboardInterrupt:
+        why = "interrupted"
+        raise
+    finally:
+        land_before_leaving(rt, why)
+        rt.close()
+    return list(cal.views), cal.size, looked
+
+
 def run(args: argparse.Namespace) -> int:
     from ardrone_gcs.vision.calibration import Board, CalibrationRefused, calibrate, camera_yaml
 
     from ardrone_gcs.outputs import atomic_write, check_output
 
+    live = getattr(args, "calibrate_drone", None)
+    if bool(live) == bool(args.sources):
+        print("ardrone-gcs calibrate: give picture files or flight logs (SOURCE...), or --drone "
+              "ADDR to take the views live" + (", not both" if live else ""), file=sys.stderr)
+        return 2
     out = check_output(args.out, inputs=args.sources, what="camera YAML") if args.out else None
     board = Board(args.board[0], args.board[1], args.square_mm)
-    views, size, pictures, notes = collect_views(args.sources, board, args.camera, args.every)
+    if live:
+        corners, size, pictures = _live(args, board)
+        views = [c.reshape(-1, 1, 2) for c in corners]
+        notes: list[str] = []
+    else:
+        views, size, pictures, notes = collect_views(args.sources, board, args.camera, args.every)
     for note in notes:
         print(f"ardrone-gcs calibrate: {note}", file=sys.stderr)
     if size is None:
+        if live:
+            print(f"ardrone-gcs calibrate: no view of the whole board in {pictures} pictures: "
+                  "show every inner corner to the camera, sharp and lit", file=sys.stderr)
+            return 1
         print("ardrone-gcs calibrate: no picture found in the sources"
               + (f" (a flight log holds no {args.camera}-camera picture?)" if notes else ""),
               file=sys.stderr)
         return 1
-    print(f"ardrone-gcs calibrate: the whole board found in {len(views)} of {pictures} pictures "
-          f"({size[0]}x{size[1]})", file=sys.stderr)
+    print(f"ardrone-gcs calibrate: {len(views)} views kept of {pictures} pictures looked at "
+          if live else f"ardrone-gcs calibrate: the whole board found in {len(views)} of "
+          f"{pictures} pictures ", end="", file=sys.stderr)
+    print(f"({size[0]}x{size[1]})", file=sys.stderr)
     try:
         cal = calibrate(views, board, size)
     except CalibrationRefused as exc:

@@ -235,3 +235,75 @@ def test_board_pdf_is_true_scale(tmp_path):
     assert r.returncode == 2 and b"refusing" in r.stderr and b"> board.pdf" in r.stderr
     with pytest.raises(ValueError, match="does not fit on a4 paper; use --square-mm 2"):
         board_pdf(8, 6, 60.0)
+
+
+def test_live_views_from_the_link(tmp_path):
+    """``calibrate --drone``'s loop against the lockstep simulator: the landed drone carried
+    over the scenario's board (SimDrone.hold) through 18 poses; a view is kept at most every
+    0.5 s when the board is seen and has moved; the views give the simulator's lens back.
+    The command without a source and without --drone, or with both, says what to give."""
+    from ardrone_gcs.cameramodel import K, NOMINAL
+    from ardrone_gcs.cli.calibrate import live_views
+    from ardrone_gcs.runtime import Runtime
+    from ardrone_gcs.runtime.calibration import LiveCalibration
+    from ardrone_gcs.sim.chessboard import calibration_poses
+
+    scenario = tmp_path / "board.yaml"
+    scenario.write_text("seed: 2\nboard: {cols: 8, rows: 6, square_mm: 25, x: -1200, y: -800}\n")
+    rt = Runtime.lockstep(plan=ROOT / "plans" / "square.yaml", sim_config=scenario, seed=2)
+    try:
+        rt.step(1.0)
+        sim = rt.pipe.bundle.link.sim
+        poses = calibration_poses(sim.scenario.board, K, (176, 144), 18, seed=3)
+        clock = {"t": 0.0}
+
+        def wait(dt: float) -> None:          # the pilot moves to the next pose every 0.6 s
+            clock["t"] += dt
+            sim.hold(poses[min(len(poses) - 1, int(clock["t"] / 0.6))])
+            rt.step(dt)
+
+        lines: list[str] = []
+        cal = LiveCalibration(Board(8, 6, 25.0))
+        looked = live_views(rt, cal, 18 * 0.6, 0.5, "bottom", wait, lines.append)
+    finally:
+        rt.close()
+    assert len(cal.views) >= 14 and len(lines) == len(cal.views) and looked > len(cal.views)
+    assert "view 1 taken" in lines[0] and "still needed" in lines[0]
+    c = calibrate(cal.views, BOARD, (176, 144))
+    for name in ("fx", "fy", "cx", "cy"):
+        assert abs(getattr(c, name) / getattr(NOMINAL, name) - 1) < 0.02, (name, getattr(c, name))
+    assert abs(c.k1 - NOMINAL.k1) < 0.02
+    for argv in (["calibrate", "--board", "8x6", "--square-mm", "25"],
+                 ["calibrate", "x.png", "--drone", "127.0.0.9", "--board", "8x6", "--square-mm", "25"]):
+        assert main(argv) == 2
+
+
+def test_calibrate_drone_over_udp_on_loopback(tmp_path, capsys):
+    """``calibrate --drone 127.0.0.2`` against the UDP simulator (no board on its floor): the
+    link comes up, pictures are looked at, none shows the board: one line saying so, exit 1,
+    nothing written; the command's threads are gone."""
+    import re
+    import threading
+
+    from ardrone_gcs.sim import Scenario
+    from ardrone_gcs.sim.server import SimServer
+
+    out = tmp_path / "camera.yaml"
+    with SimServer(Scenario(tags={}), bind="127.0.0.2", navdata_port=0, video_port=0,
+                   at_port=0) as server:
+        p = server.ports
+        cfg = tmp_path / "station.yaml"
+        cfg.write_text("link:\n  address: 127.0.0.2\n  bind_address: 127.0.0.1\n"
+                       "  bind_equal_ports: false\n"
+                       f"  navdata_port: {p['navdata']}\n  video_port: {p['video']}\n"
+                       f"  at_port: {p['at']}\n  control_port: {p['control']}\n")
+        before = {t.name for t in threading.enumerate()}
+        code = main(["--config", str(cfg), "calibrate", "--drone", "127.0.0.2", "--board", "8x6",
+                     "--square-mm", "25", "--duration", "6", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    m = re.search(r"no view of the whole board in (\d+) pictures", err)
+    assert m and int(m.group(1)) > 0, err
+    assert not out.exists()
+    left = {t.name for t in threading.enumerate() if t.is_alive() and not t.daemon} - before
+    assert not left, left
