@@ -122,7 +122,8 @@ def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int
     if levels[:, 0].min() < 0 or levels[:, 0].max() > MAX_DC or np.abs(levels[:, 1:]).max() > 1023:
         raise VideoError("levels outside the codable range (DC 0..1023, |AC| <= 1023)")
     ac = levels[:, 1:]
-    rows, cols = np.nonzero(ac)
+    flat = np.flatnonzero(ac != 0)                 # (np.nonzero on the strided view is slow)
+    rows, cols = flat // 63, flat % 63
     pos = cols + 1                                 # zig-zag position of each coded AC
     mag = np.abs(ac[rows, cols])
     sign = (ac[rows, cols] < 0).astype(np.int64)
