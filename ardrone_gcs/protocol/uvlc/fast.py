@@ -250,6 +250,20 @@ _COL_J = np.append(ZIGZAG % 8, 0).astype(np.intp)
 _RC1_J = np.append(_RC1_ZZ, 0).astype(np.int16)   #: (factors fit: q <= 30, 1 + 15 q <= 451)
 
 
+_OFFSETS: dict[int, np.ndarray] = {}
+
+
+def _offsets(nb: int) -> np.ndarray:
+    """Zig-zag index (or the junk index) -> its offset in pass one's (row, block, column)
+    layout of ``nb`` blocks, block 0: row x 8 nb + column (a few sizes: cached)."""
+    table = _OFFSETS.get(nb)
+    if table is None:
+        table = _ROW_J * (8 * nb) + _COL_J
+        if len(_OFFSETS) < 8:
+            _OFFSETS[nb] = table
+    return table
+
+
 def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, eob: np.ndarray,
              slot: np.ndarray, q: np.ndarray, s: _Scratch) -> float:
     """Dequantise every AC pair of the lists at ``ac`` (ending on the EOBs at ``eob``, in block
@@ -303,11 +317,7 @@ def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, eob: np.ndar
     w *= level.reshape(SEGMENT, nseg)
     hi, lo = int(w.max()), int(w.min())
     idx = s.get("idx", n, np.intp).reshape(SEGMENT, nseg)
-    col_of = s.get("col_of", n, np.intp).reshape(SEGMENT, nseg)
-    _ROW_J.take(zz, out=idx, mode="clip")
-    idx *= 8 * nb
-    _COL_J.take(zz, out=col_of, mode="clip")
-    idx += col_of
+    _offsets(nb).take(zz, out=idx, mode="clip")
     idx += (slot.take(lst) * 8)[None, :]
     coef[idx] = w
     return float(max(hi, -lo))
