@@ -40,10 +40,7 @@ import cv2                                                 # noqa: E402
 import numpy as np                                         # noqa: E402
 
 from ardrone_gcs.protocol.uvlc import bgr_to_ycbcr, decode_picture, encode_bgr, to_bgr  # noqa: E402
-from ardrone_gcs.protocol.uvlc import decoder as dec                           # noqa: E402
 from ardrone_gcs.protocol.uvlc import encoder as enc                           # noqa: E402
-from ardrone_gcs.protocol.uvlc.bits import Bitstream                           # noqa: E402
-from ardrone_gcs.protocol.uvlc.idct import idct_blocks                         # noqa: E402
 
 cv2.setNumThreads(1)
 
@@ -247,20 +244,36 @@ def photo_figures(rounds: int, n: int) -> dict[str, object]:
 
 
 def decode_stages(data: bytes, rounds: int) -> dict[str, float]:
-    """Milliseconds per stage of decoding one datagram (stages measured separately)."""
-    parsed = dec.Parsed(data)
-    walk = parsed.walk
-    nslots = walk.gobs * walk.mbs * 6
+    """Milliseconds per stage of decoding one clean datagram on the fast path (protocol/uvlc/
+    fast.py; stages timed separately, each on warm data, so they add up to less than the total)."""
+    from ardrone_gcs.protocol.uvlc import fast
+    from ardrone_gcs.protocol.uvlc.walk import _header
+
+    header = _header(data)
+    s = fast._Scratch()
+    p, width, height, pquant, _frame = header
+    gobs, mbs = fast.layout(width, height)
     total = per_call_ms(lambda: decode_picture(data), rounds)
-    bits = per_call_ms(lambda: Bitstream(data), rounds)
-    parse = per_call_ms(lambda: dec.Parsed(data), rounds)
-    gather = per_call_ms(lambda: dec._gather(walk, nslots), rounds)
-    recon = per_call_ms(lambda: dec._reconstruct(walk, list(parsed.done)), rounds)
-    coef = np.zeros((nslots, 64), np.int32)
-    idct = per_call_ms(lambda: idct_blocks(coef), rounds)
-    return {"total": total, "bit_tables_and_doubling": bits, "macroblock_walk": parse - bits,
-            "coefficient_gather": gather, "idct": idct,
-            "dequant_clamp_place": max(recon - gather - idct, 0.0)}
+    t = fast._Tables(data, s)
+    tables = per_call_ms(lambda: fast._Tables(data, s), rounds)
+    walk = per_call_ms(lambda: fast._walk(t, p, pquant, gobs, mbs), rounds)
+    starts, coded, descs, quants, _gq = fast._walk(t, p, pquant, gobs, mbs)
+    st = np.array(starts, dtype=np.intp)
+    has_ac = ((np.array(descs, dtype=np.intp)[:, None] >> np.arange(6)) & 1).reshape(-1) == 1
+    ac = st[has_ac] + 10
+    e = t.end.take(ac)
+    for _ in range((64 >> fast.ROUNDS) - 1):
+        e = t.end.take(e)
+    n = int(ac.size)
+    coef = np.zeros(72 * max(n, 1))
+    q = np.repeat(np.array(quants, dtype=np.intp), 6)[has_ac]
+    pairs = per_call_ms(lambda: fast._scatter(t, coef, n, ac, e, np.arange(n), q, s), rounds) if n else 0.0
+    nb = gobs * mbs * 6
+    blocks = np.zeros(64 * nb)
+    idct = per_call_ms(lambda: fast._idct(blocks, nb, 2000.0, s), rounds)
+    return {"total": total, "bit_tables_and_doubling": tables, "macroblock_walk": walk,
+            "ac_pairs_dequant_scatter": pairs, "idct": idct,
+            "rest": max(total - tables - walk - pairs - idct, 0.0)}
 
 
 def encode_stages(bgr: np.ndarray, rounds: int) -> dict[str, float]:
