@@ -200,15 +200,21 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting 
     k = len(offs)
     centres = np.array(pts + [(cx, cy)])
     mids = (centres[:4] + centres[[1, 2, 3, 0]]) / 2
-    xs = np.concatenate([(centres[:, 0:1] + offs[None, :, 0]).ravel(), mids[:, 0]])
-    ys = np.concatenate([(centres[:, 1:2] + offs[None, :, 1]).ravel(), mids[:, 1]])
+    ring_x = (centres[:4, 0:1] + RING_RADII * radius * _RING[None, :, 0]).ravel()
+    ring_y = (centres[:4, 1:2] + RING_RADII * radius * _RING[None, :, 1]).ravel()
+    xs = np.concatenate([(centres[:, 0:1] + offs[None, :, 0]).ravel(), mids[:, 0], ring_x])
+    ys = np.concatenate([(centres[:, 1:2] + offs[None, :, 1]).ravel(), mids[:, 1], ring_y])
     got = bilinear(bgr, xs, ys)
     big = got[:5 * k].reshape(5, k, 3).sum(axis=1) * np.float32(1.0 / k)
     lum_all = (big @ _LUMA).tolist()
-    # the paper's level at each circle, at the centre and between neighbours (the local
-    # background: a grey closing, so it follows a shadow edge or a glare spot across the tag)
-    paper = bilinear(bg[:, :, None], np.concatenate([centres[:, 0], mids[:, 0]]),
-                     np.concatenate([centres[:, 1], mids[:, 1]]))[:, 0].tolist()
+    # the paper's level at each circle, at the centre, between neighbours and around each
+    # circle (the local background: a grey closing, so it follows a shadow edge or a glare
+    # spot across the tag; smooth, so the nearest pixel will do)
+    hb, wb = bg.shape
+    at = np.concatenate([centres, mids, np.column_stack([ring_x, ring_y])])
+    paper_all = bg[np.clip(np.rint(at[:, 1]).astype(np.intp), 0, hb - 1),
+                   np.clip(np.rint(at[:, 0]).astype(np.intp), 0, wb - 1)].astype(np.float32)
+    paper = paper_all[:9].tolist()
     rel = [lum_all[i] / max(paper[i], 1.0) for i in range(4)]
     cols = big.tolist()
     # the black circle: the darkest of the colourless ones (a glare spot can lift it above a
@@ -221,13 +227,13 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting 
     rb = rel[black]
     if spread[black] >= BLACK_SPREAD:
         return None                             # no colourless circle: no black one
-    mid_rel = (got[5 * k:] @ _LUMA) / np.maximum(np.array(paper[5:], np.float32), 1.0)
+    mid_rel = (got[5 * k:5 * k + 4] @ _LUMA) / np.maximum(paper_all[5:9], 1.0)
     if float(mid_rel.min()) < rb + PAPER_RATIO * (lw / max(paper[4], 1.0) - rb):
         return None                             # no paper between neighbouring circles
     # each circle's white: the centre's colour (the light's tint) at the paper's level there
     white = cols[4]
     tint = [c / max(lw, 1.0) for c in white]
-    mid_cols = got[5 * k:]
+    mid_cols = got[5 * k:5 * k + 4]
     mid_tint = mid_cols / np.maximum(mid_cols @ _LUMA, 1.0)[:, None]
     tint_dev = float(np.abs(mid_tint - np.array(tint, np.float32)).max())
     if tint_dev > PAPER_TINT:
@@ -239,10 +245,8 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting 
     if result is None:
         return None
     names, colour_conf = result
-    ring_x = (centres[[b, c, d], 0:1] + RING_RADII * radius * _RING[None, :, 0]).ravel()
-    ring_y = (centres[[b, c, d], 1:2] + RING_RADII * radius * _RING[None, :, 1]).ravel()
-    ring_rel = (bilinear(bgr, ring_x, ring_y) @ _LUMA) / np.maximum(bilinear(bg[:, :, None], ring_x, ring_y)[:, 0], 1.0)
-    if float(ring_rel.reshape(3, len(_RING)).mean(axis=1).min()) < RING_MIN:
+    ring_rel = ((got[5 * k + 4:] @ _LUMA) / np.maximum(paper_all[9:], 1.0)).reshape(4, len(_RING))
+    if float(ring_rel[[b, c, d]].mean(axis=1).min()) < RING_MIN:
         return None                             # a coded "circle" without paper around it
     if rb > GRAY_BLACK_MAX and "gray" in names:
         return None                             # a gray circle beside a black one this light: a floor
