@@ -19,6 +19,11 @@ from ardrone_gcs.vision.tagcode import CODED_COLOURS, PALETTE
 
 MIN_CONTRAST = 40.0             # grey levels between the black circle and the white centre
 GRAY_CHROMA = 0.095             # chroma below this (in black..white units) is gray
+#: a gray's margin: (GRAY_CHROMA - chroma) / GRAY_CHROMA x this. With MIN_CONFIDENCE a gray is
+#: reported up to chroma 0.072 (printed grays read 0.007-0.06 through the simulated camera, the
+#: harsh set included; a green in shade at 1.9 m with 30 ms blur read 0.075 and was reported as
+#: a gray with a gain of 2, up to 0.078)
+GRAY_MARGIN_GAIN = 1.5
 #: a gray circle is printed half way between black and white: one read darker than this (in
 #: black..white units) is a floor's dark spot, not a gray circle (the simulated camera's gray
 #: circles read 0.36-0.72 even in the harsh set; four dark spots of a bare photographic floor
@@ -83,6 +88,11 @@ def _chroma_mag(n: Sequence[float]) -> float:
     return math.sqrt((n[0] - mean) ** 2 + (n[1] - mean) ** 2 + (n[2] - mean) ** 2)
 
 
+def chroma(colour: Sequence[float], black: Sequence[float], white: Sequence[float]) -> float:
+    """How coloured a circle is: its chroma's length in black..white units (``classify_one``)."""
+    return _chroma_mag([(colour[i] - black[i]) / max(white[i] - black[i], 8.0) for i in range(3)])
+
+
 def classify_one(colour: Sequence[float], black: Sequence[float],
                  white: Sequence[float]) -> tuple[str, float]:
     """The coded colour name of one circle and a margin in 0..1 (0 = on a decision boundary)."""
@@ -98,7 +108,7 @@ def classify_one(colour: Sequence[float], black: Sequence[float],
             level = sum(free) / len(free)
             n = [max(n[i] / WHITE_OVER_CLIP, min(n[i], level)) if clipped[i] else n[i] for i in range(3)]
             mag = min(mag, _chroma_mag(n))
-        return "gray", min(1.0, (GRAY_CHROMA - mag) / GRAY_CHROMA * 2)
+        return "gray", min(1.0, (GRAY_CHROMA - mag) / GRAY_CHROMA * GRAY_MARGIN_GAIN)
     mean = (n[0] + n[1] + n[2]) / 3
     chroma = [n[0] - mean, n[1] - mean, n[2] - mean]
     sims = sorted(((chroma[0] * d[0] + chroma[1] * d[1] + chroma[2] * d[2]) / mag, name)

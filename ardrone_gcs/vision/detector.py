@@ -29,7 +29,7 @@ import cv2
 import numpy as np
 
 from ardrone_gcs.vision.circles import BLACK_RATIO, CORE_RATIO, Blob, background, find_circles, find_core, refine
-from ardrone_gcs.vision.colour import bilinear, classify, patch_offsets
+from ardrone_gcs.vision.colour import bilinear, chroma, classify, patch_offsets
 from ardrone_gcs.vision.squares import find_squares, is_square, order_circles
 from ardrone_gcs.vision.tagcode import value_of
 
@@ -54,6 +54,10 @@ PAPER_TINT = 0.15
 RING_RADII = 1.5
 RING_MIN = 0.85
 _RING = np.column_stack([np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) * np.pi / 4)])
+#: two neighbouring circles read as one colour, one of them less than this fraction as coloured
+#: as the other: the weak one may be the strong one's bleeding (a gray beside a blue at 1.7 m
+#: read blue at 0.26 of its neighbour's chroma); not reported
+BLEED_RATIO = 0.4
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
 _LUMA = np.array([0.114, 0.587, 0.299])
 DEEP_RATIOS = (CORE_RATIO, BLACK_RATIO)   # second look, when the first found no tag
@@ -245,6 +249,13 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting 
     if result is None:
         return None
     names, colour_conf = result
+    # a weak colour beside a strong circle of the same colour may be its bleeding (the 4:2:0
+    # chroma and the blur spread a colour over about 2 px): neighbours B-D and C-D
+    coded_w = [whites[b], whites[c], whites[d]]
+    mags = [chroma(cols[i], cols[a], w) for i, w in zip((b, c, d), coded_w)]
+    for i, j in ((0, 2), (1, 2)):
+        if names[i] == names[j] != "gray" and min(mags[i], mags[j]) < BLEED_RATIO * max(mags[i], mags[j]):
+            return None
     ring_rel = ((got[5 * k + 4:] @ _LUMA) / np.maximum(paper_all[9:], 1.0)).reshape(4, len(_RING))
     if float(ring_rel[[b, c, d]].mean(axis=1).min()) < RING_MIN:
         return None                             # a coded "circle" without paper around it

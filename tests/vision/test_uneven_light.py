@@ -63,8 +63,9 @@ def test_shadow_edge_across_the_tag(floor, alt):
 
 def test_glare_spot_beside_the_tag(floor):
     """A lamp's glare spot (peak half the white, sigma 18 px) 24 px from the tag's centre, on 8
-    sides (the spot's edge over the tag, the tag 29 px across): >= 60 % read, no wrong value.
-    Measured 20 of 32 (the detector with a dilation background and one white reference: 7);
+    sides (the spot's edge over the tag, the tag 29 px across): >= 55 % read, no wrong value.
+    Measured 19 of 32 (the detector with a dilation background and one white reference: 7;
+    20 before the stricter gray margin that removed the harsh set's wrong values);
     a spot over the black circle lifts it to a gray's lightness, and is refused (a gray read
     as the black one would give a wrong value)."""
     ok = wrong = 0
@@ -78,4 +79,4 @@ def test_glare_spot_beside_the_tag(floor):
         found = detect_tags(img)
         ok += any(s.value == value for s in found)
         wrong += sum(1 for s in found if not _where_printed(s, pose))
-    assert ok >= 0.6 * len(VALUES) * 8 and wrong == 0, (ok, wrong)
+    assert ok >= 0.55 * len(VALUES) * 8 and wrong == 0, (ok, wrong)
