@@ -124,6 +124,7 @@ class RealCamera:
         self._glare_map = None if glare is None else np.repeat(glare[..., None], 3, axis=2)
         self._gain = 1.0
         self._last_t: float | None = None
+        self._noise_rng = np.random.default_rng(seed + 103)   # when render() is given no rng
         self.subframes_last = 0
 
     def _shading_map(self, h: int, w: int) -> np.ndarray:
@@ -254,7 +255,7 @@ class RealCamera:
         img = cv2.transform(img, affine)
         if noise_sigma <= 0:
             return cv2.convertScaleAbs(np.maximum(img, 0.0))
-        gen = rng if rng is not None else np.random.default_rng()
+        gen = rng if rng is not None else self._noise_rng       # the same seed, the same noise
         cv2.setRNGSeed(int(gen.integers(1 << 31)))      # OpenCV's RNG is per thread
         noise = np.empty((img.shape[0], img.shape[1] * 3), np.float32)
         cv2.randn(noise, 0.0, float(noise_sigma))   # type: ignore[call-overload]  # stub: arrays only
