@@ -18,12 +18,13 @@ vignetting, auto-gain lag, white balance, washed-out colour, noise), tilt <= 10 
 <= 0.7 m/s, yaw rate <= 60 deg/s, every floor (procedural and photographic), UVLC-encoded and
 decoded: ``read_rate`` per band, ``wrong_values`` (a value reported that is not the tag's), the
 detector's mean time on them; and the *harsh* set of a real room (30 ms exposure, 1 m/s,
-120 deg/s, the drone's shadow edge across the tag, a lamp's glare spot near it). ``--photo-bare
+120 deg/s, the drone's shadow edge across the tag, a lamp's glare spot near it);
+``--harsh-parts`` repeats the harsh set with each effect alone (which one costs). ``--photo-bare
 N``: N pictures of the photographic floors without tags through the same camera:
 ``false_tags_per_10k``.
 
 Usage: ``python benchmarks/tag_detect.py [--pictures 300] [--repeat 5] [--matrix 2000]
-[--bare 10000] [--realistic 1000] [--photo-bare 10000] [--json]``
+[--bare 10000] [--realistic 1000 [--harsh-parts]] [--photo-bare 10000] [--json]``
 """
 
 from __future__ import annotations
@@ -189,8 +190,13 @@ def _where_printed(s, pose: CameraPose, tolerance_px: float = 6.0) -> bool:
     return math.dist((u, v), s.center) <= tolerance_px
 
 
-def run_realistic(n: int, harsh: bool, seed: int = 11) -> dict[str, object]:
-    """Read rates per band through the realistic camera (``harsh``: a real room's worst)."""
+def run_realistic(n: int, harsh: bool, seed: int = 11, part: str | None = None) -> dict[str, object]:
+    """Read rates per band through the realistic camera (``harsh``: a real room's worst).
+
+    ``part`` (harsh only, a diagnosis): the same pictures (same draws) with one of the harsh
+    effects alone: "blur" (30 ms, 1 m/s, 120 deg/s), "shadow" or "glare" (the default 8 ms
+    exposure, the drone still).
+    """
     from dataclasses import replace
 
     from ardrone_gcs.cameramodel import NOMINAL
@@ -225,6 +231,12 @@ def run_realistic(n: int, harsh: bool, seed: int = 11) -> dict[str, object]:
                 effects = replace(effects, exposure_ms=30.0, shadow=0.5, shadow_angle_deg=ang,
                                   shadow_offset_px=off, glare=0.5,
                                   glare_u=cu + rng.uniform(-30, 30), glare_v=cv + rng.uniform(-30, 30))
+                if part == "blur":
+                    effects = replace(effects, shadow=0.0, glare=0.0)
+                elif part in ("shadow", "glare"):
+                    effects = replace(effects, exposure_ms=CameraEffects().exposure_ms,
+                                      **({"glare": 0.0} if part == "shadow" else {"shadow": 0.0}))
+                    motion = Motion()
             cam = RealCamera(effects, seed=int(rng.integers(1 << 30)))
             light = rng.uniform(0.6, 1.4)
             cam.render(fr, pose, motion, light=light, noise_sigma=0.0, rng=rng, now=0.0)   # settles
@@ -279,6 +291,8 @@ def main() -> int:
     ap.add_argument("--bare", type=int, default=0, metavar="N", help="bare-floor pictures to check")
     ap.add_argument("--realistic", type=int, default=0, metavar="N",
                     help="pictures per band through the realistic camera (and as many harsh ones)")
+    ap.add_argument("--harsh-parts", action="store_true",
+                    help="with --realistic: the harsh set again with each of its effects alone")
     ap.add_argument("--photo-bare", type=int, default=0, metavar="N",
                     help="pictures of the photographic floors without tags")
     ap.add_argument("--json", action="store_true")
@@ -318,6 +332,12 @@ def main() -> int:
         harsh = run_realistic(args.realistic, harsh=True)
         result["harsh_read_rate"] = {k: v["read_rate"] for k, v in harsh.items() if isinstance(v, dict)}
         result["harsh"] = harsh
+        if args.harsh_parts:
+            for part in ("blur", "shadow", "glare"):
+                alone = run_realistic(args.realistic, harsh=True, part=part)
+                result[f"harsh_{part}_alone_read_rate"] = {k: v["read_rate"] for k, v in alone.items()
+                                                           if isinstance(v, dict)}
+                result[f"harsh_{part}_alone_wrong_values"] = alone["wrong_values"]
     if args.photo_bare:
         photo = run_photo_bare(args.photo_bare)
         result["false_tags_per_10k"] = photo["false_tags_per_10k"]
