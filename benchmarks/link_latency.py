@@ -14,7 +14,8 @@ callback answers each navdata with a new motion, which the link sends at once (`
 * sense to act (``sense_to_act_ms``): the whole station, as ``ardrone-gcs --sim`` runs it — the
   Runtime with the simulator in its own process, the link decoding every picture in its child
   process, the runtime's detector searching each for tags, the estimator and the autopilot flying
-  ``plans/square.yaml``, and a thread reading a snapshot every 0.1 s as the TUI does. From the
+  ``plans/square.yaml``, and a thread reading a snapshot every ``ui.poll_s`` (0.2 s) as the TUI
+  does (each snapshot is built under the runtime's lock: a navdata arriving meanwhile waits). From the
   kernel's receive stamp of a navdata datagram to the return of ``sendto`` of the AT datagram
   carrying the PCMD computed from it (sent on the navdata's own thread, in its wake-up), both on
   CLOCK_REALTIME; measured while the autopilot flies (engaged and airborne).
@@ -238,12 +239,13 @@ def sense_to_act(seconds: float) -> dict:
         before = rt.pipe.bundle.link.stats()
         rec.active = True
         stop = time.monotonic() + seconds
-        while time.monotonic() < stop:               # the TUI's poll, 10 Hz
+        poll_s = rt.config.station.ui.poll_s
+        while time.monotonic() < stop:               # the TUI's poll (ui.poll_s)
             snap = rt.snapshot()
             polls += 1
             if not snap.autopilot.engaged:
                 break
-            time.sleep(0.1)
+            time.sleep(poll_s)
         rec.active = False
         flown = seconds - max(0.0, stop - time.monotonic())
         after = rt.pipe.bundle.link.stats()
