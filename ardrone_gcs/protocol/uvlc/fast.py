@@ -27,6 +27,7 @@ from ardrone_gcs.protocol.uvlc.bits import PAD_WORDS, TAIL, UNKNOWN, PAIR16, _lo
 from ardrone_gcs.protocol.uvlc.idct import _K, _KT
 from ardrone_gcs.protocol.uvlc.picture import Picture
 from ardrone_gcs.protocol.uvlc.tables import END_GOB, ZIGZAG, effective_quant, layout
+from ardrone_gcs.protocol.uvlc.walk import start_code
 
 ROUNDS = 4                      #: doubling rounds: a hop skips 16 pairs (the walk hops on)
 _SHIFTS = (32 - np.arange(32, dtype=np.uint64)).astype(np.uint64)
@@ -137,18 +138,6 @@ class _Tables:
         return step, level
 
 
-def _start_code(win: memoryview, p: int, nbits: int) -> tuple[int, int] | None:
-    """As ``walk.Walk.start_code``: skip zero bytes at byte-aligned ``p`` to a start code."""
-    while p + 22 <= nbits:
-        w = win[p]
-        if (w >> 15) == 1:
-            return (w >> 10) & 0x1F, p + 22
-        if w >> 24:
-            return None
-        p += 8
-    return None
-
-
 def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
           ) -> tuple[list[int], list[int], list[int], list[int], list[int]]:
     """Hop over every macroblock of a clean picture.
@@ -170,7 +159,7 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
     mb = 0
     for gob in range(gobs):
         if gob:
-            found = _start_code(win, (p + 7) & ~7, nbits)
+            found = start_code(win, (p + 7) & ~7, nbits)
             if found is None or found[0] != gob or found[1] + 5 > nbits:
                 raise _NotClean
             p = found[1]
@@ -232,7 +221,7 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
                     p = e + eob[h[e]]
         if p > nbits:
             raise _NotClean
-    found = _start_code(win, (p + 7) & ~7, nbits)
+    found = start_code(win, (p + 7) & ~7, nbits)
     if found is None or found[0] != END_GOB:
         raise _NotClean
     return starts, coded, descs, quants, gob_quants

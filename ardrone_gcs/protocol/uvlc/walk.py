@@ -26,6 +26,19 @@ class GobError(Exception):
     """A GOB that cannot be decoded (internal: the walk resynchronises on the next GOB)."""
 
 
+def start_code(win: memoryview, p: int, nbits: int) -> tuple[int, int] | None:
+    """At byte-aligned ``p`` of the 32-bit windows ``win`` (one per bit position), skip zero
+    bytes to a start code: (gob number, position after it); None when none follows."""
+    while p + 22 <= nbits:
+        w = win[p]
+        if (w >> 15) == 1:
+            return (w >> 10) & 0x1F, p + 22
+        if w >> 24:
+            return None
+        p += 8
+    return None
+
+
 class Walk:
     """The sequential part: picture header, GOB headers, macroblock headers and block bounds."""
 
@@ -107,15 +120,7 @@ class Walk:
 
     def start_code(self, p: int) -> tuple[int, int] | None:
         """At byte-aligned ``p``, skip zero bytes to a start code: (gob number, position after)."""
-        win, nbits = self.win, self.bs.nbits
-        while p + 22 <= nbits:
-            w = win[p]
-            if (w >> 15) == 1:
-                return (w >> 10) & 0x1F, p + 22
-            if w >> 24:
-                return None
-            p += 8
-        return None
+        return start_code(self.win, p, self.bs.nbits)
 
     def resync(self, p: int) -> int | None:
         """The first byte-aligned start-code prefix after bit ``p`` (for damaged GOBs)."""
