@@ -15,7 +15,7 @@ import enum
 import heapq
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any, ClassVar
+from typing import Any, Callable, ClassVar
 
 from ardrone_gcs.autopilot.diaspec.checker import check, check_implementation, provided_edges
 from ardrone_gcs.autopilot.diaspec.model import (
@@ -248,45 +248,101 @@ def _ranks(spec: Spec) -> dict[str, int]:
     return rank
 
 
-_CHECKED_CLASSES: set[tuple[type, str]] = set()
+#: a checker returns None for a value of its type, else what is wrong: the rest of the message
+#: after the value's path (``[2].field: expected Float, got str 'x'``)
+_Checker = Callable[[Any], "str | None"]
+
+#: per Spec (by id; the Spec kept beside its checkers) and type as written (name, is_list)
+_CHECKERS: dict[int, tuple[Spec, dict[tuple[str, bool], _Checker]]] = {}
+
+_PRIMITIVES: dict[str, Callable[[Any], bool]] = {
+    "Integer": lambda v: isinstance(v, int) and not isinstance(v, bool),
+    "Float": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
+    "Boolean": lambda v: isinstance(v, bool),
+    "String": lambda v: isinstance(v, str),
+    "Binary": lambda v: isinstance(v, (bytes, bytearray)),
+}
 
 
 def check_value(spec: Spec, t: TypeRef, value: Any, where: str) -> None:
-    """Raise ContractError unless ``value`` has the declared type (structurally)."""
-    if t.is_list:
-        if not isinstance(value, (list, tuple)):
-            raise ContractError(f"{where}: expected a list of {t.name}, got {type(value).__name__}")
-        for i, item in enumerate(value):
-            check_value(spec, TypeRef(t.name, False, t.loc), item, f"{where}[{i}]")
-        return
-    ok: bool
-    if t.name == "Integer":
-        ok = isinstance(value, int) and not isinstance(value, bool)
-    elif t.name == "Float":
-        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    elif t.name == "Boolean":
-        ok = isinstance(value, bool)
-    elif t.name == "String":
-        ok = isinstance(value, str)
-    elif t.name == "Binary":
-        ok = isinstance(value, (bytes, bytearray))
-    elif t.name in spec.enumerations:
-        ok = isinstance(value, enum.Enum) and value.name in spec.enumerations[t.name].literals
-    elif t.name in spec.structures:
-        fields = spec.structures[t.name].fields
-        if (type(value), t.name) not in _CHECKED_CLASSES and dataclasses.is_dataclass(value):
-            names = {f.name for f in dataclasses.fields(value)}
-            expected = {snake(f.name) for f in fields}
-            if names != expected:
-                raise ContractError(f"{where}: {type(value).__name__} has fields {sorted(names)}, "
-                                    f"structure {t.name} has {sorted(expected)}")
-            _CHECKED_CLASSES.add((type(value), t.name))
-        for f in fields:
-            if not hasattr(value, snake(f.name)):
-                raise ContractError(f"{where}: {type(value).__name__} lacks field {snake(f.name)}")
-            check_value(spec, f.type, getattr(value, snake(f.name)), f"{where}.{snake(f.name)}")
-        return
-    else:
-        raise ContractError(f"{where}: unknown type {t.name}")
-    if not ok:
-        raise ContractError(f"{where}: expected {t}, got {type(value).__name__} {value!r}")
+    """Raise ContractError unless ``value`` has the declared type (structurally).
+
+    Every value the autopilot publishes is checked (~100 checks of nested values per navdata
+    answered), so each type's check is built once per Spec: a closure with the structure's
+    attribute names (no regex per call) and field checkers resolved; the value's path in a
+    message is put together only when something is wrong.
+    """
+    problem = _checker(spec, t.name, t.is_list)(value)
+    if problem is not None:
+        raise ContractError(f"{where}{problem}")
+
+
+def _checker(spec: Spec, name: str, is_list: bool) -> _Checker:
+    entry = _CHECKERS.get(id(spec))
+    if entry is None or entry[0] is not spec:
+        entry = _CHECKERS[id(spec)] = (spec, {})
+    cache = entry[1]
+    checker = cache.get((name, is_list))
+    if checker is None:
+        checker = _build(spec, cache, name, is_list)
+    return checker
+
+
+def _build(spec: Spec, cache: dict[tuple[str, bool], _Checker], name: str,
+           is_list: bool) -> _Checker:
+    """Build (and cache before its parts, so that a structure may hold a list of itself)."""
+    if is_list:
+        def check_list(value: Any) -> str | None:
+            if not isinstance(value, (list, tuple)):
+                return f": expected a list of {name}, got {type(value).__name__}"
+            item = cache[(name, False)] if (name, False) in cache else _checker(spec, name, False)
+            for i, v in enumerate(value):
+                problem = item(v)
+                if problem is not None:
+                    return f"[{i}]{problem}"
+            return None
+        cache[(name, True)] = check_list
+        return check_list
+    if name in spec.structures:
+        fields = [(snake(f.name), f.type) for f in spec.structures[name].fields]
+        expected = {attr for attr, _ in fields}
+        matched: set[type] = set()               # dataclasses whose field names were compared
+        subs: list[tuple[str, _Checker]] = []
+
+        def check_structure(value: Any) -> str | None:
+            cls = type(value)
+            if cls not in matched and dataclasses.is_dataclass(value):
+                names = {f.name for f in dataclasses.fields(value)}
+                if names != expected:
+                    return (f": {cls.__name__} has fields {sorted(names)}, "
+                            f"structure {name} has {sorted(expected)}")
+                matched.add(cls)
+            for attr, sub in subs:
+                if not hasattr(value, attr):
+                    return f": {cls.__name__} lacks field {attr}"
+                problem = sub(getattr(value, attr))
+                if problem is not None:
+                    return f".{attr}{problem}"
+            return None
+        cache[(name, False)] = check_structure
+        subs.extend((attr, _checker(spec, t.name, t.is_list)) for attr, t in fields)
+        return check_structure
+    ok: Callable[[Any], bool] | None = _PRIMITIVES.get(name)
+    if ok is None and name in spec.enumerations:
+        literals = frozenset(spec.enumerations[name].literals)
+
+        def ok(v: Any) -> bool:
+            return isinstance(v, enum.Enum) and v.name in literals
+    if ok is None:
+        def check_unknown(value: Any) -> str | None:
+            return f": unknown type {name}"
+        cache[(name, False)] = check_unknown
+        return check_unknown
+    good = ok
+
+    def check_simple(value: Any) -> str | None:
+        if good(value):
+            return None
+        return f": expected {name}, got {type(value).__name__} {value!r}"
+    cache[(name, False)] = check_simple
+    return check_simple
