@@ -3,7 +3,7 @@
 Python (before 3.14) keeps a ``threading.Thread``'s name to itself: ``top -H``, ``ps -L``,
 ``/proc/PID/task/TID/comm`` and the station's CPU benchmark (``benchmarks/station_cpu.py``)
 all see "python3". The station's workers are named after what they own (docs/DESIGN.md, the
-map of the running station); :class:`NamedThread` and :func:`name_this_process` give the
+map of the running station); :class:`NamedThread` and :func:`set_os_name` give the
 kernel the same name (its first 15 bytes, Linux's limit; best effort, nothing elsewhere).
 """
 
@@ -32,14 +32,10 @@ _prctl = _load_prctl()
 
 
 def set_os_name(name: str) -> None:
-    """Name the calling thread (the main thread names its process) for the OS."""
+    """Name the calling thread for the OS (called by a process's main thread: the process, as
+    ``ps`` lists it)."""
     if _prctl is not None:
         _prctl(_PR_SET_NAME, name.encode("utf-8", "replace")[:15], 0, 0, 0)
-
-
-def name_this_process(name: str) -> None:
-    """A child process's main thread (what ``ps`` lists the process as)."""
-    set_os_name(name)
 
 
 class NamedThread(threading.Thread):

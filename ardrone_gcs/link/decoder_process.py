@@ -15,7 +15,7 @@ import threading
 from typing import Any
 
 from ardrone_gcs.errors import LinkError, VideoError
-from ardrone_gcs.threads import name_this_process
+from ardrone_gcs.threads import set_os_name
 
 
 def _worker(conn: Any) -> None:
@@ -26,7 +26,7 @@ def _worker(conn: Any) -> None:
     meanwhile; the parent ends the child when it closes (SIGTERM as a last resort).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    name_this_process("gcs-decoder")
+    set_os_name("gcs-decoder")
     from ardrone_gcs.protocol.uvlc import decode_picture
 
     while True:

@@ -22,7 +22,7 @@ from ardrone_gcs import errors
 from ardrone_gcs.errors import ArdroneError, LinkError, UserFileError
 from ardrone_gcs.link.transport import Address
 from ardrone_gcs.sim.scenario import Scenario
-from ardrone_gcs.threads import name_this_process
+from ardrone_gcs.threads import set_os_name
 
 START_TIMEOUT_S = 30.0          # spawn + imports on a loaded machine, then the sockets
 REPLY_TIMEOUT_S = 1.0
@@ -53,7 +53,7 @@ def _rebuild(payload: tuple[str, Any]) -> ArdroneError:
 def _serve(conn: Any, scenario: Scenario | None, options: dict[str, Any]) -> None:
     """Child: a SimServer until told to stop or until the parent's end of the pipe closes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)       # Ctrl-C is the parent's to handle
-    name_this_process("gcs-sim")
+    set_os_name("gcs-sim")
     from ardrone_gcs.sim.server import SimServer
 
     try:

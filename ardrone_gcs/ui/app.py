@@ -33,7 +33,7 @@ from ardrone_gcs.ui.position import PositionPanel
 from ardrone_gcs.ui.profile import ProfileScreen
 from ardrone_gcs.ui.events import event_lines
 from ardrone_gcs.ui.plan_prompt import ConfirmScreen, PlanEditScreen
-from ardrone_gcs.ui.screens import EventLogScreen, HelpOverlay, HelpScreen, LoadPlanScreen
+from ardrone_gcs.ui.screens import EventLogScreen, HelpOverlay, LoadPlanScreen
 from ardrone_gcs.ui.status import StatusBar
 from ardrone_gcs.ui.tags import TagsPanel
 from ardrone_gcs.ui.telemetry import TelemetryPanel

@@ -1,4 +1,4 @@
-"""Modal screens: the help page and the load-another-plan prompt."""
+"""The help overlay and the modal screens: the load-another-plan prompt, the event log."""
 
 from __future__ import annotations
 
@@ -63,18 +63,6 @@ class HelpOverlay(Static):
 
     def hide(self) -> None:
         self.remove_class("-shown")
-
-
-class HelpScreen(ModalScreen[None]):
-    """The keys and what they do."""
-
-    BINDINGS = [Binding("escape,q,question_mark,f1", "dismiss", "close")]
-
-    def compose(self) -> ComposeResult:
-        yield Static(HELP, id="help-text")
-
-    def action_dismiss(self) -> None:        # type: ignore[override]
-        self.dismiss(None)
 
 
 class LoadPlanScreen(ModalScreen[Path | None]):
