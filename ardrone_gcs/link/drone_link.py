@@ -274,7 +274,7 @@ class DroneLink(SessionLink):
                 picture = self.video.on_datagrams(batch, now)
                 if picture is not None:
                     with self._nav_lock:
-                        self._capture = self.navdata.pair(picture, now)
+                        self._new_capture(self.navdata.pair(picture, now))
             for data, addr in self.video.poll(self._clock.now()):
                 transport.send(data, addr)
 

@@ -96,6 +96,11 @@ class Link(Protocol):
         """The latest picture paired with the navdata at its capture time."""
         ...
 
+    def wait_capture(self, timeout_s: float) -> None:
+        """Return once a picture may have come since the last call, or after ``timeout_s``
+        (the runtime's detector sleeps here instead of polling ``latest_capture``)."""
+        ...
+
     def stats(self) -> LinkStats:
         """A frozen snapshot of every counter of the link."""
         ...

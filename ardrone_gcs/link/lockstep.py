@@ -134,6 +134,6 @@ class LockstepLink(SessionLink):
                 self._heard(Wire.VIDEO_RX, data, addr, self._drone_host, t)
                 picture = self.video.on_datagram(data, addr, t)
                 if picture is not None:
-                    self._capture = self.navdata.pair(picture, t)
+                    self._new_capture(self.navdata.pair(picture, t))
         except Exception as exc:              # counted like the threads do, never fatal
             self._count_error("lockstep", exc)

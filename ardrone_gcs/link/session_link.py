@@ -7,6 +7,7 @@ accepted navdata and with the latest values is the same, and lives here once.
 
 from __future__ import annotations
 
+import threading
 from contextlib import AbstractContextManager
 from typing import TYPE_CHECKING, Any
 
@@ -33,6 +34,7 @@ class SessionLink:
         self._on_navdata = on_navdata
         self._lock = lock                      # sender state + AT datagrams (keeps seq order)
         self._capture: Capture | None = None
+        self._captured = threading.Event()     # set at each new capture (wait_capture)
         self._wire: WireListener | None = None
         #: the drone's configuration dump and the start-up settings read back (link/profile.py)
         self.profile_reader = ProfileReader(sender.options.expected or sender.options.startup)
@@ -111,6 +113,17 @@ class SessionLink:
     def latest_capture(self) -> Capture | None:
         """The latest picture with the navdata of its capture."""
         return self._capture
+
+    def _new_capture(self, capture: Capture) -> None:
+        """Keep ``capture`` as the latest and wake whoever waits for one."""
+        self._capture = capture
+        self._captured.set()
+
+    def wait_capture(self, timeout_s: float) -> None:
+        """Return once a capture came since the last call (or at once if one did), or after
+        ``timeout_s``."""
+        self._captured.wait(timeout_s)
+        self._captured.clear()
 
     def profile(self) -> DroneProfile:
         """The drone's profile: firmware, hardware, each start-up setting configured vs read back."""

@@ -14,6 +14,7 @@ the runtime hands to this link are counted in ``not_sent`` and dropped: a replay
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Hashable, Sequence
 from typing import TypeVar
 
@@ -211,6 +212,10 @@ class ReplayLink:
     def profile(self) -> DroneProfile:
         """A replay has no control port: the profile says so (state "replay")."""
         return REPLAY_PROFILE
+
+    def wait_capture(self, timeout_s: float) -> None:
+        """A replay steps in lockstep (nobody waits): returns after a short sleep."""
+        time.sleep(min(timeout_s, 0.005))
 
     def latest_capture(self) -> Capture | None:
         if self._choice is not None:

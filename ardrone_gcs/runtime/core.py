@@ -36,11 +36,15 @@ LEAVE_LAND_TIMEOUT_S = 8.0
 _WATCHDOG = ("the drone's own watchdog will act: without commands for general:com_watchdog "
              "(2 s) it hovers, then lands")
 
-#: real time: the pipeline's cycle runs on each navdata, picture and operator command, and at
-#: least this often (the manual dead-man, the autopilot's 0.1 s step); 5 ms cost ~200 idle
-#: cycles a second (issue 19 measured the station's CPU); at 20 ms, between the 15 Hz navdata
-#: and the 15 fps pictures, ~60 cycles a second ran; at 40 ms ~40 (each 0.15-0.3 ms)
-IDLE_CYCLE_S = 0.04
+#: real time: the pipeline's cycle runs on each picture and operator command (the navdata's
+#: answer runs in the link's navdata callback), and at least this often: the manual dead-man,
+#: the autopilot's 0.1 s step without navdata, the link-lost watch. 5 ms cost ~200 idle cycles
+#: a second (issue 19 measured the station's CPU); 20 ms ~60 cycles a second, 40 ms ~45 (each
+#: 0.15-0.4 ms); at 0.1 s the 15 fps pictures make most cycles (~20 a second)
+IDLE_CYCLE_S = 0.1
+#: the detector's longest sleep between pictures (the link wakes it at each new one; this
+#: bounds how long ``close`` waits for it)
+DETECT_WAIT_S = 0.05
 
 
 class Runtime:
@@ -322,10 +326,11 @@ class Runtime:
         """``runtime-detector``: each new picture converted and searched for tags, without the
         runtime's lock; the result waits in one slot for ``runtime-pipeline``."""
         last: Capture | None = None
+        link = self.pipe.link
         while not self._stop.is_set():
-            self._stop.wait(0.005)
+            link.wait_capture(DETECT_WAIT_S)         # woken by the link at each new picture
             try:
-                token = self.pipe.link.latest_capture()
+                token = link.latest_capture()
                 if token is None or token is last:
                     continue
                 last = token

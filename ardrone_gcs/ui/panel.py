@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from rich.segment import Segment
+from rich.style import Style
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.containers import Container
-from textual.geometry import Size
+from textual.geometry import Region, Size
 from textual.strip import Strip
 from textual.widget import Widget
 
@@ -29,17 +30,34 @@ class TextView(Widget):
         super().__init__(classes=classes)
         self.text = Text()
         self._lines: list[list[Segment]] = [[]]
-        self._strips: list[Strip] | None = None
+        self._strips: list[Strip | None] = []      # per line, None: to render (lazily)
         self._width = -1
+        self._base: Style | None = None
 
     def update(self, text: Text, *, layout: bool = False) -> None:
-        """Show ``text``; ``layout`` when its number of lines changed (the box's height)."""
+        """Show ``text``; ``layout`` when its number of lines changed (the box's height).
+
+        Only the lines that changed are repainted: Textual re-renders (styles, filters) each
+        dirty line of a widget, so a panel whose numbers change on two of its eight lines
+        costs two lines, not eight."""
         self.text = text
-        self._lines = list(Segment.split_lines(text.render(self.app.console)))
-        if text.plain.endswith("\n") or not self._lines:
-            self._lines.append([])
-        self._strips = None
-        self.refresh(layout=layout)
+        old = self._lines
+        lines = list(Segment.split_lines(text.render(self.app.console)))
+        if text.plain.endswith("\n") or not lines:
+            lines.append([])
+        self._lines = lines
+        if layout or len(lines) != len(old) or len(self._strips) != len(lines):
+            self._strips = [None] * len(lines)
+            self.refresh(layout=layout)
+            return
+        width = self.size.width
+        dirty = []
+        for y, (was, now) in enumerate(zip(old, lines)):
+            if was != now:
+                self._strips[y] = None
+                dirty.append(Region(0, y, width, 1))
+        if dirty:
+            self.refresh(*dirty)
 
     def get_content_height(self, container: Size, viewport: Size, width: int) -> int:
         return len(self._lines)
@@ -48,19 +66,22 @@ class TextView(Widget):
         return max((Segment.get_line_length(line) for line in self._lines), default=0)
 
     def notify_style_update(self) -> None:
-        self._strips = None                  # a new colour or background from the stylesheet
+        self._base = None                    # a new colour or background from the stylesheet
         super().notify_style_update()
 
     def render_line(self, y: int) -> Strip:
         width = self.size.width
-        if self._strips is None or width != self._width:
-            base = self.rich_style
+        if self._base is None or width != self._width or len(self._strips) != len(self._lines):
+            self._base = self.rich_style
             self._width = width
-            self._strips = [Strip(line).adjust_cell_length(width).apply_style(base)
-                            for line in self._lines]
-        if y < len(self._strips):
-            return self._strips[y]
-        return Strip.blank(width, self.rich_style)
+            self._strips = [None] * len(self._lines)
+        if y >= len(self._lines):
+            return Strip.blank(width, self._base)
+        strip = self._strips[y]
+        if strip is None:
+            strip = self._strips[y] = Strip(self._lines[y]).adjust_cell_length(width) \
+                .apply_style(self._base)
+        return strip
 
 
 class Panel(Container):

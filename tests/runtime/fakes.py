@@ -8,6 +8,7 @@ mypy checks this file with the package ([tool.mypy] in pyproject.toml) and
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -90,6 +91,9 @@ class FakeLink:
 
     def latest_capture(self) -> Capture | None:
         return self._pic
+
+    def wait_capture(self, timeout_s: float) -> None:
+        time.sleep(min(timeout_s, 0.005))      # (polled, as the runtime did before)
 
     def profile(self) -> DroneProfile:
         return self.drone_profile
