@@ -15,6 +15,7 @@ import numpy as np
 from rich.style import Style
 from rich.text import Text
 from textual.app import ComposeResult
+from textual.geometry import Region
 from textual.strip import Strip
 from textual.widget import Widget
 
@@ -74,8 +75,16 @@ class PictureView(Widget):
         self.strips: list[Strip] = []
 
     def set_strips(self, strips: list[Strip]) -> None:
-        self.strips = strips
-        self.refresh()
+        """Show ``strips``; repaints only the rows that differ from the picture shown (the
+        blank rows below a picture are not repainted at all)."""
+        old, self.strips = self.strips, strips
+        if len(old) != len(strips):
+            self.refresh()
+            return
+        width = self.size.width
+        dirty = [Region(0, y, width, 1) for y, (a, b) in enumerate(zip(old, strips)) if a != b]
+        if dirty:
+            self.refresh(*dirty)
 
     @property
     def text(self) -> str:

@@ -164,6 +164,38 @@ def test_pictures_are_decoded_and_paired_with_their_navdata():
     assert link.stats().video.decoded >= 20
 
 
+def test_wait_capture_returns_at_a_new_picture_and_otherwise_after_its_timeout():
+    """The runtime's detector sleeps in ``wait_capture`` (it polled every 5 ms before): a
+    picture that came since the last call returns at once; none, after the timeout."""
+    import threading
+    import time
+
+    sim = MutedSim()
+    link = LockstepLink(sim)
+    run(link, 2.0)                               # pictures came: the first call returns at once
+    t = time.monotonic()
+    link.wait_capture(5.0)
+    assert time.monotonic() - t < 1.0
+    t = time.monotonic()
+    link.wait_capture(0.2)                       # nothing new since: waits its timeout
+    assert time.monotonic() - t >= 0.15
+    before = link.latest_capture()
+    woke: list[float] = []
+
+    def waiter() -> None:
+        t0 = time.monotonic()
+        link.wait_capture(5.0)
+        woke.append(time.monotonic() - t0)
+
+    th = threading.Thread(target=waiter)
+    th.start()
+    time.sleep(0.1)
+    run(link, 3.0)                               # a new picture wakes the waiter
+    th.join(timeout=5.0)
+    assert woke and woke[0] < 4.0
+    assert link.latest_capture() is not before
+
+
 def test_both_links_implement_the_one_interface():
     """DroneLink and LockstepLink have every method of the Link protocol."""
     from ardrone_gcs.link.drone_link import DroneLink
