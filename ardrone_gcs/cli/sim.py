@@ -70,6 +70,7 @@ def _port(given: int | None, configured: int) -> int:
 
 def run(args: argparse.Namespace) -> int:
     from ardrone_gcs.sim import SimServer, load_scenario
+    from ardrone_gcs.sim.server import serve_alone
 
     _check_bind(args.bind, args.allow_non_loopback)
     scenario = load_scenario(getattr(args, "sim_config", None), seed=args.seed)
@@ -88,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"simulated AR.Drone 1.0 on {args.bind}: navdata {ports['navdata']}, "
           f"video {ports['video']}, AT {ports['at']}, control {ports.get('control', '-')} "
           f"(seed {scenario.seed})", flush=True)
+    serve_alone()
     server.start()
     start = time.monotonic()
     next_status = start + args.status if args.status is not None else None

@@ -27,7 +27,7 @@ from ardrone_gcs.protocol.wire import AT_PORT, NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.sim import telemetry
 from ardrone_gcs.sim.camera import BottomCamera, FrontCamera, Lighting, encode
 from ardrone_gcs.sim.commands import CommandInput
-from ardrone_gcs.sim.dynamics import Body, DynamicsParams, Setpoint, step
+from ardrone_gcs.sim.dynamics import Body, DynamicsParams, Setpoint, decays, step
 from ardrone_gcs.sim.optics import Motion
 from ardrone_gcs.sim.firmware import Firmware
 from ardrone_gcs.sim.scenario import Scenario
@@ -104,6 +104,7 @@ class SimDrone:
         self._held: Body | None = None
         self.setpoint = Setpoint()
         p = self.params
+        self._decay = decays(p, TICK_S)
         #: set-points wait command_delay_s before the body answers them; the sensors read the
         #: velocities and altitude of navdata_delay_s ago (sim/dynamics.py, tum_ardrone delays)
         self._sp_queue: deque[Setpoint] = deque(maxlen=max(1, int(round(p.command_delay_s / TICK_S))) + 1)
@@ -220,7 +221,7 @@ class SimDrone:
         # the body answers the set-point of command_delay_s ago (a motor cut at once)
         acting = self._sp_queue[0] if sp.motors else sp
         wind = self._wind()
-        self.body = step(self.body, acting, TICK_S, self.params, wind)
+        self.body = step(self.body, acting, TICK_S, self.params, wind, self._decay)
         if self._held is not None and not acting.motors:
             self.body = self._held
         self._bodies.append(self.body)

@@ -32,7 +32,7 @@ falls under gravity and stops on the floor. Wind moves the air: ground velocity 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 GRAVITY_MM_S2 = 9806.65
 
@@ -144,46 +144,79 @@ def wrap_deg(angle: float) -> float:
     return a - 180.0
 
 
+@dataclass(frozen=True, slots=True)
+class Decays:
+    """The factors exp(-dt / tau) of every lag for one step length (``decays``): a simulator
+    stepping at a fixed ``dt`` computes them once instead of five exponentials a step."""
+
+    dt: float
+    tilt: float
+    yaw: float
+    speed: float
+    climb: float
+    drag: float
+    thrust_mm_s: float            # speed_per_deg_mm_s / sin(1 deg): c2 in mm/s
+
+
+def decays(params: DynamicsParams, dt: float) -> Decays:
+    """The lag factors of ``params`` for steps of ``dt`` seconds."""
+    return Decays(dt, math.exp(-dt / params.tau_tilt_s), math.exp(-dt / params.tau_yaw_s),
+                  math.exp(-dt / params.tau_speed_s), math.exp(-dt / params.tau_climb_s),
+                  math.exp(-dt / params.drag_tau_s), params.speed_per_deg_mm_s / _SIN_1DEG)
+
+
 def step(body: Body, sp: Setpoint, dt: float, params: DynamicsParams,
-         wind: tuple[float, float] = (0.0, 0.0)) -> Body:
-    """The body ``dt`` seconds later under set-point ``sp`` and ``wind`` (mm/s, world)."""
+         wind: tuple[float, float] = (0.0, 0.0), decay: Decays | None = None) -> Body:
+    """The body ``dt`` seconds later under set-point ``sp`` and ``wind`` (mm/s, world).
+
+    ``decay``: ``decays(params, dt)`` computed beforehand (the same numbers; computed here when
+    not given or made for another ``dt``). Each lag is ``target + (value - target) * factor``
+    with ``factor = exp(-dt / tau)``, the exact solution over the step (``_lag``).
+    """
     if dt <= 0:
         return body
     if body.on_ground and not (sp.motors and sp.vz_mm_s > 0):
         # resting on the floor: nothing moves (the motors may idle at zero climb)
-        return replace(body, z=0.0, air_vx=0.0, air_vy=0.0, vx=0.0, vy=0.0, vz=0.0,
-                       yaw_rate_deg_s=0.0, roll_deg=0.0, pitch_deg=0.0, on_ground=True)
+        # (positional: a frozen dataclass's keyword call costs ~1.3 us more)
+        #           x       y       z    air_vx air_vy vx   vy   vz   yaw_deg      rate roll pitch ground
+        return Body(body.x, body.y, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, body.yaw_deg, 0.0, 0.0, 0.0, True)
+    if decay is None or decay.dt != dt:
+        decay = decays(params, dt)
+    b_roll, b_pitch, b_rate = body.roll_deg, body.pitch_deg, body.yaw_rate_deg_s
     if sp.motors:
-        roll = _lag(body.roll_deg, sp.roll_deg, dt, params.tau_tilt_s)
-        pitch = _lag(body.pitch_deg, sp.pitch_deg, dt, params.tau_tilt_s)
-        rate = _lag(body.yaw_rate_deg_s, sp.yaw_rate_deg_s, dt, params.tau_yaw_s)
+        k_tilt, t_roll, t_pitch, t_rate = decay.tilt, sp.roll_deg, sp.pitch_deg, sp.yaw_rate_deg_s
+        roll = t_roll + (b_roll - t_roll) * k_tilt
+        pitch = t_pitch + (b_pitch - t_pitch) * k_tilt
+        rate = t_rate + (b_rate - t_rate) * decay.yaw
         # the speed follows the thrust's horizontal part at this step's mean tilt (tum_ardrone's
         # f: forward -sin(pitch), right sin(roll) cos(pitch))
-        p_mid = math.radians(0.5 * (pitch + body.pitch_deg))
-        r_mid = math.radians(0.5 * (roll + body.roll_deg))
-        k = params.speed_per_deg_mm_s / _SIN_1DEG
+        p_mid = math.radians(0.5 * (pitch + b_pitch))
+        r_mid = math.radians(0.5 * (roll + b_roll))
+        k = decay.thrust_mm_s
         fwd_t = -k * math.sin(p_mid)
         right_t = k * math.sin(r_mid) * math.cos(p_mid)
-        tx, ty = body_to_world(fwd_t, right_t, body.yaw_deg)
-        air_vx = _lag(body.air_vx, tx, dt, params.tau_speed_s)
-        air_vy = _lag(body.air_vy, ty, dt, params.tau_speed_s)
-        vz = _lag(body.vz, sp.vz_mm_s, dt, params.tau_climb_s)
+        yaw_r = math.radians(body.yaw_deg)                  # body_to_world, inlined
+        sy, cy = math.sin(yaw_r), math.cos(yaw_r)
+        tx, ty = fwd_t * sy + right_t * cy, fwd_t * cy - right_t * sy
+        k_speed = decay.speed
+        air_vx = tx + (body.air_vx - tx) * k_speed
+        air_vy = ty + (body.air_vy - ty) * k_speed
+        t_vz = sp.vz_mm_s
+        vz = t_vz + (body.vz - t_vz) * decay.climb
     else:
-        roll = _lag(body.roll_deg, 0.0, dt, params.tau_tilt_s)
-        pitch = _lag(body.pitch_deg, 0.0, dt, params.tau_tilt_s)
-        rate = _lag(body.yaw_rate_deg_s, 0.0, dt, params.tau_yaw_s)
-        air_vx = _lag(body.air_vx, 0.0, dt, params.drag_tau_s)
-        air_vy = _lag(body.air_vy, 0.0, dt, params.drag_tau_s)
+        k_tilt, k_drag = decay.tilt, decay.drag
+        roll = 0.0 + b_roll * k_tilt                     # _lag toward 0 (the 0.0 + keeps its
+        pitch = 0.0 + b_pitch * k_tilt                   # signed zeros)
+        rate = 0.0 + b_rate * decay.yaw
+        air_vx = 0.0 + body.air_vx * k_drag
+        air_vy = 0.0 + body.air_vy * k_drag
         vz = body.vz - GRAVITY_MM_S2 * dt
     vx, vy = air_vx + wind[0], air_vy + wind[1]
     x = body.x + 0.5 * (body.vx + vx) * dt
     y = body.y + 0.5 * (body.vy + vy) * dt
     z = body.z + 0.5 * (body.vz + vz) * dt
-    yaw = wrap_deg(body.yaw_deg + 0.5 * (body.yaw_rate_deg_s + rate) * dt)
+    yaw = wrap_deg(body.yaw_deg + 0.5 * (b_rate + rate) * dt)
     if z <= 0.0:
         # touching the floor: the floor stops the fall and holds the drone
-        return replace(body, x=x, y=y, z=0.0, air_vx=0.0, air_vy=0.0, vx=0.0, vy=0.0, vz=0.0,
-                       yaw_deg=yaw, yaw_rate_deg_s=0.0, roll_deg=0.0, pitch_deg=0.0,
-                       on_ground=True)
-    return Body(x=x, y=y, z=z, air_vx=air_vx, air_vy=air_vy, vx=vx, vy=vy, vz=vz, yaw_deg=yaw,
-                yaw_rate_deg_s=rate, roll_deg=roll, pitch_deg=pitch, on_ground=False)
+        return Body(x, y, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, yaw, 0.0, 0.0, 0.0, True)
+    return Body(x, y, z, air_vx, air_vy, vx, vy, vz, yaw, rate, roll, pitch, False)

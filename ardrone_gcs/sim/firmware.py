@@ -51,6 +51,7 @@ FLIGHT_DRAIN_PCT_S = 100.0 / 720.0        # 100 % in 12 minutes of flight
 IDLE_DRAIN_PCT_S = 100.0 / 7200.0         # electronics only: 2 hours
 ALT_KP = 1.25                             # 1/s   } altitude hold and limits: critically damped
 ALT_KD = 1.5                              # -     } with the 1.25 s climb lag (omega 1 rad/s)
+MOTORS_OFF = Setpoint(motors=False)       # (frozen: one instance serves every tick)
 HOVER_GAIN = 3.0                          # braking: tilt = gain x speed / speed_per_deg (no source)
 
 
@@ -102,6 +103,21 @@ class Firmware:
         self._ref_emergency = False
         self._z_ref = TAKEOFF_ALTITUDE_MM
         self._flow: tuple[float, float] | None = None
+        self._limits_at = -1                  # settings.writes when _limit_values was read
+        self._limit_values = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+    def limits(self) -> tuple[float, float, float, float, float, float]:
+        """(euler_angle_max deg, control_vz_max mm/s, control_yaw deg/s, altitude_max mm,
+        altitude_min mm, com_watchdog s) of the settings: read again only after a write (every
+        control tick needs them; ``Settings.writes`` counts the writes)."""
+        st = self.settings
+        if self._limits_at != st.writes:
+            self._limits_at = st.writes
+            self._limit_values = (st.euler_angle_max_deg, st.control_vz_max, st.control_yaw_deg_s,
+                                  float(st.number("control:altitude_max")),
+                                  float(st.number("control:altitude_min")),
+                                  float(st.number("general:com_watchdog")))
+        return self._limit_values
 
     # ---- what the client sends -------------------------------------------------------
     def on_input(self, now: float) -> None:
@@ -226,7 +242,7 @@ class Firmware:
         if self.emergency:
             if body.on_ground:
                 self.major, self.minor = LANDED, 0
-            return Setpoint(motors=False)
+            return MOTORS_OFF
         if self.major == TRANS_TAKEOFF and body.z >= 0.9 * TAKEOFF_ALTITUDE_MM:
             self.major, self.minor = HOVERING, 0
         if self.major == TRANS_LANDING and body.on_ground:
@@ -234,14 +250,14 @@ class Firmware:
         if self.major in (HOVERING, FLYING) and not (self.major == HOVERING and self.minor):
             self.major = FLYING if self.pcmd.flag & 1 else HOVERING
         if self.major == LANDED or self.major == DEFAULT:
-            return Setpoint(motors=False)
+            return MOTORS_OFF
         return self._setpoint(body)
 
     def _watchdogs(self, now: float) -> None:
         silent = now - (self.last_input if self.last_input is not None else self._boot)
         if silent > COM_WATCHDOG_BIT_S:
             self.com_watchdog = True
-        limit = float(self.settings.number("general:com_watchdog"))
+        limit = self.limits()[5]
         if self.flying and self.last_input is not None and silent > limit:
             self.com_lost = True
             if self.major in (HOVERING, FLYING):
@@ -256,8 +272,7 @@ class Firmware:
             self.major, self.minor = TRANS_LANDING, 0
 
     def _setpoint(self, body: Body) -> Setpoint:
-        emax = self.settings.euler_angle_max_deg
-        vz_max = self.settings.control_vz_max
+        emax, vz_max, yaw_max, alt_max, alt_min, _ = self.limits()
         hover = self.major != FLYING
         if hover:
             fwd, right = self._flow if self._flow is not None else body.body_velocity()
@@ -270,7 +285,7 @@ class Firmware:
             p = self.pcmd
             roll = _clip(p.roll, -1.0, 1.0) * emax
             pitch = _clip(p.pitch, -1.0, 1.0) * emax
-            rate = _clip(p.yaw, -1.0, 1.0) * self.settings.control_yaw_deg_s * self.params.yaw_rate_gain
+            rate = _clip(p.yaw, -1.0, 1.0) * yaw_max * self.params.yaw_rate_gain
             gaz = _clip(p.gaz, -1.0, 1.0)
         if self.major == TRANS_LANDING:
             vz = -_clip(0.8 * body.z, 300.0, vz_max)
@@ -283,8 +298,6 @@ class Firmware:
             self._z_ref = body.z
         else:
             vz = _clip(_hold(self._z_ref, body), -vz_max, vz_max)
-        alt_max = float(self.settings.number("control:altitude_max"))
-        alt_min = float(self.settings.number("control:altitude_min"))
         vz = min(vz, _hold(alt_max, body))
         vz = max(vz, _hold(alt_min, body))
         return Setpoint(True, roll, pitch, rate, vz)

@@ -54,9 +54,10 @@ def _serve(conn: Any, scenario: Scenario | None, options: dict[str, Any]) -> Non
     """Child: a SimServer until told to stop or until the parent's end of the pipe closes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)       # Ctrl-C is the parent's to handle
     set_os_name("gcs-sim")
-    from ardrone_gcs.sim.server import SimServer
+    from ardrone_gcs.sim.server import SimServer, serve_alone
 
     try:
+        serve_alone()
         server = SimServer(scenario, **options)
         server.start()
     except BaseException as exc:  # noqa: BLE001 - every start-up error goes to the parent

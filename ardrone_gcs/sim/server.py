@@ -3,15 +3,21 @@
 Three UDP endpoints (navdata, video, AT; ports configurable, 0 = pick a free one) bound on
 ``bind`` (default 127.0.0.2: loopback, never all interfaces unless asked for), and the TCP
 control port for the configuration dump (5559 with the default ports, else a free one). One receiver
-thread per endpoint queues what arrives; the ``sim-loop`` thread feeds it to the ``SimDrone``
-core, advances it on the monotonic clock and sends what it emits from the matching endpoint to
-the client's own address and port. ``start()``/``close()``; a context manager too.
+thread per endpoint stamps what arrives with the monotonic clock and queues it; the ``sim-loop``
+thread sleeps until the drone next has something to send (``SimDrone.next_event_time``: the
+next picture and demo navdata at 15 Hz, a delayed datagram's release, every 5 ms tick in full
+navdata mode), then feeds the queued datagrams to the ``SimDrone`` core with their arrival
+stamps, advances it to now and sends what it emits from the matching endpoint to the client's
+own address and port. A datagram does not wake the loop: the core runs it at the tick its
+stamp falls in, so what the drone sends is the same as if it had been fed at once (nothing it
+changes is seen before the next send), and a flight in demo mode costs ~30 wake-ups a second
+instead of one per datagram. ``start()``/``close()``; a context manager too.
 """
 
 from __future__ import annotations
 
-import queue
 import threading
+from collections import deque
 from collections.abc import Callable
 
 from ardrone_gcs.clock import Clock, MonotonicClock
@@ -24,8 +30,18 @@ from ardrone_gcs.sim.scenario import Scenario
 from ardrone_gcs.threads import NamedThread
 
 DEFAULT_BIND = "127.0.0.2"
-MAX_WAIT_S = 0.05
+MAX_WAIT_S = 0.1                # the longest sleep (the drone's next send is sooner in flight)
 Item = tuple[int, bytes, Address, float]
+
+
+def serve_alone() -> None:
+    """Settings for a process that serves only the simulator (``ardrone-gcs sim``, the
+    ``--sim`` child): OpenCV on one thread. Its pictures are 176x144: handing a remap or a
+    transform of that size to a worker thread and waiting for it cost more than the work
+    (measured: 7.5 -> 6.3 % of a core for the whole simulator in flight, same pictures)."""
+    import cv2
+
+    cv2.setNumThreads(1)
 
 
 class SimServer:
@@ -61,7 +77,7 @@ class SimServer:
         except OSError as exc:            # the UDP drone works without it; say why
             self._error(exc)
         self._dumps = 0
-        self._queue: queue.Queue[Item | None] = queue.Queue()
+        self._queue: deque[Item] = deque()          # appended by the receivers, taken by the loop
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
@@ -108,7 +124,6 @@ class SimServer:
     def close(self) -> None:
         """Stop the threads (bounded join) and release the sockets; idempotent."""
         self._stop.set()
-        self._queue.put(None)
         self._close_transports()
         for t in self._threads:
             t.join(timeout=1.0)
@@ -136,7 +151,7 @@ class SimServer:
                 self._error(exc)
                 continue
             if got is not None:
-                self._queue.put((logical, got[0], got[1], self.clock.now()))
+                self._queue.append((logical, got[0], got[1], self.clock.now()))
 
     def _prepare(self) -> None:
         try:
@@ -154,18 +169,12 @@ class SimServer:
     def _cycle(self) -> None:
         with self._lock:
             wait = self.drone.next_event_time() - self.clock.now()
-        items: list[Item] = []
-        try:
-            item = self._queue.get(timeout=min(max(wait, 0.0), MAX_WAIT_S))
-            while item is not None:
-                items.append(item)
-                item = self._queue.get_nowait()
-        except queue.Empty:
-            pass
-        if self._stop.is_set():
+        if wait > 0 and self._stop.wait(min(wait, MAX_WAIT_S)):
             return
+        queued = self._queue
         with self._lock:
-            for port, data, src, at in items:
+            while queued:
+                port, data, src, at = queued.popleft()
                 self.drone.on_datagram(port, data, src, at)
             self.drone.advance(self.clock.now())
             out = self.drone.outgoing()
