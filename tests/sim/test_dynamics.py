@@ -10,7 +10,8 @@ import math
 
 import pytest
 
-from ardrone_gcs.sim.dynamics import Body, DynamicsParams, Setpoint, body_to_world, step, world_to_body
+from ardrone_gcs.sim.dynamics import (GUESSED, Body, DynamicsParams, Setpoint, body_to_world, step,
+                                      world_to_body)
 
 P = DynamicsParams()
 DT = 0.005
@@ -129,3 +130,67 @@ def test_wind_drifts_a_level_drone():
     """Ground velocity = air velocity + wind: a level hovering body drifts with the wind."""
     values = run(AIR, Setpoint(True), 1.0, "x", wind=(200.0, 0.0))
     assert values[-1] == pytest.approx(200.0, rel=0.01)
+
+
+def _reference_step(body: Body, sp: Setpoint, dt: float, p: DynamicsParams,
+                    wind: tuple[float, float]) -> Body:
+    """The model as first written: every lag with its own exp(-dt / tau), keyword bodies."""
+    from dataclasses import replace
+
+    from ardrone_gcs.sim.dynamics import GRAVITY_MM_S2, wrap_deg
+
+    def lag(value: float, target: float, tau: float) -> float:
+        return target + (value - target) * math.exp(-dt / tau)
+
+    if body.on_ground and not (sp.motors and sp.vz_mm_s > 0):
+        return replace(body, z=0.0, air_vx=0.0, air_vy=0.0, vx=0.0, vy=0.0, vz=0.0,
+                       yaw_rate_deg_s=0.0, roll_deg=0.0, pitch_deg=0.0, on_ground=True)
+    if sp.motors:
+        roll, pitch = lag(body.roll_deg, sp.roll_deg, p.tau_tilt_s), lag(body.pitch_deg, sp.pitch_deg, p.tau_tilt_s)
+        rate = lag(body.yaw_rate_deg_s, sp.yaw_rate_deg_s, p.tau_yaw_s)
+        p_mid, r_mid = math.radians(0.5 * (pitch + body.pitch_deg)), math.radians(0.5 * (roll + body.roll_deg))
+        k = p.speed_per_deg_mm_s / math.sin(math.radians(1.0))
+        tx, ty = body_to_world(-k * math.sin(p_mid), k * math.sin(r_mid) * math.cos(p_mid), body.yaw_deg)
+        air_vx, air_vy = lag(body.air_vx, tx, p.tau_speed_s), lag(body.air_vy, ty, p.tau_speed_s)
+        vz = lag(body.vz, sp.vz_mm_s, p.tau_climb_s)
+    else:
+        roll, pitch = lag(body.roll_deg, 0.0, p.tau_tilt_s), lag(body.pitch_deg, 0.0, p.tau_tilt_s)
+        rate = lag(body.yaw_rate_deg_s, 0.0, p.tau_yaw_s)
+        air_vx, air_vy = lag(body.air_vx, 0.0, p.drag_tau_s), lag(body.air_vy, 0.0, p.drag_tau_s)
+        vz = body.vz - GRAVITY_MM_S2 * dt
+    vx, vy = air_vx + wind[0], air_vy + wind[1]
+    x, y = body.x + 0.5 * (body.vx + vx) * dt, body.y + 0.5 * (body.vy + vy) * dt
+    z = body.z + 0.5 * (body.vz + vz) * dt
+    yaw = wrap_deg(body.yaw_deg + 0.5 * (body.yaw_rate_deg_s + rate) * dt)
+    if z <= 0.0:
+        return replace(body, x=x, y=y, z=0.0, air_vx=0.0, air_vy=0.0, vx=0.0, vy=0.0, vz=0.0,
+                       yaw_deg=yaw, yaw_rate_deg_s=0.0, roll_deg=0.0, pitch_deg=0.0, on_ground=True)
+    return Body(x=x, y=y, z=z, air_vx=air_vx, air_vy=air_vy, vx=vx, vy=vy, vz=vz, yaw_deg=yaw,
+                yaw_rate_deg_s=rate, roll_deg=roll, pitch_deg=pitch, on_ground=False)
+
+
+@pytest.mark.parametrize("params", [DynamicsParams(), GUESSED], ids=["published", "guessed"])
+def test_precomputed_decays_give_the_same_bodies_bit_for_bit(params):
+    """step() with its decay factors computed once (the simulator's 5 ms tick) and without them
+    gives, over 3,000 ticks of random set-points, motor cuts, falls and wind, exactly the bodies
+    of the model as first written (each lag with its own exponential)."""
+    import random
+
+    from ardrone_gcs.sim.dynamics import decays
+
+    rng = random.Random(7)
+    dt = 0.005
+    pre = decays(params, dt)
+    fast = slow = plain = Body(x=10.0, y=-5.0, yaw_deg=170.0)
+    sp = Setpoint()
+    for i in range(3000):
+        if i % 40 == 0:
+            motors = rng.random() < 0.85
+            sp = Setpoint(motors, rng.uniform(-12, 12), rng.uniform(-12, 12),
+                          rng.uniform(-90, 90), rng.uniform(-600, 700) if i > 80 else 500.0)
+        wind = (rng.uniform(-300, 300), rng.uniform(-300, 300))
+        slow = _reference_step(slow, sp, dt, params, wind)
+        fast = step(fast, sp, dt, params, wind, pre)
+        plain = step(plain, sp, dt, params, wind)
+        assert fast == slow and plain == slow, i
+    assert step(fast, sp, 0.02, params, wind, pre) == _reference_step(fast, sp, 0.02, params, wind)
