@@ -8,8 +8,10 @@ it (the video decoder, the simulator) is read twice, ``--seconds`` apart: ``stat
 is their sum in percent of one core (100 = one core busy). tmux itself is not counted.
 
 Used by ``benchmarks/tui_cost.py --json`` (keys ``station_cpu_percent`` and ``station``);
-``python benchmarks/station_cpu.py [--size 120x40] [--seconds 10] [--no-camera] [--json]``.
-The machine may be shared: read ``loadavg`` beside the figure.
+``python benchmarks/station_cpu.py [--size 120x40] [--seconds 10] [--runs N] [--no-camera] [--json]``.
+Runs differ by a few points (one 10-15 s window): ``--runs N`` flies N times and reports the
+median run (``station_cpu_percent``) with every run's figure (``runs``). The machine may be
+shared: read ``loadavg`` beside the figure.
 """
 
 from __future__ import annotations
@@ -158,9 +160,18 @@ def main() -> int:
     parser.add_argument("--settle", type=float, default=3.0)
     parser.add_argument("--no-camera", action="store_true", help="fold the camera panel away (v)")
     parser.add_argument("--screen", action="store_true", help="print the last screen too")
+    parser.add_argument("--runs", type=int, default=1,
+                        help="fly this many times, report the median run and every figure")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    result = measure(args.size, args.seconds, args.settle, camera=not args.no_camera)
+    if args.runs < 1:
+        parser.error("--runs must be at least 1")
+    results = [measure(args.size, args.seconds, args.settle, camera=not args.no_camera)
+               for _ in range(args.runs)]
+    results.sort(key=lambda r: float(r["station_cpu_percent"]))   # type: ignore[arg-type]
+    result = results[len(results) // 2]
+    if args.runs > 1:
+        result["runs"] = [r["station_cpu_percent"] for r in results]
     screen = result.pop("screen")
     if args.json:
         print(json.dumps(result))
