@@ -13,11 +13,30 @@ from ardrone_gcs.ui.picture import picture_strips
 CROP_ROWS = 4
 
 
+#: the last crops drawn (id -> (crop, rows, lines)): a sighting's crop is one read-only array
+#: shown at every poll while the tag is listed; drawing it is ~0.3 ms
+_DRAWN: dict[int, tuple[np.ndarray, int, list[Text]]] = {}
+_DRAWN_MAX = 16
+
+
 def crop_lines(crop: np.ndarray | None, rows: int) -> list[Text]:
-    """A tag's crop as ``rows`` lines of ``2 rows`` half-block cells (blank when there is none)."""
+    """A tag's crop as ``rows`` lines of ``2 rows`` half-block cells (blank when there is none);
+    the lines of a crop already drawn are reused: copy a line before changing it."""
     cols = 2 * rows
     if crop is None or crop.ndim != 3 or min(crop.shape[:2]) < 2:
         return [Text(" " * cols) for _ in range(rows)]
+    hit = _DRAWN.get(id(crop))
+    if hit is not None and hit[0] is crop and hit[1] == rows and not crop.flags.writeable:
+        return hit[2]
+    lines = _draw_crop(crop, rows, cols)
+    if not crop.flags.writeable:          # (a writeable array could change under the same id)
+        if len(_DRAWN) >= _DRAWN_MAX:
+            _DRAWN.pop(next(iter(_DRAWN)))
+        _DRAWN[id(crop)] = (crop, rows, lines)
+    return lines
+
+
+def _draw_crop(crop: np.ndarray, rows: int, cols: int) -> list[Text]:
     lines = []
     for strip in picture_strips(crop, cols, rows):
         line = Text()
