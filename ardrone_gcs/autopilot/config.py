@@ -30,6 +30,11 @@ class AutopilotConfig:
     near_mm: float = 500.0                   # isNearDestination (E1, E3)
     final_mm: float = 60.0                   # isInDestinationRange (E7); the seed says 250
     low_velocity_mm_s: float = 60.0          # lowVelocity (E7); the seed gives no number
+    # the last destination: land only once settled over it (ours; the seed lands at once)
+    settle_mm: float = 20.0                  # within this of the (upwind) point ...
+    settle_mm_s: float = 30.0                # ... at a smoothed speed below this ...
+    settle_tau_s: float = 0.3                # (the speed's low-pass)
+    settle_max_s: float = 3.0                # ... or this long after the hold at the latest
     # acceleration limiter (seed 5.1.2, figures 5.2 and 5.3)
     max_acceleration: float = 300.0          # mm/s^2
     max_velocity: float = 700.0              # mm/s
@@ -37,15 +42,30 @@ class AutopilotConfig:
     limiter: str = "profile"                 # "seed" (figure 5.2 verbatim) or "profile"
     profile_gain: float = 1.0                # 1/s: profile's velocity-to-distance slope at the end
     velocity_tau_s: float = 0.45             # s: profile's velocity error -> acceleration
-    integral_gain: float = 0.2               # 1/s^2: profile's integral of the position error
+    profile_feedforward: bool = True         # + the profile's rate of change (no braking lag)
+    integral_gain: float = 0.0               # 1/s^2: profile's integral of the position error
+                                             # (0: off since the tilt cancels the estimated
+                                             # wind's drag; at 0.2 it made the hold swing
+                                             # +-50 mm with a 5 s period)
     integral_max_mm_s: float = 300.0         # bound of the integral's velocity (a wind)
+    integral_near_mm: float = 150.0          # integrate only this close (not while braking in)
     # wind: estimated while slow, used to hold the last destination upwind before landing
     wind_tau_s: float = 2.0                  # s: low-pass of the wind estimate
     wind_learn_mm_s: float = 250.0           # learn only below this ground speed
-    landing_drift_s: float = 0.6             # s: drift during the landing = wind x this
+    wind_feedforward: bool = True            # the tilt cancels the estimated wind's drag
+    wind_model_lag_s: float = 0.23           # s: command -> measured velocity, beyond tau: command
+                                             # 50 ms + tilt 1/c3 = 143 ms + navdata 40 ms
+                                             # (tum_ardrone's identification, sim/dynamics.py)
+    landing_drift_s: float = 0.72            # s: drift during the landing = wind x this
+                                             # (identified on the simulator's published dynamics:
+                                             # 0.69-0.8 s in four landings at 200 mm/s; was 0.6)
+    landing_brake_s: float = 0.43            # s: ... + the velocity at the land order x this
+                                             # (the hover's braking: tau / (1 + its gain 3))
     hover_drift_s: float = 3.0               # s: ... + the hover's own drift (flow bias) x this:
                                              # it lasts the whole landing (landing_s)
                                              # (identified on the simulator: 124 mm at 200 mm/s)
+    hover_drift_min_mm_s: float = 10.0       # only the drift beyond this (the estimator reads
+                                             # 4-11 mm/s of flow bias where there is none)
     # conversion from an acceleration to a tilt command (first-order horizontal model)
     horizontal_tau_s: float = 1.72           # s: velocity lag behind the tilt (1/c1, tum_ardrone)
     speed_per_tilt_mm_s: float = 3638.0      # mm/s at full tilt (cmd 1.0 = 12 deg): 17.5 m/s x sin 12 deg,
@@ -101,4 +121,5 @@ class AutopilotConfig:
         giving the asked acceleration at rest (the drone's drag adds its own braking, as on
         the seed's drone: figure 5.3's gentle braking relies on it)."""
         return replace(self, final_mm=250.0, limiter="seed", low_velocity_mm_s=100.0,
-                       tilt_model="rest")
+                       tilt_model="rest", wind_feedforward=False,
+                       settle_max_s=0.0)

@@ -16,7 +16,7 @@ from ardrone_gcs.link.realtime import raise_thread_priority
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.plan.flight_plan import FlightPlan, Waypoint
 from ardrone_gcs.plan.tag_table import TagTable
-from ardrone_gcs.protocol.navdata import Navdata
+from ardrone_gcs.protocol.navdata import Navdata, control_name
 from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.observer import Observer
@@ -411,6 +411,14 @@ class Runtime:
                 self.events.warning(now, "autopilot not started: " +
                                     "; ".join(f"{i.name} ({i.detail})" for i in failed))
                 return False
+            nav = self.pipe.nav
+            if nav is not None and nav.demo is not None and \
+                    control_name(nav.demo.ctrl_state) == "LANDED":
+                # the take-off the autopilot orders next starts from a fresh flat trim: the
+                # tilt the tag fix corrects for is the navdata's, and an untrimmed attitude
+                # offset of 1 deg moves every fix by 17 mm at 1 m (spec: FTRIM only when landed)
+                self.pipe.send(DroneCommand(action=Action.FLAT_TRIM), now)
+                self.events.info(now, "flat trim before the autopilot's take-off")
             self.pipe.engage(now)
             self.events.info(now, "autopilot ON")
         self._wake.set()

@@ -103,3 +103,29 @@ def test_drone_mode_from_control_state():
     assert drone_mode(replace(c, control_state=8)) is DroneMode.LANDING
     assert drone_mode(replace(c, control_state=3, emergency=True)) is DroneMode.EMERGENCY
     assert math.isinf(c.sigma_xy_mm)
+
+
+def test_wind_observer_reads_no_wind_from_a_lagged_acceleration():
+    """In calm air a drone whose velocity answers the command wind_model_lag_s late (first
+    order, tau) leaves the estimate near zero; a model without the lag read the acceleration
+    as a wind of a x lag."""
+    from dataclasses import replace
+
+    def learnt(cfg: AutopilotConfig) -> float:
+        obs = WindObserver(cfg)
+        k, tau, lag, dt = cfg.speed_per_tilt_mm_s, cfg.horizontal_tau_s, CFG.wind_model_lag_s, 0.03
+        cmds: list[float] = []
+        v = 0.0
+        worst = 0.0
+        for i in range(200):                  # 6 s: pitch forward (+Y), then brake
+            pitch = -0.05 if i < 100 else 0.05
+            cmds.append(pitch)
+            late = cmds[max(0, len(cmds) - 1 - round(lag / dt))]
+            v += (-late * k - v) / tau * dt
+            obs.update(TranslationCommand(type=CommandType.TRANSLATE, pitch=pitch),
+                       Velocity(0.0, v), 0.0, i * dt)
+            worst = max(worst, abs(obs.value().vy))
+        return worst
+
+    assert learnt(CFG) < 3.0
+    assert learnt(replace(CFG, wind_model_lag_s=0.0)) > 12.0

@@ -159,3 +159,30 @@ def test_rest_tilt_model_leaves_the_drag():
         dv_dt = (cfg.speed_per_tilt_mm_s * cmd - v) / cfg.horizontal_tau_s
         assert dv_dt == pytest.approx(a - v / cfg.horizontal_tau_s)
     assert AutopilotConfig().seed().tilt_model == "rest"
+
+
+def test_wind_feedforward_leans_into_the_wind_at_rest():
+    """At rest over the ground in a 200 mm/s wind along +X (nose +Y, so +X is right), the
+    tilt cancels the wind's drag: roll = -wind / K (leaning left, into it); without the
+    estimate (or with the seed's numbers) the command is 0."""
+    cmd = NavigationCommand(type=CommandType.TRANSLATE, forward=0.0, right=0.0)
+    t = translation(cmd, Velocity(), 0.0, CFG, wind=Velocity(200.0, 0.0))
+    assert t.roll == pytest.approx(-200.0 / CFG.speed_per_tilt_mm_s, rel=1e-6)
+    assert translation(cmd, Velocity(), 0.0, CFG).roll == 0.0
+    seed = CFG.seed()
+    assert translation(cmd, Velocity(), 0.0, seed, wind=Velocity(200.0, 0.0)).roll == 0.0
+
+
+def test_profile_feedforward_brakes_along_the_parabola():
+    """On the braking parabola at the profile's own speed the velocity error is 0; the
+    feed-forward still asks the parabola's deceleration (0.8 a_max), without it nothing."""
+    from dataclasses import replace
+    from ardrone_gcs.autopilot.components.translation_speed import profile_slope
+    d = 600.0
+    v = profile_speed(d, CFG)
+    assert v == pytest.approx(math.sqrt(2 * 0.8 * CFG.max_acceleration * d))
+    assert profile_slope(d, CFG) == pytest.approx(0.8 * CFG.max_acceleration / v)
+    assert profile_acceleration(d, v, CFG) == pytest.approx(-0.8 * CFG.max_acceleration)
+    assert profile_acceleration(d, v, replace(CFG, profile_feedforward=False)) == pytest.approx(0.0)
+    assert profile_slope(5000.0, CFG) == 0.0                       # cruising
+    assert profile_slope(10.0, CFG) == CFG.profile_gain            # the very end

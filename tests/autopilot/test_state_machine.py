@@ -121,8 +121,8 @@ def test_e5_deleted_then_e6_wake_up():
 def test_e5_when_plan_empty_waits_disengaged():
     """After the last destination the monitor disengages: E5 to Waiting, and no more commands."""
     m = engaged()
-    m.step(rel(50.0), STILL, 1.0)
-    assert m.state is S.IN_DESTINATION
+    m.step(rel(10.0), STILL, 1.0)                # settled over it: reported at once
+    assert m.state is S.IN_DESTINATION and m.reported
     m.on_decision(MonitorDecision(engaged=False), 1.03)
     assert m.state is S.WAITING and m.transitions[-1].event == "E5"
     assert m.step(rel(50.0), STILL, 1.06) is None
@@ -147,7 +147,41 @@ def test_e7_final_range_and_low_velocity():
     m.step(rel(CFG.final_mm + 1), STILL, 1.1)
     assert m.state is S.NORMAL                           # too far
     cmd = m.step(rel(CFG.final_mm - 1), Velocity(10, 0), 1.2)
-    assert m.state is S.IN_DESTINATION and m.transitions[-1].event == "E7" and cmd.reached
+    assert m.state is S.IN_DESTINATION and m.transitions[-1].event == "E7"
+    assert not cmd.reached                               # not yet settled over it
+    assert m.step(rel(10.0), STILL, 1.3).reached
+
+
+def test_last_destination_reported_once_settled():
+    """The last destination is reported (the landing follows) only once the drone is within
+    settle_mm of it and slow, or settle_max_s after its hold at the latest."""
+    m = engaged()
+    assert not m.step(rel(50.0, hold=1.0), STILL, 1.0).reached
+    assert m.state is S.IN_DESTINATION
+    assert not m.step(rel(50.0, hold=1.0), STILL, 2.5).reached       # hold over, 50 mm off
+    assert not m.step(rel(10.0, hold=1.0), Velocity(0, 200), 2.6).reached   # near, too fast
+    assert m.step(rel(10.0, hold=1.0), STILL, 4.0).reached           # slowed down: settled
+    late = engaged()
+    late.step(rel(50.0), STILL, 1.0)
+    assert not late.step(rel(50.0), STILL, 1.0 + CFG.settle_max_s - 0.1).reached
+    assert late.step(rel(50.0), STILL, 1.0 + CFG.settle_max_s).reached    # never settled
+
+
+def test_settling_counts_the_landing_brake():
+    """Moving toward the point, the drone is settled where its braking will take it."""
+    cfg = CFG
+    toward = engaged()                 # 25 mm ahead (+Y, psi 0), moving at 25 mm/s toward it
+    toward.step(rel(25.0), Velocity(0, 25.0), 1.0)
+    assert toward.reported             # 25 - 25 x 0.43 = 14 mm < settle_mm
+    away = engaged()
+    away.step(rel(25.0), Velocity(0, -25.0), 1.0)
+    assert not away.reported and cfg.landing_brake_s > 0
+
+
+def test_seed_numbers_report_the_last_destination_at_once():
+    """The seed's preset lands as soon as E7 holds (figure 5.1: no settling)."""
+    m = engaged(CFG.seed())
+    assert m.step(rel(200.0), Velocity(5, 0), 1.0).reached
 
 
 def test_e7_seed_range_is_250_mm():

@@ -8,6 +8,10 @@
 * E5 In_Destination -> Waiting: the destination was deleted (the route changed).
 * E6 Waiting -> Normal: the monitor's wake-up.
 * E7 Normal -> In_Destination: in the final range and low velocity.
+* At the last destination (ours), In_Destination reports it reached (the landing follows) only
+  once its hold is over *and* the drone has settled over it: within ``settle_mm`` of the
+  (upwind) point at a smoothed speed under ``settle_mm_s``, or ``settle_max_s`` after the hold
+  at the latest. The landing cannot correct: what is off when it starts stays off.
 * RETURN (ours): a failsafe's return replaced the route: from any state to Waiting (then E6).
 
 In Normal the drone translates toward the current destination (and turns toward it while not
@@ -52,6 +56,8 @@ class StateMachine:
         self.entered = 0.0
         self.reported = False
         self.transitions: list[Transition] = []
+        self._v = (0.0, 0.0)                 # smoothed velocity (settle_tau_s), world mm/s
+        self._v_t: float | None = None
 
     def _go(self, now: float, event: str, target: S) -> None:
         self.transitions.append(Transition(now, event, self.state, target))
@@ -87,11 +93,14 @@ class StateMachine:
             return None
         self.tick += 1
         cfg = self.cfg
+        self._smooth(vel, now)
         if wind is not None and rel.current_valid and not rel.next_valid \
                 and rel.current.distance < cfg.near_mm and cfg.landing_drift_s > 0:
-            # the landing's drift: the wind's, and the hover's own (optical-flow bias)
-            total = Velocity(wind.vx + vel.drift_vx * cfg.hover_drift_s / cfg.landing_drift_s,
-                             wind.vy + vel.drift_vy * cfg.hover_drift_s / cfg.landing_drift_s)
+            # the landing's drift: the wind's, and the hover's own (optical-flow bias; only
+            # beyond the estimator's noise floor, hover_drift_min_mm_s)
+            dvx, dvy = dead_band(vel.drift_vx, vel.drift_vy, cfg.hover_drift_min_mm_s)
+            total = Velocity(wind.vx + dvx * cfg.hover_drift_s / cfg.landing_drift_s,
+                             wind.vy + dvy * cfg.hover_drift_s / cfg.landing_drift_s)
             rel = upwind(rel, total, psi_deg, cfg.landing_drift_s)
         cur, nxt = rel.current, rel.next
         if self.hold:
@@ -125,10 +134,31 @@ class StateMachine:
         if state is S.INTERMEDIATE_ROTATION:
             return self._command(state, CommandType.TRANSLATE_AND_ROTATE, rel, Target.NEXT)
         if state is S.IN_DESTINATION:
-            reached = not self.reported and now - self.entered >= rel.hold
+            waited = now - self.entered - rel.hold
+            reached = not self.reported and waited >= 0.0
+            if reached and not rel.next_valid and waited < cfg.settle_max_s:
+                reached = self._settled(cur, psi_deg)
             self.reported = self.reported or reached
             return self._command(state, CommandType.TRANSLATE, rel, Target.NONE, reached=reached)
         return self._command(state, CommandType.HOVER, rel, Target.NONE)
+
+    def _settled(self, cur: Relative, psi_deg: float) -> bool:
+        """Slow, and where the landing's braking (``landing_brake_s`` of the present velocity)
+        takes the drone is within ``settle_mm`` of the (upwind) point."""
+        vx, vy = self._v
+        if math.hypot(vx, vy) >= self.cfg.settle_mm_s:
+            return False
+        rad = math.radians(cur.angle + psi_deg)              # world bearing to the point
+        dx, dy = cur.distance * math.sin(rad), cur.distance * math.cos(rad)
+        b = self.cfg.landing_brake_s
+        return math.hypot(dx - vx * b, dy - vy * b) < self.cfg.settle_mm
+
+    def _smooth(self, vel: Velocity, now: float) -> None:
+        """Low-pass the measured velocity (its noise is tens of mm/s from picture to picture)."""
+        dt = 0.0 if self._v_t is None else max(0.0, min(0.2, now - self._v_t))
+        self._v_t = now
+        g = 1.0 - math.exp(-dt / self.cfg.settle_tau_s) if dt > 0 else 1.0
+        self._v = (self._v[0] + (vel.vx - self._v[0]) * g, self._v[1] + (vel.vy - self._v[1]) * g)
 
     def _command(self, state: S, kind: CommandType, rel: RelativeDifferences, target: Target,
                  brake: bool = False, reached: bool = False) -> NavigationCommand:
@@ -143,6 +173,14 @@ class StateMachine:
             vertical=cur.dz if valid else 0.0,
             heading_error=heading, brake=brake, reached=reached, tick=self.tick,
         )
+
+
+def dead_band(x: float, y: float, floor: float) -> tuple[float, float]:
+    """The vector (x, y) shortened by ``floor`` (zero when shorter)."""
+    n = math.hypot(x, y)
+    if n <= floor:
+        return 0.0, 0.0
+    return x * (n - floor) / n, y * (n - floor) / n
 
 
 def upwind(rel: RelativeDifferences, wind: Velocity, psi_deg: float, drift_s: float) -> RelativeDifferences:

@@ -32,7 +32,8 @@ import math
 from dataclasses import replace
 
 from ardrone_gcs.autopilot.config import AutopilotConfig
-from ardrone_gcs.autopilot.datatypes import CommandType, NavigationCommand, TranslationCommand, Velocity
+from ardrone_gcs.autopilot.datatypes import (CommandType, NavigationCommand, NavigationState,
+                                             TranslationCommand, Velocity)
 from ardrone_gcs.autopilot.diaspec.runtime import Context, Discover
 
 G_MM_S2 = 9806.65
@@ -65,10 +66,33 @@ def profile_speed(distance: float, cfg: AutopilotConfig) -> float:
     return math.copysign(speed, distance) if d else 0.0
 
 
+def profile_slope(distance: float, cfg: AutopilotConfig) -> float:
+    """d(profile speed)/d(distance) at ``distance`` (1/s): 0 at cruise, ``a / v`` on the
+    braking parabola, ``profile_gain`` at the very end."""
+    d = abs(distance)
+    if d <= 0.0:
+        return cfg.profile_gain
+    parabola = math.sqrt(2.0 * 0.8 * cfg.max_acceleration * d)
+    speed = min(cfg.max_velocity, parabola, cfg.profile_gain * d)
+    if speed >= cfg.max_velocity:
+        return 0.0
+    if speed >= parabola:
+        return 0.8 * cfg.max_acceleration / parabola
+    return cfg.profile_gain
+
+
 def profile_acceleration(distance: float, velocity: float, cfg: AutopilotConfig,
                          bias: float = 0.0) -> float:
-    """The profile limiter for one axis (``bias``: the integral term's velocity, mm/s)."""
+    """The profile limiter for one axis (``bias``: the integral term's velocity, mm/s).
+
+    With ``profile_feedforward`` the profile's own rate of change along the way,
+    ``-slope(d) * velocity``, is added: a first-order loop alone lags a braking profile by
+    ``a * velocity_tau_s`` (~100 mm/s at the end of the braking: the drone overshot the
+    destination by ~100 mm), and at the very end the term damps the position loop.
+    """
     a = (profile_speed(distance, cfg) + bias - velocity) / cfg.velocity_tau_s
+    if cfg.profile_feedforward:
+        a -= profile_slope(distance, cfg) * velocity
     return bound_acceleration(a, velocity, cfg)
 
 
@@ -77,14 +101,18 @@ def profile_stop_acceleration(velocity: float, cfg: AutopilotConfig) -> float:
     return bound_acceleration(-velocity / cfg.velocity_tau_s, velocity, cfg)
 
 
-def tilt_command(acceleration: float, velocity: float, cfg: AutopilotConfig) -> float:
+def tilt_command(acceleration: float, velocity: float, cfg: AutopilotConfig,
+                 wind: float = 0.0) -> float:
     """Tilt command fraction giving ``acceleration`` at ``velocity`` under the first-order model.
 
+    The drag acts on the velocity through the air, ``velocity - wind`` (``wind``: the estimated
+    wind along the same axis, mm/s; 0 without an estimate): at rest over the ground in a wind
+    the drone must lean into it by ``wind / K`` to stay put.
     With ``tilt_model="rest"`` the velocity term is left out: the command gives ``acceleration``
     from rest and the drone's drag (``v / tau``) comes on top, as a drag-free reading of the
     seed's limiter (``a = K cmd / tau``, the analogue of ``g tan(theta)``) would have it.
     """
-    v = velocity if cfg.tilt_model == "lag" else 0.0
+    v = velocity - wind if cfg.tilt_model == "lag" else 0.0
     cmd = (v + cfg.horizontal_tau_s * acceleration) / cfg.speed_per_tilt_mm_s
     return max(-cfg.max_tilt_cmd, min(cfg.max_tilt_cmd, cmd))
 
@@ -107,10 +135,12 @@ def body_to_world(forward: float, right: float, psi_deg: float) -> tuple[float, 
 
 
 def translation(cmd: NavigationCommand, vel: Velocity, psi_deg: float, cfg: AutopilotConfig,
-                bias: tuple[float, float] = (0.0, 0.0)) -> TranslationCommand:
+                bias: tuple[float, float] = (0.0, 0.0),
+                wind: Velocity | None = None) -> TranslationCommand:
     """Accelerations and tilt commands for one navigation command.
 
-    ``bias`` is the profile's integral velocity term in the drone frame (forward, right).
+    ``bias`` is the profile's integral velocity term in the drone frame (forward, right);
+    ``wind`` the estimated wind (world), whose drag the tilt cancels (``wind_feedforward``).
     """
     if cmd.type is CommandType.HOVER:
         return TranslationCommand(type=cmd.type, tick=cmd.tick)
@@ -127,10 +157,12 @@ def translation(cmd: NavigationCommand, vel: Velocity, psi_deg: float, cfg: Auto
             a_fwd = profile_acceleration(cmd.forward, v_fwd, cfg, bias[0])
             a_right = profile_acceleration(cmd.right, v_right, cfg, bias[1])
     climb = max(-cfg.max_gaz, min(cfg.max_gaz, cfg.vertical_gain * cmd.vertical / cfg.control_vz_mm_s))
+    w_fwd, w_right = body_velocity(wind, psi_deg) if wind is not None and cfg.wind_feedforward \
+        else (0.0, 0.0)
     return TranslationCommand(
         type=cmd.type,
-        roll=tilt_command(a_right, v_right, cfg),           # + = bank right
-        pitch=-tilt_command(a_fwd, v_fwd, cfg),             # - = nose down = forward
+        roll=tilt_command(a_right, v_right, cfg, w_right),  # + = bank right
+        pitch=-tilt_command(a_fwd, v_fwd, cfg, w_fwd),      # - = nose down = forward
         gaz=climb,
         forward_acc=a_fwd,
         right_acc=a_right,
@@ -141,9 +173,12 @@ def translation(cmd: NavigationCommand, vel: Velocity, psi_deg: float, cfg: Auto
 class PositionIntegral:
     """The profile's integral term (world frame): removes the steady offset a wind leaves.
 
-    Integrates the position error while within ``near_mm`` of the destination and translating;
-    the velocity it adds, ``integral_gain * integral``, is bounded by ``integral_max_mm_s`` and
-    kept while far (the wind does not stop between destinations).
+    Integrates the position error while within ``integral_near_mm`` of a destination the drone
+    stops at, translating (not over the whole approach: the error of the braking there would
+    wind it up and overshoot the destination; nor while passing an intermediate destination,
+    whose error is the turn's); the velocity it adds, ``integral_gain * integral``, is
+    bounded by ``integral_max_mm_s`` and kept while far (the wind does not stop between
+    destinations).
     """
 
     def __init__(self, cfg: AutopilotConfig) -> None:
@@ -157,7 +192,8 @@ class PositionIntegral:
         dt = 0.0 if self.last_t is None else max(0.0, min(0.2, now - self.last_t))
         self.last_t = now
         moving = cmd.type in (CommandType.TRANSLATE, CommandType.TRANSLATE_AND_ROTATE) and not cmd.brake
-        if moving and math.hypot(cmd.forward, cmd.right) < cfg.near_mm:
+        passing = cmd.state is NavigationState.INTERMEDIATE_ROTATION   # flown through, not held
+        if moving and not passing and math.hypot(cmd.forward, cmd.right) < cfg.integral_near_mm:
             ex, ey = body_to_world(cmd.forward, cmd.right, psi_deg)
             limit = cfg.integral_max_mm_s / cfg.integral_gain if cfg.integral_gain else 0.0
             self.ix = max(-limit, min(limit, self.ix + ex * dt))
@@ -187,4 +223,5 @@ class TranslationSpeed(Context):
                 self._slow = replace(cfg, max_velocity=speed)
             cfg = self._slow
         bias = self.integral.update(cmd, psi, discover.now) if cfg.limiter != "seed" else (0.0, 0.0)
-        return translation(cmd, vel, psi, cfg, bias)
+        wind = discover.context("WindEstimate") if cfg.wind_feedforward else None
+        return translation(cmd, vel, psi, cfg, bias, wind)

@@ -4,13 +4,16 @@ The horizontal model of Translation Speed says the air velocity follows ``K * ti
 with the lag ``tau``; the odometry measures the velocity over the ground, air + wind. So
 ``wind ~ measured - modelled air velocity``. The raw difference is low-passed (``wind_tau_s``)
 and only learnt while the drone is slow (below ``wind_learn_mm_s``): at speed the odometry's
-scale error would read as wind. Hover commands (the firmware's own braking, not modelled)
+scale error would read as wind. The modelled air velocity answers the command of
+``wind_model_lag_s`` ago (the command's transport, the tilt's lag and the navdata's delay):
+without it every acceleration read as a wind of ``a x lag`` (~50 mm/s in calm air). Hover commands (the firmware's own braking, not modelled)
 freeze the estimate. Command pulls it to hold the last destination upwind before landing.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 
 from ardrone_gcs.autopilot.components.translation_speed import body_to_world
 from ardrone_gcs.autopilot.config import AutopilotConfig
@@ -26,6 +29,7 @@ class WindObserver:
         self.air: tuple[float, float] | None = None
         self.wind = (0.0, 0.0)
         self.last_t: float | None = None
+        self._targets: deque[tuple[float, tuple[float, float]]] = deque()
 
     def update(self, cmd: TranslationCommand, vel: Velocity, psi_deg: float, now: float) -> None:
         cfg = self.cfg
@@ -36,8 +40,13 @@ class WindObserver:
             return
         if self.air is None:
             self.air = (vel.vx - self.wind[0], vel.vy - self.wind[1])
+            self._targets.clear()
         k = cfg.speed_per_tilt_mm_s
-        tx, ty = body_to_world(-cmd.pitch * k, cmd.roll * k, psi_deg)
+        self._targets.append((now, body_to_world(-cmd.pitch * k, cmd.roll * k, psi_deg)))
+        # the measured velocity answers the command of wind_model_lag_s ago
+        while len(self._targets) > 1 and self._targets[1][0] <= now - cfg.wind_model_lag_s:
+            self._targets.popleft()
+        tx, ty = self._targets[0][1]
         f = 1.0 - math.exp(-dt / cfg.horizontal_tau_s) if dt > 0 else 0.0
         ax, ay = self.air[0] + (tx - self.air[0]) * f, self.air[1] + (ty - self.air[1]) * f
         self.air = (ax, ay)
