@@ -11,7 +11,12 @@ ROOT = Path(__file__).resolve().parents[2]
 HOP = ROOT / "plans" / "hop.yaml"
 #: a drone whose heading reference drifts fast and whose odometry under-reads by a quarter:
 #: the raw odometry visibly leaves the truth
-SCENARIO = "seed: 11\nstart: {x: 1000, y: 1000, yaw: 0}\nyaw_drift_deg_s: 2.0\nodometry_scale: 0.75\n"
+SCENARIO = (
+    "seed: 11\nstart: {x: 1000, y: 1000, yaw: 0}\nyaw_drift_deg_s: 2.0\nodometry_scale: 0.75\n"
+    # and whose optical flow has a strong bias, which the estimator learns only over the
+    # flight: the estimate stays visibly off the truth (since the flat trim before the
+    # take-off, nothing else separates them by more than the report's 3 px)
+    "odometry_bias: {forward: 110, right: 0}\n")
 
 
 def fly(record: Path | None, scenario: Path, seconds: float = 9.0) -> Runtime:
