@@ -101,6 +101,8 @@ class CameraPanel(Panel):
     """The camera picture, the tags found in it, and a caption: which camera, its rate, age."""
 
     TITLE = "Camera"
+    #: the picture under the caption (the panel's own first line of text)
+    DEFAULT_CSS = "CameraPanel PictureView { margin: 1 0 0 0; }"
 
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__(id=id)
@@ -112,8 +114,7 @@ class CameraPanel(Panel):
         self.clock = 0.0                    # the app's monotonic time of the last poll
 
     def compose(self) -> ComposeResult:
-        yield self.body
-        yield self.view
+        yield self.view                         # under the caption (the panel's own text)
 
     def render_snapshot(self, snap: Snapshot) -> Text:
         cam = snap.camera

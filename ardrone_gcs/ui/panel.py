@@ -5,8 +5,6 @@ from __future__ import annotations
 from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
-from textual.app import ComposeResult
-from textual.containers import Container
 from textual.geometry import Region, Size
 from textual.strip import Strip
 from textual.widget import Widget
@@ -26,8 +24,8 @@ class TextView(Widget):
 
     DEFAULT_CSS = "TextView { width: 100%; height: auto; }"
 
-    def __init__(self, *, classes: str | None = None) -> None:
-        super().__init__(classes=classes)
+    def __init__(self, *, id: str | None = None, classes: str | None = None) -> None:
+        super().__init__(id=id, classes=classes)
         self.text = Text()
         self._lines: list[list[Segment]] = [[]]
         self._strips: list[Strip | None] = []      # per line, None: to render (lazily)
@@ -84,13 +82,14 @@ class TextView(Widget):
         return strip
 
 
-class Panel(Container):
+class Panel(TextView):
     """A bordered box showing one part of a Snapshot; subclasses implement ``render_snapshot``.
 
-    The box (border, title, the blank rows below the text) and the text are two widgets: a new
-    text repaints only its own rows (``body``, as tall as the text), not the whole box. At 200x50
-    the position box is 26 rows for 9 rows of text; Textual repaints every row of a widget that
-    changes, ~0.1 ms a row, ten times a second.
+    The box draws its own text (it is a ``TextView``; ``body`` is the panel itself): a new text
+    repaints only the lines that changed, and the box is one widget, not a box around a text.
+    Textual's compositor renders every widget over the rows of each frame's update (at 120x40
+    the camera changes most rows at each picture), so each widget less is a cost less per
+    frame. Panels with children (the camera) lay them out under their text.
     """
 
     TITLE = ""
@@ -98,14 +97,11 @@ class Panel(Container):
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__(id=id, classes="panel")
         self.border_title = self._title = self.TITLE
-        self.body = TextView(classes="panel-body")
+        self.body: TextView = self              # the text is drawn by the box itself
         self._last: Text | None = None
         self._rows = 0
         self.snapshot: Snapshot | None = None
         self.text = Text()              # what the panel shows now (tests read ``text.plain``)
-
-    def compose(self) -> ComposeResult:
-        yield self.body
 
     def show(self, snap: Snapshot) -> None:
         """Redraw from ``snap`` (no-op when nothing visible changed)."""
@@ -116,7 +112,7 @@ class Panel(Container):
             self._last = text
             rows = text.plain.count("\n")
             # a layout pass of the whole screen only when the text's height changes
-            self.body.update(text, layout=rows != self._rows)
+            self.update(text, layout=rows != self._rows)
             self._rows = rows
 
     def set_title(self, title: str) -> None:
