@@ -5,12 +5,20 @@ from __future__ import annotations
 import errno
 import queue
 import socket
+import struct
+import sys
 import threading
+import time
 from typing import Any, Protocol
 
 from ardrone_gcs.errors import LinkError
 
 Address = tuple[str, int]
+#: Linux's SO_TIMESTAMPNS (include/uapi/asm-generic/socket.h: 35; Python's socket module does not
+#: name it): each datagram then carries the kernel's receive time, a struct timespec of
+#: CLOCK_REALTIME, as ancillary data of the same number
+SO_TIMESTAMPNS = 35
+_TIMESPEC = struct.Struct("@ll")
 
 
 class DatagramTransport(Protocol):
@@ -92,6 +100,93 @@ class UdpTransport:
         if not self._closed:
             self._closed = True
             self._sock.close()
+
+
+_stamps: bool | None = None
+
+
+def kernel_stamps() -> bool:
+    """Whether this system's UDP sockets give kernel receive stamps (``StampedUdpTransport``);
+    tried once."""
+    global _stamps
+    if _stamps is None:
+        _stamps = False
+        if sys.platform.startswith("linux"):
+            try:
+                with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+                    probe.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
+                    _stamps = bool(probe.getsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS))
+            except OSError:
+                pass
+    return _stamps
+
+
+class StampedUdpTransport(UdpTransport):
+    """A ``UdpTransport`` that also hands over, without blocking, every datagram waiting in its
+    socket with the time the kernel received it (Linux ``SO_TIMESTAMPNS``).
+
+    A server that needs a datagram's arrival time but not the datagram itself at once can leave
+    it in the socket and read it when it wakes for its own reasons: no receiver thread, no
+    wake-up per datagram (the simulator's ``SimServer``). ``LinkError`` at construction where
+    the kernel gives no stamps (not Linux).
+    """
+
+    def __init__(self, bind: Address, *, reuse: bool = False) -> None:
+        super().__init__(bind, reuse=reuse)
+        try:
+            if not sys.platform.startswith("linux"):
+                raise OSError(errno.ENOPROTOOPT, "kernel receive stamps need Linux")
+            self._sock.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
+        except OSError as exc:
+            self.close()
+            raise LinkError(f"no kernel receive stamps on {bind[0]}:{bind[1]}: "
+                            f"{exc.strerror or exc}") from exc
+        self._anc_size = socket.CMSG_SPACE(_TIMESPEC.size)
+        self._buffer = bytearray(self.MAX_DATAGRAM)
+        self._view = memoryview(self._buffer)
+
+    def fileno(self) -> int:
+        """The socket's file descriptor (to poll it; -1 once closed)."""
+        return self._sock.fileno()
+
+    def drain(self, into: list[tuple[bytes, Address, float]]) -> int:
+        """Append every datagram waiting now to ``into``, oldest first, as (data, sender,
+        age_s): how long before this call returned the kernel received it (>= 0; 0 if a
+        datagram came without a stamp). Returns how many. An error of the network (e.g. an ICMP
+        "port unreachable" the kernel reports on this socket) is raised as ``LinkError`` after
+        the datagrams read before it were appended; nothing is read once closed."""
+        if self._closed:
+            return 0
+        sock = self._sock
+        if sock.gettimeout() != 0.0:
+            sock.settimeout(0.0)                       # recvmsg then never waits
+        start = len(into)
+        stamps: list[float] = []
+        error: OSError | None = None
+        while True:
+            try:
+                size, anc, _flags, addr = sock.recvmsg_into((self._buffer,), self._anc_size)
+            except BlockingIOError:
+                break
+            except OSError as exc:
+                if not self._closed:
+                    error = exc
+                break
+            stamp = 0.0
+            for level, kind, raw in anc:
+                if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(raw) >= _TIMESPEC.size:
+                    sec, nsec = _TIMESPEC.unpack_from(raw)
+                    stamp = sec + nsec * 1e-9
+            stamps.append(stamp)
+            into.append((self._view[:size].tobytes(), (addr[0], addr[1]), 0.0))
+        if stamps:
+            now = time.time()
+            for i, stamp in enumerate(stamps, start):
+                data, addr, _ = into[i]
+                into[i] = (data, addr, max(0.0, now - stamp) if stamp else 0.0)
+        if error is not None:
+            raise LinkError(f"UDP {self.local_address[1]}: {error.strerror or error}") from error
+        return len(into) - start
 
 
 class MemoryNetwork:

@@ -252,6 +252,8 @@ class ATBatch:
 
 def _split_args(text: str) -> list[str] | None:
     """Split on commas outside double quotes; None if a quote is left open."""
+    if '"' not in text:
+        return text.split(",")                  # no quotes: every comma splits
     out: list[str] = []
     start = 0
     quoted = False

@@ -160,6 +160,30 @@ class SimDrone:
                 nxt = min(nxt, queue[0][0])
         return max(nxt, self.now + TICK_S)
 
+    def next_wake_time(self) -> float:
+        """``next_event_time`` for a real-time server: the picture and a queued datagram are
+        taken on the control tick that reaches them, so their times are rounded up to that
+        tick (woken earlier, ``advance`` would stop one tick short and the server wake twice);
+        a delayed datagram is released at its own time."""
+        nxt = self._tick_reaching(self._next_frame)
+        if not self.firmware.bootstrap and not self.settings.get("general:navdata_demo"):
+            nxt = self.now + TICK_S
+        if self._inbox:
+            nxt = min(nxt, self._tick_reaching(self._inbox[0][0]))
+        if self._delayed:
+            nxt = min(nxt, self._delayed[0][0])
+        return max(nxt, self.now + TICK_S)
+
+    def _tick_reaching(self, t: float) -> float:
+        """The time of the first control tick after the current one that ``_tick`` runs for
+        an event at ``t`` (the same ``t + 1e-9 >= event`` test)."""
+        k = max(self._ticks + 1, math.ceil((t - self._t0) / TICK_S - 1e-6))
+        while self._t0 + k * TICK_S + 1e-9 < t:
+            k += 1
+        while k - 1 > self._ticks and self._t0 + (k - 1) * TICK_S + 1e-9 >= t:
+            k -= 1
+        return self._t0 + k * TICK_S
+
     def advance(self, now: float) -> None:
         """Run the control loop up to time ``now`` (never backward)."""
         while self._t0 + (self._ticks + 1) * TICK_S <= now + 1e-9:

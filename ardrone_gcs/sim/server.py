@@ -2,27 +2,32 @@
 
 Three UDP endpoints (navdata, video, AT; ports configurable, 0 = pick a free one) bound on
 ``bind`` (default 127.0.0.2: loopback, never all interfaces unless asked for), and the TCP
-control port for the configuration dump (5559 with the default ports, else a free one). One receiver
-thread per endpoint stamps what arrives with the monotonic clock and queues it; the ``sim-loop``
-thread sleeps until the drone next has something to send (``SimDrone.next_event_time``: the
-next picture and demo navdata at 15 Hz, a delayed datagram's release, every 5 ms tick in full
-navdata mode), then feeds the queued datagrams to the ``SimDrone`` core with their arrival
-stamps, advances it to now and sends what it emits from the matching endpoint to the client's
-own address and port. A datagram does not wake the loop: the core runs it at the tick its
-stamp falls in, so what the drone sends is the same as if it had been fed at once (nothing it
-changes is seen before the next send), and a flight in demo mode costs ~30 wake-ups a second
-instead of one per datagram. ``start()``/``close()``; a context manager too.
+control port for the configuration dump (5559 with the default ports, else a free one). The
+``sim-loop`` thread sleeps until the drone next has something to send
+(``SimDrone.next_wake_time``: the next picture and demo navdata at 15 Hz, a delayed datagram's
+release, every 5 ms tick in full navdata mode), then takes what arrived meanwhile, each datagram
+with its arrival time, feeds it to the ``SimDrone`` core, advances it to now and sends what it
+emits from the matching endpoint to the client's own address and port. A datagram does not wake
+the loop: the core runs it at the tick its arrival time falls in, so what the drone sends is
+what it would send had it been fed at once (nothing a datagram changes is seen before the next
+send), and a flight in demo mode costs ~30 wake-ups a second. The arrival times are the
+kernel's (``StampedUdpTransport``, Linux): the datagrams wait in the sockets and no thread wakes
+for them. With transports that give no stamps (a ``transport_factory``'s, another system) one
+receiver thread per endpoint stamps them on the monotonic clock and queues them instead.
+``start()``/``close()``; a context manager too.
 """
 
 from __future__ import annotations
 
+import select
 import threading
 from collections import deque
 from collections.abc import Callable
 
 from ardrone_gcs.clock import Clock, MonotonicClock
 from ardrone_gcs.errors import LinkError
-from ardrone_gcs.link.transport import Address, DatagramTransport, UdpTransport
+from ardrone_gcs.link.transport import (Address, DatagramTransport, StampedUdpTransport,
+                                        UdpTransport, kernel_stamps)
 from ardrone_gcs.sim.control import ControlPort
 from ardrone_gcs.protocol.wire import AT_PORT, CONTROL_PORT, NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.sim.drone import SimDrone, Truth
@@ -32,6 +37,11 @@ from ardrone_gcs.threads import NamedThread
 DEFAULT_BIND = "127.0.0.2"
 MAX_WAIT_S = 0.1                # the longest sleep (the drone's next send is sooner in flight)
 Item = tuple[int, bytes, Address, float]
+
+
+def _udp(addr: Address) -> DatagramTransport:
+    """The default endpoint: kernel-stamped where the system gives stamps, else plain UDP."""
+    return StampedUdpTransport(addr) if kernel_stamps() else UdpTransport(addr)
 
 
 def serve_alone() -> None:
@@ -56,7 +66,7 @@ class SimServer:
         bind = host if host is not None else bind          # ``host=`` is accepted as an alias
         self.clock = clock or MonotonicClock()
         self.drone = SimDrone(scenario, start_time=self.clock.now())
-        factory = transport_factory or (lambda addr: UdpTransport(addr))
+        factory = transport_factory or _udp
         self._transports: dict[int, DatagramTransport] = {}
         try:
             for logical, port in ((NAVDATA_PORT, navdata_port), (VIDEO_PORT, video_port),
@@ -78,8 +88,24 @@ class SimServer:
             self._error(exc)
         self._dumps = 0
         self._queue: deque[Item] = deque()          # appended by the receivers, taken by the loop
+        #: the endpoints the loop reads itself (kernel stamps), else receiver threads read them all
+        self._stamped = [(p, t) for p, t in self._transports.items()
+                         if isinstance(t, StampedUdpTransport)]
+        if len(self._stamped) != len(self._transports):
+            self._stamped = []
+        self._read_at = self.clock.now()            # when the loop last read the sockets
+        self._poll = select.poll()                  # which of them hold datagrams
+        self._by_fd: dict[int, tuple[int, StampedUdpTransport]] = {}
+        for logical, transport in self._stamped:
+            self._by_fd[transport.fileno()] = (logical, transport)
+            self._poll.register(transport.fileno(), select.POLLIN)
+        self._got: list[tuple[bytes, Address, float]] = []
         self._lock = threading.Lock()
         self._stop = threading.Event()
+        #: held while serving; the loop sleeps on it (one C call, cheaper than an Event's wait)
+        #: and ``close`` releases it to wake the loop at once
+        self._wake = threading.Lock()
+        self._wake.acquire()
         self._threads: list[threading.Thread] = []
 
     @property
@@ -106,10 +132,12 @@ class SimServer:
             return dict(self.drone.counters, server_errors=self.errors)
 
     def start(self) -> "SimServer":
-        """Start the receiver threads and the simulation loop."""
+        """Start the simulation loop (and the receiver threads where the sockets give no stamps)."""
         if self._threads:
             return self
         for logical, transport in self._transports.items():
+            if self._stamped:
+                break
             self._threads.append(NamedThread(target=self._receive, args=(logical, transport),
                                              name=f"sim-rx-{logical}", daemon=True))
         self._threads.append(NamedThread(target=self._loop, name="sim-loop", daemon=True))
@@ -124,6 +152,11 @@ class SimServer:
     def close(self) -> None:
         """Stop the threads (bounded join) and release the sockets; idempotent."""
         self._stop.set()
+        if self._wake.locked():
+            try:
+                self._wake.release()
+            except RuntimeError:             # released meanwhile by another close()
+                pass
         self._close_transports()
         for t in self._threads:
             t.join(timeout=1.0)
@@ -153,6 +186,29 @@ class SimServer:
             if got is not None:
                 self._queue.append((logical, got[0], got[1], self.clock.now()))
 
+    def _read(self) -> None:
+        """Queue what waits in the sockets, each datagram at its kernel arrival time (never
+        before the previous read: a clock step cannot move it back further)."""
+        got = self._got
+        for fd, _events in self._poll.poll(0):
+            if fd not in self._by_fd:
+                continue
+            logical, transport = self._by_fd[fd]
+            got.clear()
+            try:
+                transport.drain(got)
+            except LinkError as exc:
+                if self._stop.is_set():
+                    return
+                self._error(exc)
+            if got:
+                now = self.clock.now()
+                floor = self._read_at
+                for data, src, age in got:
+                    at = now - age
+                    self._queue.append((logical, data, src, at if at > floor else floor))
+        self._read_at = self.clock.now()
+
     def _prepare(self) -> None:
         try:
             self.drone.bottom.prepare()      # the floor raster, before a bottom picture is due
@@ -168,9 +224,11 @@ class SimServer:
 
     def _cycle(self) -> None:
         with self._lock:
-            wait = self.drone.next_event_time() - self.clock.now()
-        if wait > 0 and self._stop.wait(min(wait, MAX_WAIT_S)):
-            return
+            wait = self.drone.next_wake_time() - self.clock.now()
+        if wait > 0 and self._wake.acquire(timeout=min(wait, MAX_WAIT_S)):
+            return                                # released: closing
+        if self._stamped:
+            self._read()
         queued = self._queue
         with self._lock:
             while queued:

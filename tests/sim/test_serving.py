@@ -188,3 +188,39 @@ def test_configuration_dump_on_the_tcp_control_port():
     assert lines["control:altitude_max"] == "2500"
     assert lines["general:navdata_demo"] == "FALSE" and lines["video:camif_fps"] == "15"
     assert lines["control:euler_angle_max"] == "0.209440"
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize("stamped", [True, False], ids=["kernel-stamps", "receiver-threads"])
+def test_both_ways_of_reading_the_sockets_serve(stamped):
+    """By default the loop reads the sockets itself (kernel receive stamps: no receiver thread);
+    with plain UDP transports one receiver thread per port reads them. Either way a trigger
+    starts the navdata and an AT*CONFIG leaves bootstrap for demo mode within a second."""
+    import threading
+
+    from ardrone_gcs.link.transport import kernel_stamps
+
+    if stamped and not kernel_stamps():
+        pytest.skip("kernel receive stamps: Linux only")
+    factory = None if stamped else (lambda addr: UdpTransport(addr))
+    with SimServer(Scenario(tags={}), bind="127.0.0.2", navdata_port=0, video_port=0,
+                   at_port=0, control_port=0, transport_factory=factory) as server:
+        receivers = [t.name for t in threading.enumerate() if t.name.startswith("sim-rx-")]
+        assert (receivers == []) if stamped else (len(receivers) == 3)
+        nav, cmd = UdpTransport(("127.0.0.1", 0)), UdpTransport(("127.0.0.1", 0))
+        try:
+            nav.send(b"\x01", server.address("navdata"))
+            first = nav.recv(2.0)
+            assert first is not None and decode_navdata(first[0]).has(S.NAVDATA_BOOTSTRAP)
+            cmd.send(at.config(1, "general:navdata_demo", True), server.address("at"))
+            end = time.monotonic() + 2.0
+            demo = None
+            while time.monotonic() < end and demo is None:
+                got = nav.recv(0.2)
+                if got is not None and decode_navdata(got[0]).demo is not None:
+                    demo = decode_navdata(got[0])
+            assert demo is not None and not demo.has(S.NAVDATA_BOOTSTRAP)
+            assert server.counters()["at_commands"] == 1 and server.errors == 0
+        finally:
+            nav.close()
+            cmd.close()

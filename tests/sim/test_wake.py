@@ -1,0 +1,81 @@
+"""``SimDrone.next_wake_time``: a real-time server that wakes only then sends what a drone run
+tick by tick sends, at the same instants, and never wakes for nothing."""
+
+from __future__ import annotations
+
+import pytest
+
+from ardrone_gcs.messages import Motion
+from ardrone_gcs.protocol import at
+from ardrone_gcs.sim import Scenario, SimDrone
+from ardrone_gcs.sim.drone import TICK_S
+
+NAV, VID, CMD = ("127.0.0.1", 1), ("127.0.0.1", 2), ("127.0.0.1", 3)
+
+
+def _inputs(seconds: float) -> list[tuple[float, int, bytes, tuple[str, int]]]:
+    """A station's datagrams: the triggers, demo navdata, the bottom camera, then REF + PCMD
+    every 30 ms (take-off, a turn, landing), stamped off the tick grid."""
+    out = [(0.0013, 5554, b"\x01", NAV), (0.0013, 5555, b"\x01", VID),
+           (0.0021, 5556, at.config(1, "general:navdata_demo", True), CMD),
+           (0.0022, 5556, at.config(2, "video:video_channel", 1), CMD)]
+    seq, t = 2, 0.0107
+    while t < seconds:
+        motion = Motion(pitch=-0.2, yaw=0.3) if 4.0 < t < 6.0 else None
+        out.append((t, 5556, at.ref(seq + 1, takeoff=t < seconds - 3) + at.pcmd(seq + 2, motion), CMD))
+        seq, t = seq + 2, round(t + 0.03, 6)
+    return out
+
+
+def _tick_by_tick(sc: Scenario, seconds: float) -> list[tuple[float, int, bytes]]:
+    drone, sent = SimDrone(sc), []
+    inputs = _inputs(seconds)
+    for k in range(1, int(seconds / TICK_S) + 1):
+        t = k * TICK_S
+        while inputs and inputs[0][0] <= t:
+            at_, port, data, src = inputs.pop(0)
+            drone.on_datagram(port, data, src, at_)
+        drone.advance(t)
+        sent += [(t, port, data) for port, data, _ in drone.outgoing()]
+    return sent
+
+
+def _woken(sc: Scenario, seconds: float) -> tuple[list[tuple[float, int, bytes]], int, int]:
+    drone, sent, wakes, empty = SimDrone(sc), [], 0, 0
+    inputs = _inputs(seconds)
+    while True:
+        t = drone.next_wake_time()
+        if t > seconds:
+            return sent, wakes, empty
+        while inputs and inputs[0][0] <= t:          # what arrived meanwhile, with its stamp
+            at_, port, data, src = inputs.pop(0)
+            drone.on_datagram(port, data, src, at_)
+        drone.advance(t)
+        out = drone.outgoing()
+        wakes += 1
+        empty += not out
+        sent += [(t, port, data) for port, data, _ in out]
+
+
+@pytest.mark.scenario
+def test_waking_at_next_wake_time_sends_what_every_tick_sends_and_never_wakes_for_nothing():
+    """12 s of flight with the bottom camera: the same datagrams at the same instants; two
+    wake-ups per picture (navdata, then the video 50 ms later), none empty."""
+    sc = Scenario(tags={1: (0.0, 300.0)}, seed=3)
+    ticked = _tick_by_tick(sc, 12.0)
+    woken, wakes, empty = _woken(sc, 12.0)
+    assert len(ticked) > 300 and {p for _, p, _ in ticked} == {5554, 5555}
+    assert [(p, d) for _, p, d in woken] == [(p, d) for _, p, d in ticked]
+    assert max(abs(a[0] - b[0]) for a, b in zip(woken, ticked)) < 1e-6
+    assert empty == 0 and wakes <= 2 * 15 * 12 + 2
+
+
+@pytest.mark.scenario
+def test_with_link_latency_the_bytes_are_the_same_and_never_later():
+    """With 7 ms of latency (off the 5 ms tick grid) the datagrams are the same, each sent
+    no later than by the drone advanced tick by tick (which can only send on a tick)."""
+    sc = Scenario(tags={}, seed=4, latency_ms=7.0)
+    ticked = _tick_by_tick(sc, 6.0)
+    woken, _, _ = _woken(sc, 6.0)
+    assert [(p, d) for _, p, d in woken] == [(p, d) for _, p, d in ticked]
+    assert all(a[0] <= b[0] + 1e-9 and b[0] - a[0] < TICK_S for a, b in zip(woken, ticked))
