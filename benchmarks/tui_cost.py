@@ -7,13 +7,14 @@
 * ``refresh_ms``: ``GcsApp.refresh_panels()`` (snapshot + every panel's text) mid-flight, headless,
   at 80x24 and 200x50 (median and max of 40, a lockstep step of 50 ms between redraws);
 * ``station_cpu_percent``: the whole station (TUI, decoder, simulator) in flight, in tmux at
-  120x40 with the camera panel showing, percent of one core (``benchmarks/station_cpu.py``);
+  120x40 with the camera panel showing, percent of one core (``benchmarks/station_cpu.py``),
+  the median of ``--runs`` (3) flights of 15 s, every run in ``station_cpu_runs``;
 * ``frame_ms``: what one poll costs the event loop mid-flight, headless at 200x50: ``poll()`` plus
   the screen update it causes (layout and compositor render, Textual's ``_on_timer_update``),
   per 100 ms poll (median and max of 60); ``key_frame_ms``: the same for a manual key press
   (``action_manual`` plus its screen update), the part of a key's visible effect the app owns.
 
-Usage: ``python benchmarks/tui_cost.py [--json] [--frames-only | --station-only]``. Wall-clock figures: the machine is shared,
+Usage: ``python benchmarks/tui_cost.py [--json] [--runs N] [--frames-only | --station-only]``. Wall-clock figures: the machine is shared,
 run it a few times and keep the best.
 """
 
@@ -137,14 +138,18 @@ def frame_ms(size: tuple[int, int] = (200, 50), verbose: bool = False) -> dict[s
             for name, v in (("frame_ms", polls), ("key_frame_ms", keys))}
 
 
-def station() -> dict[str, object]:
+def station(runs: int = 3) -> dict[str, object]:
     """``station_cpu_percent``: the CPU of the TUI, decoder and simulator in flight at 120x40
-    with the camera panel showing (``station_cpu.measure``), and its details."""
+    with the camera panel showing (``station_cpu.measure``, 15 s windows), the median of
+    ``runs`` flights (one window varies by a few points), and the median run's details."""
     from station_cpu import measure
 
-    result = measure("120x40", 10.0)
+    results = sorted((measure("120x40", 15.0) for _ in range(runs)),
+                     key=lambda r: float(r["station_cpu_percent"]))   # type: ignore[arg-type]
+    result = results[len(results) // 2]
     result.pop("screen", None)
-    return {"station_cpu_percent": result.pop("station_cpu_percent"), "station": result}
+    return {"station_cpu_percent": result.pop("station_cpu_percent"),
+            "station_cpu_runs": [r["station_cpu_percent"] for r in results], "station": result}
 
 
 def main() -> int:
@@ -152,12 +157,16 @@ def main() -> int:
     parser.add_argument("--json", action="store_true")
     parser.add_argument("-v", action="store_true", help="print every frame figure")
     parser.add_argument("--frames-only", action="store_true", help="only frame_ms / key_frame_ms")
+    parser.add_argument("--runs", type=int, default=3,
+                        help="flights for station_cpu_percent (the median is reported)")
     parser.add_argument("--station-only", action="store_true",
                         help="only station_cpu_percent (benchmarks/station_cpu.py: the whole "
                              "station in flight in tmux at 120x40, camera panel shown)")
     args = parser.parse_args()
+    if args.runs < 1:
+        parser.error("--runs must be at least 1")
     if args.station_only:
-        result = station()
+        result = station(args.runs)
         print(json.dumps(result) if args.json else result)
         return 0
     if args.frames_only:
@@ -165,7 +174,7 @@ def main() -> int:
         print(json.dumps(result) if args.json else result)
         return 0
     result = {"lockstep": lockstep(), "snapshot_ms": snapshot_ms(),
-              "refresh_ms_80x24": refresh_ms((80, 24)), "refresh_ms_200x50": refresh_ms((200, 50))} | frame_ms(verbose=args.v) | station()
+              "refresh_ms_80x24": refresh_ms((80, 24)), "refresh_ms_200x50": refresh_ms((200, 50))} | frame_ms(verbose=args.v) | station(args.runs)
     if args.json:
         print(json.dumps(result))
     else:
