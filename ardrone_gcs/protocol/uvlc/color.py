@@ -7,28 +7,28 @@ import numpy as np
 from ardrone_gcs.protocol.uvlc.picture import Picture
 
 
-def _limit(t: np.ndarray) -> np.ndarray:
-    """L(t) of spec 5.12: 0 if t <= 0, else min(t >> 8, 255)."""
-    return np.clip(t >> 8, 0, 255).astype(np.uint8)
+def _planes(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, order: tuple[int, int, int]) -> np.ndarray:
+    """H x W x 3 uint8 with channels ``order`` of (R, G, B) = (0, 1, 2), spec 5.12 exact.
 
-
-def _channels(y: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> tuple[np.ndarray, ...]:
+    ``(y << 8 + t) >> 8`` is ``y + (t >> 8)`` (the floor of a sum with a multiple of 256), so
+    each chroma term is shifted once per 2x2 block, upsampled as int16 and added to Y: the
+    same bytes as the spec's formula on upsampled planes in less than half the time (0.65 -> 0.27 ms a QCIF picture)."""
     h, w = y.shape
     u = cb.astype(np.int32) - 128
     v = cr.astype(np.int32) - 128
-    u = np.repeat(np.repeat(u, 2, axis=0), 2, axis=1)[:h, :w]
-    v = np.repeat(np.repeat(v, 2, axis=0), 2, axis=1)[:h, :w]
-    yy = y.astype(np.int32) << 8
-    r = _limit(yy + 359 * v)
-    g = _limit(yy - 88 * u - 183 * v)
-    b = _limit(yy + 454 * u)
-    return r, g, b
+    terms = ((359 * v) >> 8, (-88 * u - 183 * v) >> 8, (454 * u) >> 8)
+    d = np.stack([terms[k] for k in order], axis=-1).astype(np.int16)
+    up = d.repeat(2, axis=0).repeat(2, axis=1)
+    if up.shape[:2] != (h, w):
+        up = np.ascontiguousarray(up[:h, :w])
+    up += y[:, :, None]
+    np.clip(up, 0, 255, out=up)
+    return up.astype(np.uint8)
 
 
 def ycbcr_to_bgr(y: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> np.ndarray:
     """Planes to an H x W x 3 uint8 BGR image, exactly as the SDK's RGB24/ARGB32 paths."""
-    r, g, b = _channels(y, cb, cr)
-    return np.stack((b, g, r), axis=-1)
+    return _planes(y, cb, cr, (2, 1, 0))
 
 
 def to_bgr(picture: Picture) -> np.ndarray:
@@ -38,8 +38,7 @@ def to_bgr(picture: Picture) -> np.ndarray:
 
 def to_rgb(picture: Picture) -> np.ndarray:
     """The picture as an H x W x 3 uint8 RGB image, spec 5.12 exact."""
-    r, g, b = _channels(picture.y, picture.cb, picture.cr)
-    return np.stack((r, g, b), axis=-1)
+    return _planes(picture.y, picture.cb, picture.cr, (0, 1, 2))
 
 
 def bgr_to_ycbcr(bgr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

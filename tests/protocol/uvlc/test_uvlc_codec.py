@@ -133,6 +133,30 @@ def test_colour_conversion_is_the_sdk_formula():
         assert tuple(int(v) for v in rgb[r, c]) == want
 
 
+def test_colour_conversion_is_exact_for_every_chroma_pair_and_odd_sizes():
+    """Every (Cb, Cr) pair under each of four luma values, every pixel, against spec 5.12
+    written out on upsampled planes (the conversion shifts each chroma term per 2x2 block)."""
+    from ardrone_gcs.protocol.uvlc.color import ycbcr_to_bgr
+
+    def spec(y, cb, cr):
+        h, w = y.shape
+        u = np.repeat(np.repeat(cb.astype(np.int64) - 128, 2, 0), 2, 1)[:h, :w]
+        v = np.repeat(np.repeat(cr.astype(np.int64) - 128, 2, 0), 2, 1)[:h, :w]
+        yy = y.astype(np.int64) * 256
+        lim = lambda t: np.clip(t >> 8, 0, 255).astype(np.uint8)   # noqa: E731
+        return np.stack((lim(yy + 454 * u), lim(yy - 88 * u - 183 * v), lim(yy + 359 * v)), -1)
+
+    cb, cr = np.meshgrid(np.arange(256, dtype=np.uint8), np.arange(256, dtype=np.uint8))
+    rng = np.random.default_rng(9)
+    y = rng.integers(0, 256, (512, 512)).astype(np.uint8)
+    y[0::2, 0::2], y[1::2, 1::2] = 0, 255                 # the extremes under every pair
+    assert (ycbcr_to_bgr(y, cb, cr) == spec(y, cb, cr)).all()
+    for h, w in ((7, 9), (1, 1), (2, 3)):                 # odd sizes: chroma planes rounded up
+        yo = rng.integers(0, 256, (h, w)).astype(np.uint8)
+        co = rng.integers(0, 256, ((h + 1) // 2, (w + 1) // 2)).astype(np.uint8)
+        assert (ycbcr_to_bgr(yo, co, co[::-1].copy()) == spec(yo, co, co[::-1].copy())).all()
+
+
 def test_bgr_round_trip_keeps_colours():
     """A BGR image survives encode_bgr -> decode -> to_bgr within a few levels on flat areas."""
     bgr = np.zeros((144, 176, 3), np.uint8)
