@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ardrone_gcs.vision import anchored
 from ardrone_gcs.vision.circles import BLACK_RATIO, CORE_RATIO, Blob, background, find_circles, find_core, refine
 from ardrone_gcs.vision.colour import bilinear, chroma, classify, patch_offsets
 from ardrone_gcs.vision.squares import find_squares, is_square, order_circles
@@ -141,6 +142,78 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
                 keep.append(b)
         if keep:
             out = _search(bgr, gray, bg, blobs + keep)
+    return _drop_overlaps(out + _anchored(bgr, gray, bg, blobs, out))
+
+
+#: at most this many circle candidates not in a found tag anchor a search from one circle
+MAX_ANCHORS = 24
+#: two tags' centres are at least MIN_SPACING_MM (400 mm = 13.3 circle radii) apart: a proposal
+#: (or an anchor) within this many radii of a found tag's centre is not a tag of its own
+SPACING_RADII = 8.0
+#: a proposed square's black circle is at most this fraction of the paper beside it (black
+#: circles of the true tags it found: 0.09-0.79, 90 % below 0.49; a glare spot lifts the black
+#: circle, and a gray or washed-out blue circle under it then passes for black, read 0.5-0.73);
+#: and it is the darkest colourless circle in plain lightness too (a glare spot over a shadow
+#: edge lifted a black circle to 0.64 of its shaded paper, a gray one in the light read 0.5)
+ANCHORED_BLACK_MAX = 0.5
+#: a proposed tag's paper beyond its circles: at this multiple of centre -> circle (1.7: 1.66
+#: radii beyond the circle's centre along the diagonal, half way from the circle's edge to the
+#: paper's corner) it has the centre's tint (``PAPER_TINT``); a square proposed out from a
+#: tag's edge circle has floor there (the grass photograph: green "circles" on green floor)
+OUTER_PAPER = 1.7
+#: a proposed tag's paper square is at least this many circle radii inside the picture
+PAPER_IN_VIEW_RADII = 1.0
+_NO_LABELS = np.zeros((1, 1), np.uint16)
+
+
+def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob],
+              found: list[TagSighting]) -> list[TagSighting]:
+    """Tags proposed from one circle each (``vision/anchored.py``), checked as any other.
+
+    Tags are at least ``MIN_SPACING_MM`` apart (the tag table's rule): no anchor near a tag
+    already found, no proposal whose centre is near another tag's; and the whole tag (its paper
+    square) is in the picture (a tag cut by the picture's edge offers squares that go out onto
+    the floor beside it).
+    """
+    hgt, wid = gray.shape
+    out: list[TagSighting] = []
+
+    def clear(x: float, y: float) -> bool:
+        return all(math.dist((x, y), s.center) > SPACING_RADII * s.radius_px for s in found + out)
+
+    free = [b for b in blobs if clear(b.x, b.y)]
+    if not free:
+        return []
+    free = [b for b in sorted(free, key=lambda b: -b.area)[:MAX_ANCHORS]
+            if b.r <= anchored.MAX_RADIUS and anchored.ringed_quick(gray, bg, b.x, b.y, b.r)]
+    if not free:
+        return []
+    ii = anchored.darkness_integral(gray, bg)
+    # an anchor is a circle ringed by paper (as every corner of the square will have to be)
+    keep = anchored.ringed_each(ii, [(b.x, b.y) for b in free], [b.r for b in free])
+    anchors = [refine(gray, bg, b) for b, k in zip(free, keep) if k]
+    if not anchors:
+        return []
+    proposals = anchored.propose(ii, [(a.x, a.y, a.r) for a in anchors])
+    for a, proposal in zip(anchors, proposals):
+        if proposal is None or not clear(a.x, a.y):
+            continue
+        pts = anchored.peaks(ii, list(proposal), a.r)
+        quad = [(a.x, a.y)] + pts
+        cx, cy = sum(p[0] for p in quad) / 4, sum(p[1] for p in quad) / 4
+        m = PAPER_IN_VIEW_RADII * a.r
+        if not all(m <= 2 * x - cx <= wid - 1 - m and m <= 2 * y - cy <= hgt - 1 - m for x, y in quad):
+            continue                        # the tag's paper square is not all in view
+        if not clear(cx, cy):
+            continue
+        side = sum(math.dist(quad[i], quad[(i + 1) % 4]) for i in range(4)) / 4
+        r = side / anchored.SIDE_PER_RADIUS
+        corners = [Blob(x, y, r, 0.0, 0, (int(x), int(y), 1, 1), _NO_LABELS, ring=False) for x, y in quad]
+        if not is_square(corners) or not anchored.ringed(ii, quad, r) or anchored.has_twin(ii, quad, r):
+            continue
+        s = _sighting(bgr, bg, corners, strict=True)
+        if s is not None and clear(*s.center):
+            out.append(s)
     return out
 
 
@@ -193,7 +266,10 @@ def _drop_overlaps(sightings: list[TagSighting]) -> list[TagSighting]:
     return kept
 
 
-def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting | None:
+def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = False) -> TagSighting | None:
+    """The tag whose circles are ``quad`` (in order around), or None. ``strict`` (a square
+    proposed from one circle, ``_anchored``): the black circle is also the darkest colourless
+    one in plain lightness, and at most ``ANCHORED_BLACK_MAX`` of its paper."""
     pts = [(b.x, b.y) for b in quad]
     radius = sum(b.r for b in quad) / 4
     cx, cy = _intersection(pts[0], pts[2], pts[1], pts[3])
@@ -229,6 +305,10 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting 
     if lw < WHITE_RATIO * paper[4]:
         return None                             # the centre is not the paper's white
     rb = rel[black]
+    if strict:
+        plain = min((i for i in range(4) if spread[i] < BLACK_SPREAD), key=lambda i: lum_all[i], default=black)
+        if rb > ANCHORED_BLACK_MAX or plain != black:
+            return None                         # the black circle is not clearly the black one
     if spread[black] >= BLACK_SPREAD:
         return None                             # no colourless circle: no black one
     mid_rel = (got[5 * k:5 * k + 4] @ _LUMA) / np.maximum(paper_all[5:9], 1.0)
@@ -242,6 +322,14 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob]) -> TagSighting 
     tint_dev = float(np.abs(mid_tint - np.array(tint, np.float32)).max())
     if tint_dev > PAPER_TINT:
         return None                             # "paper" of another colour than the centre's
+    if strict:
+        # the paper goes on beyond each circle, away from the centre: a square proposed out
+        # from a tag's edge circle has floor there
+        outer = np.array([cx, cy]) + OUTER_PAPER * (centres[:4] - np.array([cx, cy]))
+        oc = bilinear(bgr, outer[:, 0], outer[:, 1])
+        o_tint = oc / np.maximum(oc @ _LUMA, 1.0)[:, None]
+        if float(np.abs(o_tint - np.array(tint, np.float32)).max()) > PAPER_TINT:
+            return None
     whites = [[min(255.0, t * paper[i]) for t in tint] for i in range(4)]
     a, b, c, d = order_circles(pts, black)
     result = classify(cols[a], white, [cols[b], cols[c], cols[d]], lum_sorted=sorted(r * paper[4] for r in rel),
