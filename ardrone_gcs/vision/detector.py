@@ -166,6 +166,13 @@ PAPER_IN_VIEW_RADII = 1.0
 _NO_LABELS = np.zeros((1, 1), np.uint16)
 
 
+def _partner(a: Blob, o: Blob) -> bool:
+    """Whether ``o`` lies about a side or a diagonal of ``a``'s square away from ``a`` (the
+    side from ``a``'s radius, within -30 % .. +25 %: a blurred fragment's radius is smaller)."""
+    d = math.dist((a.x, a.y), (o.x, o.y)) / (anchored.SIDE_PER_RADIUS * a.r)
+    return 0.7 < d < 1.25 or 0.7 * math.sqrt(2) < d < 1.25 * math.sqrt(2)
+
+
 def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob],
               found: list[TagSighting]) -> list[TagSighting]:
     """Tags proposed from one circle each (``vision/anchored.py``), checked as any other.
@@ -186,6 +193,9 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
         return []
     free = [b for b in sorted(free, key=lambda b: -b.area)[:MAX_ANCHORS]
             if b.r <= anchored.MAX_RADIUS and anchored.ringed_quick(gray, bg, b.x, b.y, b.r)]
+    # ... with another candidate where a neighbour or the opposite corner of its square could be
+    # (the harsh set's tags read this way: 97 % have one; it spares most pictures the search)
+    free = [b for b in free if any(o is not b and _partner(b, o) for o in blobs)]
     if not free:
         return []
     ii = anchored.darkness_integral(gray, bg)
