@@ -40,7 +40,11 @@ class AutopilotConfig:
     max_velocity: float = 700.0              # mm/s
     near_distance_mm: float = 500.0          # limiter's nearDistance
     limiter: str = "profile"                 # "seed" (figure 5.2 verbatim) or "profile"
-    profile_gain: float = 1.0                # 1/s: profile's velocity-to-distance slope at the end
+    profile_gain: float = 1.5                # 1/s: profile's velocity-to-distance slope at the end
+                                             # (was 1.0: with the feed-forward's damping 1.5 holds
+                                             # as still and the last 250 mm take 0.5 s less)
+    profile_brake: float = 1.0               # the profile's braking parabola: this x a_max (was
+                                             # 0.8: the feed-forward tracks the parabola itself)
     velocity_tau_s: float = 0.45             # s: profile's velocity error -> acceleration
     profile_feedforward: bool = True         # + the profile's rate of change (no braking lag)
     integral_gain: float = 0.0               # 1/s^2: profile's integral of the position error
@@ -74,9 +78,13 @@ class AutopilotConfig:
     tilt_model: str = "lag"                  # "lag": cmd = (v + tau a) / K (cancels the drag);
                                              # "rest": cmd = tau a / K (the drag stays)
     # rotation
-    yaw_gain: float = 2.5                    # 1/s: yaw rate = gain * heading error
+    yaw_gain: float = 5.0                    # 1/s: yaw rate = gain * heading error (was 2.5: the
+                                             # turn's tail below 32 deg took 0.7 s)
     max_yaw_rate_deg_s: float = 80.0         # deg/s
-    control_yaw_deg_s: float = 100.0         # deg/s at yaw command 1.0 (firmware default)
+    control_yaw_deg_s: float = 90.0          # deg/s at yaw command 1.0: the firmware's default
+                                             # 100 deg/s x 0.9, the drone's identified yaw-rate
+                                             # gain (tum_ardrone c6 = 90 deg/s per unit command,
+                                             # sim/dynamics.py; `ardrone-gcs identify` measures it)
     # vertical
     vertical_gain: float = 1.0               # 1/s: climb rate = gain * height error
     control_vz_mm_s: float = 700.0           # mm/s at gaz 1.0 (firmware default)

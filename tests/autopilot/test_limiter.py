@@ -66,10 +66,11 @@ def test_bound_allows_more_than_max_only_to_brake():
 
 
 def test_profile_speed_caps():
-    """The profile never exceeds v_max, slows as sqrt(2*0.8*a*d), and is linear at the very end."""
+    """The profile never exceeds v_max, slows as sqrt(2*brake*a*d), and is linear at the very end."""
     assert profile_speed(10_000.0, CFG) == pytest.approx(700.0)
     assert profile_speed(-10_000.0, CFG) == pytest.approx(-700.0)
-    assert profile_speed(500.0, CFG) == pytest.approx(min(math.sqrt(2 * 0.8 * 300 * 500), 500.0))
+    assert profile_speed(500.0, CFG) == pytest.approx(
+        min(math.sqrt(2 * CFG.profile_brake * 300 * 500), CFG.profile_gain * 500.0))
     assert profile_speed(50.0, CFG) == pytest.approx(50.0 * CFG.profile_gain)
     assert profile_speed(0.0, CFG) == 0.0
 
@@ -175,14 +176,14 @@ def test_wind_feedforward_leans_into_the_wind_at_rest():
 
 def test_profile_feedforward_brakes_along_the_parabola():
     """On the braking parabola at the profile's own speed the velocity error is 0; the
-    feed-forward still asks the parabola's deceleration (0.8 a_max), without it nothing."""
+    feed-forward still asks the parabola's deceleration (brake x a_max), without it nothing."""
     from dataclasses import replace
     from ardrone_gcs.autopilot.components.translation_speed import profile_slope
     d = 600.0
     v = profile_speed(d, CFG)
-    assert v == pytest.approx(math.sqrt(2 * 0.8 * CFG.max_acceleration * d))
-    assert profile_slope(d, CFG) == pytest.approx(0.8 * CFG.max_acceleration / v)
-    assert profile_acceleration(d, v, CFG) == pytest.approx(-0.8 * CFG.max_acceleration)
+    assert v == pytest.approx(math.sqrt(2 * CFG.profile_brake * CFG.max_acceleration * d))
+    assert profile_slope(d, CFG) == pytest.approx(CFG.profile_brake * CFG.max_acceleration / v)
+    assert profile_acceleration(d, v, CFG) == pytest.approx(-CFG.profile_brake * CFG.max_acceleration)
     assert profile_acceleration(d, v, replace(CFG, profile_feedforward=False)) == pytest.approx(0.0)
     assert profile_slope(5000.0, CFG) == 0.0                       # cruising
     assert profile_slope(10.0, CFG) == CFG.profile_gain            # the very end

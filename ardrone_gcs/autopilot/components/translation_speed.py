@@ -9,7 +9,7 @@ axis and ``v`` the drone's velocity along it:
   one ahead), otherwise a far destination behind would ask an unbounded acceleration.
 * figure 5.3 (``seed_stop_acceleration``), used in Normal_Rotation: ``a = -v / v_max * a_max``.
 * the profile limiter (``profile_acceleration``, the default, "then better"): the velocity the
-  drone should have at distance ``d`` so that it can still stop at ``0.8 a_max`` (capped by
+  drone should have at distance ``d`` so that it can still stop at ``profile_brake x a_max`` (capped by
   ``v_max`` and by ``gain * |d|`` at the very end), reached with a first-order velocity loop;
   the result is bounded by ``a_max``, and by ``2 a_max`` only when it opposes the current
   velocity (the seed: "accelerations above the max value are only permitted to stop the
@@ -24,6 +24,13 @@ first-order model: to get ``a`` at velocity ``v``, command ``cmd = (v + tau * a)
 use ``cmd = tau * a / K`` instead (``tilt_model="rest"``): figure 5.2's velocity decrement and
 figure 5.3's braking were tuned on a drone whose drag brakes too, and cancelling that drag
 makes them too weak (the drone overshoots by metres).
+
+The drag acts on the velocity through the air: in a wind ``w`` (``WindEstimate``, pulled) the
+command is ``(v - w + tau * a) / K`` (``wind_feedforward``), so the drone leans into the wind
+and holds a point without an integral term (which, wound up over the approach, made the hold
+swing by +-50 mm; ``integral_gain`` is 0 by default). The profile limiter adds the profile's
+own rate of change (``profile_feedforward``): without it the braking lagged the parabola by
+``a x velocity_tau_s`` and the drone overshot its destinations by ~100 mm.
 """
 
 from __future__ import annotations
@@ -62,7 +69,8 @@ def bound_acceleration(a: float, velocity: float, cfg: AutopilotConfig) -> float
 def profile_speed(distance: float, cfg: AutopilotConfig) -> float:
     """The signed velocity wanted at ``distance`` from the destination along one axis."""
     d = abs(distance)
-    speed = min(cfg.max_velocity, math.sqrt(2.0 * 0.8 * cfg.max_acceleration * d), cfg.profile_gain * d)
+    speed = min(cfg.max_velocity, math.sqrt(2.0 * cfg.profile_brake * cfg.max_acceleration * d),
+                cfg.profile_gain * d)
     return math.copysign(speed, distance) if d else 0.0
 
 
@@ -72,12 +80,12 @@ def profile_slope(distance: float, cfg: AutopilotConfig) -> float:
     d = abs(distance)
     if d <= 0.0:
         return cfg.profile_gain
-    parabola = math.sqrt(2.0 * 0.8 * cfg.max_acceleration * d)
+    parabola = math.sqrt(2.0 * cfg.profile_brake * cfg.max_acceleration * d)
     speed = min(cfg.max_velocity, parabola, cfg.profile_gain * d)
     if speed >= cfg.max_velocity:
         return 0.0
     if speed >= parabola:
-        return 0.8 * cfg.max_acceleration / parabola
+        return cfg.profile_brake * cfg.max_acceleration / parabola
     return cfg.profile_gain
 
 
