@@ -125,6 +125,11 @@ class RealCamera:
         self._gain = 1.0
         self._last_t: float | None = None
         self._noise_rng = np.random.default_rng(seed + 103)   # when render() is given no rng
+        s, w = effects.saturation, effects.washed_out
+        mix = s * np.eye(3) + (1.0 - s) / 3.0 * np.ones((3, 3))
+        self._mix = (1.0 - w) * mix                 # the colour map but for the gains
+        self._lift = np.full(3, 255.0 * w)
+        self._inverse: tuple[object, list[list[float]]] | None = None   # (level matrix, inverse)
         self.subframes_last = 0
 
     def _shading_map(self, h: int, w: int) -> np.ndarray:
@@ -164,7 +169,9 @@ class RealCamera:
         lens, e = self.lens, self.effects
         h, w = lens.height, lens.width
         src, m = floor.level_pick(pose)                     # type: ignore[attr-defined]
-        inv = [[float(c) for c in row] for row in np.linalg.inv(m)]   # world (X, Y) -> level pixel
+        if self._inverse is None or self._inverse[0] is not m:     # the level changed
+            self._inverse = (m, [[float(c) for c in row] for row in np.linalg.inv(m)])
+        inv = self._inverse[1]                              # world (X, Y) -> level pixel
         n = 1
         if e.exposure_ms > 0:
             n = int(min(MAX_SUBFRAMES, max(1, math.ceil(self.blur_px(pose, motion) / 1.0))))
@@ -237,7 +244,7 @@ class RealCamera:
             img = cv2.add(img, glare)
         # auto-gain: aims the picture's mean at mid-grey, with a lag (first picture: at once)
         mean = float(sum(cv2.mean(img)[:3]) / 3.0) * light + 1e-3
-        target = float(np.clip(AUTO_GAIN_TARGET / mean, 0.4, 4.0))
+        target = min(max(AUTO_GAIN_TARGET / mean, 0.4), 4.0)     # (mean >= 1e-3: finite)
         if e.gain_lag_s <= 0:
             self._gain = 1.0                       # no auto-gain: the scene light passes through
         elif self._last_t is None or now is None:
@@ -248,10 +255,8 @@ class RealCamera:
         if now is not None:
             self._last_t = now
         # one affine colour map: white balance x gain x light, then saturation, then washed out
-        s, w = e.saturation, e.washed_out
-        mix = s * np.eye(3) + (1.0 - s) / 3.0 * np.ones((3, 3))
-        a = (1.0 - w) * mix @ np.diag(self._wb * (self._gain * light))
-        affine = np.column_stack([a, np.full(3, 255.0 * w)]).astype(np.float32)
+        a = self._mix @ np.diag(self._wb * (self._gain * light))
+        affine = np.column_stack([a, self._lift]).astype(np.float32)
         img = cv2.transform(img, affine)
         if noise_sigma <= 0:
             return cv2.convertScaleAbs(np.maximum(img, 0.0))

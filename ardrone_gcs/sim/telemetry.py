@@ -21,6 +21,9 @@ TAG_ALTITUDE, TAG_DETECT, TAG_WATCHDOG, TAG_VIDEO = 10, 16, 17, 19
 IMPLEMENTED = (TAG_DEMO, TAG_TIME, TAG_RAW, TAG_EULER, TAG_REFS, TAG_ALTITUDE, TAG_DETECT,
                TAG_WATCHDOG, TAG_VIDEO)
 FULL_MASK = sum(1 << t for t in IMPLEMENTED)
+#: the vision_detect payload with nothing detected (the same 116 bytes in every packet: built
+#: once, 4.7 us of a demo packet's 13 us)
+NO_DETECTION = encode_option(TAG_DETECT, {"nb_detected": 0})
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,7 +87,7 @@ def packet(t: Telemetry, r: Reading | None) -> bytes:
             "altitude_vision": r.altitude_mm, "altitude_vz": r.vz_mm_s,
             "altitude_ref": int(t.altitude_ref_mm), "altitude_raw": r.altitude_mm})))
     if m & 1 << TAG_DETECT:
-        options.append((TAG_DETECT, encode_option(TAG_DETECT, {"nb_detected": 0})))
+        options.append((TAG_DETECT, NO_DETECTION))
     if m & 1 << TAG_WATCHDOG:
         options.append((TAG_WATCHDOG, encode_option(TAG_WATCHDOG, {"watchdog": t.watchdog})))
     if m & 1 << TAG_VIDEO:

@@ -52,13 +52,29 @@ def quantise(blocks: np.ndarray, quants: Sequence[int], max_level: int = MAX_LEV
     if not 1 <= max_level <= MAX_AC_LEVEL:
         raise VideoError(f"max_level must be 1..{MAX_AC_LEVEL}, got {max_level}")
     f = np.rint(fdct_blocks(blocks)).reshape(len(quants), -1, 64)
-    per_gob = np.stack([quant_factors(q) for q in quants]).astype(np.float32)[:, None, :]
+    per_gob = _per_gob(tuple(int(q) for q in quants))
     # C division in floats: F and Q are small integers, so F / Q is exact when Q divides F and
     # at least 1 / 451 away from an integer otherwise; truncation is then the C quotient
     lev = np.trunc(f / per_gob).reshape(-1, 64)[:, ZIGZAG]
     np.clip(lev[:, 0], 1, MAX_DC, out=lev[:, 0])
     np.clip(lev[:, 1:], -max_level, max_level, out=lev[:, 1:])
     return lev.astype(np.int64)
+
+
+_PER_GOB: dict[tuple[int, ...], np.ndarray] = {}
+
+
+def _per_gob(quants: tuple[int, ...]) -> np.ndarray:
+    """The float32 factors (gobs, 1, 64) of a GOB quantiser list (built once per list: a
+    simulator encodes every picture with the same one; at most 64 lists are kept)."""
+    got = _PER_GOB.get(quants)
+    if got is None:
+        got = np.stack([quant_factors(q) for q in quants]).astype(np.float32)[:, None, :]
+        got.flags.writeable = False
+        if len(_PER_GOB) >= 64:
+            _PER_GOB.clear()
+        _PER_GOB[quants] = got
+    return got
 
 
 class _Packer:
@@ -121,6 +137,14 @@ def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int
         raise VideoError(f"levels of shape {levels.shape} for {nblk} blocks")
     if levels[:, 0].min() < 0 or levels[:, 0].max() > MAX_DC or np.abs(levels[:, 1:]).max() > 1023:
         raise VideoError("levels outside the codable range (DC 0..1023, |AC| <= 1023)")
+    return _encode_levels(levels, width, height, frame_number, quant, quants, fmt_res)
+
+
+def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int, quant: int,
+                   quants: list[int], fmt_res: tuple[int, int]) -> bytes:
+    """``encode_levels`` once its arguments are checked (``quantise``'s levels are in range)."""
+    gobs, mbs = layout(width, height)
+    nblk = gobs * mbs * 6
     ac = levels[:, 1:]
     flat = np.flatnonzero(ac != 0)                 # (np.nonzero on the strided view is slow)
     rows, cols = flat // 63, flat % 63
@@ -197,10 +221,10 @@ def encode_picture(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: 
     height, width = y.shape
     if cb.shape != (height // 2, width // 2) or cr.shape != cb.shape:
         raise VideoError(f"chroma planes {cb.shape}/{cr.shape} do not match luma {y.shape}")
-    _fmt, quants = _check(width, height, quant, gob_quants)
+    fmt_res, quants = _check(width, height, quant, gob_quants)
     gobs, mbs = layout(width, height)
     levels = quantise(_blocks(y, cb, cr, gobs, mbs), quants, max_level)
-    return encode_levels(levels, width, height, frame_number, quant, quants)
+    return _encode_levels(levels, width, height, frame_number, quant, quants, fmt_res)
 
 
 def encode_bgr(bgr: np.ndarray, frame_number: int, quant: int = 31,
