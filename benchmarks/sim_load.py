@@ -102,14 +102,15 @@ def one_run(seconds: float, full: bool, front: bool) -> dict[str, float]:
             "picture_bytes": counts["video_bytes"] / max(1, counts["video"])}
 
 
-def lockstep_speed(video: bool, seconds: float = 60.0) -> float:
-    """Simulated seconds per wall second of a lockstep flight driven through the codecs."""
+def lockstep_speed(video: bool, seconds: float = 60.0) -> tuple[float, float]:
+    """Simulated seconds per wall second, and per CPU second (this process's time: other
+    work on the machine does not count), of a lockstep flight driven through the codecs."""
     from ardrone_gcs.sim import SimDrone, load_scenario
 
     drone = SimDrone(load_scenario(seed=1))
     if video:
         drone.bottom.prepare()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     nav, vid, cmd = ("127.0.0.1", 1), ("127.0.0.1", 2), ("127.0.0.1", 3)
     drone.on_datagram(5554, b"\x01", nav, 0.0)
     seq, t = 0, 0.0
@@ -129,7 +130,7 @@ def lockstep_speed(video: bool, seconds: float = 60.0) -> float:
         for port, payload, _ in drone.outgoing():
             if port == 5554:
                 decode_navdata(payload)
-    return seconds / (time.perf_counter() - start)
+    return seconds / (time.perf_counter() - start), seconds / (time.process_time() - cpu)
 
 
 def main() -> int:
@@ -142,24 +143,29 @@ def main() -> int:
     parser.add_argument("--lockstep", action="store_true", help="lockstep speed instead")
     args = parser.parse_args()
     if args.lockstep:
-        speeds = {f"{'video' if v else 'no_video'}": max(lockstep_speed(v) for _ in range(args.runs))
-                  for v in (False, True)}
+        runs = {f"{'video' if v else 'no_video'}": [lockstep_speed(v) for _ in range(args.runs)]
+                for v in (False, True)}
+        speeds = {k: max(r[0] for r in v) for k, v in runs.items()}
+        cpu = {k: max(r[1] for r in v) for k, v in runs.items()}
+        load = os.getloadavg()[0]
         if args.json:
-            print(json.dumps({"lockstep_x_real_time": speeds}))
+            print(json.dumps({"lockstep_x_real_time": speeds, "lockstep_x_cpu": cpu,
+                              "load_average": load}))
         else:
-            print(f"lockstep, 60 s flight, best of {args.runs}: "
+            print(f"lockstep, 60 s flight, best of {args.runs} (load average {load:.1f}): "
                   f"{speeds['no_video']:.0f}x real time without video, "
-                  f"{speeds['video']:.1f}x with 15 fps bottom video (render + UVLC encode)")
+                  f"{speeds['video']:.1f}x with 15 fps bottom video (render + UVLC encode); "
+                  f"per CPU second {cpu['no_video']:.0f}x and {cpu['video']:.1f}x")
         return 0
     runs = [one_run(args.seconds, args.full, args.front) for _ in range(args.runs)]
     best = min(runs, key=lambda r: r["cpu_fraction"])
     result = {"mode": ("full" if args.full else "demo") + ("+front" if args.front else "+bottom"),
-              "best": best, "runs": runs}
+              "best": best, "runs": runs, "load_average": os.getloadavg()[0]}
     if args.json:
         print(json.dumps(result))
     else:
         print(f"simulator CPU, {result['mode']}, one loopback client, best of {len(runs)} runs "
-              f"of {args.seconds:g} s:")
+              f"of {args.seconds:g} s (load average {result['load_average']:.1f}):")
         listed = ", ".join(f"{100 * r['cpu_fraction']:.1f} %" for r in runs)
         print(f"  CPU {100 * best['cpu_fraction']:.1f} % of one core (runs: {listed})")
         print(f"  received navdata {best['navdata_hz']:.1f} Hz, video {best['video_fps']:.1f} fps, "

@@ -219,20 +219,33 @@ class RealCamera:
         c0 = inv[0][0] * x0 + inv[0][1] * y0 + inv[0][2]        # the level pixel under the camera
         c1 = inv[1][0] * x0 + inv[1][1] * y0 + inv[1][2]
         d = (pick @ r0).astype(np.float32) @ self._rays_t           # (3, h*w)
+        # (in place where a new array would only hold an intermediate: the same float32
+        # operations, a * b = b * a and a + b = b + a exactly; ~60 us less a moving picture)
         if moving and e_rs > 0:
             r1 = world_from_camera(pose.roll_deg + motion.roll_rate_deg_s * (s + eps),
                                    pose.pitch_deg + motion.pitch_rate_deg_s * (s + eps),
                                    pose.yaw_deg + motion.yaw_rate_deg_s * (s + eps))
-            d += t_row * ((pick @ ((r1 - r0) / eps)).astype(np.float32) @ self._rays_t)
-            pz = np.float32(z0) + np.float32(motion.vz) * t_row
-            k0 = np.float32(c0) + np.float32(inv[0][0] * motion.vx + inv[0][1] * motion.vy) * t_row
-            k1 = np.float32(c1) + np.float32(inv[1][0] * motion.vx + inv[1][1] * motion.vy) * t_row
+            rate = (pick @ ((r1 - r0) / eps)).astype(np.float32) @ self._rays_t
+            rate *= t_row
+            d += rate                                   # d + t_row * (R' rays)
+            pz = np.float32(motion.vz) * t_row
+            pz += np.float32(z0)
+            k0 = np.float32(inv[0][0] * motion.vx + inv[0][1] * motion.vy) * t_row
+            k0 += np.float32(c0)
+            k1 = np.float32(inv[1][0] * motion.vx + inv[1][1] * motion.vy) * t_row
+            k1 += np.float32(c1)
+            t = np.minimum(d[2], np.float32(-1e-3))
+            np.negative(pz, out=pz)
+            np.divide(pz, t, out=t)                     # -pz / min(d_z, -1e-3)
         else:
-            pz, k0, k1 = np.float32(z0), np.float32(c0), np.float32(c1)   # type: ignore[assignment]
-        t = -pz / np.minimum(d[2], np.float32(-1e-3))
-        mx = (k0 + t * d[0]).reshape(h, w)
-        my = (k1 + t * d[1]).reshape(h, w)
-        return mx, my
+            k0, k1 = np.float32(c0), np.float32(c1)     # type: ignore[assignment]
+            t = np.minimum(d[2], np.float32(-1e-3))
+            np.divide(-np.float32(z0), t, out=t)
+        mx = t * d[0]
+        mx += k0
+        my = t * d[1]
+        my += k1
+        return mx.reshape(h, w), my.reshape(h, w)
 
     def _sensor(self, img: np.ndarray, light: float, noise_sigma: float,
                 rng: np.random.Generator | None, now: float | None) -> np.ndarray:
