@@ -125,10 +125,10 @@ class RealCamera:
         self._gain = 1.0
         self._last_t: float | None = None
         self._noise_rng = np.random.default_rng(seed + 103)   # when render() is given no rng
-        s, w = effects.saturation, effects.washed_out
-        mix = s * np.eye(3) + (1.0 - s) / 3.0 * np.ones((3, 3))
-        self._mix = (1.0 - w) * mix                 # the colour map but for the gains
-        self._lift = np.full(3, 255.0 * w)
+        sat, wash = effects.saturation, effects.washed_out
+        mix = sat * np.eye(3) + (1.0 - sat) / 3.0 * np.ones((3, 3))
+        self._mix = (1.0 - wash) * mix              # the colour map but for the gains
+        self._lift = np.full(3, 255.0 * wash)
         self._inverse: tuple[object, list[list[float]]] | None = None   # (level matrix, inverse)
         self.subframes_last = 0
 
