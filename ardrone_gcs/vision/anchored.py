@@ -3,15 +3,15 @@
 Under a long exposure (30 ms at 1 m/s and 120 deg/s) and a lamp's glare spot, a coded circle is
 smeared over the paper around it and lifted towards the paper's level: it is no longer "clearly
 darker" than its background anywhere, or only a fragment of it is, and the square finder gets
-one or two of the four circles (the harsh set of ``benchmarks/tag_detect.py``: 1-2 of 4 in most
-of its failures). But a found circle of radius r says where the others can be: at the side
-``SIDE_PER_RADIUS`` x r and its diagonal, at one unknown angle. ``candidates`` tries the angles
+none, one or two of the four circles (the harsh set of ``benchmarks/tag_detect.py``: 0-2 of 4
+in 36-75 % of its failures, per altitude band). But a found circle of radius r says where the others can be: at the side
+``SIDE_PER_RADIUS`` x r and its diagonal, at one unknown angle. ``propose`` tries the angles
 (and a few scales, the radius of a blurred circle being uncertain) on a box-smoothed darkness
 map (darkness = 1 - level / local background, so a glare spot's level cancels): where all three
 other corners are darker than the paper and the centre is not, each corner is placed at the peak
 of the smoothed darkness near its prediction. The detector then checks the square and reads it
-exactly as one the circle finder gave (white centre, paper between and around the circles,
-colours): this only proposes squares.
+as one the circle finder gave (white centre, paper between and around the circles, colours),
+plus stricter checks (``detector._anchored``): this module only proposes squares.
 """
 
 from __future__ import annotations
@@ -33,10 +33,12 @@ ANGLE_STEP_DEG = 10.0
 #: the side as a multiple of ``SIDE_PER_RADIUS`` x the anchor's radius (a blurred circle's
 #: radius, from its darkness-weighted area, is within about 15 % of the true one)
 SCALES = (0.85, 1.0, 1.15)
-#: each other corner's box-mean darkness at least this (glared, blurred gray circles at 2 m:
-#: 0.08-0.2; the paper 0-0.03) ...
+#: each other corner's box-mean darkness at least this (a first choice, not tuned: at their
+#: true places the weakest circle of the harsh set's unread tags read 0.00-0.47, under 0.06 in
+#: about half of them, where glare and blur leave a few grey levels) ...
 CORNER_DARK = 0.06
-#: ... and the centre's (the white centre, between the circles) at most this
+#: ... and the centre's at most this (the white centre of those tags: under 0.01 in 19 of 20,
+#: up to 0.17 where a blurred circle reaches it)
 CENTRE_DARK = 0.04
 
 
@@ -129,13 +131,6 @@ def propose(ii: np.ndarray, anchors: list[tuple[float, float, float]]
         out[j] = ((float(px[k, 0]), float(py[k, 0])), (float(px[k, 1]), float(py[k, 1])),
                   (float(px[k, 2]), float(py[k, 2])))
     return out
-
-
-def candidates(ii: np.ndarray, ax: float, ay: float, r: float
-               ) -> list[tuple[tuple[float, float], tuple[float, float], tuple[float, float]]]:
-    """The best proposal for one anchor, as a list (empty or one)."""
-    best = propose(ii, [(ax, ay, r)])[0]
-    return [] if best is None else [best]
 
 
 #: a proposed square's circles are each ringed by paper: the box darkness at the circle over the

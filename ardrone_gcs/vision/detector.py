@@ -8,6 +8,10 @@ Steps (the seed's 4.1.3, Appendices B and C; docs/tags.md):
    diagonals, a mean diagonal longer than the mean side, about equal radii and a side about
    100/30 of the radius (which rejects "phantom" squares made of circles of several tags); where
    three circles make a right angle, the fourth is looked for again where it should be;
+   then, from each remaining candidate ringed by paper with another one a side or a diagonal
+   away (``vision/anchored.py``), the square its geometry predicts at the best angle, its
+   corners placed at the darkness peaks (a long exposure with a glare spot leaves the circle
+   finder one or two circles of four); such a proposal passes stricter checks (``_anchored``);
 3. checks, each against the paper's level *beside* the sample (the local background, a grey
    closing that follows a shadow edge or a glare spot across the tag): the centre is white
    paper, and so is the paper between neighbouring circles, of the centre's tint;
@@ -164,13 +168,31 @@ OUTER_PAPER = 1.7
 #: a proposed tag's paper square is at least this many circle radii inside the picture
 PAPER_IN_VIEW_RADII = 1.0
 _NO_LABELS = np.zeros((1, 1), np.uint16)
+#: an anchor's partner: another candidate a side (or a diagonal) of its square away, the side
+#: from the anchor's radius within these factors (a blurred fragment's radius is smaller)
+PARTNER_SIDE = (0.7, 1.25)
 
 
-def _partner(a: Blob, o: Blob) -> bool:
-    """Whether ``o`` lies about a side or a diagonal of ``a``'s square away from ``a`` (the
-    side from ``a``'s radius, within -30 % .. +25 %: a blurred fragment's radius is smaller)."""
-    d = math.dist((a.x, a.y), (o.x, o.y)) / (anchored.SIDE_PER_RADIUS * a.r)
-    return 0.7 < d < 1.25 or 0.7 * math.sqrt(2) < d < 1.25 * math.sqrt(2)
+def _with_partner(free: list[Blob], blobs: list[Blob]) -> list[Blob]:
+    """The blobs of ``free`` with another of ``blobs`` a side or a diagonal of their square away
+    (the side from the blob's radius, within ``PARTNER_SIDE``); numpy only for many blobs."""
+    lo, hi = PARTNER_SIDE
+    if len(free) * len(blobs) <= 200:
+        out = []
+        for a in free:
+            s2 = (anchored.SIDE_PER_RADIUS * a.r) ** 2
+            bands = (lo * lo * s2, hi * hi * s2, 2 * lo * lo * s2, 2 * hi * hi * s2)
+            for o in blobs:
+                d2 = (a.x - o.x) ** 2 + (a.y - o.y) ** 2
+                if o is not a and (bands[0] < d2 < bands[1] or bands[2] < d2 < bands[3]):
+                    out.append(a)
+                    break
+        return out
+    fa = np.array([(b.x, b.y, b.r) for b in free])
+    xy = np.array([(b.x, b.y) for b in blobs])
+    dist = np.sqrt(((fa[:, None, :2] - xy[None]) ** 2).sum(axis=2)) / (anchored.SIDE_PER_RADIUS * fa[:, 2:3])
+    partner = (((dist > lo) & (dist < hi)) | ((dist > lo * math.sqrt(2)) & (dist < hi * math.sqrt(2))))
+    return [b for b, k in zip(free, partner.any(axis=1).tolist()) if k]
 
 
 def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob],
@@ -188,14 +210,16 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
     def clear(x: float, y: float) -> bool:
         return all(math.dist((x, y), s.center) > SPACING_RADII * s.radius_px for s in found + out)
 
-    free = [b for b in blobs if clear(b.x, b.y)]
-    if not free:
+    lim = [(s.center[0], s.center[1], (SPACING_RADII * s.radius_px) ** 2) for s in found]
+    free = [b for b in blobs if b.r <= anchored.MAX_RADIUS
+            and all((b.x - x) ** 2 + (b.y - y) ** 2 > m for x, y, m in lim)]
+    if not free or len(blobs) < 2:
         return []
-    free = [b for b in sorted(free, key=lambda b: -b.area)[:MAX_ANCHORS]
-            if b.r <= anchored.MAX_RADIUS and anchored.ringed_quick(gray, bg, b.x, b.y, b.r)]
     # ... with another candidate where a neighbour or the opposite corner of its square could be
     # (the harsh set's tags read this way: 97 % have one; it spares most pictures the search)
-    free = [b for b in free if any(o is not b and _partner(b, o) for o in blobs)]
+    free = _with_partner(free, blobs)
+    free = sorted(free, key=lambda b: -b.area)[:MAX_ANCHORS]
+    free = [b for b in free if anchored.ringed_quick(gray, bg, b.x, b.y, b.r)]
     if not free:
         return []
     ii = anchored.darkness_integral(gray, bg)
