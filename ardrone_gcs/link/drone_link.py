@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import select
 import threading
 from dataclasses import dataclass, replace
 from typing import Any, Callable
@@ -17,13 +19,17 @@ from ardrone_gcs.link.realtime import SwitchInterval, raise_thread_priority
 from ardrone_gcs.link.sender import CommandSender, LinkOptions
 from ardrone_gcs.link.session_link import SessionLink
 from ardrone_gcs.link.stats import IntervalMeter, LinkStats
-from ardrone_gcs.link.transport import DatagramTransport, UdpTransport
+from ardrone_gcs.link.transport import (DatagramTransport, StampedUdpTransport, UdpTransport,
+                                        kernel_stamps)
 from ardrone_gcs.link.video_session import Decoder, VideoSession
 from ardrone_gcs.protocol.wire import AT_PORT, DRONE_ADDRESS, NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.threads import NamedThread
 
 #: how long a receive blocks before the loop looks at its stop event again
 _RECV_TIMEOUT_S = 0.05
+#: a kernel stamp older than this is taken as this old (a clock step of the wall clock the
+#: stamps are in must not throw a datagram's time far back)
+_MAX_STAMP_AGE_S = 2.0
 #: the longest a backlog drained in one go by the video thread
 _MAX_BACKLOG = 64
 
@@ -139,13 +145,15 @@ class DroneLink(SessionLink):
         bound: list[UdpTransport] = []
         moved: list[str] = []
         try:
-            for port in (lp.navdata, lp.video, lp.at):
+            for i, port in enumerate((lp.navdata, lp.video, lp.at)):
+                # navdata with the kernel's receive stamps (see _navdata_loop), where it has them
+                kind = StampedUdpTransport if i == 0 and kernel_stamps() else UdpTransport
                 try:
-                    bound.append(UdpTransport((host, port)))
+                    bound.append(kind((host, port)))
                 except LinkError as exc:
                     if port == 0 or not exc.in_use:
                         raise
-                    bound.append(UdpTransport((host, 0)))
+                    bound.append(kind((host, 0)))
                     moved.append(f"{port} -> {bound[-1].local_address[1]}")
         except LinkError:
             for transport in bound:
@@ -234,8 +242,16 @@ class DroneLink(SessionLink):
             self._stop.wait(0.01)
 
     def _navdata_loop(self) -> None:
+        """``link-navdata``: each navdata datagram is taken (and answered) at the time it reached
+        this machine: with kernel receive stamps (``StampedUdpTransport``, Linux) the time the
+        kernel received it, however late this thread ran (a loaded machine, a full collection
+        elsewhere); the position calculator integrates the odometry between those times. Without
+        stamps (other systems, in-memory transports in tests), the time it was read."""
         assert self._transports is not None
         transport = self._transports[0]
+        if isinstance(transport, StampedUdpTransport) and isinstance(self._clock, MonotonicClock):
+            self._stamped_navdata_loop(transport)
+            return
 
         def step() -> None:
             item = transport.recv(_RECV_TIMEOUT_S)
@@ -250,6 +266,42 @@ class DroneLink(SessionLink):
                 triggers = self.navdata.poll(now)
             for data, addr in triggers:
                 transport.send(data, addr)
+
+        self._raise_priority()
+        while not self._stop.is_set():
+            self._guard(step)
+
+    def _stamped_navdata_loop(self, transport: StampedUdpTransport) -> None:
+        batch: list[tuple[bytes, tuple[str, int], float]] = []
+        last = [-math.inf]
+
+        def step() -> None:
+            fd = transport.fileno()
+            if fd < 0:                             # closed: the loop ends with _stop
+                self._stop.wait(_RECV_TIMEOUT_S)
+                return
+            ready, _, _ = select.select([fd], [], [], _RECV_TIMEOUT_S)
+            now = self._clock.now()
+            batch.clear()
+            error: LinkError | None = None
+            if ready:
+                try:
+                    transport.drain(batch)
+                except LinkError as exc:           # after the datagrams read before it
+                    error = exc
+            for data, addr, age_s in batch:
+                t = last[0] = max(last[0], now - min(age_s, _MAX_STAMP_AGE_S))
+                self._heard(Wire.NAVDATA_RX, data, addr, self._drone_host, t)
+                with self._nav_lock:
+                    nav = self.navdata.on_datagram(data, addr, t)
+                if nav is not None:
+                    self._accepted(nav, t)
+            with self._nav_lock:
+                triggers = self.navdata.poll(now)
+            for data, addr in triggers:
+                transport.send(data, addr)
+            if error is not None:
+                raise error                        # counted by _guard, as a recv error is
 
         self._raise_priority()
         while not self._stop.is_set():

@@ -249,3 +249,53 @@ def test_all_threads_stop_within_one_second_of_close():
         assert not alive & {"link-navdata", "link-video", "link-sender"}
     finally:
         f.close()
+
+
+def test_a_navdata_that_waited_in_the_socket_is_timed_when_it_arrived():
+    """With kernel receive stamps (Linux), a navdata the link's thread reads late (here: its
+    callback busy with the previous one for 0.3 s; on a field laptop a loaded machine) keeps the
+    time it reached the machine, so the position calculator integrates the odometry over the
+    right interval; without stamps it is timed when read."""
+    from ardrone_gcs.link.transport import kernel_stamps
+    from ardrone_gcs.link.transport import UdpTransport
+
+    from .helpers import navbytes
+
+    drone = UdpTransport(("127.0.0.62", 0))               # a fake drone: navdata port only
+    others = [UdpTransport(("127.0.0.62", 0)) for _ in range(2)]
+    entered, release, times = threading.Event(), threading.Event(), []
+
+    def busy_callback(nav, t):
+        times.append((int(nav.sequence), t))
+        if len(times) == 1:
+            entered.set()
+            release.wait(2.0)
+
+    link = DroneLink("127.0.0.62", ports=DronePorts(drone.local_address[1],
+                                                    others[0].local_address[1],
+                                                    others[1].local_address[1]),
+                     local_host="127.0.0.1", local_ports=DronePorts(0, 0, 0),
+                     on_navdata=busy_callback, decode=lambda data: None)
+    try:
+        link.start()
+        got = drone.recv(2.0)                             # the trigger: where to send navdata
+        assert got is not None
+        client = got[1]
+        drone.send(navbytes(1), client)
+        assert entered.wait(2.0)
+        sent_at = time.monotonic()
+        drone.send(navbytes(2), client)                   # waits in the socket meanwhile
+        time.sleep(0.3)
+        read_from = time.monotonic()
+        release.set()
+        wait_for(lambda: len(times) == 2, 2.0, "the second navdata")
+        seq, t = times[1]
+        assert seq == 2
+        if kernel_stamps():
+            assert sent_at - 0.01 <= t < sent_at + 0.1, (t - sent_at)
+        else:
+            assert t >= read_from
+    finally:
+        link.close()
+        for transport in [drone, *others]:
+            transport.close()
