@@ -249,48 +249,37 @@ class DroneLink(SessionLink):
         stamps (other systems, in-memory transports in tests), the time it was read."""
         assert self._transports is not None
         transport = self._transports[0]
-        if isinstance(transport, StampedUdpTransport) and isinstance(self._clock, MonotonicClock):
-            self._stamped_navdata_loop(transport)
-            return
-
-        def step() -> None:
-            item = transport.recv(_RECV_TIMEOUT_S)
-            now = self._clock.now()
-            if item is not None:
-                self._heard(Wire.NAVDATA_RX, item[0], item[1], self._drone_host, now)
-                with self._nav_lock:
-                    nav = self.navdata.on_datagram(item[0], item[1], now)
-                if nav is not None:
-                    self._accepted(nav, now)
-            with self._nav_lock:
-                triggers = self.navdata.poll(now)
-            for data, addr in triggers:
-                transport.send(data, addr)
-
-        self._raise_priority()
-        while not self._stop.is_set():
-            self._guard(step)
-
-    def _stamped_navdata_loop(self, transport: StampedUdpTransport) -> None:
-        batch: list[tuple[bytes, tuple[str, int], float]] = []
+        stamped = transport if isinstance(transport, StampedUdpTransport) and \
+            isinstance(self._clock, MonotonicClock) else None
+        batch: list[tuple[bytes, tuple[str, int], float]] = []     # (data, sender, time)
+        got: list[tuple[bytes, tuple[str, int], float]] = []       # (data, sender, age)
         last = [-math.inf]
 
         def step() -> None:
-            fd = transport.fileno()
-            if fd < 0:                             # closed: the loop ends with _stop
-                self._stop.wait(_RECV_TIMEOUT_S)
-                return
-            ready, _, _ = select.select([fd], [], [], _RECV_TIMEOUT_S)
-            now = self._clock.now()
             batch.clear()
             error: LinkError | None = None
-            if ready:
-                try:
-                    transport.drain(batch)
-                except LinkError as exc:           # after the datagrams read before it
-                    error = exc
-            for data, addr, age_s in batch:
-                t = last[0] = max(last[0], now - min(age_s, _MAX_STAMP_AGE_S))
+            if stamped is not None:
+                fd = stamped.fileno()
+                if fd < 0:                         # closed: the loop ends with _stop
+                    self._stop.wait(_RECV_TIMEOUT_S)
+                    return
+                ready, _, _ = select.select([fd], [], [], _RECV_TIMEOUT_S)
+                now = self._clock.now()
+                got.clear()
+                if ready:
+                    try:
+                        stamped.drain(got)
+                    except LinkError as exc:       # after the datagrams read before it
+                        error = exc
+                for data, addr, age_s in got:
+                    last[0] = max(last[0], now - min(age_s, _MAX_STAMP_AGE_S))
+                    batch.append((data, addr, last[0]))
+            else:
+                item = transport.recv(_RECV_TIMEOUT_S)
+                now = self._clock.now()
+                if item is not None:
+                    batch.append((item[0], item[1], now))
+            for data, addr, t in batch:
                 self._heard(Wire.NAVDATA_RX, data, addr, self._drone_host, t)
                 with self._nav_lock:
                     nav = self.navdata.on_datagram(data, addr, t)
