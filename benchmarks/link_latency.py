@@ -18,7 +18,10 @@ callback answers each navdata with a new motion, which the link sends at once (`
   does (each snapshot is built under the runtime's lock: a navdata arriving meanwhile waits). From the
   kernel's receive stamp of a navdata datagram to the return of ``sendto`` of the AT datagram
   carrying the PCMD computed from it (sent on the navdata's own thread, in its wake-up), both on
-  CLOCK_REALTIME; measured while the autopilot flies (engaged and airborne).
+  CLOCK_REALTIME; measured while the autopilot flies (engaged and airborne). The navdata
+  socket is the product's (``StampedUdpTransport`` where the kernel gives stamps: the link
+  drains it with each datagram's stamp), and the answer is matched to the navdata the link's
+  thread was handling when it sent it.
 
 The simulator runs in its own process (as a drone would), unless ``--in-process-sim``.
 Usage: ``python benchmarks/link_latency.py [--seconds 20] [--json] [--compare]``; ``--compare``
@@ -42,7 +45,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from ardrone_gcs.link.drone_link import DroneLink, DronePorts  # noqa: E402
 from ardrone_gcs.link.stats import percentile  # noqa: E402
-from ardrone_gcs.link.transport import UdpTransport  # noqa: E402
+from ardrone_gcs.link.transport import StampedUdpTransport, UdpTransport, kernel_stamps  # noqa: E402
 from ardrone_gcs.messages import DroneCommand, Motion  # noqa: E402
 
 SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)       # Linux value
@@ -74,6 +77,34 @@ class StampedUdp(UdpTransport):
                     sec, nsec = struct.unpack("qq", payload[:16])
                     self._rec.arrived(struct.unpack_from("<I", data, 8)[0], sec + nsec * 1e-9)
         return data, addr
+
+
+class StampedNav(StampedUdpTransport):
+    """The product's navdata transport (``StampedUdpTransport``: the link reads what waits in
+    the socket with the kernel's receive stamps), also recording each navdata's stamp by
+    sequence (``now - age`` a microsecond after the drain computed the age)."""
+
+    def __init__(self, bind: tuple[str, int], recorder: "Recorder | StationRecorder") -> None:
+        super().__init__(bind)
+        self._rec = recorder
+
+    def drain(self, into: list[tuple[bytes, tuple[str, int], float]]) -> int:
+        start = len(into)
+        try:
+            return super().drain(into)
+        finally:
+            now = time.time()
+            for data, _addr, age in into[start:]:
+                if len(data) >= 12:
+                    self._rec.arrived(struct.unpack_from("<I", data, 8)[0], now - age)
+
+
+def _transports(rec: "Recorder | StationRecorder") -> tuple[UdpTransport, ...]:
+    """The link's three transports as the product binds them (navdata stamped where the kernel
+    gives stamps), each recording what the figures need."""
+    nav: UdpTransport = StampedNav(("127.0.0.1", 0), rec) if kernel_stamps() \
+        else StampedUdp(("127.0.0.1", 0), rec, "navdata")
+    return (nav, StampedUdp(("127.0.0.1", 0), rec, "video"), StampedUdp(("127.0.0.1", 0), rec, "at"))
 
 
 class Recorder:
@@ -133,8 +164,7 @@ def run(seconds: float, in_process: bool = False, **link_kwargs: object) -> dict
     else:
         server = _ChildServer()
     ports = server.ports
-    transports = tuple(StampedUdp(("127.0.0.1", 0), rec, kind)
-                       for kind in ("navdata", "video", "at"))
+    transports = _transports(rec)
 
     def answer(nav, t):
         rec.answering = nav.sequence
@@ -197,7 +227,6 @@ class StationRecorder:
 
     def arrived(self, seq: int, t: float) -> None:
         self.arrival.setdefault(seq, t)
-        self.handling = seq
 
     def sent(self, data: bytes, t: float, thread: str) -> None:
         if not self.active or b"AT*PCMD" not in data:
@@ -217,9 +246,17 @@ def sense_to_act(seconds: float) -> dict:
 
     class Factory(PartsFactory):
         def make_drone_link(self, cfg, on_navdata):      # the product's link, stamped sockets
-            transports = tuple(StampedUdp(("127.0.0.1", 0), rec, kind)
-                               for kind in ("navdata", "video", "at"))
-            return _Link.from_config(cfg, on_navdata=on_navdata, transports=transports)
+            link = _Link.from_config(cfg, on_navdata=on_navdata, transports=_transports(rec))
+            session = link.navdata
+            take = session.on_datagram
+
+            def handled(data, addr, t):              # the navdata the thread answers now
+                if len(data) >= 12:
+                    rec.handling = struct.unpack_from("<I", data, 8)[0]
+                return take(data, addr, t)
+
+            session.on_datagram = handled            # type: ignore[method-assign]
+            return link
 
     plan = Path(__file__).resolve().parents[1] / "plans" / "square.yaml"
     rt = Runtime(RuntimeConfig(mode="realtime", sim=True, sim_address=HOST, plan=plan), Factory())
