@@ -318,9 +318,11 @@ def _build(spec: Spec, cache: dict[tuple[str, bool], _Checker], name: str,
                             f"structure {name} has {sorted(expected)}")
                 matched.add(cls)
             for attr, sub in subs:
-                if not hasattr(value, attr):
+                try:
+                    field = getattr(value, attr)
+                except AttributeError:
                     return f": {cls.__name__} lacks field {attr}"
-                problem = sub(getattr(value, attr))
+                problem = sub(field)
                 if problem is not None:
                     return f".{attr}{problem}"
             return None
