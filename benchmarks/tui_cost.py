@@ -146,10 +146,11 @@ def station(runs: int = 3) -> dict[str, object]:
 
     results = sorted((measure("120x40", 15.0) for _ in range(runs)),
                      key=lambda r: float(r["station_cpu_percent"]))   # type: ignore[arg-type]
+    runs_pct = [r["station_cpu_percent"] for r in results]
     result = results[len(results) // 2]
     result.pop("screen", None)
     return {"station_cpu_percent": result.pop("station_cpu_percent"),
-            "station_cpu_runs": [r["station_cpu_percent"] for r in results], "station": result}
+            "station_cpu_runs": runs_pct, "station": result}
 
 
 def main() -> int:
