@@ -15,12 +15,11 @@ import numpy as np
 from rich.style import Style
 from rich.text import Text
 from textual.app import ComposeResult
-from textual.geometry import Region
 from textual.strip import Strip
 from textual.widget import Widget
 
 from ardrone_gcs.runtime.snapshot import CameraView, Snapshot
-from ardrone_gcs.ui.panel import Panel
+from ardrone_gcs.ui.panel import Panel, repaint_changed_rows
 from ardrone_gcs.ui.picture import fit, picture_strips, scaled
 
 #: pictures drawn per second at most (the video runs at 15 fps; the UI polls 10 times a second)
@@ -81,10 +80,7 @@ class PictureView(Widget):
         if len(old) != len(strips):
             self.refresh()
             return
-        width = self.size.width
-        dirty = [Region(0, y, width, 1) for y, (a, b) in enumerate(zip(old, strips)) if a != b]
-        if dirty:
-            self.refresh(*dirty)
+        repaint_changed_rows(self, old, strips)
 
     @property
     def text(self) -> str:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
@@ -10,6 +12,16 @@ from textual.strip import Strip
 from textual.widget import Widget
 
 from ardrone_gcs.runtime.snapshot import Snapshot
+
+
+def repaint_changed_rows(widget: Widget, old: Sequence[object], new: Sequence[object]) -> list[int]:
+    """Mark dirty the rows of ``widget`` whose line differs between ``old`` and ``new`` (of one
+    length): Textual then re-renders those rows only. Returns them."""
+    rows = [y for y, (a, b) in enumerate(zip(old, new)) if a != b]
+    if rows:
+        width = widget.size.width
+        widget.refresh(*(Region(0, y, width, 1) for y in rows))
+    return rows
 
 
 class TextView(Widget):
@@ -48,14 +60,8 @@ class TextView(Widget):
             self._strips = [None] * len(lines)
             self.refresh(layout=layout)
             return
-        width = self.size.width
-        dirty = []
-        for y, (was, now) in enumerate(zip(old, lines)):
-            if was != now:
-                self._strips[y] = None
-                dirty.append(Region(0, y, width, 1))
-        if dirty:
-            self.refresh(*dirty)
+        for y in repaint_changed_rows(self, old, lines):
+            self._strips[y] = None
 
     def get_content_height(self, container: Size, viewport: Size, width: int) -> int:
         return len(self._lines)
