@@ -13,8 +13,6 @@ from __future__ import annotations
 import dataclasses
 import enum
 import heapq
-from collections.abc import Iterator
-from contextlib import contextmanager
 from typing import Any, Callable, ClassVar
 
 from ardrone_gcs.autopilot.diaspec.checker import check, check_implementation, provided_edges
@@ -77,20 +75,24 @@ class ActionProxy:
 class Discover:
     """What one activation may reach: the inputs of its ``get`` clause and its ``do`` actions."""
 
-    def __init__(self, app: "Application", owner: Component, contract: Contract, now: float) -> None:
+    __slots__ = ("_app", "_owner", "_contract", "_wiring", "now")
+
+    def __init__(self, app: "Application", owner: Component, contract: Contract, now: float,
+                 wiring: "_Wiring | None" = None) -> None:
         self._app = app
         self._owner = owner
         self._contract = contract
+        self._wiring = app._wiring(owner, contract) if wiring is None else wiring
         self.now = now
 
     def _allowed(self, key: tuple[str, str | None]) -> Input:
-        for inp in self._contract.gets:
-            if inp.key == key:
-                self._app.reads.add((self._owner.spec_name, id(self._contract), key))
-                return inp
-        what = f"{key[0]} from {key[1]}" if key[1] else key[0]
-        raise ContractError(f"{self._owner.spec_name}: the contract at {self._contract.loc} does not "
-                            f"declare 'get {what}'")
+        read = self._wiring.gets.get(key)
+        if read is None:
+            what = f"{key[0]} from {key[1]}" if key[1] else key[0]
+            raise ContractError(f"{self._owner.spec_name}: the contract at {self._contract.loc} "
+                                f"does not declare 'get {what}'")
+        self._app.reads.add(read[1])
+        return read[0]
 
     def source(self, source: str, device: str) -> Any:
         """The current value of a device source named in the contract's ``get``."""
@@ -104,12 +106,46 @@ class Discover:
 
     def action(self, action: str, device: str) -> ActionProxy:
         """The device's action interface, when the contract's ``do`` names it."""
-        for a, d in self._contract.actions:
-            if a.name == action and d.name == device:
-                methods = {snake(m.name) for m in self._app.spec.actions[action].methods}
-                return ActionProxy(self._app.device(device), methods, f"{action} on {device}")
-        raise ContractError(f"{self._owner.spec_name}: the contract at {self._contract.loc} does not "
-                            f"declare 'do {action} on {device}'")
+        proxy = self._wiring.actions.get((action, device))
+        if proxy is None:
+            raise ContractError(f"{self._owner.spec_name}: the contract at {self._contract.loc} "
+                                f"does not declare 'do {action} on {device}'")
+        return proxy
+
+
+class _Cycle:
+    """``with app.cycle(now):`` (a plain class: the autopilot enters two per navdata)."""
+
+    __slots__ = ("_app",)
+
+    def __init__(self, app: "Application") -> None:
+        self._app = app
+
+    def __enter__(self) -> None:
+        self._app._depth += 1
+
+    def __exit__(self, *exc: object) -> None:
+        app = self._app
+        app._depth -= 1
+        if app._depth == 0 and exc[0] is None:
+            app._drain()
+
+
+@dataclasses.dataclass(frozen=True)
+class _Wiring:
+    """One contract of one component as the dispatch uses it, resolved once at start: the
+    callback, what its result does, the ``get`` inputs it may read (each with its key in
+    ``Application.reads``) and the action proxies of its ``do`` clause."""
+
+    callback: Callable[..., Any]
+    name: str                                   # the callback's name, for messages
+    publishes: bool                             # a context contract that may publish
+    always: bool                                # ... and must
+    check: "_Checker | None"                    # the published value's type check
+    rank: int
+    out: tuple[str, None]                       # the key its publication goes out under
+    gets: dict[tuple[str, str | None], tuple[Input, tuple[str, int, tuple[str, str | None]]]]
+    actions: dict[tuple[str, str], ActionProxy]
 
 
 class Application:
@@ -128,12 +164,21 @@ class Application:
         self._components = {c.spec_name: c for c in components}
         for d in devices:
             d._app = self
-        self._subs: dict[tuple[str, str | None], list[tuple[Component, Contract]]] = {}
-        for decl in list(spec.contexts.values()) + list(spec.controllers.values()):
-            for c in decl.contracts:
-                if c.input is not None:
-                    self._subs.setdefault(c.input.key, []).append((self._components[decl.name], c))
         self.rank = _ranks(spec)
+        # resolved once: each device's sources with their type checks, each contract's wiring
+        self._sources: dict[str, dict[str, _Checker]] = {
+            name: {src: _checker(spec, t.type.name, t.type.is_list)
+                   for src, t in spec.device_sources(name).items()}
+            for name in self._devices}
+        self._wirings: dict[tuple[int, int], _Wiring] = {}
+        self._required: dict[str, tuple[Component, Contract, _Wiring, _Checker]] = {}
+        self._subs: dict[tuple[str, str | None], list[tuple[Component, Contract, _Wiring]]] = {}
+        for decl in list(spec.contexts.values()) + list(spec.controllers.values()):
+            component = self._components[decl.name]
+            for c in decl.contracts:
+                wiring = self._wiring(component, c)
+                if c.input is not None:
+                    self._subs.setdefault(c.input.key, []).append((component, c, wiring))
         self.reads: set[tuple[str, int, tuple[str, str | None]]] = set()
         self._queue: list[tuple[int, int, tuple[str, str | None], Any]] = []
         self._seq = 0
@@ -145,23 +190,47 @@ class Application:
     def device(self, name: str) -> Device:
         return self._devices[name]
 
-    @contextmanager
-    def cycle(self, now: float) -> Iterator[None]:
-        """Publications inside the block are dispatched together, at time ``now``, on exit."""
+    def _wiring(self, component: Component, contract: Contract) -> _Wiring:
+        """The contract's resolved wiring (built on first use: a test's Discover may name a
+        component and contract pair the dispatch never activates)."""
+        key = (id(component), id(contract))
+        wiring = self._wirings.get(key)
+        if wiring is None:
+            wiring = self._wirings[key] = self._resolve(component, contract)
+        return wiring
+
+    def _resolve(self, component: Component, contract: Contract) -> _Wiring:
+        name = callback_name(contract)
+        context = self.spec.contexts.get(component.spec_name)
+        publishes = not (isinstance(component, Controller) or contract.publish == "no") \
+            and context is not None
+        actions: dict[tuple[str, str], ActionProxy] = {}
+        for a, d in contract.actions:
+            methods = {snake(m.name) for m in self.spec.actions[a.name].methods}
+            actions[(a.name, d.name)] = ActionProxy(self._devices[d.name], methods,
+                                                     f"{a.name} on {d.name}")
+        return _Wiring(
+            callback=getattr(component, name, None) or _missing(component, name), name=name,
+            publishes=publishes, always=contract.publish == "always",
+            check=_checker(self.spec, context.type.name, context.type.is_list)
+            if publishes and context is not None else None,
+            rank=self.rank.get(component.spec_name, 0), out=(component.spec_name, None),
+            gets={g.key: (g, (component.spec_name, id(contract), g.key)) for g in contract.gets},
+            actions=actions)
+
+    def cycle(self, now: float) -> "_Cycle":
+        """Publications inside the ``with`` block are dispatched together, at time ``now``, on
+        exit."""
         self._now = now
-        self._depth += 1
-        try:
-            yield
-        finally:
-            self._depth -= 1
-        if self._depth == 0:
-            self._drain()
+        return _Cycle(self)
 
     def publish_source(self, device: Device, source: str, value: Any) -> None:
-        sources = self.spec.device_sources(device.spec_name)
-        if source not in sources:
+        check = self._sources.get(device.spec_name, {}).get(source)
+        if check is None:
             raise ContractError(f"device {device.spec_name} has no source {source!r}")
-        check_value(self.spec, sources[source].type, value, f"{device.spec_name}.{source}")
+        problem = check(value)
+        if problem is not None:
+            raise ContractError(f"{device.spec_name}.{source}{problem}")
         device._values[source] = value
         self._push(0, (source, device.spec_name), value)
 
@@ -176,37 +245,48 @@ class Application:
         try:
             while self._queue:
                 _, _, key, value = heapq.heappop(self._queue)
-                for component, contract in self._subs.get(key, ()):
-                    self._activate(component, contract, value)
+                for component, contract, wiring in self._subs.get(key, ()):
+                    self._activate(component, contract, value, wiring)
         finally:
             self._depth -= 1
 
-    def _activate(self, component: Component, contract: Contract, value: Any) -> None:
+    def _activate(self, component: Component, contract: Contract, value: Any,
+                  wiring: _Wiring | None = None) -> None:
         self.activations += 1
-        discover = Discover(self, component, contract, self._now)
-        result = getattr(component, callback_name(contract))(value, discover)
-        if isinstance(component, Controller) or contract.publish == "no":
+        if wiring is None:
+            wiring = self._wiring(component, contract)
+        result = wiring.callback(value, Discover(self, component, contract, self._now, wiring))
+        if not wiring.publishes:
             if result is not None:
-                raise ContractError(f"{component.spec_name}.{callback_name(contract)} returned a value "
+                raise ContractError(f"{component.spec_name}.{wiring.name} returned a value "
                                     "but its contract publishes nothing")
             return
         if result is None:
-            if contract.publish == "always":
-                raise ContractError(f"{component.spec_name}.{callback_name(contract)} returned None "
+            if wiring.always:
+                raise ContractError(f"{component.spec_name}.{wiring.name} returned None "
                                     "but its contract says 'always publish'")
             return
-        decl = self.spec.contexts[component.spec_name]
-        check_value(self.spec, decl.type, result, component.spec_name)
+        problem = wiring.check(result) if wiring.check is not None else None
+        if problem is not None:
+            raise ContractError(f"{component.spec_name}{problem}")
         component.last_value = result
-        self._push(self.rank[component.spec_name], (component.spec_name, None), result)
+        self._push(wiring.rank, wiring.out, result)
 
     def pull(self, name: str, now: float) -> Any:
         """A context's value on demand, from its ``when required`` contract."""
-        decl = self.spec.contexts[name]
-        component = self._components[name]
-        contract = next(c for c in decl.contracts if c.kind == "required")
-        value = component.get_value(Discover(self, component, contract, now))  # type: ignore[attr-defined]
-        check_value(self.spec, decl.type, value, name)
+        required = self._required.get(name)
+        if required is None:
+            decl = self.spec.contexts[name]
+            component = self._components[name]
+            contract = next(c for c in decl.contracts if c.kind == "required")
+            required = self._required[name] = (
+                component, contract, self._wiring(component, contract),
+                _checker(self.spec, decl.type.name, decl.type.is_list))
+        component, contract, wiring, check = required
+        value = component.get_value(Discover(self, component, contract, now, wiring))  # type: ignore[attr-defined]
+        problem = check(value)
+        if problem is not None:
+            raise ContractError(f"{name}{problem}")
         return value
 
     def tick(self, now: float) -> None:
@@ -230,6 +310,14 @@ class Application:
                     if (decl.name, id(c), g.key) not in self.reads:
                         out.append(f"{g.loc}: {decl.name} never read 'get {g}'")
         return out
+
+
+def _missing(component: Component, name: str) -> Callable[..., Any]:
+    """A callback the implementation lacks (``check_implementation`` refuses that at start;
+    kept for a component built around it): the error at the activation that needs it."""
+    def missing(*_: Any) -> Any:
+        raise ContractError(f"{component.spec_name} lacks {name}")
+    return missing
 
 
 def _ranks(spec: Spec) -> dict[str, int]:
@@ -261,6 +349,13 @@ _PRIMITIVES: dict[str, Callable[[Any], bool]] = {
     "Boolean": lambda v: isinstance(v, bool),
     "String": lambda v: isinstance(v, str),
     "Binary": lambda v: isinstance(v, (bytes, bytearray)),
+}
+
+#: the exact classes each primitive accepts whatever the value (a structure's field of one of
+#: these is passed without calling its checker; a subclass, numpy's float64 say, still is)
+_EXACT: dict[str, frozenset[type]] = {
+    "Integer": frozenset({int}), "Float": frozenset({int, float}), "Boolean": frozenset({bool}),
+    "String": frozenset({str}), "Binary": frozenset({bytes, bytearray}),
 }
 
 
@@ -307,7 +402,9 @@ def _build(spec: Spec, cache: dict[tuple[str, bool], _Checker], name: str,
         fields = [(snake(f.name), f.type) for f in spec.structures[name].fields]
         expected = {attr for attr, _ in fields}
         matched: set[type] = set()               # dataclasses whose field names were compared
-        subs: list[tuple[str, _Checker]] = []
+        #: per field: its name, its checker, and the classes that pass it whatever the value
+        #: (a primitive's exact classes, an enumeration's classes whose members all belong)
+        subs: list[tuple[str, _Checker, set[type] | frozenset[type]]] = []
 
         def check_structure(value: Any) -> str | None:
             cls = type(value)
@@ -317,24 +414,33 @@ def _build(spec: Spec, cache: dict[tuple[str, bool], _Checker], name: str,
                     return (f": {cls.__name__} has fields {sorted(names)}, "
                             f"structure {name} has {sorted(expected)}")
                 matched.add(cls)
-            for attr, sub in subs:
+            for attr, sub, exact in subs:
                 try:
                     field = getattr(value, attr)
                 except AttributeError:
                     return f": {cls.__name__} lacks field {attr}"
+                if type(field) in exact:
+                    continue
                 problem = sub(field)
                 if problem is not None:
                     return f".{attr}{problem}"
             return None
         cache[(name, False)] = check_structure
-        subs.extend((attr, _checker(spec, t.name, t.is_list)) for attr, t in fields)
+        subs.extend((attr, _checker(spec, t.name, t.is_list), _exact(spec, t.name, t.is_list))
+                    for attr, t in fields)
         return check_structure
     ok: Callable[[Any], bool] | None = _PRIMITIVES.get(name)
     if ok is None and name in spec.enumerations:
         literals = frozenset(spec.enumerations[name].literals)
+        whole = _enum_classes(spec, name)
 
         def ok(v: Any) -> bool:
-            return isinstance(v, enum.Enum) and v.name in literals
+            if not (isinstance(v, enum.Enum) and v.name in literals):
+                return False
+            cls = type(v)
+            if cls not in whole and all(m.name in literals for m in cls):  # type: ignore[attr-defined]
+                whole.add(cls)                   # every member passes: the class will do
+            return True
     if ok is None:
         def check_unknown(value: Any) -> str | None:
             return f": unknown type {name}"
@@ -348,3 +454,27 @@ def _build(spec: Spec, cache: dict[tuple[str, bool], _Checker], name: str,
         return f": expected {name}, got {type(value).__name__} {value!r}"
     cache[(name, False)] = check_simple
     return check_simple
+
+
+#: per Spec (as ``_CHECKERS``): the learnt classes of each enumeration
+_ENUM_CLASSES: dict[int, tuple[Spec, dict[str, set[type]]]] = {}
+
+
+def _exact(spec: Spec, name: str, is_list: bool) -> set[type] | frozenset[type]:
+    """The classes whose every value has the type ``name``: a primitive's exact classes, the
+    enumeration classes learnt so far (a set the enumeration's checker adds to), else none."""
+    if is_list:
+        return frozenset()
+    if name in _EXACT:
+        return _EXACT[name]
+    if name not in spec.enumerations:
+        return frozenset()
+    return _enum_classes(spec, name)
+
+
+def _enum_classes(spec: Spec, name: str) -> set[type]:
+    """The enumeration's classes learnt so far: each has only members of ``name``'s literals."""
+    entry = _ENUM_CLASSES.get(id(spec))
+    if entry is None or entry[0] is not spec:
+        entry = _ENUM_CLASSES[id(spec)] = (spec, {})
+    return entry[1].setdefault(name, set())
