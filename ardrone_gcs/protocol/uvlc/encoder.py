@@ -49,60 +49,58 @@ def quantise(blocks: np.ndarray, quants: Sequence[int], max_level: int = MAX_LEV
     to 1..1023; AC clipped to +-``max_level`` (1023: no cap in practice, as the SDK's encoder;
     127 for python-ardrone).
     """
+    return _quantise(blocks, tuple(int(q) for q in quants), max_level).astype(np.int64)
+
+
+def _quantise(blocks: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndarray:
+    """``quantise``'s levels as int16 (the same values: |level| <= 1023).
+
+    The coefficients are put in zig-zag order first and every step after it works in place:
+    rint, F / Q, trunc and the clip are element by element, so doing them on the permuted
+    coefficients (with the factors permuted alike) gives the same float32 values.
+    """
     if not 1 <= max_level <= MAX_AC_LEVEL:
         raise VideoError(f"max_level must be 1..{MAX_AC_LEVEL}, got {max_level}")
-    f = np.rint(fdct_blocks(blocks)).reshape(len(quants), -1, 64)
-    per_gob = _per_gob(tuple(int(q) for q in quants))
+    f = fdct_blocks(blocks).reshape(-1, 64).take(ZIGZAG, axis=1)
+    np.rint(f, out=f)
+    by_gob = f.reshape(len(quants), -1, 64)
     # C division in floats: F and Q are small integers, so F / Q is exact when Q divides F and
     # at least 1 / 451 away from an integer otherwise; truncation is then the C quotient
-    lev = np.trunc(f / per_gob).reshape(-1, 64)[:, ZIGZAG]
-    np.clip(lev[:, 0], 1, MAX_DC, out=lev[:, 0])
-    np.clip(lev[:, 1:], -max_level, max_level, out=lev[:, 1:])
-    return lev.astype(np.int64)
+    np.divide(by_gob, _per_gob(quants), out=by_gob)
+    np.trunc(f, out=f)
+    lo, hi = _bounds(max_level)
+    np.clip(f, lo, hi, out=f)                 # DC to 1..1023, AC to +-max_level
+    return f.astype(np.int16)
+
+
+_BOUNDS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _bounds(max_level: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per zig-zag position (64,) float32 lower and upper bounds of a level."""
+    got = _BOUNDS.get(max_level)
+    if got is None:
+        lo = np.full(64, -max_level, np.float32)
+        hi = np.full(64, max_level, np.float32)
+        lo[0], hi[0] = 1, MAX_DC
+        got = _BOUNDS[max_level] = (lo, hi)
+    return got
 
 
 _PER_GOB: dict[tuple[int, ...], np.ndarray] = {}
 
 
 def _per_gob(quants: tuple[int, ...]) -> np.ndarray:
-    """The float32 factors (gobs, 1, 64) of a GOB quantiser list (built once per list: a
+    """The float32 factors (gobs, 1, 64), zig-zag order, of a GOB quantiser list (built once per list: a
     simulator encodes every picture with the same one; at most 64 lists are kept)."""
     got = _PER_GOB.get(quants)
     if got is None:
-        got = np.stack([quant_factors(q) for q in quants]).astype(np.float32)[:, None, :]
+        got = np.stack([quant_factors(q)[ZIGZAG] for q in quants]).astype(np.float32)[:, None, :]
         got.flags.writeable = False
         if len(_PER_GOB) >= 64:
             _PER_GOB.clear()
         _PER_GOB[quants] = got
     return got
-
-
-class _Packer:
-    """Collects (bit offset, length, value) codes and packs them into LE 32-bit words."""
-
-    def __init__(self) -> None:
-        self.offsets: list[np.ndarray] = []
-        self.lengths: list[np.ndarray] = []
-        self.values: list[np.ndarray] = []
-
-    def add(self, offsets: object, lengths: object, values: object) -> None:
-        self.offsets.append(np.atleast_1d(np.asarray(offsets, dtype=np.int64)))
-        self.lengths.append(np.atleast_1d(np.asarray(lengths, dtype=np.int64)))
-        self.values.append(np.atleast_1d(np.asarray(values, dtype=np.int64)))
-
-    def pack(self, nbits: int) -> bytes:
-        off = np.concatenate(self.offsets)
-        length = np.concatenate(self.lengths)
-        val = np.concatenate(self.values).astype(np.uint64)
-        nwords = (nbits + 31) // 32
-        word = off >> 5
-        shift = (64 - (off & 31) - length).astype(np.uint64)
-        v = val << shift
-        hi = (v >> np.uint64(32)).astype(np.float64)
-        lo = (v & np.uint64(0xFFFFFFFF)).astype(np.float64)
-        words = np.bincount(word, weights=hi, minlength=nwords + 1)
-        words += np.bincount(word + 1, weights=lo, minlength=nwords + 1)
-        return words[:nwords].astype(np.uint32).astype("<u4").tobytes()
 
 
 def _check(width: int, height: int, quant: int,
@@ -140,73 +138,131 @@ def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int
     return _encode_levels(levels, width, height, frame_number, quant, quants, fmt_res)
 
 
+def _code_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The UVLC code of every zero run (0..63) and of every signed level (-1023..1023, at
+    index level + 1023): lengths and values, spec 5.9. A run r > 0 is r with as many zeros
+    before it as it has bits (r = 0: the single bit 1); a level is its magnitude m (m = 1: the
+    bit 1) the same way, its last bit shifted out for the sign."""
+    runs = np.arange(64)
+    run_len = np.where(runs == 0, 1, 2 * _BITLEN[:64])
+    run_val = np.where(runs == 0, 1, runs)
+    level = np.arange(-MAX_AC_LEVEL, MAX_AC_LEVEL + 1)
+    mag, sign = np.abs(level), (level < 0).astype(np.int64)
+    lev_len = np.where(mag == 1, 2, 2 * _BITLEN[mag] + 1)
+    lev_val = np.where(mag == 1, 2, mag << 1) | sign
+    return run_len, run_val, lev_len, lev_val
+
+
+_RUN_LEN, _RUN_VAL, _LEV_LEN, _LEV_VAL = _code_tables()
+
+
 def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int, quant: int,
                    quants: list[int], fmt_res: tuple[int, int]) -> bytes:
-    """``encode_levels`` once its arguments are checked (``quantise``'s levels are in range)."""
+    """``encode_levels`` once its arguments are checked (``quantise``'s levels are in range).
+
+    Every code of the picture gets its bit offset, length and value in one set of arrays
+    (filled in place, stream order within each kind of code), then ``_pack`` writes them.
+    """
     gobs, mbs = layout(width, height)
     nblk = gobs * mbs * 6
-    ac = levels[:, 1:]
-    flat = np.flatnonzero(ac != 0)                 # (np.nonzero on the strided view is slow)
-    rows, cols = flat // 63, flat % 63
-    pos = cols + 1                                 # zig-zag position of each coded AC
-    mag = np.abs(ac[rows, cols])
-    sign = (ac[rows, cols] < 0).astype(np.int64)
-    count = np.bincount(rows, minlength=nblk)
-    first = np.cumsum(count) - count
-    prev = np.empty_like(pos)
-    if pos.size:
-        prev[0] = 0
-        prev[1:] = pos[:-1]
-        prev[first[count > 0]] = 0
-    run = pos - prev - 1
-    zr = _BITLEN[run]
-    run_len = np.where(run == 0, 1, 2 * zr)
-    zl = _BITLEN[mag]
-    lev_len = np.where(mag == 1, 2, 2 * zl + 1)
-    lev_val = np.where(mag == 1, 2, mag << 1) | sign
-    pair_len = run_len + lev_len
-    pair_val = (np.where(run == 0, 1, run) << lev_len) | lev_val
-    has_ac = count > 0
+    levels = np.ascontiguousarray(levels)
+    nz = levels != 0
+    nz[:, 0] = False                               # the DC is coded apart
+    flat = np.flatnonzero(nz)                      # block * 64 + zig-zag position of each AC
+    rows = flat >> 6
+    # the zero run before each AC: since the previous AC of its block, or since the DC
+    prev = np.empty_like(flat)
+    prev[:1] = -1
+    prev[1:] = flat[:-1]
+    np.maximum(prev, flat & ~63, out=prev)
+    run = flat - prev
+    run -= 1
+    level = levels.ravel()[flat].astype(np.intp)
+    level += MAX_AC_LEVEL
+    lev_len = _LEV_LEN[level]
+    pair_len = _RUN_LEN[run] + lev_len
+    pair_val = _RUN_VAL[run] << lev_len
+    pair_val |= _LEV_VAL[level]
     pair_bits = np.bincount(rows, weights=pair_len, minlength=nblk).astype(np.int64)
-    block_len = 10 + pair_bits + EOB_LEN * has_ac
+    has_ac = pair_bits > 0
+    block_len = pair_bits + 10
+    block_len[has_ac] += EOB_LEN
     # per macroblock: 9 header bits then its six blocks
     units = np.empty((gobs * mbs, 7), dtype=np.int64)
     units[:, 0] = 9
     units[:, 1:] = block_len.reshape(-1, 6)
     units = units.reshape(gobs, mbs * 7)
-    body = units.sum(axis=1)
+    ends = np.cumsum(units, axis=1)
+    body = ends[:, -1].tolist()
     gob_start = np.empty(gobs, dtype=np.int64)
-    pk = _Packer()
+    n_pairs, n_eob = flat.size, int(np.count_nonzero(has_ac))
+    n_mb = gobs * mbs
+    # code slots: picture header (3), GOB headers (gobs - 1), end code, MB headers, DCs, pairs, EOBs
+    n_codes = 3 + (gobs - 1) + 1 + n_mb + nblk + n_pairs + n_eob
+    off = np.empty(n_codes, np.int64)
+    length = np.empty(n_codes, np.int64)
+    value = np.empty(n_codes, np.int64)
     head = START_CODE << 8 | fmt_res[0] << 6 | fmt_res[1] << 3       # PSC, format, res, PTYPE 0
-    pk.add([0, 30, 35], [30, 5, 32], [head, quant, frame_number & 0xFFFFFFFF])
+    heads = [(0, 30, head), (30, 5, quant), (35, 32, frame_number & 0xFFFFFFFF)]
     pos_bits = 67
-    head_at, head_val = [], []
-    for g, bits in enumerate(body.tolist()):
+    for g, bits in enumerate(body):
         if g:
             pos_bits = (pos_bits + 7) & ~7
-            head_at.append(pos_bits)
-            head_val.append((START_CODE | g) << 5 | quants[g])
+            heads.append((pos_bits, 27, (START_CODE | g) << 5 | quants[g]))
             pos_bits += 27
         gob_start[g] = pos_bits
         pos_bits += bits
-    pk.add(head_at, [27] * len(head_at), head_val)
     pos_bits = (pos_bits + 7) & ~7
-    pk.add(pos_bits, 22, START_CODE | END_GOB)
+    heads.append((pos_bits, 22, START_CODE | END_GOB))
     total = ((pos_bits + 22 + 31) // 32) * 32
-    unit_off = (np.cumsum(units, axis=1) - units) + gob_start[:, None]
-    unit_off = unit_off.reshape(gobs * mbs, 7)
-    mb_off = unit_off[:, 0]
+    k = len(heads)
+    off[:k], length[:k], value[:k] = zip(*heads)
+    ends -= units
+    ends += gob_start[:, None]
+    unit_off = ends.reshape(n_mb, 7)
+    off[k:k + n_mb] = unit_off[:, 0]
+    length[k:k + n_mb] = 9
+    value[k:k + n_mb] = np.packbits(has_ac.reshape(-1, 6), axis=1, bitorder="little")[:, 0]
+    value[k:k + n_mb] |= 0x80
+    k += n_mb
     blk_off = unit_off[:, 1:].reshape(-1)
-    desc = 0x80 | (has_ac.reshape(-1, 6) << np.arange(6)).sum(axis=1)
-    pk.add(mb_off, np.full(mb_off.size, 9), desc)
-    pk.add(blk_off, np.full(nblk, 10), levels[:, 0])
-    if pos.size:
-        cs = np.cumsum(pair_len) - pair_len
-        pk.add(blk_off[rows] + 10 + cs - cs[first[rows]], pair_len, pair_val)
-        ends = np.flatnonzero(has_ac)
-        pk.add(blk_off[ends] + 10 + pair_bits[ends], np.full(ends.size, EOB_LEN),
-               np.full(ends.size, EOB_CODE))
-    return pk.pack(total)
+    off[k:k + nblk] = blk_off
+    length[k:k + nblk] = 10
+    value[k:k + nblk] = levels[:, 0]
+    k += nblk
+    if n_pairs:
+        # a pair's offset: its block's first pair bit + the pairs before it in its block
+        first = blk_off + 10
+        first -= np.cumsum(pair_bits) - pair_bits
+        cs = np.cumsum(pair_len)
+        cs -= pair_len
+        cs += first[rows]
+        off[k:k + n_pairs] = cs
+        length[k:k + n_pairs] = pair_len
+        value[k:k + n_pairs] = pair_val
+        k += n_pairs
+        coded = np.flatnonzero(has_ac)
+        off[k:] = blk_off[coded] + 10 + pair_bits[coded]
+        length[k:] = EOB_LEN
+        value[k:] = EOB_CODE
+    return _pack(off, length, value, total)
+
+
+def _pack(off: np.ndarray, length: np.ndarray, value: np.ndarray, nbits: int) -> bytes:
+    """Codes (bit offset, length <= 33, value) that never overlap, as LE 32-bit words: each
+    code shifted into the 64 bits of its first word and the next, the halves summed per word
+    with ``bincount`` (no two codes share a bit, so the sums are ORs)."""
+    nwords = (nbits + 31) // 32
+    word = off >> 5
+    shift = 64 - (off & 31)
+    shift -= length
+    v = value.astype(np.uint64) << shift.astype(np.uint64)
+    hi = (v >> np.uint64(32)).astype(np.float64)
+    lo = (v & np.uint64(0xFFFFFFFF)).astype(np.float64)
+    words = np.bincount(word, weights=hi, minlength=nwords + 1)
+    word += 1
+    words += np.bincount(word, weights=lo, minlength=nwords + 1)
+    return words[:nwords].astype(np.uint32).astype("<u4").tobytes()
 
 
 def encode_picture(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: int,
@@ -223,7 +279,7 @@ def encode_picture(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: 
         raise VideoError(f"chroma planes {cb.shape}/{cr.shape} do not match luma {y.shape}")
     fmt_res, quants = _check(width, height, quant, gob_quants)
     gobs, mbs = layout(width, height)
-    levels = quantise(_blocks(y, cb, cr, gobs, mbs), quants, max_level)
+    levels = _quantise(_blocks(y, cb, cr, gobs, mbs), tuple(quants), max_level)
     return _encode_levels(levels, width, height, frame_number, quant, quants, fmt_res)
 
 
