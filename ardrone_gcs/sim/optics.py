@@ -129,6 +129,8 @@ class RealCamera:
         mix = sat * np.eye(3) + (1.0 - sat) / 3.0 * np.ones((3, 3))
         self._mix = (1.0 - wash) * mix              # the colour map but for the gains
         self._lift = np.full(3, 255.0 * wash)
+        self._affine = np.empty((3, 4), np.float32)  # the colour map, its last column the lift
+        self._affine[:, 3] = self._lift
         self._inverse: tuple[object, list[list[float]]] | None = None   # (level matrix, inverse)
         self.subframes_last = 0
 
@@ -268,8 +270,10 @@ class RealCamera:
         if now is not None:
             self._last_t = now
         # one affine colour map: white balance x gain x light, then saturation, then washed out
-        a = self._mix @ np.diag(self._wb * (self._gain * light))
-        affine = np.column_stack([a, self._lift]).astype(np.float32)
+        # (mix @ diag(g) is mix with its columns scaled by g: the same float64 products, the
+        # other terms of the sums being exact zeros; written into the float32 map in place)
+        affine = self._affine
+        affine[:, :3] = self._mix * (self._wb * (self._gain * light))
         img = cv2.transform(img, affine)
         if noise_sigma <= 0:
             return cv2.convertScaleAbs(np.maximum(img, 0.0))
