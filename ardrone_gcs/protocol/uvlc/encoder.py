@@ -13,7 +13,7 @@ import numpy as np
 
 from ardrone_gcs.errors import VideoError
 from ardrone_gcs.protocol.uvlc.color import bgr_to_ycbcr
-from ardrone_gcs.protocol.uvlc.idct import fdct_blocks
+from ardrone_gcs.protocol.uvlc.idct import fdct_rows
 from ardrone_gcs.protocol.uvlc.tables import (
     END_GOB, START_CODE, ZIGZAG, format_of_size, layout, quant_factors)
 
@@ -41,6 +41,22 @@ def _blocks(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, gobs: int, mbs: int) 
     return out.reshape(gobs * mbs * 6, 8, 8)
 
 
+def _block_rows(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, gobs: int, mbs: int) -> np.ndarray:
+    """The blocks of ``_blocks`` side by side as ``fdct_rows`` takes them: (8, 8 n) float32,
+    [k, 8 b + c] = row k, column c of block b (three strided copies, no block array)."""
+    x = np.empty((8, gobs, mbs, 6, 8), np.float32)
+    luma = x[:, :, :, :4]
+    luma.shape = (8, gobs, mbs, 2, 2, 8)         # (row in block, gob, mb, block row, block col, col)
+    luma[...] = y[:gobs * 16, :mbs * 16].reshape(gobs, 2, 8, mbs, 2, 8).transpose(2, 0, 3, 1, 4, 5)
+    x[:, :, :, 4] = cb[:gobs * 8, :mbs * 8].reshape(gobs, 8, mbs, 8).transpose(1, 0, 2, 3)
+    x[:, :, :, 5] = cr[:gobs * 8, :mbs * 8].reshape(gobs, 8, mbs, 8).transpose(1, 0, 2, 3)
+    return x.reshape(8, -1)
+
+
+#: zig-zag index -> (row, column) in the block
+_ZZ_U, _ZZ_V = ZIGZAG // 8, ZIGZAG % 8
+
+
 def quantise(blocks: np.ndarray, quants: Sequence[int], max_level: int = MAX_LEVEL) -> np.ndarray:
     """Intra quantisation of spec 5.14: zig-zag ordered int64 levels, shape (n, 64).
 
@@ -49,11 +65,15 @@ def quantise(blocks: np.ndarray, quants: Sequence[int], max_level: int = MAX_LEV
     to 1..1023; AC clipped to +-``max_level`` (1023: no cap in practice, as the SDK's encoder;
     127 for python-ardrone).
     """
-    return _quantise(blocks, tuple(int(q) for q in quants), max_level).astype(np.int64)
+    b = np.asarray(blocks)
+    x = np.empty((8, b.shape[0], 8), np.float32)
+    x[...] = b.transpose(1, 0, 2)
+    return _quantise(x.reshape(8, -1), tuple(int(q) for q in quants), max_level).astype(np.int64)
 
 
-def _quantise(blocks: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndarray:
-    """``quantise``'s levels as int16 (the same values: |level| <= 1023).
+def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndarray:
+    """``quantise``'s levels as int16 (the same values: |level| <= 1023) of the blocks laid
+    side by side in ``x`` (``fdct_rows``'s layout).
 
     The coefficients are put in zig-zag order first and every step after it works in place:
     rint, F / Q, trunc and the clip are element by element, so doing them on the permuted
@@ -61,7 +81,7 @@ def _quantise(blocks: np.ndarray, quants: tuple[int, ...], max_level: int) -> np
     """
     if not 1 <= max_level <= MAX_AC_LEVEL:
         raise VideoError(f"max_level must be 1..{MAX_AC_LEVEL}, got {max_level}")
-    f = fdct_blocks(blocks).reshape(-1, 64).take(ZIGZAG, axis=1)
+    f = fdct_rows(x).transpose(1, 0, 2)[:, _ZZ_U, _ZZ_V]       # (n, 64) zig-zag order
     np.rint(f, out=f)
     by_gob = f.reshape(len(quants), -1, 64)
     # C division in floats: F and Q are small integers, so F / Q is exact when Q divides F and
@@ -279,7 +299,7 @@ def encode_picture(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: 
         raise VideoError(f"chroma planes {cb.shape}/{cr.shape} do not match luma {y.shape}")
     fmt_res, quants = _check(width, height, quant, gob_quants)
     gobs, mbs = layout(width, height)
-    levels = _quantise(_blocks(y, cb, cr, gobs, mbs), tuple(quants), max_level)
+    levels = _quantise(_block_rows(y, cb, cr, gobs, mbs), tuple(quants), max_level)
     return _encode_levels(levels, width, height, frame_number, quant, quants, fmt_res)
 
 
