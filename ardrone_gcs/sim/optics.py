@@ -34,6 +34,10 @@ from ardrone_gcs.cameramodel import NOMINAL, CameraModel, CameraPose, world_from
 #: frame period of the bottom camera's sensor (60 fps: seed appendix A, Parrot specification)
 SENSOR_FRAME_S = 1.0 / 60.0
 MAX_SUBFRAMES = 12
+#: unit Gaussian samples drawn once per camera (4 MB of float32, ~14 pictures' worth): each
+#: picture's sensor noise is the sum of two windows of it at random offsets, scaled to the
+#: scenario's sigma (a simulator device, not a camera constant: see ``RealCamera._noise``)
+NOISE_BANK = 1 << 20
 AUTO_GAIN_TARGET = 118.0          # grey level the auto-gain aims the mean at (no source)
 
 
@@ -85,6 +89,9 @@ class Motion:
     pitch_rate_deg_s: float = 0.0
 
 
+_HALF_SQRT2 = math.sqrt(0.5)        # the sum of two unit normals scaled to unit variance
+
+
 def _pose_at(pose: CameraPose, motion: Motion, dt: float) -> CameraPose:
     return CameraPose(pose.x + motion.vx * dt, pose.y + motion.vy * dt,
                       max(1.0, pose.altitude + motion.vz * dt),
@@ -125,6 +132,8 @@ class RealCamera:
         self._gain = 1.0
         self._last_t: float | None = None
         self._noise_rng = np.random.default_rng(seed + 103)   # when render() is given no rng
+        self._noise_seed = seed + 107
+        self._bank: np.ndarray | None = None        # NOISE_BANK unit normals, drawn at first use
         sat, wash = effects.saturation, effects.washed_out
         mix = sat * np.eye(3) + (1.0 - sat) / 3.0 * np.ones((3, 3))
         self._mix = (1.0 - wash) * mix              # the colour map but for the gains
@@ -278,7 +287,27 @@ class RealCamera:
         if noise_sigma <= 0:
             return cv2.convertScaleAbs(np.maximum(img, 0.0))
         gen = rng if rng is not None else self._noise_rng       # the same seed, the same noise
-        cv2.setRNGSeed(int(gen.integers(1 << 31)))      # OpenCV's RNG is per thread
-        noise = np.empty((img.shape[0], img.shape[1] * 3), np.float32)
-        cv2.randn(noise, 0.0, float(noise_sigma))   # type: ignore[call-overload]  # stub: arrays only
-        return cv2.add(img, noise.reshape(img.shape), dtype=cv2.CV_8U)
+        noise = self._noise(gen, img.shape)
+        return cv2.addWeighted(img, 1.0, noise, float(noise_sigma) * _HALF_SQRT2, 0.0,
+                               dtype=cv2.CV_8U)
+
+    def _noise(self, gen: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
+        """Gaussian noise of variance 2 per sample: the sum of two windows of the camera's bank
+        of unit normals at offsets drawn from ``gen`` (so the same rng, the same noise).
+
+        Every sample is a sum of two independent unit normals, so the picture's noise is
+        independent Gaussian, pixel by pixel and channel by channel, as a fresh draw; two
+        pictures share a half of their noise only shifted across the picture (a pair of
+        offsets repeats with probability ~1e-12). Cost: two slices and one add instead of
+        76,032 fresh normals (cv2.randn: ~0.25 ms a picture idle, up to ~0.6 ms loaded: the
+        largest single item of the simulator's picture before session 6).
+        """
+        if self._bank is None:
+            self._bank = np.random.default_rng(self._noise_seed).standard_normal(
+                NOISE_BANK, dtype=np.float32)
+        n = int(np.prod(shape))
+        if n > NOISE_BANK:
+            raise ValueError(f"a {shape} picture needs more noise than the bank holds")
+        o1, o2 = (int(o) for o in gen.integers(0, NOISE_BANK - n + 1, size=2))
+        bank = self._bank
+        return cv2.add(bank[o1:o1 + n], bank[o2:o2 + n]).reshape(shape)
