@@ -261,13 +261,10 @@ def decode_stages(data: bytes, rounds: int) -> dict[str, float]:
     st = np.array(starts, dtype=np.intp)
     has_ac = ((np.array(descs, dtype=np.intp)[:, None] >> np.arange(6)) & 1).reshape(-1) == 1
     ac = st[has_ac] + 10
-    e = t.end.take(ac)
-    for _ in range((64 >> fast.ROUNDS) - 1):
-        e = t.end.take(e)
     n = int(ac.size)
     coef = np.zeros(72 * max(n, 1))
     q = np.repeat(np.array(quants, dtype=np.intp), 6)[has_ac]
-    pairs = per_call_ms(lambda: fast._scatter(t, coef, n, ac, e, np.arange(n), q, s), rounds) if n else 0.0
+    pairs = per_call_ms(lambda: fast._scatter(t, coef, n, ac, np.arange(n), q, s), rounds) if n else 0.0
     nb = gobs * mbs * 6
     blocks = np.zeros(64 * nb)
     idct = per_call_ms(lambda: fast._idct(blocks, nb, 2000.0, s), rounds)

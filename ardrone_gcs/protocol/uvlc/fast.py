@@ -9,9 +9,14 @@ caller then takes the careful path, which handles damage. What makes it faster:
   from picture to picture (a pool: concurrent decodes never share one): a fresh
   megabyte-sized numpy array costs its page faults every time, and on a virtual machine those
   cost more than the arithmetic;
+- pairs longer than 16 bits are not decoded up front (a few hundred positions of a QVGA
+  picture have one, and the real stream reaches almost none of them): such a position absorbs
+  a chain, as an EOB does; when the walk's chain stops on one, it decodes that one pair
+  (``long_pair``), mends the tables around it (``_Tables.fix_long``) and walks that
+  macroblock again;
 - the macroblock walk only hops (position after the DC, after the AC list and its EOB) and
   records where each block starts; DCs, validity and the AC lists are then read for all blocks
-  at once;
+  at once (the pairs in stream order, so that the reads sweep the tables once);
 - dequantisation happens per decoded pair, and the coefficients are scattered straight into the
   layout the two IDCT passes want, so that each pass is one matrix product over all blocks;
 - the IDCT runs in float64 (exact: every value is an integer below 2**53, and scaling by 2**-12
@@ -23,21 +28,31 @@ from __future__ import annotations
 
 import numpy as np
 
-from ardrone_gcs.protocol.uvlc.bits import PAD_WORDS, TAIL, UNKNOWN, PAIR16, _long_pairs
+from ardrone_gcs.protocol.uvlc.bits import (INVALID, LEV16, LEV_LEN16, PAD_WORDS, PAIR16, RUN16,
+                                            RUN_LEN16, TAIL, UNKNOWN)
 from ardrone_gcs.protocol.uvlc.idct import _K, _KT
 from ardrone_gcs.protocol.uvlc.picture import Picture
 from ardrone_gcs.protocol.uvlc.tables import END_GOB, ZIGZAG, effective_quant, layout
 from ardrone_gcs.protocol.uvlc.walk import start_code
 
-ROUNDS = 4                      #: doubling rounds: a hop skips 16 pairs (the walk hops on)
+ROUNDS = 3                      #: doubling rounds: a hop skips 8 pairs (the walk hops on; 4 rounds
+#: cost more than the extra hops save on photographs: 1-3 % slower, measured back to back)
 _SHIFTS = (32 - np.arange(32, dtype=np.uint64)).astype(np.uint64)
-#: the pair length of every 16-bit prefix (``PAIR16``'s low byte; UNKNOWN: longer pair)
-_JUMP16 = (PAIR16 & 0xFF).astype(np.uint8)
+#: the pair length of every 16-bit prefix (``PAIR16``'s low byte); 0 where the pair is longer
+#: than 16 bits (or invalid): such a position absorbs a chain, as an EOB does, until the walk
+#: reaches it and decodes it (``_Tables.fix_long``): most of them are never reached
+_JUMP16 = np.where(PAIR16 == UNKNOWN, 0, PAIR16 & 0xFF).astype(np.uint8)
 #: run + 1 (0: an EOB; UNKNOWN: a longer pair) and level of the pair at every 16-bit prefix
 _STEP16 = np.where(PAIR16 == UNKNOWN, UNKNOWN, (PAIR16 >> 8) & 0xFF).astype(np.uint8)
 _LEVEL16 = np.where(PAIR16 == UNKNOWN, 0, PAIR16 >> 24).astype(np.int16)
-#: the length of the EOB that starts a 16-bit prefix (an EOB always fits in 16 bits)
-_EOB16 = ((PAIR16 >> 16) & 0xFF).tolist()
+#: a position past any datagram: what the walk adds after a chain that stopped on a longer pair
+_LONG = 1 << 40
+#: the length of the EOB that starts a 16-bit prefix (an EOB always fits in 16 bits); 0 for
+#: another pair that fits; _LONG where the pair is longer (the walk then fixes it and re-hops)
+_EOB16_A = np.where(PAIR16 == UNKNOWN, _LONG, (PAIR16 >> 16) & 0xFF).astype(np.intp)
+_EOB16 = _EOB16_A.tolist()
+#: a pair is at most 12 + 31 bits (spec 5.7): how far back a chain can pass through a position
+_PAIR_MAX_BITS = 43
 _BLOCK_BITS = (1, 2, 4, 8, 16, 32)
 #: zig-zag index -> 1 + row + column (the dequantisation factor is 1 + this x q)
 _RC1_ZZ = (1 + ZIGZAG // 8 + ZIGZAG % 8).astype(np.intp)
@@ -81,6 +96,41 @@ class _NotClean(Exception):
     """The datagram is not a clean picture: take the careful path."""
 
 
+class _Long(Exception):
+    """A chain of the walk stopped on a pair longer than 16 bits: walk the GOB again, fixing."""
+
+
+def _clz32(w: int) -> int:
+    """Leading zeros of a 32-bit value (32 for 0)."""
+    return 32 - w.bit_length()
+
+
+def long_pair(h: memoryview, q: int) -> tuple[int, int, int] | None:
+    """(length, run, level) of the pair at bit ``q`` from the 16-bit prefixes ``h``; None when
+    its codes are invalid. The same decoding as ``bits._long_pairs`` (and the SDK's: a run code
+    of up to 12 bits, then a level code from the 16 or 32 bits after it), one pair at a time.
+    """
+    hw = h[q]
+    rl = int(RUN_LEN16[hw])
+    if rl >= INVALID:
+        return None
+    run = int(RUN16[hw])
+    hq = h[q + rl]
+    ll = int(LEV_LEN16[hq])
+    if ll:
+        return rl + ll, run, int(LEV16[hq])
+    w = (hq << 16) | h[q + rl + 16]           # the 32 bits after the run code
+    z = _clz32(w)
+    if z > 15:
+        return None
+    zc = max(z, 2)
+    length = 2 if z <= 1 else 2 * zc + 1
+    mag = 1 if z == 0 else (w >> (32 - 2 * zc)) & ((1 << zc) - 1)
+    sign = (w >> (32 - length)) & 1
+    level = 0 if z == 1 else (-mag if sign else mag)
+    return rl + length, run, level
+
+
 class _Tables:
     """``bits.Bitstream``'s tables (``win``, ``packed``, ``jump``, ``end``) in scratch buffers."""
 
@@ -98,18 +148,14 @@ class _Tables:
         self.sentinel = npos
         h = s.get("h", npos, np.intp)
         np.right_shift(win[:npos], 16, out=h, casting="unsafe")
-        jl = s.get("jl", npos, np.uint8)            # pair lengths (255: not in 16 bits)
+        jl = s.get("jl", npos, np.uint8)            # pair lengths (0: longer than 16 bits)
         _JUMP16.take(h, out=jl, mode="clip")
         jump = s.get("jump", npos + TAIL, np.intp)
         np.add(s.arange(npos), jl, out=jump[:npos])
         jump[npos:] = npos
-        longs = np.flatnonzero(np.equal(jl, UNKNOWN, out=s.get("unknown", npos, np.bool_)))
-        self.long_pos = longs
-        self.long_rec = np.zeros(0, dtype=np.intp)
-        if longs.size:
-            rec, ok = _long_pairs(win, h, longs)
-            self.long_rec = rec
-            jump[longs] = np.where(ok, longs + (rec & 0xFF), npos)
+        self.jl = jl                           # (200 kB for QVGA: stays in cache, unlike jump)
+        #: the longer pairs the walk reached and fixed: position -> pair record (bits.pack)
+        self.longs: dict[int, int] = {}
         powers = [jump]                        # powers[r][p]: the position 2**r pairs after p
         for r in range(1, ROUNDS + 1):
             prev = powers[-1]
@@ -119,20 +165,47 @@ class _Tables:
         self.win, self.h, self.jump, self.end = win, h, jump, powers[-1]
         self.powers = powers
 
+    def fix_long(self, q: int) -> None:
+        """Decode the pair longer than 16 bits at ``q`` (a chain reached it) and mend the tables.
+
+        ``jump`` and ``jl`` get its length; every doubling table is recomputed over the
+        positions whose chains can pass through ``q`` (at most 2**r - 1 pairs of at most 43 bits
+        before it): the rest of each table cannot have gone through ``q``. Raises _NotClean for
+        invalid codes.
+        """
+        if q >= self.nbits:
+            raise _NotClean
+        pair = long_pair(self.h.data, q)
+        if pair is None:
+            raise _NotClean
+        length, run, level = pair
+        self.longs[q] = length | ((run + 1) << 8) | (level << 24)     # bits.pack's record
+        self.jump[q] = q + length
+        self.jl[q] = length
+        for r in range(1, ROUNDS + 1):
+            lo = max(q - _PAIR_MAX_BITS * ((1 << r) - 1), 0)
+            prev = self.powers[r - 1]
+            self.powers[r][lo:q + 1] = prev.take(prev[lo:q + 1])
+
     def pairs(self, pos: np.ndarray, s: _Scratch) -> tuple[np.ndarray, np.ndarray]:
-        """(run + 1, level) of the pair at each of ``pos``; an EOB gives (0, 0).
+        """(run + 1, level) of the pair at each of ``pos`` (sorted); an EOB gives (0, 0).
 
         From two small tables on the 16 bits at each position (64 and 128 kB: they stay in the
         cache, where ``PAIR16``'s 512 kB of records would not), the longer pairs from
-        ``long_rec``.
+        ``longs`` (the walk fixed every one its lists reach). The 16 bits are read from ``win`` (4 bytes a position, half ``h``'s).
         """
         n = pos.size
-        hp = self.h.take(pos, out=s.get("hp", n, np.intp), mode="clip")
+        hp = s.get("hp", n, np.intp)
+        np.right_shift(self.win.take(pos, mode="clip"), 16, out=hp, casting="unsafe")
         step = _STEP16.take(hp, out=s.get("step", n, np.uint8), mode="clip")
         level = _LEVEL16.take(hp, out=s.get("level", n, np.int16), mode="clip")
         odd = np.flatnonzero(step == UNKNOWN)
         if odd.size:
-            rec = self.long_rec.take(np.searchsorted(self.long_pos, pos.take(odd)))
+            longs = self.longs
+            try:
+                rec = np.array([longs[q] for q in pos.take(odd).tolist()], dtype=np.intp)
+            except KeyError:                   # (a list the walk did not follow: cannot be)
+                raise _NotClean from None
             step[odd] = (rec >> 8) & 0xFF
             level[odd] = rec >> 24
         return step, level
@@ -144,19 +217,16 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
 
     Returns the DC positions of the blocks of coded macroblocks (6 per macroblock), those
     macroblocks' indexes, MBDESCs and effective quantisers, and the GQUANT field of each GOB.
+    A macroblock whose walk met a pair longer than 16 bits is walked again by ``_walk_mb_longs``.
     """
-    win, end, jump, h = (a.data for a in (t.win, t.end, t.jump, t.h))    # memoryviews
-    eob = _EOB16
+    win = t.win.data
     nbits = t.nbits
     starts: list[int] = []
     coded: list[int] = []
     descs: list[int] = []
     quants: list[int] = []
     gob_quants: list[int] = []
-    add_start, add_coded, add_desc, add_quant = starts.append, coded.append, descs.append, quants.append
-    add_starts = starts.extend
     quant = pquant
-    mb = 0
     for gob in range(gobs):
         if gob:
             found = start_code(win, (p + 7) & ~7, nbits)
@@ -167,27 +237,47 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
             p += 5
         gob_quants.append(quant)
         q = effective_quant(quant)
-        for _ in range(mbs):
-            if p >= nbits:
-                raise _NotClean
-            w = win[p]
-            if w >> 31:                       # MBC = 1: not coded, all-zero macroblock
-                p += 1
-                mb += 1
-                continue
-            desc = (w >> 23) & 0xFF
-            if desc & 0x40:                   # MBDIFF (the SDK's broken delta): careful path
-                raise _NotClean
-            p += 9
-            add_coded(mb)
-            add_desc(desc)
-            add_quant(q)
+        p = _walk_gob(t, p, gob * mbs, mbs, q, starts, coded, descs, quants)
+        if p > nbits:
+            raise _NotClean
+    found = start_code(win, (p + 7) & ~7, nbits)
+    if found is None or found[0] != END_GOB:
+        raise _NotClean
+    return starts, coded, descs, quants, gob_quants
+
+
+def _walk_gob(t: _Tables, p: int, mb: int, mbs: int, q: int, starts: list[int],
+              coded: list[int], descs: list[int], quants: list[int]) -> int:
+    """The macroblocks of one GOB from ``p`` (its first macroblock ``mb``); the position after.
+
+    ``starts`` gets 6 entries per entry of ``coded`` (which is appended when its macroblock is
+    done). A chain that stopped on a longer pair gives a position of _LONG or more (or a table
+    read beyond its end: IndexError): the macroblock is then walked again by ``_walk_mb_longs``.
+    """
+    win, end, jump, h = (a.data for a in (t.win, t.end, t.jump, t.h))    # memoryviews
+    eob = _EOB16
+    nbits = t.nbits
+    add_coded, add_desc, add_quant = coded.append, descs.append, quants.append
+    add_start, add_starts = starts.append, starts.extend
+    for _ in range(mbs):
+        if p >= nbits:
+            raise _NotClean
+        w = win[p]
+        if w >> 31:                       # MBC = 1: not coded, all-zero macroblock
+            p += 1
             mb += 1
-            if desc & 0x3F == 0x3F:           # all six blocks with AC (most of a photograph)
+            continue
+        desc = (w >> 23) & 0xFF
+        if desc & 0x40:                   # MBDIFF (the SDK's broken delta): careful path
+            raise _NotClean
+        p0 = p
+        p += 9
+        try:
+            if desc & 0x3F == 0x3F:       # all six blocks with AC (most of a photograph)
                 s0 = p
                 e = end[p + 10]
-                while jump[e] != e:           # more than 16 pairs: hop on (to an EOB or the
-                    e = end[e]                # sentinel: positions only grow)
+                while jump[e] != e:       # more hops: to an EOB, or a longer pair
+                    e = end[e]            # (positions only grow)
                 s1 = e + eob[h[e]]
                 e = end[s1 + 10]
                 while jump[e] != e:
@@ -209,22 +299,48 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
                 while jump[e] != e:
                     e = end[e]
                 p = e + eob[h[e]]
+                if p >= _LONG:
+                    raise _Long
                 add_starts((s0, s1, s2, s3, s4, s5))
-                continue
-            for mask in _BLOCK_BITS:
-                add_start(p)
-                p += 10
-                if desc & mask:
-                    e = end[p]
-                    while jump[e] != e:
-                        e = end[e]
-                    p = e + eob[h[e]]
-        if p > nbits:
-            raise _NotClean
-    found = start_code(win, (p + 7) & ~7, nbits)
-    if found is None or found[0] != END_GOB:
-        raise _NotClean
-    return starts, coded, descs, quants, gob_quants
+            else:
+                for mask in _BLOCK_BITS:
+                    add_start(p)
+                    p += 10
+                    if desc & mask:
+                        e = end[p]
+                        while jump[e] != e:
+                            e = end[e]
+                        p = e + eob[h[e]]
+                if p >= _LONG:
+                    raise _Long
+        except (_Long, IndexError):
+            del starts[6 * len(coded):]
+            p = _walk_mb_longs(t, p0 + 9, desc, starts)
+        add_coded(mb)
+        add_desc(desc)
+        add_quant(q)
+        mb += 1
+    return p
+
+
+def _walk_mb_longs(t: _Tables, p: int, desc: int, starts: list[int]) -> int:
+    """The blocks of one macroblock from ``p``, fixing each longer pair its chains stop on."""
+    end, jump, h = t.end.data, t.jump.data, t.h.data
+    eob = _EOB16
+    for mask in _BLOCK_BITS:
+        starts.append(p)
+        p += 10
+        if desc & mask:
+            while True:
+                e = end[p]
+                while jump[e] != e:
+                    e = end[e]
+                n = eob[h[e]]
+                if n < _LONG:
+                    break
+                t.fix_long(e)             # then hop again from the list's start
+            p = e + n
+    return p
 
 
 SEGMENT = 8                     #: pairs per segment of a list in ``_scatter`` (8 x 8 = 64)
@@ -253,61 +369,67 @@ def _offsets(nb: int) -> np.ndarray:
     return table
 
 
-def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, eob: np.ndarray,
-             slot: np.ndarray, q: np.ndarray, s: _Scratch) -> float:
-    """Dequantise every AC pair of the lists at ``ac`` (ending on the EOBs at ``eob``, in block
-    ``slot``, quantiser ``q``) into ``coef`` (pass one's layout); return the largest |value|.
+def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, slot: np.ndarray,
+             q: np.ndarray, s: _Scratch) -> float:
+    """Dequantise every AC pair of the lists at ``ac`` (in block ``slot``, quantiser ``q``) into
+    ``coef`` (pass one's layout); return the largest |value|. Raises _NotClean when a list runs
+    past coefficient 63 (64 pairs without an EOB do).
 
     Each list is cut into segments of 8 pairs (their starts 8 pairs apart, from the doubling
-    table); the segments that start before their list's EOB are walked 8 steps at once, as an
-    (8, segments) array. Steps past an EOB stay on it (EOBs absorb); each adds EOB_STEP to the
-    zig-zag count, so that those entries land in a junk row instead of being filtered out.
-    Arrays of the size of the pair count live in scratch buffers (see the module docstring).
+    table); the segments that start before their list's EOB are walked 8 steps at once, one
+    step for all segments at a time, with the pair lengths ``jl`` (uint8: a small table, where
+    the positions of ``jump`` would miss the cache). Steps past an EOB stay on it (EOBs absorb);
+    each adds EOB_STEP to the zig-zag count, so that those entries land in a junk row instead of
+    being filtered out. The pairs are then read and counted in stream order (segments of a list
+    in a row, lists in stream order): the reads sweep the tables once, and one cumulative sum
+    over everything, less each list's start, is every list's zig-zag count. Arrays of the size
+    of the pair count live in scratch buffers (see the module docstring).
     """
-    jump, j8 = t.jump, t.powers[3]
+    j8, jump, jl = t.powers[3], t.jump, t.jl
     nac = ac.size
     seg = s.get("seg", SEGMENT * nac, np.intp).reshape(SEGMENT, nac)   # (segment, list) starts
     seg[0] = ac
     for i in range(1, SEGMENT):
         j8.take(seg[i - 1], out=seg[i], mode="clip")    # (clip: unbuffered; all in range)
-    live = seg != eob[None, :]
+    # a segment is live when it starts on a pair, not on its list's EOB (the walk fixed every
+    # longer pair of these lists: none absorbs)
+    live = jump.take(seg) != seg
     live[0] = True                              # (an empty list keeps one, all EOB)
-    flat = np.flatnonzero(live)
-    col = flat // nac
-    lst = flat - col * nac
+    flat = np.flatnonzero(live.T)               # list-major: list x 8 + segment
+    lst = flat >> 3                             # (SEGMENT == 8)
     nseg = lst.size
     n = SEGMENT * nseg
     steps = s.get("steps", n, np.intp).reshape(SEGMENT, nseg)
-    seg.reshape(-1).take(flat, out=steps[0], mode="clip")
+    seg.reshape(-1).take((flat & 7) * nac + lst, out=steps[0], mode="clip")
+    lengths = s.get("lengths", nseg, np.uint8)
     for i in range(1, SEGMENT):
-        jump.take(steps[i - 1], out=steps[i], mode="clip")
-    step, level = t.pairs(steps.reshape(-1), s)
+        jl.take(steps[i - 1], out=lengths, mode="clip")
+        np.add(steps[i - 1], lengths, out=steps[i])
+    pos = s.get("pos", n, np.intp).reshape(nseg, SEGMENT)
+    np.copyto(pos, steps.T)                     # stream order
+    step, level = t.pairs(pos.reshape(-1), s)
     zz = s.get("zz", n, np.intp)
-    zz.fill(EOB_STEP)
-    np.copyto(zz, step, where=step != 0)
-    zz = zz.reshape(SEGMENT, nseg)
-    for i in range(1, SEGMENT):                 # the count within each segment ...
-        zz[i] += zz[i - 1]                      # (row by row: cumsum along axis 0 is slow)
-    totals = np.zeros((SEGMENT, nac), dtype=np.intp)
-    totals.reshape(-1)[flat] = zz[-1]
-    before = np.empty_like(totals)              # ... plus its list's segments before it
-    before[0] = 0
-    for i in range(1, SEGMENT):
-        np.add(before[i - 1], totals[i - 1], out=before[i])
-    zz += before.reshape(-1).take(flat)[None, :]
-    if int((zz[-1] & (EOB_STEP - 1)).max()) > 63:   # a list runs past coefficient 63
+    _ZZ_STEP.take(step, out=zz, mode="clip")
+    np.cumsum(zz, out=zz)
+    # each list's count before its first pair: the sum up to its first segment
+    first = np.flatnonzero((flat & 7) == 0)    # first segment of each list (live[0] is True)
+    base = np.zeros(nac, dtype=np.intp)
+    base[1:] = zz.take(first[1:] * SEGMENT - 1)
+    zz2 = zz.reshape(nseg, SEGMENT)
+    zz2 -= base.take(lst)[:, None]
+    if int((zz2[:, -1] & (EOB_STEP - 1)).max()) > 63:   # a list runs past coefficient 63
         raise _NotClean
     np.minimum(zz, _JUNK, out=zz)
     # level x (1 + (1 + row + column) q) in int16 arithmetic: its wrap is the SDK's int16 store
-    w = s.get("w", n, np.int16).reshape(SEGMENT, nseg)
-    _RC1_J.take(zz, out=w, mode="clip")
-    w *= q.take(lst).astype(np.int16)[None, :]
+    w = s.get("w", n, np.int16).reshape(nseg, SEGMENT)
+    _RC1_J.take(zz2, out=w, mode="clip")
+    w *= q.astype(np.int16).take(lst)[:, None]
     w += 1
-    w *= level.reshape(SEGMENT, nseg)
+    w *= level.reshape(nseg, SEGMENT)
     hi, lo = int(w.max()), int(w.min())
-    idx = s.get("idx", n, np.intp).reshape(SEGMENT, nseg)
-    _offsets(nb).take(zz, out=idx, mode="clip")
-    idx += (slot.take(lst) * 8)[None, :]
+    idx = s.get("idx", n, np.intp).reshape(nseg, SEGMENT)
+    _offsets(nb).take(zz2, out=idx, mode="clip")
+    idx += (slot * 8).take(lst)[:, None]
     coef[idx] = w
     return float(max(hi, -lo))
 
@@ -343,13 +465,8 @@ def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) ->
         qblk = np.repeat(np.array(quants, dtype=np.intp), 6)
         has_ac = ((np.array(descs, dtype=np.intp)[:, None] >> np.arange(6)) & 1).reshape(-1) == 1
         ac = st[has_ac] + 10
-        if ac.size:                             # every AC list ends on an EOB within 64 pairs
-            e = t.end.take(ac)
-            for _ in range((64 >> ROUNDS) - 1):
-                e = t.end.take(e)
-            if (e >= t.nbits).any() or (t.jump.take(e) != e).any():
-                raise _NotClean
-            biggest = _scatter(t, coef, nb, ac, e, slot[has_ac], qblk[has_ac], s)
+        if ac.size:                             # (the walk found every list's EOB)
+            biggest = _scatter(t, coef, nb, ac, slot[has_ac], qblk[has_ac], s)
         # DC: the 10 bits at each block's start, times the factor of raster (0, 0): 1 + q
         dcw = _int16((t.win.take(st) >> 22).astype(np.intp) * (1 + qblk))
         coef[slot * 8] = dcw
