@@ -73,21 +73,55 @@ def _dark(gray: np.ndarray, bg: np.ndarray, ratio: float, least: int = DARK_MIN)
 
 def find_circles(gray: np.ndarray, bg: np.ndarray, ratio: float = DARK_RATIO) -> list[Blob]:
     """Disk-like blobs of ``gray`` (uint8) darker than ``ratio`` of the local background."""
-    mask = cv2.morphologyEx(_dark(gray, bg, ratio), cv2.MORPH_OPEN, _CROSS)
-    n, labels, stats, cent = cv2.connectedComponentsWithStatsWithAlgorithm(mask, 8, cv2.CV_16U, cv2.CCL_GRANA)
+    return _blobs(cv2.morphologyEx(_dark(gray, bg, ratio), cv2.MORPH_OPEN, _CROSS))
+
+
+def find_circles_deeper(gray: np.ndarray, bg: np.ndarray, ratios: tuple[float, ...]) -> list[Blob]:
+    """``find_circles`` at each of ``ratios`` (decreasing), the blobs one list after the other.
+
+    A darker ratio's dark pixels are a subset of a lighter one's (the same ``DARK_MIN``), and so
+    are their openings: once a ratio leaves no dark pixel, the darker ones are not looked at
+    (most bare floors between tags: the second look of the detector then costs one mask).
+    """
+    out: list[Blob] = []
+    for ratio in ratios:
+        mask = cv2.morphologyEx(_dark(gray, bg, ratio), cv2.MORPH_OPEN, _CROSS)
+        if not cv2.countNonZero(mask):
+            break
+        out += _blobs(mask)
+    return out
+
+
+def _blobs(mask: np.ndarray) -> list[Blob]:
+    """The disk-like connected components of an opened dark mask, clear of the picture's edge.
+
+    The components are labelled over the dark pixels' bounding box only (and a pixel more, for
+    ``refine``'s ring), its corner on even coordinates (the labelling's 2x2 blocks as on the whole
+    picture): a floor between tags has a few dark specks, labelling the whole picture cost
+    more than everything else on it.
+    """
+    bx, by, bw, bh = cv2.boundingRect(mask)
+    if bw == 0:
+        return []
+    hgt, wid = mask.shape
+    xa, ya = max(bx - 1, 0) & ~1, max(by - 1, 0) & ~1
+    xb, yb = min(bx + bw + 1, wid), min(by + bh + 1, hgt)
+    n, labels, stats, cent = cv2.connectedComponentsWithStatsWithAlgorithm(
+        mask[ya:yb, xa:xb], 8, cv2.CV_16U, cv2.CCL_GRANA)
     if n <= 1:
         return []
-    hgt, wid = gray.shape
     out = []
     for i, (x, y, w, h, area) in enumerate(stats.tolist()):
         if i == 0 or area < MIN_AREA or area > MAX_AREA:
             continue
+        x += xa
+        y += ya
         if x <= 0 or y <= 0 or x + w >= wid or y + h >= hgt or w > 2 * h + 1 or h > 2 * w + 1:
             continue
         fill = area / (w * h)
         if 0.5 < fill < 0.98:
-            out.append(Blob(float(cent[i, 0]), float(cent[i, 1]), math.sqrt(area / math.pi), float(area), i,
-                            (x, y, w, h), labels))
+            out.append(Blob(float(cent[i, 0]) + xa, float(cent[i, 1]) + ya, math.sqrt(area / math.pi),
+                            float(area), i, (x, y, w, h), labels, (xa, ya)))
     return out
 
 

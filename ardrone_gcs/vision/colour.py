@@ -51,8 +51,8 @@ _IDEAL_GAP = {a: 1.0 - max(float(np.dot(da, db)) for b, db in _DIRS.items() if b
 def bilinear(bgr: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
     """BGR values (m, 3) at sub-pixel points (xs, ys), bilinear, clamped to the picture."""
     h, w = bgr.shape[:2]
-    xs = np.clip(xs, 0.0, w - 1.001)
-    ys = np.clip(ys, 0.0, h - 1.001)
+    xs = np.minimum(np.maximum(xs, 0.0), w - 1.001)      # np.clip's wrapper costs more
+    ys = np.minimum(np.maximum(ys, 0.0), h - 1.001)
     x0 = xs.astype(np.intp)
     y0 = ys.astype(np.intp)
     fx = (xs - x0)[:, None]

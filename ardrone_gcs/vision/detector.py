@@ -33,7 +33,8 @@ import cv2
 import numpy as np
 
 from ardrone_gcs.vision import anchored
-from ardrone_gcs.vision.circles import BLACK_RATIO, CORE_RATIO, Blob, background, find_circles, find_core, refine
+from ardrone_gcs.vision.circles import (BLACK_RATIO, CORE_RATIO, Blob, background, find_circles, find_circles_deeper,
+                                        find_core, refine)
 from ardrone_gcs.vision.colour import bilinear, chroma, classify, patch_offsets
 from ardrone_gcs.vision.squares import find_squares, is_square, order_circles
 from ardrone_gcs.vision.tagcode import value_of
@@ -65,7 +66,7 @@ _RING = np.column_stack([np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) *
 BLEED_RATIO = 0.4
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
 _LUMA = np.array([0.114, 0.587, 0.299])
-DEEP_RATIOS = (CORE_RATIO, BLACK_RATIO)   # second look, when the first found no tag
+DEEP_RATIOS = (CORE_RATIO, BLACK_RATIO)   # second look, when the first found no tag (decreasing)
 #: at most this many circle candidates are searched for squares (the largest first). A floor
 #: picture gives up to ~30 (the simulator's: 2-24); a picture of noise gave over a thousand, and
 #: the square search, quadratic in them, took 8 s on a 640x480 one (benchmarks/fuzz.py)
@@ -139,7 +140,7 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
     if not out:
         # nothing found: look again for the cores of dark circles that a blur merged with a
         # dark floor (this costs a little more on pictures without tags only)
-        extra = _largest([b for ratio in DEEP_RATIOS for b in find_circles(gray, bg, ratio)])
+        extra = _largest(find_circles_deeper(gray, bg, DEEP_RATIOS))
         keep: list[Blob] = []
         for b in extra:
             if all(abs(b.x - o.x) + abs(b.y - o.y) > 2.0 for o in blobs + keep):
