@@ -136,7 +136,8 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
     gray = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY)
     bg = background(gray)
     blobs = find_circles(gray, bg)
-    out = _search(bgr, gray, bg, blobs)
+    memo: dict[object, object] = {}
+    out = _search(bgr, gray, bg, blobs, memo)
     if not out:
         # nothing found: look again for the cores of dark circles that a blur merged with a
         # dark floor (this costs a little more on pictures without tags only)
@@ -146,7 +147,7 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
             if all(abs(b.x - o.x) + abs(b.y - o.y) > 2.0 for o in blobs + keep):
                 keep.append(b)
         if keep:
-            out = _search(bgr, gray, bg, blobs + keep)
+            out = _search(bgr, gray, bg, blobs + keep, memo)
     return _drop_overlaps(out + _anchored(bgr, gray, bg, blobs, out))
 
 
@@ -260,35 +261,50 @@ def _largest(blobs: list[Blob]) -> list[Blob]:
     return [b for i, b in enumerate(blobs) if i in keep]
 
 
-def _search(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob]) -> list[TagSighting]:
-    """The tags whose circles are among ``blobs`` (or found again where a square lacks one)."""
+def _search(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob],
+            memo: dict[object, object] | None = None) -> list[TagSighting]:
+    """The tags whose circles are among ``blobs`` (or found again where a square lacks one).
+
+    ``memo``: what a search of the same picture already worked out (refined circles, circles
+    found again, sightings: each a pure function of its inputs), for the second look, which
+    searches the first look's circles again with a few more (on a floor without tags nearly
+    all of its squares are the first look's).
+    """
     blobs = _largest(blobs)
     quads, partial = find_squares(blobs)
-    refined: dict[int, Blob] = {}
+    known: dict[object, object] = {} if memo is None else memo
 
     def corner(i: int) -> Blob:
-        if i not in refined:
-            refined[i] = refine(gray, bg, blobs[i])
-        return refined[i]
+        b = blobs[i]
+        got = known.get(id(b))              # the blob itself is kept beside: the id stays its own
+        if got is None:
+            got = known[id(b)] = (b, refine(gray, bg, b))
+        return got[1]                       # type: ignore[index,no-any-return]
+
+    def sighting(corners: list[Blob]) -> TagSighting | None:
+        key = tuple((b.x, b.y, b.r) for b in corners)
+        if key not in known:
+            known[key] = _sighting(bgr, bg, corners) if is_square(corners) else None
+        return known[key]                   # type: ignore[return-value]
 
     out = []
     for quad in quads:
-        corners = [corner(i) for i in quad]
-        if is_square(corners):
-            s = _sighting(bgr, bg, corners)
-            if s is not None:
-                out.append(s)
+        s = sighting([corner(i) for i in quad])
+        if s is not None:
+            out.append(s)
     for a, b, c, guess, r in partial:
         if any(math.dist(guess, s.center) < 3 * s.radius_px for s in out):
             continue
-        core = find_core(gray, bg, guess, r)
-        if core is None:
+        key = ("core", guess, r)
+        if key not in known:
+            core = find_core(gray, bg, guess, r)
+            known[key] = None if core is None else refine(gray, bg, core)
+        found = known[key]
+        if found is None:
             continue
-        corners = [corner(a), corner(b), refine(gray, bg, core), corner(c)]
-        if is_square(corners):
-            s = _sighting(bgr, bg, corners)
-            if s is not None:
-                out.append(s)
+        s = sighting([corner(a), corner(b), found, corner(c)])   # type: ignore[list-item]
+        if s is not None:
+            out.append(s)
     out.sort(key=lambda s: -s.confidence)
     return _drop_overlaps(out)
 
