@@ -142,7 +142,10 @@ def find_core(gray: np.ndarray, bg: np.ndarray, guess: tuple[float, float], r: f
     disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))
     for ratio, least in ((BLACK_RATIO, DARK_MIN), (CORE_RATIO, DARK_MIN), (DARK_RATIO, DARK_MIN),
                          (LIGHT_RATIO, LIGHT_MIN)):
-        mask = cv2.morphologyEx(_dark(g, b, ratio, least), cv2.MORPH_OPEN, disk)
+        dark = _dark(g, b, ratio, least)
+        if not cv2.countNonZero(dark):
+            continue                        # nothing this dark (the darker passes, mostly)
+        mask = cv2.morphologyEx(dark, cv2.MORPH_OPEN, disk)
         n, labels, stats, cent = cv2.connectedComponentsWithStats(mask, connectivity=8)
         best, best_d = None, r * r
         for i in range(1, n):

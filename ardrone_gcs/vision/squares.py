@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 from typing import Protocol, Sequence
 
+import numpy as np
+
 from ardrone_gcs.vision.tagcode import CIRCLE_RADIUS_MM, SIDE_MM
 
 SIDE_PER_RADIUS = SIDE_MM / CIRCLE_RADIUS_MM      # 100 mm side / 30 mm radius
@@ -46,16 +48,7 @@ def find_squares(blobs: Sequence[Point]) -> tuple[list[tuple[int, int, int, int]
     xs = [b.x for b in blobs]
     ys = [b.y for b in blobs]
     rs = [b.r for b in blobs]
-    near: list[list[int]] = [[] for _ in range(n)]
-    for i in range(n):
-        for j in range(i + 1, n):
-            rm = (rs[i] + rs[j]) / 2
-            if max(rs[i], rs[j]) > 2.4 * min(rs[i], rs[j]):
-                continue
-            d = math.hypot(xs[i] - xs[j], ys[i] - ys[j])
-            if 1.8 * rm < d < 7.0 * rm:
-                near[i].append(j)
-                near[j].append(i)
+    near = _neighbours(xs, ys, rs) if n > NUMPY_ABOVE else _neighbours_py(xs, ys, rs)
     quads: list[tuple[int, int, int, int]] = []
     partial: list[tuple[int, int, int, tuple[float, float], float]] = []
     seen: set[frozenset[int]] = set()
@@ -90,6 +83,41 @@ def find_squares(blobs: Sequence[Point]) -> tuple[list[tuple[int, int, int, int]
                     seen.add(quad)
                     quads.append((i, j, best, k))
     return quads, partial
+
+
+#: above this many candidates the pairs are compared in numpy (its cost is per call, Python's
+#: per pair: 0.02 vs 0.04 ms on the speed set's 7 candidates, 1.26 vs 0.2 ms on a photographic
+#: floor's 55)
+NUMPY_ABOVE = 14
+
+
+def _neighbours_py(xs: list[float], ys: list[float], rs: list[float]) -> list[list[int]]:
+    """For each candidate, the others of about its radius a plausible side or diagonal away
+    (ascending)."""
+    n = len(xs)
+    near: list[list[int]] = [[] for _ in range(n)]
+    for i in range(n):
+        for j in range(i + 1, n):
+            rm = (rs[i] + rs[j]) / 2
+            if max(rs[i], rs[j]) > 2.4 * min(rs[i], rs[j]):
+                continue
+            d = math.hypot(xs[i] - xs[j], ys[i] - ys[j])
+            if 1.8 * rm < d < 7.0 * rm:
+                near[i].append(j)
+                near[j].append(i)
+    return near
+
+
+def _neighbours(xs: list[float], ys: list[float], rs: list[float]) -> list[list[int]]:
+    """``_neighbours_py`` on all pairs at once (numpy)."""
+    x, y, r = np.array(xs), np.array(ys), np.array(rs)
+    rm = (r[:, None] + r[None]) * 0.5
+    d = np.hypot(x[:, None] - x[None], y[:, None] - y[None])
+    ok = (np.maximum(r[:, None], r[None]) <= 2.4 * np.minimum(r[:, None], r[None])) & (1.8 * rm < d) & (d < 7.0 * rm)
+    ii, jj = np.nonzero(ok)                 # row by row, each row ascending
+    cols = jj.tolist()
+    ends = np.cumsum(np.bincount(ii, minlength=len(xs))).tolist()
+    return [cols[a:b] for a, b in zip([0] + ends[:-1], ends)]
 
 
 def is_square(quad: Sequence[Point]) -> bool:
