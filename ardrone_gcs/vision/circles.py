@@ -31,6 +31,8 @@ CORE_RATIO = 0.45               # the cores of the dark circles (black, blue, re
 BLACK_RATIO = 0.3               # the core of the black circle
 MIN_AREA, MAX_AREA = 4, 900     # circle areas in px after the opening (2.5 m .. 0.4 m)
 
+#: refine's ring keeps the pixels at least 0.15 dark: THRESH_TOZERO keeps those above this float32
+_BELOW_RING_MIN = float(np.nextafter(np.float32(0.15), np.float32(0.0)))
 _CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 _KERNEL = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * BACKGROUND_HALF + 1, 2 * BACKGROUND_HALF + 1))
 
@@ -180,17 +182,21 @@ def refine(gray: np.ndarray, bg: np.ndarray, blob: Blob) -> Blob:
     xa, ya = max(x0 - m, ox, 0), max(y0 - m, oy, 0)
     xb, yb = min(x0 + w + m, ox + lw, wid), min(y0 + h + m, oy + lh, hgt)
     lab = blob.labels[ya - oy:yb - oy, xa - ox:xb - ox]
-    g = gray[ya:yb, xa:xb].astype(np.float32)
-    inside = lab == blob.label
+    g = gray[ya:yb, xa:xb]
+    inside = cv2.compare(lab, blob.label, cv2.CMP_EQ)
     cx, cy = int(round(blob.x)), int(round(blob.y))
     paper = float(bg[cy, cx])
-    dark = float(g[inside].min())
-    wgt = (paper - g) * np.float32(1.0 / max(paper - dark, 1.0))
-    np.clip(wgt, 0.0, 1.0, out=wgt)
+    dark = cv2.minMaxLoc(g, inside)[0]
+    # (paper - g) / (paper - dark) in float32, clipped to 0..1 (OpenCV calls: the same values as
+    # numpy's float32 arithmetic, each product exact before its one rounding, in fewer calls)
+    wgt = cv2.min(cv2.multiply(cv2.subtract(paper, g), 1.0, scale=float(np.float32(1.0 / max(paper - dark, 1.0))),
+                               dtype=cv2.CV_32F), 1.0)
     if blob.ring:
-        wgt[(wgt < 0.15) | ((lab != blob.label) & (lab != 0))] = 0.0
+        wgt = cv2.threshold(wgt, _BELOW_RING_MIN, 0.0, cv2.THRESH_TOZERO)[1]   # below 0.15: 0
+        if cv2.countNonZero(lab) != cv2.countNonZero(inside):
+            wgt[(lab != blob.label) & (lab != 0)] = 0.0                    # another blob's pixels
     else:
-        wgt[~inside] = 0.0
+        wgt[inside == 0] = 0.0
     mo = cv2.moments(wgt)
     if mo["m00"] <= 0:
         return blob
