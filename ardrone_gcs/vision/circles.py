@@ -183,14 +183,15 @@ def refine(gray: np.ndarray, bg: np.ndarray, blob: Blob) -> Blob:
     xb, yb = min(x0 + w + m, ox + lw, wid), min(y0 + h + m, oy + lh, hgt)
     lab = blob.labels[ya - oy:yb - oy, xa - ox:xb - ox]
     g = gray[ya:yb, xa:xb]
-    inside = cv2.compare(lab, blob.label, cv2.CMP_EQ)
+    inside = cv2.compare(lab, blob.label, cv2.CMP_EQ)         # type: ignore[call-overload]  # stub: arrays only
     cx, cy = int(round(blob.x)), int(round(blob.y))
     paper = float(bg[cy, cx])
     dark = cv2.minMaxLoc(g, inside)[0]
     # (paper - g) / (paper - dark) in float32, clipped to 0..1 (OpenCV calls: the same values as
     # numpy's float32 arithmetic, each product exact before its one rounding, in fewer calls)
-    wgt = cv2.min(cv2.multiply(cv2.subtract(paper, g), 1.0, scale=float(np.float32(1.0 / max(paper - dark, 1.0))),
-                               dtype=cv2.CV_32F), 1.0)
+    diff = cv2.subtract(paper, g)                               # type: ignore[call-overload]  # stub: arrays only
+    wgt = cv2.min(cv2.multiply(diff, 1.0, scale=float(np.float32(1.0 / max(paper - dark, 1.0))), dtype=cv2.CV_32F),
+                  1.0)
     if blob.ring:
         wgt = cv2.threshold(wgt, _BELOW_RING_MIN, 0.0, cv2.THRESH_TOZERO)[1]   # below 0.15: 0
         if cv2.countNonZero(lab) != cv2.countNonZero(inside):
