@@ -38,6 +38,11 @@ from ardrone_gcs.protocol.navdata import Navdata
 __all__ = ["EstimatorConfig", "MovedTag", "PositionEstimator"]
 
 
+#: the 6x6 identity the propagation's Jacobian starts from (copied, never changed)
+_EYE6 = np.eye(6)
+_EYE6.flags.writeable = False
+
+
 @dataclass(slots=True)
 class _Entry:
     """The filter at one navdata instant: the sample, the state after odometry, after fixes."""
@@ -121,7 +126,7 @@ class PositionEstimator:
         xn = x.copy()
         xn[0] += k * wx * dt
         xn[1] += k * wy * dt
-        f = np.eye(6)
+        f = _EYE6.copy()
         f[0, 2] = k * dt * (-vr * sh + vf * ch)
         f[1, 2] = k * dt * (-vr * ch - vf * sh)
         f[0, 3] = wx * dt
@@ -130,10 +135,16 @@ class PositionEstimator:
         f[1, 4], f[1, 5] = -k * dt * ch, k * dt * sh
         # a navdata gap longer than max_step_s: the speed in between is a guess
         v_sigma = c.velocity_sigma_mm_s if dt <= c.max_step_s else c.gap_velocity_sigma_mm_s
-        q = np.diag([(v_sigma * dt) ** 2] * 2
-                    + [math.radians(c.heading_walk_deg_sqrt_s) ** 2 * dt, c.scale_walk_per_sqrt_s ** 2 * dt]
-                    + [c.bias_walk_mm_s_sqrt_s ** 2 * dt] * 2)
-        return xn, f @ p @ f.T + q
+        pn = f @ p @ f.T
+        v2 = (v_sigma * dt) ** 2                            # + the process noise (diagonal)
+        b2 = c.bias_walk_mm_s_sqrt_s ** 2 * dt
+        pn[0, 0] += v2
+        pn[1, 1] += v2
+        pn[2, 2] += math.radians(c.heading_walk_deg_sqrt_s) ** 2 * dt
+        pn[3, 3] += c.scale_walk_per_sqrt_s ** 2 * dt
+        pn[4, 4] += b2
+        pn[5, 5] += b2
+        return xn, pn
 
     # -- tag fixes ---------------------------------------------------------------------------
     def on_sightings(self, sightings: Sequence[SightingLike], nav_at_capture: Navdata | None,

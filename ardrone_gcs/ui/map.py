@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable, Sequence
+
 from rich.text import Text
 
 from ardrone_gcs.runtime.snapshot import Snapshot
@@ -24,27 +27,25 @@ class MapPanel(Panel):
     _text: Text | None = None
 
     def render_snapshot(self, snap: Snapshot) -> Text:
+        canvas = Canvas(self.inner_width, self.inner_height, bounds_of(_points(snap)))
         c = snap.current
-        key = (self.inner_width, self.inner_height, len(snap.trail),
-               snap.trail[-1] if snap.trail else None,
-               None if c is None else (round(c.x, -1), round(c.y, -1), round(c.yaw_deg / 15),
-                                       c.fix_age_s is None),
-               None if snap.truth is None else (round(snap.truth[0], -1), round(snap.truth[1], -1)),
+        trail = snap.trail
+        # what the drawing shows, at the resolution it is drawn: a move within a dot or a cell,
+        # a trail point added on the dot of the last one, redraw nothing (in flight the
+        # estimate changes at every poll; the map changes a few times a second)
+        key = (self.inner_width, self.inner_height,
+               (_at(canvas.to_dot, trail[0]), _at(canvas.to_dot, trail[-1])) if trail else None,
+               None if c is None else (_at(canvas.to_cell, (c.x, c.y)),
+                                       heading_arrow(c.yaw_deg) if math.isfinite(c.yaw_deg)
+                                       else None, c.fix_age_s is None),
+               None if snap.truth is None else _at(canvas.to_cell, snap.truth[:2]),
                None if snap.plan is None else tuple(w.status for w in snap.plan.waypoints),
-               snap.table)
+               snap.table, snap.plan)
         if key != self._key or self._text is None:      # redraw only what could look different
-            self._key, self._text = key, self._draw(snap)
+            self._key, self._text = key, self._draw(snap, canvas)
         return self._text
 
-    def _draw(self, snap: Snapshot) -> Text:
-        points: list[tuple[float, float]] = []
-        if snap.table is not None:
-            points += [(x, y) for _, x, y in snap.table.tags]
-        if snap.plan is not None:
-            points += [(w.x, w.y) for w in snap.plan.waypoints]
-        if not points and snap.current is not None:
-            points.append((snap.current.x, snap.current.y))
-        canvas = Canvas(self.inner_width, self.inner_height, bounds_of(points))
+    def _draw(self, snap: Snapshot, canvas: Canvas) -> Text:
         if snap.table is not None and snap.table.cover_mm > 0:   # floor where a tag is in view
             for _, x, y in snap.table.tags:
                 canvas.shade_disc(x, y, snap.table.cover_mm)
@@ -75,3 +76,22 @@ class MapPanel(Panel):
             canvas.glyph(c.x, c.y, heading_arrow(c.yaw_deg), "bold yellow" if fixed else "dim yellow")
         text = canvas.render()
         return text
+
+
+def _points(snap: Snapshot) -> list[tuple[float, float]]:
+    """What the map's bounds take in: the tags and the waypoints (else the estimate)."""
+    points: list[tuple[float, float]] = []
+    if snap.table is not None:
+        points += [(x, y) for _, x, y in snap.table.tags]
+    if snap.plan is not None:
+        points += [(w.x, w.y) for w in snap.plan.waypoints]
+    if not points and snap.current is not None:
+        points.append((snap.current.x, snap.current.y))
+    return points
+
+
+def _at(to: Callable[[float, float], tuple[int, int]], point: Sequence[float]
+        ) -> tuple[int, int] | None:
+    """``to(x, y)`` (a dot or a cell of the canvas), None for a point that is not finite."""
+    x, y = point[0], point[1]
+    return to(x, y) if math.isfinite(x) and math.isfinite(y) else None
