@@ -11,6 +11,9 @@ from ardrone_gcs.ui.panel import Panel
 class AlertBanner(Panel):
     """Failsafes, low battery, a lost link: shown (and rung once) until the pilot presses x."""
 
+    def view_key(self, snap: Snapshot) -> object:
+        return ("alerts", snap.alerts)
+
     def render_snapshot(self, snap: Snapshot) -> Text:
         alerts = snap.alerts
         self.set_class(bool(alerts), "-active")

@@ -17,6 +17,9 @@ class ChecklistPanel(Panel):
 
     TITLE = "Pre-flight"
 
+    def view_key(self, snap: Snapshot) -> object:
+        return (snap.checklist, snap.ready)
+
     def render_snapshot(self, snap: Snapshot) -> Text:
         t = Text(no_wrap=True, overflow="crop")
         self.set_title("Pre-flight: READY" if snap.ready else "Pre-flight")

@@ -15,6 +15,10 @@ class EventPanel(Panel):
 
     TITLE = "Events"
 
+    def view_key(self, snap: Snapshot) -> object:
+        events = snap.events
+        return (len(events), events[-1] if events else None)
+
     def render_snapshot(self, snap: Snapshot) -> Text:
         return event_lines(snap.events[-self.inner_height:])
 

@@ -105,6 +105,7 @@ class Panel(TextView):
         self.border_title = self._title = self.TITLE
         self.body: TextView = self              # the text is drawn by the box itself
         self._last: Text | None = None
+        self._key: object = None                # view_key of the text shown (None: none)
         self._rows = 0
         self.snapshot: Snapshot | None = None
         self.text = Text()              # what the panel shows now (tests read ``text.plain``)
@@ -112,6 +113,12 @@ class Panel(TextView):
     def show(self, snap: Snapshot) -> None:
         """Redraw from ``snap`` (no-op when nothing visible changed)."""
         self.snapshot = snap
+        key = self.view_key(snap)
+        if key is not None:
+            key = (key, self.inner_width, self.inner_height)
+            if key == self._key and self._last is not None:
+                return                          # the same inputs: the same text, not rebuilt
+        self._key = key
         text = self.render_snapshot(snap)
         self.text = text
         if text != self._last:                  # the same characters and spans: nothing to draw
@@ -129,10 +136,17 @@ class Panel(TextView):
     def on_resize(self) -> None:
         if self.snapshot is not None:
             self._last = None
+            self._key = None
             self.show(self.snapshot)
 
     def render_snapshot(self, snap: Snapshot) -> Text:
         raise NotImplementedError
+
+    def view_key(self, snap: Snapshot) -> object:
+        """What ``render_snapshot`` reads of ``snap``, for a panel whose text changes seldom
+        (the checklist in flight, the plan between waypoints): an equal key at the same size
+        skips the rebuild (~0.1-0.5 ms a poll each). None (the default): always rebuilt."""
+        return None
 
     @property
     def inner_width(self) -> int:

@@ -16,6 +16,9 @@ class WaypointPanel(Panel):
 
     TITLE = "Waypoints"
 
+    def view_key(self, snap: Snapshot) -> object:
+        return ("plan", snap.plan)
+
     def render_snapshot(self, snap: Snapshot) -> Text:
         t = Text(no_wrap=True, overflow="crop")
         plan = snap.plan
