@@ -254,7 +254,7 @@ def _walk_gob(t: _Tables, p: int, mb: int, mbs: int, q: int, starts: list[int],
     done). A chain that stopped on a longer pair gives a position of _LONG or more (or a table
     read beyond its end: IndexError): the macroblock is then walked again by ``_walk_mb_longs``.
     """
-    win, end, jump, h = (a.data for a in (t.win, t.end, t.jump, t.h))    # memoryviews
+    win, end, jl, h = (a.data for a in (t.win, t.end, t.jl, t.h))    # memoryviews
     eob = _EOB16
     nbits = t.nbits
     add_coded, add_desc, add_quant = coded.append, descs.append, quants.append
@@ -276,27 +276,27 @@ def _walk_gob(t: _Tables, p: int, mb: int, mbs: int, q: int, starts: list[int],
             if desc & 0x3F == 0x3F:       # all six blocks with AC (most of a photograph)
                 s0 = p
                 e = end[p + 10]
-                while jump[e] != e:       # more hops: to an EOB, or a longer pair
-                    e = end[e]            # (positions only grow)
+                while jl[e]:              # more hops, to an EOB or a longer pair (pair
+                    e = end[e]            # length 0: it absorbs; positions only grow)
                 s1 = e + eob[h[e]]
                 e = end[s1 + 10]
-                while jump[e] != e:
+                while jl[e]:
                     e = end[e]
                 s2 = e + eob[h[e]]
                 e = end[s2 + 10]
-                while jump[e] != e:
+                while jl[e]:
                     e = end[e]
                 s3 = e + eob[h[e]]
                 e = end[s3 + 10]
-                while jump[e] != e:
+                while jl[e]:
                     e = end[e]
                 s4 = e + eob[h[e]]
                 e = end[s4 + 10]
-                while jump[e] != e:
+                while jl[e]:
                     e = end[e]
                 s5 = e + eob[h[e]]
                 e = end[s5 + 10]
-                while jump[e] != e:
+                while jl[e]:
                     e = end[e]
                 p = e + eob[h[e]]
                 if p >= _LONG:
@@ -308,7 +308,7 @@ def _walk_gob(t: _Tables, p: int, mb: int, mbs: int, q: int, starts: list[int],
                     p += 10
                     if desc & mask:
                         e = end[p]
-                        while jump[e] != e:
+                        while jl[e]:
                             e = end[e]
                         p = e + eob[h[e]]
                 if p >= _LONG:
@@ -460,16 +460,30 @@ def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) ->
     biggest = 0.0
     if coded:
         st = np.array(starts, dtype=np.intp)
-        mbi = np.array(coded, dtype=np.intp)
-        slot = (mbi[:, None] * 6 + np.arange(6, dtype=np.intp)[None, :]).reshape(-1)
-        qblk = np.repeat(np.array(quants, dtype=np.intp), 6)
-        has_ac = ((np.array(descs, dtype=np.intp)[:, None] >> np.arange(6)) & 1).reshape(-1) == 1
-        ac = st[has_ac] + 10
-        if ac.size:                             # (the walk found every list's EOB)
-            biggest = _scatter(t, coef, nb, ac, slot[has_ac], qblk[has_ac], s)
+        dsc = np.array(descs, dtype=np.intp)
+        every = len(coded) == gobs * mbs        # (a photograph: every macroblock coded ...)
+        if every:
+            slot = s.arange(nb)
+            qblk = np.repeat(np.array([effective_quant(g) for g in gob_quants], dtype=np.intp),
+                             6 * mbs)
+        else:
+            mbi = np.array(coded, dtype=np.intp)
+            slot = (mbi[:, None] * 6 + np.arange(6, dtype=np.intp)[None, :]).reshape(-1)
+            qblk = np.repeat(np.array(quants, dtype=np.intp), 6)
+        if (dsc & 0x3F == 0x3F).all():           # (... and every block with AC)
+            if st.size:
+                biggest = _scatter(t, coef, nb, st + 10, slot, qblk, s)
+        else:
+            has_ac = ((dsc[:, None] >> np.arange(6)) & 1).reshape(-1) == 1
+            ac = st[has_ac] + 10
+            if ac.size:                         # (the walk found every list's EOB)
+                biggest = _scatter(t, coef, nb, ac, slot[has_ac], qblk[has_ac], s)
         # DC: the 10 bits at each block's start, times the factor of raster (0, 0): 1 + q
         dcw = _int16((t.win.take(st) >> 22).astype(np.intp) * (1 + qblk))
-        coef[slot * 8] = dcw
+        if every:
+            coef[0:8 * nb:8] = dcw
+        else:
+            coef[slot * 8] = dcw
         biggest = max(biggest, float(np.abs(dcw).max()))
     pix = _idct(coef[:64 * nb], nb, biggest, s)
     return _picture(pix, gobs, mbs, width, height, frame, pquant, gob_quants)
@@ -485,6 +499,8 @@ def _int16(v: np.ndarray) -> np.ndarray:
 def _idct(coef: np.ndarray, nb: int, biggest: float, s: _Scratch) -> np.ndarray:
     """Spec 5.10 on all blocks: (8 rows, nb blocks, 8 columns) uint8 samples, clamped.
 
+    ``coef`` (float64, contiguous) is overwritten by the second pass.
+
     The shifts are folded into the matrices: K / 2**12 and K / 2**17 are exact in float64, and
     so are the products and sums (integers times powers of two, far below 2**53).
     """
@@ -492,7 +508,7 @@ def _idct(coef: np.ndarray, nb: int, biggest: float, s: _Scratch) -> np.ndarray:
     np.matmul(_K12, coef.reshape(8, 8 * nb), out=y1.reshape(8, 8 * nb))   # columns: K over u
     y1 += 0.5
     np.floor(y1, out=y1)                                 # (y + 2048) >> 12
-    y2 = s.get("y2", 64 * nb, np.float64)
+    y2 = coef                                            # (coef is read: one buffer less)
     np.matmul(y1.reshape(8 * nb, 8), _KT17, out=y2.reshape(8 * nb, 8))   # rows: K over v, / 2**17
     if biggest * _K_ROW_ABS / 4096.0 + 1.0 >= _PASS2_SAFE:
         if max(float(y1.max()), -float(y1.min())) >= _PASS2_SAFE:   # the SDK's int32 wrap
