@@ -11,6 +11,10 @@ from ardrone_gcs.ui.picture import picture_strips
 
 #: rows of a tag's picture (its width is twice that: square pixels)
 CROP_ROWS = 4
+#: a tag's picture is redrawn from a newer crop at most this often (seconds of the runtime's
+#: clock): each sighting brings a new crop, ~0.3 ms to draw, and a tag in view is seen at
+#: every picture; its reading (value, age, rotation) is redrawn at every poll
+THUMB_EVERY_S = 0.5
 
 
 #: the last crops drawn (id -> (crop, rows, lines)): a sighting's crop is one read-only array
@@ -51,6 +55,22 @@ class TagsPanel(Panel):
 
     TITLE = "Tags seen"
 
+    def __init__(self, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        #: per tag value: (runtime time drawn, rows, the picture's lines)
+        self._thumbs: dict[int, tuple[float, int, list[Text]]] = {}
+
+    def _thumb(self, s: SightingView, rows: int, now: float) -> list[Text]:
+        """The tag's picture: the one drawn less than ``THUMB_EVERY_S`` ago, else its crop's."""
+        hit = self._thumbs.get(s.value)
+        if hit is not None and hit[1] == rows and 0.0 <= now - hit[0] < THUMB_EVERY_S:
+            return hit[2]
+        lines = crop_lines(s.crop, rows)
+        if len(self._thumbs) >= _DRAWN_MAX and s.value not in self._thumbs:
+            self._thumbs.pop(next(iter(self._thumbs)))
+        self._thumbs[s.value] = (now, rows, lines)
+        return lines
+
     def render_snapshot(self, snap: Snapshot) -> Text:
         t = Text(no_wrap=True, overflow="crop")
         if not snap.sightings:
@@ -75,7 +95,7 @@ class TagsPanel(Panel):
             if width < 2 * pic + 8:              # too narrow for the picture: words only
                 lines.append(words[0])
                 continue
-            for i, line in enumerate(crop_lines(s.crop, pic)):
+            for i, line in enumerate(self._thumb(s, pic, snap.time_s)):
                 row = line.copy()
                 if i < len(words):
                     row.append(" ")
