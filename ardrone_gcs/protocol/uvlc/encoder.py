@@ -88,23 +88,10 @@ def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndar
     # at least 1 / 451 away from an integer otherwise; truncation is then the C quotient
     np.divide(by_gob, _per_gob(quants), out=by_gob)
     np.trunc(f, out=f)
-    lo, hi = _bounds(max_level)
-    np.clip(f, lo, hi, out=f)                 # DC to 1..1023, AC to +-max_level
+    dc = np.clip(f[:, 0], 1, MAX_DC)          # DC to 1..1023
+    np.clip(f, -max_level, max_level, out=f)  # AC to +-max_level (scalar bounds: the fast clip)
+    f[:, 0] = dc
     return f.astype(np.int16)
-
-
-_BOUNDS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-
-def _bounds(max_level: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per zig-zag position (64,) float32 lower and upper bounds of a level."""
-    got = _BOUNDS.get(max_level)
-    if got is None:
-        lo = np.full(64, -max_level, np.float32)
-        hi = np.full(64, max_level, np.float32)
-        lo[0], hi[0] = 1, MAX_DC
-        got = _BOUNDS[max_level] = (lo, hi)
-    return got
 
 
 _PER_GOB: dict[tuple[int, ...], np.ndarray] = {}
