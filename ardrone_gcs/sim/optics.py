@@ -34,10 +34,11 @@ from ardrone_gcs.cameramodel import NOMINAL, CameraModel, CameraPose, world_from
 #: frame period of the bottom camera's sensor (60 fps: seed appendix A, Parrot specification)
 SENSOR_FRAME_S = 1.0 / 60.0
 MAX_SUBFRAMES = 12
-#: unit Gaussian samples drawn once per camera (4 MB of float32, ~14 pictures' worth): each
-#: picture's sensor noise is the sum of two windows of it at random offsets, scaled to the
-#: scenario's sigma (a simulator device, not a camera constant: see ``RealCamera._noise``)
-NOISE_BANK = 1 << 20
+#: unit Gaussian samples in each of the two banks drawn once per camera (2 x 2 MB of float32,
+#: ~7 pictures' worth each): each picture's sensor noise is the sum of a window of each bank at
+#: random offsets, scaled to the scenario's sigma (a simulator device, not a camera constant:
+#: see ``RealCamera._noise``)
+NOISE_BANK = 1 << 19
 AUTO_GAIN_TARGET = 118.0          # grey level the auto-gain aims the mean at (no source)
 
 
@@ -133,7 +134,7 @@ class RealCamera:
         self._last_t: float | None = None
         self._noise_rng = np.random.default_rng(seed + 103)   # when render() is given no rng
         self._noise_seed = seed + 107
-        self._bank: np.ndarray | None = None        # NOISE_BANK unit normals, drawn at first use
+        self._banks: np.ndarray | None = None       # (2, NOISE_BANK) unit normals, drawn at first use
         sat, wash = effects.saturation, effects.washed_out
         mix = sat * np.eye(3) + (1.0 - sat) / 3.0 * np.ones((3, 3))
         self._mix = (1.0 - wash) * mix              # the colour map but for the gains
@@ -292,22 +293,23 @@ class RealCamera:
                                dtype=cv2.CV_8U)
 
     def _noise(self, gen: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
-        """Gaussian noise of variance 2 per sample: the sum of two windows of the camera's bank
-        of unit normals at offsets drawn from ``gen`` (so the same rng, the same noise).
+        """Gaussian noise of variance 2 per sample: the sum of a window of each of the camera's
+        two banks of unit normals, at offsets drawn from ``gen`` (the same rng, the same noise).
 
-        Every sample is a sum of two independent unit normals, so the picture's noise is
-        independent Gaussian, pixel by pixel and channel by channel, as a fresh draw; two
-        pictures share a half of their noise only shifted across the picture (a pair of
-        offsets repeats with probability ~1e-12). Cost: two slices and one add instead of
-        76,032 fresh normals (cv2.randn: ~0.25 ms a picture idle, up to ~0.6 ms loaded: the
-        largest single item of the simulator's picture before session 6).
+        Every sample is a sum of two independent unit normals (one from each bank, so no two
+        samples of one picture share one), so the picture's noise is independent Gaussian, pixel
+        by pixel and channel by channel, as a fresh draw; two pictures share a half of their
+        noise only shifted across the picture (an offset pair repeats with probability ~1e-10).
+        Cost: two slices and one add instead of 76,032 fresh normals (cv2.randn: ~0.25 ms a
+        picture idle, up to ~0.6 ms loaded: the largest single item of the simulator's picture
+        before session 6).
         """
-        if self._bank is None:
-            self._bank = np.random.default_rng(self._noise_seed).standard_normal(
-                NOISE_BANK, dtype=np.float32)
+        if self._banks is None:
+            self._banks = np.random.default_rng(self._noise_seed).standard_normal(
+                (2, NOISE_BANK), dtype=np.float32)
         n = int(np.prod(shape))
         if n > NOISE_BANK:
             raise ValueError(f"a {shape} picture needs more noise than the bank holds")
         o1, o2 = (int(o) for o in gen.integers(0, NOISE_BANK - n + 1, size=2))
-        bank = self._bank
-        return cv2.add(bank[o1:o1 + n], bank[o2:o2 + n]).reshape(shape)
+        a, b = self._banks
+        return cv2.add(a[o1:o1 + n], b[o2:o2 + n]).reshape(shape)
