@@ -42,6 +42,15 @@ class Canvas:
         self._shaded: set[tuple[int, int]] = set()
         self.shade_style = "on grey19"
 
+    def copy(self) -> "Canvas":
+        """Another canvas with the same frame and what has been drawn so far."""
+        other = Canvas.__new__(Canvas)
+        other.__dict__.update(self.__dict__)
+        other._dots = dict(self._dots)
+        other._glyphs = dict(self._glyphs)
+        other._shaded = set(self._shaded)
+        return other
+
     def to_dot(self, x: float, y: float) -> tuple[int, int]:
         """World (x, y) in mm -> dot (column, row), row 0 at the top."""
         col = int(round((x - self.ox) * self.scale))

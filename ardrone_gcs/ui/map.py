@@ -25,6 +25,8 @@ class MapPanel(Panel):
 
     _key: object = None
     _text: Text | None = None
+    _layers_key: object = None
+    _layers: Canvas | None = None
 
     def render_snapshot(self, snap: Snapshot) -> Text:
         canvas = Canvas(self.inner_width, self.inner_height, bounds_of(_points(snap)))
@@ -46,22 +48,13 @@ class MapPanel(Panel):
         return self._text
 
     def _draw(self, snap: Snapshot, canvas: Canvas) -> Text:
-        if snap.table is not None and snap.table.cover_mm > 0:   # floor where a tag is in view
-            for _, x, y in snap.table.tags:
-                canvas.shade_disc(x, y, snap.table.cover_mm)
-        if snap.plan is not None:
-            canvas.polyline([(w.x, w.y) for w in snap.plan.waypoints], "grey50")
+        base_key = (canvas.width, canvas.height, canvas.scale, canvas.ox, canvas.oy, snap.table,
+                    None if snap.plan is None else tuple((w.x, w.y) for w in snap.plan.waypoints))
+        if base_key != self._layers_key or self._layers is None:
+            self._layers_key, self._layers = base_key, self._draw_base(snap, canvas)
+        canvas = self._layers.copy()              # the fixed layers, then what moves over them
         if snap.trail:
             canvas.polyline(list(snap.trail), "cyan")
-        if snap.table is not None:
-            yaws, untrusted = dict(snap.table.yaws), set(snap.table.untrusted)
-            for v, x, y in snap.table.tags:
-                if v in untrusted:                       # found moved in flight: not used
-                    canvas.glyph(x, y, "✗", "bold red")
-                elif v in yaws:                          # laid rotated: its +Y arrow
-                    canvas.glyph(x, y, heading_arrow(yaws[v]), "grey62")
-                else:
-                    canvas.glyph(x, y, "·", "grey62")
         if snap.plan is not None:
             for w in snap.plan.waypoints:
                 style = {"reached": "green", "current": "bold black on cyan",
@@ -76,6 +69,27 @@ class MapPanel(Panel):
             canvas.glyph(c.x, c.y, heading_arrow(c.yaw_deg), "bold yellow" if fixed else "dim yellow")
         text = canvas.render()
         return text
+
+    @staticmethod
+    def _draw_base(snap: Snapshot, canvas: Canvas) -> Canvas:
+        """The layers that stay while the drone flies: the covered floor, the plan's line and
+        the tags (drawn first, as before: the trail's dots go over the plan's, and glyphs over
+        dots whatever their order)."""
+        if snap.table is not None and snap.table.cover_mm > 0:   # floor where a tag is in view
+            for _, x, y in snap.table.tags:
+                canvas.shade_disc(x, y, snap.table.cover_mm)
+        if snap.plan is not None:
+            canvas.polyline([(w.x, w.y) for w in snap.plan.waypoints], "grey50")
+        if snap.table is not None:
+            yaws, untrusted = dict(snap.table.yaws), set(snap.table.untrusted)
+            for v, x, y in snap.table.tags:
+                if v in untrusted:                       # found moved in flight: not used
+                    canvas.glyph(x, y, "✗", "bold red")
+                elif v in yaws:                          # laid rotated: its +Y arrow
+                    canvas.glyph(x, y, heading_arrow(yaws[v]), "grey62")
+                else:
+                    canvas.glyph(x, y, "·", "grey62")
+        return canvas
 
 
 def _points(snap: Snapshot) -> list[tuple[float, float]]:

@@ -61,3 +61,24 @@ def test_the_map_is_redrawn_when_the_drone_leaves_its_cell_not_within_it():
     moved = dataclasses.replace(snap, current=dataclasses.replace(snap.current, x=snap.current.x + 800.0))
     redrawn = panel.render_snapshot(moved)
     assert redrawn is not first and redrawn.plain != first.plain
+
+
+def test_the_map_drawn_over_its_kept_layers_is_the_map_drawn_afresh():
+    """The floor, the plan's line and the tags are kept between redraws; drawn over them, the
+    trail, waypoints and drone give the very text a new panel draws (characters and styles)."""
+    rt = Runtime.lockstep(plan=PLAN, seed=1)
+    try:
+        rt.step(1.0)
+        rt.start_autopilot()
+        snaps = []
+        for _ in range(4):
+            rt.step(3.0)
+            snaps.append(rt.snapshot())
+    finally:
+        rt.close()
+    kept = MapPanel(id="map")
+    for snap in snaps:
+        mine = kept.render_snapshot(snap)
+        fresh = MapPanel(id="map2").render_snapshot(snap)
+        assert (mine.plain, mine.spans) == (fresh.plain, fresh.spans)
+    assert kept._layers is not None
