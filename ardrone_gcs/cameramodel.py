@@ -58,6 +58,10 @@ _BODY_FROM_CAMERA = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]
 _LENS = ("k1", "k2", "p1", "p2", "k3")
 
 
+#: at most this many points are undistorted on Python floats (faster than numpy's calls)
+_SCALAR_MAX = 32
+
+
 @dataclass(frozen=True, slots=True)
 class CameraModel:
     """A pinhole camera with OpenCV's radial-tangential lens (plain data, frozen)."""
@@ -135,6 +139,8 @@ class CameraModel:
         yd = np.asarray(yd, dtype=float)
         if self.ideal:
             return xd, yd
+        if xd.size <= _SCALAR_MAX and xd.shape == yd.shape:
+            return self._undistort_few(xd, yd, iterations)
         x, y = xd.copy(), yd.copy()
         for _ in range(iterations):
             r2 = x * x + y * y
@@ -144,6 +150,29 @@ class CameraModel:
             x = (xd - dx) / radial
             y = (yd - dy) / radial
         return x, y
+
+    def _undistort_few(self, xd: np.ndarray, yd: np.ndarray, iterations: int
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """``undistort_normalised`` for a few points (a tag fix has 4 to 16): the same steps in
+        the same order on Python floats (IEEE double, as numpy's: the same results), without
+        ~15 numpy calls per iteration (~0.2 ms a fix)."""
+        k1, k2, k3, p1, p2 = self.k1, self.k2, self.k3, self.p1, self.p2
+        two_p1 = 2.0 * p1
+        xs: list[float] = []
+        ys: list[float] = []
+        for x0, y0 in zip(xd.ravel().tolist(), yd.ravel().tolist()):
+            x, y = x0, y0
+            for _ in range(iterations):
+                r2 = x * x + y * y
+                radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
+                dx = two_p1 * x * y + p2 * (r2 + 2.0 * x * x)
+                dy = p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y
+                x = (x0 - dx) / radial
+                y = (y0 - dy) / radial
+            xs.append(x)
+            ys.append(y)
+        return (np.array(xs, dtype=float).reshape(xd.shape),
+                np.array(ys, dtype=float).reshape(yd.shape))
 
     def pixels_to_rays(self, pixels: np.ndarray) -> np.ndarray:
         """Camera-frame directions (N x 3, z = 1) through the (distorted) pixels (N x 2)."""

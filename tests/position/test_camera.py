@@ -110,3 +110,22 @@ def test_seed_rotation_by_mu_matches_the_exact_projection(yaw: float) -> None:
     hd, vd = seed_offset(s.center[0], s.center[1], pose.altitude, 0.0, 0.0)
     dx, dy = seed_rotate(hd, vd, mu)
     assert (dx, dy) == pytest.approx((500.0 - 480.0, 1100.0 - 1130.0), abs=0.05)
+
+
+def test_undistorting_a_few_points_gives_the_array_path_bit_for_bit():
+    """A tag fix's few circle centres are undistorted on Python floats (the same steps in the
+    same order): the results equal the numpy path's exactly, for lenses of both signs."""
+    import numpy as np
+
+    from ardrone_gcs.cameramodel import _SCALAR_MAX, NOMINAL, CameraModel
+
+    rng = np.random.default_rng(4)
+    lenses = [NOMINAL, CameraModel(k1=0.018, k2=0.052, p1=0.0065, p2=-0.003, k3=-0.01)]
+    for model in lenses:
+        for n in (1, 4, 16, _SCALAR_MAX):
+            xd, yd = rng.uniform(-0.6, 0.6, n), rng.uniform(-0.5, 0.5, n)
+            few = model.undistort_normalised(xd, yd)
+            reps = _SCALAR_MAX + 1                              # > _SCALAR_MAX points: numpy
+            many = model.undistort_normalised(np.tile(xd, reps), np.tile(yd, reps))
+            assert np.array_equal(few[0], many[0][:n]) and np.array_equal(few[1], many[1][:n])
+            assert few[0].shape == xd.shape and few[0].dtype == np.float64
