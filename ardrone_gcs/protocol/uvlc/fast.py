@@ -430,7 +430,7 @@ def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, slot: np.nda
     idx = s.get("idx", n, np.intp).reshape(nseg, SEGMENT)
     _offsets(nb).take(zz2, out=idx, mode="clip")
     idx += (slot * 8).take(lst)[:, None]
-    coef[idx] = w
+    coef[idx] = w.astype(np.float64)            # (a float source: half the time of int16's)
     return float(max(hi, -lo))
 
 
