@@ -90,7 +90,7 @@ class PartsFactory:
         return Autopilot(queue, config, geofence=bounds)
 
     def to_bgr(self, picture: "Picture") -> np.ndarray:
-        from ardrone_gcs.protocol.uvlc import to_bgr
+        from ardrone_gcs.vision.frames import to_bgr    # protocol.uvlc.to_bgr's bytes, with OpenCV
 
         return to_bgr(picture)
 
