@@ -57,10 +57,9 @@ def bilinear(bgr: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
     y0 = ys.astype(np.intp)
     fx = (xs - x0)[:, None]
     fy = (ys - y0)[:, None]
-    p00 = bgr[y0, x0].astype(np.float32)
-    p01 = bgr[y0, x0 + 1].astype(np.float32)
-    p10 = bgr[y0 + 1, x0].astype(np.float32)
-    p11 = bgr[y0 + 1, x0 + 1].astype(np.float32)
+    i = y0 * w + x0                                     # the four neighbours in one gather
+    p00, p01, p10, p11 = np.ascontiguousarray(bgr).reshape(-1, 3)[
+        np.concatenate([i, i + 1, i + w, i + w + 1])].astype(np.float32).reshape(4, -1, 3)
     top = p00 + (p01 - p00) * fx
     bot = p10 + (p11 - p10) * fx
     return top + (bot - top) * fy

@@ -331,20 +331,18 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     k = len(offs)
     centres = np.array(pts + [(cx, cy)])
     mids = (centres[:4] + centres[[1, 2, 3, 0]]) / 2
-    ring_x = (centres[:4, 0:1] + RING_RADII * radius * _RING[None, :, 0]).ravel()
-    ring_y = (centres[:4, 1:2] + RING_RADII * radius * _RING[None, :, 1]).ravel()
-    xs = np.concatenate([(centres[:, 0:1] + offs[None, :, 0]).ravel(), mids[:, 0], ring_x])
-    ys = np.concatenate([(centres[:, 1:2] + offs[None, :, 1]).ravel(), mids[:, 1], ring_y])
-    got = bilinear(bgr, xs, ys)
+    ring = (centres[:4, None, :] + (RING_RADII * radius) * _RING[None]).reshape(-1, 2)
+    at = np.concatenate([centres, mids, ring])
+    xy = np.concatenate([(centres[:, None, :] + offs[None]).reshape(-1, 2), mids, ring])
+    got = bilinear(bgr, xy[:, 0], xy[:, 1])
     big = got[:5 * k].reshape(5, k, 3).sum(axis=1) * np.float32(1.0 / k)
     lum_all = (big @ _LUMA).tolist()
     # the paper's level at each circle, at the centre, between neighbours and around each
     # circle (the local background: a grey closing, so it follows a shadow edge or a glare
     # spot across the tag; smooth, so the nearest pixel will do)
     hb, wb = bg.shape
-    at = np.concatenate([centres, mids, np.column_stack([ring_x, ring_y])])
-    paper_all = bg[np.clip(np.rint(at[:, 1]).astype(np.intp), 0, hb - 1),
-                   np.clip(np.rint(at[:, 0]).astype(np.intp), 0, wb - 1)].astype(np.float32)
+    ij = np.minimum(np.maximum(np.rint(at).astype(np.intp), 0), (wb - 1, hb - 1))
+    paper_all = bg.ravel()[ij[:, 1] * wb + ij[:, 0]].astype(np.float32)
     paper = paper_all[:9].tolist()
     rel = [lum_all[i] / max(paper[i], 1.0) for i in range(4)]
     cols = big.tolist()
