@@ -59,7 +59,7 @@ def background(gray: np.ndarray) -> np.ndarray:
     shaded paper (which then counts as dark and swallows its circles: the harsh set's shadow
     edge read 30-35 %); the erosion brings a straight edge back where it is.
     """
-    return cv2.erode(cv2.dilate(gray, _KERNEL), _KERNEL)
+    return cv2.morphologyEx(gray, cv2.MORPH_CLOSE, _KERNEL)     # one call: the same bytes
 
 
 @functools.lru_cache(maxsize=8)

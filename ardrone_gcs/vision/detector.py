@@ -360,14 +360,17 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
             return None                         # the black circle is not clearly the black one
     if spread[black] >= BLACK_SPREAD:
         return None                             # no colourless circle: no black one
-    mid_rel = (got[5 * k:5 * k + 4] @ _LUMA) / np.maximum(paper_all[5:9], 1.0)
+    # lightness relative to the paper beside it, between neighbours (4) and around each circle
+    lum_rest = got[5 * k:] @ _LUMA
+    rel_rest = lum_rest / np.maximum(paper_all[5:], 1.0)
+    mid_rel = rel_rest[:4]
     if float(mid_rel.min()) < rb + PAPER_RATIO * (lw / max(paper[4], 1.0) - rb):
         return None                             # no paper between neighbouring circles
     # each circle's white: the centre's colour (the light's tint) at the paper's level there
     white = cols[4]
     tint = [c / max(lw, 1.0) for c in white]
     mid_cols = got[5 * k:5 * k + 4]
-    mid_tint = mid_cols / np.maximum(mid_cols @ _LUMA, 1.0)[:, None]
+    mid_tint = mid_cols / np.maximum(lum_rest[:4], 1.0)[:, None]
     tint_dev = float(np.abs(mid_tint - np.array(tint, np.float32)).max())
     if tint_dev > PAPER_TINT:
         return None                             # "paper" of another colour than the centre's
@@ -393,7 +396,7 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     for i, j in ((0, 2), (1, 2)):
         if names[i] == names[j] != "gray" and min(mags[i], mags[j]) < BLEED_RATIO * max(mags[i], mags[j]):
             return None
-    ring_rel = ((got[5 * k + 4:] @ _LUMA) / np.maximum(paper_all[9:], 1.0)).reshape(4, len(_RING))
+    ring_rel = rel_rest[4:].reshape(4, len(_RING))
     if float(ring_rel[[b, c, d]].mean(axis=1).min()) < RING_MIN:
         return None                             # a coded "circle" without paper around it
     if rb > GRAY_BLACK_MAX and "gray" in names:
