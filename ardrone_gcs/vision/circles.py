@@ -87,7 +87,10 @@ def find_circles_deeper(gray: np.ndarray, bg: np.ndarray, ratios: tuple[float, .
     """
     out: list[Blob] = []
     for ratio in ratios:
-        mask = cv2.morphologyEx(_dark(gray, bg, ratio), cv2.MORPH_OPEN, _CROSS)
+        dark = _dark(gray, bg, ratio)
+        if not cv2.countNonZero(dark):
+            break                               # (nor will its opening or a darker ratio have one)
+        mask = cv2.morphologyEx(dark, cv2.MORPH_OPEN, _CROSS)
         if not cv2.countNonZero(mask):
             break
         out += _blobs(mask)
