@@ -34,6 +34,11 @@ from ardrone_gcs.cameramodel import NOMINAL, CameraModel, CameraPose, world_from
 #: frame period of the bottom camera's sensor (60 fps: seed appendix A, Parrot specification)
 SENSOR_FRAME_S = 1.0 / 60.0
 MAX_SUBFRAMES = 12
+#: the floor map's grid step (px): computed exactly every 2nd pixel of every 2nd row, bilinear
+#: in between; measured over 40 poses with motion, <= 0.0005 px from the per-pixel map (240
+#: noise-free pictures: at most 1 grey level of difference, 0.6 % of the samples, PSNR 70 dB;
+#: step 4: 0.018 px, step 8: 0.077 px); a simulator device, not a camera constant
+MAP_STEP = 2
 #: unit Gaussian samples in each of the two banks drawn once per camera (2 x 2 MB of float32,
 #: ~7 pictures' worth each): each picture's sensor noise is the sum of a window of each bank at
 #: random offsets, scaled to the scenario's sigma (a simulator device, not a camera constant:
@@ -112,10 +117,17 @@ class RealCamera:
         h, w = lens.height, lens.width
         u, v = np.meshgrid(np.arange(w, dtype=float), np.arange(h, dtype=float))
         rays = lens.pixels_to_rays(np.column_stack([u.ravel(), v.ravel()]))
-        self._rays = rays.astype(np.float32)                        # (h*w, 3)
-        self._rays_t = np.ascontiguousarray(self._rays.T)           # (3, h*w)
+        # the floor map is computed on a grid of every MAP_STEP-th pixel reaching MAP_STEP
+        # beyond the picture (cv2.resize's pixel centres: no edge is extrapolated), then
+        # interpolated to every pixel (``_map``)
+        gw, gh = (w + 2 * MAP_STEP) // MAP_STEP, (h + 2 * MAP_STEP) // MAP_STEP
+        gu, gv = np.meshgrid((np.arange(gw) + 0.5) * MAP_STEP - 0.5 - MAP_STEP,
+                             (np.arange(gh) + 0.5) * MAP_STEP - 0.5 - MAP_STEP)
+        grid_rays = lens.pixels_to_rays(np.column_stack([gu.ravel(), gv.ravel()]))
+        self._grid = (gh, gw)
+        self._rays_t = np.ascontiguousarray(grid_rays.T.astype(np.float32))   # (3, gh*gw)
         # row time within the readout: -0.5 .. +0.5 of it, top row first
-        row_frac = (v.ravel() / max(h - 1, 1)) - 0.5
+        row_frac = (gv.ravel() / max(h - 1, 1)) - 0.5
         self._row_t = (row_frac * effects.rolling_shutter_ms / 1000.0).astype(np.float32)
         xn, yn = rays[:, 0].reshape(h, w), rays[:, 1].reshape(h, w)
         cos4 = (1.0 / (1.0 + xn * xn + yn * yn)) ** 2
@@ -212,7 +224,13 @@ class RealCamera:
         A ray d = R r (R the attitude at the row's instant, linear in the row time under the
         rolling shutter: R0 + t R') meets the floor at p + (-p_z / d_z) d, which ``inv`` maps to
         the level's pixel: both maps are affine in d, so the three needed rows (level column,
-        level row, height) are folded into one 3 x 3 matrix before it meets the 25,344 rays.
+        level row, height) are folded into one 3 x 3 matrix before it meets the rays.
+
+        The rays are those of a grid of every ``MAP_STEP``-th pixel and row (6,660 instead of
+        25,344), and the maps are resized (bilinear, float) to every pixel: the map is smooth
+        (the lens, the perspective, the row time), so this is within 0.0005 px of the per-pixel
+        map (measured over 40 poses with motion) for about half the time (0.31 -> 0.15 ms a
+        moving picture, tight loop, load 2-4).
         """
         lens = self.lens
         h, w = lens.height, lens.width
@@ -257,7 +275,12 @@ class RealCamera:
         mx += k0
         my = t * d[1]
         my += k1
-        return mx.reshape(h, w), my.reshape(h, w)
+        gh, gw = self._grid
+        size, m = (gw * MAP_STEP, gh * MAP_STEP), MAP_STEP
+        fine_x = cv2.resize(mx.reshape(gh, gw), size, interpolation=cv2.INTER_LINEAR)
+        fine_y = cv2.resize(my.reshape(gh, gw), size, interpolation=cv2.INTER_LINEAR)
+        return (np.ascontiguousarray(fine_x[m:m + h, m:m + w]),    # (remap needs whole rows)
+                np.ascontiguousarray(fine_y[m:m + h, m:m + w]))
 
     def _sensor(self, img: np.ndarray, light: float, noise_sigma: float,
                 rng: np.random.Generator | None, now: float | None) -> np.ndarray:
