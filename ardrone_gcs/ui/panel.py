@@ -105,7 +105,7 @@ class Panel(TextView):
         self.border_title = self._title = self.TITLE
         self.body: TextView = self              # the text is drawn by the box itself
         self._last: Text | None = None
-        self._key: object = None                # view_key of the text shown (None: none)
+        self._view_key: object = None           # view_key of the text shown (None: none)
         self._rows = 0
         self.snapshot: Snapshot | None = None
         self.text = Text()              # what the panel shows now (tests read ``text.plain``)
@@ -116,9 +116,9 @@ class Panel(TextView):
         key = self.view_key(snap)
         if key is not None:
             key = (key, self.inner_width, self.inner_height)
-            if key == self._key and self._last is not None:
+            if key == self._view_key and self._last is not None:
                 return                          # the same inputs: the same text, not rebuilt
-        self._key = key
+        self._view_key = key
         text = self.render_snapshot(snap)
         self.text = text
         if text != self._last:                  # the same characters and spans: nothing to draw
@@ -136,7 +136,7 @@ class Panel(TextView):
     def on_resize(self) -> None:
         if self.snapshot is not None:
             self._last = None
-            self._key = None
+            self._view_key = None
             self.show(self.snapshot)
 
     def render_snapshot(self, snap: Snapshot) -> Text:

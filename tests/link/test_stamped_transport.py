@@ -12,6 +12,22 @@ from ardrone_gcs.link.transport import StampedUdpTransport, UdpTransport, kernel
 pytestmark = pytest.mark.skipif(not kernel_stamps(), reason="kernel receive stamps: Linux only")
 
 
+def _wait_for_receive_stamps(server: StampedUdpTransport, client: UdpTransport) -> None:
+    """Until the kernel stamps datagrams as they arrive. Linux turns receive stamps on lazily
+    (``net_enable_timestamp`` defers it to a work item): a datagram that arrives before gets
+    the time it is read instead, an age of ~0 (seen once in CI on a busy machine: the first of
+    three datagrams read 0.0001 s old). Probes, 50 ms in the socket, until one reads its age."""
+    end = time.monotonic() + 2.0
+    while time.monotonic() < end:
+        client.send(b"probe", server.local_address)
+        time.sleep(0.05)
+        probe: list[tuple[bytes, tuple[str, int], float]] = []
+        server.drain(probe)
+        if probe and probe[-1][2] >= 0.03:
+            return
+    raise AssertionError("the kernel never stamped a datagram on arrival within 2 s")
+
+
 def test_drain_hands_over_waiting_datagrams_oldest_first_with_their_age():
     """Three datagrams sent 0.15 s apart and read at once come out in order, each with how long
     ago it arrived (the first ~0.3 s, the last ~0); an empty socket gives nothing, at once."""
@@ -21,6 +37,7 @@ def test_drain_hands_over_waiting_datagrams_oldest_first_with_their_age():
         got: list[tuple[bytes, tuple[str, int], float]] = []
         start = time.monotonic()
         assert server.drain(got) == 0 and got == [] and time.monotonic() - start < 0.1
+        _wait_for_receive_stamps(server, client)
         for i in range(3):
             client.send(b"AT*REF=%d,0\r" % i, server.local_address)
             time.sleep(0.15)

@@ -82,3 +82,38 @@ def test_the_map_drawn_over_its_kept_layers_is_the_map_drawn_afresh():
         fresh = MapPanel(id="map2").render_snapshot(snap)
         assert (mine.plain, mine.spans) == (fresh.plain, fresh.spans)
     assert kept._layers is not None
+
+
+def test_in_the_app_a_poll_with_nothing_new_does_not_redraw_the_map():
+    """Through the app's own polls (Panel.show): the map's drawing runs once for two polls of
+    the same state (the panel's own key and the base class's view key are distinct)."""
+    import asyncio
+
+    from ardrone_gcs.ui.app import GcsApp
+
+    rt = Runtime.lockstep(plan=PLAN, seed=1)
+    drawn = []
+    original = MapPanel._draw
+
+    def counted(self, snap, canvas):
+        drawn.append(snap.time_s)
+        return original(self, snap, canvas)
+
+    try:
+        rt.step(1.0)
+        app = GcsApp(rt, poll_s=3600.0)
+
+        async def run() -> None:
+            async with app.run_test(size=(120, 40)) as pilot:
+                await pilot.pause()
+                MapPanel._draw = counted
+                try:
+                    app.refresh_panels(["map"])
+                    app.refresh_panels(["map"])
+                    await pilot.pause()
+                finally:
+                    MapPanel._draw = original
+        asyncio.run(run())
+    finally:
+        rt.close()
+    assert len(drawn) <= 1, drawn

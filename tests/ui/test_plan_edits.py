@@ -35,6 +35,7 @@ async def test_in_flight_a_deleted_waypoint_is_skipped_and_an_added_one_flown(si
                 break
         await command(app, pilot, "delete 3")
         await command(app, pilot, "add 2000,2000")
+        await step(app, pilot, 0.0, 0.25)    # every panel redrawn and laid out after the edits
         plan = rt.snapshot().plan
         assert [(w.x, w.y) for w in plan.waypoints] == [
             (1000, 1000), (3000, 1000), (1000, 3000), (1000, 1000), (2000, 2000)]
