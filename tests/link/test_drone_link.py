@@ -129,10 +129,12 @@ def test_land_goes_out_at_once(rig):
         pass
     time.sleep(0.005)
     rig.link.send(DroneCommand(Action.LAND))
-    item = rig.at.recv(0)                     # already there: no waiting for a tick
-    assert item is not None
-    refs = [c for c in commands([item[0]]) if c.name == "REF"]
-    assert refs and not refs[0].takeoff
+    waiting = []                              # already there: no waiting for a tick (a tick's
+    while (item := rig.at.recv(0)) is not None:   # datagram may have come just before it:
+        waiting.append(item[0])               # seen once in CI, the first one read)
+    assert waiting
+    refs = [c for c in commands(waiting) if c.name == "REF"]
+    assert refs and not refs[-1].takeoff
 
 
 def test_pictures_latest_damaged_malformed_and_pairing(rig):
