@@ -41,8 +41,7 @@ class MapPanel(Panel):
                                        heading_arrow(c.yaw_deg) if math.isfinite(c.yaw_deg)
                                        else None, c.fix_age_s is None),
                None if snap.truth is None else _at(canvas.to_cell, snap.truth[:2]),
-               None if snap.plan is None else tuple(w.status for w in snap.plan.waypoints),
-               snap.table, snap.plan)
+               snap.table, snap.plan)              # the plan with its waypoints' statuses
         if key != self._key or self._text is None:      # redraw only what could look different
             self._key, self._text = key, self._draw(snap, canvas)
         return self._text
