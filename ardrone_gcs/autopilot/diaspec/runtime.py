@@ -359,20 +359,11 @@ _EXACT: dict[str, frozenset[type]] = {
 }
 
 
-def check_value(spec: Spec, t: TypeRef, value: Any, where: str) -> None:
-    """Raise ContractError unless ``value`` has the declared type (structurally).
-
-    Every value the autopilot publishes is checked (~100 checks of nested values per navdata
-    answered), so each type's check is built once per Spec: a closure with the structure's
-    attribute names (no regex per call) and field checkers resolved; the value's path in a
-    message is put together only when something is wrong.
-    """
-    problem = _checker(spec, t.name, t.is_list)(value)
-    if problem is not None:
-        raise ContractError(f"{where}{problem}")
-
-
 def _checker(spec: Spec, name: str, is_list: bool) -> _Checker:
+    """The check of values of the type ``name`` (``[]`` when ``is_list``), built once per Spec:
+    a closure with the structure's attribute names and field checkers resolved; the value's
+    path in a message is put together only when something is wrong. The Application holds the
+    checks its sources, contexts and pulls need (every value published or pulled is checked)."""
     entry = _CHECKERS.get(id(spec))
     if entry is None or entry[0] is not spec:
         entry = _CHECKERS[id(spec)] = (spec, {})
