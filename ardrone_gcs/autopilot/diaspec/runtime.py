@@ -17,7 +17,7 @@ from typing import Any, Callable, ClassVar
 
 from ardrone_gcs.autopilot.diaspec.checker import check, check_implementation, provided_edges
 from ardrone_gcs.autopilot.diaspec.model import (
-    Contract, ContractError, Input, Spec, TypeRef, callback_name, snake,
+    Contract, ContractError, Input, Spec, callback_name, snake,
 )
 
 
