@@ -62,6 +62,13 @@ _K_ROW_ABS = float(np.abs(_K).sum(axis=1).max())   #: 61214: |K x| <= this x max
 _INT32 = float(1 << 31)
 #: the largest second-pass input for which K never leaves int32 (else the wrap is applied)
 _PASS2_SAFE = (_INT32 - 1) / _K_ROW_ABS
+#: columns (pass one) or rows (pass two) of 8 per matrix product: the IDCT's products are cut
+#: into pieces of at most 8 x 8 x this multiply-adds (2**18), below the size from which numpy's
+#: OpenBLAS computes a product on several threads (2**18 in its default build; 2**19 measured
+#: here): on 2 threads the product of a QVGA picture (8 x 8 x 14,400) cost 0.36 ms of process CPU
+#: against 0.15 ms on one, the other thread's wake-up and spinning being most of it, and
+#: in a ground station every core is busy (tests: test_uvlc_fast.py's IDCT at the piece edges)
+_GEMM_COLS = 4096
 
 
 class _Scratch:
@@ -505,11 +512,15 @@ def _idct(coef: np.ndarray, nb: int, biggest: float, s: _Scratch) -> np.ndarray:
     so are the products and sums (integers times powers of two, far below 2**53).
     """
     y1 = s.get("y1", 64 * nb, np.float64)
-    np.matmul(_K12, coef.reshape(8, 8 * nb), out=y1.reshape(8, 8 * nb))   # columns: K over u
+    c2, y2d = coef.reshape(8, 8 * nb), y1.reshape(8, 8 * nb)
+    for c in range(0, 8 * nb, _GEMM_COLS):           # columns: K over u (one thread: _GEMM_COLS)
+        np.matmul(_K12, c2[:, c:c + _GEMM_COLS], out=y2d[:, c:c + _GEMM_COLS])
     y1 += 0.5
     np.floor(y1, out=y1)                                 # (y + 2048) >> 12
     y2 = coef                                            # (coef is read: one buffer less)
-    np.matmul(y1.reshape(8 * nb, 8), _KT17, out=y2.reshape(8 * nb, 8))   # rows: K over v, / 2**17
+    r1, r2 = y1.reshape(8 * nb, 8), y2.reshape(8 * nb, 8)
+    for r in range(0, 8 * nb, _GEMM_COLS):           # rows: K over v, / 2**17
+        np.matmul(r1[r:r + _GEMM_COLS], _KT17, out=r2[r:r + _GEMM_COLS])
     if biggest * _K_ROW_ABS / 4096.0 + 1.0 >= _PASS2_SAFE:
         if max(float(y1.max()), -float(y1.min())) >= _PASS2_SAFE:   # the SDK's int32 wrap
             wide = np.rint(y2 * float(1 << 17)).astype(np.int64)

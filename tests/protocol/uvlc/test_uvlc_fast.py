@@ -73,6 +73,19 @@ def test_second_pass_wrap_of_the_float_idct():
     assert np.array_equal(got, want)
 
 
+@pytest.mark.parametrize("nb", [1, fast._GEMM_COLS // 8 - 1, fast._GEMM_COLS // 8,
+                                fast._GEMM_COLS // 8 + 1, 2 * fast._GEMM_COLS // 8 + 37])
+def test_idct_in_pieces_equals_the_reference(nb):
+    """The IDCT's matrix products cut into pieces of _GEMM_COLS columns (one BLAS thread): every
+    block, on either side of a piece edge and in a last partial piece, equals the integer IDCT."""
+    rng = np.random.default_rng(nb)
+    raster = rng.integers(-2048, 2048, (nb, 64))
+    raster[rng.random((nb, 64)) < 0.6] = 0
+    coef = raster.reshape(nb, 8, 8).transpose(1, 0, 2).reshape(-1).astype(np.float64)
+    got = fast._idct(coef, nb, 2048.0, fast._Scratch()).reshape(8, nb, 8).transpose(1, 0, 2)
+    assert np.array_equal(got, np.clip(idct_blocks_reference(raster), 0, 255))
+
+
 def test_uncoded_macroblocks_on_the_fast_path():
     """A GOB of MBC = 1 macroblocks (all-zero samples) is clean: the fast path takes it too."""
     qcif = encode_bgr(floor_with_tags(176, 144), 42)
