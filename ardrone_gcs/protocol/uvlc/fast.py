@@ -33,11 +33,11 @@ from ardrone_gcs.protocol.uvlc.bits import (INVALID, LEV16, LEV_LEN16, PAD_WORDS
 from ardrone_gcs.protocol.uvlc.idct import _K, _KT
 from ardrone_gcs.protocol.uvlc.picture import Picture
 from ardrone_gcs.protocol.uvlc.tables import END_GOB, ZIGZAG, effective_quant, layout
-from ardrone_gcs.protocol.uvlc.walk import start_code
 
 ROUNDS = 3                      #: doubling rounds: a hop skips 8 pairs (the walk hops on; 4 rounds
 #: cost more than the extra hops save on photographs: 1-3 % slower, measured back to back)
-_SHIFTS = (32 - np.arange(32, dtype=np.uint64)).astype(np.uint64)
+#: shifts that bring the 16 bits at offset k of a 64-bit word pair to its low 16 bits
+_SHIFTS16 = (48 - np.arange(32, dtype=np.uint64)).astype(np.uint64)
 #: the pair length of every 16-bit prefix (``PAIR16``'s low byte); 0 where the pair is longer
 #: than 16 bits (or invalid): such a position absorbs a chain, as an EOB does, until the walk
 #: reaches it and decodes it (``_Tables.fix_long``): most of them are never reached
@@ -139,7 +139,8 @@ def long_pair(h: memoryview, q: int) -> tuple[int, int, int] | None:
 
 
 class _Tables:
-    """``bits.Bitstream``'s tables (``win``, ``packed``, ``jump``, ``end``) in scratch buffers."""
+    """``bits.Bitstream``'s tables in scratch buffers: ``h`` (the 16 bits at every position),
+    ``jl`` (pair lengths), ``jump`` and the doubling tables ``powers`` (``end`` the last)."""
 
     def __init__(self, data: bytes, s: _Scratch) -> None:
         n = len(data)
@@ -147,16 +148,18 @@ class _Tables:
         buf = bytes(data) + bytes(4 * (nwords + PAD_WORDS) - n)
         words = np.frombuffer(buf, dtype="<u4").astype(np.uint64)
         pairs = (words[:-1] << np.uint64(32)) | words[1:]
-        nwin = pairs.size * 32
-        win = s.get("win", nwin, np.uint32)
-        np.right_shift(pairs[:, None], _SHIFTS[None, :], out=win.reshape(-1, 32), casting="unsafe")
+        # the 16 bits at every position, straight from the 64-bit pairs of words (the uint16
+        # cast keeps the low 16 bits of each shift; no 32-bit window table: one pass, 2 bytes a
+        # position); 16 + 31 bits of padding words past the data keep h[p + 16] in range
+        h = s.get("h", pairs.size * 32, np.uint16)
+        np.right_shift(pairs[:, None], _SHIFTS16[None, :], out=h.reshape(-1, 32), casting="unsafe")
         self.nbits = nbits = 8 * n
         npos = nbits + 64
         self.sentinel = npos
-        h = s.get("h", npos, np.intp)
-        np.right_shift(win[:npos], 16, out=h, casting="unsafe")
+        hi = s.get("hi", npos, np.intp)             # (take wants intp indexes: one cast pass)
+        np.copyto(hi, h[:npos])
         jl = s.get("jl", npos, np.uint8)            # pair lengths (0: longer than 16 bits)
-        _JUMP16.take(h, out=jl, mode="clip")
+        _JUMP16.take(hi, out=jl, mode="clip")
         jump = s.get("jump", npos + TAIL, np.intp)
         np.add(s.arange(npos), jl, out=jump[:npos])
         jump[npos:] = npos
@@ -169,7 +172,7 @@ class _Tables:
             nxt = s.get(f"jump{r}", npos + TAIL, np.intp)
             prev.take(prev, out=nxt, mode="clip")
             powers.append(nxt)
-        self.win, self.h, self.jump, self.end = win, h, jump, powers[-1]
+        self.h, self.jump, self.end = h, jump, powers[-1]
         self.powers = powers
 
     def fix_long(self, q: int) -> None:
@@ -199,11 +202,11 @@ class _Tables:
 
         From two small tables on the 16 bits at each position (64 and 128 kB: they stay in the
         cache, where ``PAIR16``'s 512 kB of records would not), the longer pairs from
-        ``longs`` (the walk fixed every one its lists reach). The 16 bits are read from ``win`` (4 bytes a position, half ``h``'s).
+        ``longs`` (the walk fixed every one its lists reach).
         """
         n = pos.size
         hp = s.get("hp", n, np.intp)
-        np.right_shift(self.win.take(pos, mode="clip"), 16, out=hp, casting="unsafe")
+        np.copyto(hp, self.h.take(pos, mode="clip"))
         step = _STEP16.take(hp, out=s.get("step", n, np.uint8), mode="clip")
         level = _LEVEL16.take(hp, out=s.get("level", n, np.int16), mode="clip")
         odd = np.flatnonzero(step == UNKNOWN)
@@ -218,6 +221,22 @@ class _Tables:
         return step, level
 
 
+def _start_code(h: memoryview, p: int, nbits: int) -> tuple[int, int] | None:
+    """``walk.start_code`` on the 16-bit prefixes ``h``: at byte-aligned ``p``, skip zero bytes
+    to a start code (16 zeros, a 1, the 5-bit GOB number): (gob number, position after it);
+    None when none follows."""
+    while p + 22 <= nbits:
+        x = h[p]
+        if x >> 8:                        # a non-zero byte that does not start a start code
+            return None
+        if not x:
+            y = h[p + 16]
+            if y >> 15:
+                return (y >> 10) & 0x1F, p + 22
+        p += 8
+    return None
+
+
 def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
           ) -> tuple[list[int], list[int], list[int], list[int], list[int]]:
     """Hop over every macroblock of a clean picture.
@@ -226,7 +245,7 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
     macroblocks' indexes, MBDESCs and effective quantisers, and the GQUANT field of each GOB.
     A macroblock whose walk met a pair longer than 16 bits is walked again by ``_walk_mb_longs``.
     """
-    win = t.win.data
+    h = t.h.data
     nbits = t.nbits
     starts: list[int] = []
     coded: list[int] = []
@@ -236,18 +255,18 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
     quant = pquant
     for gob in range(gobs):
         if gob:
-            found = start_code(win, (p + 7) & ~7, nbits)
+            found = _start_code(h, (p + 7) & ~7, nbits)
             if found is None or found[0] != gob or found[1] + 5 > nbits:
                 raise _NotClean
             p = found[1]
-            quant = win[p] >> 27
+            quant = h[p] >> 11
             p += 5
         gob_quants.append(quant)
         q = effective_quant(quant)
         p = _walk_gob(t, p, gob * mbs, mbs, q, starts, coded, descs, quants)
         if p > nbits:
             raise _NotClean
-    found = start_code(win, (p + 7) & ~7, nbits)
+    found = _start_code(h, (p + 7) & ~7, nbits)
     if found is None or found[0] != END_GOB:
         raise _NotClean
     return starts, coded, descs, quants, gob_quants
@@ -261,7 +280,7 @@ def _walk_gob(t: _Tables, p: int, mb: int, mbs: int, q: int, starts: list[int],
     done). A chain that stopped on a longer pair gives a position of _LONG or more (or a table
     read beyond its end: IndexError): the macroblock is then walked again by ``_walk_mb_longs``.
     """
-    win, end, jl, h = (a.data for a in (t.win, t.end, t.jl, t.h))    # memoryviews
+    end, jl, h = (a.data for a in (t.end, t.jl, t.h))    # memoryviews
     eob = _EOB16
     nbits = t.nbits
     add_coded, add_desc, add_quant = coded.append, descs.append, quants.append
@@ -269,12 +288,12 @@ def _walk_gob(t: _Tables, p: int, mb: int, mbs: int, q: int, starts: list[int],
     for _ in range(mbs):
         if p >= nbits:
             raise _NotClean
-        w = win[p]
-        if w >> 31:                       # MBC = 1: not coded, all-zero macroblock
+        w = h[p]
+        if w >> 15:                       # MBC = 1: not coded, all-zero macroblock
             p += 1
             mb += 1
             continue
-        desc = (w >> 23) & 0xFF
+        desc = (w >> 7) & 0xFF
         if desc & 0x40:                   # MBDIFF (the SDK's broken delta): careful path
             raise _NotClean
         p0 = p
@@ -486,7 +505,7 @@ def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) ->
             if ac.size:                         # (the walk found every list's EOB)
                 biggest = _scatter(t, coef, nb, ac, slot[has_ac], qblk[has_ac], s)
         # DC: the 10 bits at each block's start, times the factor of raster (0, 0): 1 + q
-        dcw = _int16((t.win.take(st) >> 22).astype(np.intp) * (1 + qblk))
+        dcw = _int16((t.h.take(st) >> 6).astype(np.intp) * (1 + qblk))
         if every:
             coef[0:8 * nb:8] = dcw
         else:
