@@ -56,7 +56,7 @@ _PAIR_MAX_BITS = 43
 _BLOCK_BITS = (1, 2, 4, 8, 16, 32)
 #: zig-zag index -> 1 + row + column (the dequantisation factor is 1 + this x q)
 _RC1_ZZ = (1 + ZIGZAG // 8 + ZIGZAG % 8).astype(np.intp)
-_K12 = _K / 4096.0              #: pass one's K with its >> 12 (the + 2048 is a + 0.5)
+_K12 = _K / 4096.0              #: pass one's K with its >> 12 (its + 2048: see _idct)
 _KT17 = _KT / float(1 << 17)    #: pass two's K^T with its >> 17
 _K_ROW_ABS = float(np.abs(_K).sum(axis=1).max())   #: 61214: |K x| <= this x max |x|
 _INT32 = float(1 << 31)
@@ -328,6 +328,28 @@ def _walk_gob(t: _Tables, p: int, mb: int, mbs: int, q: int, starts: list[int],
                 if p >= _LONG:
                     raise _Long
                 add_starts((s0, s1, s2, s3, s4, s5))
+            elif desc & 0x3F == 0x0F:     # AC in the four Y blocks only (chroma flat)
+                s0 = p
+                e = end[p + 10]
+                while jl[e]:
+                    e = end[e]
+                s1 = e + eob[h[e]]
+                e = end[s1 + 10]
+                while jl[e]:
+                    e = end[e]
+                s2 = e + eob[h[e]]
+                e = end[s2 + 10]
+                while jl[e]:
+                    e = end[e]
+                s3 = e + eob[h[e]]
+                e = end[s3 + 10]
+                while jl[e]:
+                    e = end[e]
+                s4 = e + eob[h[e]]
+                if s4 >= _LONG:
+                    raise _Long
+                p = s4 + 20
+                add_starts((s0, s1, s2, s3, s4, s4 + 10))
             else:
                 for mask in _BLOCK_BITS:
                     add_start(p)
@@ -395,11 +417,24 @@ def _offsets(nb: int) -> np.ndarray:
     return table
 
 
+_FACTORS: dict[int, np.ndarray] = {}
+
+
+def _factors(q: int) -> np.ndarray:
+    """Zig-zag index (or the junk index: 1) -> the dequantisation factor 1 + (1 + row + column) q
+    (int16; at most 1 + 15 x 30), for one quantiser (cached)."""
+    table = _FACTORS.get(q)
+    if table is None:
+        table = (1 + _RC1_J * q).astype(np.int16)
+        _FACTORS[q] = table
+    return table
+
+
 def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, slot: np.ndarray,
-             q: np.ndarray, s: _Scratch) -> float:
-    """Dequantise every AC pair of the lists at ``ac`` (in block ``slot``, quantiser ``q``) into
-    ``coef`` (pass one's layout); return the largest |value|. Raises _NotClean when a list runs
-    past coefficient 63 (64 pairs without an EOB do).
+             q: np.ndarray | int, s: _Scratch) -> float:
+    """Dequantise every AC pair of the lists at ``ac`` (in block ``slot``, quantiser ``q``: one
+    per list, or one int for all) into ``coef`` (pass one's layout); return the largest |value|.
+    Raises _NotClean when a list runs past coefficient 63 (64 pairs without an EOB do).
 
     Each list is cut into segments of 8 pairs (their starts 8 pairs apart, from the doubling
     table); the segments that start before their list's EOB are walked 8 steps at once, one
@@ -448,9 +483,12 @@ def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, slot: np.nda
     np.minimum(zz, _JUNK, out=zz)
     # level x (1 + (1 + row + column) q) in int16 arithmetic: its wrap is the SDK's int16 store
     w = s.get("w", n, np.int16).reshape(nseg, SEGMENT)
-    _RC1_J.take(zz2, out=w, mode="clip")
-    w *= q.astype(np.int16).take(lst)[:, None]
-    w += 1
+    if isinstance(q, int):                      # (one quantiser: the factors in one table)
+        _factors(q).take(zz2, out=w, mode="clip")
+    else:
+        _RC1_J.take(zz2, out=w, mode="clip")
+        w *= q.astype(np.int16).take(lst)[:, None]
+        w += 1
     w *= level.reshape(nseg, SEGMENT)
     hi, lo = int(w.max()), int(w.min())
     idx = s.get("idx", n, np.intp).reshape(nseg, SEGMENT)
@@ -488,14 +526,19 @@ def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) ->
         st = np.array(starts, dtype=np.intp)
         dsc = np.array(descs, dtype=np.intp)
         every = len(coded) == gobs * mbs        # (a photograph: every macroblock coded ...)
-        if every:
-            slot = s.arange(nb)
+        qblk: np.ndarray | int
+        if gob_quants.count(gob_quants[0]) == gobs:    # (... most often at one quantiser)
+            qblk = effective_quant(gob_quants[0])
+        elif every:
             qblk = np.repeat(np.array([effective_quant(g) for g in gob_quants], dtype=np.intp),
                              6 * mbs)
         else:
+            qblk = np.repeat(np.array(quants, dtype=np.intp), 6)
+        if every:
+            slot = s.arange(nb)
+        else:
             mbi = np.array(coded, dtype=np.intp)
             slot = (mbi[:, None] * 6 + np.arange(6, dtype=np.intp)[None, :]).reshape(-1)
-            qblk = np.repeat(np.array(quants, dtype=np.intp), 6)
         if (dsc & 0x3F == 0x3F).all():           # (... and every block with AC)
             if st.size:
                 biggest = _scatter(t, coef, nb, st + 10, slot, qblk, s)
@@ -503,7 +546,8 @@ def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) ->
             has_ac = ((dsc[:, None] >> np.arange(6)) & 1).reshape(-1) == 1
             ac = st[has_ac] + 10
             if ac.size:                         # (the walk found every list's EOB)
-                biggest = _scatter(t, coef, nb, ac, slot[has_ac], qblk[has_ac], s)
+                biggest = _scatter(t, coef, nb, ac, slot[has_ac],
+                                   qblk if isinstance(qblk, int) else qblk[has_ac], s)
         # DC: the 10 bits at each block's start, times the factor of raster (0, 0): 1 + q
         dcw = _int16((t.h.take(st) >> 6).astype(np.intp) * (1 + qblk))
         if every:
@@ -531,10 +575,13 @@ def _idct(coef: np.ndarray, nb: int, biggest: float, s: _Scratch) -> np.ndarray:
     so are the products and sums (integers times powers of two, far below 2**53).
     """
     y1 = s.get("y1", 64 * nb, np.float64)
+    # pass one's + 2048 (a + 0.5 after the 2**-12): K's column 0 is 8192 on every row (K12's
+    # 2), so a quarter added to the coefficients of row u = 0 adds exactly 0.5 to every output
+    # (dyadic values far below 2**53: exact), an eighth of the pass it replaces
+    coef[:8 * nb] += 0.25
     c2, y2d = coef.reshape(8, 8 * nb), y1.reshape(8, 8 * nb)
     for c in range(0, 8 * nb, _GEMM_COLS):           # columns: K over u (one thread: _GEMM_COLS)
         np.matmul(_K12, c2[:, c:c + _GEMM_COLS], out=y2d[:, c:c + _GEMM_COLS])
-    y1 += 0.5
     np.floor(y1, out=y1)                                 # (y + 2048) >> 12
     y2 = coef                                            # (coef is read: one buffer less)
     r1, r2 = y1.reshape(8 * nb, 8), y2.reshape(8 * nb, 8)

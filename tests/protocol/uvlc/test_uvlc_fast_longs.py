@@ -109,3 +109,24 @@ def test_longer_pairs_at_every_offset_of_an_eight_pair_hop(fixes):
         pic = fast.decode_fast(data, _header(data))
         assert pic is not None and len(fixes) >= QCIF_BLOCKS
         assert _same(pic, decode_careful(data)), k
+
+
+@pytest.mark.parametrize("longs", [False, True])
+def test_macroblocks_with_luma_lists_only(longs, fixes):
+    """Every macroblock with AC in its four Y blocks and none in Cb, Cr (MBDESC 0x0F, the walk's
+    own case; 40 % of a QCIF photograph's), with and without longer pairs in the lists."""
+    rng = np.random.default_rng(31 + longs)
+    if longs:
+        lv = _levels_with_longs(rng, 0.2).reshape(-1, 6, 64)
+    else:                                               # small levels, runs below 32: 16 bits
+        shape = (QCIF_BLOCKS // 6, 6, 64)
+        lv = rng.integers(-3, 4, shape) * (rng.random(shape) < 0.3)
+        lv[:, :, 0] = rng.integers(1, 1024, lv.shape[:2])
+    lv[:, 4:, 1:] = 0                                   # flat chroma: DC only
+    lv[:, :4, 63] = rng.integers(1, 3, (lv.shape[0], 4))  # no empty Y list
+    data = encode_levels(lv.reshape(QCIF_BLOCKS, 64), 176, 144, 7, quant=31)
+    fixes.clear()
+    pic = fast.decode_fast(data, _header(data))
+    assert pic is not None
+    assert (len(fixes) > 20) if longs else not fixes
+    assert _same(pic, decode_careful(data))
