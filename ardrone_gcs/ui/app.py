@@ -38,7 +38,7 @@ from ardrone_gcs.ui.status import StatusBar
 from ardrone_gcs.ui.tags import TagsPanel
 from ardrone_gcs.ui.telemetry import TelemetryPanel
 from ardrone_gcs.ui.waypoints import WaypointPanel
-from ardrone_gcs.ui.textual_private import app_exception
+from ardrone_gcs.ui.textual_private import app_exception, sparse_compositor
 
 MANUAL_STEP = 0.1          # each key press (or key repeat) adds this much to its axis
 MANUAL_MAX = 0.5           # a manual axis never goes beyond this fraction
@@ -148,6 +148,7 @@ class GcsApp(App[int]):
 
     def on_mount(self) -> None:
         self._panels = {panel.id: panel for panel in self.query(Panel) if panel.id}   # looked up per poll
+        sparse_compositor(self.screen)      # a frame renders the rows it writes, not ~18 widgets
         self._adapt(self.size.width, self.size.height)
         self.set_interval(self.poll_s, self.poll)
         self.poll()

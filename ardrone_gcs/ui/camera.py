@@ -15,6 +15,7 @@ import numpy as np
 from rich.style import Style
 from rich.text import Text
 from textual.app import ComposeResult
+from textual.filter import ANSIToTruecolor, LineFilter
 from textual.strip import Strip
 from textual.widget import Widget
 
@@ -65,18 +66,26 @@ class FrameGovernor:
 
 
 class PictureView(Widget):
-    """Shows a list of Strips (one per row), repainted only when a new picture is set."""
+    """Shows a list of Strips (one per row), repainted only when a new picture is set.
+
+    A picture's cells are in true colour already, so Textual's ANSI-to-truecolour line filter
+    is not run over them: it rebuilt every segment of every new picture (~400 segments, 1.5-3
+    ms a picture, more than drawing it). Only the rows with a cell in a named colour (a tag's
+    value over the picture: ``bold black on yellow``) go through it, in ``render_line``.
+    """
 
     DEFAULT_CSS = "PictureView { width: 100%; height: 1fr; }"
 
     def __init__(self) -> None:
         super().__init__(classes="picture")
         self.strips: list[Strip] = []
+        self._named_rows: frozenset[int] = frozenset()   # rows with a style in named colours
 
     def set_strips(self, strips: list[Strip]) -> None:
         """Show ``strips``; repaints only the rows that differ from the picture shown (the
         blank rows below a picture are not repainted at all)."""
         old, self.strips = self.strips, strips
+        self._named_rows = frozenset(y for y, strip in enumerate(strips) if _has_named_colour(strip))
         if len(old) != len(strips):
             self.refresh()
             return
@@ -87,10 +96,30 @@ class PictureView(Widget):
         """The characters shown (the picture's cells are ``▀``; tag values over them)."""
         return "\n".join(strip.text for strip in self.strips)
 
+    def get_line_filters(self) -> list[LineFilter]:
+        return [f for f in super().get_line_filters() if not isinstance(f, ANSIToTruecolor)]
+
     def render_line(self, y: int) -> Strip:
-        if y < len(self.strips):
-            return self.strips[y]
-        return Strip.blank(self.size.width)
+        if y >= len(self.strips):
+            return Strip.blank(self.size.width)
+        strip = self.strips[y]
+        if y in self._named_rows:
+            background = self.background_colors[1]
+            for line_filter in super().get_line_filters():
+                if isinstance(line_filter, ANSIToTruecolor):
+                    strip = strip.apply_filter(line_filter, background)
+        return strip
+
+
+def _has_named_colour(strip: Strip) -> bool:
+    """Whether a segment of ``strip`` has a colour that is not true colour (a named one)."""
+    for segment in strip:
+        style = segment.style
+        if style is not None and (
+                (style.color is not None and style.color.triplet is None)
+                or (style.bgcolor is not None and style.bgcolor.triplet is None)):
+            return True
+    return False
 
 
 class CameraPanel(Panel):

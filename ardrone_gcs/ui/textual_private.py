@@ -3,22 +3,24 @@
 Textual does not promise these names: a new Textual may move them. ``TESTED_TEXTUAL`` is the
 range pyproject.toml pins and ``tests/ui/test_textual_private.py`` fails loudly outside it, so
 that whoever moves Textual on reads this module first. Used by ``ui/footer.py`` (the footer's
-leak of recomposed keys), ``ui/app.py`` (whether the app died of an exception) and the
-frame-cost tests (counting stray widgets).
+leak of recomposed keys), ``ui/app.py`` (whether the app died of an exception, the main
+screen's ``SparseCompositor``) and the frame-cost tests (counting stray widgets).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from textual._compositor import ChopsUpdate, Compositor
 from textual._styles_cache import StylesCache
+from textual.geometry import Region
 from textual.widgets._footer import FooterKey
 
 #: the Textual versions this module was checked against (pyproject.toml pins the same range)
 TESTED_TEXTUAL = ("8.2", "8.3")          # >= first, < second
 
-__all__ = ["TESTED_TEXTUAL", "FooterKey", "StylesCache", "app_exception", "clear_styles_cache",
-           "drop_watchers_of_removed", "styles_cache_of"]
+__all__ = ["TESTED_TEXTUAL", "Compositor", "FooterKey", "SparseCompositor", "StylesCache", "app_exception",
+           "clear_styles_cache", "drop_watchers_of_removed", "sparse_compositor", "styles_cache_of"]
 
 
 def drop_watchers_of_removed(widget: Any) -> None:
@@ -46,3 +48,78 @@ def app_exception(app: Any) -> BaseException | None:
 def styles_cache_of(widget: Any) -> Any:
     """A widget's own line cache (Textual's ``Widget._styles_cache``)."""
     return widget._styles_cache
+
+
+class SparseCompositor(Compositor):
+    """Textual's compositor with a partial update that renders only what it writes.
+
+    Textual's ``render_partial_update`` renders every widget that overlaps the bounding box of
+    the frame's changed regions, each over its whole height. At 120x40 the camera's picture
+    spans the body's rows, so every frame rendered ~18 widgets over ~350 lines to write ~20
+    changed rows (each widget call costs ~0.13 ms before its first line). This one renders a
+    widget only over the rows where it overlaps a changed region, and not at all when it
+    overlaps none or when the widgets in front of it already cover every cut of those rows
+    (the screen and the containers under the panels). The written frame is the same: Textual
+    writes only the cuts inside the changed spans, front to back, and those are the ones
+    filled here (``tests/ui/test_sparse_compositor.py`` compares both, frame by frame).
+    Full updates (resize, a new screen, snapshots) are Textual's own.
+    """
+
+    def render_partial_update(self) -> ChopsUpdate | None:
+        screen = self.size.region
+        regions = [r for r in (screen.intersection(r) for r in self._dirty_regions) if r]
+        self._dirty_regions.clear()
+        if not regions:
+            return None
+        spans = list(self._regions_to_spans(regions))
+        row_spans: dict[int, list[tuple[int, int]]] = {}
+        for y, x1, x2 in spans:
+            row_spans.setdefault(y, []).append((x1, x2))
+        cuts = self.cuts
+        chops: list[dict[int, Any]] = [dict.fromkeys(cut_set[:-1]) for cut_set in cuts]
+        # per row, the cuts Textual writes (``ChopsUpdate.render_segments``: those overlapping
+        # a span of the row); a widget is rendered when one of them is still empty
+        written: dict[int, list[int]] = {}
+        for y, ranges in row_spans.items():
+            line = cuts[y]
+            written[y] = [cut for cut, end in zip(line, line[1:])
+                          if any(not (cut > x2 or end <= x1) for x1, x2 in ranges)]
+        for widget, (region, clip) in self.visible_widgets.items():
+            visible = region.intersection(clip)
+            if not visible:
+                continue
+            top = bottom = -1
+            for changed in regions:
+                hit = visible.intersection(changed)
+                if hit:
+                    if top < 0 or hit.y < top:
+                        top = hit.y
+                    if hit.bottom > bottom:
+                        bottom = hit.bottom
+            if top < 0:
+                continue                       # nothing of this widget changes
+            first_cut, last_cut = visible.column_span
+            if all(chops[y][cut] is not None for y in range(top, bottom) if y in written
+                   for cut in written[y] if first_cut <= cut < last_cut):
+                continue                       # hidden behind the widgets in front of it
+            strips = widget.render_lines(Region(visible.x - region.x, top - region.y,
+                                                visible.width, bottom - top))
+            for y, strip in zip(range(top, bottom), strips):
+                if y not in written:
+                    continue
+                chops_line = chops[y]
+                final_cuts = [cut for cut in cuts[y] if last_cut >= cut >= first_cut]
+                pieces = strip.divide([cut - first_cut for cut in final_cuts[1:]])
+                for cut, piece in zip(final_cuts, pieces):
+                    if chops_line.get(cut) is None:
+                        chops_line[cut] = piece
+        chop_ends = [cut_set[1:] for cut_set in cuts]
+        return ChopsUpdate(chops, spans, chop_ends)
+
+
+def sparse_compositor(screen: Any) -> None:
+    """Give ``screen`` (Textual's ``Screen._compositor``) the ``SparseCompositor``'s partial
+    update; everything else of its compositor (layout, full updates) is unchanged."""
+    compositor = screen._compositor
+    if type(compositor) is Compositor:
+        compositor.__class__ = SparseCompositor

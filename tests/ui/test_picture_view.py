@@ -1,0 +1,66 @@
+"""PictureView skips Textual's ANSI-to-truecolour filter on true-colour rows and keeps it on rows
+with named colours (a tag's value over the picture): the lines rendered are the same as a
+plain widget's, which goes through the filter everywhere."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from rich.style import Style
+from textual.app import App, ComposeResult
+from textual.filter import ANSIToTruecolor
+from textual.geometry import Region
+from textual.strip import Strip
+from textual.widget import Widget
+
+from ardrone_gcs.ui.camera import PictureView
+from ardrone_gcs.ui.picture import picture_strips
+
+pytestmark = pytest.mark.ui
+
+MARK = Style.parse("bold black on yellow")
+
+
+class Plain(Widget):
+    """The same strips through Textual's usual path (every line filter on every line)."""
+
+    DEFAULT_CSS = "Plain { width: 100%; height: 1fr; }"
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.strips: list[Strip] = []
+
+    def render_line(self, y: int) -> Strip:
+        return self.strips[y] if y < len(self.strips) else Strip.blank(self.size.width)
+
+
+class Two(App[None]):
+    def compose(self) -> ComposeResult:
+        yield PictureView()
+        yield Plain()
+
+
+def _picture() -> list[Strip]:
+    rng = np.random.default_rng(3)
+    bgr = rng.integers(0, 256, (24, 32, 3), dtype=np.uint8)
+    return picture_strips(bgr, 16, 6, marks=[(5, 2, "42", MARK)])
+
+
+async def test_picture_lines_are_the_same_as_through_the_filter():
+    app = Two()
+    async with app.run_test(size=(40, 20)) as pilot:
+        view, plain = app.query_one(PictureView), app.query_one(Plain)
+        strips = _picture()
+        view.set_strips(strips)
+        plain.strips = strips
+        plain.refresh()
+        await pilot.pause()
+        assert any(isinstance(f, ANSIToTruecolor) for f in app.get_line_filters())
+        assert not any(isinstance(f, ANSIToTruecolor) for f in view.get_line_filters())
+        assert view._named_rows == {2}                       # only the row with the mark
+        ours = view.render_lines(Region(0, 0, 16, 6))
+        theirs = plain.render_lines(Region(0, 0, 16, 6))
+        assert [list(s) for s in ours] == [list(s) for s in theirs]
+        # the mark's named colours came out as true colour, as the filter makes them
+        mark = [s for s in ours[2] if s.text == "4"][0]
+        assert mark.style.color.triplet is not None and mark.style.bgcolor.triplet is not None
