@@ -62,6 +62,14 @@ COVERED_EVERY = 5
 #: shows at the next poll, so a key's frame repaints a few boxes, not the whole screen
 KEY_PANELS = ("status", "alerts", "autopilot", "events")
 
+#: seconds between the paced full garbage collections. Each one scans every live tracked
+#: object (~10,000 after the start-up freeze: 6-7 ms headless, ~20 ms of the live station's
+#: main thread in flight at 120x40). The live station left ~1,500 objects a second in
+#: reference cycles (the compositor's one-piece ``Strip.divide`` keeps the strip in its own
+#: cache); ``SparseCompositor`` makes none of them and a flight at 120x40 then left no cyclic
+#: garbage in 8 s (session 7), so a collection every 3 s was ~0.8 % of a core for nothing
+FULL_COLLECTION_S = 10.0
+
 #: the actions a key may still run while the help shows over the panels: closing it, the
 #: emergency (a priority binding, always), landing, quitting (asks first in flight), the palette
 HELP_OPEN_ACTIONS = frozenset({"help", "close_help", "emergency", "land", "quit", "command_palette"})
@@ -112,10 +120,9 @@ class GcsApp(App[int]):
         self._quit_asked = -1e9
         self.stop_signal: int | None = None      # SIGINT/SIGTERM that ended the app, if one did
         self.polls = 0
-        # a full collection every ~3 s, whatever the poll period: each one scans the ~20,000
-        # objects the UI keeps alive (~10 ms in flight at 120x40), so once a second cost ~1 %
-        # of a core for the little garbage a second leaves (issue 19: CPU)
-        self._collector = PacedCollector(every=max(1, round(3.0 / poll_s)))
+        # a full collection every FULL_COLLECTION_S, whatever the poll period: each one scans
+        # every object the UI keeps alive and frees almost nothing (see FULL_COLLECTION_S)
+        self._collector = PacedCollector(every=max(1, round(FULL_COLLECTION_S / poll_s)))
         self._panels: dict[str, Panel] = {}
         self._help = HelpOverlay(classes="overlay")
         self._last_poll: float | None = None

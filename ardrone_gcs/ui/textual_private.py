@@ -109,6 +109,13 @@ class SparseCompositor(Compositor):
                     continue
                 chops_line = chops[y]
                 final_cuts = [cut for cut in cuts[y] if last_cut >= cut >= first_cut]
+                if len(final_cuts) == 2 and final_cuts[1] - first_cut == strip.cell_length:
+                    # one piece: the strip itself. (Strip.divide would return [self] and keep
+                    # it in the strip's own cache: a reference cycle per line, ~1,500 objects
+                    # a second left for the full collection, which then took ~40 ms)
+                    if chops_line.get(first_cut) is None:
+                        chops_line[first_cut] = strip
+                    continue
                 pieces = strip.divide([cut - first_cut for cut in final_cuts[1:]])
                 for cut, piece in zip(final_cuts, pieces):
                     if chops_line.get(cut) is None:

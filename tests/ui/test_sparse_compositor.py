@@ -81,3 +81,31 @@ async def test_only_the_main_screen_gets_it_and_full_updates_are_textuals(fake_r
         await pilot.pause()
         assert app.screen is not main and type(app.screen._compositor) is Compositor
         assert SparseCompositor.render_full_update is Compositor.render_full_update
+
+
+async def test_frames_leave_no_reference_cycles(sim_runtime):
+    """A one-piece ``Strip.divide`` keeps the strip in its own cache (a cycle only a full
+    collection frees: ~1,500 objects a second in the live station); the sparse update makes
+    none, so flying frames with a new picture each leave (almost) nothing for the collector."""
+    import gc
+
+    app = GcsApp(sim_runtime, poll_s=3600.0)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await pilot.pause()
+        app._collector.every = 10 ** 9                # no paced collection in between
+        assert sim_runtime.start_autopilot()
+        camera = app.query_one("#camera", CameraPanel)
+        camera.governor.max_fps = camera.governor.fps = 1e6
+        for _ in range(5):
+            sim_runtime.step(0.2)
+            app.poll()
+            await pilot.pause()
+        gc.collect()
+        drawn = camera.drawn
+        for _ in range(20):
+            sim_runtime.step(0.2)
+            app.poll()
+            await pilot.pause()
+        left = gc.collect()
+        assert camera.drawn - drawn >= 15
+    assert left < 100, f"{left} objects in reference cycles after 20 frames"
