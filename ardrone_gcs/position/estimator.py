@@ -39,8 +39,10 @@ __all__ = ["EstimatorConfig", "MovedTag", "PositionEstimator"]
 
 
 #: the 6x6 identity the propagation's Jacobian starts from (copied, never changed)
-_EYE6 = np.eye(6)
-_EYE6.flags.writeable = False
+#: the rows of the 6 x 6 identity (the state transition's rows that odometry leaves alone)
+_EYE6_ROWS = tuple(tuple(1.0 if i == j else 0.0 for j in range(6)) for i in range(6))
+#: the flat indices of a 6 x 6 matrix's diagonal
+_DIAGONAL = np.arange(6) * 7
 
 
 @dataclass(slots=True)
@@ -117,33 +119,23 @@ class PositionEstimator:
         dt = cur.t - prev.t
         if dt <= 0.0:
             return x.copy(), p.copy()
-        vf = (prev.vx + cur.vx) / 2.0 - x[4]             # reported velocity less the flow's bias
-        vr = (prev.vy + cur.vy) / 2.0 - x[5]
-        h = math.radians(mean_angle_deg(prev.psi_deg, cur.psi_deg)) + x[2]
+        x0, x1, b, k, uf, ur = x.tolist()                # Python floats: no numpy scalars
+        vf = (prev.vx + cur.vx) / 2.0 - uf               # reported velocity less the flow's bias
+        vr = (prev.vy + cur.vy) / 2.0 - ur
+        h = math.radians(mean_angle_deg(prev.psi_deg, cur.psi_deg)) + b
         ch, sh = math.cos(h), math.sin(h)
         wx, wy = vr * ch + vf * sh, -vr * sh + vf * ch        # reported world velocity
-        k = x[3]
-        xn = x.copy()
-        xn[0] += k * wx * dt
-        xn[1] += k * wy * dt
-        f = _EYE6.copy()
-        f[0, 2] = k * dt * (-vr * sh + vf * ch)
-        f[1, 2] = k * dt * (-vr * ch - vf * sh)
-        f[0, 3] = wx * dt
-        f[1, 3] = wy * dt
-        f[0, 4], f[0, 5] = -k * dt * sh, -k * dt * ch
-        f[1, 4], f[1, 5] = -k * dt * ch, k * dt * sh
+        xn = np.array((x0 + k * wx * dt, x1 + k * wy * dt, b, k, uf, ur))
+        f = np.array(((1.0, 0.0, k * dt * (-vr * sh + vf * ch), wx * dt, -k * dt * sh, -k * dt * ch),
+                      (0.0, 1.0, k * dt * (-vr * ch - vf * sh), wy * dt, -k * dt * ch, k * dt * sh),
+                      _EYE6_ROWS[2], _EYE6_ROWS[3], _EYE6_ROWS[4], _EYE6_ROWS[5]))
         # a navdata gap longer than max_step_s: the speed in between is a guess
         v_sigma = c.velocity_sigma_mm_s if dt <= c.max_step_s else c.gap_velocity_sigma_mm_s
         pn = f @ p @ f.T
         v2 = (v_sigma * dt) ** 2                            # + the process noise (diagonal)
         b2 = c.bias_walk_mm_s_sqrt_s ** 2 * dt
-        pn[0, 0] += v2
-        pn[1, 1] += v2
-        pn[2, 2] += math.radians(c.heading_walk_deg_sqrt_s) ** 2 * dt
-        pn[3, 3] += c.scale_walk_per_sqrt_s ** 2 * dt
-        pn[4, 4] += b2
-        pn[5, 5] += b2
+        pn.flat[_DIAGONAL] += (v2, v2, math.radians(c.heading_walk_deg_sqrt_s) ** 2 * dt,
+                               c.scale_walk_per_sqrt_s ** 2 * dt, b2, b2)
         return xn, pn
 
     # -- tag fixes ---------------------------------------------------------------------------
@@ -370,22 +362,24 @@ class PositionEstimator:
             prev = self._history[-2].sample
             if 0.0 < s.t - prev.t <= self.config.max_step_s:
                 rate = wrap_deg(s.psi_deg - prev.psi_deg) / (s.t - prev.t)
-        heading = s.psi_deg + math.degrees(x[2]) + rate * ahead
-        vx, vy = _world_velocity(s, heading - rate * ahead / 2.0, x[3], (float(x[4]), float(x[5])))
+        x0, x1, b, k, bf, br = x.tolist()                # Python floats: no numpy scalars
+        heading = s.psi_deg + math.degrees(b) + rate * ahead
+        vx, vy = _world_velocity(s, heading - rate * ahead / 2.0, k, (bf, br))
         h = math.radians(heading)
-        uf, ur = -float(x[4]) * float(x[3]), -float(x[5]) * float(x[3])   # flow held at 0: v = -k u
+        uf, ur = -bf * k, -br * k                         # flow held at 0: v = -k u
         drift = (ur * math.cos(h) + uf * math.sin(h), -ur * math.sin(h) + uf * math.cos(h))
         nav_age = now - s.t - self.config.navdata_latency_s
+        p00, p11, p22 = p.item(0), p.item(7), p.item(14)        # the first three variances
         return CurrentData(
             battery_pct=s.battery_pct, control_state=control_major(s.ctrl_state),
             flying=is_flying(s.ctrl_state), emergency=s.emergency,
-            x=float(x[0]) + vx * ahead, y=float(x[1]) + vy * ahead, yaw_deg=wrap_deg(heading),
+            x=x0 + vx * ahead, y=x1 + vy * ahead, yaw_deg=wrap_deg(heading),
             altitude_mm=s.altitude_mm + s.vz * ahead, vx=vx, vy=vy, vz=s.vz,
             fix_age_s=None if self.last_fix_t is None else max(0.0, now - self.last_fix_t),
-            sigma_xy_mm=math.sqrt(max(0.0, (p[0, 0] + p[1, 1]) / 2.0)),
-            sigma_yaw_deg=math.degrees(math.sqrt(max(0.0, p[2, 2]))),
+            sigma_xy_mm=math.sqrt(max(0.0, (p00 + p11) / 2.0)),
+            sigma_yaw_deg=math.degrees(math.sqrt(max(0.0, p22))),
             odometry_x=self.odometer.x, odometry_y=self.odometer.y, odometry_yaw_deg=self.odometer.yaw_deg,
-            link_ok=nav_age <= self.config.link_timeout_s, time_s=now, odometry_scale=float(x[3]),
+            link_ok=nav_age <= self.config.link_timeout_s, time_s=now, odometry_scale=k,
             fixes_accepted=self.accepted, fixes_rejected=self.rejected, navdata_age_s=nav_age,
             hover_drift_vx=drift[0], hover_drift_vy=drift[1])
 

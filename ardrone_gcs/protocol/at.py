@@ -52,6 +52,10 @@ def float_to_int(x: float) -> int:
         raise ATError(f"float {x!r} does not fit in single precision") from exc
 
 
+_FOUR_FLOATS = struct.Struct("<4f")
+_FOUR_INTS = struct.Struct("<4i")
+
+
 def int_to_float(i: int) -> float:
     """The float whose single-precision bit pattern is ``i`` (signed or unsigned 32-bit)."""
     if not _INT_MIN <= i <= _UINT_MAX:
@@ -104,8 +108,9 @@ def pcmd(seq: int, motion: Motion | None, *, combined_yaw: bool = False) -> byte
         return _command("PCMD", seq, "0", "0", "0", "0", "0")
     m = motion.clipped()
     flag = PCMD_PROGRESSIVE | (PCMD_COMBINED_YAW if combined_yaw else 0)
-    values = (float_to_int(v) for v in (m.roll, m.pitch, m.gaz, m.yaw))
-    return _command("PCMD", seq, str(flag), *(str(v) for v in values))
+    # the four floats' bit patterns in one pack (float_to_int's, each in -1..1: no overflow)
+    roll, pitch, gaz, yaw = _FOUR_INTS.unpack(_FOUR_FLOATS.pack(m.roll, m.pitch, m.gaz, m.yaw))
+    return f"AT*PCMD={_seq(seq)},{flag},{roll},{pitch},{gaz},{yaw}\r".encode("ascii")
 
 
 def ftrim(seq: int) -> bytes:

@@ -170,6 +170,24 @@ def test_published_values_are_type_checked():
         sensor.publish("x", 1.0)
 
 
+def test_every_value_of_a_structure_is_checked():
+    """A class that passed once is still checked field by field at each value (the compiled
+    check's path for known classes), with the field's name in the message."""
+    values = [Pair(1.0, 2.0), Pair(1.0, "two"), Pair(3, 4.0), Pair(None, 1.0)]
+
+    class Replay(BothCtx):
+        def on_double(self, d, discover):
+            return values.pop(0)
+    a, sensor, _ = app(Both=Replay([]))
+    sensor.publish("y", 1.0)
+    sensor.publish("x", 1.0)                          # Pair(1.0, 2.0): passes, class learnt
+    with pytest.raises(ContractError, match=r"Both\.b: expected Float, got str 'two'"):
+        sensor.publish("x", 1.0)
+    sensor.publish("x", 1.0)                          # an int is a Float
+    with pytest.raises(ContractError, match=r"Both\.a: expected Float, got NoneType"):
+        sensor.publish("x", 1.0)
+
+
 def test_missing_implementation_is_found_at_start():
     """An implementation without a contract's callback is refused when the application is built."""
     class Lazy(Context):

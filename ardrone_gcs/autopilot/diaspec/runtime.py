@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import heapq
+import keyword
 from typing import Any, Callable, ClassVar
 
 from ardrone_gcs.autopilot.diaspec.checker import check, check_implementation, provided_edges
@@ -73,7 +74,9 @@ class ActionProxy:
 
 
 class Discover:
-    """What one activation may reach: the inputs of its ``get`` clause and its ``do`` actions."""
+    """What one activation may reach: the inputs of its ``get`` clause and its ``do`` actions
+    (valid during the activation: the dispatch hands the same one to each activation of a
+    contract, with its ``now``)."""
 
     __slots__ = ("_app", "_owner", "_contract", "_wiring", "now")
 
@@ -96,8 +99,17 @@ class Discover:
 
     def source(self, source: str, device: str) -> Any:
         """The current value of a device source named in the contract's ``get``."""
-        self._allowed((source, device))
-        return self._app.device(device).get(source)
+        hit = self._wiring.sources.get((source, device))
+        if hit is None:                 # not declared (raises), or a device with its own get
+            self._allowed((source, device))
+            return self._app.device(device).get(source)
+        values, mark = hit              # Device.get's own lookup, without the two calls
+        self._app.reads.add(mark)
+        try:
+            return values[source]
+        except KeyError:
+            raise ContractError(f"{device}.{source} was pulled before any value was "
+                                "published") from None
 
     def context(self, name: str) -> Any:
         """Pull a context named in the contract's ``get`` (its ``when required`` contract)."""
@@ -146,6 +158,9 @@ class _Wiring:
     out: tuple[str, None]                       # the key its publication goes out under
     gets: dict[tuple[str, str | None], tuple[Input, tuple[str, int, tuple[str, str | None]]]]
     actions: dict[tuple[str, str], ActionProxy]
+    #: the ``get`` sources of devices that answer a pull with their last value (``Device.get``
+    #: not overridden): that device's values and the input's key in ``Application.reads``
+    sources: dict[tuple[str, str], tuple[dict[str, Any], tuple[str, int, tuple[str, str | None]]]]
 
 
 class Application:
@@ -172,13 +187,17 @@ class Application:
             for name in self._devices}
         self._wirings: dict[tuple[int, int], _Wiring] = {}
         self._required: dict[str, tuple[Component, Contract, _Wiring, _Checker]] = {}
-        self._subs: dict[tuple[str, str | None], list[tuple[Component, Contract, _Wiring]]] = {}
+        #: per published key, its subscribers in declaration order, each with the ``Discover``
+        #: its activations get (one per contract, its ``now`` set at each activation)
+        self._subs: dict[tuple[str, str | None],
+                         list[tuple[Component, Contract, _Wiring, Discover]]] = {}
         for decl in list(spec.contexts.values()) + list(spec.controllers.values()):
             component = self._components[decl.name]
             for c in decl.contracts:
                 wiring = self._wiring(component, c)
                 if c.input is not None:
-                    self._subs.setdefault(c.input.key, []).append((component, c, wiring))
+                    self._subs.setdefault(c.input.key, []).append(
+                        (component, c, wiring, Discover(self, component, c, 0.0, wiring)))
         self.reads: set[tuple[str, int, tuple[str, str | None]]] = set()
         self._queue: list[tuple[int, int, tuple[str, str | None], Any]] = []
         self._seq = 0
@@ -209,14 +228,20 @@ class Application:
             methods = {snake(m.name) for m in self.spec.actions[a.name].methods}
             actions[(a.name, d.name)] = ActionProxy(self._devices[d.name], methods,
                                                      f"{a.name} on {d.name}")
+        gets = {g.key: (g, (component.spec_name, id(contract), g.key)) for g in contract.gets}
+        sources: dict[tuple[str, str], tuple[dict[str, Any], tuple[str, int,
+                                                                    tuple[str, str | None]]]] = {}
+        for (src, dev), (_, mark) in gets.items():
+            device = self._devices.get(dev) if dev is not None else None
+            if dev is not None and device is not None and type(device).get is Device.get:
+                sources[(src, dev)] = (device._values, mark)
         return _Wiring(
             callback=getattr(component, name, None) or _missing(component, name), name=name,
             publishes=publishes, always=contract.publish == "always",
             check=_checker(self.spec, context.type.name, context.type.is_list)
             if publishes and context is not None else None,
             rank=self.rank.get(component.spec_name, 0), out=(component.spec_name, None),
-            gets={g.key: (g, (component.spec_name, id(contract), g.key)) for g in contract.gets},
-            actions=actions)
+            gets=gets, actions=actions, sources=sources)
 
     def cycle(self, now: float) -> "_Cycle":
         """Publications inside the ``with`` block are dispatched together, at time ``now``, on
@@ -225,7 +250,8 @@ class Application:
         return _Cycle(self)
 
     def publish_source(self, device: Device, source: str, value: Any) -> None:
-        check = self._sources.get(device.spec_name, {}).get(source)
+        checks = self._sources.get(device.spec_name)
+        check = checks.get(source) if checks is not None else None
         if check is None:
             raise ContractError(f"device {device.spec_name} has no source {source!r}")
         problem = check(value)
@@ -245,17 +271,20 @@ class Application:
         try:
             while self._queue:
                 _, _, key, value = heapq.heappop(self._queue)
-                for component, contract, wiring in self._subs.get(key, ()):
-                    self._activate(component, contract, value, wiring)
+                for component, contract, wiring, discover in self._subs.get(key, ()):
+                    discover.now = self._now
+                    self._activate(component, contract, value, wiring, discover)
         finally:
             self._depth -= 1
 
     def _activate(self, component: Component, contract: Contract, value: Any,
-                  wiring: _Wiring | None = None) -> None:
+                  wiring: _Wiring | None = None, discover: Discover | None = None) -> None:
         self.activations += 1
         if wiring is None:
             wiring = self._wiring(component, contract)
-        result = wiring.callback(value, Discover(self, component, contract, self._now, wiring))
+        if discover is None:
+            discover = Discover(self, component, contract, self._now, wiring)
+        result = wiring.callback(value, discover)
         if not wiring.publishes:
             if result is not None:
                 raise ContractError(f"{component.spec_name}.{wiring.name} returned a value "
@@ -397,7 +426,7 @@ def _build(spec: Spec, cache: dict[tuple[str, bool], _Checker], name: str,
         #: (a primitive's exact classes, an enumeration's classes whose members all belong)
         subs: list[tuple[str, _Checker, set[type] | frozenset[type]]] = []
 
-        def check_structure(value: Any) -> str | None:
+        def check_any(value: Any) -> str | None:
             cls = type(value)
             if cls not in matched and dataclasses.is_dataclass(value):
                 names = {f.name for f in dataclasses.fields(value)}
@@ -416,9 +445,12 @@ def _build(spec: Spec, cache: dict[tuple[str, bool], _Checker], name: str,
                 if problem is not None:
                     return f".{attr}{problem}"
             return None
+        check_structure, namespace = _straight(name, [a for a, _ in fields], matched, check_any)
         cache[(name, False)] = check_structure
         subs.extend((attr, _checker(spec, t.name, t.is_list), _exact(spec, t.name, t.is_list))
                     for attr, t in fields)
+        for i, (_, sub, exact) in enumerate(subs):
+            namespace[f"s{i}"], namespace[f"e{i}"] = sub, exact
         return check_structure
     ok: Callable[[Any], bool] | None = _PRIMITIVES.get(name)
     if ok is None and name in spec.enumerations:
@@ -445,6 +477,31 @@ def _build(spec: Spec, cache: dict[tuple[str, bool], _Checker], name: str,
         return f": expected {name}, got {type(value).__name__} {value!r}"
     cache[(name, False)] = check_simple
     return check_simple
+
+
+def _straight(name: str, attrs: list[str], matched: set[type], check_any: _Checker
+              ) -> tuple[_Checker, dict[str, Any]]:
+    """A structure's check as straight-line code, and the namespace its field checkers go into
+    (``e<i>``: the classes that pass field i whatever the value, ``s<i>``: its checker; filled
+    by the caller once they are built, so that a structure may hold itself). A value of a
+    dataclass whose field names were compared (``matched``) has every field: each is read and
+    tested in turn, with no loop; any other value goes through ``check_any``, the definition
+    (the same checks and messages either way)."""
+    lines = ["def check_structure(value):",
+             "    if type(value) not in matched:",
+             "        return check_any(value)"]
+    for i, attr in enumerate(attrs):
+        read = f"value.{attr}" if attr.isidentifier() and not keyword.iskeyword(attr) \
+            else f"getattr(value, {attr!r})"
+        lines += [f"    f = {read}",
+                  f"    if type(f) not in e{i}:",
+                  f"        p = s{i}(f)",
+                  "        if p is not None:",
+                  f"            return {'.' + attr!r} + p"]
+    lines.append("    return None")
+    namespace: dict[str, Any] = {"matched": matched, "check_any": check_any}
+    exec(compile("\n".join(lines), f"<diaspec check of {name}>", "exec"), namespace)
+    return namespace.pop("check_structure"), namespace
 
 
 #: per Spec (as ``_CHECKERS``): the learnt classes of each enumeration
