@@ -108,7 +108,9 @@ class PositionEstimator:
         else:
             last = self._history[-1]
             x, p = self._propagate(last.sample, sample, last.post, last.post_cov)
-        self._history.append(_Entry(sample, x, p, x.copy(), p.copy()))
+        # prior and posterior share their arrays until a fix replaces the posterior (no array
+        # of an entry is ever changed in place: fixes and replays make new ones)
+        self._history.append(_Entry(sample, x, p, x, p))
         horizon = sample.t - self.config.history_s
         while len(self._history) > 2 and self._history[1].sample.t < horizon:
             self._history.pop(0)
