@@ -20,7 +20,7 @@ callback answers each navdata with a new motion, which the link sends at once (`
   carrying the PCMD computed from it (sent on the navdata's own thread, in its wake-up), both on
   CLOCK_REALTIME; measured while the autopilot flies (engaged and airborne). The navdata
   socket is the product's (``StampedUdpTransport`` where the kernel gives stamps: the link
-  drains it with each datagram's stamp), and the answer is matched to the navdata the link's
+  reads each datagram with its stamp and answers it before reading the next), and the answer is matched to the navdata the link's
   thread was handling when it sent it.
 
 The simulator runs in its own process (as a drone would), unless ``--in-process-sim``.
@@ -82,21 +82,17 @@ class StampedUdp(UdpTransport):
 class StampedNav(StampedUdpTransport):
     """The product's navdata transport (``StampedUdpTransport``: the link reads what waits in
     the socket with the kernel's receive stamps), also recording each navdata's stamp by
-    sequence (``now - age`` a microsecond after the drain computed the age)."""
+    sequence (``now - age`` a microsecond after ``receive`` computed the age)."""
 
     def __init__(self, bind: tuple[str, int], recorder: "Recorder | StationRecorder") -> None:
         super().__init__(bind)
         self._rec = recorder
 
-    def drain(self, into: list[tuple[bytes, tuple[str, int], float]]) -> int:
-        start = len(into)
-        try:
-            return super().drain(into)
-        finally:
-            now = time.time()
-            for data, _addr, age in into[start:]:
-                if len(data) >= 12:
-                    self._rec.arrived(struct.unpack_from("<I", data, 8)[0], now - age)
+    def receive(self) -> tuple[bytes, tuple[str, int], float] | None:
+        item = super().receive()
+        if item is not None and len(item[0]) >= 12:
+            self._rec.arrived(struct.unpack_from("<I", item[0], 8)[0], time.time() - item[2])
+        return item
 
 
 def _transports(rec: "Recorder | StationRecorder") -> tuple[UdpTransport, ...]:

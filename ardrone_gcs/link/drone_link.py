@@ -251,12 +251,17 @@ class DroneLink(SessionLink):
         transport = self._transports[0]
         stamped = transport if isinstance(transport, StampedUdpTransport) and \
             isinstance(self._clock, MonotonicClock) else None
-        batch: list[tuple[bytes, tuple[str, int], float]] = []     # (data, sender, time)
-        got: list[tuple[bytes, tuple[str, int], float]] = []       # (data, sender, age)
+        clock = self._clock
         last = [-math.inf]
 
+        def take(data: bytes, addr: tuple[str, int], t: float) -> None:
+            self._heard(Wire.NAVDATA_RX, data, addr, self._drone_host, t)
+            with self._nav_lock:
+                nav = self.navdata.on_datagram(data, addr, t)
+            if nav is not None:
+                self._accepted(nav, t)             # the runtime answers it here, at once
+
         def step() -> None:
-            batch.clear()
             error: LinkError | None = None
             if stamped is not None:
                 fd = stamped.fileno()
@@ -264,27 +269,25 @@ class DroneLink(SessionLink):
                     self._stop.wait(_RECV_TIMEOUT_S)
                     return
                 ready, _, _ = select.select([fd], [], [], _RECV_TIMEOUT_S)
-                now = self._clock.now()
-                got.clear()
-                if ready:
+                # each datagram read, then answered, before the next is read: the answer does
+                # not wait for the read that finds the socket empty
+                while ready:
                     try:
-                        stamped.drain(got)
-                    except LinkError as exc:       # after the datagrams read before it
+                        item = stamped.receive()
+                    except LinkError as exc:
                         error = exc
-                for data, addr, age_s in got:
-                    last[0] = max(last[0], now - min(age_s, _MAX_STAMP_AGE_S))
-                    batch.append((data, addr, last[0]))
+                        break
+                    if item is None:
+                        break
+                    data, addr, age_s = item
+                    last[0] = max(last[0], clock.now() - min(age_s, _MAX_STAMP_AGE_S))
+                    take(data, addr, last[0])
+                now = clock.now()
             else:
-                item = transport.recv(_RECV_TIMEOUT_S)
-                now = self._clock.now()
-                if item is not None:
-                    batch.append((item[0], item[1], now))
-            for data, addr, t in batch:
-                self._heard(Wire.NAVDATA_RX, data, addr, self._drone_host, t)
-                with self._nav_lock:
-                    nav = self.navdata.on_datagram(data, addr, t)
-                if nav is not None:
-                    self._accepted(nav, t)
+                got = transport.recv(_RECV_TIMEOUT_S)
+                now = clock.now()
+                if got is not None:
+                    take(got[0], got[1], now)
             with self._nav_lock:
                 triggers = self.navdata.poll(now)
             for data, addr in triggers:

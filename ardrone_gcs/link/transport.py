@@ -149,43 +149,39 @@ class StampedUdpTransport(UdpTransport):
         """The socket's file descriptor (to poll it; -1 once closed)."""
         return self._sock.fileno()
 
-    def drain(self, into: list[tuple[bytes, Address, float]]) -> int:
-        """Append every datagram waiting now to ``into``, oldest first, as (data, sender,
-        age_s): how long before this call returned the kernel received it (>= 0; 0 if a
-        datagram came without a stamp). Returns how many. An error of the network (e.g. an ICMP
-        "port unreachable" the kernel reports on this socket) is raised as ``LinkError`` after
-        the datagrams read before it were appended; nothing is read once closed."""
+    def receive(self) -> tuple[bytes, Address, float] | None:
+        """The oldest datagram waiting now, without blocking, as (data, sender, age_s): how long
+        before this call returned the kernel received it (>= 0; 0 if it came without a stamp).
+        None when none waits, or once closed. An error of the network (e.g. an ICMP "port
+        unreachable" the kernel reports on this socket) is raised as ``LinkError``."""
         if self._closed:
-            return 0
+            return None
         sock = self._sock
         if sock.gettimeout() != 0.0:
             sock.settimeout(0.0)                       # recvmsg then never waits
+        try:
+            size, anc, _flags, addr = sock.recvmsg_into((self._buffer,), self._anc_size)
+        except BlockingIOError:
+            return None
+        except OSError as exc:
+            if self._closed:
+                return None
+            raise LinkError(f"UDP {self.local_address[1]}: {exc.strerror or exc}") from exc
+        stamp = 0.0
+        for level, kind, raw in anc:
+            if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(raw) >= _TIMESPEC.size:
+                sec, nsec = _TIMESPEC.unpack_from(raw)
+                stamp = sec + nsec * 1e-9
+        data = self._view[:size].tobytes()
+        return data, (addr[0], addr[1]), max(0.0, time.time() - stamp) if stamp else 0.0
+
+    def drain(self, into: list[tuple[bytes, Address, float]]) -> int:
+        """Append every datagram waiting now to ``into``, oldest first, as ``receive`` gives
+        them. Returns how many. An error of the network is raised as ``LinkError`` after the
+        datagrams read before it were appended; nothing is read once closed."""
         start = len(into)
-        stamps: list[float] = []
-        error: OSError | None = None
-        while True:
-            try:
-                size, anc, _flags, addr = sock.recvmsg_into((self._buffer,), self._anc_size)
-            except BlockingIOError:
-                break
-            except OSError as exc:
-                if not self._closed:
-                    error = exc
-                break
-            stamp = 0.0
-            for level, kind, raw in anc:
-                if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(raw) >= _TIMESPEC.size:
-                    sec, nsec = _TIMESPEC.unpack_from(raw)
-                    stamp = sec + nsec * 1e-9
-            stamps.append(stamp)
-            into.append((self._view[:size].tobytes(), (addr[0], addr[1]), 0.0))
-        if stamps:
-            now = time.time()
-            for i, stamp in enumerate(stamps, start):
-                data, addr, _ = into[i]
-                into[i] = (data, addr, max(0.0, now - stamp) if stamp else 0.0)
-        if error is not None:
-            raise LinkError(f"UDP {self.local_address[1]}: {error.strerror or error}") from error
+        while (item := self.receive()) is not None:
+            into.append(item)
         return len(into) - start
 
 
