@@ -20,8 +20,8 @@ callback answers each navdata with a new motion, which the link sends at once (`
   carrying the PCMD computed from it (sent on the navdata's own thread, in its wake-up), both on
   CLOCK_REALTIME; measured while the autopilot flies (engaged and airborne). The navdata
   socket is the product's (``StampedUdpTransport`` where the kernel gives stamps: the link
-  reads each datagram with its stamp and answers it before reading the next), and the answer is matched to the navdata the link's
-  thread was handling when it sent it.
+  reads each datagram with its stamp and answers it before reading the next), and the answer
+  is matched to the navdata the link's thread was handling when it sent it.
 
 The simulator runs in its own process (as a drone would), unless ``--in-process-sim``.
 Usage: ``python benchmarks/link_latency.py [--seconds 20] [--json] [--compare]``; ``--compare``
