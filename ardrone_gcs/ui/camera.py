@@ -9,6 +9,7 @@ event loop lags behind its polls (a busy terminal), back up once it keeps up aga
 from __future__ import annotations
 
 import math
+from typing import Iterable
 
 import cv2
 import numpy as np
@@ -16,7 +17,9 @@ from rich.style import Style
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.filter import ANSIToTruecolor, LineFilter
+from textual.geometry import Region
 from textual.strip import Strip
+from textual.style import Style as TextualStyle
 from textual.widget import Widget
 
 from ardrone_gcs.runtime.snapshot import CameraView, Snapshot
@@ -72,6 +75,12 @@ class PictureView(Widget):
     is not run over them: it rebuilt every segment of every new picture (~400 segments, 1.5-3
     ms a picture, more than drawing it). Only the rows with a cell in a named colour (a tag's
     value over the picture: ``bold black on yellow``) go through it, in ``render_line``.
+
+    The view has no border, padding, tint or opacity, so what Textual's styles cache does to
+    each of its lines comes down to padding it to the width with the background; ``render_lines``
+    does that itself (~22 new rows a picture, each ~0.05 ms less of the live station's main
+    thread) and leaves any other styling to Textual (``tests/ui/test_picture_view.py``: the
+    same lines as Textual's own path).
     """
 
     DEFAULT_CSS = "PictureView { width: 100%; height: 1fr; }"
@@ -80,12 +89,16 @@ class PictureView(Widget):
         super().__init__(classes="picture")
         self.strips: list[Strip] = []
         self._named_rows: frozenset[int] = frozenset()   # rows with a style in named colours
+        self._pad: tuple[object, list[LineFilter]] | None = None   # (padding style, filters)
 
-    def set_strips(self, strips: list[Strip]) -> None:
+    def set_strips(self, strips: list[Strip], named_rows: Iterable[int] | None = None) -> None:
         """Show ``strips``; repaints only the rows that differ from the picture shown (the
-        blank rows below a picture are not repainted at all)."""
+        blank rows below a picture are not repainted at all). ``named_rows``: the rows with a
+        style in named colours when the caller knows them (else each strip is looked at)."""
         old, self.strips = self.strips, strips
-        self._named_rows = frozenset(y for y, strip in enumerate(strips) if _has_named_colour(strip))
+        self._named_rows = frozenset(
+            named_rows if named_rows is not None
+            else (y for y, strip in enumerate(strips) if _has_named_colour(strip)))
         if len(old) != len(strips):
             self.refresh()
             return
@@ -98,6 +111,41 @@ class PictureView(Widget):
 
     def get_line_filters(self) -> list[LineFilter]:
         return [f for f in super().get_line_filters() if not isinstance(f, ANSIToTruecolor)]
+
+    def notify_style_update(self) -> None:
+        self._pad = None                    # a new background, theme or filter set
+        super().notify_style_update()
+
+    def _plain(self) -> bool:
+        """Nothing for Textual's styles cache to draw but the lines themselves: no border,
+        padding, outline, tint, opacity or hatch."""
+        styles = self.styles
+        return (not any(styles.gutter) and not any(edge for edge, _ in styles.outline)
+                and not styles.tint.a and self.opacity == 1.0 and styles.text_opacity == 1.0
+                and not (styles.has_rule("hatch") and styles.hatch != "none") and not self.BLANK)
+
+    def render_lines(self, crop: Region) -> list[Strip]:
+        if not self._plain():
+            return super().render_lines(crop)
+        if self._pad is None:
+            base, background = self.background_colors
+            # what Textual's styles cache pads a line with: the view's background over
+            # its parent's
+            self._pad = (TextualStyle(background=base + background).rich_style,
+                         list(self.get_line_filters()))
+        pad, filters = self._pad
+        background = self.background_colors[1] if filters else None
+        width = self.size.width
+        out = []
+        for y in crop.line_range:
+            strip = self.render_line(y).adjust_cell_length(width, pad)
+            for line_filter in filters:
+                strip = strip.apply_filter(line_filter, background)
+            out.append(strip)
+        if crop.column_span != (0, width):
+            x1, x2 = crop.column_span
+            out = [strip.crop(x1, x2) for strip in out]
+        return out
 
     def render_line(self, y: int) -> Strip:
         if y >= len(self.strips):
@@ -181,7 +229,8 @@ class CameraPanel(Panel):
         cols, rows = fit(cam.frame.shape, size.width, size.height)
         if cols <= 0:
             return
-        self.view.set_strips(draw(cam, cols, rows))
+        strips, marked = draw_marked(cam, cols, rows)
+        self.view.set_strips(strips, named_rows=marked)
         self.drawn += 1
 
     def on_resize(self) -> None:
@@ -192,9 +241,14 @@ class CameraPanel(Panel):
 def draw(cam: CameraView, cols: int, rows: int) -> list[Strip]:
     """The camera picture at ``cols`` x ``rows`` cells with rings around the circles found and
     each tag's value at its centre (yellow: in the table, red: unknown)."""
+    return draw_marked(cam, cols, rows)[0]
+
+
+def draw_marked(cam: CameraView, cols: int, rows: int) -> tuple[list[Strip], set[int]]:
+    """``draw``'s picture and the rows with a tag's value over them (in named colours)."""
     frame = cam.frame
     if frame is None:                       # (the panel draws a picture only when it has one)
-        return []
+        return [], set()
     h, w = frame.shape[:2]
     rgb = np.ascontiguousarray(scaled(frame, cols, rows))
     sx, sy = cols / w, 2 * rows / h
@@ -209,4 +263,4 @@ def draw(cam: CameraView, cols: int, rows: int) -> list[Strip]:
         row = int(m.center[1] * sy) // 2
         marks.append((max(0, min(cols - len(label), col)), max(0, min(rows - 1, row)), label,
                       _KNOWN if m.known else _UNKNOWN))
-    return picture_strips(frame, cols, rows, marks, rgb=rgb)
+    return picture_strips(frame, cols, rows, marks, rgb=rgb), {row for _, row, _, _ in marks}

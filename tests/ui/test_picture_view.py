@@ -58,9 +58,41 @@ async def test_picture_lines_are_the_same_as_through_the_filter():
         assert any(isinstance(f, ANSIToTruecolor) for f in app.get_line_filters())
         assert not any(isinstance(f, ANSIToTruecolor) for f in view.get_line_filters())
         assert view._named_rows == {2}                       # only the row with the mark
+        width, height = view.size
+        assert width > 16 and height > 6            # padded rows and blank rows below
+        for crop in (Region(0, 0, width, height), Region(0, 0, 16, 6), Region(3, 1, 20, 7)):
+            ours = view.render_lines(crop)
+            theirs = plain.render_lines(crop)
+            assert [list(s) for s in ours] == [list(s) for s in theirs], crop
+            # and Textual's own styles-cache path for the view itself
+            assert [list(s) for s in ours] == [list(s) for s in Widget.render_lines(view, crop)]
         ours = view.render_lines(Region(0, 0, 16, 6))
-        theirs = plain.render_lines(Region(0, 0, 16, 6))
-        assert [list(s) for s in ours] == [list(s) for s in theirs]
         # the mark's named colours came out as true colour, as the filter makes them
         mark = [s for s in ours[2] if s.text == "4"][0]
         assert mark.style.color.triplet is not None and mark.style.bgcolor.triplet is not None
+
+
+async def test_the_rows_named_by_the_caller_are_the_rows_found():
+    app = Two()
+    async with app.run_test(size=(40, 20)) as pilot:
+        view = app.query_one(PictureView)
+        strips = _picture()
+        view.set_strips(strips)
+        found = view._named_rows
+        view.set_strips(strips, named_rows={2})
+        assert view._named_rows == found == {2}
+
+
+async def test_a_styled_view_goes_through_textuals_path():
+    """With a border (any styling beyond the lines) the view leaves the lines to Textual."""
+    app = Two()
+    async with app.run_test(size=(40, 20)) as pilot:
+        view = app.query_one(PictureView)
+        view.styles.border = ("round", "red")
+        view.set_strips(_picture())
+        await pilot.pause()
+        assert not view._plain()
+        crop = Region(0, 0, *view.outer_size)
+        lines = view.render_lines(crop)
+        assert lines[0].text.startswith("╭")
+        assert [list(s) for s in lines] == [list(s) for s in Widget.render_lines(view, crop)]
