@@ -9,6 +9,7 @@ screen's ``SparseCompositor``) and the frame-cost tests (counting stray widgets)
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from typing import Any
 
 from textual._compositor import ChopsUpdate, Compositor
@@ -82,22 +83,29 @@ class SparseCompositor(Compositor):
         written: dict[int, list[int]] = {}
         for y, ranges in row_spans.items():
             line = cuts[y]
-            written[y] = [cut for cut, end in zip(line, line[1:])
-                          if any(not (cut > x2 or end <= x1) for x1, x2 in ranges)]
+            written[y] = row = []
+            for cut, end in zip(line, line[1:]):
+                for x1, x2 in ranges:
+                    if cut <= x2 and end > x1:
+                        row.append(cut)
+                        break
+        span_rows = sorted(row_spans)
         for widget, (region, clip) in self.visible_widgets.items():
             visible = region.intersection(clip)
             if not visible:
                 continue
-            top = bottom = -1
-            for changed in regions:
-                hit = visible.intersection(changed)
-                if hit:
-                    if top < 0 or hit.y < top:
-                        top = hit.y
-                    if hit.bottom > bottom:
-                        bottom = hit.bottom
-            if top < 0:
+            left, top, width, height = visible
+            right = left + width
+            # the rows where the widget overlaps a changed region (a span: their union per row)
+            hit = []
+            for y in span_rows[bisect_left(span_rows, top):bisect_left(span_rows, top + height)]:
+                for x1, x2 in row_spans[y]:
+                    if x1 < right and x2 > left:
+                        hit.append(y)
+                        break
+            if not hit:
                 continue                       # nothing of this widget changes
+            top, bottom = hit[0], hit[-1] + 1
             first_cut, last_cut = visible.column_span
             if all(chops[y][cut] is not None for y in range(top, bottom) if y in written
                    for cut in written[y] if first_cut <= cut < last_cut):
