@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
+from textual.color import Color
+from textual.filter import LineFilter
 from textual.geometry import Region, Size
 from textual.strip import Strip
 from textual.widget import Widget
@@ -22,6 +25,17 @@ def repaint_changed_rows(widget: Widget, old: Sequence[object], new: Sequence[ob
         width = widget.size.width
         widget.refresh(*(Region(0, y, width, 1) for y in rows))
     return rows
+
+
+class _Box(NamedTuple):
+    """What Textual draws around a TextView's lines (``TextView._box_pieces``)."""
+
+    top: Strip | None                 # the top border row (None: no border)
+    bottom: Strip | None
+    left: Segment | None              # the border cell left of each line
+    right: Segment | None
+    filters: list[LineFilter]
+    background: Color
 
 
 class TextView(Widget):
@@ -43,6 +57,9 @@ class TextView(Widget):
         self._strips: list[Strip | None] = []      # per line, None: to render (lazily)
         self._width = -1
         self._base: Style | None = None
+        #: the box around the lines as Textual draws it (see ``render_lines``): key, pieces
+        self._box: tuple[object, _Box | None] | None = None
+        self._final: dict[int, tuple[Strip, Strip]] = {}   # row -> (text strip, final line)
 
     def update(self, text: Text, *, layout: bool = False) -> None:
         """Show ``text``; ``layout`` when its number of lines changed (the box's height).
@@ -71,10 +88,92 @@ class TextView(Widget):
 
     def notify_style_update(self) -> None:
         self._base = None                    # a new colour or background from the stylesheet
+        self._box = None
         super().notify_style_update()
 
+    def _box_pieces(self) -> _Box | None:
+        """The pieces Textual draws around the lines (top and bottom border rows, the left and
+        right border cells, the line filters), taken from Textual's own rendering once per
+        size, title and style; None when the box has more than a border (padding, outline,
+        tint, opacity, hatch, a border on some sides only): Textual then draws every line."""
+        size = self.outer_size
+        styles = self.styles
+        # (a stylesheet change resets the box in notify_style_update; a style set in code
+        # changes the key)
+        key = (size, self.border_title, self.border_subtitle, styles.border, styles.padding,
+               styles.outline, styles.tint, styles.opacity, styles.text_opacity,
+               styles.background, styles.color)
+        if self._box is not None and self._box[0] == key:
+            return self._box[1]
+        self._final.clear()
+        box = None
+        edges = [edge for edge, _ in styles.border]
+        width, height = size
+        if (not any(styles.padding) and not any(edge for edge, _ in styles.outline)
+                and not styles.tint.a and self.opacity == 1.0 and styles.text_opacity == 1.0
+                and not (styles.has_rule("hatch") and styles.hatch != "none")
+                and not self.BLANK and width >= 3 and height >= 3
+                and (all(edges) or not any(edges))):
+            filters = list(self.get_line_filters())
+            background = self.background_colors[1]
+            if all(edges):
+                top, probe = Widget.render_lines(self, Region(0, 0, width, 2))
+                bottom = Widget.render_lines(self, Region(0, height - 1, width, 1))[0]
+                segments = list(probe)
+                box = _Box(top, bottom, segments[0], segments[-1], filters, background)
+            else:
+                box = _Box(None, None, None, None, filters, background)
+        self._box = (key, box)
+        return box
+
+    def render_lines(self, crop: Region) -> list[Strip]:
+        """Textual's lines for the widget, without its styles cache for a plain box.
+
+        Textual's styles cache re-draws each changed line with the box's border, padding and
+        effects, and works out the widget's colours at each call (~0.1 ms a call and ~0.07 ms a
+        line in the live station, for the ~50 panel lines that change a second). A box with a
+        border and nothing else (every panel; the status line: no border at all) gets its
+        border pieces from Textual once (``_box_pieces``) and each line is the left cell, the
+        text's line and the right cell under the same filters, as Textual makes it
+        (``tests/ui/test_panel_lines.py`` compares every panel's lines with Textual's own).
+        """
+        box = self._box_pieces()
+        if box is None or (self.auto_links and self.hover_style.link_id
+                           and "@click" in self.hover_style.meta):
+            return super().render_lines(crop)           # (a link under the mouse: Textual's)
+        width, height = self.outer_size
+        bordered = box.top is not None
+        inner = width - 2 if bordered else width
+        out = []
+        for y in crop.line_range:
+            if bordered and y == 0:
+                out.append(box.top)
+                continue
+            if bordered and y == height - 1:
+                out.append(box.bottom)
+                continue
+            row = y - 1 if bordered else y
+            line = self._line(row, inner)
+            kept = self._final.get(row)
+            if kept is not None and kept[0] is line:
+                out.append(kept[1])
+                continue
+            final = Strip([box.left, *line, box.right], width) if bordered else line
+            for line_filter in box.filters:
+                final = final.apply_filter(line_filter, box.background)
+            self._final[row] = (line, final)
+            out.append(final)
+        if crop.column_span != (0, width):
+            x1, x2 = crop.column_span
+            out = [strip.crop(x1, x2) for strip in out]
+        return out
+
     def render_line(self, y: int) -> Strip:
-        width = self.size.width
+        return self._line(y, self.size.width)
+
+    def _line(self, y: int, width: int) -> Strip:
+        """``render_line`` at the content width ``width`` (looked up once per call of
+        ``render_lines``: ``size`` is worked out from the region at each access)."""
         if self._base is None or width != self._width or len(self._strips) != len(self._lines):
             self._base = self.rich_style
             self._width = width
