@@ -102,6 +102,8 @@ class BottomCamera:
             if self._renderer is None:
                 self._renderer = FloorRenderer(self.tags, self.texture, self.seed,
                                                board=self.board)
+                if self._real is not None:
+                    self._renderer.bgra_levels()       # the real camera's remap source
             return self._renderer
 
     def render(self, pose: CameraPose, gain: float, motion: Motion | None = None,

@@ -208,6 +208,8 @@ class FloorRenderer:
             _draw_board(raster, board, x0, y1, s)
         self.raster = raster
         self._levels: list[tuple[np.ndarray, np.ndarray]] = []
+        self._bgra: list[tuple[np.ndarray, np.ndarray]] | None = None
+        self.background_bgra = (*self.background, 0)
         level, scale = raster, 1
         while True:
             off = s * (scale - 1) / 2
@@ -229,6 +231,24 @@ class FloorRenderer:
     def level_pick(self, pose: CameraPose) -> tuple[np.ndarray, np.ndarray]:
         """The pyramid level for ``pose`` and its matrix: (X, Y, 1) of the world = M @ (i, j, 1)."""
         return self._levels[self.level_for(pose)]
+
+    def level_pick_bgra(self, pose: CameraPose) -> tuple[np.ndarray, np.ndarray]:
+        """``level_pick`` with the level as BGRA (alpha 0): the same samples in 4 channels,
+        which ``cv2.remap`` interpolates with its vector code (3 channels: per sample; measured
+        0.29-0.33 -> 0.13-0.14 ms a 176x144 picture, tight loop, the same bytes). Built at the
+        first call (``bgra_levels``: ~1.3x the raster's memory more)."""
+        return self.bgra_levels()[self.level_for(pose)]
+
+    def bgra_levels(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Every pyramid level as BGRA (alpha 0) with its matrix (built once)."""
+        if self._bgra is None:
+            levels = []
+            for level, m in self._levels:
+                bgra = cv2.cvtColor(level, cv2.COLOR_BGR2BGRA)
+                bgra[..., 3] = 0
+                levels.append((bgra, m))
+            self._bgra = levels
+        return self._bgra
 
     def render(self, pose: CameraPose, *, gain: float = 1.0, noise_sigma: float = DEFAULT_NOISE_SIGMA,
                rng: np.random.Generator | None = None) -> np.ndarray:

@@ -192,7 +192,7 @@ class RealCamera:
         """The BGR picture (h, w, 3) uint8 of ``floor`` (a ``FloorRenderer``) at ``pose``."""
         lens, e = self.lens, self.effects
         h, w = lens.height, lens.width
-        src, m = floor.level_pick(pose)                     # type: ignore[attr-defined]
+        src, m = floor.level_pick_bgra(pose)                # type: ignore[attr-defined]
         if self._inverse is None or self._inverse[0] is not m:     # the level changed
             self._inverse = (m, [[float(c) for c in row] for row in np.linalg.inv(m)])
         inv = self._inverse[1]                              # world (X, Y) -> level pixel
@@ -204,8 +204,11 @@ class RealCamera:
         for k in range(n):
             s = ((k + 0.5) / n - 0.5) * e.exposure_ms / 1000.0 if n > 1 else 0.0
             mapx, mapy = self._map(pose, motion, s, inv)
-            img = cv2.remap(src, mapx, mapy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
-                            borderValue=floor.background)   # type: ignore[attr-defined]
+            # (BGRA: remap's vector code, the same B, G, R samples; then back to BGR)
+            img = cv2.cvtColor(cv2.remap(src, mapx, mapy, cv2.INTER_LINEAR,
+                                         borderMode=cv2.BORDER_CONSTANT,
+                                         borderValue=floor.background_bgra),  # type: ignore[attr-defined]
+                               cv2.COLOR_BGRA2BGR)
             if n == 1:
                 acc = img
             elif acc is None:

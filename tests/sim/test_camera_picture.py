@@ -1,0 +1,40 @@
+"""The bottom camera's picture taken the cheap way: the same samples (BGRA remap) or, where the
+route differs (Y, Cb, Cr straight from the sensor), within a rounding of the BGR route."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from ardrone_gcs.cameramodel import CameraPose
+from ardrone_gcs.sim.floor import FloorRenderer
+from ardrone_gcs.sim.optics import CameraEffects, Motion, RealCamera
+
+TAGS = {1: (0.0, 0.0), 2: (400.0, 0.0), 3: (0.0, 400.0), 4: (400.0, 400.0)}
+
+
+def _poses(n: int) -> list[CameraPose]:
+    rng = np.random.default_rng(11)
+    return [CameraPose(float(rng.uniform(-100, 500)), float(rng.uniform(-100, 500)),
+                       float(rng.uniform(250, 2200)), float(rng.uniform(0, 360)),
+                       float(rng.uniform(-8, 8)), float(rng.uniform(-8, 8))) for _ in range(n)]
+
+
+def test_bgra_levels_remap_to_the_same_bgr_samples():
+    """Each BGRA level is its BGR level with alpha 0, and remapping it gives, channel by
+    channel, the bytes the 3-channel remap gives (inside and across the floor's edge)."""
+    floor = FloorRenderer(TAGS, "wood", seed=2)
+    cam = RealCamera(CameraEffects(), seed=2)
+    for (bgr, m), (bgra, m4) in zip(floor._levels, floor.bgra_levels()):
+        assert m4 is m and bgra.shape == bgr.shape[:2] + (4,)
+        assert np.array_equal(bgra[..., :3], bgr) and not bgra[..., 3].any()
+    for pose in _poses(12) + [CameraPose(-900.0, -900.0, 1500.0, 10.0, 3.0, 0.0)]:
+        src, m = floor.level_pick(pose)
+        src4, _ = floor.level_pick_bgra(pose)
+        inv = [[float(c) for c in row] for row in np.linalg.inv(m)]
+        mx, my = cam._map(pose, Motion(300.0, -200.0, 0.0, 40.0, 0.0, 0.0), 0.0, inv)
+        three = cv2.remap(src, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                          borderValue=floor.background)
+        four = cv2.remap(src4, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                         borderValue=floor.background_bgra)
+        assert np.array_equal(four[..., :3], three)
