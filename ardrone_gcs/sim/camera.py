@@ -22,18 +22,14 @@ import numpy as np
 from ardrone_gcs.cameramodel import CameraPose
 from ardrone_gcs.sim.chessboard import BoardFloor
 from ardrone_gcs.sim.floor import FloorRenderer
-from ardrone_gcs.sim.optics import IDEAL_EFFECTS, CameraEffects, Motion, RealCamera
+from ardrone_gcs.sim.optics import YCBCR, IDEAL_EFFECTS, CameraEffects, Motion, RealCamera
 
 FRONT_WIDTH, FRONT_HEIGHT = 320, 240
 FRONT_PX_PER_DEG = 320 / 93.0           # the front camera's 93 deg horizontal aperture
 MIN_CAMERA_ALTITUDE_MM = 40.0           # the bottom camera's height over the floor when landed
 
 
-#: BGR -> full-range BT.601 Y, Cb, Cr (the rows of ``protocol.uvlc.color.bgr_to_ycbcr``'s
-#: formulas: Y = 0.299 R + 0.587 G + 0.114 B, Cb = (B - Y) / 1.772 + 128, Cr = (R - Y) / 1.402 + 128)
-_YCBCR = np.array([[0.114, 0.587, 0.299, 0.0],
-                   [(1 - 0.114) / 1.772, -0.587 / 1.772, -0.299 / 1.772, 128.0],
-                   [-0.114 / 1.402, -0.587 / 1.402, (1 - 0.299) / 1.402, 128.0]], np.float32)
+_YCBCR = YCBCR                          # (sim/optics.py: BT.601, full range)
 
 
 def ycbcr(bgr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -52,9 +48,14 @@ def ycbcr(bgr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def encode(bgr: np.ndarray, frame_number: int, python_ardrone: bool = False) -> bytes:
     """One UVLC picture datagram (the project's encoder, spec 5.14; ``python_ardrone``: AC
     levels capped at +-127 as python-ardrone's decoder needs)."""
+    return encode_planes(*ycbcr(bgr), frame_number, python_ardrone)
+
+
+def encode_planes(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: int,
+                  python_ardrone: bool = False) -> bytes:
+    """``encode`` of a picture already in Y, Cb, Cr planes (``BottomCamera.picture``)."""
     from ardrone_gcs.protocol.uvlc import encode_picture
 
-    y, cb, cr = ycbcr(bgr)
     if python_ardrone:
         return encode_picture(y, cb, cr, frame_number, max_level=127)
     return encode_picture(y, cb, cr, frame_number)
@@ -118,6 +119,19 @@ class BottomCamera:
             return self._real.render(floor, pose, motion or Motion(), light=gain,
                                      noise_sigma=self.noise_sigma, rng=self._rng, now=now)
         return floor.render(pose, gain=gain, noise_sigma=self.noise_sigma, rng=self._rng)
+
+    def picture(self, pose: CameraPose, gain: float, motion: Motion | None = None,
+                now: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The picture ``render`` takes, as the encoder gets it: Y, Cb, Cr planes. The real
+        camera gives them straight from its sensor (``RealCamera.render_ycbcr``: no 8-bit BGR
+        picture in between); the ideal camera converts its BGR picture (``ycbcr``)."""
+        if self._real is None:
+            return ycbcr(self.render(pose, gain, motion, now))
+        if pose.altitude < MIN_CAMERA_ALTITUDE_MM:
+            pose = CameraPose(pose.x, pose.y, MIN_CAMERA_ALTITUDE_MM, pose.yaw_deg,
+                              pose.roll_deg, pose.pitch_deg)
+        return self._real.render_ycbcr(self._floor(), pose, motion or Motion(), light=gain,
+                                       noise_sigma=self.noise_sigma, rng=self._rng, now=now)
 
 
 class FrontCamera:

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from ardrone_gcs.cameramodel import CameraPose
 from ardrone_gcs.protocol.wire import AT_PORT, NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.sim import telemetry
-from ardrone_gcs.sim.camera import BottomCamera, FrontCamera, Lighting, encode
+from ardrone_gcs.sim.camera import BottomCamera, FrontCamera, Lighting, encode, encode_planes
 from ardrone_gcs.sim.commands import CommandInput
 from ardrone_gcs.sim.dynamics import Body, DynamicsParams, Setpoint, decays, step
 from ardrone_gcs.sim.optics import Motion
@@ -328,12 +328,14 @@ class SimDrone:
                     motion = Motion(b.vx, b.vy, b.vz, b.yaw_rate_deg_s,
                                     (sp.roll_deg - b.roll_deg) / tau if sp.motors else 0.0,
                                     (sp.pitch_deg - b.pitch_deg) / tau if sp.motors else 0.0)
-                    bgr = self.bottom.render(pose, gain, motion, t)
+                    planes = self.bottom.picture(pose, gain, motion, t)
+                    data = encode_planes(*planes, self.frame_number,
+                                         self.scenario.python_ardrone_video)
                 else:
                     if self._front is None:
                         self._front = FrontCamera(self.scenario.seed, self.scenario.image_noise)
                     bgr = self._front.render(b.yaw_deg, b.pitch_deg, gain)
-                data = encode(bgr, self.frame_number, self.scenario.python_ardrone_video)
+                    data = encode(bgr, self.frame_number, self.scenario.python_ardrone_video)
             except (ImportError, ValueError):
                 self.counters["video_errors"] += 1
                 streaming = False

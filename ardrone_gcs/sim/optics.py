@@ -97,6 +97,29 @@ class Motion:
 
 _HALF_SQRT2 = math.sqrt(0.5)        # the sum of two unit normals scaled to unit variance
 
+#: BGR -> full-range BT.601 Y, Cb, Cr (the rows of ``protocol.uvlc.color.bgr_to_ycbcr``'s
+#: formulas: Y = 0.299 R + 0.587 G + 0.114 B, Cb = (B - Y) / 1.772 + 128, Cr = (R - Y) / 1.402 + 128)
+YCBCR = np.array([[0.114, 0.587, 0.299, 0.0],
+                  [(1 - 0.114) / 1.772, -0.587 / 1.772, -0.299 / 1.772, 128.0],
+                  [-0.114 / 1.402, -0.587 / 1.402, (1 - 0.299) / 1.402, 128.0]], np.float32)
+_CB_ROW, _CR_ROW = (np.ascontiguousarray(YCBCR[i:i + 1]) for i in (1, 2))
+
+
+def _planes(bgr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Y (h, w) and Cb, Cr (h/2, w/2) uint8 of a float32 BGR picture in 0..255: Y from each
+    pixel, the chroma from each 2x2 block's mean colour (the conversion is affine, so this is
+    the mean of the four pixels' chroma, as ``camera.ycbcr`` averages it), each rounded once.
+    (The 2x2 mean is a bilinear resize to half size, whose samples fall midway between pixels:
+    weights 1/4, ~4x faster than INTER_AREA here; one single-row transform per chroma plane,
+    faster than one 2- or 3-row transform and a split: measured, tight loop.)"""
+    h, w = bgr.shape[:2]
+    # (cvtColor's float BGR -> grey is Y's row, 0.114 B + 0.587 G + 0.299 R: the same float32
+    # values as cv2.transform with it, measured equal, ~3x faster)
+    y = cv2.convertScaleAbs(cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY))   # >= 0: the abs is a no-op
+    half = cv2.resize(bgr, (w // 2, h // 2), interpolation=cv2.INTER_LINEAR)
+    return (y, cv2.convertScaleAbs(cv2.transform(half, _CB_ROW)),
+            cv2.convertScaleAbs(cv2.transform(half, _CR_ROW)))
+
 
 def _pose_at(pose: CameraPose, motion: Motion, dt: float) -> CameraPose:
     return CameraPose(pose.x + motion.vx * dt, pose.y + motion.vy * dt,
@@ -186,10 +209,9 @@ class RealCamera:
         tilt = math.radians(math.hypot(motion.roll_rate_deg_s, motion.pitch_rate_deg_s)) * f
         return (speed + rot + tilt) * t
 
-    def render(self, floor: object, pose: CameraPose, motion: Motion = Motion(), *,
-               light: float = 1.0, noise_sigma: float = 2.0, rng: np.random.Generator | None = None,
-               now: float | None = None) -> np.ndarray:
-        """The BGR picture (h, w, 3) uint8 of ``floor`` (a ``FloorRenderer``) at ``pose``."""
+    def _exposure(self, floor: object, pose: CameraPose, motion: Motion) -> np.ndarray:
+        """The floor's light over the exposure, before the sensor: (h, w, 3) BGR, uint8 for
+        one sub-exposure, else their float32 mean."""
         lens, e = self.lens, self.effects
         h, w = lens.height, lens.width
         src, m = floor.level_pick_bgra(pose)                # type: ignore[attr-defined]
@@ -218,7 +240,41 @@ class RealCamera:
         assert acc is not None
         if n > 1:
             acc *= np.float32(1.0 / n)
-        return self._sensor(acc, light, noise_sigma, rng, now)
+        return acc
+
+    def render(self, floor: object, pose: CameraPose, motion: Motion = Motion(), *,
+               light: float = 1.0, noise_sigma: float = 2.0, rng: np.random.Generator | None = None,
+               now: float | None = None) -> np.ndarray:
+        """The BGR picture (h, w, 3) uint8 of ``floor`` (a ``FloorRenderer``) at ``pose``."""
+        img = self._colour(self._exposure(floor, pose, motion), light, now)
+        if noise_sigma <= 0:
+            return cv2.convertScaleAbs(np.maximum(img, 0.0))
+        noise = self._noise(rng if rng is not None else self._noise_rng, img.shape)
+        return cv2.addWeighted(img, 1.0, noise, float(noise_sigma) * _HALF_SQRT2, 0.0,
+                               dtype=cv2.CV_8U)
+
+    def render_ycbcr(self, floor: object, pose: CameraPose, motion: Motion = Motion(), *,
+                     light: float = 1.0, noise_sigma: float = 2.0,
+                     rng: np.random.Generator | None = None, now: float | None = None
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The picture as the drone's ISP gives it to the encoder: Y (h, w), Cb and Cr
+        (h/2, w/2), uint8, full-range BT.601 (``protocol.uvlc.color``'s formulas, chroma the
+        mean of each 2x2 block), from the same exposure, colour map and noise as ``render``.
+
+        The one difference from ``ycbcr(render(...))``: no 8-bit BGR picture in between. The
+        sensor's samples are clipped to 0..255 as before (saturated whites and colours as in
+        the BGR picture) but not rounded to whole grey levels before the conversion, so each
+        plane is rounded once (the BGR picture was a simulator artefact: the drone's ISP gives
+        YCbCr to its encoder). Measured against ``ycbcr(render())`` on the same noise: see
+        docs/simulator-fidelity.md (session 7).
+        """
+        img = self._colour(self._exposure(floor, pose, motion), light, now)
+        if noise_sigma > 0:
+            noise = self._noise(rng if rng is not None else self._noise_rng, img.shape)
+            cv2.scaleAdd(noise, float(noise_sigma) * _HALF_SQRT2, img, dst=img)
+        cv2.threshold(img, 255.0, 0.0, cv2.THRESH_TRUNC, dst=img)     # the BGR picture's
+        cv2.threshold(img, 0.0, 0.0, cv2.THRESH_TOZERO, dst=img)      # 0..255, each channel
+        return _planes(img)
 
     def _map(self, pose: CameraPose, motion: Motion, s: float, inv: list[list[float]]
              ) -> tuple[np.ndarray, np.ndarray]:
@@ -285,9 +341,9 @@ class RealCamera:
         return (np.ascontiguousarray(fine_x[m:m + h, m:m + w]),    # (remap needs whole rows)
                 np.ascontiguousarray(fine_y[m:m + h, m:m + w]))
 
-    def _sensor(self, img: np.ndarray, light: float, noise_sigma: float,
-                rng: np.random.Generator | None, now: float | None) -> np.ndarray:
-        """Light, shadow, vignetting, auto-gain, white balance, washed-out colour, noise."""
+    def _colour(self, img: np.ndarray, light: float, now: float | None) -> np.ndarray:
+        """Light, shadow, vignetting, auto-gain, white balance, washed-out colour: the sensor's
+        float32 BGR before its noise and its 8 bits."""
         e = self.effects
         img = cv2.multiply(img, self._field3, dtype=cv2.CV_32F)
         glare = self._glare_map
@@ -310,13 +366,7 @@ class RealCamera:
         # other terms of the sums being exact zeros; written into the float32 map in place)
         affine = self._affine
         affine[:, :3] = self._mix * (self._wb * (self._gain * light))
-        img = cv2.transform(img, affine)
-        if noise_sigma <= 0:
-            return cv2.convertScaleAbs(np.maximum(img, 0.0))
-        gen = rng if rng is not None else self._noise_rng       # the same seed, the same noise
-        noise = self._noise(gen, img.shape)
-        return cv2.addWeighted(img, 1.0, noise, float(noise_sigma) * _HALF_SQRT2, 0.0,
-                               dtype=cv2.CV_8U)
+        return cv2.transform(img, affine)
 
     def _noise(self, gen: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
         """Gaussian noise of variance 2 per sample: the sum of a window of each of the camera's

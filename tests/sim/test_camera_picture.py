@@ -8,6 +8,7 @@ import numpy as np
 
 from ardrone_gcs.cameramodel import CameraPose
 from ardrone_gcs.sim.floor import FloorRenderer
+from ardrone_gcs.sim.camera import ycbcr
 from ardrone_gcs.sim.optics import CameraEffects, Motion, RealCamera
 
 TAGS = {1: (0.0, 0.0), 2: (400.0, 0.0), 3: (0.0, 400.0), 4: (400.0, 400.0)}
@@ -38,3 +39,29 @@ def test_bgra_levels_remap_to_the_same_bgr_samples():
         four = cv2.remap(src4, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
                          borderValue=floor.background_bgra)
         assert np.array_equal(four[..., :3], three)
+
+
+def test_planes_straight_from_the_sensor_are_the_bgr_routes_within_a_rounding():
+    """``render_ycbcr`` against ``ycbcr(render())`` on the same exposures, auto-gain and noise:
+    every sample within 1 grey level (one rounding fewer), no bias, and saturated pictures
+    (light 1.6, no washed-out lift: whites and colours clipped per channel) agree as well."""
+    floor = FloorRenderer(TAGS, "plain", seed=4)
+    for effects, light in ((CameraEffects(), 1.0),
+                           (CameraEffects(washed_out=0.0, saturation=1.0, gain_lag_s=0.0), 1.6)):
+        old_cam, new_cam = RealCamera(effects, seed=6), RealCamera(effects, seed=6)
+        old_rng, new_rng = np.random.default_rng(8), np.random.default_rng(8)
+        diffs: list[list[np.ndarray]] = [[], [], []]
+        for i, pose in enumerate(_poses(8)):
+            motion = Motion(400.0, -300.0, 0.0, 30.0, 0.0, 0.0)
+            old = old_cam.render(floor, pose, motion, light=light, rng=old_rng, now=i / 15)
+            want = ycbcr(old)
+            got = new_cam.render_ycbcr(floor, pose, motion, light=light, rng=new_rng, now=i / 15)
+            for p in range(3):
+                assert got[p].shape == want[p].shape and got[p].dtype == np.uint8
+                assert got[p].flags.c_contiguous
+                diffs[p].append(got[p].astype(int) - want[p])
+        for p, share in zip(range(3), (0.3, 0.15, 0.15)):
+            d = np.concatenate([x.ravel() for x in diffs[p]])
+            assert np.abs(d).max() <= 1
+            assert 0 < (d != 0).mean() < share
+            assert abs(d.mean()) < 0.03
