@@ -11,7 +11,11 @@ Usage: ``python benchmarks/sim_load.py [--seconds 10] [--runs 3] [--full] [--fro
 ``--full``: 200 Hz full navdata instead of 15 Hz demo; ``--front``: the QVGA front camera
 instead of the bottom one. The best (lowest) run is reported, with all runs listed: other
 engineers load the machine. ``--lockstep`` instead measures how many times faster than real
-time the lockstep core runs a 60 s hover-and-turn flight, with and without bottom video.
+time the lockstep core runs a 60 s hover-and-turn flight, with and without bottom video, with
+OpenCV on ``--opencv-threads`` threads (default 1: as the simulator's own process runs it,
+``sim.server.serve_alone``; this process runs nothing else. 0 = OpenCV's default pool, whose
+worker spins under load and makes ``lockstep_x_cpu`` swing: session 6 measured 25-40x between
+equal runs).
 """
 
 from __future__ import annotations
@@ -141,8 +145,16 @@ def main() -> int:
     parser.add_argument("--front", action="store_true", help="QVGA front camera")
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--lockstep", action="store_true", help="lockstep speed instead")
+    parser.add_argument("--opencv-threads", type=int, default=1,
+                        help="--lockstep: OpenCV's threads (1: as the simulator's process; "
+                             "0: OpenCV's default pool)")
     args = parser.parse_args()
     if args.lockstep:
+        import cv2
+
+        if args.opencv_threads > 0:
+            cv2.setNumThreads(args.opencv_threads)
+        threads = cv2.getNumThreads()
         runs = {f"{'video' if v else 'no_video'}": [lockstep_speed(v) for _ in range(args.runs)]
                 for v in (False, True)}
         speeds = {k: max(r[0] for r in v) for k, v in runs.items()}
@@ -150,9 +162,10 @@ def main() -> int:
         load = os.getloadavg()[0]
         if args.json:
             print(json.dumps({"lockstep_x_real_time": speeds, "lockstep_x_cpu": cpu,
-                              "load_average": load}))
+                              "opencv_threads": threads, "load_average": load}))
         else:
-            print(f"lockstep, 60 s flight, best of {args.runs} (load average {load:.1f}): "
+            print(f"lockstep, 60 s flight, best of {args.runs}, OpenCV on {threads} thread(s) "
+                  f"(load average {load:.1f}): "
                   f"{speeds['no_video']:.0f}x real time without video, "
                   f"{speeds['video']:.1f}x with 15 fps bottom video (render + UVLC encode); "
                   f"per CPU second {cpu['no_video']:.0f}x and {cpu['video']:.1f}x")
