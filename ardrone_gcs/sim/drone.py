@@ -174,6 +174,27 @@ class SimDrone:
             nxt = min(nxt, self._delayed[0][0])
         return max(nxt, self.now + TICK_S)
 
+    def release_only(self, now: float) -> bool:
+        """A wake for delayed datagrams alone (the video, 50 ms after its picture): when no
+        control tick up to ``now`` sends anything (demo or bootstrap navdata, the next picture
+        after ``now``), hand over the delayed datagrams due by ``now`` without running the
+        ticks, and return True; else do nothing and return False.
+
+        The ticks skipped here run at the next ``advance``, with every datagram that arrived
+        meanwhile at its own arrival time, so what the drone sends, and when, is unchanged (the
+        ticks in between send nothing); only ``truth()`` and the counters lag until then. A
+        real-time server saves a wake's socket reads and its burst of cold ticks (measured:
+        session 7, docs/STATUS.md); in full navdata mode every tick sends and this never holds.
+        """
+        if not self._delayed or self._delayed[0][0] > now + 1e-9:
+            return False
+        if not self.firmware.bootstrap and not self.settings.get("general:navdata_demo"):
+            return False
+        if self._tick_reaching(self._next_frame) <= now + 1e-9:
+            return False
+        self._release(now)
+        return True
+
     def _tick_reaching(self, t: float) -> float:
         """The time of the first control tick after the current one that ``_tick`` runs for
         an event at ``t`` (the same ``t + 1e-9 >= event`` test)."""

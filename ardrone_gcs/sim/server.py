@@ -107,6 +107,8 @@ class SimServer:
         self._wake = threading.Lock()
         self._wake.acquire()
         self._threads: list[threading.Thread] = []
+        #: wakes that only sent delayed datagrams (``SimDrone.release_only``: no reads, no ticks)
+        self.release_only_wakes = 0
 
     @property
     def ports(self) -> dict[str, int]:
@@ -227,6 +229,13 @@ class SimServer:
             wait = self.drone.next_wake_time() - self.clock.now()
         if wait > 0 and self._wake.acquire(timeout=min(wait, MAX_WAIT_S)):
             return                                # released: closing
+        with self._lock:
+            only = self.drone.release_only(self.clock.now())
+            out = self.drone.outgoing() if only else []
+        if only:                                  # the video alone: no reads, no ticks
+            self.release_only_wakes += 1
+            self._send_all(out)
+            return
         if self._stamped:
             self._read()
         queued = self._queue
@@ -242,6 +251,9 @@ class SimServer:
                 dump = self.drone.config_dump()
         if dump is not None and self.control is not None:
             self.control.send_dump(dump)
+        self._send_all(out)
+
+    def _send_all(self, out: list[tuple[int, bytes, Address]]) -> None:
         for port, data, dst in out:
             try:
                 self._transports[port].send(data, dst)

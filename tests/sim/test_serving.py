@@ -108,6 +108,9 @@ def test_udp_loopback_flight_with_bytes_only():
             client.drain()
             check_flight(client, server.truth())
             assert len(client.video) > 100              # 15 fps front camera alongside
+            # pictures' videos (50 ms after them) went out from wakes that ran no tick (not
+            # all: a wake late past the next picture's tick runs them; seen 65-100 % loaded)
+            assert server.release_only_wakes > 0.3 * len(client.video)
             assert client.sources == {("navdata", server.address("navdata")),
                                       ("video", server.address("video"))}   # from its own ports
             assert server.errors == 0, server.last_error

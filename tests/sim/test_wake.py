@@ -79,3 +79,86 @@ def test_with_link_latency_the_bytes_are_the_same_and_never_later():
     woken, _, _ = _woken(sc, 6.0)
     assert [(p, d) for _, p, d in woken] == [(p, d) for _, p, d in ticked]
     assert all(a[0] <= b[0] + 1e-9 and b[0] - a[0] < TICK_S for a, b in zip(woken, ticked))
+
+
+def _woken_releasing(sc: Scenario, seconds: float
+                     ) -> tuple[list[tuple[float, int, bytes]], int, int, int]:
+    """``_woken`` as the server runs it: a wake that ``release_only`` serves reads nothing and
+    runs no tick (the datagrams wait for the next wake, with their arrival stamps)."""
+    drone, sent, wakes, only, empty = SimDrone(sc), [], 0, 0, 0
+    inputs = _inputs(seconds)
+    while True:
+        t = drone.next_wake_time()
+        if t > seconds:
+            return sent, wakes, only, empty
+        wakes += 1
+        if drone.release_only(t):
+            only += 1
+        else:
+            while inputs and inputs[0][0] <= t:
+                at_, port, data, src = inputs.pop(0)
+                drone.on_datagram(port, data, src, at_)
+            drone.advance(t)
+        out = drone.outgoing()
+        empty += not out
+        sent += [(t, port, data) for port, data, _ in out]
+
+
+@pytest.mark.scenario
+@pytest.mark.parametrize("latency_ms", [0.0, 7.0])
+def test_video_only_wakes_run_no_ticks_and_change_nothing_sent(latency_ms):
+    """Waking for the delayed video alone without reading or ticking: the same datagrams at the
+    same instants as tick by tick; every picture's video wake is such a wake (no latency)."""
+    sc = Scenario(tags={1: (0.0, 300.0)}, seed=3, latency_ms=latency_ms)
+    ticked = _tick_by_tick(sc, 8.0)
+    woken, wakes, only, empty = _woken_releasing(sc, 8.0)
+    assert [(p, d) for _, p, d in woken] == [(p, d) for _, p, d in ticked]
+    assert all(a[0] <= b[0] + 1e-9 and b[0] - a[0] < TICK_S for a, b in zip(woken, ticked))
+    pictures = sum(p == 5555 for _, p, _ in ticked)
+    assert pictures > 100
+    if latency_ms == 0:
+        assert only >= pictures - 2 and wakes <= 2 * pictures + 4 and empty == 0
+    else:
+        assert only > 0
+
+
+def test_full_navdata_never_skips_ticks():
+    """In full navdata mode every tick sends: ``release_only`` never holds."""
+    drone = SimDrone(Scenario(tags={}, seed=1, latency_ms=3.0))
+    drone.on_datagram(5554, b"\x01", NAV, 0.0)
+    drone.on_datagram(5556, at.config(1, "general:navdata_demo", False), CMD, 0.0)
+    drone.advance(0.5)
+    assert drone._delayed
+    assert not any(drone.release_only(0.5 + k * TICK_S / 3) for k in range(1, 30))
+
+
+def _late_wakes(sc: Scenario, seconds: float) -> tuple[list[tuple[float, int, bytes]], list[float]]:
+    """The server's loop with ``release_only``, waking 0-40 ms after ``next_wake_time`` (a
+    loaded machine oversleeps): what it sent, and every wake's time."""
+    import random
+
+    drone, sent, wakes, late = SimDrone(sc), [], [], random.Random(5)
+    inputs = _inputs(seconds)
+    while (t := drone.next_wake_time() + late.uniform(0.0, 0.04)) <= seconds:
+        wakes.append(t)
+        if not drone.release_only(t):
+            while inputs and inputs[0][0] <= t:
+                at_, port, data, src = inputs.pop(0)
+                drone.on_datagram(port, data, src, at_)
+            drone.advance(t)
+        sent += [(t, port, data) for port, data, _ in drone.outgoing()]
+    return sent, wakes
+
+
+@pytest.mark.scenario
+def test_a_late_wake_with_a_picture_due_runs_its_ticks():
+    """Oversleeping wakes (a picture's tick passed as well as the video's release): the same
+    datagrams as tick by tick, each sent at the first wake at or after its own tick (a wake
+    that skipped a due picture's tick would hold its navdata to the next wake)."""
+    sc = Scenario(tags={1: (0.0, 300.0)}, seed=3)
+    ticked = _tick_by_tick(sc, 6.0)
+    sent, wakes = _late_wakes(sc, 6.0)
+    assert len(sent) > 100
+    assert [(p, d) for _, p, d in sent] == [(p, d) for _, p, d in ticked[:len(sent)]]
+    for (t, _, _), (due, _, _) in zip(sent, ticked):
+        assert t == min(w for w in wakes if w >= due - 1e-9)
