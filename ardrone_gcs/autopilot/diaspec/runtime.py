@@ -186,7 +186,7 @@ class Application:
                    for src, t in spec.device_sources(name).items()}
             for name in self._devices}
         self._wirings: dict[tuple[int, int], _Wiring] = {}
-        self._required: dict[str, tuple[Component, Contract, _Wiring, _Checker]] = {}
+        self._required: dict[str, tuple[Component, Discover, _Checker]] = {}
         #: per published key, its subscribers in declaration order, each with the ``Discover``
         #: its activations get (one per contract, its ``now`` set at each activation)
         self._subs: dict[tuple[str, str | None],
@@ -309,10 +309,11 @@ class Application:
             component = self._components[name]
             contract = next(c for c in decl.contracts if c.kind == "required")
             required = self._required[name] = (
-                component, contract, self._wiring(component, contract),
+                component, Discover(self, component, contract, now),
                 _checker(self.spec, decl.type.name, decl.type.is_list))
-        component, contract, wiring, check = required
-        value = component.get_value(Discover(self, component, contract, now, wiring))  # type: ignore[attr-defined]
+        component, discover, check = required
+        discover.now = now
+        value = component.get_value(discover)  # type: ignore[attr-defined]
         problem = check(value)
         if problem is not None:
             raise ContractError(f"{name}{problem}")
