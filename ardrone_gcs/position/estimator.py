@@ -327,9 +327,8 @@ class PositionEstimator:
         gain = p[:, :3] @ np.linalg.inv(s)
         xn = x + gain @ innov
         xn[2] = math.atan2(math.sin(xn[2]), math.cos(xn[2]))
-        h = np.zeros((3, 6))
-        h[:, :3] = np.eye(3)
-        ikh = np.eye(6) - gain @ h
+        ikh = np.eye(6)                   # I - K H, where H = [I3 0] reads x, y and b
+        ikh[:, :3] -= gain
         pn = ikh @ p @ ikh.T + gain @ r @ gain.T                 # Joseph form: stays symmetric
         return xn, pn
 

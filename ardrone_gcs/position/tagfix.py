@@ -82,19 +82,28 @@ def rigid_fit(local: np.ndarray, world: np.ndarray) -> tuple[float, np.ndarray, 
     """Least-squares yaw and translation with world ~= R(yaw) @ local + t.
 
     ``yaw`` is in radians, clockwise (the heading convention): R(yaw) maps (right, forward) to
-    (X, Y). Returns (yaw, t, residuals per point in mm).
+    (X, Y). Returns (yaw, t, residuals per point in mm). On Python floats: a fix has 4-24
+    points, where numpy's per-call cost is most of the work.
     """
-    lc = local.mean(axis=0)
-    wc = world.mean(axis=0)
-    a, b = local - lc, world - wc
-    dot = float(np.sum(a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]))
-    cross = float(np.sum(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]))
+    lp = local.tolist()
+    wp = world.tolist()
+    n = len(lp)
+    lcx = sum(p[0] for p in lp) / n
+    lcy = sum(p[1] for p in lp) / n
+    wcx = sum(p[0] for p in wp) / n
+    wcy = sum(p[1] for p in wp) / n
+    dot = cross = 0.0
+    for (lx, ly), (wx, wy) in zip(lp, wp):
+        ax, ay, bx, by = lx - lcx, ly - lcy, wx - wcx, wy - wcy
+        dot += ax * bx + ay * by
+        cross += ax * by - ay * bx
     ccw = math.atan2(cross, dot)
     c, s = math.cos(ccw), math.sin(ccw)
-    rot = np.array([[c, -s], [s, c]])
-    t = wc - rot @ lc
-    resid = np.linalg.norm(local @ rot.T + t - world, axis=1)
-    return -ccw, t, resid
+    tx = wcx - (c * lcx - s * lcy)
+    ty = wcy - (s * lcx + c * lcy)
+    resid = [math.hypot(c * lx - s * ly + tx - wx, s * lx + c * ly + ty - wy)
+             for (lx, ly), (wx, wy) in zip(lp, wp)]
+    return -ccw, np.array((tx, ty)), np.array(resid)
 
 
 def wrap_deg(angle: float) -> float:
@@ -165,15 +174,18 @@ def solve_fix(sightings: Sequence[SightingLike], table: Mapping[int, Sequence[fl
         mask = np.repeat(keep, 4)
         local, world = local[mask], world[mask]
     n = len(local)
-    rms = float(np.sqrt(np.mean(resid ** 2)))
+    rms = math.sqrt(sum(r * r for r in resid.tolist()) / n)
     # per-point noise: pixel noise at this altitude, or the misfit if larger (dof-corrected)
     mm_per_px = altitude_mm / model.fx
     dof = max(1, 2 * n - 3)
     point_sigma = max(pixel_sigma * mm_per_px, rms * math.sqrt(2 * n / dof) / math.sqrt(2))
-    spread = float(np.sqrt(np.sum((local - local.mean(axis=0)) ** 2)))
+    lp = local.tolist()
+    mx = sum(p[0] for p in lp) / n
+    my = sum(p[1] for p in lp) / n
+    spread = math.sqrt(sum((x - mx) ** 2 + (y - my) ** 2 for x, y in lp))
     sigma_yaw = math.degrees(point_sigma / max(spread, 1e-6))
     # the drone point lies |mean offset| from the points' centroid: yaw error moves it too
-    lever = float(np.linalg.norm(local.mean(axis=0)))
+    lever = math.hypot(mx, my)
     sigma_xy = math.hypot(point_sigma / math.sqrt(n), lever * math.radians(sigma_yaw))
     return TagFix(x=float(t[0]), y=float(t[1]), yaw_deg=wrap_deg(math.degrees(yaw)), residual_mm=rms,
                   points=n, tags=tuple(values), sigma_xy_mm=sigma_xy, sigma_yaw_deg=sigma_yaw,
