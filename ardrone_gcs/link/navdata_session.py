@@ -24,6 +24,9 @@ if TYPE_CHECKING:
 
 __all__ = ["TRIGGER", "NavdataSession"]     # TRIGGER: also known by its first home here
 
+#: an int: ``state & IntFlag`` builds a flag member at each datagram
+_COM_WATCHDOG = int(NavdataState.COM_WATCHDOG)
+
 
 class NavdataSession(StreamSession[Navdata]):
     """Navdata from one drone: ``on_datagram`` for what arrives, ``poll`` for triggers to send."""
@@ -52,7 +55,7 @@ class NavdataSession(StreamSession[Navdata]):
         except NavdataError:
             self.malformed += 1
             return None
-        if nav.state & NavdataState.COM_WATCHDOG:
+        if nav.state & _COM_WATCHDOG:
             self._last_seq = 0                   # the drone may restart its count (3.4)
         previous = self._last_seq
         self._last_seq = nav.sequence            # advances for every packet with a valid header
@@ -112,3 +115,4 @@ class NavdataSession(StreamSession[Navdata]):
                 or offset - self._min_offset > 10.0:          # the drone clock restarted
             self._min_offset = offset
         self._latency = offset - self._min_offset
+

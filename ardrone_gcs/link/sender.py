@@ -27,6 +27,13 @@ from ardrone_gcs.protocol.navdata import LANDED_STATES, Navdata, NavdataState, c
 
 _L = LinkConfig()          # the defaults are the configuration's (defined there once)
 
+#: the navdata state word's bits the sender reads
+_BOOTSTRAP = int(NavdataState.NAVDATA_BOOTSTRAP)
+_COM_WATCHDOG = int(NavdataState.COM_WATCHDOG)
+_COMMAND = int(NavdataState.COMMAND)
+_EMERGENCY = int(NavdataState.EMERGENCY)
+_FLY = int(NavdataState.FLY)
+
 
 @dataclass(frozen=True)
 class LinkOptions:
@@ -165,16 +172,16 @@ class CommandSender:
     def on_navdata(self, nav: Navdata, now: float) -> None:
         """Feed every accepted navdata: supervision, COMWDG, ACK handshake, confirmations."""
         self._last_nav_t = now
-        flags = NavdataState(nav.state)
-        bootstrap = NavdataState.NAVDATA_BOOTSTRAP in flags
-        if NavdataState.COM_WATCHDOG in flags and not bootstrap:
+        flags = int(nav.state)                   # the state word's bits as ints (an IntFlag
+        bootstrap = bool(flags & _BOOTSTRAP)     # built and tested costs ten times as much)
+        if flags & _COM_WATCHDOG and not bootstrap:
             self._comwdg_due = True
-        self.configs.on_ack_bit(NavdataState.COMMAND in flags, now)
+        self.configs.on_ack_bit(bool(flags & _COMMAND), now)
         if bootstrap and not self.configs.pending("general:navdata_demo"):
             self.configs.put("general:navdata_demo", self.options.navdata_demo)
-        emergency = NavdataState.EMERGENCY in flags
+        emergency = bool(flags & _EMERGENCY)
         self._nav_emergency = emergency
-        self._nav_flying = NavdataState.FLY in flags
+        self._nav_flying = bool(flags & _FLY)
         if self._emergency_until is not None and emergency == self._emergency_target:
             self._emergency_until = None                   # confirmed: release the bit
         if self._land_pending and _landed(nav):
@@ -282,7 +289,7 @@ class CommandSender:
 
 
 def _landed(nav: Navdata) -> bool:
-    if NavdataState.FLY in NavdataState(nav.state):
+    if nav.state & _FLY:
         return False
     if nav.demo is None:
         return True
