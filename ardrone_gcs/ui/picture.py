@@ -22,6 +22,11 @@ from textual.strip import Strip
 HALF = "▀"
 _STYLES: dict[int, Style] = {}
 _MAX_STYLES = 8192
+#: the segments of the runs drawn lately, by cell key << 16 | run length (a picture is at most
+#: 65535 cells wide): a new picture's runs are mostly ones of the last pictures (the same
+#: colours at 5 bits a channel), and a lookup is several times cheaper than a new Segment
+_RUNS: dict[int, Segment] = {}
+_MAX_RUNS = 32768
 
 
 def _style(key: int) -> Style:
@@ -70,33 +75,76 @@ def picture_strips(bgr: np.ndarray, cols: int, rows: int,
                    marks: Iterable[tuple[int, int, str, Style]] = (),
                    rgb: np.ndarray | None = None) -> list[Strip]:
     """``rows`` Strips of ``cols`` half-block cells showing ``bgr``; ``marks`` (col, row, text,
-    style) are written over the cells they cover. ``rgb``: an already scaled picture."""
+    style) are written over the cells they cover. ``rgb``: an already scaled picture.
+
+    The runs of equal cells are found with numpy (where a row's key changes) and each run's
+    segment is looked up by (key, length) among the runs drawn lately: the Python work is a
+    lookup per run (~420 for a 44x22 camera picture) instead of a few steps per cell (~970)
+    and a new Segment per run."""
     if rgb is None:
         rgb = scaled(bgr, cols, rows)
-    keys = cell_keys(rgb).tolist()
+    cols = min(cols, 0xFFFF)
+    keys = cell_keys(rgb)[:, :cols]
     over: dict[int, dict[int, tuple[str, Style]]] = {}
     for col, row, text, style in marks:
         for i, ch in enumerate(text):
             if 0 <= row < rows and 0 <= col + i < cols:
                 over.setdefault(row, {})[col + i] = (ch, style)
+    if len(_RUNS) >= _MAX_RUNS:
+        _RUNS.clear()
+    # per row: where a run starts (col 0 and each change), its key and its length
+    starts = np.ones(keys.shape, dtype=bool)
+    starts[:, 1:] = keys[:, 1:] != keys[:, :-1]
+    rr, cc = np.nonzero(starts)
+    ends = np.empty_like(cc)
+    ends[:-1] = cc[1:]
+    last = np.ones(len(cc), dtype=bool)
+    last[:-1] = rr[1:] != rr[:-1]
+    ends[last] = cols
+    run_ids = ((keys[rr, cc] << 16) | (ends - cc)).tolist()
+    per_row = np.searchsorted(rr, np.arange(rows + 1)).tolist()
+    key_rows = keys.tolist()
+    get = _RUNS.get
     strips = []
-    for r, line in enumerate(keys):
-        segments: list[Segment] = []
-        on_row = over.get(r, {})
-        start, run_key = 0, None
-        for c in range(cols + 1):
-            key = line[c] if c < cols and c not in on_row else None
-            if key != run_key or c == cols or c in on_row:
-                if run_key is not None and c > start:
-                    segments.append(Segment(HALF * (c - start), _style(run_key)))
-                if c < cols and c in on_row:
-                    ch, style = on_row[c]
-                    segments.append(Segment(ch, style))
-                    start, run_key = c + 1, None
-                    continue
-                start, run_key = c, key
+    for r in range(rows):
+        on_row = over.get(r)
+        if on_row:
+            strips.append(Strip(_row_with_marks(key_rows[r], cols, on_row), cols))
+            continue
+        segments = []
+        append = segments.append
+        for run_id in run_ids[per_row[r]:per_row[r + 1]]:
+            segment = get(run_id)
+            if segment is None:
+                segment = _run(run_id)
+            append(segment)
         strips.append(Strip(segments, cols))
     return strips
+
+
+def _run(run_id: int) -> Segment:
+    """The segment of a run: ``run_id`` is its cell key << 16 | its length in cells."""
+    segment = _RUNS[run_id] = Segment(HALF * (run_id & 0xFFFF), _style(run_id >> 16))
+    return segment
+
+
+def _row_with_marks(line: list[int], cols: int,
+                    on_row: dict[int, tuple[str, Style]]) -> list[Segment]:
+    """One row's segments, cell by cell, with the marks' characters over their cells."""
+    segments: list[Segment] = []
+    start, run_key = 0, None
+    for c in range(cols + 1):
+        key = line[c] if c < cols and c not in on_row else None
+        if key != run_key or c == cols or c in on_row:
+            if run_key is not None and c > start:
+                segments.append(Segment(HALF * (c - start), _style(run_key)))
+            if c < cols and c in on_row:
+                ch, style = on_row[c]
+                segments.append(Segment(ch, style))
+                start, run_key = c + 1, None
+                continue
+            start, run_key = c, key
+    return segments
 
 
 def strips_text(strips: list[Strip]) -> str:

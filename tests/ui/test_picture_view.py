@@ -96,3 +96,47 @@ async def test_a_styled_view_goes_through_textuals_path():
         lines = view.render_lines(crop)
         assert lines[0].text.startswith("╭")
         assert [list(s) for s in lines] == [list(s) for s in Widget.render_lines(view, crop)]
+
+
+def _reference_strips(rgb: np.ndarray, cols: int, rows: int, marks) -> list[list[tuple]]:
+    """The half-block picture cell by cell: each cell ``▀`` with the upper pixel's colour
+    over the lower one's (5 bits a channel, the level's centre), runs of one style joined, a
+    mark's characters over their cells."""
+    def colour(px):
+        r, g, b = (int(v) >> 3 for v in px)
+        return f"#{r * 8 + 4:02x}{g * 8 + 4:02x}{b * 8 + 4:02x}"
+
+    over = {}
+    for col, row, text, style in marks:
+        for i, ch in enumerate(text):
+            if 0 <= row < rows and 0 <= col + i < cols:
+                over[(row, col + i)] = (ch, style)
+    lines = []
+    for r in range(rows):
+        cells = [over.get((r, c)) or ("▀", Style.parse(
+            f"{colour(rgb[2 * r, c])} on {colour(rgb[2 * r + 1, c])}")) for c in range(cols)]
+        line: list[tuple] = []
+        for c, (ch, style) in enumerate(cells):
+            if line and (r, c) not in over and (r, c - 1) not in over and line[-1][1] == style:
+                line[-1] = (line[-1][0] + ch, style)
+            else:
+                line.append((ch, style))
+        lines.append(line)
+    return lines
+
+
+def test_picture_strips_are_the_cells_of_the_picture():
+    from ardrone_gcs.ui.picture import scaled
+
+    rng = np.random.default_rng(7)
+    for _ in range(25):
+        h, w = int(rng.integers(2, 150)), int(rng.integers(2, 180))
+        levels = int(rng.integers(1, 64))                 # few colours: long runs; many: short
+        bgr = (rng.integers(0, 256, (h, w, 3)) // levels * levels).astype(np.uint8)
+        cols, rows = int(rng.integers(1, 50)), int(rng.integers(1, 25))
+        marks = [(int(rng.integers(-2, cols)), int(rng.integers(-1, rows + 1)),
+                  str(int(rng.integers(0, 999))), MARK) for _ in range(int(rng.integers(0, 4)))]
+        strips = picture_strips(bgr, cols, rows, marks)
+        want = _reference_strips(scaled(bgr, cols, rows), cols, rows, marks)
+        assert [[(s.text, s.style) for s in strip] for strip in strips] == want
+        assert all(strip.cell_length == cols for strip in strips)
