@@ -446,15 +446,16 @@ def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, slot: np.nda
     over everything, less each list's start, is every list's zig-zag count. Arrays of the size
     of the pair count live in scratch buffers (see the module docstring).
     """
-    j8, jump, jl = t.powers[3], t.jump, t.jl
+    j8, jl = t.powers[3], t.jl
     nac = ac.size
     seg = s.get("seg", SEGMENT * nac, np.intp).reshape(SEGMENT, nac)   # (segment, list) starts
     seg[0] = ac
     for i in range(1, SEGMENT):
         j8.take(seg[i - 1], out=seg[i], mode="clip")    # (clip: unbuffered; all in range)
-    # a segment is live when it starts on a pair, not on its list's EOB (the walk fixed every
-    # longer pair of these lists: none absorbs)
-    live = jump.take(seg) != seg
+    # a segment is live when it starts on a pair, not on its list's EOB: a pair length other
+    # than 0 (the walk fixed every longer pair of these lists: none absorbs); read from the
+    # uint8 lengths, which stay in the cache where ``jump`` would not
+    live = jl.take(seg, mode="clip") != 0
     live[0] = True                              # (an empty list keeps one, all EOB)
     flat = np.flatnonzero(live.T)               # list-major: list x 8 + segment
     lst = flat >> 3                             # (SEGMENT == 8)
