@@ -21,7 +21,9 @@ caller then takes the careful path, which handles damage. What makes it faster:
   layout the two IDCT passes want, so that each pass is one matrix product over all blocks;
 - the IDCT runs in float64 (exact: every value is an integer below 2**53, and scaling by 2**-12
   or 2**-17 then flooring is the arithmetic shift); the 32-bit wrap of the SDK's second pass is
-  applied only when a bound says it could happen (pass one cannot wrap on int16 inputs).
+  applied only when a bound says it could happen (pass one cannot wrap on int16 inputs); its
+  matrix products run in pieces small enough for OpenBLAS to keep them on one thread
+  (``_GEMM_COLS``: a second thread's spinning cost more CPU than it saved).
 """
 
 from __future__ import annotations
