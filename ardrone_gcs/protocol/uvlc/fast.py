@@ -3,7 +3,9 @@
 ``decode_fast(data)`` returns the ``Picture`` that ``walk.Parsed`` + ``decoder._reconstruct``
 give, or ``None`` when the datagram is anything but a clean picture (a GOB out of order, a bad
 code, a list past coefficient 63, an MBDIFF, no end code ...): the
-caller then takes the careful path, which handles damage. What makes it faster:
+caller then takes the careful path, which handles damage. The per-bit-position tables are
+``fast_tables``', the AC pairs ``fast_scatter``'s; this module walks the macroblocks, places the
+DCs and runs the IDCT. What makes it faster:
 
 - the per-bit-position tables (``bits.Bitstream``'s) are computed into scratch buffers reused
   from picture to picture (a pool: concurrent decodes never share one): a fresh
@@ -30,34 +32,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ardrone_gcs.protocol.uvlc.bits import (INVALID, LEV16, LEV_LEN16, PAD_WORDS, PAIR16, RUN16,
-                                            RUN_LEN16, TAIL, UNKNOWN)
+from ardrone_gcs.protocol.uvlc.fast_scatter import _scatter
+from ardrone_gcs.protocol.uvlc.fast_tables import (_EOB16, _LONG, _POOL, _POOL_MAX, _Long,
+                                                   _NotClean, _Scratch, _Tables)
+from ardrone_gcs.protocol.uvlc.fast_tables import _SCRATCH, long_pair  # noqa: F401 (tests: fast.X)
 from ardrone_gcs.protocol.uvlc.idct import _K, _KT
 from ardrone_gcs.protocol.uvlc.picture import Picture
-from ardrone_gcs.protocol.uvlc.tables import END_GOB, ZIGZAG, effective_quant, layout
+from ardrone_gcs.protocol.uvlc.tables import END_GOB, effective_quant, layout
 
-ROUNDS = 3                      #: doubling rounds: a hop skips 8 pairs (the walk hops on; 4 rounds
-#: cost more than the extra hops save on photographs: 1-3 % slower, measured back to back)
-#: shifts that bring the 16 bits at offset k of a 64-bit word pair to its low 16 bits
-_SHIFTS16 = (48 - np.arange(32, dtype=np.uint64)).astype(np.uint64)
-#: the pair length of every 16-bit prefix (``PAIR16``'s low byte); 0 where the pair is longer
-#: than 16 bits (or invalid): such a position absorbs a chain, as an EOB does, until the walk
-#: reaches it and decodes it (``_Tables.fix_long``): most of them are never reached
-_JUMP16 = np.where(PAIR16 == UNKNOWN, 0, PAIR16 & 0xFF).astype(np.uint8)
-#: run + 1 (0: an EOB; UNKNOWN: a longer pair) and level of the pair at every 16-bit prefix
-_STEP16 = np.where(PAIR16 == UNKNOWN, UNKNOWN, (PAIR16 >> 8) & 0xFF).astype(np.uint8)
-_LEVEL16 = np.where(PAIR16 == UNKNOWN, 0, PAIR16 >> 24).astype(np.int16)
-#: a position past any datagram: what the walk adds after a chain that stopped on a longer pair
-_LONG = 1 << 40
-#: the length of the EOB that starts a 16-bit prefix (an EOB always fits in 16 bits); 0 for
-#: another pair that fits; _LONG where the pair is longer (the walk then fixes it and re-hops)
-_EOB16_A = np.where(PAIR16 == UNKNOWN, _LONG, (PAIR16 >> 16) & 0xFF).astype(np.intp)
-_EOB16 = _EOB16_A.tolist()
-#: a pair is at most 12 + 31 bits (spec 5.7): how far back a chain can pass through a position
-_PAIR_MAX_BITS = 43
 _BLOCK_BITS = (1, 2, 4, 8, 16, 32)
-#: zig-zag index -> 1 + row + column (the dequantisation factor is 1 + this x q)
-_RC1_ZZ = (1 + ZIGZAG // 8 + ZIGZAG % 8).astype(np.intp)
 _K12 = _K / 4096.0              #: pass one's K with its >> 12 (its + 2048: see _idct)
 _KT17 = _KT / float(1 << 17)    #: pass two's K^T with its >> 17
 _K_ROW_ABS = float(np.abs(_K).sum(axis=1).max())   #: 61214: |K x| <= this x max |x|
@@ -71,156 +54,6 @@ _PASS2_SAFE = (_INT32 - 1) / _K_ROW_ABS
 #: against 0.15 ms on one, the other thread's wake-up and spinning being most of it, and
 #: in a ground station every core is busy (tests: test_uvlc_fast.py's IDCT at the piece edges)
 _GEMM_COLS = 4096
-
-
-class _Scratch:
-    """Buffers grown on demand and reused by every picture (one decode uses one at a time)."""
-
-    def __init__(self) -> None:
-        self.bufs: dict[str, np.ndarray] = {}
-
-    def get(self, name: str, n: int, dtype: type) -> np.ndarray:
-        a = self.bufs.get(name)
-        if a is None or a.size < n:
-            a = np.empty(max(n, 2 * (0 if a is None else a.size)), dtype=dtype)
-            self.bufs[name] = a
-        return a[:n]
-
-    def arange(self, n: int) -> np.ndarray:
-        a = self.bufs.get("arange")
-        if a is None or a.size < n:
-            a = np.arange(max(n, 2 * (0 if a is None else a.size)), dtype=np.intp)
-            self.bufs["arange"] = a
-        return a[:n]
-
-
-_SCRATCH = _Scratch()          #: for tests
-#: free scratch sets: a decode pops one (or makes one) and gives it back, so that decodes in
-#: several threads never share buffers (list pop and append are atomic; no lock needed)
-_POOL: list[_Scratch] = [_SCRATCH]
-_POOL_MAX = 4
-
-
-class _NotClean(Exception):
-    """The datagram is not a clean picture: take the careful path."""
-
-
-class _Long(Exception):
-    """A chain of the walk stopped on a pair longer than 16 bits: walk the GOB again, fixing."""
-
-
-def _clz32(w: int) -> int:
-    """Leading zeros of a 32-bit value (32 for 0)."""
-    return 32 - w.bit_length()
-
-
-def long_pair(h: memoryview, q: int) -> tuple[int, int, int] | None:
-    """(length, run, level) of the pair at bit ``q`` from the 16-bit prefixes ``h``; None when
-    its codes are invalid. The same decoding as ``bits._long_pairs`` (and the SDK's: a run code
-    of up to 12 bits, then a level code from the 16 or 32 bits after it), one pair at a time.
-    """
-    hw = h[q]
-    rl = int(RUN_LEN16[hw])
-    if rl >= INVALID:
-        return None
-    run = int(RUN16[hw])
-    hq = h[q + rl]
-    ll = int(LEV_LEN16[hq])
-    if ll:
-        return rl + ll, run, int(LEV16[hq])
-    w = (hq << 16) | h[q + rl + 16]           # the 32 bits after the run code
-    z = _clz32(w)
-    if z > 15:
-        return None
-    zc = max(z, 2)
-    length = 2 if z <= 1 else 2 * zc + 1
-    mag = 1 if z == 0 else (w >> (32 - 2 * zc)) & ((1 << zc) - 1)
-    sign = (w >> (32 - length)) & 1
-    level = 0 if z == 1 else (-mag if sign else mag)
-    return rl + length, run, level
-
-
-class _Tables:
-    """``bits.Bitstream``'s tables in scratch buffers: ``h`` (the 16 bits at every position),
-    ``jl`` (pair lengths), ``jump`` and the doubling tables ``powers`` (``end`` the last)."""
-
-    def __init__(self, data: bytes, s: _Scratch) -> None:
-        n = len(data)
-        nwords = (n + 3) // 4
-        buf = bytes(data) + bytes(4 * (nwords + PAD_WORDS) - n)
-        words = np.frombuffer(buf, dtype="<u4").astype(np.uint64)
-        pairs = (words[:-1] << np.uint64(32)) | words[1:]
-        # the 16 bits at every position, straight from the 64-bit pairs of words (the uint16
-        # cast keeps the low 16 bits of each shift; no 32-bit window table: one pass, 2 bytes a
-        # position); 16 + 31 bits of padding words past the data keep h[p + 16] in range
-        h = s.get("h", pairs.size * 32, np.uint16)
-        np.right_shift(pairs[:, None], _SHIFTS16[None, :], out=h.reshape(-1, 32), casting="unsafe")
-        self.nbits = nbits = 8 * n
-        npos = nbits + 64
-        self.sentinel = npos
-        hi = s.get("hi", npos, np.intp)             # (take wants intp indexes: one cast pass)
-        np.copyto(hi, h[:npos])
-        jl = s.get("jl", npos, np.uint8)            # pair lengths (0: longer than 16 bits)
-        _JUMP16.take(hi, out=jl, mode="clip")
-        jump = s.get("jump", npos + TAIL, np.intp)
-        np.add(s.arange(npos), jl, out=jump[:npos])
-        jump[npos:] = npos
-        self.jl = jl                           # (200 kB for QVGA: stays in cache, unlike jump)
-        #: the longer pairs the walk reached and fixed: position -> pair record (bits.pack)
-        self.longs: dict[int, int] = {}
-        powers = [jump]                        # powers[r][p]: the position 2**r pairs after p
-        for r in range(1, ROUNDS + 1):
-            prev = powers[-1]
-            nxt = s.get(f"jump{r}", npos + TAIL, np.intp)
-            prev.take(prev, out=nxt, mode="clip")
-            powers.append(nxt)
-        self.h, self.jump, self.end = h, jump, powers[-1]
-        self.powers = powers
-
-    def fix_long(self, q: int) -> None:
-        """Decode the pair longer than 16 bits at ``q`` (a chain reached it) and mend the tables.
-
-        ``jump`` and ``jl`` get its length; every doubling table is recomputed over the
-        positions whose chains can pass through ``q`` (at most 2**r - 1 pairs of at most 43 bits
-        before it): the rest of each table cannot have gone through ``q``. Raises _NotClean for
-        invalid codes.
-        """
-        if q >= self.nbits:
-            raise _NotClean
-        pair = long_pair(self.h.data, q)
-        if pair is None:
-            raise _NotClean
-        length, run, level = pair
-        self.longs[q] = length | ((run + 1) << 8) | (level << 24)     # bits.pack's record
-        self.jump[q] = q + length
-        self.jl[q] = length
-        for r in range(1, ROUNDS + 1):
-            lo = max(q - _PAIR_MAX_BITS * ((1 << r) - 1), 0)
-            prev = self.powers[r - 1]
-            self.powers[r][lo:q + 1] = prev.take(prev[lo:q + 1])
-
-    def pairs(self, pos: np.ndarray, s: _Scratch) -> tuple[np.ndarray, np.ndarray]:
-        """(run + 1, level) of the pair at each of ``pos`` (sorted); an EOB gives (0, 0).
-
-        From two small tables on the 16 bits at each position (64 and 128 kB: they stay in the
-        cache, where ``PAIR16``'s 512 kB of records would not), the longer pairs from
-        ``longs`` (the walk fixed every one its lists reach).
-        """
-        n = pos.size
-        hp = s.get("hp", n, np.intp)
-        np.copyto(hp, self.h.take(pos, mode="clip"))
-        step = _STEP16.take(hp, out=s.get("step", n, np.uint8), mode="clip")
-        level = _LEVEL16.take(hp, out=s.get("level", n, np.int16), mode="clip")
-        odd = np.flatnonzero(step == UNKNOWN)
-        if odd.size:
-            longs = self.longs
-            try:
-                rec = np.array([longs[q] for q in pos.take(odd).tolist()], dtype=np.intp)
-            except KeyError:                   # (a list the walk did not follow: cannot be)
-                raise _NotClean from None
-            step[odd] = (rec >> 8) & 0xFF
-            level[odd] = rec >> 24
-        return step, level
 
 
 def _start_code(h: memoryview, p: int, nbits: int) -> tuple[int, int] | None:
@@ -391,114 +224,6 @@ def _walk_mb_longs(t: _Tables, p: int, desc: int, starts: list[int]) -> int:
                 t.fix_long(e)             # then hop again from the list's start
             p = e + n
     return p
-
-
-SEGMENT = 8                     #: pairs per segment of a list in ``_scatter`` (8 x 8 = 64)
-EOB_STEP = 1 << 16              #: what an EOB adds to the zig-zag count: beyond any real index
-#: run + 1 of a record's byte 1 -> the step of the zig-zag count (an EOB: EOB_STEP)
-_ZZ_STEP = np.arange(256, dtype=np.intp)
-_ZZ_STEP[0] = EOB_STEP
-_JUNK = 64                      #: zig-zag index given to the EOB entries (scattered to a junk row)
-#: zig-zag index -> row and column; the junk index -> row 8 (past the 8 rows of pass one)
-_ROW_J = np.append(ZIGZAG // 8, 8).astype(np.intp)
-_COL_J = np.append(ZIGZAG % 8, 0).astype(np.intp)
-_RC1_J = np.append(_RC1_ZZ, 0).astype(np.int16)   #: (factors fit: q <= 30, 1 + 15 q <= 451)
-
-
-_OFFSETS: dict[int, np.ndarray] = {}
-
-
-def _offsets(nb: int) -> np.ndarray:
-    """Zig-zag index (or the junk index) -> its offset in pass one's (row, block, column)
-    layout of ``nb`` blocks, block 0: row x 8 nb + column (a few sizes: cached)."""
-    table = _OFFSETS.get(nb)
-    if table is None:
-        table = _ROW_J * (8 * nb) + _COL_J
-        if len(_OFFSETS) < 8:
-            _OFFSETS[nb] = table
-    return table
-
-
-_FACTORS: dict[int, np.ndarray] = {}
-
-
-def _factors(q: int) -> np.ndarray:
-    """Zig-zag index (or the junk index: 1) -> the dequantisation factor 1 + (1 + row + column) q
-    (int16; at most 1 + 15 x 30), for one quantiser (cached)."""
-    table = _FACTORS.get(q)
-    if table is None:
-        table = (1 + _RC1_J * q).astype(np.int16)
-        _FACTORS[q] = table
-    return table
-
-
-def _scatter(t: _Tables, coef: np.ndarray, nb: int, ac: np.ndarray, slot: np.ndarray,
-             q: np.ndarray | int, s: _Scratch) -> float:
-    """Dequantise every AC pair of the lists at ``ac`` (in block ``slot``, quantiser ``q``: one
-    per list, or one int for all) into ``coef`` (pass one's layout); return the largest |value|.
-    Raises _NotClean when a list runs past coefficient 63 (64 pairs without an EOB do).
-
-    Each list is cut into segments of 8 pairs (their starts 8 pairs apart, from the doubling
-    table); the segments that start before their list's EOB are walked 8 steps at once, one
-    step for all segments at a time, with the pair lengths ``jl`` (uint8: a small table, where
-    the positions of ``jump`` would miss the cache). Steps past an EOB stay on it (EOBs absorb);
-    each adds EOB_STEP to the zig-zag count, so that those entries land in a junk row instead of
-    being filtered out. The pairs are then read and counted in stream order (segments of a list
-    in a row, lists in stream order): the reads sweep the tables once, and one cumulative sum
-    over everything, less each list's start, is every list's zig-zag count. Arrays of the size
-    of the pair count live in scratch buffers (see the module docstring).
-    """
-    j8, jl = t.powers[3], t.jl
-    nac = ac.size
-    seg = s.get("seg", SEGMENT * nac, np.intp).reshape(SEGMENT, nac)   # (segment, list) starts
-    seg[0] = ac
-    for i in range(1, SEGMENT):
-        j8.take(seg[i - 1], out=seg[i], mode="clip")    # (clip: unbuffered; all in range)
-    # a segment is live when it starts on a pair, not on its list's EOB: a pair length other
-    # than 0 (the walk fixed every longer pair of these lists: none absorbs); read from the
-    # uint8 lengths, which stay in the cache where ``jump`` would not
-    live = jl.take(seg, mode="clip") != 0
-    live[0] = True                              # (an empty list keeps one, all EOB)
-    flat = np.flatnonzero(live.T)               # list-major: list x 8 + segment
-    lst = flat >> 3                             # (SEGMENT == 8)
-    nseg = lst.size
-    n = SEGMENT * nseg
-    steps = s.get("steps", n, np.intp).reshape(SEGMENT, nseg)
-    seg.reshape(-1).take((flat & 7) * nac + lst, out=steps[0], mode="clip")
-    lengths = s.get("lengths", nseg, np.uint8)
-    for i in range(1, SEGMENT):
-        jl.take(steps[i - 1], out=lengths, mode="clip")
-        np.add(steps[i - 1], lengths, out=steps[i])
-    pos = s.get("pos", n, np.intp).reshape(nseg, SEGMENT)
-    np.copyto(pos, steps.T)                     # stream order
-    step, level = t.pairs(pos.reshape(-1), s)
-    zz = s.get("zz", n, np.intp)
-    _ZZ_STEP.take(step, out=zz, mode="clip")
-    np.cumsum(zz, out=zz)
-    # each list's count before its first pair: the sum up to its first segment
-    first = np.flatnonzero((flat & 7) == 0)    # first segment of each list (live[0] is True)
-    base = np.zeros(nac, dtype=np.intp)
-    base[1:] = zz.take(first[1:] * SEGMENT - 1)
-    zz2 = zz.reshape(nseg, SEGMENT)
-    zz2 -= base.take(lst)[:, None]
-    if int((zz2[:, -1] & (EOB_STEP - 1)).max()) > 63:   # a list runs past coefficient 63
-        raise _NotClean
-    np.minimum(zz, _JUNK, out=zz)
-    # level x (1 + (1 + row + column) q) in int16 arithmetic: its wrap is the SDK's int16 store
-    w = s.get("w", n, np.int16).reshape(nseg, SEGMENT)
-    if isinstance(q, int):                      # (one quantiser: the factors in one table)
-        _factors(q).take(zz2, out=w, mode="clip")
-    else:
-        _RC1_J.take(zz2, out=w, mode="clip")
-        w *= q.astype(np.int16).take(lst)[:, None]
-        w += 1
-    w *= level.reshape(nseg, SEGMENT)
-    hi, lo = int(w.max()), int(w.min())
-    idx = s.get("idx", n, np.intp).reshape(nseg, SEGMENT)
-    _offsets(nb).take(zz2, out=idx, mode="clip")
-    idx += (slot * 8).take(lst)[:, None]
-    coef[idx] = w.astype(np.float64)            # (a float source: half the time of int16's)
-    return float(max(hi, -lo))
 
 
 def decode_fast(data: bytes, header: tuple[int, int, int, int, int]) -> Picture | None:
