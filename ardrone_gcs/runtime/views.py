@@ -8,6 +8,7 @@ same state (the autopilot's start asks it too).
 
 from __future__ import annotations
 
+from ardrone_gcs.link.profile import DroneProfile
 from ardrone_gcs.messages import DroneCommand
 from ardrone_gcs.plan.flight_plan import FlightPlan, FlightPlanQueue
 from ardrone_gcs.plan.tag_table import TagTable
@@ -44,6 +45,7 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
     if p.bundle.truth is not None:
         truth = _truth_tuple(p.bundle.truth(clock_now))
     nav, plan, table = p.nav, p.plan, p.table
+    profile = p.link.profile()                 # once: the checklist reads it too
     return Snapshot(
         time_s=now, mode=config.mode, target=config.target,
         running=running,
@@ -53,13 +55,15 @@ def build_snapshot(p: Pipeline, config: RuntimeConfig, now: float, events: tuple
         table=table_view(table, p.untrusted_tags(), cover_radius_mm(plan)) if table is not None
         else None,
         sightings=sightings, trail=p.trail, odometry_trail=p.odometry_trail,
-        events=events, checklist=build_checklist(p, config, now), last_command=p.last_sent,
+        events=events, checklist=build_checklist(p, config, now, profile), last_command=p.last_sent,
         truth=truth, errors=p.errors, camera=camera_view(p, now), alerts=p.alerts.pending(),
-        replay=p.replay_view(), profile=p.link.profile(), camera_model=config.station.camera)
+        replay=p.replay_view(), profile=profile, camera_model=config.station.camera)
 
 
-def build_checklist(p: Pipeline, config: RuntimeConfig, now: float) -> tuple[CheckItem, ...]:
-    """The pre-flight checklist of the pipeline's state at ``now``."""
+def build_checklist(p: Pipeline, config: RuntimeConfig, now: float,
+                    profile: DroneProfile | None = None) -> tuple[CheckItem, ...]:
+    """The pre-flight checklist of the pipeline's state at ``now`` (``profile``: the link's,
+    when the caller has it already)."""
     nav, plan, table = p.nav, p.plan, p.table
     demo = nav.demo if nav is not None else None
     slot = p.slot
@@ -75,7 +79,7 @@ def build_checklist(p: Pipeline, config: RuntimeConfig, now: float) -> tuple[Che
         table_detail=slot.table_error or (f"{len(table.tags)} tags" if table is not None
                                           else "none"),
         airborne=demo is not None and ctrl_airborne(demo.ctrl_state),
-        profile=p.link.profile(), camera=config.station.camera)
+        profile=p.link.profile() if profile is None else profile, camera=config.station.camera)
     ui = config.station.ui
     return checklist.evaluate(inp, battery_floor=ui.takeoff_battery_pct, silence_s=config.silence_s,
                               video_silence_s=ui.video_silence_s, tag_recent_s=ui.tag_recent_s)
