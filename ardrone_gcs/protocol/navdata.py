@@ -206,20 +206,17 @@ def _decode_demo(payload: bytes) -> Demo | None:
     if len(payload) < _DEMO.size:
         return None                       # short demo: kept raw in options, no made-up values
     v = _DEMO.unpack_from(payload)
-    return Demo(
-        ctrl_state=v[0], battery_pct=v[1], theta_mdeg=v[2], phi_mdeg=v[3], psi_mdeg=v[4],
-        altitude_mm=v[5], vx_mm_s=v[6], vy_mm_s=v[7], vz_mm_s=v[8], num_frames=v[9],
-        detection_camera_rot=tuple(v[10:19]), detection_camera_trans=tuple(v[19:22]),
-        detection_tag_index=v[22], detection_camera_type=v[23],
-        drone_camera_rot=tuple(v[24:33]), drone_camera_trans=tuple(v[33:36]),
-    )
+    # by position, in Demo's field order (the wire's order but for detection_camera_type)
+    return Demo(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[23], v[10:19],
+                v[19:22], v[22], v[24:33], v[33:36])
 
 
 def decode_navdata(data: bytes) -> Navdata:
     """Decode one datagram; raise NavdataError when its structure is broken."""
     if not isinstance(data, (bytes, bytearray, memoryview)):
         raise NavdataError(f"navdata is bytes, not {type(data).__name__}")
-    data = bytes(data)
+    if type(data) is not bytes:
+        data = bytes(data)
     if len(data) < HEADER_SIZE:
         raise NavdataError(f"navdata of {len(data)} bytes is shorter than its 16-byte header")
     header, state, sequence, vision = _HEADER.unpack_from(data)
