@@ -219,6 +219,10 @@ def test_malformed_flood_and_foreign_datagrams_change_nothing(flight):
         other.close()
     wait_for(lambda: flight.link.stats().navdata.foreign - before.navdata.foreign == 400, 2.0,
              "all forged navdata counted")
+    # the video thread takes a backlog in batches, each with a decode round trip to its child
+    # process: on a loaded machine 800 datagrams take longer than the navdata's 400
+    wait_for(lambda: flight.link.stats().video.foreign - before.video.foreign >= 400, 5.0,
+             "all foreign video datagrams counted")
     time.sleep(0.3)
     st = flight.link.stats()
     assert st.navdata.malformed - before.navdata.malformed == 400
