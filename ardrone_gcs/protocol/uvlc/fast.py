@@ -134,8 +134,9 @@ def _walk_gob(t: _Tables, p: int, mb: int, mbs: int, q: int, starts: list[int],
         p0 = p
         p += 9
         try:
-            if desc & 0x3F == 0x3F:       # all six blocks with AC (most of a photograph)
-                s0 = p
+            ac = desc & 0x3F
+            if ac == 0x3F or ac == 0x0F:  # AC in all six blocks (most of a photograph), or in
+                s0 = p                    # the four Y blocks only (chroma flat: ~40 % more)
                 e = end[p + 10]
                 while jl[e]:              # more hops, to an EOB or a longer pair (pair
                     e = end[e]            # length 0: it absorbs; positions only grow)
@@ -152,39 +153,23 @@ def _walk_gob(t: _Tables, p: int, mb: int, mbs: int, q: int, starts: list[int],
                 while jl[e]:
                     e = end[e]
                 s4 = e + eob[h[e]]
-                e = end[s4 + 10]
-                while jl[e]:
-                    e = end[e]
-                s5 = e + eob[h[e]]
-                e = end[s5 + 10]
-                while jl[e]:
-                    e = end[e]
-                p = e + eob[h[e]]
-                if p >= _LONG:
-                    raise _Long
-                add_starts((s0, s1, s2, s3, s4, s5))
-            elif desc & 0x3F == 0x0F:     # AC in the four Y blocks only (chroma flat)
-                s0 = p
-                e = end[p + 10]
-                while jl[e]:
-                    e = end[e]
-                s1 = e + eob[h[e]]
-                e = end[s1 + 10]
-                while jl[e]:
-                    e = end[e]
-                s2 = e + eob[h[e]]
-                e = end[s2 + 10]
-                while jl[e]:
-                    e = end[e]
-                s3 = e + eob[h[e]]
-                e = end[s3 + 10]
-                while jl[e]:
-                    e = end[e]
-                s4 = e + eob[h[e]]
-                if s4 >= _LONG:
-                    raise _Long
-                p = s4 + 20
-                add_starts((s0, s1, s2, s3, s4, s4 + 10))
+                if ac == 0x3F:
+                    e = end[s4 + 10]
+                    while jl[e]:
+                        e = end[e]
+                    s5 = e + eob[h[e]]
+                    e = end[s5 + 10]
+                    while jl[e]:
+                        e = end[e]
+                    p = e + eob[h[e]]
+                    if p >= _LONG:
+                        raise _Long
+                    add_starts((s0, s1, s2, s3, s4, s5))
+                else:
+                    if s4 >= _LONG:
+                        raise _Long
+                    p = s4 + 20
+                    add_starts((s0, s1, s2, s3, s4, s4 + 10))
             else:
                 for mask in _BLOCK_BITS:
                     add_start(p)
