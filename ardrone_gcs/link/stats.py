@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import bisect
 from collections import deque
 from dataclasses import dataclass
 
@@ -125,17 +126,27 @@ class RateMeter:
 
 
 class IntervalMeter:
-    """Intervals between periodic events: mean and p99 deviation from the nominal period."""
+    """Intervals between periodic events: mean and p99 deviation from the nominal period.
+
+    The deviations of the kept intervals are also kept sorted (one insertion and, once full,
+    one removal per event, both C-level list moves), so that the p99 a UI asks for at each poll
+    does not sort the whole window (2,000 values) again under the runtime's lock."""
 
     def __init__(self, period_s: float, keep: int = 2000) -> None:
         self._period = period_s
         self._last: float | None = None
         self._intervals: deque[float] = deque(maxlen=keep)
+        self._deviations: list[float] = []       # |interval - period| of _intervals, sorted
 
     def mark(self, t: float) -> None:
         """Record one event at ``t``."""
         if self._last is not None:
-            self._intervals.append(t - self._last)
+            interval = t - self._last
+            devs = self._deviations
+            if len(self._intervals) == self._intervals.maxlen:      # the oldest leaves
+                del devs[bisect.bisect_left(devs, abs(self._intervals[0] - self._period))]
+            self._intervals.append(interval)
+            bisect.insort(devs, abs(interval - self._period))
         self._last = t
 
     def intervals(self) -> list[float]:
@@ -151,15 +162,19 @@ class IntervalMeter:
 
     def p99_jitter_ms(self) -> float | None:
         """99th percentile of |interval - period|, in milliseconds."""
-        intervals = list(self._intervals)
-        if not intervals:
+        ordered = list(self._deviations)         # one C-level copy: safe beside mark()
+        if not ordered:
             return None
-        return 1000.0 * percentile([abs(i - self._period) for i in intervals], 99.0)
+        return 1000.0 * sorted_percentile(ordered, 99.0)
 
 
 def percentile(values: list[float], q: float) -> float:
     """The q-th percentile (0..100) by linear interpolation; values must not be empty."""
-    ordered = sorted(values)
+    return sorted_percentile(sorted(values), q)
+
+
+def sorted_percentile(ordered: list[float], q: float) -> float:
+    """``percentile`` of values already in ascending order."""
     if len(ordered) == 1:
         return ordered[0]
     pos = (len(ordered) - 1) * q / 100.0
