@@ -38,3 +38,24 @@ def test_silence_empties_the_window():
 
 def test_the_runtime_shows_rates_with_the_same_meter():
     assert RuntimeRateMeter is RateMeter
+
+
+def test_interval_meter_p99_jitter_over_its_window():
+    """The cadence's mean and p99 deviation are those of the last ``keep`` intervals, also once
+    older ones have left the window (the deviations are kept sorted as they come)."""
+    import random
+
+    from ardrone_gcs.link.stats import IntervalMeter, percentile
+    meter = IntervalMeter(0.03, keep=50)
+    assert meter.p99_jitter_ms() is None and meter.mean_ms() is None
+    rng = random.Random(1)
+    t, times = 0.0, [0.0]
+    meter.mark(t)
+    for i in range(400):
+        t += 0.03 + (rng.uniform(-0.01, 0.05) if i % 7 == 0 else rng.gauss(0.0, 0.001))
+        meter.mark(t)
+        times.append(t)
+        window = [b - a for a, b in zip(times, times[1:])][-50:]
+        assert meter.intervals() == window
+        assert meter.p99_jitter_ms() == 1000.0 * percentile([abs(w - 0.03) for w in window], 99.0)
+        assert meter.mean_ms() == 1000.0 * sum(window) / len(window)
