@@ -8,6 +8,8 @@ same state (the autopilot's start asks it too).
 
 from __future__ import annotations
 
+import functools
+
 from ardrone_gcs.link.profile import DroneProfile
 from ardrone_gcs.messages import DroneCommand
 from ardrone_gcs.plan.flight_plan import FlightPlan, FlightPlanQueue
@@ -113,8 +115,10 @@ def is_airborne(name: str) -> bool:
     return name in _AIRBORNE_NAMES
 
 
+@functools.lru_cache(maxsize=64)
 def flag_names(state: int) -> tuple[str, ...]:
-    """Names of the set bits of a navdata ``state`` word (NavdataState names when known)."""
+    """Names of the set bits of a navdata ``state`` word (NavdataState names when known;
+    cached: a flight shows a handful of state words, and a flag member per bit costs)."""
     names = []
     for i in range(32):
         if state >> i & 1:
