@@ -258,7 +258,9 @@ class Application:
         if problem is not None:
             raise ContractError(f"{device.spec_name}.{source}{problem}")
         device._values[source] = value
-        self._push(0, (source, device.spec_name), value)
+        key = (source, device.spec_name)
+        if key in self._subs:               # a source only pulled: nothing to activate
+            self._push(0, key, value)
 
     def _push(self, rank: int, key: tuple[str, str | None], value: Any) -> None:
         self._seq += 1
@@ -299,7 +301,8 @@ class Application:
         if problem is not None:
             raise ContractError(f"{component.spec_name}{problem}")
         component.last_value = result
-        self._push(wiring.rank, wiring.out, result)
+        if wiring.out in self._subs:
+            self._push(wiring.rank, wiring.out, result)
 
     def pull(self, name: str, now: float) -> Any:
         """A context's value on demand, from its ``when required`` contract."""
