@@ -15,6 +15,7 @@ from textual.strip import Strip
 from textual.widget import Widget
 
 from ardrone_gcs.runtime.snapshot import Snapshot
+from ardrone_gcs.ui.textual_private import repaint_rows
 
 
 def repaint_changed_rows(widget: Widget, old: Sequence[object], new: Sequence[object]) -> list[int]:
@@ -23,7 +24,7 @@ def repaint_changed_rows(widget: Widget, old: Sequence[object], new: Sequence[ob
     rows = [y for y, (a, b) in enumerate(zip(old, new)) if a != b]
     if rows:
         width = widget.size.width
-        widget.refresh(*(Region(0, y, width, 1) for y in rows))
+        repaint_rows(widget, [Region(0, y, width, 1) for y in rows])
     return rows
 
 

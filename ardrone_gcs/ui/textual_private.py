@@ -21,7 +21,7 @@ from textual.widgets._footer import FooterKey
 TESTED_TEXTUAL = ("8.2", "8.3")          # >= first, < second
 
 __all__ = ["TESTED_TEXTUAL", "Compositor", "FooterKey", "SparseCompositor", "StylesCache", "app_exception",
-           "clear_styles_cache", "drop_watchers_of_removed", "sparse_compositor", "styles_cache_of"]
+           "clear_styles_cache", "drop_watchers_of_removed", "repaint_rows", "sparse_compositor", "styles_cache_of"]
 
 
 def drop_watchers_of_removed(widget: Any) -> None:
@@ -38,6 +38,28 @@ def clear_styles_cache() -> None:
     clear = getattr(StylesCache.get_inner_outer, "cache_clear", None)
     if clear is not None:
         clear()
+
+
+def repaint_rows(widget: Any, regions: list[Region]) -> None:
+    """Mark ``regions`` of ``widget`` dirty and tell its screen at once.
+
+    ``Widget.refresh(*regions)`` does the same through the widget's own message loop: it
+    prompts the widget, whose idle handler then posts ``Update`` to the screen (two task
+    wake-ups and four messages per widget and poll). For rows whose content changed but not
+    the widget's size, the screen only needs the widget among its dirty widgets (what
+    ``Screen._on_update`` does with that message). Anything else (not mounted, not shown, no
+    screen yet) goes through ``refresh``."""
+    try:
+        screen = widget.screen
+    except Exception:                      # NoScreen: not mounted yet
+        screen = None
+    if screen is None or not widget._is_mounted or not widget.display \
+            or screen not in screen._compositor:
+        widget.refresh(*regions)
+        return
+    widget._set_dirty(*regions)
+    screen._dirty_widgets.add(widget)
+    screen.check_idle()
 
 
 def app_exception(app: Any) -> BaseException | None:

@@ -18,14 +18,16 @@ pytestmark = pytest.mark.ui
 
 
 def _repaints(app: GcsApp) -> dict[str, int]:
-    """Count ``refresh`` calls per panel id (its box or its text) from now on."""
+    """Count repaints per panel id (its box or its text) from now on: the calls of Textual's
+    ``Widget._set_dirty``, which both ``refresh`` and the panels' row repaint
+    (``textual_private.repaint_rows``) go through."""
     counts: dict[str, int] = {}
     for panel in app.query(Panel):
         for widget in (panel, panel.body):
-            def counted(*args, _id=panel.id, _refresh=widget.refresh, **kwargs):
+            def counted(*args, _id=panel.id, _dirty=widget._set_dirty, **kwargs):
                 counts[_id] = counts.get(_id, 0) + 1
-                return _refresh(*args, **kwargs)
-            widget.refresh = counted
+                return _dirty(*args, **kwargs)
+            widget._set_dirty = counted
     return counts
 
 

@@ -65,8 +65,13 @@ async def test_the_sparse_update_writes_what_textuals_own_writes(sim_runtime):
                 await pilot.pause()
         assert camera.drawn >= 10
         picture_rows = set(range(camera.view.region.y, camera.view.region.bottom))
+        telemetry = app.query_one("#telemetry").region
     assert len(frames) >= 30
     assert sum(1 for sparse, _ in frames if {y for y, _, _ in sparse} & picture_rows) >= 10
+    # a panel's changed rows reach the screen (textual_private.repaint_rows) and are written
+    assert sum(1 for sparse, _ in frames
+               if any(telemetry.y < y < telemetry.bottom - 1
+                      and telemetry.x <= x < telemetry.right for y, x, _ in sparse)) >= 10
     for n, (sparse, stock) in enumerate(frames):
         assert sparse == stock, f"frame {n} differs"
 
