@@ -38,9 +38,11 @@ def test_priority_reports_what_the_system_granted():
 
 
 def test_nothing_asked_means_normal():
-    """realtime=False and nice=None leave the thread as it is."""
+    """realtime=False and nice=None leave the thread as it is: the nice level it was born with
+    (the process's: 0, or more when the suite itself runs under ``nice``)."""
+    born = os.getpriority(os.PRIO_PROCESS, 0)
     got, policy, nice = _in_thread(realtime=False, nice=None)
-    assert got == "normal" and nice == 0
+    assert got == "normal" and nice == born
     if policy is not None:
         assert policy == os.SCHED_OTHER
 
