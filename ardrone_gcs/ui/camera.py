@@ -89,7 +89,7 @@ class PictureView(Widget):
         super().__init__(classes="picture")
         self.strips: list[Strip] = []
         self._named_rows: frozenset[int] = frozenset()   # rows with a style in named colours
-        self._pad: tuple[object, list[LineFilter]] | None = None   # (padding style, filters)
+        self._pad: tuple[Style, list[LineFilter]] | None = None    # (padding style, filters)
 
     def set_strips(self, strips: list[Strip], named_rows: Iterable[int] | None = None) -> None:
         """Show ``strips``; repaints only the rows that differ from the picture shown (the
@@ -134,13 +134,14 @@ class PictureView(Widget):
             self._pad = (TextualStyle(background=base + background).rich_style,
                          list(self.get_line_filters()))
         pad, filters = self._pad
-        background = self.background_colors[1] if filters else None
+        filter_background = self.background_colors[1] if filters else None
         width = self.size.width
         out = []
         for y in crop.line_range:
             strip = self.render_line(y).adjust_cell_length(width, pad)
-            for line_filter in filters:
-                strip = strip.apply_filter(line_filter, background)
+            if filter_background is not None:          # (None: no filters)
+                for line_filter in filters:
+                    strip = strip.apply_filter(line_filter, filter_background)
             out.append(strip)
         if crop.column_span != (0, width):
             x1, x2 = crop.column_span

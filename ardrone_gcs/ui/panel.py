@@ -143,15 +143,16 @@ class TextView(Widget):
                            and "@click" in self.hover_style.meta):
             return super().render_lines(crop)           # (a link under the mouse: Textual's)
         width, height = self.outer_size
-        bordered = box.top is not None
+        top, bottom, left, right = box.top, box.bottom, box.left, box.right   # all or none
+        bordered = top is not None
         inner = width - 2 if bordered else width
-        out = []
+        out: list[Strip] = []
         for y in crop.line_range:
-            if bordered and y == 0:
-                out.append(box.top)
+            if top is not None and y == 0:
+                out.append(top)
                 continue
-            if bordered and y == height - 1:
-                out.append(box.bottom)
+            if bottom is not None and y == height - 1:
+                out.append(bottom)
                 continue
             row = y - 1 if bordered else y
             line = self._line(row, inner)
@@ -159,7 +160,8 @@ class TextView(Widget):
             if kept is not None and kept[0] is line:
                 out.append(kept[1])
                 continue
-            final = Strip([box.left, *line, box.right], width) if bordered else line
+            final = Strip([left, *line, right], width) if left is not None and right is not None \
+                else line
             for line_filter in box.filters:
                 final = final.apply_filter(line_filter, box.background)
             self._final[row] = (line, final)

@@ -111,7 +111,7 @@ def picture_strips(bgr: np.ndarray, cols: int, rows: int,
         if on_row:
             strips.append(Strip(_row_with_marks(key_rows[r], cols, on_row), cols))
             continue
-        segments = []
+        segments: list[Segment] = []
         append = segments.append
         for run_id in run_ids[per_row[r]:per_row[r + 1]]:
             segment = get(run_id)
