@@ -17,15 +17,13 @@ from ardrone_gcs.link.interface import Capture
 from ardrone_gcs.link.stats import NavdataStats
 from ardrone_gcs.link.stream import TRIGGER, StreamSession
 from ardrone_gcs.link.transport import Address
-from ardrone_gcs.protocol.navdata import Navdata, NavdataState, decode_navdata, split_time
+from ardrone_gcs.protocol.navdata import (BOOTSTRAP_BIT, COM_WATCHDOG_BIT, Navdata, decode_navdata,
+                                          split_time)
 
 if TYPE_CHECKING:
     from ardrone_gcs.protocol.uvlc import Picture
 
 __all__ = ["TRIGGER", "NavdataSession"]     # TRIGGER: also known by its first home here
-
-#: an int: ``state & IntFlag`` builds a flag member at each datagram
-_COM_WATCHDOG = int(NavdataState.COM_WATCHDOG)
 
 
 class NavdataSession(StreamSession[Navdata]):
@@ -55,7 +53,7 @@ class NavdataSession(StreamSession[Navdata]):
         except NavdataError:
             self.malformed += 1
             return None
-        if nav.state & _COM_WATCHDOG:
+        if nav.state & COM_WATCHDOG_BIT:
             self._last_seq = 0                   # the drone may restart its count (3.4)
         previous = self._last_seq
         self._last_seq = nav.sequence            # advances for every packet with a valid header
@@ -102,7 +100,7 @@ class NavdataSession(StreamSession[Navdata]):
             bad_checksum=self.bad_checksum, malformed=self.malformed, foreign=self.foreign,
             lost=self.lost, triggers=self.triggers, rate_hz=self._rate.rate(now),
             age_s=self._age_s(now),
-            bootstrap=bool(latest and latest[0].state & NavdataState.NAVDATA_BOOTSTRAP),
+            bootstrap=bool(latest and latest[0].state & BOOTSTRAP_BIT),
             latency_s=self._latency)
 
     def _track_latency(self, nav: Navdata, now: float) -> None:

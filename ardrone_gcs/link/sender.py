@@ -22,17 +22,11 @@ from ardrone_gcs.link.config_ack import DEFAULT_IDS, ConfigQueue, SeqSource
 from ardrone_gcs.link.stats import SenderStats
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.protocol import at
-from ardrone_gcs.protocol.navdata import LANDED_STATES, Navdata, NavdataState, control_major
+from ardrone_gcs.protocol.navdata import (BOOTSTRAP_BIT, COM_WATCHDOG_BIT, COMMAND_BIT, EMERGENCY_BIT,
+                                          FLY_BIT, LANDED_STATES, Navdata, control_major)
 
 
 _L = LinkConfig()          # the defaults are the configuration's (defined there once)
-
-#: the navdata state word's bits the sender reads
-_BOOTSTRAP = int(NavdataState.NAVDATA_BOOTSTRAP)
-_COM_WATCHDOG = int(NavdataState.COM_WATCHDOG)
-_COMMAND = int(NavdataState.COMMAND)
-_EMERGENCY = int(NavdataState.EMERGENCY)
-_FLY = int(NavdataState.FLY)
 
 
 @dataclass(frozen=True)
@@ -172,16 +166,16 @@ class CommandSender:
     def on_navdata(self, nav: Navdata, now: float) -> None:
         """Feed every accepted navdata: supervision, COMWDG, ACK handshake, confirmations."""
         self._last_nav_t = now
-        flags = int(nav.state)                   # the state word's bits as ints (an IntFlag
-        bootstrap = bool(flags & _BOOTSTRAP)     # built and tested costs ten times as much)
-        if flags & _COM_WATCHDOG and not bootstrap:
+        flags = int(nav.state)
+        bootstrap = bool(flags & BOOTSTRAP_BIT)
+        if flags & COM_WATCHDOG_BIT and not bootstrap:
             self._comwdg_due = True
-        self.configs.on_ack_bit(bool(flags & _COMMAND), now)
+        self.configs.on_ack_bit(bool(flags & COMMAND_BIT), now)
         if bootstrap and not self.configs.pending("general:navdata_demo"):
             self.configs.put("general:navdata_demo", self.options.navdata_demo)
-        emergency = bool(flags & _EMERGENCY)
+        emergency = bool(flags & EMERGENCY_BIT)
         self._nav_emergency = emergency
-        self._nav_flying = bool(flags & _FLY)
+        self._nav_flying = bool(flags & FLY_BIT)
         if self._emergency_until is not None and emergency == self._emergency_target:
             self._emergency_until = None                   # confirmed: release the bit
         if self._land_pending and _landed(nav):
@@ -289,7 +283,7 @@ class CommandSender:
 
 
 def _landed(nav: Navdata) -> bool:
-    if nav.state & _FLY:
+    if nav.state & FLY_BIT:
         return False
     if nav.demo is None:
         return True

@@ -4,11 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ardrone_gcs.protocol.navdata import NavdataState, control_major
+from ardrone_gcs.protocol.navdata import EMERGENCY_BIT, control_major
 from ardrone_gcs.protocol.navdata import is_airborne as is_flying
-
-#: navdata state bit 31: the drone is in emergency
-EMERGENCY_BIT = int(NavdataState.EMERGENCY)
 
 __all__ = ["EMERGENCY_BIT", "CurrentData", "control_major", "is_flying", "unknown_current_data"]
 

@@ -73,6 +73,15 @@ class NavdataState(enum.IntFlag):
     EMERGENCY = 1 << 31
 
 
+#: the bits tested per datagram, as plain ints (``state & NavdataState.X`` builds a flag member
+#: at each test: ten times the cost of an int's ``&``)
+FLY_BIT = int(NavdataState.FLY)
+COMMAND_BIT = int(NavdataState.COMMAND)
+BOOTSTRAP_BIT = int(NavdataState.NAVDATA_BOOTSTRAP)
+COM_WATCHDOG_BIT = int(NavdataState.COM_WATCHDOG)
+EMERGENCY_BIT = int(NavdataState.EMERGENCY)
+
+
 #: the 32 flags in bit order (bit n at index n)
 STATE_FLAGS: tuple[NavdataState, ...] = tuple(NavdataState(1 << n) for n in range(32))
 

@@ -16,12 +16,12 @@ from ardrone_gcs.link.realtime import raise_thread_priority
 from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.plan.flight_plan import FlightPlan, Waypoint
 from ardrone_gcs.plan.tag_table import TagTable
-from ardrone_gcs.protocol.navdata import Navdata, control_name
+from ardrone_gcs.protocol.navdata import EMERGENCY_BIT, Navdata, control_name
 from ardrone_gcs.runtime.config import RuntimeConfig, config_from_args
 from ardrone_gcs.runtime.events import EventLog
 from ardrone_gcs.runtime.observer import Observer
 from ardrone_gcs.runtime.parts import PartsFactory
-from ardrone_gcs.runtime.pipeline import EMERGENCY_BIT, Decoded, Pipeline, ShownAutopilot, decode
+from ardrone_gcs.runtime.pipeline import Decoded, Pipeline, ShownAutopilot, decode
 from ardrone_gcs.runtime.protocols import TruePose
 from ardrone_gcs.runtime.snapshot import Event, ReplayView, Snapshot
 from ardrone_gcs.runtime.views import build_checklist, build_snapshot, is_airborne

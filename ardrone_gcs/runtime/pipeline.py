@@ -24,7 +24,7 @@ from ardrone_gcs.messages import Action, DroneCommand, Motion
 from ardrone_gcs.plan.flight_plan import FlightPlan, FlightPlanQueue
 from ardrone_gcs.plan.tag_table import TagTable, tag_poses
 from ardrone_gcs.position.current import CurrentData
-from ardrone_gcs.protocol.navdata import Navdata, NavdataState, control_name
+from ardrone_gcs.protocol.navdata import EMERGENCY_BIT, Navdata, control_name
 from ardrone_gcs.runtime import files
 from ardrone_gcs.runtime.config import RuntimeConfig
 from ardrone_gcs.runtime.events import AlertBoard, EventLog
@@ -34,7 +34,6 @@ from ardrone_gcs.runtime.parts import AutopilotReport, LinkBundle, PartsFactory,
 from ardrone_gcs.runtime.protocols import AutopilotPart, Estimator, Sighting
 from ardrone_gcs.runtime.snapshot import ReplayView
 
-EMERGENCY_BIT = int(NavdataState.EMERGENCY)
 
 #: the autopilot as the pilot sees it: (engaged, state, monitor, failsafes)
 ShownAutopilot = tuple[bool, str, str, tuple[str, ...]]

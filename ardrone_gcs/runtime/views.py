@@ -14,17 +14,17 @@ from ardrone_gcs.link.profile import DroneProfile
 from ardrone_gcs.messages import DroneCommand
 from ardrone_gcs.plan.flight_plan import FlightPlan, FlightPlanQueue
 from ardrone_gcs.plan.tag_table import TagTable
-from ardrone_gcs.protocol.navdata import (AIRBORNE_STATES, Navdata, NavdataState, control_name,
+from ardrone_gcs.protocol.navdata import (AIRBORNE_STATES, EMERGENCY_BIT, FLY_BIT, Navdata,
+                                          NavdataState, control_name,
                                           is_airborne as ctrl_airborne)
 from ardrone_gcs.runtime import checklist
 from ardrone_gcs.runtime.config import RuntimeConfig
-from ardrone_gcs.runtime.pipeline import EMERGENCY_BIT, Pipeline
+from ardrone_gcs.runtime.pipeline import Pipeline
 from ardrone_gcs.runtime.protocols import TruePose
 from ardrone_gcs.runtime.snapshot import (AutopilotView, CameraView, CheckItem, Event, LinkView,
                                           NavdataView, PlanView, SightingView, Snapshot,
                                           TableView, TagMark, WaypointView)
 
-FLY_BIT = int(NavdataState.FLY)
 _AIRBORNE_NAMES = frozenset(s.name for s in AIRBORNE_STATES)
 
 
