@@ -54,6 +54,11 @@ _PASS2_SAFE = (_INT32 - 1) / _K_ROW_ABS
 #: against 0.15 ms on one, the other thread's wake-up and spinning being most of it, and
 #: in a ground station every core is busy (tests: test_uvlc_fast.py's IDCT at the piece edges)
 _GEMM_COLS = 4096
+#: at most this fraction of a picture's blocks with AC, the IDCT runs on those only (see
+#: ``_decode``; above it the copies cost about what the smaller products save: measured)
+SPARSE_MAX = 0.75
+#: one sample value in each byte of a uint64 (a block's row of 8 samples)
+_BYTES8 = np.uint64(0x0101010101010101)
 
 
 def _start_code(h: memoryview, p: int, nbits: int) -> tuple[int, int] | None:
@@ -232,44 +237,72 @@ def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) ->
     t = _Tables(data, s)
     starts, coded, descs, quants, gob_quants = _walk(t, p, pquant, gobs, mbs)
     nb = gobs * mbs * 6
-    coef = s.get("coef", 72 * nb, np.float64)   # 64 per block, then the junk row (8 per block)
-    coef.fill(0.0)
-    biggest = 0.0
-    if coded:
-        st = np.array(starts, dtype=np.intp)
-        dsc = np.array(descs, dtype=np.intp)
-        every = len(coded) == gobs * mbs        # (a photograph: every macroblock coded ...)
-        qblk: np.ndarray | int
-        if gob_quants.count(gob_quants[0]) == gobs:    # (... most often at one quantiser)
-            qblk = effective_quant(gob_quants[0])
-        elif every:
-            qblk = np.repeat(np.array([effective_quant(g) for g in gob_quants], dtype=np.intp),
-                             6 * mbs)
+    if not coded:                               # (no macroblock coded: every sample 0)
+        pix = s.get("pix", 64 * nb, np.uint8)
+        pix.fill(0)
+        return _picture(pix, gobs, mbs, width, height, frame, pquant, gob_quants)
+    st = np.array(starts, dtype=np.intp)
+    dsc = np.array(descs, dtype=np.intp)
+    every = len(coded) == gobs * mbs            # (a photograph: every macroblock coded ...)
+    qblk: np.ndarray | int
+    if gob_quants.count(gob_quants[0]) == gobs:    # (... most often at one quantiser)
+        qblk = effective_quant(gob_quants[0])
+    elif every:
+        qblk = np.repeat(np.array([effective_quant(g) for g in gob_quants], dtype=np.intp),
+                         6 * mbs)
+    else:
+        qblk = np.repeat(np.array(quants, dtype=np.intp), 6)
+    if every:
+        slot = s.arange(nb)
+    else:
+        mbi = np.array(coded, dtype=np.intp)
+        slot = (mbi[:, None] * 6 + np.arange(6, dtype=np.intp)[None, :]).reshape(-1)
+    # DC: the 10 bits at each block's start, times the factor of raster (0, 0): 1 + q
+    dcw = _int16((t.h.take(st) >> 6).astype(np.intp) * (1 + qblk))
+    biggest = float(np.abs(dcw).max())
+    all_ac = bool((dsc & 0x3F == 0x3F).all())     # (... and every block with AC)
+    has_ac = None if all_ac else ((dsc[:, None] >> np.arange(6)) & 1).reshape(-1) == 1
+    nac = st.size if has_ac is None else int(np.count_nonzero(has_ac))
+    if nac > SPARSE_MAX * nb:                   # the IDCT over every block
+        coef = s.get("coef", 72 * nb, np.float64)   # 64 per block, then the junk row (8 per block)
+        coef.fill(0.0)
+        if has_ac is None:
+            biggest = max(biggest, _scatter(t, coef, nb, st + 10, slot, qblk, s))
         else:
-            qblk = np.repeat(np.array(quants, dtype=np.intp), 6)
-        if every:
-            slot = s.arange(nb)
-        else:
-            mbi = np.array(coded, dtype=np.intp)
-            slot = (mbi[:, None] * 6 + np.arange(6, dtype=np.intp)[None, :]).reshape(-1)
-        if (dsc & 0x3F == 0x3F).all():           # (... and every block with AC)
-            if st.size:
-                biggest = _scatter(t, coef, nb, st + 10, slot, qblk, s)
-        else:
-            has_ac = ((dsc[:, None] >> np.arange(6)) & 1).reshape(-1) == 1
-            ac = st[has_ac] + 10
-            if ac.size:                         # (the walk found every list's EOB)
-                biggest = _scatter(t, coef, nb, ac, slot[has_ac],
-                                   qblk if isinstance(qblk, int) else qblk[has_ac], s)
-        # DC: the 10 bits at each block's start, times the factor of raster (0, 0): 1 + q
-        dcw = _int16((t.h.take(st) >> 6).astype(np.intp) * (1 + qblk))
+            biggest = max(biggest, _scatter(t, coef, nb, st[has_ac] + 10, slot[has_ac],
+                                            qblk if isinstance(qblk, int) else qblk[has_ac], s))
         if every:
             coef[0:8 * nb:8] = dcw
         else:
             coef[slot * 8] = dcw
-        biggest = max(biggest, float(np.abs(dcw).max()))
-    pix = _idct(coef[:64 * nb], nb, biggest, s)
-    return _picture(pix, gobs, mbs, width, height, frame, pquant, gob_quants)
+        pix = _idct(coef[:64 * nb], nb, biggest, s)
+        return _picture(pix, gobs, mbs, width, height, frame, pquant, gob_quants)
+    if has_ac is None:
+        has_ac = np.ones(st.size, dtype=bool)
+    # only the blocks with AC go through the IDCT (in the order of their slots: ``ids``); a
+    # block without AC (DC only, or of a macroblock not coded: DC 0) is one sample,
+    # clamp(DC >> 3), everywhere (K's column 0 is 8192 on every row: pass one gives 2 DC + 0.5
+    # floored in column 0 and 0.5 floored elsewhere, pass two 2 DC x 8192 / 2**17): half the
+    # blocks of a simulator picture, a sixth of a QCIF photograph's (tests: test_uvlc_fast.py)
+    coef = s.get("coef", 72 * nac, np.float64)
+    coef.fill(0.0)
+    ids = s.arange(nac)
+    if nac:
+        biggest = max(biggest, _scatter(t, coef, nac, st[has_ac] + 10, ids,
+                                        qblk if isinstance(qblk, int) else qblk[has_ac], s))
+        coef[0:8 * nac:8] = dcw[has_ac]
+    # (a block's row of 8 samples is one uint64: the copies move 8 bytes at a time)
+    flat = s.get("flat", nb, np.uint64)
+    if not every:
+        flat.fill(0)
+    np.clip(dcw >> 3, 0, 255, out=dcw)
+    flat[slot] = dcw.astype(np.uint64) * _BYTES8
+    pix8 = s.get("pixall", 64 * nb, np.uint8)
+    pix = pix8.view(np.uint64).reshape(8, nb)
+    np.copyto(pix, flat[None, :])
+    if nac:
+        pix[:, slot[has_ac]] = _idct(coef[:64 * nac], nac, biggest, s).view(np.uint64).reshape(8, nac)
+    return _picture(pix8, gobs, mbs, width, height, frame, pquant, gob_quants)
 
 
 def _int16(v: np.ndarray) -> np.ndarray:

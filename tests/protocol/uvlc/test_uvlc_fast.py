@@ -119,3 +119,31 @@ def test_damaged_datagrams_are_declined_or_identical():
             _assert_same(got, careful)
         _assert_same(decode_picture(data), careful)
     assert declined > 50
+
+
+@pytest.mark.parametrize("share", [0.0, 0.1, 0.5, fast.SPARSE_MAX, 0.9])
+def test_blocks_without_ac_skip_the_idct(share, monkeypatch):
+    """Pictures where only ``share`` of the blocks have AC (the rest DC only, DCs over the whole
+    0..1023 range, so that clamp(DC >> 3) meets both ends; per-GOB quantisers too): the IDCT
+    runs on the blocks with AC only (up to ``SPARSE_MAX`` of them) and the picture equals the
+    careful path's."""
+    rng = np.random.default_rng(int(share * 100) + 5)
+    for w, h in ((176, 144), (320, 240)):
+        gobs, mbs = h // 16, w // 16
+        nblk = gobs * mbs * 6
+        levels = np.zeros((nblk, 64), dtype=np.int64)
+        levels[:, 0] = rng.integers(0, 1024, nblk)
+        ac = rng.permutation(nblk)[:int(round(share * nblk))]
+        levels[ac, 1:12] = rng.integers(-40, 41, (ac.size, 11))
+        levels[ac, 1] = rng.choice([-3, 3], ac.size)          # (each has AC)
+        for gq in ([8] * gobs, [int(q) for q in rng.integers(2, 31, gobs)]):
+            data = encode_levels(levels, w, h, 7, quant=gq[0], gob_quants=gq)
+            sizes: list[int] = []
+            real = fast._idct
+            monkeypatch.setattr(fast, "_idct", lambda c, nb, *a: sizes.append(nb) or real(c, nb, *a))
+            pic = _fast(data)
+            monkeypatch.setattr(fast, "_idct", real)
+            assert pic is not None
+            want = [ac.size] if ac.size <= fast.SPARSE_MAX * nblk else [nblk]
+            assert sizes == (want if ac.size else [])
+            _assert_same(pic, decode_careful(data))
