@@ -5,17 +5,67 @@ process, the GIL it holds between numpy calls delays the 30 ms sender and the na
 by tens of milliseconds on a loaded machine; in a child process the video thread only waits on
 a pipe (the GIL released) and unpickles the result. The call is synchronous: the video thread
 sends one datagram and blocks until the Picture (or the VideoError) comes back.
+
+The picture crosses the pipe as its raw planes behind a small header (``pack_picture``), not
+pickled: the parent's planes are read-only views of the bytes received (``unpack_picture``).
+Pickling a QCIF Picture cost the child ~0.24 ms and unpickling the video thread ~0.19 ms a
+picture at 15 pictures/s (thread CPU, cold caches; measured in session 8).
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
+import pickle
 import signal
+import struct
 import threading
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from ardrone_gcs.errors import LinkError, VideoError
 from ardrone_gcs.threads import set_os_name
+
+if TYPE_CHECKING:
+    from ardrone_gcs.protocol.uvlc import Picture
+
+#: a reply: b"P" and a picture (``pack_picture``), or b"E" and a pickled exception
+PICTURE, ERROR = b"P", b"E"
+#: width, height, frame number, quant, complete, GOB count, Y rows and columns, chroma rows
+#: and columns (the GOB flags and quantisers follow, one byte each, then the three planes)
+_HEAD = struct.Struct("<IIIIBIIIII")
+
+
+def pack_picture(picture: "Picture") -> bytes:
+    """A picture as one message: b"P", its header fields, then its Y, Cb and Cr bytes."""
+    planes = [np.ascontiguousarray(picture.y, dtype=np.uint8),
+              np.ascontiguousarray(picture.cb, dtype=np.uint8),
+              np.ascontiguousarray(picture.cr, dtype=np.uint8)]
+    y, cb, _ = planes
+    head = _HEAD.pack(picture.width, picture.height, picture.frame_number, picture.quant,
+                      bool(picture.complete), len(picture.gobs), y.shape[0], y.shape[1],
+                      cb.shape[0], cb.shape[1])
+    return b"".join([PICTURE, head, bytes(map(bool, picture.gobs)),
+                     bytes(picture.gob_quants), *(a.data.cast("B") for a in planes)])
+
+
+def unpack_picture(data: bytes) -> "Picture":
+    """``pack_picture``'s message back to a Picture (its planes read-only views of ``data``)."""
+    from ardrone_gcs.protocol.uvlc.picture import Picture
+
+    width, height, frame, quant, complete, ngobs, yh, yw, ch, cw = _HEAD.unpack_from(data, 1)
+    at = 1 + _HEAD.size
+    gobs = tuple(bool(g) for g in data[at:at + ngobs])
+    quants = tuple(data[at + ngobs:at + 2 * ngobs])
+    at += 2 * ngobs
+    y = np.frombuffer(data, np.uint8, yh * yw, at).reshape(yh, yw)
+    at += yh * yw
+    cb = np.frombuffer(data, np.uint8, ch * cw, at).reshape(ch, cw)
+    cr = np.frombuffer(data, np.uint8, ch * cw, at + ch * cw).reshape(ch, cw)
+    if at + 2 * ch * cw != len(data):
+        raise ValueError(f"picture message of {len(data)} bytes, {at + 2 * ch * cw} expected")
+    return Picture(y=y, cb=cb, cr=cr, width=width, height=height, frame_number=frame,
+                   quant=quant, complete=bool(complete), gobs=gobs, gob_quants=quants)
 
 
 def _worker(conn: Any) -> None:
@@ -37,13 +87,13 @@ def _worker(conn: Any) -> None:
         if not data:
             return
         try:
-            reply: Any = decode_picture(data)
+            reply = pack_picture(decode_picture(data))
         except VideoError as exc:
-            reply = VideoError(str(exc))
+            reply = ERROR + pickle.dumps(VideoError(str(exc)))
         except Exception as exc:           # a decoder bug: reported to the parent, not fatal
-            reply = RuntimeError(f"decoder: {type(exc).__name__}: {exc}")
+            reply = ERROR + pickle.dumps(RuntimeError(f"decoder: {type(exc).__name__}: {exc}"))
         try:
-            conn.send(reply)
+            conn.send_bytes(reply)
         except (EOFError, OSError):
             return
 
@@ -87,12 +137,19 @@ class ProcessDecoder:
                 conn = self._conn
             try:
                 conn.send_bytes(bytes(data))
-                reply = conn.recv()
+                reply = conn.recv_bytes()
             except (EOFError, OSError, BrokenPipeError) as exc:
                 raise LinkError(f"decoder process lost: {type(exc).__name__}") from None
-        if isinstance(reply, BaseException):
-            raise reply
-        return reply
+        kind = reply[:1]
+        try:
+            if kind == PICTURE:
+                return unpack_picture(reply)
+            error = pickle.loads(reply[1:]) if kind == ERROR else None
+        except (ValueError, struct.error, pickle.UnpicklingError) as exc:
+            raise LinkError(f"decoder process: unreadable reply ({exc})") from None
+        if isinstance(error, BaseException):
+            raise error
+        raise LinkError("decoder process: unreadable reply")
 
     def close(self, timeout_s: float = 0.3) -> None:
         """Stop the child (asked, then terminated); a blocked call then fails with LinkError."""

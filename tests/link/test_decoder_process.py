@@ -82,3 +82,38 @@ def test_calls_from_two_threads_are_serialised(decoder):
     for t in threads:
         t.join(10.0)
     assert results == {7: [7] * 10, 8: [8] * 10}
+
+
+def _damaged(data: bytes) -> bytes:
+    """``data`` with a run of bytes in its middle zeroed: a picture with GOBs lost."""
+    mid = len(data) // 2
+    return data[:mid] + bytes(40) + data[mid + 40:]
+
+
+def test_the_picture_crosses_as_raw_planes_with_every_field(picture_bytes):
+    """``pack_picture`` / ``unpack_picture`` (what crosses the pipe) keep every plane and header
+    field: clean QCIF and QVGA pictures and a damaged one (GOBs lost, complete False); the planes
+    arrive read-only (views of the message)."""
+    from ardrone_gcs.link.decoder_process import pack_picture, unpack_picture
+
+    qvga = encode_bgr(np.random.default_rng(2).integers(0, 256, (240, 320, 3), np.uint8), 9, quant=8)
+    pictures = [decode_picture(d) for d in (picture_bytes, qvga, _damaged(picture_bytes))]
+    assert not pictures[2].complete and not all(pictures[2].gobs)
+    for here in pictures:
+        there = unpack_picture(pack_picture(here))
+        assert there.header() == here.header() and there.gobs == here.gobs
+        assert there.gob_quants == here.gob_quants
+        for plane in ("y", "cb", "cr"):
+            a, b = getattr(there, plane), getattr(here, plane)
+            assert a.shape == b.shape and a.dtype == np.uint8 and not a.flags.writeable
+            np.testing.assert_array_equal(a, b)
+    with pytest.raises(ValueError):
+        unpack_picture(pack_picture(pictures[0])[:-1])
+
+
+def test_a_damaged_picture_from_the_child(decoder, picture_bytes):
+    """A damaged datagram's partial picture comes back with its GOB flags, as decode_picture's."""
+    data = _damaged(picture_bytes)
+    here, there = decode_picture(data), decoder(data)
+    assert there.header() == here.header() and not there.complete
+    np.testing.assert_array_equal(there.y, here.y)
