@@ -121,6 +121,21 @@ def _planes(bgr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             cv2.convertScaleAbs(cv2.transform(half, _CR_ROW)))
 
 
+def _world_from_camera_rows(roll_deg: float, pitch_deg: float, yaw_deg: float
+                            ) -> tuple[tuple[float, float, float], ...]:
+    """``cameramodel.world_from_camera`` as three rows of Python floats: W_N Rz Ry Rx B_C, the
+    0 / +-1 factors W_N (rows 0, 1 swapped, row 2 negated) and B_C (columns R[:, 1], -R[:, 0],
+    R[:, 2]) applied by hand (the same rotation; a float rounding apart from numpy's products)."""
+    phi, theta, psi = math.radians(roll_deg), math.radians(pitch_deg), math.radians(yaw_deg)
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    r00, r01, r02 = cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf
+    r10, r11, r12 = sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf
+    r20, r21, r22 = -st, ct * sf, ct * cf
+    return ((r11, -r10, r12), (r01, -r00, r02), (-r21, r20, -r22))
+
+
 def _pose_at(pose: CameraPose, motion: Motion, dt: float) -> CameraPose:
     return CameraPose(pose.x + motion.vx * dt, pose.y + motion.vy * dt,
                       max(1.0, pose.altitude + motion.vz * dt),
@@ -152,6 +167,11 @@ class RealCamera:
         # row time within the readout: -0.5 .. +0.5 of it, top row first
         row_frac = (gv.ravel() / max(h - 1, 1)) - 0.5
         self._row_t = (row_frac * effects.rolling_shutter_ms / 1000.0).astype(np.float32)
+        # (r, t r, t^2 r) of every grid ray r at its row time t: the floor map's numerators and
+        # denominator are linear in them (``_map``)
+        rays64, t64 = grid_rays.T, row_frac * effects.rolling_shutter_ms / 1000.0
+        self._features = np.ascontiguousarray(
+            np.vstack([rays64, t64 * rays64, t64 * t64 * rays64]).astype(np.float32))  # (9, n)
         xn, yn = rays[:, 0].reshape(h, w), rays[:, 1].reshape(h, w)
         cos4 = (1.0 / (1.0 + xn * xn + yn * yn)) ** 2
         corner = cos4.min()
@@ -177,6 +197,10 @@ class RealCamera:
         self._affine = np.empty((3, 4), np.float32)  # the colour map, its last column the lift
         self._affine[:, 3] = self._lift
         self._inverse: tuple[object, list[list[float]]] | None = None   # (level matrix, inverse)
+        #: the sensor's float32 BGR (``_colour`` writes it in place, picture after picture: the
+        #: same floats, ~600 kB a picture fewer fresh arrays) and the noise's buffer
+        self._sensor = np.empty((h, w, 3), np.float32)
+        self._noise_out: np.ndarray | None = None
         self.subframes_last = 0
 
     def _shading_map(self, h: int, w: int) -> np.ndarray:
@@ -278,6 +302,73 @@ class RealCamera:
 
     def _map(self, pose: CameraPose, motion: Motion, s: float, inv: list[list[float]]
              ) -> tuple[np.ndarray, np.ndarray]:
+        """``_map_reference``'s maps with fewer, larger steps (the same model, the same grid and
+        interpolation; measured within 0.0005 px of it, one float32 rounding of a level pixel).
+
+        Along a ray d = d0 + t d1 (t its row's time), with the camera at height pz = z0 + vz t
+        over level pixel (c0 + a t, c1 + b t), the floor point's level column is
+        c0 + (a t d_z - pz d_x) / d_z, and the row alike: numerators and denominator are linear
+        in the ray's features (r, t r, t^2 r), held per grid ray (``_features``). So one 3 x 9
+        matrix, built on Python floats from the pose and the motion, meets them in one product,
+        then one division and one offset give both grid maps, and one resize of the two grids
+        stacked gives both fine maps (a 2x bilinear resize: each kept row blends rows of its own
+        grid only, so the stacked resize gives the same floats as two). Where a ray would run
+        within 1e-3 of horizontal (only at tilts beyond ~58 deg) ``_map_reference`` runs instead:
+        it clamps such rays. Cost: ~10 array calls instead of ~30 (measured: session 8).
+        """
+        e_rs = self.effects.rolling_shutter_ms
+        moving = e_rs > 0 and any((motion.vx, motion.vy, motion.vz, motion.yaw_rate_deg_s,
+                                   motion.roll_rate_deg_s, motion.pitch_rate_deg_s))
+        roll_rate, pitch_rate, yaw_rate = (motion.roll_rate_deg_s, motion.pitch_rate_deg_s,
+                                           motion.yaw_rate_deg_s)
+        a0 = _world_from_camera_rows(pose.roll_deg + roll_rate * s, pose.pitch_deg + pitch_rate * s,
+                                     pose.yaw_deg + yaw_rate * s)
+        (i00, i01, i02), (i10, i11, i12) = inv[0], inv[1]
+        ax = [i00 * a0[0][k] + i01 * a0[1][k] for k in range(3)]   # level column, row, z of d0
+        ay = [i10 * a0[0][k] + i11 * a0[1][k] for k in range(3)]
+        az = a0[2]
+        x0, y0 = pose.x + motion.vx * s, pose.y + motion.vy * s
+        z0 = max(1.0, pose.altitude + motion.vz * s)
+        c0 = i00 * x0 + i01 * y0 + i02                          # the level pixel under the camera
+        c1 = i10 * x0 + i11 * y0 + i12
+        if moving:
+            eps = 1e-3
+            a1 = _world_from_camera_rows(pose.roll_deg + roll_rate * (s + eps),
+                                         pose.pitch_deg + pitch_rate * (s + eps),
+                                         pose.yaw_deg + yaw_rate * (s + eps))
+            rate = [[(a1[i][k] - a0[i][k]) / eps for k in range(3)] for i in range(3)]
+            bx = [i00 * rate[0][k] + i01 * rate[1][k] for k in range(3)]     # of d1
+            by = [i10 * rate[0][k] + i11 * rate[1][k] for k in range(3)]
+            bz = rate[2]
+            a, b, vz = (i00 * motion.vx + i01 * motion.vy, i10 * motion.vx + i11 * motion.vy,
+                        motion.vz)
+            w = np.array([[-z0 * ax[k] for k in range(3)]
+                          + [a * az[k] - z0 * bx[k] - vz * ax[k] for k in range(3)]
+                          + [a * bz[k] - vz * bx[k] for k in range(3)],
+                          [-z0 * ay[k] for k in range(3)]
+                          + [b * az[k] - z0 * by[k] - vz * ay[k] for k in range(3)]
+                          + [b * bz[k] - vz * by[k] for k in range(3)],
+                          [*az, *bz, 0.0, 0.0, 0.0]], np.float32)
+            n = w @ self._features
+        else:
+            w = np.array([[-z0 * ax[0], -z0 * ax[1], -z0 * ax[2]],
+                          [-z0 * ay[0], -z0 * ay[1], -z0 * ay[2]], az], np.float32)
+            n = w @ self._rays_t
+        if n[2].max() > -1e-3:                     # a ray near the horizon: the clamped route
+            return self._map_reference(pose, motion, s, inv)
+        grid = n[:2]
+        np.divide(grid, n[2], out=grid)
+        grid += np.array([[c0], [c1]], np.float32)
+        lens, m = self.lens, MAP_STEP
+        h, w_ = lens.height, lens.width
+        gh, gw = self._grid
+        fine = cv2.resize(grid.reshape(2 * gh, gw), (gw * m, 2 * gh * m),
+                          interpolation=cv2.INTER_LINEAR)
+        top = gh * m + m                           # the second grid's first kept row
+        return fine[m:m + h, m:m + w_], fine[top:top + h, m:m + w_]
+
+    def _map_reference(self, pose: CameraPose, motion: Motion, s: float, inv: list[list[float]]
+                       ) -> tuple[np.ndarray, np.ndarray]:
         """Source-level pixel of every output pixel at sub-exposure offset ``s`` (seconds).
 
         A ray d = R r (R the attitude at the row's instant, linear in the row time under the
@@ -345,10 +436,12 @@ class RealCamera:
         """Light, shadow, vignetting, auto-gain, white balance, washed-out colour: the sensor's
         float32 BGR before its noise and its 8 bits."""
         e = self.effects
-        img = cv2.multiply(img, self._field3, dtype=cv2.CV_32F)
+        if img.shape != self._sensor.shape:
+            self._sensor = np.empty(img.shape, np.float32)
+        img = cv2.multiply(img, self._field3, dst=self._sensor, dtype=cv2.CV_32F)
         glare = self._glare_map
         if glare is not None:
-            img = cv2.add(img, glare)
+            cv2.add(img, glare, dst=img)
         # auto-gain: aims the picture's mean at mid-grey, with a lag (first picture: at once)
         mean = float(sum(cv2.mean(img)[:3]) / 3.0) * light + 1e-3
         target = min(max(AUTO_GAIN_TARGET / mean, 0.4), 4.0)     # (mean >= 1e-3: finite)
@@ -366,7 +459,7 @@ class RealCamera:
         # other terms of the sums being exact zeros; written into the float32 map in place)
         affine = self._affine
         affine[:, :3] = self._mix * (self._wb * (self._gain * light))
-        return cv2.transform(img, affine)
+        return cv2.transform(img, affine, dst=img)      # (pixel by pixel: in place is exact)
 
     def _noise(self, gen: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
         """Gaussian noise of variance 2 per sample: the sum of a window of each of the camera's
@@ -388,4 +481,7 @@ class RealCamera:
             raise ValueError(f"a {shape} picture needs more noise than the bank holds")
         o1, o2 = (int(o) for o in gen.integers(0, NOISE_BANK - n + 1, size=2))
         a, b = self._banks
-        return cv2.add(a[o1:o1 + n], b[o2:o2 + n]).reshape(shape)
+        out = self._noise_out
+        if out is None or out.shape[0] != n:
+            out = self._noise_out = np.empty((n, 1), np.float32)
+        return cv2.add(a[o1:o1 + n], b[o2:o2 + n], dst=out).reshape(shape)

@@ -65,3 +65,30 @@ def test_planes_straight_from_the_sensor_are_the_bgr_routes_within_a_rounding():
             assert np.abs(d).max() <= 1
             assert 0 < (d != 0).mean() < share
             assert abs(d.mean()) < 0.03
+
+
+def test_the_floor_map_in_one_product_is_the_reference_map():
+    """``RealCamera._map`` (one 3 x 9 product, one stacked resize) against ``_map_reference``
+    (the ray-by-ray steps): within 0.002 px (one float32 rounding of a level pixel is
+    0.0005 px here) for poses with and without motion, rolling shutter on and off, at
+    sub-exposure offsets; a ray near the horizon (a 75 deg tilt) takes the reference's own
+    clamped route, so the maps are then the same floats."""
+    floor = FloorRenderer(TAGS, "plain", seed=3)
+    rng = np.random.default_rng(21)
+    for effects in (CameraEffects(), CameraEffects(rolling_shutter_ms=0.0)):
+        cam = RealCamera(effects, seed=1)
+        for i, pose in enumerate(_poses(24)):
+            motion = (Motion(*rng.uniform(-700, 700, 3), *rng.uniform(-80, 80, 3)) if i % 3
+                      else Motion())
+            s = float(rng.uniform(-0.004, 0.004)) if i % 2 else 0.0
+            _, m = floor.level_pick_bgra(pose)
+            inv = [[float(c) for c in row] for row in np.linalg.inv(m)]
+            got, want = cam._map(pose, motion, s, inv), cam._map_reference(pose, motion, s, inv)
+            for g, w in zip(got, want):
+                assert g.shape == w.shape == (144, 176) and g.dtype == np.float32
+                assert float(np.abs(g - w).max()) < 0.002
+    steep = CameraPose(0.0, 0.0, 1000.0, 20.0, 75.0, 0.0)
+    _, m = floor.level_pick_bgra(steep)
+    inv = [[float(c) for c in row] for row in np.linalg.inv(m)]
+    got, want = cam._map(steep, Motion(), 0.0, inv), cam._map_reference(steep, Motion(), 0.0, inv)
+    assert all(np.array_equal(g, w) for g, w in zip(got, want))
