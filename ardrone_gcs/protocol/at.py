@@ -331,6 +331,64 @@ def decode_datagram(data: bytes) -> ATBatch:
     return ATBatch(tuple(commands), unknown, malformed)
 
 
+class CachedDecoder:
+    """``decode_datagram`` for one client's stream, whose commands repeat but for their
+    sequence numbers (REF and PCMD every 30 ms): the same ``ATBatch`` for every datagram.
+
+    A command whose number is plain digits (at most 11, the value within 0..2**32-1: what
+    ``_decode_one`` accepts) is looked up by its text with the number cut out; the first time,
+    ``_decode_one`` decodes it with the number 1 (its outcome and arguments depend on the rest
+    of the text alone: the number is checked apart and is not an argument), and the outcome is
+    kept. Any other command goes to ``_decode_one`` as it is. At most ``MAX_CACHED`` texts are
+    kept (a client sending ever new arguments empties the cache now and then). The simulated
+    drone decodes ~50 datagrams a second: measured 25 -> ~8 us a REF + PCMD datagram (session 8).
+    """
+
+    MAX_CACHED = 512
+
+    def __init__(self) -> None:
+        self._known: dict[str, ATCommand | str] = {}
+
+    def decode(self, data: bytes | bytearray | memoryview) -> ATBatch:
+        """``decode_datagram(data)``."""
+        if not isinstance(data, (bytes, bytearray, memoryview)):
+            raise ATError(f"an AT datagram is bytes, not {type(data).__name__}")
+        text = bytes(data).decode("latin-1")
+        commands: list[ATCommand] = []
+        unknown = malformed = 0
+        one = self._one
+        for piece in text.replace("\n", "\r").split("\r"):
+            if not piece.strip():
+                continue
+            result = one(piece.strip(" \t\0"))
+            if isinstance(result, ATCommand):
+                commands.append(result)
+            elif result == "unknown":
+                unknown += 1
+            else:
+                malformed += 1
+        return ATBatch(tuple(commands), unknown, malformed)
+
+    def _one(self, text: str) -> ATCommand | str:
+        eq = text.find("=")
+        comma = text.find(",", eq + 1)
+        end = comma if comma >= 0 else len(text)
+        seq_text = text[eq + 1:end]
+        if (eq < 0 or not seq_text.isdigit() or not seq_text.isascii() or len(seq_text) > 11
+                or int(seq_text) > _SEQ_MAX):
+            return _decode_one(text)
+        key = text[:eq + 1] + text[end:]
+        known = self._known.get(key)
+        if known is None:
+            known = _decode_one(text[:eq + 1] + "1" + text[end:])
+            if len(self._known) >= self.MAX_CACHED:
+                self._known.clear()
+            self._known[key] = known
+        if isinstance(known, str):
+            return known
+        return ATCommand(known.name, int(seq_text), known.args)
+
+
 class ATSequenceFilter:
     """The drone's sequence rule (spec 4.2): accept only increasing numbers; 1 resets.
 

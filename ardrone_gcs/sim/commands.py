@@ -1,6 +1,7 @@
 """The simulated drone's AT input: decode a datagram, apply the sequence rule, run each command.
 
-What real clients send is accepted (``protocol.at.decode_datagram``: CR or LF, trailing commas,
+What real clients send is accepted (``protocol.at.decode_datagram``, here through its
+``CachedDecoder``: the same batches; CR or LF, trailing commas,
 several commands per datagram, REF with or without its constant bits); unknown and malformed
 commands are counted, never fatal. The sequence filter (spec 4.2) restarts when commands come
 from a new source address (a new client, or python-ardrone's socket per command).
@@ -12,12 +13,13 @@ import math
 from collections import deque
 
 from ardrone_gcs.errors import ATError
-from ardrone_gcs.protocol.at import ATCommand, ATSequenceFilter, decode_datagram
+from ardrone_gcs.protocol.at import ATCommand, ATSequenceFilter, CachedDecoder
 from ardrone_gcs.sim.dynamics import Body
 from ardrone_gcs.sim.firmware import Firmware, Pcmd
 from ardrone_gcs.sim.sensors import Sensors
 
 Address = tuple[str, int]
+MAX_PCMDS = 256
 
 
 class CommandInput:
@@ -31,6 +33,10 @@ class CommandInput:
         self.source: Address | None = None
         self.ref_seq = 0
         self._ref_times: deque[float] = deque(maxlen=16)
+        self._decoder = CachedDecoder()
+        #: PCMD arguments -> the Pcmd they make, or None when a fraction is not finite (a
+        #: client repeats its last command every 30 ms; at most MAX_PCMDS kept)
+        self._pcmds: dict[tuple[str, ...], Pcmd | None] = {}
 
     def ref_gap_ms(self) -> int:
         """Mean interval between the last AT*REF commands, in ms (0 before two of them)."""
@@ -43,7 +49,7 @@ class CommandInput:
         """One datagram to port 5556 from ``src``, processed at time ``t``."""
         c = self.counters
         try:
-            batch = decode_datagram(data)
+            batch = self._decoder.decode(data)
         except ATError:
             c["at_malformed"] += 1
             return
@@ -73,9 +79,17 @@ class CommandInput:
             self.ref_seq = cmd.seq
             self._ref_times.append(t)
         elif name in ("PCMD", "PCMD_MAG"):
-            values = [cmd.float_arg(i) for i in range(1, 5)]
-            if all(math.isfinite(v) for v in values):
-                fw.on_pcmd(Pcmd(cmd.int_arg(0), *values))
+            if cmd.args in self._pcmds:
+                pcmd = self._pcmds[cmd.args]
+            else:
+                values = [cmd.float_arg(i) for i in range(1, 5)]
+                pcmd = (Pcmd(cmd.int_arg(0), *values) if all(math.isfinite(v) for v in values)
+                        else None)
+                if len(self._pcmds) >= MAX_PCMDS:
+                    self._pcmds.clear()
+                self._pcmds[cmd.args] = pcmd
+            if pcmd is not None:
+                fw.on_pcmd(pcmd)
             else:
                 self.counters["at_malformed"] += 1
         elif name == "FTRIM":

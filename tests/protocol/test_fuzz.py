@@ -125,3 +125,44 @@ def test_fuzz_at_decoder():
 def test_fuzz_errors_are_protocol_errors():
     """The errors the fuzzers allow are the protocol branch of the error tree."""
     assert issubclass(NavdataError, ProtocolError) and issubclass(ATError, ProtocolError)
+
+
+@pytest.mark.timeout(120)
+def test_cached_decoder_gives_decode_datagrams_batches():
+    """``CachedDecoder`` (the simulator's AT decoder) against ``decode_datagram`` on 40,000
+    datagrams through one decoder, so that its cache fills and repeats: the pool's commands
+    renumbered (plain, leading zeros, beyond 2**32 - 1, signed, with quotes or spaces in the
+    number, empty), mutated and random ones; each batch equal, including the numbers."""
+    rng = random.Random(808)
+    pool = at_pool()
+    decoder = at.CachedDecoder()
+    decoder.MAX_CACHED = 64                       # it also empties itself along the way
+    numbers = ["1", "7", "0", "007", "4294967295", "4294967296", "99999999999", "123456789012",
+               "-3", "+3", "3 ", " 3", '"3"', "", "3a", "\u00b2", "\uff13"]
+    cached = 0
+    for i in range(40_000):
+        kind = i % 4
+        if kind == 0:
+            data = rng.randbytes(rng.randrange(96))
+        elif kind == 1:
+            data = mutate(rng, rng.choice(pool), pool)
+        else:                                      # a pool datagram with other numbers
+            text = rng.choice(pool).decode("latin-1")
+            pieces = []
+            for piece in text.split("\r"):
+                name, eq, rest = piece.partition("=")
+                if eq:
+                    _, comma, args = rest.partition(",")
+                    number = rng.choice(numbers) if kind == 2 else str(rng.randrange(1, 10**6))
+                    piece = name + eq + number + comma + args
+                pieces.append(piece)
+            data = "\r".join(pieces).encode("latin-1", "replace")
+        try:
+            want = at.decode_datagram(data)
+        except ATError:
+            with pytest.raises(ATError):
+                decoder.decode(data)
+            continue
+        assert decoder.decode(data) == want, data
+        cached += len(want.commands)
+    assert cached > 15_000 and decoder._known
