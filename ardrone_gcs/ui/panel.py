@@ -96,7 +96,10 @@ class TextView(Widget):
         """The pieces Textual draws around the lines (top and bottom border rows, the left and
         right border cells, the line filters), taken from Textual's own rendering once per
         size, title and style; None when the box has more than a border (padding, outline,
-        tint, opacity, hatch, a border on some sides only): Textual then draws every line."""
+        tint, opacity, hatch, a border on some sides only, a border on a box too small for
+        one): Textual then draws every line. A box without a border may have any size (the
+        one-row status line and alert banner: Textual's styles cache took ~1 ms a poll for
+        the status line's one row)."""
         size = self.outer_size
         styles = self.styles
         # (a stylesheet change resets the box in notify_style_update; a style set in code
@@ -113,8 +116,8 @@ class TextView(Widget):
         if (not any(styles.padding) and not any(edge for edge, _ in styles.outline)
                 and not styles.tint.a and self.opacity == 1.0 and styles.text_opacity == 1.0
                 and not (styles.has_rule("hatch") and styles.hatch != "none")
-                and not self.BLANK and width >= 3 and height >= 3
-                and (all(edges) or not any(edges))):
+                and not self.BLANK and width >= 1 and height >= 1
+                and (not any(edges) or (all(edges) and width >= 3 and height >= 3))):
             filters = list(self.get_line_filters())
             background = self.background_colors[1]
             if all(edges):

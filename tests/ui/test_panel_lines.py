@@ -38,6 +38,8 @@ async def test_every_panel_line_is_textuals(sim_runtime, size):
         assert _same_as_textual(app) >= 9
         assert any(v._box_pieces() is not None and v._box_pieces().top is not None
                    for v in app.query(Panel))          # the fast path is the one compared
+        status = app.query_one("#status", TextView)    # one row, no border: the fast path too
+        assert status._box_pieces() is not None and status._box_pieces().top is None
         assert sim_runtime.start_autopilot()
         for i in range(16):
             sim_runtime.step(0.25)
