@@ -20,11 +20,17 @@ from ardrone_gcs.ui.textual_private import repaint_rows
 
 def repaint_changed_rows(widget: Widget, old: Sequence[object], new: Sequence[object]) -> list[int]:
     """Mark dirty the rows of ``widget`` whose line differs between ``old`` and ``new`` (of one
-    length): Textual then re-renders those rows only. Returns them."""
+    length): Textual then re-renders those rows only. Returns them.
+
+    A row is marked over the widget's whole width, its border cells too: a row of the content
+    only is narrower than the widget's piece of the screen line, which Textual's output then
+    crops (a new Strip per changed row, ~3 % of the main thread in flight) to write the
+    content without the two border cells."""
     rows = [y for y, (a, b) in enumerate(zip(old, new)) if a != b]
     if rows:
-        width = widget.size.width
-        repaint_rows(widget, [Region(0, y, width, 1) for y in rows])
+        left = -widget.content_offset.x            # (the regions are content-relative)
+        width = widget.outer_size.width
+        repaint_rows(widget, [Region(left, y, width, 1) for y in rows])
     return rows
 
 

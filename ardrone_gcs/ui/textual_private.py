@@ -12,15 +12,19 @@ from __future__ import annotations
 from bisect import bisect_left
 from typing import Any
 
+from rich.color import ColorSystem
+from rich.control import Control
 from textual._compositor import ChopsUpdate, Compositor
 from textual._styles_cache import StylesCache
 from textual.geometry import Region
+from textual.strip import Strip
 from textual.widgets._footer import FooterKey
 
 #: the Textual versions this module was checked against (pyproject.toml pins the same range)
 TESTED_TEXTUAL = ("8.2", "8.3")          # >= first, < second
 
-__all__ = ["TESTED_TEXTUAL", "Compositor", "FooterKey", "SparseCompositor", "StylesCache", "app_exception",
+__all__ = ["TESTED_TEXTUAL", "ChopsUpdate", "Compositor", "FooterKey", "MergedChopsUpdate", "SparseCompositor",
+           "StylesCache", "app_exception",
            "clear_styles_cache", "drop_watchers_of_removed", "repaint_rows", "sparse_compositor", "styles_cache_of"]
 
 
@@ -151,7 +155,80 @@ class SparseCompositor(Compositor):
                     if chops_line.get(cut) is None:
                         chops_line[cut] = piece
         chop_ends = [cut_set[1:] for cut_set in cuts]
-        return ChopsUpdate(chops, spans, chop_ends)
+        return MergedChopsUpdate(chops, spans, chop_ends)
+
+
+#: the cursor moves written so far, by (column, row): Rich's ``Control.move_to`` builds a
+#: Control and its Segment for each of the ~60 pieces a frame writes
+_MOVES: dict[tuple[int, int], str] = {}
+
+
+class MergedChopsUpdate(ChopsUpdate):
+    """Textual's partial update, written with fewer bytes: the same cells on the terminal.
+
+    ``ChopsUpdate.render_segments`` writes each piece of a line after a cursor move, and each
+    segment inside its own style sequence and reset (``ESC[...m text ESC[0m``): at 120x40 in
+    flight ~500 segments and ~60 moves a frame, many of them neighbours in one style (a
+    panel's border and its blank runs, a title's pieces). Here the pieces, their cuts and
+    their cursor moves are Textual's (``ChopsUpdate.render_segments``'s selection and
+    cropping), and so the characters and their places; but a segment in the style of the one
+    before it on the row goes on in that style, without a reset and a new sequence (a move
+    does not change the style in force; each row ends with a reset). Each segment's style
+    sequence is Textual's (``Strip.render_ansi``, hyperlinks ``Strip.render_style``); the
+    moves are kept from frame to frame. ``tests/ui/test_merged_output``
+    plays both outputs on a model terminal, frame by frame, and compares every cell.
+    """
+
+    def render_segments(self, console: Any) -> str:
+        sequences: list[str] = []
+        append = sequences.append
+        moves = _MOVES
+        color_system = console._color_system or ColorSystem.TRUECOLOR   # (Strip.render's)
+        render_ansi = Strip.render_ansi
+        render_style = Strip.render_style
+        chops = self.chops
+        chop_ends = self.chop_ends
+        last_y = self.spans[-1][0]
+        for y, x1, x2 in self.spans:
+            line = chops[y]
+            ends = chop_ends[y]
+            open_ansi = ""                     # the style sequence in force ("": none)
+            for end, (x, strip) in zip(ends, line.items()):
+                if strip is None or x > x2 or end <= x1:
+                    continue
+                if not (x2 > x >= x1 and end <= x2):
+                    strip = strip.crop(0, min(end, x2) - x)
+                move = moves.get((x, y))
+                if move is None:
+                    move = moves[(x, y)] = Control.move_to(x, y).segment.text
+                append(move)                    # (a style in force stays across a move)
+                for text, style, _ in strip._segments:
+                    if style is None:
+                        ansi = ""
+                    else:
+                        if style._link:                 # a hyperlink: Textual's own sequence
+                            if open_ansi:
+                                append("\x1b[0m")
+                                open_ansi = ""
+                            append(render_style(style, text, color_system))
+                            continue
+                        ansi = style._ansi
+                        if ansi is None:
+                            ansi = render_ansi(style, color_system)
+                    if ansi != open_ansi:
+                        if open_ansi:
+                            append("\x1b[0m")
+                        if ansi:
+                            append(f"\x1b[{ansi}m")
+                        open_ansi = ansi
+                    append(text)
+            if open_ansi:
+                append("\x1b[0m")
+            if y != last_y:
+                append("\n")
+        if len(_MOVES) > 65536:
+            _MOVES.clear()
+        return "".join(sequences)
 
 
 def sparse_compositor(screen: Any) -> None:
