@@ -15,6 +15,7 @@ from textual.strip import Strip
 from textual.widget import Widget
 
 from ardrone_gcs.runtime.snapshot import Snapshot
+from ardrone_gcs.ui.text_lines import TextLines
 from ardrone_gcs.ui.textual_private import repaint_rows
 
 
@@ -49,8 +50,9 @@ class TextView(Widget):
     """A panel's text as one Strip per line (Textual's line API), without wrapping.
 
     What ``Static`` does with the same Rich ``Text`` costs ~0.2 ms a line at each change (its
-    Content conversion, style resolution and wrapping); here the Text is rendered once by Rich
-    into segments, cut into lines, and each line is cropped to the width, under the widget's
+    Content conversion, style resolution and wrapping); here the Text is cut into lines of
+    segments as Rich renders it (``TextLines``: only the lines whose characters or spans
+    changed are rendered again), and each line is cropped to the width, under the widget's
     own style (colour and background from the stylesheet). Measured mid-flight at 120x40: the
     telemetry panel's 8 lines 1.9 ms -> ~0.2 ms per change (benchmarks/tui_cost.py).
     """
@@ -60,6 +62,7 @@ class TextView(Widget):
     def __init__(self, *, id: str | None = None, classes: str | None = None) -> None:
         super().__init__(id=id, classes=classes)
         self.text = Text()
+        self._text_lines = TextLines()
         self._lines: list[list[Segment]] = [[]]
         self._strips: list[Strip | None] = []      # per line, None: to render (lazily)
         self._width = -1
@@ -76,9 +79,8 @@ class TextView(Widget):
         costs two lines, not eight."""
         self.text = text
         old = self._lines
-        lines = list(Segment.split_lines(text.render(self.app.console)))
-        if text.plain.endswith("\n") or not lines:
-            lines.append([])
+        # Rich's lines of the text (text_lines.rich_lines), only the changed ones rendered
+        lines = self._text_lines.render(text, self.app.console)
         self._lines = lines
         if layout or len(lines) != len(old) or len(self._strips) != len(lines):
             self._strips = [None] * len(lines)
