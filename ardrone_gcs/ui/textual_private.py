@@ -104,15 +104,17 @@ class SparseCompositor(Compositor):
             row_spans.setdefault(y, []).append((x1, x2))
         cuts = self.cuts
         chops: list[dict[int, Any]] = [dict.fromkeys(cut_set[:-1]) for cut_set in cuts]
-        # per row, the cuts Textual writes (``ChopsUpdate.render_segments``: those overlapping
-        # a span of the row); a widget is rendered when one of them is still empty
+        # per row, the cuts Textual writes something of (``ChopsUpdate.render_segments``:
+        # those overlapping a span of the row; a cut at a span's end is cropped to nothing
+        # there, so it is left empty here: filling it rendered the body container under a
+        # panel's whole changed row); a widget is rendered when one of them is still empty
         written: dict[int, list[int]] = {}
         for y, ranges in row_spans.items():
             line = cuts[y]
             written[y] = row = []
             for cut, end in zip(line, line[1:]):
                 for x1, x2 in ranges:
-                    if cut <= x2 and end > x1:
+                    if cut < x2 and end > x1:
                         row.append(cut)
                         break
         span_rows = sorted(row_spans)
