@@ -214,9 +214,8 @@ class MergedChopsUpdate(ChopsUpdate):
                                 open_ansi = ""
                             append(render_style(style, text, color_system))
                             continue
-                        ansi = style._ansi
-                        if ansi is None:
-                            ansi = render_ansi(style, color_system)
+                        known: str | None = style._ansi
+                        ansi = render_ansi(style, color_system) if known is None else known
                     if ansi != open_ansi:
                         if open_ansi:
                             append("\x1b[0m")
