@@ -25,8 +25,10 @@ from ardrone_gcs.link.video_session import Decoder, VideoSession
 from ardrone_gcs.protocol.wire import AT_PORT, DRONE_ADDRESS, NAVDATA_PORT, VIDEO_PORT
 from ardrone_gcs.threads import NamedThread
 
-#: how long a receive blocks before the loop looks at its stop event again
-_RECV_TIMEOUT_S = 0.05
+#: how long a receive blocks before the loop looks at its stop event again (and at most until
+#: the stream's next trigger is due): longer than the 15 Hz streams' 67 ms period, so that a
+#: thread wakes for its datagrams alone, not for a timeout in between as well
+_RECV_TIMEOUT_S = 0.1
 #: a kernel stamp older than this is taken as this old (a clock step of the wall clock the
 #: stamps are in must not throw a datagram's time far back)
 _MAX_STAMP_AGE_S = 2.0
@@ -253,6 +255,7 @@ class DroneLink(SessionLink):
             isinstance(self._clock, MonotonicClock) else None
         clock = self._clock
         last = [-math.inf]
+        due = [-math.inf]                          # the navdata trigger's next due time
 
         def take(data: bytes, addr: tuple[str, int], t: float) -> None:
             self._heard(Wire.NAVDATA_RX, data, addr, self._drone_host, t)
@@ -268,7 +271,8 @@ class DroneLink(SessionLink):
                 if fd < 0:                         # closed: the loop ends with _stop
                     self._stop.wait(_RECV_TIMEOUT_S)
                     return
-                ready, _, _ = select.select([fd], [], [], _RECV_TIMEOUT_S)
+                wait = min(_RECV_TIMEOUT_S, max(0.0, due[0] - clock.now()))
+                ready, _, _ = select.select([fd], [], [], wait)
                 # each datagram read, then answered, before the next is read: the answer does
                 # not wait for the read that finds the socket empty
                 while ready:
@@ -284,12 +288,13 @@ class DroneLink(SessionLink):
                     take(data, addr, last[0])
                 now = clock.now()
             else:
-                got = transport.recv(_RECV_TIMEOUT_S)
+                got = transport.recv(min(_RECV_TIMEOUT_S, max(0.0, due[0] - clock.now())))
                 now = clock.now()
                 if got is not None:
                     take(got[0], got[1], now)
             with self._nav_lock:
                 triggers = self.navdata.poll(now)
+                due[0] = self.navdata.trigger_due()
             for data, addr in triggers:
                 transport.send(data, addr)
             if error is not None:
@@ -302,9 +307,11 @@ class DroneLink(SessionLink):
     def _video_loop(self) -> None:
         assert self._transports is not None
         transport = self._transports[1]
+        video = self.video
 
         def step() -> None:
-            item = transport.recv(_RECV_TIMEOUT_S)
+            item = transport.recv(min(_RECV_TIMEOUT_S,
+                                      max(0.0, video.trigger_due() - self._clock.now())))
             if item is not None:
                 batch = [item]
                 while len(batch) < _MAX_BACKLOG:

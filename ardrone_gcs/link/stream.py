@@ -45,6 +45,16 @@ class StreamSession(Generic[T]):
         self.triggers += 1
         return [(TRIGGER, self.drone)]
 
+    def trigger_due(self) -> float:
+        """When ``poll`` sends the trigger next (-inf before the first: at once), unless a
+        datagram from the drone comes first (it moves this later): how long a receive may
+        wait without making a trigger late."""
+        if self._last_trigger is None:
+            return -float("inf")
+        quiet_since = self._last_trigger if self._last_rx is None \
+            else max(self._last_trigger, self._last_rx)
+        return quiet_since + self._trigger_s
+
     def latest(self) -> tuple[T, float] | None:
         """The latest published value (accepted navdata, complete picture) and its receive time."""
         return self._latest

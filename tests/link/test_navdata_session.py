@@ -23,6 +23,21 @@ def test_trigger_at_start_and_after_each_second_of_silence():
     assert s.stats(2.5).triggers == 3
 
 
+def test_trigger_due_is_when_poll_sends_the_trigger():
+    """``trigger_due`` (how long the receive may wait) is the first time ``poll`` sends again:
+    at once before the first trigger, then 1 s after the later of the trigger and the drone's
+    last datagram."""
+    s = NavdataSession(DRONE)
+    assert s.trigger_due() == float("-inf")
+    assert s.poll(0.0) == [(TRIGGER, DRONE)]
+    assert s.trigger_due() == 1.0
+    assert s.poll(0.999) == [] and s.poll(1.0) == [(TRIGGER, DRONE)]
+    s.on_datagram(navbytes(1), DRONE, 1.5)
+    assert s.trigger_due() == 2.5
+    assert s.poll(2.499) == [] and s.poll(2.5) == [(TRIGGER, DRONE)]
+    assert s.trigger_due() == 3.5
+
+
 def test_accepts_newer_sequences_and_drops_stale_and_duplicate_ones():
     """Only a sequence greater than the last one is published (spec 3.4)."""
     s = NavdataSession(DRONE)
