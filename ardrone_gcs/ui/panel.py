@@ -69,7 +69,8 @@ class TextView(Widget):
         self._base: Style | None = None
         #: the box around the lines as Textual draws it (see ``render_lines``): key, pieces
         self._box: tuple[object, _Box | None] | None = None
-        self._final: dict[int, tuple[Strip, Strip]] = {}   # row -> (text strip, final line)
+        #: row -> (the text's line of segments, None for a blank row; the final line)
+        self._final: dict[int, tuple[list[Segment] | None, Strip]] = {}
 
     def update(self, text: Text, *, layout: bool = False) -> None:
         """Show ``text``; ``layout`` when its number of lines changed (the box's height).
@@ -147,7 +148,8 @@ class TextView(Widget):
         border and nothing else (every panel; the status line: no border at all) gets its
         border pieces from Textual once (``_box_pieces``) and each line is the left cell, the
         text's line and the right cell under the same filters, as Textual makes it
-        (``tests/ui/test_panel_lines.py`` compares every panel's lines with Textual's own).
+        (``tests/ui/test_panel_lines.py`` compares every panel's lines with Textual's own),
+        built as one list of segments and one Strip.
         """
         box = self._box_pieces()
         if box is None or (self.auto_links and self.hover_style.link_id
@@ -166,16 +168,39 @@ class TextView(Widget):
                 out.append(bottom)
                 continue
             row = y - 1 if bordered else y
-            line = self._line(row, inner)
+            self._fresh(inner)
+            lines = self._lines
+            segments = lines[row] if row < len(lines) else None
             kept = self._final.get(row)
-            if kept is not None and kept[0] is line:
-                out.append(kept[1])
+            if kept is not None and kept[0] is segments and segments is not None:
+                out.append(kept[1])                 # (the same line object: TextLines keeps it)
                 continue
-            final = Strip([left, *line, right], width) if left is not None and right is not None \
-                else line
-            for line_filter in box.filters:
-                final = final.apply_filter(line_filter, box.background)
-            self._final[row] = (line, final)
+            length = -1 if segments is None else Segment.get_line_length(segments)
+            if segments is not None and length <= inner:
+                # what Strip(line).adjust_cell_length(inner).apply_style(base), the border
+                # cells and Strip.apply_filter give, built as one list and one Strip (each
+                # Strip makes seven caches: four Strips a changed line were ~5 % of the main
+                # thread in flight)
+                base = self._base
+                if base:
+                    styled = [Segment(text, None if control else base + style, control)
+                              for text, style, control in segments]
+                else:
+                    styled = list(segments)
+                if length < inner:
+                    styled.append(Segment(" " * (inner - length), base if base else None))
+                pieces = [left, *styled, right] if left is not None and right is not None \
+                    else styled
+                for line_filter in box.filters:
+                    pieces = line_filter.apply(pieces, box.background)
+                final = Strip(pieces, width)
+            else:                                   # a blank row, a line cropped: Strip's own
+                line = self._line(row, inner)
+                final = Strip([left, *line, right], width) if left is not None and right is not None \
+                    else line
+                for line_filter in box.filters:
+                    final = final.apply_filter(line_filter, box.background)
+            self._final[row] = (segments, final)
             out.append(final)
         if crop.column_span != (0, width):
             x1, x2 = crop.column_span
@@ -185,19 +210,26 @@ class TextView(Widget):
     def render_line(self, y: int) -> Strip:
         return self._line(y, self.size.width)
 
-    def _line(self, y: int, width: int) -> Strip:
-        """``render_line`` at the content width ``width`` (looked up once per call of
-        ``render_lines``: ``size`` is worked out from the region at each access)."""
+    def _fresh(self, width: int) -> None:
+        """The widget's own style looked up again after a change of style or width, and the
+        lines drawn before it forgotten."""
         if self._base is None or width != self._width or len(self._strips) != len(self._lines):
             self._base = self.rich_style
             self._width = width
             self._strips = [None] * len(self._lines)
+            self._final.clear()
+
+    def _line(self, y: int, width: int) -> Strip:
+        """``render_line`` at the content width ``width`` (looked up once per call of
+        ``render_lines``: ``size`` is worked out from the region at each access)."""
+        self._fresh(width)
+        base = self._base if self._base is not None else self.rich_style
         if y >= len(self._lines):
-            return Strip.blank(width, self._base)
+            return Strip.blank(width, base)
         strip = self._strips[y]
         if strip is None:
             strip = self._strips[y] = Strip(self._lines[y]).adjust_cell_length(width) \
-                .apply_style(self._base)
+                .apply_style(base)
         return strip
 
 

@@ -21,6 +21,7 @@ from textual.strip import Strip
 
 HALF = "▀"
 _STYLES: dict[int, Style] = {}
+_COLOURS: dict[int, Color] = {}            # at most 32,768 (5 bits a channel)
 _MAX_STYLES = 8192
 #: the segments of the runs drawn lately, by cell key << 16 | run length (a picture is at most
 #: 65535 cells wide): a new picture's runs are mostly ones of the last pictures (the same
@@ -35,10 +36,19 @@ def _style(key: int) -> Style:
     if style is None:
         if len(_STYLES) >= _MAX_STYLES:
             _STYLES.clear()
-        up, lo = key >> 15, key & 0x7FFF
-        style = Style(color=Color.from_rgb(*_rgb(up)), bgcolor=Color.from_rgb(*_rgb(lo)))
+        style = Style(color=_colour(key >> 15), bgcolor=_colour(key & 0x7FFF))
         _STYLES[key] = style
     return style
+
+
+def _colour(c: int) -> Color:
+    """The Color of a 15-bit colour, one object per colour: the styles of a flight's pictures
+    (~3,700 after 50 s) share ~900 colours, and each Color (with its triplet) is two more
+    objects every full garbage collection scans (the picture's caches were ~75 % of them)."""
+    colour = _COLOURS.get(c)
+    if colour is None:
+        colour = _COLOURS[c] = Color.from_rgb(*_rgb(c))
+    return colour
 
 
 def _rgb(c: int) -> tuple[int, int, int]:
