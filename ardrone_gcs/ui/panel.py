@@ -9,7 +9,7 @@ from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
 from textual.color import Color
-from textual.filter import LineFilter
+from textual.filter import ANSIToTruecolor, LineFilter
 from textual.geometry import Region, Size
 from textual.strip import Strip
 from textual.widget import Widget
@@ -19,15 +19,18 @@ from ardrone_gcs.ui.text_lines import TextLines
 from ardrone_gcs.ui.textual_private import repaint_rows
 
 
-def repaint_changed_rows(widget: Widget, old: Sequence[object], new: Sequence[object]) -> list[int]:
+def repaint_changed_rows(widget: Widget, old: Sequence[object], new: Sequence[object],
+                         *, identity: bool = False) -> list[int]:
     """Mark dirty the rows of ``widget`` whose line differs between ``old`` and ``new`` (of one
-    length): Textual then re-renders those rows only. Returns them.
+    length): Textual then re-renders those rows only. Returns them. ``identity``: a line
+    differs when it is another object (``TextLines`` keeps each unchanged line's object; a
+    line rendered again has other characters or spans).
 
     A row is marked over the widget's whole width, its border cells too: a row of the content
     only is narrower than the widget's piece of the screen line, which Textual's output then
     crops (a new Strip per changed row, ~3 % of the main thread in flight) to write the
     content without the two border cells."""
-    rows = [y for y, (a, b) in enumerate(zip(old, new)) if a != b]
+    rows = [y for y, (a, b) in enumerate(zip(old, new)) if (a is not b if identity else a != b)]
     if rows:
         left = -widget.content_offset.x            # (the regions are content-relative)
         width = widget.outer_size.width
@@ -44,6 +47,10 @@ class _Box(NamedTuple):
     right: Segment | None
     filters: list[LineFilter]
     background: Color
+    #: with one ANSIToTruecolor filter (the usual case): a text style -> its final style (the
+    #: widget's style added, the filter's truecolour), and the filtered border cells
+    styles: dict[Style | None, Style | None]
+    sides: list[Segment]
 
 
 class TextView(Widget):
@@ -87,7 +94,7 @@ class TextView(Widget):
             self._strips = [None] * len(lines)
             self.refresh(layout=layout)
             return
-        for y in repaint_changed_rows(self, old, lines):
+        for y in repaint_changed_rows(self, old, lines, identity=True):
             self._strips[y] = None
 
     def get_content_height(self, container: Size, viewport: Size, width: int) -> int:
@@ -133,9 +140,9 @@ class TextView(Widget):
                 top, probe = Widget.render_lines(self, Region(0, 0, width, 2))
                 bottom = Widget.render_lines(self, Region(0, height - 1, width, 1))[0]
                 segments = list(probe)
-                box = _Box(top, bottom, segments[0], segments[-1], filters, background)
+                box = _Box(top, bottom, segments[0], segments[-1], filters, background, {}, [])
             else:
-                box = _Box(None, None, None, None, filters, background)
+                box = _Box(None, None, None, None, filters, background, {}, [])
         self._box = (key, box)
         return box
 
@@ -182,18 +189,22 @@ class TextView(Widget):
                 # Strip makes seven caches: four Strips a changed line were ~5 % of the main
                 # thread in flight)
                 base = self._base
-                if base:
-                    styled = [Segment(text, None if control else base + style, control)
-                              for text, style, control in segments]
+                filters = box.filters
+                if len(filters) == 1 and type(filters[0]) is ANSIToTruecolor:
+                    final = Strip(self._truecolour_row(segments, length, inner, box), width)
                 else:
-                    styled = list(segments)
-                if length < inner:
-                    styled.append(Segment(" " * (inner - length), base if base else None))
-                pieces = [left, *styled, right] if left is not None and right is not None \
-                    else styled
-                for line_filter in box.filters:
-                    pieces = line_filter.apply(pieces, box.background)
-                final = Strip(pieces, width)
+                    if base:
+                        styled = [Segment(text, None if control else base + style, control)
+                                  for text, style, control in segments]
+                    else:
+                        styled = list(segments)
+                    if length < inner:
+                        styled.append(Segment(" " * (inner - length), base if base else None))
+                    pieces = [left, *styled, right] if left is not None and right is not None \
+                        else styled
+                    for line_filter in filters:
+                        pieces = line_filter.apply(pieces, box.background)
+                    final = Strip(pieces, width)
             else:                                   # a blank row, a line cropped: Strip's own
                 line = self._line(row, inner)
                 final = Strip([left, *line, right], width) if left is not None and right is not None \
@@ -207,6 +218,48 @@ class TextView(Widget):
             out = [strip.crop(x1, x2) for strip in out]
         return out
 
+    def _truecolour_row(self, segments: list[Segment], length: int, inner: int,
+                        box: _Box) -> list[Segment]:
+        """A row's final segments under one ANSIToTruecolor filter: each text segment in its
+        style plus the widget's (``Segment.apply_style``), then the filter's truecolour style
+        (``ANSIToTruecolor.apply``: no control codes), each style worked out once per box.
+        The padding is a segment without a style before the widget's (so that of ``None``)."""
+        styles = box.styles
+        line_filter = box.filters[0]
+        assert isinstance(line_filter, ANSIToTruecolor)
+        out: list[Segment] = []
+        append = out.append
+        if box.left is not None and box.right is not None:
+            if not box.sides:
+                box.sides.extend(line_filter.apply([box.left, box.right], box.background))
+            append(box.sides[0])
+        for text, style, control in segments:
+            if control:                           # (no style, and the filter drops the code)
+                append(Segment(text, None, None))
+                continue
+            try:
+                final = styles[style]
+            except KeyError:
+                final = styles[style] = self._final_style(style, line_filter, box)
+            append(Segment(text, final, None))
+        if length < inner:
+            try:
+                final = styles[None]
+            except KeyError:
+                final = styles[None] = self._final_style(None, line_filter, box)
+            append(Segment(" " * (inner - length), final))
+        if box.sides:
+            append(box.sides[1])
+        return out
+
+    def _final_style(self, style: Style | None, line_filter: ANSIToTruecolor,
+                     box: _Box) -> Style | None:
+        base = self._base
+        if base:
+            style = base + style
+        return None if style is None else line_filter.truecolor_style(
+            style, box.background.rich_color)
+
     def render_line(self, y: int) -> Strip:
         return self._line(y, self.size.width)
 
@@ -218,6 +271,8 @@ class TextView(Widget):
             self._width = width
             self._strips = [None] * len(self._lines)
             self._final.clear()
+            if self._box is not None and self._box[1] is not None:
+                self._box[1].styles.clear()       # (they hold the widget's style)
 
     def _line(self, y: int, width: int) -> Strip:
         """``render_line`` at the content width ``width`` (looked up once per call of

@@ -8,6 +8,7 @@ here) is left to Textual."""
 from __future__ import annotations
 
 import pytest
+from textual.filter import ANSIToTruecolor
 from textual.geometry import Region
 from textual.widget import Widget
 
@@ -53,6 +54,10 @@ async def test_every_panel_line_is_textuals(sim_runtime, size):
                 await pilot.press("escape")
             await pilot.pause()
             assert _same_as_textual(app) >= 9
+        # the usual filter (ANSI colours to truecolour) took the one-filter path
+        boxes = [v._box_pieces() for v in app.query(Panel)]
+        assert any(box is not None and box.styles and [type(f) for f in box.filters]
+                   == [ANSIToTruecolor] for box in boxes)
 
 
 async def test_a_box_with_padding_is_drawn_by_textual(fake_runtime):
