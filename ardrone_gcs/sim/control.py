@@ -3,10 +3,15 @@
 Clients connect (the SDK's control thread does); whenever the drone is asked for its
 configuration (``AT*CTRL=<seq>,4,0``) every connected client receives the ``key = value``
 lines, ended by a NUL byte. What clients write on the port is read and ignored.
+
+The ``sim-control`` thread sleeps in one ``select`` on the listener, the clients and a wake-up
+socket (``close`` writes to it): it wakes only when a client connects, writes or hangs up
+(it woke every 0.2 s to look for them: 5 wakes a second of a flying simulator, session 8).
 """
 
 from __future__ import annotations
 
+import select
 import socket
 import threading
 
@@ -25,7 +30,8 @@ class ControlPort:
             self._server.close()
             raise
         self._server.listen(4)
-        self._server.settimeout(0.2)
+        self._server.setblocking(False)             # accepted after select says it is ready
+        self._wake_r, self._wake_w = socket.socketpair()
         self._clients: list[socket.socket] = []
         self._lock = threading.Lock()
         self._stop = threading.Event()
@@ -61,26 +67,42 @@ class ControlPort:
     def close(self) -> None:
         """Stop accepting, close every connection; bounded join."""
         self._stop.set()
+        try:
+            self._wake_w.send(b"x")                 # out of its select
+        except OSError:
+            pass
+        if self._thread is not None:
+            self._thread.join(timeout=1.0)
         self._server.close()
         with self._lock:
             for client in self._clients:
                 client.close()
             self._clients = []
-        if self._thread is not None:
-            self._thread.join(timeout=1.0)
+        self._wake_r.close()
+        self._wake_w.close()
 
     def _accept(self) -> None:
         while not self._stop.is_set():
-            try:
-                client, _ = self._server.accept()
-            except (socket.timeout, TimeoutError):
-                self._drain()
-                continue
-            except OSError:
-                return                      # closed
-            client.setblocking(False)
             with self._lock:
-                self._clients.append(client)
+                watched = [self._server, self._wake_r, *self._clients]
+            try:
+                ready, _, _ = select.select(watched, [], [])
+            except (OSError, ValueError):
+                return                      # closed
+            if self._stop.is_set():
+                return
+            if len(ready) > (self._server in ready) + (self._wake_r in ready):
+                self._drain()               # a client wrote or hung up
+            if self._server in ready:
+                try:
+                    client, _ = self._server.accept()
+                except (BlockingIOError, InterruptedError):
+                    continue                # gone meanwhile
+                except OSError:
+                    return                  # closed
+                client.setblocking(False)
+                with self._lock:
+                    self._clients.append(client)
 
     def _drain(self) -> None:
         """Read (and ignore) what clients wrote; forget the ones that hung up."""

@@ -227,3 +227,42 @@ def test_both_ways_of_reading_the_sockets_serve(stamped):
         finally:
             nav.close()
             cmd.close()
+
+
+def test_the_control_port_thread_sleeps_until_a_client_acts():
+    """The ``sim-control`` thread wakes when a client connects or hangs up, not on a timer
+    (it woke every 0.2 s): over 1.2 s with a client connected and quiet it is switched in at
+    most twice; a client that hangs up is forgotten; close() wakes it at once."""
+    import socket
+
+    from ardrone_gcs.sim.control import ControlPort
+
+    port = ControlPort("127.0.0.2", 0)
+    port.start()
+    try:
+        conn = socket.create_connection(("127.0.0.2", port.port), timeout=5)
+        deadline = time.monotonic() + 5
+        while not port._clients and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert len(port._clients) == 1
+        thread = port._thread
+        assert thread is not None and thread.native_id is not None
+        status = f"/proc/self/task/{thread.native_id}/status"
+
+        def switches() -> int:
+            with open(status) as f:
+                return sum(int(line.split()[1]) for line in f if "ctxt_switches" in line)
+
+        before = switches()
+        time.sleep(1.2)
+        assert switches() - before <= 2
+        conn.close()
+        deadline = time.monotonic() + 5
+        while port._clients and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert not port._clients
+    finally:
+        start = time.monotonic()
+        port.close()
+        assert time.monotonic() - start < 0.5
+        assert port._thread is not None and not port._thread.is_alive()
