@@ -85,9 +85,11 @@ def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndar
     np.rint(f, out=f)
     by_gob = f.reshape(len(quants), -1, 64)
     # C division in floats: F and Q are small integers, so F / Q is exact when Q divides F and
-    # at least 1 / 451 away from an integer otherwise; truncation is then the C quotient
+    # at least 1 / 451 away from an integer otherwise; truncation is then the C quotient. The
+    # truncation is the cast to int16 at the end (a float to int conversion truncates toward
+    # zero): the clips before it have integer bounds, so clipping then truncating is
+    # truncating then clipping
     np.divide(by_gob, _per_gob(quants), out=by_gob)
-    np.trunc(f, out=f)
     dc = np.clip(f[:, 0], 1, MAX_DC)          # DC to 1..1023
     np.clip(f, -max_level, max_level, out=f)  # AC to +-max_level (scalar bounds: the fast clip)
     f[:, 0] = dc
@@ -161,6 +163,16 @@ def _code_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
 
 
 _RUN_LEN, _RUN_VAL, _LEV_LEN, _LEV_VAL = _code_tables()
+#: the (run, level) pair's code in one table: index run << 11 | (level + 1024), run 0..63,
+#: level -1023..1023 (the level 0 column is never read): length and value, the same integers
+#: as the run's code followed by the level's (one lookup instead of four and their sums)
+_PAIR_KEY_BIAS = 1024
+_PAIR_LEN = np.zeros(64 * 2048, np.int64)
+_PAIR_VAL = np.zeros(64 * 2048, np.int64)
+_PAIR_LEN.reshape(64, 2048)[:, 1:] = _RUN_LEN[:, None] + _LEV_LEN[None, :]
+_PAIR_VAL.reshape(64, 2048)[:, 1:] = _RUN_VAL[:, None] << _LEV_LEN[None, :] | _LEV_VAL[None, :]
+#: a macroblock's six "block has AC" flags -> its coded-block bits (bit i = block i)
+_CBP_WEIGHTS = np.array([1, 2, 4, 8, 16, 32], np.int64)
 
 
 def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int, quant: int,
@@ -182,18 +194,17 @@ def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: in
     prev[:1] = -1
     prev[1:] = flat[:-1]
     np.maximum(prev, flat & ~63, out=prev)
-    run = flat - prev
-    run -= 1
-    level = levels.ravel()[flat].astype(np.intp)
-    level += MAX_AC_LEVEL
-    lev_len = _LEV_LEN[level]
-    pair_len = _RUN_LEN[run] + lev_len
-    pair_val = _RUN_VAL[run] << lev_len
-    pair_val |= _LEV_VAL[level]
+    key = flat - prev
+    key -= 1                                       # the run
+    key <<= 11
+    key += levels.ravel()[flat]
+    key += _PAIR_KEY_BIAS
+    pair_len = _PAIR_LEN[key]
+    pair_val = _PAIR_VAL[key]
     pair_bits = np.bincount(rows, weights=pair_len, minlength=nblk).astype(np.int64)
     has_ac = pair_bits > 0
     block_len = pair_bits + 10
-    block_len[has_ac] += EOB_LEN
+    np.add(block_len, EOB_LEN, out=block_len, where=has_ac)
     # per macroblock: 9 header bits then its six blocks
     units = np.empty((gobs * mbs, 7), dtype=np.int64)
     units[:, 0] = 9
@@ -229,8 +240,7 @@ def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: in
     unit_off = ends.reshape(n_mb, 7)
     off[k:k + n_mb] = unit_off[:, 0]
     length[k:k + n_mb] = 9
-    value[k:k + n_mb] = np.packbits(has_ac.reshape(-1, 6), axis=1, bitorder="little")[:, 0]
-    value[k:k + n_mb] |= 0x80
+    np.add(has_ac.reshape(-1, 6) @ _CBP_WEIGHTS, 0x80, out=value[k:k + n_mb])
     k += n_mb
     blk_off = unit_off[:, 1:].reshape(-1)
     off[k:k + nblk] = blk_off
@@ -263,13 +273,12 @@ def _pack(off: np.ndarray, length: np.ndarray, value: np.ndarray, nbits: int) ->
     word = off >> 5
     shift = 64 - (off & 31)
     shift -= length
-    v = value.astype(np.uint64) << shift.astype(np.uint64)
-    hi = (v >> np.uint64(32)).astype(np.float64)
-    lo = (v & np.uint64(0xFFFFFFFF)).astype(np.float64)
-    words = np.bincount(word, weights=hi, minlength=nwords + 1)
+    v = (value.astype(np.uint64) << shift.astype(np.uint64)).astype("<u8", copy=False)
+    halves = v.view("<u4").reshape(-1, 2)          # (its low 32 bits, its high 32 bits)
+    words = np.bincount(word, weights=halves[:, 1], minlength=nwords + 1)
     word += 1
-    words += np.bincount(word, weights=lo, minlength=nwords + 1)
-    return words[:nwords].astype(np.uint32).astype("<u4").tobytes()
+    words += np.bincount(word, weights=halves[:, 0], minlength=nwords + 1)
+    return words[:nwords].astype("<u4").tobytes()
 
 
 def encode_picture(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: int,
