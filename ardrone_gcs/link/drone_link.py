@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import select
 import threading
+import time
 from dataclasses import dataclass, replace
 from typing import Any, Callable
 
@@ -343,7 +344,9 @@ class DroneLink(SessionLink):
                 deadline = self.sender.next_deadline
             if datagrams:
                 self.cadence.mark(self._clock.now())
-            self._stop.wait(max(0.0, deadline - self._clock.now()))
+            # a plain sleep to the next cycle (at most one period: close() joins after it); an
+            # Event's timed wait costs the thread twice the CPU, 33 times a second
+            time.sleep(min(_RECV_TIMEOUT_S, max(0.0, deadline - self._clock.now())))
 
         self._raise_priority()
         while not self._stop.is_set():
