@@ -224,6 +224,15 @@ class DroneLink(SessionLink):
     def _time(self) -> float:
         return self._clock.now()
 
+    def _out(self, datagrams: list[bytes], t: float) -> None:
+        """The sender's AT datagrams of link time ``t``: emitted, then told to the listener
+        (the flight recorder writes each one: that waits until the answer to a navdata left)."""
+        self._emit(datagrams)
+        listener = self._wire
+        if listener is not None:
+            for data in datagrams:
+                listener(Wire.AT_TX, data, t)
+
     def _emit(self, datagrams: list[bytes]) -> None:
         """Send AT datagrams (caller holds ``_lock``, so numbers leave in order); before
         ``start()`` nothing is sent (the command's state goes out with the first cycle)."""
