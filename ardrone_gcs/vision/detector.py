@@ -66,6 +66,7 @@ _RING = np.column_stack([np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) *
 BLEED_RATIO = 0.4
 PAPER_RATIO = 0.7              # paper between circles: this far from black to white
 _LUMA = np.array([0.114, 0.587, 0.299])
+_NEXT = np.array([1, 2, 3, 0], dtype=np.intp)   #: each circle's neighbour around the square
 DEEP_RATIOS = (CORE_RATIO, BLACK_RATIO)   # second look, when the first found no tag (decreasing)
 #: at most this many circle candidates are searched for squares (the largest first). A floor
 #: picture gives up to ~30 (the simulator's: 2-24); a picture of noise gave over a thousand, and
@@ -330,7 +331,7 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     offs = patch_offsets(max(1.0, radius * 0.9))
     k = len(offs)
     centres = np.array(pts + [(cx, cy)])
-    mids = (centres[:4] + centres[[1, 2, 3, 0]]) / 2
+    mids = (centres[:4] + centres.take(_NEXT, axis=0)) / 2
     ring = (centres[:4, None, :] + (RING_RADII * radius) * _RING[None]).reshape(-1, 2)
     at = np.concatenate([centres, mids, ring])
     xy = np.concatenate([(centres[:, None, :] + offs[None]).reshape(-1, 2), mids, ring])
@@ -342,7 +343,7 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     # spot across the tag; smooth, so the nearest pixel will do)
     hb, wb = bg.shape
     ij = np.minimum(np.maximum(np.rint(at).astype(np.intp), 0), (wb - 1, hb - 1))
-    paper_all = bg.ravel()[ij[:, 1] * wb + ij[:, 0]].astype(np.float32)
+    paper_all = bg.ravel().take(ij[:, 1] * wb + ij[:, 0]).astype(np.float32)
     paper = paper_all[:9].tolist()
     rel = [lum_all[i] / max(paper[i], 1.0) for i in range(4)]
     cols = big.tolist()

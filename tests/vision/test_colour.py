@@ -67,3 +67,34 @@ def test_gray_under_clipped_paper_keeps_its_margin():
     black, white = [0.0, 0.0, 0.0], [255.0, 255.0, 191.0]
     got, margin = classify_one([153.0, 128.0, 96.0], black, white)
     assert got == "gray" and margin > 0.5
+
+
+def _bilinear_reference(img: np.ndarray, x: float, y: float) -> list[float]:
+    """One point, step by step: clamp, the four neighbours, interpolate (float32 samples times
+    float64 weights, as numpy promotes them)."""
+    h, w = img.shape[:2]
+    x = min(max(x, 0.0), w - 1.001)
+    y = min(max(y, 0.0), h - 1.001)
+    x0, y0 = int(x), int(y)
+    fx, fy = x - x0, y - y0
+    out = []
+    for c in range(3):
+        p00, p01 = float(img[y0, x0, c]), float(img[y0, x0 + 1, c])
+        p10, p11 = float(img[y0 + 1, x0, c]), float(img[y0 + 1, x0 + 1, c])
+        top = p00 + (p01 - p00) * fx
+        bot = p10 + (p11 - p10) * fx
+        out.append(top + (bot - top) * fy)
+    return out
+
+
+def test_bilinear_equals_the_point_by_point_reference():
+    """The one-gather bilinear (``take`` of the four neighbours) gives, value for value, the
+    step-by-step interpolation of each point, inside, on the edges and clamped beyond them."""
+    rng = np.random.default_rng(8)
+    for shape in ((144, 176, 3), (9, 7, 3)):
+        img = rng.integers(0, 256, shape, dtype=np.uint8)
+        xs = np.concatenate([rng.uniform(-4, shape[1] + 4, 300), [0.0, shape[1] - 1.0, 0.5]])
+        ys = np.concatenate([rng.uniform(-4, shape[0] + 4, 300), [shape[0] - 1.0, 0.0, 0.5]])
+        got = bilinear(img, xs, ys)
+        assert got.shape == (xs.size, 3)
+        assert got.tolist() == [_bilinear_reference(img, x, y) for x, y in zip(xs.tolist(), ys.tolist())]
