@@ -3,13 +3,14 @@
 Measured (benchmarks/link_latency.py): with ``decode_picture`` on a thread of the link's own
 process, the GIL it holds between numpy calls delays the 30 ms sender and the navdata answer
 by tens of milliseconds on a loaded machine; in a child process the video thread only waits on
-a pipe (the GIL released) and unpickles the result. The call is synchronous: the video thread
+a pipe (the GIL released) and reads the result back. The call is synchronous: the video thread
 sends one datagram and blocks until the Picture (or the VideoError) comes back.
 
 The picture crosses the pipe as its raw planes behind a small header (``pack_picture``), not
 pickled: the parent's planes are read-only views of the bytes received (``unpack_picture``).
-Pickling a QCIF Picture cost the child ~0.24 ms and unpickling the video thread ~0.19 ms a
-picture at 15 pictures/s (thread CPU, cold caches; measured in session 8).
+Session 8, a QCIF station picture, thread CPU: packing 54 -> 23 us and reading back 30 -> 8 us
+back to back; one every 66 ms (cold caches) 0.26 -> 0.12 and 0.21 -> 0.16 ms. The child's
+CPU at 15 pictures/s did not move measurably (its decode is most of it).
 """
 
 from __future__ import annotations

@@ -55,8 +55,10 @@ _PASS2_SAFE = (_INT32 - 1) / _K_ROW_ABS
 #: in a ground station every core is busy (tests: test_uvlc_fast.py's IDCT at the piece edges)
 _GEMM_COLS = 4096
 #: at most this fraction of a picture's blocks with AC, the IDCT runs on those only (see
-#: ``_decode``; above it the copies cost about what the smaller products save: measured)
-SPARSE_MAX = 0.75
+#: ``_decode``). Measured per picture against the IDCT over every block (in-process, hot): the
+#: station's pictures x1.05-1.10 below 0.45, x1.03 at 0.5-0.7; QCIF photographs x1.04-1.2
+#: below 0.5 but x0.97-0.98 at 0.65-0.75 (there the copies cost what the smaller products save)
+SPARSE_MAX = 0.65
 #: one sample value in each byte of a uint64 (a block's row of 8 samples)
 _BYTES8 = np.uint64(0x0101010101010101)
 
