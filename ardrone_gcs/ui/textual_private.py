@@ -84,9 +84,10 @@ class SparseCompositor(Compositor):
     the frame's changed regions, each over its whole height. At 120x40 the camera's picture
     spans the body's rows, so every frame rendered ~18 widgets over ~350 lines to write ~20
     changed rows (each widget call costs ~0.13 ms before its first line). This one renders a
-    widget only over the rows where it overlaps a changed region, and not at all when it
-    overlaps none or when the widgets in front of it already cover every cut of those rows
-    (the screen and the containers under the panels). The written frame is the same: Textual
+    widget only over the rows where it overlaps a changed region and a cut it would write is
+    still empty (in runs of consecutive rows), and not at all when it overlaps none or when
+    the widgets in front of it already cover every such cut (the screen and the containers
+    under the panels, the camera panel under its picture). The written frame is the same: Textual
     writes only the cuts inside the changed spans, front to back, and those are the ones
     filled here (``tests/ui/test_sparse_compositor.py`` compares both, frame by frame).
     Full updates (resize, a new screen, snapshots) are Textual's own.
@@ -133,29 +134,42 @@ class SparseCompositor(Compositor):
                         break
             if not hit:
                 continue                       # nothing of this widget changes
-            top, bottom = hit[0], hit[-1] + 1
             first_cut, last_cut = visible.column_span
-            if all(chops[y][cut] is not None for y in range(top, bottom) if y in written
-                   for cut in written[y] if first_cut <= cut < last_cut):
-                continue                       # hidden behind the widgets in front of it
-            strips = widget.render_lines(Region(visible.x - region.x, top - region.y,
-                                                visible.width, bottom - top))
-            for y, strip in zip(range(top, bottom), strips):
-                if y not in written:
-                    continue
-                chops_line = chops[y]
-                final_cuts = [cut for cut in cuts[y] if last_cut >= cut >= first_cut]
-                if len(final_cuts) == 2 and final_cuts[1] - first_cut == strip.cell_length:
-                    # one piece: the strip itself. (Strip.divide would return [self] and keep
-                    # it in the strip's own cache: a reference cycle per line, ~1,500 objects
-                    # a second left for the full collection, which then took ~40 ms)
-                    if chops_line.get(first_cut) is None:
-                        chops_line[first_cut] = strip
-                    continue
-                pieces = strip.divide([cut - first_cut for cut in final_cuts[1:]])
-                for cut, piece in zip(final_cuts, pieces):
-                    if chops_line.get(cut) is None:
-                        chops_line[cut] = piece
+            # the rows where a cut Textual writes of this widget is still empty; on the others
+            # it is hidden behind the widgets in front of it (the screen and the containers
+            # behind the panels, the camera panel behind its picture), rendered in runs of
+            # consecutive rows (the camera's caption and its bottom rows changed: not the
+            # twenty rows of the panel behind the picture between them)
+            need = [y for y in hit if any(chops[y][cut] is None for cut in written[y]
+                                          if first_cut <= cut < last_cut)]
+            if not need:
+                continue
+            runs: list[tuple[int, int]] = []
+            start = end = need[0]
+            for y in need[1:]:
+                if y != end + 1:
+                    runs.append((start, end + 1))
+                    start = y
+                end = y
+            runs.append((start, end + 1))
+            for top, bottom in runs:
+                strips = widget.render_lines(Region(visible.x - region.x, top - region.y,
+                                                    visible.width, bottom - top))
+                for y, strip in zip(range(top, bottom), strips):
+                    chops_line = chops[y]
+                    final_cuts = [cut for cut in cuts[y] if last_cut >= cut >= first_cut]
+                    if len(final_cuts) == 2 and final_cuts[1] - first_cut == strip.cell_length:
+                        # one piece: the strip itself. (Strip.divide would return [self] and
+                        # keep it in the strip's own cache: a reference cycle per line,
+                        # ~1,500 objects a second left for the full collection, which then
+                        # took ~40 ms)
+                        if chops_line.get(first_cut) is None:
+                            chops_line[first_cut] = strip
+                        continue
+                    pieces = strip.divide([cut - first_cut for cut in final_cuts[1:]])
+                    for cut, piece in zip(final_cuts, pieces):
+                        if chops_line.get(cut) is None:
+                            chops_line[cut] = piece
         chop_ends = [cut_set[1:] for cut_set in cuts]
         return MergedChopsUpdate(chops, spans, chop_ends)
 

@@ -58,6 +58,8 @@ async def test_the_sparse_update_writes_what_textuals_own_writes(sim_runtime):
         for i in range(30):
             sim_runtime.step(0.2)
             camera.governor.max_fps = camera.governor.fps = 1e6   # a picture at every poll
+            if i % 3 == 0:           # the camera's top row and its picture's rows change: the
+                camera.set_title(f"Camera {i}")   # panel behind the picture is not rendered
             app.poll()
             await pilot.pause()
             if i % 10 == 5:
