@@ -67,8 +67,11 @@ KEY_PANELS = ("status", "alerts", "autopilot", "events")
 #: main thread in flight at 120x40). The live station left ~1,500 objects a second in
 #: reference cycles (the compositor's one-piece ``Strip.divide`` keeps the strip in its own
 #: cache); ``SparseCompositor`` makes none of them and a flight at 120x40 then left no cyclic
-#: garbage in 8 s (session 7), so a collection every 3 s was ~0.8 % of a core for nothing
-FULL_COLLECTION_S = 10.0
+#: garbage in 8 s (session 7), so a collection every 3 s was ~0.8 % of a core for nothing; at
+#: 10 s it was still ~4 % of the main thread's samples in flight (session 8, py-spy), each one
+#: scanning the picture's style and run caches (~16,000 tracked objects after 50 s) to free
+#: nothing: every 30 s
+FULL_COLLECTION_S = 30.0
 
 #: the actions a key may still run while the help shows over the panels: closing it, the
 #: emergency (a priority binding, always), landing, quitting (asks first in flight), the palette
