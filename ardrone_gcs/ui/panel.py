@@ -20,11 +20,12 @@ from ardrone_gcs.ui.textual_private import repaint_rows
 
 
 def repaint_changed_rows(widget: Widget, old: Sequence[object], new: Sequence[object],
-                         *, identity: bool = False) -> list[int]:
+                         *, identity: bool = False, left: int | None = None) -> list[int]:
     """Mark dirty the rows of ``widget`` whose line differs between ``old`` and ``new`` (of one
     length): Textual then re-renders those rows only. Returns them. ``identity``: a line
     differs when it is another object (``TextLines`` keeps each unchanged line's object; a
-    line rendered again has other characters or spans).
+    line rendered again has other characters or spans). ``left``: the widget's outer left
+    edge in content coordinates when the caller knows it (else from ``content_offset``).
 
     A row is marked over the widget's whole width, its border cells too: a row of the content
     only is narrower than the widget's piece of the screen line, which Textual's output then
@@ -32,7 +33,8 @@ def repaint_changed_rows(widget: Widget, old: Sequence[object], new: Sequence[ob
     content without the two border cells."""
     rows = [y for y, (a, b) in enumerate(zip(old, new)) if (a is not b if identity else a != b)]
     if rows:
-        left = -widget.content_offset.x            # (the regions are content-relative)
+        if left is None:
+            left = -widget.content_offset.x        # (the regions are content-relative)
         width = widget.outer_size.width
         repaint_rows(widget, [Region(left, y, width, 1) for y in rows])
     return rows
@@ -94,7 +96,10 @@ class TextView(Widget):
             self._strips = [None] * len(lines)
             self.refresh(layout=layout)
             return
-        for y in repaint_changed_rows(self, old, lines, identity=True):
+        box = self._box[1] if self._box is not None else None
+        # a plain box has no padding: its content starts after the border cell, if any
+        left = None if box is None else -1 if box.left is not None else 0
+        for y in repaint_changed_rows(self, old, lines, identity=True, left=left):
             self._strips[y] = None
 
     def get_content_height(self, container: Size, viewport: Size, width: int) -> int:
