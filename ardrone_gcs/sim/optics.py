@@ -296,8 +296,7 @@ class RealCamera:
         if noise_sigma > 0:
             noise = self._noise(rng if rng is not None else self._noise_rng, img.shape)
             cv2.scaleAdd(noise, float(noise_sigma) * _HALF_SQRT2, img, dst=img)
-        cv2.threshold(img, 255.0, 0.0, cv2.THRESH_TRUNC, dst=img)     # the BGR picture's
-        cv2.threshold(img, 0.0, 0.0, cv2.THRESH_TOZERO, dst=img)      # 0..255, each channel
+        np.clip(img, 0.0, 255.0, out=img)     # the BGR picture's 0..255, each channel, one pass
         return _planes(img)
 
     def _map(self, pose: CameraPose, motion: Motion, s: float, inv: list[list[float]]
