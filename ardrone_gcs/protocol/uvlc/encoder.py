@@ -13,7 +13,7 @@ import numpy as np
 
 from ardrone_gcs.errors import VideoError
 from ardrone_gcs.protocol.uvlc.color import bgr_to_ycbcr
-from ardrone_gcs.protocol.uvlc.idct import fdct_rows
+from ardrone_gcs.protocol.uvlc.idct import fdct_rows_into
 from ardrone_gcs.protocol.uvlc.tables import (
     END_GOB, START_CODE, ZIGZAG, format_of_size, layout, quant_factors)
 
@@ -73,7 +73,7 @@ def quantise(blocks: np.ndarray, quants: Sequence[int], max_level: int = MAX_LEV
 
 def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndarray:
     """``quantise``'s levels as int16 (the same values: |level| <= 1023) of the blocks laid
-    side by side in ``x`` (``fdct_rows``'s layout).
+    side by side in ``x`` (``fdct_rows``'s layout; ``x`` is overwritten by its DCT).
 
     The coefficients are put in zig-zag order first and every step after it works in place:
     rint, F / Q, trunc and the clip are element by element, so doing them on the permuted
@@ -81,7 +81,9 @@ def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndar
     """
     if not 1 <= max_level <= MAX_AC_LEVEL:
         raise VideoError(f"max_level must be 1..{MAX_AC_LEVEL}, got {max_level}")
-    f = fdct_rows(x).transpose(1, 0, 2)[:, _ZZ_U, _ZZ_V]       # (n, 64) zig-zag order
+    # (the DCT over x itself: its samples are not needed after; a new first-pass buffer per
+    # call, as two simulators in one process may encode at once)
+    f = fdct_rows_into(x, np.empty_like(x)).transpose(1, 0, 2)[:, _ZZ_U, _ZZ_V]   # zig-zag
     np.rint(f, out=f)
     by_gob = f.reshape(len(quants), -1, 64)
     # C division in floats: F and Q are small integers, so F / Q is exact when Q divides F and

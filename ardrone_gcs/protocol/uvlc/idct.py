@@ -127,6 +127,16 @@ def fdct_rows(x: np.ndarray) -> np.ndarray:
     return (f.reshape(-1, 8) @ _DT).reshape(8, -1, 8)
 
 
+def fdct_rows_into(x: np.ndarray, work: np.ndarray) -> np.ndarray:
+    """``fdct_rows(x)`` written over ``x`` itself (its samples are gone after), with ``work``
+    (the shape and type of ``x``) for the first pass: the same two products (``np.matmul`` with
+    ``out=``: the same BLAS calls, the same floats), no new array. Returns the (8, n, 8) view of
+    ``x``. (A simulator picture's DCT then touches two 150 kB buffers instead of three.)"""
+    np.matmul(_D, x, out=work)
+    np.matmul(work.reshape(-1, 8), _DT, out=x.reshape(-1, 8))
+    return x.reshape(8, -1, 8)
+
+
 def fdct_blocks(blocks: np.ndarray) -> np.ndarray:
     """Float forward DCT matching the IDCT's scale: (n, 8, 8) samples -> (n, 8, 8) float32.
 

@@ -91,3 +91,45 @@ def test_fdct_scale_matches_the_idct():
     back = idct_blocks(np.rint(f).reshape(50, 64).astype(np.int32))
     assert np.abs(back - x).max() <= 2
     assert -1.0 < float((back - x).mean()) < 0.0
+
+
+def test_fdct_rows_into_gives_fdct_rows_floats_in_place():
+    """``fdct_rows_into`` (the encoder's DCT over its own blocks, one kept buffer) gives the
+    very floats of ``fdct_rows`` (the same two products), in ``x``'s memory."""
+    from ardrone_gcs.protocol.uvlc.idct import fdct_rows, fdct_rows_into
+
+    rng = np.random.default_rng(5)
+    for n in (1, 6, 594):
+        x = rng.integers(0, 256, (8, 8 * n)).astype(np.float32)
+        want = fdct_rows(x.copy())
+        work = np.empty_like(x)
+        got = fdct_rows_into(x, work)
+        assert got.shape == (8, n, 8) and np.shares_memory(got, x)
+        assert np.array_equal(got, want)
+
+
+def test_encoders_in_two_threads_give_the_sequential_bytes():
+    """Two threads encoding at once (two simulators in one process) each get the bytes of
+    encoding alone: the DCT works over its own blocks and a buffer of its own call (a buffer
+    shared between calls fails this: checked)."""
+    import threading
+
+    from ardrone_gcs.protocol.uvlc.encoder import encode_picture
+
+    rng = np.random.default_rng(9)
+    pictures = [(rng.integers(0, 256, (144, 176), dtype=np.uint8),
+                 rng.integers(0, 256, (72, 88), dtype=np.uint8),
+                 rng.integers(0, 256, (72, 88), dtype=np.uint8)) for _ in range(2)]
+    want = [encode_picture(*p, 1, quant=8) for p in pictures]
+    got: list[list[bytes]] = [[], []]
+
+    def run(k: int) -> None:
+        for _ in range(150):
+            got[k].append(encode_picture(*pictures[k], 1, quant=8))
+
+    threads = [threading.Thread(target=run, args=(k,)) for k in (0, 1)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert all(g == want[k] for k in (0, 1) for g in got[k])
