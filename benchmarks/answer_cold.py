@@ -96,7 +96,8 @@ def measure(seconds: float = 40.0, thrash_mb: int = 48, split: bool = False) -> 
                 break
         for _ in range(400):
             rt.step(0.05)
-            if rt.snapshot().navdata.control_state in ("FLYING", "HOVERING"):
+            nav = rt.snapshot().navdata
+            if nav is not None and nav.control_state in ("FLYING", "HOVERING"):
                 break
         else:
             raise SystemExit("the drone did not take off")
