@@ -165,14 +165,6 @@ def _code_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
 
 
 _RUN_LEN, _RUN_VAL, _LEV_LEN, _LEV_VAL = _code_tables()
-#: the (run, level) pair's code in one table: index run << 11 | (level + 1024), run 0..63,
-#: level -1023..1023 (the level 0 column is never read): length and value, the same integers
-#: as the run's code followed by the level's (one lookup instead of four and their sums)
-_PAIR_KEY_BIAS = 1024
-_PAIR_LEN = np.zeros(64 * 2048, np.int64)
-_PAIR_VAL = np.zeros(64 * 2048, np.int64)
-_PAIR_LEN.reshape(64, 2048)[:, 1:] = _RUN_LEN[:, None] + _LEV_LEN[None, :]
-_PAIR_VAL.reshape(64, 2048)[:, 1:] = _RUN_VAL[:, None] << _LEV_LEN[None, :] | _LEV_VAL[None, :]
 #: a macroblock's six "block has AC" flags -> its coded-block bits (bit i = block i)
 _CBP_WEIGHTS = np.array([1, 2, 4, 8, 16, 32], np.int64)
 
@@ -196,13 +188,16 @@ def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: in
     prev[:1] = -1
     prev[1:] = flat[:-1]
     np.maximum(prev, flat & ~63, out=prev)
-    key = flat - prev
-    key -= 1                                       # the run
-    key <<= 11
-    key += levels.ravel()[flat]
-    key += _PAIR_KEY_BIAS
-    pair_len = _PAIR_LEN[key]
-    pair_val = _PAIR_VAL[key]
+    run = flat - prev
+    run -= 1
+    # (four lookups in small tables, 16 kB at most: one (run, level) table of 1 MB was faster
+    # in a tight loop but its scattered rows are cold in flight: session 8, docs/STATUS.md)
+    level = levels.ravel()[flat].astype(np.intp)
+    level += MAX_AC_LEVEL
+    lev_len = _LEV_LEN[level]
+    pair_len = _RUN_LEN[run] + lev_len
+    pair_val = _RUN_VAL[run] << lev_len
+    pair_val |= _LEV_VAL[level]
     pair_bits = np.bincount(rows, weights=pair_len, minlength=nblk).astype(np.int64)
     has_ac = pair_bits > 0
     block_len = pair_bits + 10
