@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
+from typing import Callable
 
 from ardrone_gcs.errors import ATError
 from ardrone_gcs.messages import Motion
@@ -313,6 +314,13 @@ def _decode_one(text: str) -> ATCommand | str:
 
 def decode_datagram(data: bytes) -> ATBatch:
     """Decode every command of one datagram (CR or LF terminated; an unterminated tail counts)."""
+    return _decode_with(data, _decode_one)
+
+
+def _decode_with(data: bytes | bytearray | memoryview,
+                 one: Callable[[str], ATCommand | str]) -> ATBatch:
+    """Every command of one datagram, each decoded by ``one`` (an ATCommand, or "unknown" or
+    "malformed"), counted into one ATBatch."""
     if not isinstance(data, (bytes, bytearray, memoryview)):
         raise ATError(f"an AT datagram is bytes, not {type(data).__name__}")
     text = bytes(data).decode("latin-1")
@@ -321,7 +329,7 @@ def decode_datagram(data: bytes) -> ATBatch:
     for piece in text.replace("\n", "\r").split("\r"):
         if not piece.strip():
             continue
-        result = _decode_one(piece.strip(" \t\0"))
+        result = one(piece.strip(" \t\0"))
         if isinstance(result, ATCommand):
             commands.append(result)
         elif result == "unknown":
@@ -351,23 +359,7 @@ class CachedDecoder:
 
     def decode(self, data: bytes | bytearray | memoryview) -> ATBatch:
         """``decode_datagram(data)``."""
-        if not isinstance(data, (bytes, bytearray, memoryview)):
-            raise ATError(f"an AT datagram is bytes, not {type(data).__name__}")
-        text = bytes(data).decode("latin-1")
-        commands: list[ATCommand] = []
-        unknown = malformed = 0
-        one = self._one
-        for piece in text.replace("\n", "\r").split("\r"):
-            if not piece.strip():
-                continue
-            result = one(piece.strip(" \t\0"))
-            if isinstance(result, ATCommand):
-                commands.append(result)
-            elif result == "unknown":
-                unknown += 1
-            else:
-                malformed += 1
-        return ATBatch(tuple(commands), unknown, malformed)
+        return _decode_with(data, self._one)
 
     def _one(self, text: str) -> ATCommand | str:
         eq = text.find("=")
