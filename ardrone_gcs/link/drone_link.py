@@ -37,6 +37,11 @@ _MAX_STAMP_AGE_S = 2.0
 _MAX_BACKLOG = 64
 
 
+def _wait_s(until: float, now: float) -> float:
+    """How long a loop may block now: until ``until``, at most ``_RECV_TIMEOUT_S``."""
+    return min(_RECV_TIMEOUT_S, max(0.0, until - now))
+
+
 @dataclass(frozen=True)
 class DronePorts:
     """The three UDP ports (navdata, video, AT); 0 = any free port (local side only)."""
@@ -281,8 +286,7 @@ class DroneLink(SessionLink):
                 if fd < 0:                         # closed: the loop ends with _stop
                     self._stop.wait(_RECV_TIMEOUT_S)
                     return
-                wait = min(_RECV_TIMEOUT_S, max(0.0, due[0] - clock.now()))
-                ready, _, _ = select.select([fd], [], [], wait)
+                ready, _, _ = select.select([fd], [], [], _wait_s(due[0], clock.now()))
                 # each datagram read, then answered, before the next is read: the answer does
                 # not wait for the read that finds the socket empty
                 while ready:
@@ -298,7 +302,7 @@ class DroneLink(SessionLink):
                     take(data, addr, last[0])
                 now = clock.now()
             else:
-                got = transport.recv(min(_RECV_TIMEOUT_S, max(0.0, due[0] - clock.now())))
+                got = transport.recv(_wait_s(due[0], clock.now()))
                 now = clock.now()
                 if got is not None:
                     take(got[0], got[1], now)
@@ -320,8 +324,7 @@ class DroneLink(SessionLink):
         video = self.video
 
         def step() -> None:
-            item = transport.recv(min(_RECV_TIMEOUT_S,
-                                      max(0.0, video.trigger_due() - self._clock.now())))
+            item = transport.recv(_wait_s(video.trigger_due(), self._clock.now()))
             if item is not None:
                 batch = [item]
                 while len(batch) < _MAX_BACKLOG:
@@ -355,7 +358,7 @@ class DroneLink(SessionLink):
                 self.cadence.mark(self._clock.now())
             # a plain sleep to the next cycle (at most one period: close() joins after it); an
             # Event's timed wait costs the thread twice the CPU, 33 times a second
-            time.sleep(min(_RECV_TIMEOUT_S, max(0.0, deadline - self._clock.now())))
+            time.sleep(_wait_s(deadline, self._clock.now()))
 
         self._raise_priority()
         while not self._stop.is_set():
