@@ -56,18 +56,16 @@ def measure(seconds: float = 40.0, thrash_mb: int = 48, split: bool = False) -> 
     inside = [False]                   # the parts are timed inside the answer only
     saved: list[tuple[Any, str, Callable[..., Any]]] = []
 
-    def wrap(owner: Any, name: str, key: str, before: Callable[[], None] | None = None,
-             part: bool = True) -> None:
+    def wrap(owner: Any, name: str, key: str) -> None:
+        """Time ``owner.name``: the callback, and each part only inside it."""
         fn = getattr(owner, name)
         saved.append((owner, name, fn))
+        outer = key == "callback"
 
         def timed(*args: Any, **kwargs: Any) -> Any:
-            if not on[0] or (part and not inside[0]):
+            if not on[0] or not (outer or inside[0]):
                 return fn(*args, **kwargs)
-            if before is not None:
-                before()
-            outer = key == "callback"
-            inside[0] = inside[0] or outer
+            inside[0] = True
             start = time.perf_counter()
             try:
                 return fn(*args, **kwargs)
@@ -77,12 +75,17 @@ def measure(seconds: float = 40.0, thrash_mb: int = 48, split: bool = False) -> 
                     inside[0] = False
         setattr(owner, name, timed)
 
-    def thrash() -> None:
-        if thrash_mb:
-            junk.__iadd__(1.0)
+    on_datagram = navdata_session.NavdataSession.on_datagram
+    saved.append((navdata_session.NavdataSession, "on_datagram", on_datagram))
 
-    wrap(navdata_session.NavdataSession, "on_datagram", "datagram", thrash, part=False)
-    wrap(core.Runtime, "_on_navdata", "callback", part=False)
+    def thrashed(*args: Any, **kwargs: Any) -> Any:
+        """Each navdata datagram after the caches were written over (the answer follows it)."""
+        if on[0] and thrash_mb:
+            junk.__iadd__(1.0)
+        return on_datagram(*args, **kwargs)
+
+    navdata_session.NavdataSession.on_datagram = thrashed  # type: ignore[method-assign]
+    wrap(core.Runtime, "_on_navdata", "callback")
     if split:
         wrap(pipeline.Pipeline, "_take_navdata", "take_navdata")
         wrap(pipeline.Pipeline, "_update_current", "update_current")
