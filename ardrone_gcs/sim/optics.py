@@ -294,8 +294,13 @@ class RealCamera:
         """
         img = self._colour(self._exposure(floor, pose, motion), light, now)
         if noise_sigma > 0:
-            noise = self._noise(rng if rng is not None else self._noise_rng, img.shape)
-            cv2.scaleAdd(noise, float(noise_sigma) * _HALF_SQRT2, img, dst=img)
+            # (each bank's window added straight into the sensor samples: no noise picture in
+            # between, one 300 kB buffer fewer a picture; the same draws as ``_noise``, the sum
+            # rounded in another order: see ``_noise_windows``)
+            a, b = self._noise_windows(rng if rng is not None else self._noise_rng, img.shape)
+            k = float(noise_sigma) * _HALF_SQRT2
+            cv2.scaleAdd(a, k, img, dst=img)
+            cv2.scaleAdd(b, k, img, dst=img)
         np.clip(img, 0.0, 255.0, out=img)     # the BGR picture's 0..255, each channel, one pass
         return _planes(img)
 
@@ -460,6 +465,24 @@ class RealCamera:
         affine[:, :3] = self._mix * (self._wb * (self._gain * light))
         return cv2.transform(img, affine, dst=img)      # (pixel by pixel: in place is exact)
 
+    def _noise_windows(self, gen: np.random.Generator, shape: tuple[int, ...]
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """The two bank windows whose sum is ``_noise``'s noise (the same offsets drawn from
+        ``gen``), each a read-only view of ``shape``. ``render_ycbcr`` adds them to the sensor
+        one after the other, x + k a + k b instead of x + k (a + b): float32 sums in another
+        order (a few ulps of a sample in 0..255), the same noise."""
+        if self._banks is None:
+            banks = np.random.default_rng(self._noise_seed).standard_normal(
+                (2, NOISE_BANK), dtype=np.float32)
+            banks.flags.writeable = False
+            self._banks = banks
+        n = int(np.prod(shape))
+        if n > NOISE_BANK:
+            raise ValueError(f"a {shape} picture needs more noise than the bank holds")
+        o1, o2 = (int(o) for o in gen.integers(0, NOISE_BANK - n + 1, size=2))
+        a, b = self._banks
+        return a[o1:o1 + n].reshape(shape), b[o2:o2 + n].reshape(shape)
+
     def _noise(self, gen: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
         """Gaussian noise of variance 2 per sample: the sum of a window of each of the camera's
         two banks of unit normals, at offsets drawn from ``gen`` (the same rng, the same noise).
@@ -472,15 +495,9 @@ class RealCamera:
         picture idle, up to ~0.6 ms loaded: the largest single item of the simulator's picture
         before session 6).
         """
-        if self._banks is None:
-            self._banks = np.random.default_rng(self._noise_seed).standard_normal(
-                (2, NOISE_BANK), dtype=np.float32)
-        n = int(np.prod(shape))
-        if n > NOISE_BANK:
-            raise ValueError(f"a {shape} picture needs more noise than the bank holds")
-        o1, o2 = (int(o) for o in gen.integers(0, NOISE_BANK - n + 1, size=2))
-        a, b = self._banks
+        a, b = self._noise_windows(gen, shape)
+        n = a.size
         out = self._noise_out
         if out is None or out.shape[0] != n:
             out = self._noise_out = np.empty((n, 1), np.float32)
-        return cv2.add(a[o1:o1 + n], b[o2:o2 + n], dst=out).reshape(shape)
+        return cv2.add(a.reshape(n, 1), b.reshape(n, 1), dst=out).reshape(shape)
