@@ -75,6 +75,30 @@ class Lighting:
                           + 0.3 * math.sin(2 * math.pi * now / 7.3 + p2))
 
 
+#: the last floor built (key, renderer): a scenario suite flies mission after mission over the
+#: same table, texture and seed in one process (``benchmarks/missions.py``: 10 a plan), and the
+#: floor, a pure function of them, took 0.2-0.4 s of CPU each time (the demo table: 3,501 px a
+#: side); one kept (~115 MB with its pyramid and BGRA levels), its arrays made read-only
+_SHARED: list[tuple[tuple[object, ...], FloorRenderer]] = []
+_SHARED_LOCK = threading.Lock()
+
+
+def shared_floor(tags: dict[int, tuple[float, ...]], texture: str, seed: int,
+                 board: BoardFloor | None = None) -> FloorRenderer:
+    """``FloorRenderer(tags, texture, seed, board=board)``, the one built last when it was
+    built from the same arguments (a camera passes its own noise generator to ``render``, so
+    the renderer's own is never drawn from here: sharing it changes no picture)."""
+    key = (tuple(sorted((int(v), tuple(float(c) for c in p)) for v, p in tags.items())),
+           texture, int(seed), board)
+    with _SHARED_LOCK:
+        if _SHARED and _SHARED[0][0] == key:
+            return _SHARED[0][1]
+        floor = FloorRenderer(tags, texture, seed, board=board)
+        floor.freeze()
+        _SHARED[:] = [(key, floor)]
+        return floor
+
+
 class BottomCamera:
     """The 176x144 bottom camera over the scenario's floor and tags."""
 
@@ -101,8 +125,7 @@ class BottomCamera:
     def _floor(self) -> FloorRenderer:
         with self._build:
             if self._renderer is None:
-                self._renderer = FloorRenderer(self.tags, self.texture, self.seed,
-                                               board=self.board)
+                self._renderer = shared_floor(self.tags, self.texture, self.seed, self.board)
                 if self._real is not None:
                     self._renderer.bgra_levels()       # the real camera's remap source
             return self._renderer

@@ -209,6 +209,7 @@ class FloorRenderer:
         self.raster = raster
         self._levels: list[tuple[np.ndarray, np.ndarray]] = []
         self._bgra: list[tuple[np.ndarray, np.ndarray]] | None = None
+        self._writeable = True              # False once shared (``freeze``)
         self.background_bgra = (*self.background, 0)
         level, scale = raster, 1
         while True:
@@ -246,9 +247,18 @@ class FloorRenderer:
             for level, m in self._levels:
                 bgra = cv2.cvtColor(level, cv2.COLOR_BGR2BGRA)
                 bgra[..., 3] = 0
+                bgra.flags.writeable = self._writeable
                 levels.append((bgra, m))
             self._bgra = levels
         return self._bgra
+
+    def freeze(self) -> None:
+        """Make the raster and every level read-only (those built later too): for a floor
+        shared between simulated drones (``sim.camera.shared_floor``)."""
+        self._writeable = False
+        for level, m in self._levels + (self._bgra or []):
+            level.flags.writeable = False
+            m.flags.writeable = False
 
     def render(self, pose: CameraPose, *, gain: float = 1.0, noise_sigma: float = DEFAULT_NOISE_SIGMA,
                rng: np.random.Generator | None = None) -> np.ndarray:

@@ -92,3 +92,31 @@ def test_the_floor_map_in_one_product_is_the_reference_map():
     inv = [[float(c) for c in row] for row in np.linalg.inv(m)]
     got, want = cam._map(steep, Motion(), 0.0, inv), cam._map_reference(steep, Motion(), 0.0, inv)
     assert all(np.array_equal(g, w) for g, w in zip(got, want))
+
+
+def test_cameras_of_one_floor_share_it_and_take_the_same_pictures():
+    """``shared_floor``: a second camera over the same table, texture and seed gets the floor
+    built for the first (read-only), and takes the pictures a camera with a floor of its own
+    takes; other arguments build another floor."""
+    from ardrone_gcs.sim.camera import BottomCamera, shared_floor
+
+    first = BottomCamera(TAGS, "wood", 4, 2.0)
+    first.prepare()
+    second = BottomCamera(dict(TAGS), "wood", 4, 2.0)
+    second.prepare()
+    floor = second._floor()
+    assert floor is first._floor()
+    assert not floor.raster.flags.writeable
+    assert all(not level.flags.writeable for level, _ in floor.bgra_levels())
+    own = BottomCamera(TAGS, "wood", 4, 2.0)
+    own._renderer = FloorRenderer(TAGS, "wood", seed=4)
+    own._renderer.bgra_levels()
+    assert np.array_equal(own._renderer.raster, floor.raster)
+    for k, pose in enumerate(_poses(6)):
+        got = second.picture(pose, 1.0, Motion(200.0, 0.0, 0.0, 20.0, 0.0, 0.0), k / 15)
+        want = own.picture(pose, 1.0, Motion(200.0, 0.0, 0.0, 20.0, 0.0, 0.0), k / 15)
+        assert all(np.array_equal(g, w) for g, w in zip(got, want))
+    assert shared_floor(TAGS, "wood", 5) is not floor
+    assert shared_floor(TAGS, "plain", 4) is not floor
+    moved = {**TAGS, 1: (10.0, 0.0)}
+    assert shared_floor(moved, "wood", 4) is not shared_floor(TAGS, "wood", 4)
