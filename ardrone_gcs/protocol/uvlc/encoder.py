@@ -85,13 +85,12 @@ def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndar
     # call, as two simulators in one process may encode at once)
     f = fdct_rows_into(x, np.empty_like(x)).transpose(1, 0, 2)[:, _ZZ_U, _ZZ_V]   # zig-zag
     np.rint(f, out=f)
-    by_gob = f.reshape(len(quants), -1, 64)
     # C division in floats: F and Q are small integers, so F / Q is exact when Q divides F and
     # at least 1 / 451 away from an integer otherwise; truncation is then the C quotient. The
     # truncation is the cast to int16 at the end (a float to int conversion truncates toward
     # zero): the clips before it have integer bounds, so clipping then truncating is
     # truncating then clipping
-    np.divide(by_gob, _per_gob(quants), out=by_gob)
+    np.divide(f, _factors(quants, f.shape[0]), out=f)
     dc = np.clip(f[:, 0], 1, MAX_DC)          # DC to 1..1023
     np.clip(f, -max_level, max_level, out=f)  # AC to +-max_level (scalar bounds: the fast clip)
     f[:, 0] = dc
@@ -111,6 +110,27 @@ def _per_gob(quants: tuple[int, ...]) -> np.ndarray:
         if len(_PER_GOB) >= 64:
             _PER_GOB.clear()
         _PER_GOB[quants] = got
+    return got
+
+
+_FACTORS: dict[tuple[tuple[int, ...], int], np.ndarray] = {}
+
+
+def _factors(quants: tuple[int, ...], nblk: int) -> np.ndarray:
+    """``_per_gob``'s factors repeated for each of ``nblk`` blocks: (nblk, 64) float32, the
+    divisor of every coefficient laid out as the coefficients are (the same quotients as the
+    broadcast division by (gobs, 1, 64), which numpy runs as a loop of 64-element rows:
+    14 against 36 us for a QCIF picture, tight loop). Built once per list and size, at most 8
+    kept (a QCIF picture's 152 kB, QVGA's 461 kB)."""
+    got = _FACTORS.get((quants, nblk))
+    if got is None:
+        per = _per_gob(quants)
+        got = np.ascontiguousarray(np.broadcast_to(per, (len(quants), nblk // len(quants), 64)))
+        got = got.reshape(nblk, 64)
+        got.flags.writeable = False
+        if len(_FACTORS) >= 8:
+            _FACTORS.clear()
+        _FACTORS[(quants, nblk)] = got
     return got
 
 
