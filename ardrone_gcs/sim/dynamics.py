@@ -32,7 +32,8 @@ falls under gravity and stops on the floor. Wind moves the air: ground velocity 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any
 
 GRAVITY_MM_S2 = 9806.65
 
@@ -120,6 +121,48 @@ class Body:
         return world_to_body(self.vx, self.vy, self.yaw_deg)
 
 
+#: the slots' own setters, field by field (``_body``, ``moving_setpoint``)
+_BODY_SET = tuple(Body.__dict__[f.name].__set__ for f in fields(Body))
+_SETPOINT_SET = tuple(Setpoint.__dict__[f.name].__set__ for f in fields(Setpoint))
+
+
+def _body(x: float, y: float, z: float, air_vx: float, air_vy: float, vx: float, vy: float,
+          vz: float, yaw_deg: float, rate: float, roll: float, pitch: float, on_ground: bool,
+          _new: Any = object.__new__, _s: tuple[Any, ...] = _BODY_SET) -> Body:
+    """``Body(x, y, ...)`` (all 13 fields, in order) built 2-3x faster: a frozen dataclass's
+    ``__init__`` sets each field through ``object.__setattr__`` (3.3 us for the 13 here, the
+    largest single item of a control tick); the slots' setters do the same stores. The same
+    frozen object, equal to the one ``Body(...)`` makes (``tests/sim/test_dynamics.py``)."""
+    b = _new(Body)
+    _s[0](b, x)
+    _s[1](b, y)
+    _s[2](b, z)
+    _s[3](b, air_vx)
+    _s[4](b, air_vy)
+    _s[5](b, vx)
+    _s[6](b, vy)
+    _s[7](b, vz)
+    _s[8](b, yaw_deg)
+    _s[9](b, rate)
+    _s[10](b, roll)
+    _s[11](b, pitch)
+    _s[12](b, on_ground)
+    return b
+
+
+def moving_setpoint(roll: float, pitch: float, rate: float, vz: float,
+                    _new: Any = object.__new__, _s: tuple[Any, ...] = _SETPOINT_SET) -> Setpoint:
+    """``Setpoint(True, roll, pitch, rate, vz)`` built as ``_body`` builds a Body (the
+    firmware makes one every control tick in flight)."""
+    sp = _new(Setpoint)
+    _s[0](sp, True)
+    _s[1](sp, roll)
+    _s[2](sp, pitch)
+    _s[3](sp, rate)
+    _s[4](sp, vz)
+    return sp
+
+
 def world_to_body(vx: float, vy: float, yaw_deg: float) -> tuple[float, float]:
     """A world-frame vector as (forward, right) components for a heading ``yaw_deg``."""
     s, c = math.sin(math.radians(yaw_deg)), math.cos(math.radians(yaw_deg))
@@ -177,9 +220,9 @@ def step(body: Body, sp: Setpoint, dt: float, params: DynamicsParams,
         return body
     if body.on_ground and not (sp.motors and sp.vz_mm_s > 0):
         # resting on the floor: nothing moves (the motors may idle at zero climb)
-        # (positional: a frozen dataclass's keyword call costs ~1.3 us more)
+        # (``_body``: a frozen dataclass's own constructor costs ~2x more)
         #           x       y       z    air_vx air_vy vx   vy   vz   yaw_deg      rate roll pitch ground
-        return Body(body.x, body.y, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, body.yaw_deg, 0.0, 0.0, 0.0, True)
+        return _body(body.x, body.y, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, body.yaw_deg, 0.0, 0.0, 0.0, True)
     if decay is None or decay.dt != dt:
         decay = decays(params, dt)
     b_roll, b_pitch, b_rate = body.roll_deg, body.pitch_deg, body.yaw_rate_deg_s
@@ -218,5 +261,5 @@ def step(body: Body, sp: Setpoint, dt: float, params: DynamicsParams,
     yaw = wrap_deg(body.yaw_deg + 0.5 * (b_rate + rate) * dt)
     if z <= 0.0:
         # touching the floor: the floor stops the fall and holds the drone
-        return Body(x, y, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, yaw, 0.0, 0.0, 0.0, True)
-    return Body(x, y, z, air_vx, air_vy, vx, vy, vz, yaw, rate, roll, pitch, False)
+        return _body(x, y, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, yaw, 0.0, 0.0, 0.0, True)
+    return _body(x, y, z, air_vx, air_vy, vx, vy, vz, yaw, rate, roll, pitch, False)

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ardrone_gcs.sim.dynamics import Body, DynamicsParams, Setpoint
+from ardrone_gcs.sim.dynamics import Body, DynamicsParams, Setpoint, moving_setpoint
 from ardrone_gcs.sim.settings import Settings
 
 # control states (spec 3.6.1): majors and the minors used here
@@ -289,10 +289,10 @@ class Firmware:
             gaz = _clip(p.gaz, -1.0, 1.0)
         if self.major == TRANS_LANDING:
             vz = -_clip(0.8 * body.z, 300.0, vz_max)
-            return Setpoint(True, roll, pitch, rate, vz)
+            return moving_setpoint(roll, pitch, rate, vz)
         if self.major == TRANS_TAKEOFF:
             vz = min(vz_max, _hold(self._z_ref, body))
-            return Setpoint(True, roll, pitch, rate, vz)
+            return moving_setpoint(roll, pitch, rate, vz)
         if gaz != 0.0:
             vz = gaz * vz_max * (self.params.climb_gain if gaz > 0 else self.params.descent_gain)
             self._z_ref = body.z
@@ -300,4 +300,4 @@ class Firmware:
             vz = _clip(_hold(self._z_ref, body), -vz_max, vz_max)
         vz = min(vz, _hold(alt_max, body))
         vz = max(vz, _hold(alt_min, body))
-        return Setpoint(True, roll, pitch, rate, vz)
+        return moving_setpoint(roll, pitch, rate, vz)

@@ -194,3 +194,24 @@ def test_precomputed_decays_give_the_same_bodies_bit_for_bit(params):
         plain = step(plain, sp, dt, params, wind)
         assert fast == slow and plain == slow, i
     assert step(fast, sp, 0.02, params, wind, pre) == _reference_step(fast, sp, 0.02, params, wind)
+
+
+def test_the_fast_constructors_make_the_dataclasses_own_objects():
+    """``_body`` and ``moving_setpoint`` (the control tick's constructors) give the frozen
+    Body and Setpoint that ``Body(...)`` and ``Setpoint(True, ...)`` give: every field in its
+    place, equal, the same hash, still frozen."""
+    import dataclasses
+
+    from ardrone_gcs.sim.dynamics import _body, moving_setpoint
+
+    values = (1.5, -2.5, 3.25, 4.0, -5.0, 6.5, -7.0, 8.0, -9.5, 10.0, -11.0, 12.5, False)
+    made, want = _body(*values), Body(*values)
+    assert type(made) is Body and made == want and hash(made) == hash(want)
+    assert dataclasses.astuple(made) == values
+    sp = moving_setpoint(1.0, -2.0, 3.0, -4.0)
+    assert type(sp) is Setpoint and sp == Setpoint(True, 1.0, -2.0, 3.0, -4.0)
+    assert dataclasses.astuple(sp) == (True, 1.0, -2.0, 3.0, -4.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        made.x = 0.0          # type: ignore[misc]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        sp.vz_mm_s = 0.0      # type: ignore[misc]
