@@ -121,12 +121,13 @@ class SimDrone:
         self._nav_seq = 0
         self.frame_number = 0
         self._next_frame = start_time
+        self._until: float | None = None     # advance(newest_picture=True)'s end, while it runs
         self._frame_size = 0
         self.captures: deque[Capture] = deque(maxlen=64)
         self.counters = {"at_datagrams": 0, "at_commands": 0, "at_rejected_seq": 0,
                          "at_unknown": 0, "at_malformed": 0, "navdata_sent": 0,
                          "navdata_lost": 0, "video_sent": 0, "video_lost": 0,
-                         "video_errors": 0, "ignored": 0}
+                         "video_errors": 0, "video_skipped": 0, "ignored": 0}
         self.commands = CommandInput(self.firmware, self.sensors, self.counters)
 
     def hold(self, pose: CameraPose | None) -> None:
@@ -205,11 +206,28 @@ class SimDrone:
             k -= 1
         return self._t0 + k * TICK_S
 
-    def advance(self, now: float) -> None:
-        """Run the control loop up to time ``now`` (never backward)."""
-        while self._t0 + (self._ticks + 1) * TICK_S <= now + 1e-9:
-            self._ticks += 1
-            self._tick(self.now)
+    def advance(self, now: float, *, newest_picture: bool = False) -> None:
+        """Run the control loop up to time ``now`` (never backward).
+
+        ``newest_picture`` (the real-time server): of the pictures captured in this call, only
+        the newest is rendered and sent; the older ones are counted (``video_skipped``, their
+        frame numbers used: the station counts them as dropped), not rendered. A server that
+        fell behind real time (a starved process) would otherwise render and encode every
+        picture it missed, at up to ~28 ms of CPU each on the front camera (QVGA; session 9,
+        docs/STATUS.md): more than the 67 ms they cover on a loaded 2-core machine, so its lag
+        grew without end and its navdata, sent at the end of each catch-up, came ever later.
+        A real drone's camera never catches up on the past either (spec 5.1: one datagram per
+        encoded picture, at ``video:camif_fps``), and the station decodes only the newest of a
+        backlog anyway (``VideoSession.on_datagrams``). Called once per frame or more often
+        (the server keeping up, lockstep), it changes nothing.
+        """
+        self._until = now if newest_picture else None
+        try:
+            while self._t0 + (self._ticks + 1) * TICK_S <= now + 1e-9:
+                self._ticks += 1
+                self._tick(self.now)
+        finally:
+            self._until = None
         self._release(now)
 
     # ---- datagrams in and out --------------------------------------------------------------
@@ -280,7 +298,9 @@ class SimDrone:
         full = not self.firmware.bootstrap and not self.settings.get("general:navdata_demo")
         seq = self._navdata(t) if (captured or full) else 0
         if captured:
-            self._capture(t, seq)
+            until = self._until           # a newer picture before it is sent: not rendered
+            self._capture(t, seq, until is not None
+                          and self._tick_reaching(self._next_frame) <= until + 1e-9)
 
     def _wind(self) -> tuple[float, float]:
         """The steady wind plus the gust (an Ornstein-Uhlenbeck process of sigma ``gusts``)."""
@@ -337,10 +357,13 @@ class SimDrone:
             self._send(NAVDATA_PORT, data, dst, t)
         return self._nav_seq
 
-    def _capture(self, t: float, seq: int) -> None:
+    def _capture(self, t: float, seq: int, superseded: bool = False) -> None:
         b, channel = self.body, self.firmware.video_channel
         pose = CameraPose(b.x, b.y, b.z, b.yaw_deg, b.roll_deg, b.pitch_deg)
         streaming = bool(self.video_clients) and bool(self.settings.get("general:video_enable"))
+        if streaming and superseded:
+            self.counters["video_skipped"] += 1
+            streaming = False
         if streaming:
             gain = self.lighting.gain(t)
             try:

@@ -243,7 +243,7 @@ class SimServer:
             while queued:
                 port, data, src, at = queued.popleft()
                 self.drone.on_datagram(port, data, src, at)
-            self.drone.advance(self.clock.now())
+            self.drone.advance(self.clock.now(), newest_picture=True)   # late: no backlog
             out = self.drone.outgoing()
             dump = None
             if self.drone.firmware.dump_requests > self._dumps:

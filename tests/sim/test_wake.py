@@ -50,7 +50,7 @@ def _woken(sc: Scenario, seconds: float) -> tuple[list[tuple[float, int, bytes]]
         while inputs and inputs[0][0] <= t:          # what arrived meanwhile, with its stamp
             at_, port, data, src = inputs.pop(0)
             drone.on_datagram(port, data, src, at_)
-        drone.advance(t)
+        drone.advance(t, newest_picture=True)      # as the server does
         out = drone.outgoing()
         wakes += 1
         empty += not out
@@ -98,7 +98,7 @@ def _woken_releasing(sc: Scenario, seconds: float
             while inputs and inputs[0][0] <= t:
                 at_, port, data, src = inputs.pop(0)
                 drone.on_datagram(port, data, src, at_)
-            drone.advance(t)
+            drone.advance(t, newest_picture=True)
         out = drone.outgoing()
         empty += not out
         sent += [(t, port, data) for port, data, _ in out]
@@ -145,7 +145,7 @@ def _late_wakes(sc: Scenario, seconds: float) -> tuple[list[tuple[float, int, by
             while inputs and inputs[0][0] <= t:
                 at_, port, data, src = inputs.pop(0)
                 drone.on_datagram(port, data, src, at_)
-            drone.advance(t)
+            drone.advance(t, newest_picture=True)
         sent += [(t, port, data) for port, data, _ in drone.outgoing()]
     return sent, wakes
 
@@ -162,3 +162,77 @@ def test_a_late_wake_with_a_picture_due_runs_its_ticks():
     assert [(p, d) for _, p, d in sent] == [(p, d) for _, p, d in ticked[:len(sent)]]
     for (t, _, _), (due, _, _) in zip(sent, ticked):
         assert t == min(w for w in wakes if w >= due - 1e-9)
+
+
+def _stalled(seconds: float, stall: tuple[float, float], newest: bool
+             ) -> tuple[SimDrone, list[tuple[int, bytes]]]:
+    """The server's wakes with the bottom camera, but no wake at all from ``stall[0]`` to
+    ``stall[1]`` (a starved process: SIGSTOP, a loaded machine): what the wakes of the 60 ms
+    from its end sent (the burst, then the newest picture's video, 50 ms after it)."""
+    drone = SimDrone(Scenario(tags={1: (0.0, 300.0)}, seed=3))
+    inputs, burst = _inputs(seconds), []
+    while (t := drone.next_wake_time()) <= stall[1] + 0.06:
+        if stall[0] < t < stall[1]:
+            t = stall[1]
+        while inputs and inputs[0][0] <= t:
+            at_, port, data, src = inputs.pop(0)
+            drone.on_datagram(port, data, src, at_)
+        drone.advance(t, newest_picture=newest)
+        out = [(port, data) for port, data, _ in drone.outgoing()]
+        if t >= stall[1]:
+            burst += out
+    return drone, burst
+
+
+def test_a_wake_seconds_late_renders_only_the_newest_picture_and_sends_every_navdata():
+    """Session 9: a simulator starved for 3 s must not render and encode the 45 pictures it
+    missed (on the front camera ~28 ms of CPU each: on a loaded machine more than the time they
+    cover, so it never caught up and the station lost navdata for good). Only the newest leaves;
+    the others are counted skipped (their frame numbers used, as dropped pictures are); the
+    navdata of every tick still goes out, as before."""
+    late, burst = _stalled(5.0, (1.0, 4.0), newest=True)
+    every, reference = _stalled(5.0, (1.0, 4.0), newest=False)
+    pictures = [d for p, d in burst if p == 5555]
+    assert len([d for p, d in reference if p == 5555]) >= 45          # the old behaviour
+    assert len(pictures) == 2 and late.captures[-1].sent   # the one of before, the newest
+    skipped = [c for c in late.captures if not c.sent]
+    assert len(skipped) == late.counters["video_skipped"] >= 44
+    assert all(1.0 < c.time_s < 4.0 for c in skipped)                  # the stall's, only
+    assert late.frame_number == every.frame_number                     # same camera clock
+    assert [d for p, d in burst if p == 5554] == [d for p, d in reference if p == 5554]
+    from ardrone_gcs.protocol.uvlc import decode_picture
+
+    before, newest = (decode_picture(d).frame_number for d in pictures)
+    assert newest == late.frame_number and before == min(c.frame_number for c in skipped) - 1
+
+
+def test_the_server_advances_with_the_newest_picture_only():
+    """``SimServer``'s wake after a stall sends one picture, not the backlog."""
+    from ardrone_gcs.clock import ManualClock
+    from ardrone_gcs.link.transport import MemoryNetwork
+    from ardrone_gcs.sim.server import SimServer
+
+    net, clock = MemoryNetwork(), ManualClock(100.0)
+    server = SimServer(Scenario(tags={}, seed=2), clock=clock, navdata_port=0, video_port=0,
+                       at_port=0, control_port=0, transport_factory=net.bind)
+    video = net.bind(("127.0.0.1", 0))
+    try:
+        with server._lock:
+            server.drone.on_datagram(5555, b"\x01", video.local_address, 100.0)
+            server.drone.on_datagram(5556, at.config(1, "video:video_channel", 1), CMD, 100.0)
+
+        def run_to(t: float) -> int:
+            """Wake as the server's loop does until ``t``: how many pictures reached the client."""
+            while (due := server.drone.next_wake_time()) <= t:
+                clock.set(max(due, clock.now()))
+                server._cycle()
+            return sum(1 for _ in iter(lambda: video.recv(0), None))
+
+        assert run_to(101.0) >= 14                     # keeping up: every picture
+        clock.set(104.0)                               # then three seconds without a wake
+        server._cycle()
+        assert run_to(104.1) <= 2                      # not the 45 it missed
+        assert server.drone.counters["video_skipped"] >= 43
+    finally:
+        server.close()
+        video.close()
