@@ -35,6 +35,11 @@ class ConfigQueue:
     The sender asks ``commands(seq_source, now)`` for what to add to a cycle and feeds every
     accepted navdata to ``on_ack_bit(bit6, now)``. An attempt that sees no ACK within
     ``timeout_s`` is resent; after ``retries`` attempts in all it is given up (``failed``).
+    An attempt during which no navdata came at all is resent but not counted: without navdata
+    the ACK cannot be seen, whether the drone took the CONFIG or not (the SDK's control thread,
+    which counts its 10 retries, runs once per received navdata packet: spec 4.7). Counting
+    them gave a start-up setting up for good after 5 s of silence (session 9: a starved
+    simulator, or a Wi-Fi drop-out during bring-up), e.g. the bottom camera.
     """
 
     def __init__(self, *, retries: int = 10, timeout_s: float = 0.5,
@@ -45,6 +50,8 @@ class ConfigQueue:
         self._queue: deque[tuple[str, str]] = deque()
         self._phase = _Phase.SEND
         self._attempts = 0
+        self._unheard = 0                # attempts timed out without any navdata meanwhile
+        self._heard = False              # a navdata came since the latest attempt was sent
         self._sent_at: float | None = None
         self._rtt: float | None = None
         self._ctrl_due = False
@@ -74,7 +81,9 @@ class ConfigQueue:
         key, value = self._queue[0]
         if self._phase is _Phase.WAIT_ACK and self._sent_at is not None \
                 and now - self._sent_at >= self._timeout:
-            if self._attempts >= self._retries:
+            if not self._heard:
+                self._unheard += 1                   # nothing heard: the attempt does not count
+            elif self._attempts - self._unheard >= self._retries:
                 self._finish(False)
                 return out + self.commands(next_seq, now)
             self._phase = _Phase.SEND                # no ACK in time: send again
@@ -85,11 +94,13 @@ class ConfigQueue:
             out.append(at.config(s2, key, value))
             self._attempts += 1
             self._sent_at = now
+            self._heard = False
             self._phase = _Phase.WAIT_ACK
         return out
 
     def on_ack_bit(self, ack: bool, now: float) -> None:
         """Feed the COMMAND (ACK) bit of every accepted navdata packet."""
+        self._heard = True
         if ack:
             if self._queue and self._phase is _Phase.WAIT_ACK:
                 self._phase = _Phase.ACKING
@@ -109,6 +120,7 @@ class ConfigQueue:
             self.failed += 1
         self._phase = _Phase.SEND
         self._attempts = 0
+        self._unheard = 0
         self._sent_at = None
         self._rtt = None
 

@@ -181,16 +181,49 @@ def test_bootstrap_exit_and_ack_handshake():
 
 
 def test_config_without_ack_is_retried_then_given_up():
-    """No ACK within config_timeout_s: the CONFIG is resent; after config_retries attempts, failed."""
+    """No ACK within config_timeout_s while navdata comes: the CONFIG is resent; after
+    config_retries attempts, failed."""
     sender = CommandSender(LinkOptions(config_retries=2, config_timeout_s=0.1), start=0.0)
     sender.configure("control:altitude_max", 2000)
-    sent = 0
+    sent, seq = 0, 1
     t = 0.0
     while t < 1.0:
         sent += names(sender.poll(t)).count("CONFIG")
+        seq += 1
+        sender.on_navdata(nav(seq), t + 0.01)           # the drone answers, never with the ACK
         t = round(t + 0.03, 6)
     assert sent == 2
     assert sender.stats(1.0).configs_failed == 1
+
+
+def test_config_attempts_without_any_navdata_do_not_count():
+    """Session 9: no navdata at all for 6 s (a starved drone, a Wi-Fi drop-out at bring-up):
+    the CONFIG is resent every timeout but not given up (the ACK could not have been seen: the
+    SDK's control thread counts its retries per navdata received, spec 4.7); navdata back with
+    the ACK bit completes it. Counting those attempts lost the bottom camera for good."""
+    sender = CommandSender(LinkOptions(config_retries=3, config_timeout_s=0.5), start=0.0)
+    sender.on_navdata(nav(1), 0.0)
+    sender.configure("video:video_channel", 1)
+    sent, t = 0, 0.0
+    while t < 6.0:                                      # silence: 12 timeouts, 3 retries
+        sent += names(sender.poll(t)).count("CONFIG")
+        t = round(t + 0.03, 6)
+    stats = sender.stats(t)
+    assert sent >= 11 and stats.configs_failed == 0 and sender.configs.pending("video:video_channel")
+    ack = DEMO_STATE | int(NavdataState.COMMAND)
+    sender.on_navdata(nav(2, ack), t)
+    assert names(sender.poll(t + 0.03))[0] == "CTRL"
+    sender.on_navdata(nav(3), t + 0.05)
+    assert sender.stats(t + 0.06).configs_done == 1 and not sender.configs.pending()
+    # and with navdata (no ACK) the retries count again: given up after 3
+    sender.configure("control:altitude_max", 2000)
+    seq, t = 3, t + 0.06
+    while sender.configs.pending() and t < 20.0:
+        sender.poll(t)
+        seq += 1
+        sender.on_navdata(nav(seq), t + 0.01)
+        t = round(t + 0.03, 6)
+    assert sender.stats(t).configs_failed == 1 and t < 2.0 + 6.1
 
 
 def test_flat_trim_and_led_are_sent_once():
