@@ -198,6 +198,13 @@ def has_twin(ii: np.ndarray, quad: list[tuple[float, float]], r: float) -> bool:
     h, w = ii.shape[0] - 1, ii.shape[1] - 1
     seen = (pts[:, 0] >= 0) & (pts[:, 0] <= w - 1) & (pts[:, 1] >= 0) & (pts[:, 1] <= h - 1)
     dark = (_box_means(ii, pts[:, 0], pts[:, 1], half) >= max(CORNER_DARK, TWIN_DARK * own)) & seen
+    if dark.any():
+        # and ringed by paper, as circles are (``RINGED``): the floor beyond a tag's paper, 50 mm
+        # past its edge there, is darker than the paper, and a proposal's weakest corner under a
+        # glare spot may be only CORNER_DARK dark, so without it a dark floor was a twin to
+        # ~1 in 20 of the harsh set's true tags (44.5 -> 48.5 % read in 1.0-1.6 m, 0 wrong)
+        k = np.nonzero(dark)[0]
+        dark[k] = ringed_each(ii, [(float(x), float(y)) for x, y in pts[k]], [r] * len(k))
     d = {(int(a), int(b)): bool(k) for a, b, k in zip(i, j, dark)}
     for a in range(4):
         n1, n2, opp = (a + 1) % 4, (a + 3) % 4, (a + 2) % 4

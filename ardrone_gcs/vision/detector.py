@@ -163,6 +163,14 @@ SPACING_RADII = 8.0
 #: and it is the darkest colourless circle in plain lightness too (a glare spot over a shadow
 #: edge lifted a black circle to 0.64 of its shaded paper, a gray one in the light read 0.5)
 ANCHORED_BLACK_MAX = 0.5
+#: ... unless the black circle is the tag's only colourless one (every other circle's colour
+#: spread at least ``BLACK_SPREAD``): then no gray can be the circle taken for black. Measured at
+#: the true circles of 4,200 tags (the benchmark's realistic, harsh and harsh-parts sets and
+#: seed 31's): printed grays' spread at most 0.136 (99 % below 0.096), black's at most 0.107,
+#: the coded colours' 95 % above 0.19. Such a black circle may be lifted by a glare spot up to
+#: this fraction of its paper (the harsh set's black circles so read, at their true corners, up
+#: to 0.74; the tags read are the same at 0.8, 0.9 or 1.0: 0.8 keeps it the darker part)
+ANCHORED_LONE_BLACK_MAX = 0.8
 #: a proposed tag's paper beyond its circles: at this multiple of centre -> circle (1.7: 1.66
 #: radii beyond the circle's centre along the diagonal, half way from the circle's edge to the
 #: paper's corner) it has the centre's tint (``PAPER_TINT``); a square proposed out from a
@@ -172,8 +180,11 @@ OUTER_PAPER = 1.7
 PAPER_IN_VIEW_RADII = 1.0
 _NO_LABELS = np.zeros((1, 1), np.uint16)
 #: an anchor's partner: another candidate a side (or a diagonal) of its square away, the side
-#: from the anchor's radius within these factors (a blurred fragment's radius is smaller)
-PARTNER_SIDE = (0.7, 1.25)
+#: from the anchor's radius within these factors (a blurred fragment's radius is smaller: under
+#: the harsh set's 30 ms blur and glare the found part of a circle had 0.5-0.9 of its true
+#: radius; an upper factor of 1.25 read 50.0 / 49.5 / 45.5 % of the benchmark's harsh set, 1.7
+#: 50.5 / 50.0 / 45.5 %, 0 wrong values either way)
+PARTNER_SIDE = (0.7, 1.7)
 
 
 def _with_partner(free: list[Blob], blobs: list[Blob]) -> list[Blob]:
@@ -357,7 +368,8 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     rb = rel[black]
     if strict:
         plain = min((i for i in range(4) if spread[i] < BLACK_SPREAD), key=lambda i: lum_all[i], default=black)
-        if rb > ANCHORED_BLACK_MAX or plain != black:
+        lone = min(spread[i] for i in range(4) if i != black) >= BLACK_SPREAD
+        if rb > (ANCHORED_LONE_BLACK_MAX if lone else ANCHORED_BLACK_MAX) or plain != black:
             return None                         # the black circle is not clearly the black one
     if spread[black] >= BLACK_SPREAD:
         return None                             # no colourless circle: no black one

@@ -121,3 +121,97 @@ def test_long_exposure_with_glare_reads_more(floor, monkeypatch):
     without = count()
     assert with_search[1] == 0 and without[1] == 0, (with_search, without)
     assert with_search[0] >= without[0] + 6, (with_search, without)
+
+
+def _twin_case():
+    """The drawn tag at 20 deg, its faint circle (gray 200 on paper 230: darkness 0.13) making the
+    proposal's weakest corner, and a dark band of floor (50 on 110) beyond its A-B side, where
+    the square across that side would have its new corners."""
+    img, pts, r = _drawn_tag(20.0)
+    a, b, d, c = pts
+    out = np.array(a) - np.array(c)                      # from C to A: out of the tag past A-B
+    out /= np.linalg.norm(out)
+    base = (np.array(a) + np.array(b)) / 2 + 1.05 * math.dist(a, c) * out
+    along = (np.array(b) - np.array(a)) / math.dist(a, b)
+    band = np.array([base + s * 30 * along + t * 12 * out for s, t in ((-1, -1), (1, -1), (1, 1), (-1, 1))],
+                    np.float32)
+    cv2.fillPoly(img, [np.round(band).astype(np.int32)], 50)
+    return img, pts, r
+
+
+def test_a_dark_floor_beyond_the_paper_is_no_twin():
+    """The twin square's corners must be circles ringed by paper: the dark floor band beyond the
+    tag's side is dark at both new corners, but its ring is as dark (before: a twin, and the
+    tag's own square was refused; the harsh set lost ~1 in 20 of its true tags so)."""
+    img, pts, r = _twin_case()
+    bg = background(img)
+    ii = anchored.darkness_integral(img, bg)
+    a, b, d, c = pts
+    mirrored = [2 * np.array(a) - np.array(c), 2 * np.array(b) - np.array(d)]
+    half = max(1, int(round(0.5 * r)))
+    dark = anchored._box_means(ii, np.array([p[0] for p in mirrored]), np.array([p[1] for p in mirrored]), half)
+    own = anchored._box_means(ii, np.array([p[0] for p in pts]), np.array([p[1] for p in pts]), half).min()
+    assert (dark >= max(anchored.CORNER_DARK, anchored.TWIN_DARK * own)).all(), "the band is dark there"
+    assert not anchored.has_twin(ii, pts, r)
+
+
+def test_a_square_out_from_the_tag_has_the_tag_as_twin():
+    """A square proposed out from the tag's B-D side onto the floor (its new corners on the dark
+    band's mirror: here simply the floor) still has the tag itself as its twin: the tag's
+    circles A and C are ringed by paper."""
+    img, pts, r = _twin_case()
+    bg = background(img)
+    ii = anchored.darkness_integral(img, bg)
+    a, b, d, c = (np.array(p) for p in pts)
+    out = [tuple(b), tuple(2 * b - a), tuple(2 * d - c), tuple(d)]      # across B-D, in order around
+    assert anchored.has_twin(ii, [(float(x), float(y)) for x, y in out], r)
+
+
+def _glared_colour_tag(colours_bgr):
+    """A BGR tag (paper 230, black 20, the three coded circles ``colours_bgr`` for B, D, C) with a
+    lamp's glare spot over its black circle: +150 at its centre (sigma 1.5 radii), clipped at 255,
+    so that the black reads ~0.6 of the (clipped) paper beside it."""
+    side, (cx, cy) = 24.0, (88.0, 72.0)
+    img = np.full((144, 176, 3), 110.0, np.float32)
+    cv2.rectangle(img, (int(cx - side), int(cy - side)), (int(cx + side), int(cy + side)), (230, 230, 230), -1)
+    r = side * 0.3
+    pts = [(cx - side / 2, cy - side / 2), (cx + side / 2, cy - side / 2), (cx + side / 2, cy + side / 2),
+           (cx - side / 2, cy + side / 2)]                      # A, B, D, C in order around
+    for (x, y), col in zip(pts, [(20, 20, 20)] + list(colours_bgr)):
+        cv2.circle(img, (int(round(x * 16)), int(round(y * 16))), int(round(r * 16)), col, -1, cv2.LINE_AA, 4)
+    v, u = np.mgrid[0:144, 0:176]
+    spot = 150.0 * np.exp(-((u - pts[0][0]) ** 2 + (v - pts[0][1]) ** 2) / (2 * (1.5 * r) ** 2))
+    img = np.clip(img + spot[..., None], 0, 255)
+    img = cv2.GaussianBlur(img, (0, 0), 0.8).astype(np.uint8)
+    return img, pts, r
+
+
+BLUE, RED, GREEN, GRAY = (190, 80, 20), (40, 40, 190), (70, 150, 40), (125, 125, 125)
+
+
+@pytest.mark.parametrize("coded, value", [((RED, GREEN, GREEN), 1 * 16 + 2 * 4 + 2),
+                                           ((GREEN, GREEN, BLUE), 2 * 16 + 0 * 4 + 2)])
+def test_a_glared_black_circle_alone_without_colour_reads(coded, value):
+    """A proposal's black circle lifted by a glare spot above ``ANCHORED_BLACK_MAX`` of its paper
+    reads when it is the tag's only colourless circle (before: refused, 0.5 at most)."""
+    from ardrone_gcs.vision.circles import Blob
+
+    img, pts, r = _glared_colour_tag(coded)
+    bg = background(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY))
+    lift = float(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)[int(pts[0][1]), int(pts[0][0])]) / float(bg[int(pts[0][1]), int(pts[0][0])])
+    assert detector.ANCHORED_BLACK_MAX < lift < detector.ANCHORED_LONE_BLACK_MAX, lift
+    corners = [Blob(x, y, r, 0.0, 0, (int(x), int(y), 1, 1), detector._NO_LABELS, ring=False) for x, y in pts]
+    s = detector._sighting(img, bg, corners, strict=True)
+    assert s is not None and s.value == value, s
+
+
+def test_a_glared_black_circle_beside_a_gray_is_refused():
+    """The same glare over the black circle of a tag with a gray one: a gray could be the
+    circle taken for black, so the proposal keeps ``ANCHORED_BLACK_MAX`` and is refused (as
+    the normal path refuses a gray beside a black this light, ``GRAY_BLACK_MAX``)."""
+    from ardrone_gcs.vision.circles import Blob
+
+    img, pts, r = _glared_colour_tag((BLUE, GRAY, GREEN))
+    bg = background(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY))
+    corners = [Blob(x, y, r, 0.0, 0, (int(x), int(y), 1, 1), detector._NO_LABELS, ring=False) for x, y in pts]
+    assert detector._sighting(img, bg, corners, strict=True) is None
