@@ -75,58 +75,44 @@ def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndar
     """``quantise``'s levels as int16 (the same values: |level| <= 1023) of the blocks laid
     side by side in ``x`` (``fdct_rows``'s layout; ``x`` is overwritten by its DCT).
 
-    The coefficients are put in zig-zag order first and every step after it works in place:
-    rint, F / Q, trunc and the clip are element by element, so doing them on the permuted
-    coefficients (with the factors permuted alike) gives the same float32 values.
+    Every step works in place on the DCT's own (u, block, v) layout, with the divisors laid
+    out alike (``_factors``): rint, F / Q, trunc and the clips are element by element. The
+    zig-zag order is taken last, on the int16 levels (the same values as permuting the float
+    coefficients first: a gather of half the bytes; 150 against 200 us a QCIF picture's
+    quantisation, tight loop, session 9).
     """
     if not 1 <= max_level <= MAX_AC_LEVEL:
         raise VideoError(f"max_level must be 1..{MAX_AC_LEVEL}, got {max_level}")
     # (the DCT over x itself: its samples are not needed after; a new first-pass buffer per
     # call, as two simulators in one process may encode at once)
-    f = fdct_rows_into(x, np.empty_like(x)).transpose(1, 0, 2)[:, _ZZ_U, _ZZ_V]   # zig-zag
+    f = fdct_rows_into(x, np.empty_like(x))              # (8, n, 8): [u, block, v]
     np.rint(f, out=f)
     # C division in floats: F and Q are small integers, so F / Q is exact when Q divides F and
     # at least 1 / 451 away from an integer otherwise; truncation is then the C quotient. The
     # truncation is the cast to int16 at the end (a float to int conversion truncates toward
     # zero): the clips before it have integer bounds, so clipping then truncating is
     # truncating then clipping
-    np.divide(f, _factors(quants, f.shape[0]), out=f)
-    dc = np.clip(f[:, 0], 1, MAX_DC)          # DC to 1..1023
+    np.divide(f, _factors(quants, f.shape[1]), out=f)
+    dc = np.clip(f[0, :, 0], 1, MAX_DC)       # DC to 1..1023
     np.clip(f, -max_level, max_level, out=f)  # AC to +-max_level (scalar bounds: the fast clip)
-    f[:, 0] = dc
-    return f.astype(np.int16)
-
-
-_PER_GOB: dict[tuple[int, ...], np.ndarray] = {}
-
-
-def _per_gob(quants: tuple[int, ...]) -> np.ndarray:
-    """The float32 factors (gobs, 1, 64), zig-zag order, of a GOB quantiser list (built once per list: a
-    simulator encodes every picture with the same one; at most 64 lists are kept)."""
-    got = _PER_GOB.get(quants)
-    if got is None:
-        got = np.stack([quant_factors(q)[ZIGZAG] for q in quants]).astype(np.float32)[:, None, :]
-        got.flags.writeable = False
-        if len(_PER_GOB) >= 64:
-            _PER_GOB.clear()
-        _PER_GOB[quants] = got
-    return got
+    f[0, :, 0] = dc
+    return f.astype(np.int16).transpose(1, 0, 2)[:, _ZZ_U, _ZZ_V]     # (n, 64), zig-zag
 
 
 _FACTORS: dict[tuple[tuple[int, ...], int], np.ndarray] = {}
 
 
 def _factors(quants: tuple[int, ...], nblk: int) -> np.ndarray:
-    """``_per_gob``'s factors repeated for each of ``nblk`` blocks: (nblk, 64) float32, the
-    divisor of every coefficient laid out as the coefficients are (the same quotients as the
-    broadcast division by (gobs, 1, 64), which numpy runs as a loop of 64-element rows:
-    14 against 36 us for a QCIF picture, tight loop). Built once per list and size, at most 8
-    kept (a QCIF picture's 152 kB, QVGA's 461 kB)."""
+    """The float32 divisor of every coefficient of ``nblk`` blocks in the DCT's layout
+    (8, nblk, 8), [u, block, v] = the factor of (u, v) in the block's GOB (blocks split evenly
+    between GOBs): one flat division instead of a broadcast one, which numpy runs as a loop of
+    short rows (14 against 36 us a QCIF picture, tight loop). Built once per list and size (a
+    simulator encodes every picture with the same one), at most 8 kept (QCIF 152 kB)."""
     got = _FACTORS.get((quants, nblk))
     if got is None:
-        per = _per_gob(quants)
-        got = np.ascontiguousarray(np.broadcast_to(per, (len(quants), nblk // len(quants), 64)))
-        got = got.reshape(nblk, 64)
+        per = np.stack([quant_factors(q) for q in quants]).astype(np.float32)   # (gobs, 64)
+        rows = np.repeat(per, nblk // len(quants), axis=0)                      # (nblk, 64)
+        got = np.ascontiguousarray(rows.reshape(nblk, 8, 8).transpose(1, 0, 2))
         got.flags.writeable = False
         if len(_FACTORS) >= 8:
             _FACTORS.clear()
