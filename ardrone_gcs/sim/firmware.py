@@ -71,6 +71,10 @@ def _hold(target_mm: float, body: Body) -> float:
     return ALT_KP * (target_mm - body.z) - ALT_KD * body.vz
 
 
+#: the major states in which the drone counts as flying (``Firmware.flying``)
+_FLYING_STATES = frozenset((TRANS_TAKEOFF, HOVERING, FLYING, TRANS_LANDING))
+
+
 def _clip(x: float, lo: float, hi: float) -> float:
     return lo if x < lo else hi if x > hi else x
 
@@ -195,7 +199,7 @@ class Firmware:
     @property
     def flying(self) -> bool:
         """Motors on and in the air (or taking off / landing)."""
-        return not self.emergency and self.major in (TRANS_TAKEOFF, HOVERING, FLYING, TRANS_LANDING)
+        return not self.emergency and self.major in _FLYING_STATES
 
     @property
     def altitude_ref_mm(self) -> float:
@@ -237,8 +241,11 @@ class Firmware:
         brakes on (None: the true velocity).
         """
         self._flow = flow
-        self._watchdogs(now)
-        self._battery(dt)
+        # (``flying`` once a tick: the watchdogs and the battery move ``major`` only between
+        # states that are all "flying", so it holds for both)
+        flying = not self.emergency and self.major in _FLYING_STATES
+        self._watchdogs(now, flying)
+        self._battery(dt, flying)
         if self.emergency:
             if body.on_ground:
                 self.major, self.minor = LANDED, 0
@@ -253,22 +260,22 @@ class Firmware:
             return MOTORS_OFF
         return self._setpoint(body)
 
-    def _watchdogs(self, now: float) -> None:
+    def _watchdogs(self, now: float, flying: bool) -> None:
         silent = now - (self.last_input if self.last_input is not None else self._boot)
         if silent > COM_WATCHDOG_BIT_S:
             self.com_watchdog = True
         limit = self.limits()[5]
-        if self.flying and self.last_input is not None and silent > limit:
+        if flying and self.last_input is not None and silent > limit:
             self.com_lost = True
             if self.major in (HOVERING, FLYING):
                 self.major, self.minor = HOVERING, HOVERING_LOST_COM
             if silent > limit + LOST_COM_LAND_S and self.major != TRANS_LANDING:
                 self.major, self.minor = TRANS_LANDING, 0
 
-    def _battery(self, dt: float) -> None:
-        rate = FLIGHT_DRAIN_PCT_S if self.flying else IDLE_DRAIN_PCT_S
+    def _battery(self, dt: float, flying: bool) -> None:
+        rate = FLIGHT_DRAIN_PCT_S if flying else IDLE_DRAIN_PCT_S
         self.battery_pct = max(0.0, self.battery_pct - rate * dt)
-        if self.flying and self.battery_pct <= BATTERY_LAND_PCT and self.major != TRANS_LANDING:
+        if flying and self.battery_pct <= BATTERY_LAND_PCT and self.major != TRANS_LANDING:
             self.major, self.minor = TRANS_LANDING, 0
 
     def _setpoint(self, body: Body) -> Setpoint:
@@ -293,11 +300,16 @@ class Firmware:
         if self.major == TRANS_TAKEOFF:
             vz = min(vz_max, _hold(self._z_ref, body))
             return moving_setpoint(roll, pitch, rate, vz)
+        z, d_z = body.z, ALT_KD * body.vz
         if gaz != 0.0:
             vz = gaz * vz_max * (self.params.climb_gain if gaz > 0 else self.params.descent_gain)
-            self._z_ref = body.z
+            self._z_ref = z
         else:
-            vz = _clip(_hold(self._z_ref, body), -vz_max, vz_max)
-        vz = min(vz, _hold(alt_max, body))
-        vz = max(vz, _hold(alt_min, body))
+            vz = _clip(ALT_KP * (self._z_ref - z) - d_z, -vz_max, vz_max)       # _hold, inlined
+        ceiling = ALT_KP * (alt_max - z) - d_z          # min(vz, _hold(alt_max, body))
+        if ceiling < vz:
+            vz = ceiling
+        floor = ALT_KP * (alt_min - z) - d_z            # max(vz, _hold(alt_min, body))
+        if floor > vz:
+            vz = floor
         return moving_setpoint(roll, pitch, rate, vz)

@@ -26,7 +26,7 @@ import math
 import random
 from dataclasses import dataclass
 
-from ardrone_gcs.sim.dynamics import Body, wrap_deg
+from ardrone_gcs.sim.dynamics import Body, world_to_body, wrap_deg
 
 ULTRASOUND_PERIOD_S = 1.0 / 25.0
 FLOW_BIAS_TAU_S = 20.0            # correlation time of the flow bias (no source: plausible)
@@ -114,8 +114,8 @@ class Sensors:
         if body.on_ground:
             return (0.0, 0.0)
         p = self.params
-        f, r = body.body_velocity()
-        k = self.scale(body.z)
+        f, r = world_to_body(body.vx, body.vy, body.yaw_deg)     # body.body_velocity()
+        k = p.odometry_scale * (1.0 + p.odometry_scale_per_m * (body.z - 1000.0) / 1000.0)  # scale()
         c = p.flow_bias_mm_s
         fwd, right = f * k + self.flow_bias[0] + c[0], r * k + self.flow_bias[1] + c[1]
         if noisy and p.velocity_noise_mm_s > 0:
