@@ -6,14 +6,16 @@ control port for the configuration dump (5559 with the default ports, else a fre
 ``sim-loop`` thread sleeps until the drone next has something to send
 (``SimDrone.next_wake_time``: the next picture and demo navdata at 15 Hz, a delayed datagram's
 release, every 5 ms tick in full navdata mode), then takes what arrived meanwhile, each datagram
-with its arrival time, feeds it to the ``SimDrone`` core, advances it to now and sends what it
-emits from the matching endpoint to the client's own address and port. A datagram does not wake
-the loop: the core runs it at the tick its arrival time falls in, so what the drone sends is
-what it would send had it been fed at once (nothing a datagram changes is seen before the next
-send), and a flight in demo mode costs ~30 wake-ups a second. The arrival times are the
-kernel's (``StampedUdpTransport``, Linux): the datagrams wait in the sockets and no thread wakes
-for them. With transports that give no stamps (a ``transport_factory``'s, another system) one
-receiver thread per endpoint stamps them on the monotonic clock and queues them instead.
+with its arrival time, feeds it to the ``SimDrone`` core, advances it to now (a wake that fell
+behind by more than a frame renders only the newest picture: ``advance(newest_picture=True)``)
+and sends what it emits from the matching endpoint to the client's own address and port. A
+datagram does not wake the loop: the core runs it at the tick its arrival time falls in, so what
+the drone sends is what it would send had it been fed at once (nothing a datagram changes is
+seen before the next send), and a flight in demo mode costs ~30 wake-ups a second. The arrival
+times are the kernel's (``StampedUdpTransport``, Linux): the datagrams wait in the sockets and
+no thread wakes for them. With transports that give no stamps (a ``transport_factory``'s,
+another system) one receiver thread per endpoint stamps them on the monotonic clock and queues
+them instead.
 ``start()``/``close()``; a context manager too.
 """
 

@@ -77,6 +77,18 @@ def test_silence_resets_the_sequence_tracking():
     assert s.on_datagram(navbytes(1), DRONE, 1.3) is not None
 
 
+def test_a_count_restarted_without_the_watchdog_bit_or_a_silence_costs_one_packet():
+    """A drone rebooted (or back from bootstrap) within the 1 s timeout, its count from 1 and
+    bit 30 clear: the first packet is dropped as stale, the next ones are accepted (``last``
+    follows every packet with a valid header, spec 3.4), and so after any jump down."""
+    s = NavdataSession(DRONE)
+    for k in range(1, 40):
+        assert s.on_datagram(navbytes(9000 + k), DRONE, k * 0.066) is not None
+    assert s.on_datagram(navbytes(1), DRONE, 2.7) is None
+    assert all(s.on_datagram(navbytes(k), DRONE, 2.7 + k * 0.066) is not None for k in range(2, 30))
+    assert s.stats(5.0).stale == 1 and s.stats(5.0).triggers == 0
+
+
 def test_bad_checksum_is_dropped_but_advances_the_sequence():
     """A wrong checksum is not published; its number still counts as seen (spec 3.4)."""
     s = NavdataSession(DRONE)
