@@ -123,18 +123,21 @@ def classify_one(colour: Sequence[float], black: Sequence[float],
 
 def classify(black: Sequence[float], white: Sequence[float], coded: Sequence[Sequence[float]],
              lum_sorted: Sequence[float],
-             whites: Sequence[Sequence[float]] | None = None) -> tuple[tuple[str, str, str], float] | None:
+             whites: Sequence[Sequence[float]] | None = None,
+             lone_black: bool = False) -> tuple[tuple[str, str, str], float] | None:
     """Names of the three coded circles (B, C, D) and a confidence, or None if not a tag.
 
     ``lum_sorted``: the four circles' lightness, sorted (each scaled to the centre's paper
     level when ``whites`` is given). ``whites``: the paper's colour beside each coded circle (under
     uneven light: a shadow edge, a glare spot); by default ``white`` (the tag's centre) for all.
+    ``lone_black``: the black circle is the tag's only colourless one, so it need not be clearly
+    the darkest (a glare spot lifts it to a coloured circle's lightness).
     """
     lb = luma(black)
     contrast = luma(white) - lb
     if contrast < MIN_CONTRAST:
         return None
-    if lum_sorted[1] - lum_sorted[0] < 0.05 * contrast:
+    if not lone_black and lum_sorted[1] - lum_sorted[0] < 0.05 * contrast:
         return None                                  # no clearly darkest circle
     refs = list(whites) if whites is not None else [white] * len(coded)
     for c, w in zip(coded, refs):

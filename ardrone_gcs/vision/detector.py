@@ -398,7 +398,12 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     whites = [[min(255.0, t * paper[i]) for t in tint] for i in range(4)]
     a, b, c, d = order_circles(pts, black)
     result = classify(cols[a], white, [cols[b], cols[c], cols[d]], lum_sorted=sorted(r * paper[4] for r in rel),
-                      whites=[whites[b], whites[c], whites[d]])
+                      whites=[whites[b], whites[c], whites[d]],
+                      # the only colourless circle need not be clearly the darkest (a glare spot
+                      # lifts it to a blue's or a red's lightness: the benchmark's harsh set read
+                      # 50.5 / 50.0 / 45.5 -> 52.5 / 51.0 / 46.0 %, 0 wrong values on every set,
+                      # 0 tags on 5,000 photographic bare floors)
+                      lone_black=min(spread[i] for i in range(4) if i != black) >= BLACK_SPREAD)
     if result is None:
         return None
     names, colour_conf = result

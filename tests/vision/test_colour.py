@@ -98,3 +98,17 @@ def test_bilinear_equals_the_point_by_point_reference():
         got = bilinear(img, xs, ys)
         assert got.shape == (xs.size, 3)
         assert got.tolist() == [_bilinear_reference(img, x, y) for x, y in zip(xs.tolist(), ys.tolist())]
+
+
+def test_a_glare_lifted_black_as_dark_as_a_colour_reads_when_alone_colourless():
+    """A glare spot lifts the black circle to a blue circle's lightness: no clearly darkest
+    circle, which on a floor means no tag; but when the black is the tag's only colourless
+    circle (``lone_black``, the detector's colour-spread test) it is still the reference."""
+    black, white = (150.0, 150.0, 150.0), (250.0, 250.0, 250.0)
+    blue, red, green = (230.0, 150.0, 110.0), (150.0, 140.0, 235.0), (150.0, 215.0, 140.0)
+    lums = sorted([150.0, 0.114 * 230 + 0.587 * 150 + 0.299 * 110, 0.114 * 150 + 0.587 * 140 + 0.299 * 235,
+                   0.114 * 150 + 0.587 * 215 + 0.299 * 140])
+    assert lums[1] - lums[0] < 0.05 * 100                  # the blue as dark as the lifted black
+    assert classify(black, white, [blue, red, green], lum_sorted=lums) is None
+    got = classify(black, white, [blue, red, green], lum_sorted=lums, lone_black=True)
+    assert got is not None and got[0] == ("blue", "red", "green"), got
