@@ -6,6 +6,14 @@ to (drone, control port), hands every byte it receives to ``on_bytes`` (the link
 ``ProfileReader`` cuts the dumps at their NUL) and, when the connection fails or closes,
 connects again after ``retry_s``. One named thread (``link-control``), a stop event, a bounded
 join, errors counted, never fatal.
+
+``on_open`` / ``on_close`` (both optional, called on this thread) say when a connection opened
+and when it ended (the drone closed it, a receive failed, or ``close()``), never for a connect
+that failed: the drone sends the dump only on a connection open when it takes the request, so
+``ProfileReader`` asks for it only while one is open and gives back the requests of a
+connection that ended before their dump came (session 9). A drone still booting refuses the
+connection, a Wi-Fi drop-out makes the connect time out: either way the client tries again
+every ``retry_s`` (plus up to ``CONNECT_TIMEOUT_S``) until ``close()``.
 """
 
 from __future__ import annotations
@@ -24,15 +32,19 @@ class ControlClient:
     """Reads the drone's control port into ``on_bytes`` until ``close()``."""
 
     def __init__(self, address: tuple[str, int], on_bytes: Callable[[bytes], None], *,
-                 retry_s: float = 1.0) -> None:
+                 retry_s: float = 1.0, on_open: Callable[[], None] | None = None,
+                 on_close: Callable[[], None] | None = None) -> None:
         self.address = address
         self._on_bytes = on_bytes
+        self._on_open = on_open
+        self._on_close = on_close
         self._retry_s = retry_s
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._sock: socket.socket | None = None
         self.connected = False
         self.connects = 0
+        self.disconnects = 0             # connections that ended (not counting failed connects)
         self.errors = 0
         self.bytes_read = 0
         self.last_error: str | None = None
@@ -79,6 +91,8 @@ class ControlClient:
             sock.settimeout(RECV_TIMEOUT_S)
             self.connected = True
             self.connects += 1
+            if self._on_open is not None:
+                self._on_open()
             while not self._stop.is_set():
                 try:
                     data = sock.recv(65536)
@@ -90,4 +104,8 @@ class ControlClient:
                 self._on_bytes(data)
         finally:
             self._sock = None
+            self.connected = False
             sock.close()
+            self.disconnects += 1
+            if self._on_close is not None:
+                self._on_close()

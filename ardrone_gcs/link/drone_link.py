@@ -91,12 +91,17 @@ class DroneLink(SessionLink):
         #: when given (``from_config`` gives the configuration's ``link.control_port``)
         self.control: ControlClient | None = None
         if control_port is not None:
-            self.control = ControlClient((drone_host, control_port), self._dump_bytes)
+            self.control = ControlClient((drone_host, control_port), self._dump_bytes,
+                                         on_open=self._control_opened,
+                                         on_close=self._control_closed)
         super().__init__(
             NavdataSession((drone_host, ports.navdata), trigger_s=self.options.trigger_s),
             VideoSession((drone_host, ports.video), trigger_s=self.options.video_trigger_s,
                          decode=decode or self._decoder),
             CommandSender(self.options), on_navdata=on_navdata, lock=threading.Lock())
+        if self.control is not None:
+            #: no dump is asked for before the control connection is open (link/profile.py)
+            self.profile_reader.control_closed()
         self.cadence = IntervalMeter(self.options.period_s)
         self._nav_lock = threading.Lock()      # navdata session (the video thread pairs on it)
         self._stop = threading.Event()

@@ -13,6 +13,21 @@ application's values across power cycles); a setting read back different is sent
 (``corrections``) and the dump read again. Sans-I/O: bytes and times in, values out. Without
 an answer in ``retry_s`` the dump is asked for again, up to ``attempts`` times; then the
 profile says so ("no dump").
+
+The drone writes the dump only on a TCP connection open when it takes the ``AT*CTRL`` (spec
+4.9), so a request made without one could not have been answered and must not use up the
+attempts (the principle of the CONFIG retries, ``link/config_ack.py``). The owner of the
+connection (``DroneLink``'s ``ControlClient``) tells ``control_opened`` / ``control_closed``:
+while it is closed nothing is asked for (the profile says "connecting": waiting for the
+control port); when it closes, the requests made on it that got no dump are given back, and
+the dump is asked for again at once when it opens again. Only requests left unanswered
+``retry_s`` on a connection that stayed open count: ``attempts`` of them make "no dump", and
+that holds until the connection drops (the next one gets a new round). Session 9: a drone
+still booting, a Wi-Fi drop-out at bring-up or a starved simulator used the 3 requests up in
+6 s with the port down, and the profile stayed "no dump" for good, the checklist's "settings
+applied" with it (the autopilot does not engage without it). A reader made with
+``control_open=True`` (the default: the lockstep link, a link without a control port) is
+never told and behaves as before.
 """
 
 from __future__ import annotations
@@ -45,12 +60,17 @@ class SettingCheck:
 class DroneProfile:
     """What the station knows of the drone's configuration (plain data, for snapshots)."""
 
-    state: str              # "waiting", "requested", "correcting", "read", "no dump", "replay"
+    #: "waiting", "connecting" (the control port is not connected), "requested",
+    #: "correcting", "read", "no dump", "replay"
+    state: str
     firmware: str | None
     hardware: str | None
     settings: tuple[SettingCheck, ...]
     values: int                                 # keys in the dump
     dumps: int                                  # dumps received
+    requests: int = 0          # requests that count (made on an open connection, unanswered)
+    control_open: bool = True  # the TCP control connection is open
+    given_back: int = 0        # requests not counted: their connection closed before a dump
 
     @property
     def applied(self) -> bool | None:
@@ -91,7 +111,7 @@ class ProfileReader:
     """Asks for the dump once the start-up settings are answered, reads it, compares."""
 
     def __init__(self, configured: tuple[tuple[str, str], ...] | list[tuple[str, str]], *,
-                 retry_s: float = 2.0, attempts: int = 3) -> None:
+                 retry_s: float = 2.0, attempts: int = 3, control_open: bool = True) -> None:
         seen: dict[str, str] = {}
         for k, v in configured:
             seen.setdefault(k.lower(), v)
@@ -100,8 +120,11 @@ class ProfileReader:
         self._correcting = False
         self._retry_s = retry_s
         self._attempts = attempts
-        self._asked = 0
+        self._asked = 0                  # requests that count (see the module's docstring)
         self._asked_at: float | None = None
+        self._control_open = control_open
+        self._on_connection = 0          # of those, made on the open connection, no dump since
+        self._given_back = 0
         self._buffer = bytearray()
         self._values: dict[str, str] = {}
         self._dumps = 0
@@ -112,14 +135,32 @@ class ProfileReader:
         """The ACK handshake's outcome of ``key``."""
         self._acks[key.lower()] = ok
 
+    def control_opened(self) -> None:
+        """The TCP control connection is open: the dump may be asked for."""
+        self._control_open = True
+
+    def control_closed(self) -> None:
+        """The TCP control connection closed (or failed): the requests made on it that got no
+        dump are given back (asked again at once when it opens again); a partial dump is
+        dropped (its end cannot come on another connection)."""
+        self._control_open = False
+        if self._on_connection:
+            self._asked = max(0, self._asked - self._on_connection)
+            self._given_back += self._on_connection
+            self._on_connection = 0
+            self._asked_at = None
+        self._buffer.clear()
+
     def due(self, configs_pending: bool, now: float) -> bool:
-        """True when the dump should be asked for now (the caller sends CTRL 4)."""
-        if configs_pending or (self._dumps > 0 and not self._correcting) \
-                or self._asked >= self._attempts:
+        """True when the dump should be asked for now (the caller sends CTRL 4); never while
+        the control connection is closed (nobody would receive the answer)."""
+        if configs_pending or not self._control_open \
+                or (self._dumps > 0 and not self._correcting) or self._asked >= self._attempts:
             return False
         if self._asked_at is not None and now - self._asked_at < self._retry_s:
             return False
         self._asked += 1
+        self._on_connection += 1
         self._asked_at = now
         return True
 
@@ -137,6 +178,7 @@ class ProfileReader:
                 self._values = values
                 self._dumps += 1
                 self._correcting = False
+                self._on_connection = 0          # answered: nothing to give back
 
     def corrections(self) -> list[tuple[str, str]]:
         """After a dump: the settings read back different, to be sent once more (each at most
@@ -149,6 +191,7 @@ class ProfileReader:
             self._corrected.update(k for k, _ in out)
             self._correcting = True
             self._asked = 0
+            self._on_connection = 0
             self._asked_at = None
         return out
 
@@ -159,6 +202,8 @@ class ProfileReader:
                 self._asked_at is None or now - self._asked_at < self._retry_s else "read"
         elif self._dumps:
             state = "read"
+        elif not self._control_open:
+            state = "connecting"
         elif self._asked >= self._attempts and (
                 now is None or self._asked_at is None or now - self._asked_at >= self._retry_s):
             state = "no dump"
@@ -170,7 +215,8 @@ class ProfileReader:
         checks = tuple(SettingCheck(k, v, vals.get(k), self._acks.get(k))
                        for k, v in self._configured)
         return DroneProfile(state, vals.get(FIRMWARE_KEY), vals.get(HARDWARE_KEY), checks,
-                            len(vals), self._dumps)
+                            len(vals), self._dumps, self._asked, self._control_open,
+                            self._given_back)
 
 
 #: the profile of a replayed flight (no drone to ask)

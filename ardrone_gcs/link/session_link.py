@@ -157,6 +157,16 @@ class SessionLink:
             for key, value in reader.corrections():
                 self.sender.configure(key, value)
 
+    def _control_opened(self) -> None:
+        """The control port's TCP connection opened (``ControlClient``, its thread)."""
+        with self._lock:
+            self.profile_reader.control_opened()
+
+    def _control_closed(self) -> None:
+        """It ended: the dump requests made on it without an answer do not count."""
+        with self._lock:
+            self.profile_reader.control_closed()
+
     def _count_error(self, where: str, exc: Exception) -> None:
         """An error of a loop step: counted and kept as the last one, never raised."""
         self._errors += 1

@@ -71,13 +71,17 @@ def settings_item(profile: "DroneProfile | None") -> CheckItem:
     name = "settings applied"
     if profile is None or profile.state == "replay":
         return CheckItem(name, True, "not checked (no drone to ask)")
+    if profile.state == "connecting":
+        return CheckItem(name, False, "waiting for the control port (TCP 5559)")
     if profile.state in ("waiting", "requested"):
         return CheckItem(name, False, "reading the dump (TCP 5559)")
     if profile.state == "correcting":
         bad = profile.mismatches()
-        return CheckItem(name, False, f"{len(bad)} differed: sent again, reading back")
+        wait = "" if profile.control_open else " (waiting for the control port)"
+        return CheckItem(name, False, f"{len(bad)} differed: sent again, reading back{wait}")
     if profile.state == "no dump":
-        return CheckItem(name, False, "no dump on TCP 5559: not confirmed")
+        return CheckItem(name, False, f"no dump after {profile.requests} requests on TCP 5559: "
+                                      "not confirmed")
     bad = profile.mismatches()
     if bad:
         return CheckItem(name, False, f"{len(bad)} differ: {bad[0].key} (see i)")

@@ -16,11 +16,26 @@ from textual.widgets import Static
 from ardrone_gcs.runtime.snapshot import Snapshot
 
 _STATE = {"waiting": "waiting for the start-up settings to be answered",
+          "connecting": "waiting for the control port (TCP 5559): not connected, trying again",
           "requested": "configuration dump asked for (TCP 5559), not yet received",
           "correcting": "settings read back different were sent again; reading them back",
           "read": "configuration dump read",
           "no dump": "the drone sent no configuration dump on TCP 5559",
           "replay": "a replayed flight: no drone to ask"}
+
+
+def dump_text(p: Any) -> str:
+    """The "dump" line of the screen: the profile's state in words, with its counts."""
+    text = _STATE.get(p.state, p.state)
+    if p.state == "no dump":
+        text = f"no configuration dump on TCP 5559 after {p.requests} requests"
+    elif p.state == "correcting" and not p.control_open:
+        text += " (waiting for the control port)"
+    if p.values:
+        text += f" ({p.values} keys)"
+    if p.given_back and p.state != "read":
+        text += f"; {p.given_back} not counted (the connection closed before a dump)"
+    return text
 
 
 def profile_view(snap: Snapshot) -> Table:
@@ -34,8 +49,7 @@ def profile_view(snap: Snapshot) -> Table:
     else:
         grid.add_row("firmware", p.firmware or "?")
         grid.add_row("hardware", p.hardware or "?")
-        grid.add_row("dump", f"{_STATE.get(p.state, p.state)}"
-                     + (f" ({p.values} keys)" if p.values else ""))
+        grid.add_row("dump", dump_text(p))
     cam: Any = snap.camera_model
     if cam is None or int(cam.views) == 0:
         grid.add_row("camera", "default model in use (not calibrated: 'ardrone-gcs calibrate')")

@@ -165,3 +165,178 @@ def test_drone_link_reads_the_dump_over_tcp_on_loopback():
         finally:
             assert link.close()
         assert "link-control" not in link.alive_threads()
+
+
+def test_requests_without_a_control_connection_do_not_count():
+    """While the control port is not connected nothing is asked for and the profile says
+    "connecting" (waiting for the control port), however long it lasts; requests made on a
+    connection that closes before their dump are given back and asked again at once on the
+    next one; only requests left unanswered on an open connection count, `attempts` of them
+    make "no dump after N requests", and a new connection gets a new round (session 9)."""
+    r = ProfileReader([("control:altitude_max", "2500")], retry_s=2.0, attempts=3,
+                      control_open=False)
+    for t in (0.0, 2.5, 5.0, 7.5, 30.0):                 # the old reader: "no dump" by 6 s
+        assert not r.due(False, t)
+    p = r.profile(30.0)
+    assert p.state == "connecting" and not p.control_open and p.requests == 0
+    assert settings_item(p).detail == "waiting for the control port (TCP 5559)"
+    r.control_opened()
+    assert r.due(False, 30.1) and r.profile(30.2).state == "requested"
+    assert r.due(False, 32.2)                            # two on this connection, unanswered
+    r.control_closed()                                   # it dropped before a dump came
+    p = r.profile(40.0)
+    assert (p.state, p.requests, p.given_back) == ("connecting", 0, 2)
+    assert not r.due(False, 40.0)
+    r.control_opened()
+    assert r.due(False, 40.1)                            # at once, not retry_s after the last
+    assert not r.due(False, 41.0) and r.due(False, 42.1) and r.due(False, 44.1)
+    assert not r.due(False, 46.1) and not r.due(False, 60.0)   # 3 on an open connection
+    p = r.profile(46.2)
+    assert (p.state, p.requests) == ("no dump", 3)
+    assert settings_item(p).detail == "no dump after 3 requests on TCP 5559: not confirmed"
+    r.feed(b"control:alti")                              # a partial dump, then the drop
+    r.control_closed()
+    r.control_opened()
+    assert r.due(False, 61.0) and r.profile(61.1).state == "requested"
+    r.feed(b"tude_max = 2500\n\0")                       # the old fragment was dropped
+    assert r.profile(61.2).state == "requested"
+    r.feed(b"control:altitude_max = 2500\n\0")
+    p = r.profile(61.3)
+    assert (p.state, p.applied, p.dumps) == ("read", True, 1)
+    r.control_closed()                                   # a drop after the dump: still read
+    assert r.profile(70.0).state == "read" and not r.due(False, 70.0)
+
+
+def test_a_correction_waits_for_the_control_port_without_giving_up():
+    """A setting read back different is sent again; if the connection is down when the dump
+    should be read again, the reader waits for it (the checklist says so) instead of
+    counting requests nobody could answer, then reads the dump and checks as before."""
+    r = ProfileReader([("control:euler_angle_max", "0.209440")], retry_s=2.0, attempts=3)
+    assert r.due(False, 0.0)
+    r.feed(b"control:euler_angle_max = 0.349066\n\0")
+    assert r.corrections() == [("control:euler_angle_max", "0.209440")]
+    r.control_closed()
+    for t in (1.0, 5.0, 10.0, 20.0):
+        assert not r.due(False, t)
+    p = r.profile(20.0)
+    assert p.state == "correcting"
+    assert settings_item(p).detail == \
+        "1 differed: sent again, reading back (waiting for the control port)"
+    r.control_opened()
+    assert r.due(False, 20.5)
+    r.feed(b"control:euler_angle_max = 0.209440\n\0")
+    p = r.profile(21.0)
+    assert p.state == "read" and p.applied and r.corrections() == []
+
+
+def test_the_control_client_tells_when_a_connection_opens_and_ends():
+    """ControlClient against a loopback listener (127.0.0.1): on_open after each connect,
+    on_close when the drone side closes it (never for a refused connect); it connects again
+    after retry_s; a ProfileReader wired to it gives back the request of the dropped
+    connection, asks again on the next one and reads the dump sent there; close() stops the
+    thread within its bound and tells the end of the open connection."""
+    import socket
+    import threading
+
+    from ardrone_gcs.link.control_client import ControlClient
+
+    lock = threading.Lock()
+    events: list[str] = []
+    changed = threading.Condition(lock)
+    reader = ProfileReader([("video:video_channel", "1")], retry_s=10.0, control_open=False)
+
+    def note(name: str, step) -> None:
+        with changed:
+            step()
+            events.append(name)
+            changed.notify_all()
+
+    def wait_for(count: int) -> None:
+        with changed:
+            assert changed.wait_for(lambda: len(events) >= count, timeout=5.0), events
+
+    listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(2)
+    listener.settimeout(5.0)
+    client = ControlClient(listener.getsockname(), lambda data: note("bytes", lambda: reader.feed(data)),
+                           retry_s=0.05, on_open=lambda: note("open", reader.control_opened),
+                           on_close=lambda: note("close", reader.control_closed))
+    client.start()
+    try:
+        first, _ = listener.accept()
+        wait_for(1)
+        with lock:
+            assert reader.due(False, 1.0) and reader.profile(1.0).state == "requested"
+        first.close()                                    # dropped before the dump
+        wait_for(2)
+        with lock:
+            p = reader.profile(2.0)
+            assert events == ["open", "close"] and (p.state, p.given_back) == ("connecting", 1)
+        second, _ = listener.accept()
+        wait_for(3)
+        with lock:
+            assert reader.due(False, 2.1)                # at once, not 10 s after the first
+        second.sendall(b"video:video_channel = 1\n\0")
+        with changed:
+            assert changed.wait_for(lambda: reader.profile(3.0).state == "read", timeout=5.0)
+        assert client.connects == 2 and client.connected
+        assert client.close(0.5) and not client.alive and not client.connected
+        assert events[-1] == "close" and client.disconnects == 2
+        second.close()
+    finally:
+        client.close(0.5)
+        listener.close()
+
+
+@pytest.mark.integration
+def test_drone_link_waits_for_a_control_port_that_opens_late():
+    """DroneLink against the UDP simulator on 127.0.0.2 whose control port is not listening
+    at first (a drone still booting): the start-up settings are answered, no dump is asked
+    for and the profile says "connecting" long after the old reader would have given up
+    ("no dump" for good); once the port listens the link connects, asks, reads the dump
+    and the settings check as configured."""
+    from ardrone_gcs.link.drone_link import DroneLink
+    from ardrone_gcs.sim import Scenario
+    from ardrone_gcs.sim.control import ControlPort
+    from ardrone_gcs.sim.server import SimServer
+
+    with SimServer(Scenario(tags={}), bind="127.0.0.2", navdata_port=0, video_port=0,
+                   at_port=0) as server:
+        ports = server.ports
+        assert server.control is not None
+        server.control.close()                           # not listening yet
+        server.control = None
+        station = StationConfig()
+        station = dataclasses.replace(station, link=dataclasses.replace(
+            station.link, address="127.0.0.2", bind_address="127.0.0.1", bind_equal_ports=False,
+            navdata_port=ports["navdata"], video_port=ports["video"], at_port=ports["at"],
+            control_port=ports["control"]))
+        link = DroneLink.from_config(station, decode_in_process=False, realtime=False, nice=None)
+        quick = ProfileReader(link.options.expected or link.options.startup, retry_s=0.3,
+                              attempts=3, control_open=False)
+        link.profile_reader = quick                      # 3 requests would take 0.9 s
+        link.start()
+        try:
+            end = time.monotonic() + 15.0
+            while time.monotonic() < end and (link.latest_navdata() is None
+                                              or link.sender.configs.pending()):
+                time.sleep(0.05)
+            assert not link.sender.configs.pending(), link.stats()
+            time.sleep(1.5)                              # 5 request periods with the port down
+            p = link.profile()
+            assert p.state == "connecting" and p.requests == 0, p
+            assert server.drone.firmware.dump_requests == 0
+            assert link.control is not None and link.control.connects == 0
+            late = ControlPort("127.0.0.2", ports["control"])
+            late.start()
+            server.control = late
+            end = time.monotonic() + 15.0
+            while time.monotonic() < end and link.profile().state != "read":
+                time.sleep(0.05)
+            p = link.profile()
+            assert p.state == "read" and p.applied and p.firmware == "1.7.11", p
+            assert link.control.connects >= 1 and late.dumps_sent >= 1
+        finally:
+            assert link.close()
+        assert "link-control" not in link.alive_threads()
