@@ -13,13 +13,19 @@ that failed: the drone sends the dump only on a connection open when it takes th
 ``ProfileReader`` asks for it only while one is open and gives back the requests of a
 connection that ended before their dump came (session 9). A drone still booting refuses the
 connection, a Wi-Fi drop-out makes the connect time out: either way the client tries again
-every ``retry_s`` (plus up to ``CONNECT_TIMEOUT_S``) until ``close()``.
+every ``retry_s`` (plus up to ``CONNECT_TIMEOUT_S``) until ``close()``. A connect looks at the
+stop event every ``RECV_TIMEOUT_S`` (to an absent drone it can take the whole timeout), so
+``close()`` ends the thread within about that, connecting or reading.
 """
 
 from __future__ import annotations
 
+import errno
+import os
+import select
 import socket
 import threading
+import time
 from typing import Callable
 
 from ardrone_gcs.threads import NamedThread
@@ -84,8 +90,35 @@ class ControlClient:
             self.connected = False
             self._stop.wait(self._retry_s)
 
+    def _connect(self) -> socket.socket | None:
+        """A connected socket within ``CONNECT_TIMEOUT_S`` (OSError if refused or timed out),
+        or None once ``close()`` was called meanwhile."""
+        sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        try:
+            sock.setblocking(False)
+            err = sock.connect_ex(self.address)
+            deadline = time.monotonic() + CONNECT_TIMEOUT_S
+            while err in (errno.EINPROGRESS, errno.EALREADY, errno.EWOULDBLOCK, errno.EINTR):
+                if self._stop.is_set():
+                    sock.close()
+                    return None
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TimeoutError(f"connect to {self.address[0]}:{self.address[1]} timed out")
+                _, ready, _ = select.select([], [sock], [], min(RECV_TIMEOUT_S, left))
+                if ready:
+                    err = sock.getsockopt(socket.SOL_SOCKET, socket.SO_ERROR)
+            if err:
+                raise OSError(err, os.strerror(err))
+            return sock
+        except BaseException:
+            sock.close()
+            raise
+
     def _session(self) -> None:
-        sock = socket.create_connection(self.address, timeout=CONNECT_TIMEOUT_S)
+        sock = self._connect()
+        if sock is None:
+            return
         self._sock = sock
         try:
             sock.settimeout(RECV_TIMEOUT_S)

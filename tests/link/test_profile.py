@@ -340,3 +340,33 @@ def test_drone_link_waits_for_a_control_port_that_opens_late():
         finally:
             assert link.close()
         assert "link-control" not in link.alive_threads()
+
+
+def test_the_control_client_stops_at_close_while_a_connect_hangs():
+    """A connect that does not complete (a loopback listener with a full backlog drops the
+    SYN, as an absent drone leaves it unanswered) neither opens nor counts a connection, and
+    close() ends the thread within its bound instead of waiting for the connect timeout."""
+    import socket
+
+    from ardrone_gcs.link.control_client import CONNECT_TIMEOUT_S, ControlClient
+
+    listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(0)
+    queued = socket.create_connection(listener.getsockname(), timeout=1.0)   # fills it
+    opened: list[bool] = []
+    client = ControlClient(listener.getsockname(), lambda data: None, retry_s=0.05,
+                           on_open=lambda: opened.append(True),
+                           on_close=lambda: opened.append(False))
+    try:
+        client.start()
+        time.sleep(0.3)                                  # inside the hanging connect
+        assert client.alive and not client.connected and client.connects == 0
+        t0 = time.monotonic()
+        assert client.close(0.5)
+        assert time.monotonic() - t0 < CONNECT_TIMEOUT_S / 2
+        assert opened == [] and client.disconnects == 0
+    finally:
+        client.close(0.5)
+        queued.close()
+        listener.close()
