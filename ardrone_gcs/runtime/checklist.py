@@ -72,7 +72,7 @@ def settings_item(profile: "DroneProfile | None") -> CheckItem:
     if profile is None or profile.state == "replay":
         return CheckItem(name, True, "not checked (no drone to ask)")
     if profile.state == "connecting":
-        return CheckItem(name, False, "waiting for the control port (TCP 5559)")
+        return CheckItem(name, False, "waiting for the control port: TCP 5559 not connected")
     if profile.state in ("waiting", "requested"):
         return CheckItem(name, False, "reading the dump (TCP 5559)")
     if profile.state == "correcting":

@@ -179,7 +179,7 @@ def test_requests_without_a_control_connection_do_not_count():
         assert not r.due(False, t)
     p = r.profile(30.0)
     assert p.state == "connecting" and not p.control_open and p.requests == 0
-    assert settings_item(p).detail == "waiting for the control port (TCP 5559)"
+    assert settings_item(p).detail == "waiting for the control port: TCP 5559 not connected"
     r.control_opened()
     assert r.due(False, 30.1) and r.profile(30.2).state == "requested"
     assert r.due(False, 32.2)                            # two on this connection, unanswered

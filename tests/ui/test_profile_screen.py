@@ -35,3 +35,23 @@ async def test_i_shows_firmware_settings_and_camera(sim_runtime):
         await pilot.press("i")
         await pilot.pause()
         assert not isinstance(app.screen, ProfileScreen)
+
+
+def test_the_dump_line_says_whether_the_port_or_the_drone_is_missing():
+    """The screen's "dump" line tells "waiting for the control port" from "no dump after N
+    requests", and counts the requests a closed connection gave back."""
+    from ardrone_gcs.link.profile import ProfileReader
+    from ardrone_gcs.ui.profile import dump_text
+
+    r = ProfileReader([("video:video_channel", "1")], retry_s=1.0, attempts=2,
+                      control_open=False)
+    assert dump_text(r.profile(0.0)).startswith("waiting for the control port (TCP 5559)")
+    r.control_opened()
+    assert r.due(False, 0.0)
+    r.control_closed()
+    assert dump_text(r.profile(0.5)).endswith(
+        "; 1 not counted (the connection closed before a dump)")
+    r.control_opened()
+    assert r.due(False, 0.6) and r.due(False, 1.7)
+    assert dump_text(r.profile(3.0)).startswith(
+        "no configuration dump on TCP 5559 after 2 requests")
