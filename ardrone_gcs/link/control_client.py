@@ -16,6 +16,8 @@ connection, a Wi-Fi drop-out makes the connect time out: either way the client t
 every ``retry_s`` (plus up to ``CONNECT_TIMEOUT_S``) until ``close()``. A connect looks at the
 stop event every ``RECV_TIMEOUT_S`` (to an absent drone it can take the whole timeout), so
 ``close()`` ends the thread within about that, connecting or reading.
+The open connection has TCP keepalive (``KEEPALIVE_*``): this client never writes, and
+without probes a drone rebooted or gone behind it would leave it open for good.
 """
 
 from __future__ import annotations
@@ -32,6 +34,16 @@ from ardrone_gcs.threads import NamedThread
 
 CONNECT_TIMEOUT_S = 1.0
 RECV_TIMEOUT_S = 0.1
+#: TCP keepalive on the open connection (Linux option names; skipped where absent): this
+#: client never writes, so without probes a drone rebooted behind the connection (its reset is
+#: only sent in answer to a segment) or one gone out of Wi-Fi range would leave it open for
+#: good, and the dump requests would count on it. With them the kernel finds it dead after
+#: about IDLE + COUNT x INTERVAL = 4 s without an answer (a rebooted drone answers the first
+#: probe with a reset) and the client connects again. The values are ours (the SDK instead
+#: re-opens the connection after 1 s without navdata: spec 2, step 8).
+KEEPALIVE_IDLE_S = 1
+KEEPALIVE_INTERVAL_S = 1
+KEEPALIVE_COUNT = 3
 
 
 class ControlClient:
@@ -110,6 +122,7 @@ class ControlClient:
                     err = sock.getsockopt(socket.SOL_SOCKET, socket.SO_ERROR)
             if err:
                 raise OSError(err, os.strerror(err))
+            _keepalive(sock)
             return sock
         except BaseException:
             sock.close()
@@ -142,3 +155,13 @@ class ControlClient:
             self.disconnects += 1
             if self._on_close is not None:
                 self._on_close()
+
+
+def _keepalive(sock: socket.socket) -> None:
+    """Keepalive probes on ``sock`` after ``KEEPALIVE_IDLE_S`` of silence (where supported)."""
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_KEEPALIVE, 1)
+    for name, value in (("TCP_KEEPIDLE", KEEPALIVE_IDLE_S), ("TCP_KEEPINTVL", KEEPALIVE_INTERVAL_S),
+                        ("TCP_KEEPCNT", KEEPALIVE_COUNT)):
+        option = getattr(socket, name, None)
+        if option is not None:
+            sock.setsockopt(socket.IPPROTO_TCP, option, value)

@@ -231,33 +231,36 @@ def test_a_correction_waits_for_the_control_port_without_giving_up():
 
 def test_the_control_client_tells_when_a_connection_opens_and_ends():
     """ControlClient against a loopback listener (127.0.0.1): on_open after each connect,
-    on_close when the drone side closes it (never for a refused connect); it connects again
-    after retry_s; a ProfileReader wired to it gives back the request of the dropped
-    connection, asks again on the next one and reads the dump sent there; close() stops the
-    thread within its bound and tells the end of the open connection."""
+    on_close when the drone side closes it or resets it (never for a refused connect); it
+    connects again after retry_s, with keepalive probes on; a ProfileReader wired to it (as
+    DroneLink does) gives back the request of the dropped connection, asks again on the next
+    one and reads the dump sent there; close() stops the thread within its bound and tells the
+    end of the open connection."""
     import socket
+    import struct
     import threading
 
     from ardrone_gcs.link.control_client import ControlClient
 
-    lock = threading.Lock()
-    events: list[str] = []
-    changed = threading.Condition(lock)
+    changed = threading.Condition()
+    events: list[tuple[str, str, int]] = []      # (callback, profile state then, given back)
     reader = ProfileReader([("video:video_channel", "1")], retry_s=10.0, control_open=False)
 
     def note(name: str, step) -> None:
         with changed:
             step()
-            events.append(name)
+            p = reader.profile(0.0)
+            events.append((name, p.state, p.given_back))
             changed.notify_all()
 
-    def wait_for(count: int) -> None:
+    def wait_count(name: str, count: int) -> None:
         with changed:
-            assert changed.wait_for(lambda: len(events) >= count, timeout=5.0), events
+            assert changed.wait_for(lambda: [e[0] for e in events].count(name) >= count,
+                                    timeout=5.0), events
 
     listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     listener.bind(("127.0.0.1", 0))
-    listener.listen(2)
+    listener.listen(4)
     listener.settimeout(5.0)
     client = ControlClient(listener.getsockname(), lambda data: note("bytes", lambda: reader.feed(data)),
                            retry_s=0.05, on_open=lambda: note("open", reader.control_opened),
@@ -265,25 +268,33 @@ def test_the_control_client_tells_when_a_connection_opens_and_ends():
     client.start()
     try:
         first, _ = listener.accept()
-        wait_for(1)
-        with lock:
-            assert reader.due(False, 1.0) and reader.profile(1.0).state == "requested"
-        first.close()                                    # dropped before the dump
-        wait_for(2)
-        with lock:
-            p = reader.profile(2.0)
-            assert events == ["open", "close"] and (p.state, p.given_back) == ("connecting", 1)
-        second, _ = listener.accept()
-        wait_for(3)
-        with lock:
-            assert reader.due(False, 2.1)                # at once, not 10 s after the first
-        second.sendall(b"video:video_channel = 1\n\0")
+        wait_count("open", 1)
         with changed:
-            assert changed.wait_for(lambda: reader.profile(3.0).state == "read", timeout=5.0)
-        assert client.connects == 2 and client.connected
+            assert reader.due(False, 1.0) and reader.profile(1.0).state == "requested"
+            sock = client._sock                          # probed: a vanished drone is noticed
+            assert sock is not None and sock.getsockopt(socket.SOL_SOCKET, socket.SO_KEEPALIVE)
+            if hasattr(socket, "TCP_KEEPIDLE"):
+                assert sock.getsockopt(socket.IPPROTO_TCP, socket.TCP_KEEPIDLE) == 1
+        first.close()                                    # dropped before the dump
+        wait_count("close", 1)
+        assert events[:2] == [("open", "waiting", 0), ("close", "connecting", 1)]
+        second, _ = listener.accept()
+        wait_count("open", 2)
+        with changed:
+            assert reader.due(False, 1.1)                # at once, not 10 s after the first
+        second.sendall(b"video:video_channel = 1\n\0")
+        wait_count("bytes", 1)
+        assert events[-1] == ("bytes", "read", 1) and client.connects == 2
+        errors = client.errors
+        second.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+        second.close()                                   # a reset (a drone rebooted behind it)
+        wait_count("close", 2)
+        assert client.errors == errors + 1 and ("close", "read", 1) in events
+        third, _ = listener.accept()
+        wait_count("open", 3)
         assert client.close(0.5) and not client.alive and not client.connected
-        assert events[-1] == "close" and client.disconnects == 2
-        second.close()
+        assert events[-1][0] == "close" and client.disconnects == 3 and client.connects == 3
+        third.close()
     finally:
         client.close(0.5)
         listener.close()
