@@ -46,9 +46,15 @@ WHITE_RATIO = 0.85             # the white centre: at least this fraction of the
 #: level (coded colours: 0.4-0.55 of it through the simulated camera, gray and black < 0.1)
 BLACK_SPREAD = 0.2
 #: with a gray circle, the black one is at most this fraction of the paper beside it (printed
-#: black reads 0.08-0.41 through the simulated camera, harsh set included; the dark spots of a
-#: photographic floor that pass for four gray circles read 0.46-0.64)
-GRAY_BLACK_MAX = 0.45
+#: black reads 0.08-0.41 through the simulated camera without glare; a glare spot lifts it: 0.45
+#: (session 4) refused 1 in 20 of the harsh set's true tags. The dark spots of a photographic
+#: floor that passed for four gray circles in session 4 read 0.46-0.64, but the checks added
+#: since (each coded circle ringed by paper, the paper's tint, a proposal's stricter checks)
+#: refuse them now: with this rule off, 0 tags on 5,000 photographic bare floors (the benchmark's
+#: 2,000 and seed 41's 3,000) and 0 wrong values. Harsh set at 0.45 / 0.6 / 0.75 / off:
+#: 52.5 / 51.0 / 46.0, 56.0 / 52.5 / 48.0, 56.0 / 53.0 / 48.0, the same %; 0.6 keeps it a
+#: margin below the floor spots' upper reading)
+GRAY_BLACK_MAX = 0.6
 #: the paper between neighbouring circles has the centre's tint (colour / lightness, per channel,
 #: within this): shade and glare change the paper's level, not its colour; a brown floor's
 #: lightest streaks between two circles of a tag and two dark knots of the wood do not

@@ -167,9 +167,9 @@ def test_a_square_out_from_the_tag_has_the_tag_as_twin():
     assert anchored.has_twin(ii, [(float(x), float(y)) for x, y in out], r)
 
 
-def _glared_colour_tag(colours_bgr):
+def _glared_colour_tag(colours_bgr, peak: float = 150.0):
     """A BGR tag (paper 230, black 20, the three coded circles ``colours_bgr`` for B, D, C) with a
-    lamp's glare spot over its black circle: +150 at its centre (sigma 1.5 radii), clipped at 255,
+    lamp's glare spot over its black circle: +``peak`` at its centre (sigma 1.5 radii), clipped at 255,
     so that the black reads ~0.6 of the (clipped) paper beside it."""
     side, (cx, cy) = 24.0, (88.0, 72.0)
     img = np.full((144, 176, 3), 110.0, np.float32)
@@ -180,7 +180,7 @@ def _glared_colour_tag(colours_bgr):
     for (x, y), col in zip(pts, [(20, 20, 20)] + list(colours_bgr)):
         cv2.circle(img, (int(round(x * 16)), int(round(y * 16))), int(round(r * 16)), col, -1, cv2.LINE_AA, 4)
     v, u = np.mgrid[0:144, 0:176]
-    spot = 150.0 * np.exp(-((u - pts[0][0]) ** 2 + (v - pts[0][1]) ** 2) / (2 * (1.5 * r) ** 2))
+    spot = peak * np.exp(-((u - pts[0][0]) ** 2 + (v - pts[0][1]) ** 2) / (2 * (1.5 * r) ** 2))
     img = np.clip(img + spot[..., None], 0, 255)
     img = cv2.GaussianBlur(img, (0, 0), 0.8).astype(np.uint8)
     return img, pts, r
@@ -215,3 +215,20 @@ def test_a_glared_black_circle_beside_a_gray_is_refused():
     bg = background(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY))
     corners = [Blob(x, y, r, 0.0, 0, (int(x), int(y), 1, 1), detector._NO_LABELS, ring=False) for x, y in pts]
     assert detector._sighting(img, bg, corners, strict=True) is None
+
+
+def test_a_glared_black_circle_beside_a_gray_reads_on_the_normal_path():
+    """A weaker glare spot (+100) lifts the black circle of a tag with a gray one (a light print:
+    165 on paper 230, so that it stays clearly lighter than the lifted black) to ~0.47 of its
+    paper: above session 4's 0.45 (``GRAY_BLACK_MAX``, made against the dark spots of bare
+    photographic floors), below 0.6: it reads."""
+    from ardrone_gcs.vision.circles import Blob
+
+    img, pts, r = _glared_colour_tag((BLUE, (165, 165, 165), GREEN), peak=100.0)
+    grey = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    bg = background(grey)
+    lift = float(grey[int(pts[0][1]), int(pts[0][0])]) / float(bg[int(pts[0][1]), int(pts[0][0])])
+    assert 0.45 < lift < 0.6, lift
+    corners = [Blob(x, y, r, 0.0, 0, (int(x), int(y), 1, 1), detector._NO_LABELS, ring=False) for x, y in pts]
+    s = detector._sighting(img, bg, corners)
+    assert s is not None and s.value == 0 * 16 + 2 * 4 + 3, s          # B blue, C green, D gray
