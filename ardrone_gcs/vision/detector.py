@@ -372,9 +372,10 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     if lw < WHITE_RATIO * paper[4]:
         return None                             # the centre is not the paper's white
     rb = rel[black]
+    # the black circle is the tag's only colourless one: no gray can be the one taken for black
+    lone = min(spread[i] for i in range(4) if i != black) >= BLACK_SPREAD
     if strict:
         plain = min((i for i in range(4) if spread[i] < BLACK_SPREAD), key=lambda i: lum_all[i], default=black)
-        lone = min(spread[i] for i in range(4) if i != black) >= BLACK_SPREAD
         if rb > (ANCHORED_LONE_BLACK_MAX if lone else ANCHORED_BLACK_MAX) or plain != black:
             return None                         # the black circle is not clearly the black one
     if spread[black] >= BLACK_SPREAD:
@@ -409,7 +410,7 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
                       # lifts it to a blue's or a red's lightness: the benchmark's harsh set read
                       # 50.5 / 50.0 / 45.5 -> 52.5 / 51.0 / 46.0 %, 0 wrong values on every set,
                       # 0 tags on 5,000 photographic bare floors)
-                      lone_black=min(spread[i] for i in range(4) if i != black) >= BLACK_SPREAD)
+                      lone_black=lone)
     if result is None:
         return None
     names, colour_conf = result
