@@ -137,6 +137,15 @@ def test_lockstep_configured_limits_are_sent_and_read_back():
 
 
 @pytest.mark.integration
+def _station_for(ports: dict[str, int]) -> StationConfig:
+    """The default configuration with its link on a loopback simulator's ``ports``."""
+    station = StationConfig()
+    return dataclasses.replace(station, link=dataclasses.replace(
+        station.link, address="127.0.0.2", bind_address="127.0.0.1", bind_equal_ports=False,
+        navdata_port=ports["navdata"], video_port=ports["video"], at_port=ports["at"],
+        control_port=ports["control"]))
+
+
 def test_drone_link_reads_the_dump_over_tcp_on_loopback():
     """DroneLink against the UDP simulator on 127.0.0.2: its link-control thread connects to
     the TCP control port, the dump is read after the start-up settings, and close() stops
@@ -148,11 +157,7 @@ def test_drone_link_reads_the_dump_over_tcp_on_loopback():
     with SimServer(Scenario(tags={}), bind="127.0.0.2", navdata_port=0, video_port=0,
                    at_port=0) as server:
         ports = server.ports
-        station = StationConfig()
-        station = dataclasses.replace(station, link=dataclasses.replace(
-            station.link, address="127.0.0.2", bind_address="127.0.0.1", bind_equal_ports=False,
-            navdata_port=ports["navdata"], video_port=ports["video"], at_port=ports["at"],
-            control_port=ports["control"]))
+        station = _station_for(ports)
         link = DroneLink.from_config(station, decode_in_process=False, realtime=False, nice=None)
         link.start()
         try:
@@ -318,11 +323,7 @@ def test_drone_link_waits_for_a_control_port_that_opens_late():
         assert server.control is not None
         server.control.close()                           # not listening yet
         server.control = None
-        station = StationConfig()
-        station = dataclasses.replace(station, link=dataclasses.replace(
-            station.link, address="127.0.0.2", bind_address="127.0.0.1", bind_equal_ports=False,
-            navdata_port=ports["navdata"], video_port=ports["video"], at_port=ports["at"],
-            control_port=ports["control"]))
+        station = _station_for(ports)
         link = DroneLink.from_config(station, decode_in_process=False, realtime=False, nice=None)
         quick = ProfileReader(link.options.expected or link.options.startup, retry_s=0.3,
                               attempts=3, control_open=False)
