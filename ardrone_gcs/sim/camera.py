@@ -118,9 +118,11 @@ class BottomCamera:
         self._rng = np.random.default_rng(seed + 7)
 
     def prepare(self) -> None:
-        """Build the floor raster now (about a second for the demo table) rather than at the
-        first picture."""
+        """Build the floor raster now (about a second for the demo table) and draw the real
+        camera's noise banks (~12 ms) rather than at the first picture."""
         self._floor()
+        if self._real is not None:
+            self._real.noise_banks()
 
     def _floor(self) -> FloorRenderer:
         with self._build:

@@ -511,22 +511,27 @@ class RealCamera:
         affine[:, :3] = self._mix * (self._wb * (self._gain * light))
         return cv2.transform(img, affine, dst=img)      # (pixel by pixel: in place is exact)
 
+    def noise_banks(self) -> np.ndarray:
+        """The camera's two banks of unit normals (read-only), drawn at the first call (~12 ms:
+        ``BottomCamera.prepare`` draws them with the floor, before the first picture)."""
+        if self._banks is None:
+            banks = np.random.default_rng(self._noise_seed).standard_normal(
+                (2, NOISE_BANK), dtype=np.float32)
+            banks.flags.writeable = False
+            self._banks = banks
+        return self._banks
+
     def _noise_windows(self, gen: np.random.Generator, shape: tuple[int, ...]
                        ) -> tuple[np.ndarray, np.ndarray]:
         """The two bank windows whose sum is ``_noise``'s noise (the same offsets drawn from
         ``gen``), each a read-only view of ``shape``. ``render_ycbcr`` adds them to the sensor
         one after the other, x + k a + k b instead of x + k (a + b): float32 sums in another
         order (a few ulps of a sample in 0..255), the same noise."""
-        if self._banks is None:
-            banks = np.random.default_rng(self._noise_seed).standard_normal(
-                (2, NOISE_BANK), dtype=np.float32)
-            banks.flags.writeable = False
-            self._banks = banks
-        n = int(np.prod(shape))
+        a, b = self.noise_banks()
+        n = math.prod(shape)
         if n > NOISE_BANK:
             raise ValueError(f"a {shape} picture needs more noise than the bank holds")
-        o1, o2 = (int(o) for o in gen.integers(0, NOISE_BANK - n + 1, size=2))
-        a, b = self._banks
+        o1, o2 = gen.integers(0, NOISE_BANK - n + 1, size=2).tolist()
         return a[o1:o1 + n].reshape(shape), b[o2:o2 + n].reshape(shape)
 
     def _noise(self, gen: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:

@@ -71,7 +71,16 @@ def quantise(blocks: np.ndarray, quants: Sequence[int], max_level: int = MAX_LEV
     return _quantise(x.reshape(8, -1), tuple(int(q) for q in quants), max_level).astype(np.int64)
 
 
-def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndarray:
+#: the largest |AC level| of 8-bit samples: an AC coefficient of the orthonormal DCT is the
+#: block less its mean (each sample within 127.5 of it) against a unit basis vector, so at
+#: most 8 x 127.5 = 1020, rounded 1020 (float32's error is below 0.01 here), and every
+#: quantisation factor is at least 2 (1 + (1 + u + v) q, q >= 1): 510 (an AC's factor is at
+#: least 3, so 340 in fact: the bound kept has a margin)
+AC_BOUND_8BIT = 510
+
+
+def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int,
+              eight_bit: bool = False) -> np.ndarray:
     """``quantise``'s levels as int16 (the same values: |level| <= 1023) of the blocks laid
     side by side in ``x`` (``fdct_rows``'s layout; ``x`` is overwritten by its DCT).
 
@@ -79,7 +88,9 @@ def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndar
     out alike (``_factors``): rint, F / Q, trunc and the clips are element by element. The
     zig-zag order is taken last, on the int16 levels (the same values as permuting the float
     coefficients first: a gather of half the bytes; 150 against 200 us a QCIF picture's
-    quantisation, tight loop, session 9).
+    quantisation, tight loop, session 9). ``eight_bit``: the blocks are 8-bit samples (the
+    planes of ``encode_picture``), whose AC levels stay within ``AC_BOUND_8BIT``: no AC clip
+    for a cap at or above it (one pass over the picture's coefficients fewer, the same levels).
     """
     if not 1 <= max_level <= MAX_AC_LEVEL:
         raise VideoError(f"max_level must be 1..{MAX_AC_LEVEL}, got {max_level}")
@@ -94,7 +105,8 @@ def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int) -> np.ndar
     # truncating then clipping
     np.divide(f, _factors(quants, f.shape[1]), out=f)
     dc = np.clip(f[0, :, 0], 1, MAX_DC)       # DC to 1..1023
-    np.clip(f, -max_level, max_level, out=f)  # AC to +-max_level (scalar bounds: the fast clip)
+    if not (eight_bit and max_level >= AC_BOUND_8BIT):      # (else the clip changes nothing)
+        np.clip(f, -max_level, max_level, out=f)  # AC to +-max_level (scalar bounds: the fast clip)
     f[0, :, 0] = dc
     return f.astype(np.int16).transpose(1, 0, 2)[:, _ZZ_U, _ZZ_V]     # (n, 64), zig-zag
 
@@ -156,116 +168,134 @@ def encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int
 
 
 def _code_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The UVLC code of every zero run (0..63) and of every signed level (-1023..1023, at
-    index level + 1023): lengths and values, spec 5.9. A run r > 0 is r with as many zeros
-    before it as it has bits (r = 0: the single bit 1); a level is its magnitude m (m = 1: the
-    bit 1) the same way, its last bit shifted out for the sign."""
+    """The UVLC code of every zero run and of every signed level, spec 5.9: lengths and
+    values. A run r > 0 is r with as many zeros before it as it has bits (r = 0: the single bit
+    1); a level is its magnitude m (m = 1: the bit 1) the same way, its last bit shifted out
+    for the sign. The run tables are indexed by r + 1 (the gap between two nonzero positions,
+    1..64; index 0 unused), the level tables by the level itself, -1023..1023, a negative
+    level at the end (numpy's indexing from the end: no offset to add)."""
     runs = np.arange(64)
     run_len = np.where(runs == 0, 1, 2 * _BITLEN[:64])
     run_val = np.where(runs == 0, 1, runs)
-    level = np.arange(-MAX_AC_LEVEL, MAX_AC_LEVEL + 1)
+    level = np.arange(2048)
+    level = np.where(level > MAX_AC_LEVEL, level - 2048, level)    # index -> its level
     mag, sign = np.abs(level), (level < 0).astype(np.int64)
-    lev_len = np.where(mag == 1, 2, 2 * _BITLEN[mag] + 1)
+    lev_len = np.where(mag == 1, 2, 2 * _BITLEN[np.minimum(mag, MAX_AC_LEVEL)] + 1)
     lev_val = np.where(mag == 1, 2, mag << 1) | sign
-    return run_len, run_val, lev_len, lev_val
+    return (np.concatenate(([0], run_len)), np.concatenate(([0], run_val)), lev_len, lev_val)
 
 
-_RUN_LEN, _RUN_VAL, _LEV_LEN, _LEV_VAL = _code_tables()
-#: a macroblock's six "block has AC" flags -> its coded-block bits (bit i = block i)
-_CBP_WEIGHTS = np.array([1, 2, 4, 8, 16, 32], np.int64)
+_GAP_LEN, _GAP_VAL, _LEV_LEN, _LEV_VAL = _code_tables()
+#: the DC token's length without its prefix bits: 10, and 9 more (the macroblock header) on
+#: each macroblock's first block; one (n_mb, 6) table per size, read-only
+_DC_BASE: dict[int, np.ndarray] = {}
+
+
+def _dc_base(n_mb: int) -> np.ndarray:
+    got = _DC_BASE.get(n_mb)
+    if got is None:
+        got = np.full((n_mb, 6), 10, np.int64)
+        got[:, 0] += 9
+        got.flags.writeable = False
+        _DC_BASE[n_mb] = got
+    return got
 
 
 def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: int, quant: int,
                    quants: list[int], fmt_res: tuple[int, int]) -> bytes:
     """``encode_levels`` once its arguments are checked (``quantise``'s levels are in range).
 
-    Every code of the picture gets its bit offset, length and value in one set of arrays
-    (filled in place, stream order within each kind of code), then ``_pack`` writes them.
+    The picture's nonzero levels, every DC among them, are one stream of tokens in stream
+    order (``np.flatnonzero``: block by block, zig-zag order within each): an AC is its
+    (run, level) pair, the run being the gap since the token before it (which is in its own
+    block: each block starts with its DC token); a DC token carries the bits that come before
+    the DC in the stream, the EOB of the block before it (when that block has AC and is in the
+    same GOB) and the macroblock header (on each macroblock's first block). A block's tokens
+    are then its whole code but for its EOB, so one cumulative sum gives every bit offset
+    within a GOB; the GOB headers, their byte alignment and each GOB's last EOB are placed in
+    Python. ``_pack`` writes the codes (equal bytes to the coder of sessions 1-10, which gave
+    each kind of code its own offsets: tests/protocol/uvlc/test_uvlc_entropy.py).
     """
     gobs, mbs = layout(width, height)
-    nblk = gobs * mbs * 6
-    levels = np.ascontiguousarray(levels)
-    nz = levels != 0
-    nz[:, 0] = False                               # the DC is coded apart
-    flat = np.flatnonzero(nz)                      # block * 64 + zig-zag position of each AC
-    rows = flat >> 6
-    # the zero run before each AC: since the previous AC of its block, or since the DC
-    prev = np.empty_like(flat)
-    prev[:1] = -1
-    prev[1:] = flat[:-1]
-    np.maximum(prev, flat & ~63, out=prev)
-    run = flat - prev
-    run -= 1
-    # (four lookups in small tables, 16 kB at most: one (run, level) table of 1 MB was faster
-    # in a tight loop but its scattered rows are cold in flight: session 8, docs/STATUS.md)
-    level = levels.ravel()[flat].astype(np.intp)
-    level += MAX_AC_LEVEL
-    lev_len = _LEV_LEN[level]
-    pair_len = _RUN_LEN[run] + lev_len
-    pair_val = _RUN_VAL[run] << lev_len
-    pair_val |= _LEV_VAL[level]
-    pair_bits = np.bincount(rows, weights=pair_len, minlength=nblk).astype(np.int64)
-    has_ac = pair_bits > 0
-    block_len = pair_bits + 10
-    np.add(block_len, EOB_LEN, out=block_len, where=has_ac)
-    # per macroblock: 9 header bits then its six blocks
-    units = np.empty((gobs * mbs, 7), dtype=np.int64)
-    units[:, 0] = 9
-    units[:, 1:] = block_len.reshape(-1, 6)
-    units = units.reshape(gobs, mbs * 7)
-    ends = np.cumsum(units, axis=1)
-    body = ends[:, -1].tolist()
-    gob_start = np.empty(gobs, dtype=np.int64)
-    n_pairs, n_eob = flat.size, int(np.count_nonzero(has_ac))
     n_mb = gobs * mbs
-    # code slots: picture header (3), GOB headers (gobs - 1), end code, MB headers, DCs, pairs, EOBs
-    n_codes = 3 + (gobs - 1) + 1 + n_mb + nblk + n_pairs + n_eob
-    off = np.empty(n_codes, np.int64)
-    length = np.empty(n_codes, np.int64)
-    value = np.empty(n_codes, np.int64)
+    nblk = n_mb * 6
+    per_gob = mbs * 6
+    lv = np.ascontiguousarray(levels).reshape(-1)
+    flat = np.flatnonzero(lv != 0)          # (on a bool array: ~7x faster than on the levels)
+    dc_at = np.flatnonzero((flat & 63) == 0)
+    if dc_at.size != nblk:                  # a DC of 0 (encode_levels allows it): still a token
+        nz = levels != 0
+        nz[:, 0] = True
+        flat = np.flatnonzero(nz)
+        dc_at = np.flatnonzero((flat & 63) == 0)
+    ntok = flat.size
+    level = lv[flat].astype(np.intp)
+    gap = np.empty_like(flat)
+    gap[0] = 1                              # (a DC's gap is junk, 1..64: replaced below)
+    np.subtract(flat[1:], flat[:-1], out=gap[1:])
+    lev_len = _LEV_LEN[level]
+    length = _GAP_LEN[gap]
+    length += lev_len
+    value = _GAP_VAL[gap]
+    value <<= lev_len
+    value |= _LEV_VAL[level]
+    # the DC tokens
+    tokens = np.empty(nblk, np.int64)        # tokens per block
+    tokens[:-1] = dc_at[1:]
+    tokens[-1] = ntok
+    tokens -= dc_at
+    has_ac = tokens > 1
+    eob = np.empty(nblk, bool)               # an EOB before the DC: the block before has AC
+    eob[0] = False
+    eob[1:] = has_ac[:-1]
+    eob[::per_gob] = False                   # (a GOB's last EOB comes before its end)
+    dc_len = _dc_base(n_mb).reshape(-1) + 3 * eob
+    dc_val = levels[:, 0].astype(np.int64).reshape(n_mb, 6)
+    cbp = np.packbits(has_ac.reshape(n_mb, 6), axis=1, bitorder="little")
+    dc_val[:, 0] |= (cbp[:, 0].astype(np.int64) | 0x80) << 10        # MBC 0, MBDESC 0x80 | cbp
+    dc_val = dc_val.reshape(-1)
+    dc_val |= (eob * EOB_CODE) << (dc_len - EOB_LEN)
+    length[dc_at] = dc_len
+    value[dc_at] = dc_val
+    # bit offsets: a cumulative sum within each GOB from its start
+    ends = np.cumsum(length)
+    first = dc_at[::per_gob]                 # each GOB's first token
+    last = np.empty(gobs, np.int64)
+    last[:-1] = first[1:]
+    last[-1] = ntok
+    before = ends[first] - length[first]     # the bits before each GOB's first token
+    body = (ends[last - 1] - before).tolist()
+    last_eob = has_ac[per_gob - 1::per_gob].tolist()
     head = START_CODE << 8 | fmt_res[0] << 6 | fmt_res[1] << 3       # PSC, format, res, PTYPE 0
     heads = [(0, 30, head), (30, 5, quant), (35, 32, frame_number & 0xFFFFFFFF)]
     pos_bits = 67
-    for g, bits in enumerate(body):
+    start = []
+    for g in range(gobs):
         if g:
             pos_bits = (pos_bits + 7) & ~7
             heads.append((pos_bits, 27, (START_CODE | g) << 5 | quants[g]))
             pos_bits += 27
-        gob_start[g] = pos_bits
-        pos_bits += bits
+        start.append(pos_bits)
+        pos_bits += body[g]
+        if last_eob[g]:
+            heads.append((pos_bits, EOB_LEN, EOB_CODE))
+            pos_bits += EOB_LEN
     pos_bits = (pos_bits + 7) & ~7
     heads.append((pos_bits, 22, START_CODE | END_GOB))
     total = ((pos_bits + 22 + 31) // 32) * 32
     k = len(heads)
-    off[:k], length[:k], value[:k] = zip(*heads)
-    ends -= units
-    ends += gob_start[:, None]
-    unit_off = ends.reshape(n_mb, 7)
-    off[k:k + n_mb] = unit_off[:, 0]
-    length[k:k + n_mb] = 9
-    np.add(has_ac.reshape(-1, 6) @ _CBP_WEIGHTS, 0x80, out=value[k:k + n_mb])
-    k += n_mb
-    blk_off = unit_off[:, 1:].reshape(-1)
-    off[k:k + nblk] = blk_off
-    length[k:k + nblk] = 10
-    value[k:k + nblk] = levels[:, 0]
-    k += nblk
-    if n_pairs:
-        # a pair's offset: its block's first pair bit + the pairs before it in its block
-        first = blk_off + 10
-        first -= np.cumsum(pair_bits) - pair_bits
-        cs = np.cumsum(pair_len)
-        cs -= pair_len
-        cs += first[rows]
-        off[k:k + n_pairs] = cs
-        length[k:k + n_pairs] = pair_len
-        value[k:k + n_pairs] = pair_val
-        k += n_pairs
-        coded = np.flatnonzero(has_ac)
-        off[k:] = blk_off[coded] + 10 + pair_bits[coded]
-        length[k:] = EOB_LEN
-        value[k:] = EOB_CODE
-    return _pack(off, length, value, total)
+    off = np.empty(k + ntok, np.int64)
+    lengths = np.empty(k + ntok, np.int64)
+    values = np.empty(k + ntok, np.int64)
+    off[:k], lengths[:k], values[:k] = zip(*heads)
+    shift = np.array(start, np.int64)
+    shift -= before
+    tok_off = off[k:]
+    np.subtract(ends, length, out=tok_off)
+    tok_off += np.repeat(shift, last - first)
+    lengths[k:] = length
+    values[k:] = value
+    return _pack(off, lengths, values, total)
 
 
 def _pack(off: np.ndarray, length: np.ndarray, value: np.ndarray, nbits: int) -> bytes:
@@ -298,7 +328,8 @@ def encode_picture(y: np.ndarray, cb: np.ndarray, cr: np.ndarray, frame_number: 
         raise VideoError(f"chroma planes {cb.shape}/{cr.shape} do not match luma {y.shape}")
     fmt_res, quants = _check(width, height, quant, gob_quants)
     gobs, mbs = layout(width, height)
-    levels = _quantise(_block_rows(y, cb, cr, gobs, mbs), tuple(quants), max_level)
+    eight_bit = y.dtype == cb.dtype == cr.dtype == np.uint8
+    levels = _quantise(_block_rows(y, cb, cr, gobs, mbs), tuple(quants), max_level, eight_bit)
     return _encode_levels(levels, width, height, frame_number, quant, quants, fmt_res)
 
 
