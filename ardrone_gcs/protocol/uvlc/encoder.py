@@ -250,10 +250,9 @@ def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: in
     eob[1:] = has_ac[:-1]
     eob[::per_gob] = False                   # (a GOB's last EOB comes before its end)
     dc_len = _dc_base(n_mb).reshape(-1) + 3 * eob
-    dc_val = levels[:, 0].astype(np.int64).reshape(n_mb, 6)
+    dc_val = levels[:, 0].astype(np.int64)
     cbp = np.packbits(has_ac.reshape(n_mb, 6), axis=1, bitorder="little")
-    dc_val[:, 0] |= (cbp[:, 0].astype(np.int64) | 0x80) << 10        # MBC 0, MBDESC 0x80 | cbp
-    dc_val = dc_val.reshape(-1)
+    dc_val[::6] |= (cbp[:, 0].astype(np.int64) | 0x80) << 10        # MBC 0, MBDESC 0x80 | cbp
     dc_val |= (eob * EOB_CODE) << (dc_len - EOB_LEN)
     length[dc_at] = dc_len
     value[dc_at] = dc_val
