@@ -305,7 +305,8 @@ def _pack(off: np.ndarray, length: np.ndarray, value: np.ndarray, nbits: int) ->
     word = off >> 5
     shift = 64 - (off & 31)
     shift -= length
-    v = (value.astype(np.uint64) << shift.astype(np.uint64)).astype("<u8", copy=False)
+    # (the values and shifts are >= 0: their int64 bits read as uint64, no copies)
+    v = (value.view(np.uint64) << shift.view(np.uint64)).astype("<u8", copy=False)
     halves = v.view("<u4").reshape(-1, 2)          # (its low 32 bits, its high 32 bits)
     words = np.bincount(word, weights=halves[:, 1], minlength=nwords + 1)
     word += 1
