@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import cv2
 import numpy as np
@@ -115,6 +116,34 @@ def lamp_spot(pose: CameraPose, lamp_x: float, lamp_y: float, ceiling_mm: float,
 
 
 _HALF_SQRT2 = math.sqrt(0.5)        # the sum of two unit normals scaled to unit variance
+_U32 = 0xFFFFFFFF
+
+
+def bounded_pair(next_uint32: Any, state: Any, lock: Any, high: int) -> tuple[int, int]:
+    """Two integers in [0, high) (1 <= high <= 2**32), exactly as ``Generator.integers(0, high,
+    size=2)`` draws them: numpy's bounded fill for a range below 2**32 takes each value from
+    the bit generator's 32-bit draws by Lemire's method (a draw times ``high``, its high 32
+    bits; a draw whose low 32 bits fall under (2**32 - high) mod high is drawn again), and a
+    range of one value draws nothing. ``next_uint32`` and ``state`` are the bit generator's
+    ctypes interface (``BitGenerator.ctypes``), ``lock`` its lock. The same values and the
+    generator left in the same state (tests/sim/test_noise_offsets.py, rejection-heavy ranges
+    and other draws in between included). Why: the Generator method costs ~9 us hot and 60-70
+    us in a lockstep flight, where its layers of Python and Cython fall out of the caches
+    between pictures (measured: a 16 MB pass between calls); this ~2.5 us hot, ~6 us cold."""
+    if high == 1:
+        return 0, 0
+    out = []
+    with lock:
+        for _ in range(2):
+            m = next_uint32(state) * high
+            low = m & _U32
+            if low < high:
+                threshold = (_U32 - (high - 1)) % high
+                while low < threshold:
+                    m = next_uint32(state) * high
+                    low = m & _U32
+            out.append(m >> 32)
+    return out[0], out[1]
 
 #: BGR -> full-range BT.601 Y, Cb, Cr (the rows of ``protocol.uvlc.color.bgr_to_ycbcr``'s
 #: formulas: Y = 0.299 R + 0.587 G + 0.114 B, Cb = (B - Y) / 1.772 + 128, Cr = (R - Y) / 1.402 + 128)
@@ -223,6 +252,7 @@ class RealCamera:
         #: same floats, ~600 kB a picture fewer fresh arrays) and the noise's buffer
         self._sensor = np.empty((h, w, 3), np.float32)
         self._noise_out: np.ndarray | None = None
+        self._bits: tuple[object, tuple[Any, Any, Any] | None] | None = None  # (_offsets)
         self.subframes_last = 0
 
     def _shading_map(self, h: int, w: int) -> np.ndarray:
@@ -521,6 +551,20 @@ class RealCamera:
             self._banks = banks
         return self._banks
 
+    def _offsets(self, gen: np.random.Generator, high: int) -> tuple[int, int]:
+        """``gen.integers(0, high, size=2).tolist()``: the same two values, ``gen`` left in the
+        same state (``bounded_pair``), the bit generator's interface kept for the next call."""
+        got = self._bits
+        if got is None or got[0] is not gen:
+            bits = gen.bit_generator
+            interface = getattr(bits, "ctypes", None)
+            got = self._bits = (gen, None if interface is None else
+                                (interface.next_uint32, interface.state, bits.lock))
+        if got[1] is None or not 1 <= high <= 1 << 32:
+            o1, o2 = gen.integers(0, high, size=2).tolist()
+            return o1, o2
+        return bounded_pair(*got[1], high)
+
     def _noise_windows(self, gen: np.random.Generator, shape: tuple[int, ...]
                        ) -> tuple[np.ndarray, np.ndarray]:
         """The two bank windows whose sum is ``_noise``'s noise (the same offsets drawn from
@@ -531,7 +575,7 @@ class RealCamera:
         n = math.prod(shape)
         if n > NOISE_BANK:
             raise ValueError(f"a {shape} picture needs more noise than the bank holds")
-        o1, o2 = gen.integers(0, NOISE_BANK - n + 1, size=2).tolist()
+        o1, o2 = self._offsets(gen, NOISE_BANK - n + 1)
         return a[o1:o1 + n].reshape(shape), b[o2:o2 + n].reshape(shape)
 
     def _noise(self, gen: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
