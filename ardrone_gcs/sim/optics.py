@@ -117,6 +117,7 @@ def lamp_spot(pose: CameraPose, lamp_x: float, lamp_y: float, ceiling_mm: float,
 
 _HALF_SQRT2 = math.sqrt(0.5)        # the sum of two unit normals scaled to unit variance
 _U32 = 0xFFFFFFFF
+_WHITE4, _BLACK4 = (255.0,) * 4, (0.0,) * 4      # cv2 scalars: every channel
 
 
 def bounded_pair(next_uint32: Any, state: Any, lock: Any, high: int) -> tuple[int, int]:
@@ -377,7 +378,10 @@ class RealCamera:
             k = float(noise_sigma) * _HALF_SQRT2
             cv2.scaleAdd(a, k, img, dst=img)
             cv2.scaleAdd(b, k, img, dst=img)
-        np.clip(img, 0.0, 255.0, out=img)     # the BGR picture's 0..255, each channel, one pass
+        # the BGR picture's 0..255, each channel (cv2.min / cv2.max with a 4-value scalar: every
+        # channel; the same floats as np.clip, whose Python layers cost more than its pass)
+        cv2.min(img, _WHITE4, dst=img)
+        cv2.max(img, _BLACK4, dst=img)
         return _planes(img)
 
     def _map(self, pose: CameraPose, motion: Motion, s: float, inv: list[list[float]]
@@ -401,40 +405,45 @@ class RealCamera:
                                    motion.roll_rate_deg_s, motion.pitch_rate_deg_s))
         roll_rate, pitch_rate, yaw_rate = (motion.roll_rate_deg_s, motion.pitch_rate_deg_s,
                                            motion.yaw_rate_deg_s)
-        a0 = _world_from_camera_rows(pose.roll_deg + roll_rate * s, pose.pitch_deg + pitch_rate * s,
-                                     pose.yaw_deg + yaw_rate * s)
+        # (the products written out term by term: the same float operations in the same order
+        # as the 3-element comprehensions they replace, ~15 us less Python a picture)
+        (r00, r01, r02), (r10, r11, r12), (az0, az1, az2) = _world_from_camera_rows(
+            pose.roll_deg + roll_rate * s, pose.pitch_deg + pitch_rate * s,
+            pose.yaw_deg + yaw_rate * s)
         (i00, i01, i02), (i10, i11, i12) = inv[0], inv[1]
-        ax = [i00 * a0[0][k] + i01 * a0[1][k] for k in range(3)]   # level column, row, z of d0
-        ay = [i10 * a0[0][k] + i11 * a0[1][k] for k in range(3)]
-        az = a0[2]
+        ax0, ax1, ax2 = i00 * r00 + i01 * r10, i00 * r01 + i01 * r11, i00 * r02 + i01 * r12
+        ay0, ay1, ay2 = i10 * r00 + i11 * r10, i10 * r01 + i11 * r11, i10 * r02 + i11 * r12
         x0, y0 = pose.x + motion.vx * s, pose.y + motion.vy * s
         z0 = max(1.0, pose.altitude + motion.vz * s)
         c0 = i00 * x0 + i01 * y0 + i02                          # the level pixel under the camera
         c1 = i10 * x0 + i11 * y0 + i12
         if moving:
             eps = 1e-3
-            a1 = _world_from_camera_rows(pose.roll_deg + roll_rate * (s + eps),
-                                         pose.pitch_deg + pitch_rate * (s + eps),
-                                         pose.yaw_deg + yaw_rate * (s + eps))
-            rate = [[(a1[i][k] - a0[i][k]) / eps for k in range(3)] for i in range(3)]
-            bx = [i00 * rate[0][k] + i01 * rate[1][k] for k in range(3)]     # of d1
-            by = [i10 * rate[0][k] + i11 * rate[1][k] for k in range(3)]
-            bz = rate[2]
+            (s00, s01, s02), (s10, s11, s12), (s20, s21, s22) = _world_from_camera_rows(
+                pose.roll_deg + roll_rate * (s + eps), pose.pitch_deg + pitch_rate * (s + eps),
+                pose.yaw_deg + yaw_rate * (s + eps))
+            q00, q01, q02 = (s00 - r00) / eps, (s01 - r01) / eps, (s02 - r02) / eps   # the rate
+            q10, q11, q12 = (s10 - r10) / eps, (s11 - r11) / eps, (s12 - r12) / eps
+            bz0, bz1, bz2 = (s20 - az0) / eps, (s21 - az1) / eps, (s22 - az2) / eps
+            bx0, bx1, bx2 = i00 * q00 + i01 * q10, i00 * q01 + i01 * q11, i00 * q02 + i01 * q12
+            by0, by1, by2 = i10 * q00 + i11 * q10, i10 * q01 + i11 * q11, i10 * q02 + i11 * q12
             a, b, vz = (i00 * motion.vx + i01 * motion.vy, i10 * motion.vx + i11 * motion.vy,
                         motion.vz)
-            w = np.array([[-z0 * ax[k] for k in range(3)]
-                          + [a * az[k] - z0 * bx[k] - vz * ax[k] for k in range(3)]
-                          + [a * bz[k] - vz * bx[k] for k in range(3)],
-                          [-z0 * ay[k] for k in range(3)]
-                          + [b * az[k] - z0 * by[k] - vz * ay[k] for k in range(3)]
-                          + [b * bz[k] - vz * by[k] for k in range(3)],
-                          [*az, *bz, 0.0, 0.0, 0.0]], np.float32)
+            w = np.array([[-z0 * ax0, -z0 * ax1, -z0 * ax2,
+                           a * az0 - z0 * bx0 - vz * ax0, a * az1 - z0 * bx1 - vz * ax1,
+                           a * az2 - z0 * bx2 - vz * ax2,
+                           a * bz0 - vz * bx0, a * bz1 - vz * bx1, a * bz2 - vz * bx2],
+                          [-z0 * ay0, -z0 * ay1, -z0 * ay2,
+                           b * az0 - z0 * by0 - vz * ay0, b * az1 - z0 * by1 - vz * ay1,
+                           b * az2 - z0 * by2 - vz * ay2,
+                           b * bz0 - vz * by0, b * bz1 - vz * by1, b * bz2 - vz * by2],
+                          [az0, az1, az2, bz0, bz1, bz2, 0.0, 0.0, 0.0]], np.float32)
             n = w @ self._features
         else:
-            w = np.array([[-z0 * ax[0], -z0 * ax[1], -z0 * ax[2]],
-                          [-z0 * ay[0], -z0 * ay[1], -z0 * ay[2]], az], np.float32)
+            w = np.array([[-z0 * ax0, -z0 * ax1, -z0 * ax2],
+                          [-z0 * ay0, -z0 * ay1, -z0 * ay2], [az0, az1, az2]], np.float32)
             n = w @ self._rays_t
-        if n[2].max() > -1e-3:                     # a ray near the horizon: the clamped route
+        if np.maximum.reduce(n[2]) > -1e-3:        # a ray near the horizon: the clamped route
             return self._map_reference(pose, motion, s, inv)
         grid = n[:2]
         np.divide(grid, n[2], out=grid)

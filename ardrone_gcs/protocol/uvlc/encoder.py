@@ -104,10 +104,16 @@ def _quantise(x: np.ndarray, quants: tuple[int, ...], max_level: int,
     # zero): the clips before it have integer bounds, so clipping then truncating is
     # truncating then clipping
     np.divide(f, _factors(quants, f.shape[1]), out=f)
-    dc = np.clip(f[0, :, 0], 1, MAX_DC)       # DC to 1..1023
-    if not (eight_bit and max_level >= AC_BOUND_8BIT):      # (else the clip changes nothing)
+    # (np.minimum / np.maximum: np.clip's Python layers cost more than its pass here)
+    dc = f[0, :, 0]
+    if eight_bit and max_level >= AC_BOUND_8BIT:      # no AC clip (it would change nothing)
+        np.maximum(dc, 1, out=dc)                     # DC to 1..1023, in place
+        np.minimum(dc, MAX_DC, out=dc)
+    else:
+        dc = np.maximum(dc, 1)
+        np.minimum(dc, MAX_DC, out=dc)
         np.clip(f, -max_level, max_level, out=f)  # AC to +-max_level (scalar bounds: the fast clip)
-    f[0, :, 0] = dc
+        f[0, :, 0] = dc
     return f.astype(np.int16).transpose(1, 0, 2)[:, _ZZ_U, _ZZ_V]     # (n, 64), zig-zag
 
 
@@ -132,9 +138,24 @@ def _factors(quants: tuple[int, ...], nblk: int) -> np.ndarray:
     return got
 
 
+_CHECKED: dict[tuple[int, int, int], tuple[tuple[int, int], list[int]]] = {}
+
+
 def _check(width: int, height: int, quant: int,
            gob_quants: Sequence[int] | None) -> tuple[tuple[int, int], list[int]]:
-    """(PFORMAT, PRESOLUTION) and the quantiser of every GOB; VideoError if not encodable."""
+    """(PFORMAT, PRESOLUTION) and the quantiser of every GOB; VideoError if not encodable.
+    (One quantiser for all: the answer kept per size and quantiser, a copy of its list
+    returned: a simulator encodes every picture alike.)"""
+    if gob_quants is None:
+        got = _CHECKED.get((width, height, quant))
+        if got is None:
+            got = _CHECKED[(width, height, quant)] = _check_once(width, height, quant, None)
+        return got[0], list(got[1])
+    return _check_once(width, height, quant, gob_quants)
+
+
+def _check_once(width: int, height: int, quant: int,
+                gob_quants: Sequence[int] | None) -> tuple[tuple[int, int], list[int]]:
     fmt_res = format_of_size(width, height)
     gobs, mbs = layout(width, height)
     if fmt_res is None or not 0 < gobs <= END_GOB:
@@ -221,13 +242,15 @@ def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: in
     nblk = n_mb * 6
     per_gob = mbs * 6
     lv = np.ascontiguousarray(levels).reshape(-1)
-    flat = np.flatnonzero(lv != 0)          # (on a bool array: ~7x faster than on the levels)
-    dc_at = np.flatnonzero((flat & 63) == 0)
+    # (nonzero on a bool array: ~7x faster than on the levels; the methods, not np.flatnonzero's
+    # Python layer, here and for cumsum and repeat below: ~4 us each fewer in a flight)
+    flat = (lv != 0).nonzero()[0]
+    dc_at = ((flat & 63) == 0).nonzero()[0]
     if dc_at.size != nblk:                  # a DC of 0 (encode_levels allows it): still a token
         nz = levels != 0
         nz[:, 0] = True
-        flat = np.flatnonzero(nz)
-        dc_at = np.flatnonzero((flat & 63) == 0)
+        flat = nz.reshape(-1).nonzero()[0]
+        dc_at = ((flat & 63) == 0).nonzero()[0]
     ntok = flat.size
     level = lv[flat].astype(np.intp)
     gap = np.empty_like(flat)
@@ -257,7 +280,7 @@ def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: in
     length[dc_at] = dc_len
     value[dc_at] = dc_val
     # bit offsets: a cumulative sum within each GOB from its start
-    ends = np.cumsum(length)
+    ends = length.cumsum()
     first = dc_at[::per_gob]                 # each GOB's first token
     last = np.empty(gobs, np.int64)
     last[:-1] = first[1:]
@@ -291,7 +314,7 @@ def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: in
     shift -= before
     tok_off = off[k:]
     np.subtract(ends, length, out=tok_off)
-    tok_off += np.repeat(shift, last - first)
+    tok_off += shift.repeat(last - first)
     lengths[k:] = length
     values[k:] = value
     return _pack(off, lengths, values, total)
