@@ -566,13 +566,15 @@ class RealCamera:
         got = self._bits
         if got is None or got[0] is not gen:
             bits = gen.bit_generator
-            interface = getattr(bits, "ctypes", None)
-            got = self._bits = (gen, None if interface is None else
-                                (interface.next_uint32, interface.state, bits.lock))
-        if got[1] is None or not 1 <= high <= 1 << 32:
+            ctypes_ = getattr(bits, "ctypes", None)
+            got = self._bits = (gen, None if ctypes_ is None else
+                                (ctypes_.next_uint32, ctypes_.state, bits.lock))
+        interface = got[1]
+        if interface is None or not 1 <= high <= 1 << 32:
             o1, o2 = gen.integers(0, high, size=2).tolist()
             return o1, o2
-        return bounded_pair(*got[1], high)
+        next_uint32, state, lock = interface
+        return bounded_pair(next_uint32, state, lock, high)
 
     def _noise_windows(self, gen: np.random.Generator, shape: tuple[int, ...]
                        ) -> tuple[np.ndarray, np.ndarray]:
