@@ -16,7 +16,7 @@ import numpy as np
 from ardrone_gcs.errors import VideoError
 from ardrone_gcs.protocol.uvlc.fast import decode_fast
 from ardrone_gcs.protocol.uvlc.idct import idct_blocks
-from ardrone_gcs.protocol.uvlc.picture import Picture
+from ardrone_gcs.protocol.uvlc.picture import Picture, _embed
 from ardrone_gcs.protocol.uvlc.tables import ZIGZAG, quant_factor_rows
 from ardrone_gcs.protocol.uvlc.walk import MAX_DATAGRAM, Parsed, Walk, _header
 
@@ -169,11 +169,4 @@ def _dequantise(coef: np.ndarray, walk: Walk) -> np.ndarray:
         out = coef * quant_factor_rows(np.repeat(mbq, 6)).astype(np.float64)
     if np.abs(out).max() > 32767:              # the SDK stores int16: wrap (unrealistic levels)
         out = out.astype(np.int64).astype(np.int16).astype(np.float64)
-    return out
-
-
-def _embed(plane: np.ndarray, width: int, height: int, fill: int) -> np.ndarray:
-    """A width x height plane with ``plane`` at its top left; the uncovered border black."""
-    out = np.full((height, width), fill, dtype=np.uint8)
-    out[:plane.shape[0], :plane.shape[1]] = plane
     return out

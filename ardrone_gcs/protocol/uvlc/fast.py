@@ -37,7 +37,7 @@ from ardrone_gcs.protocol.uvlc.fast_tables import (_EOB16, _LONG, _POOL, _POOL_M
                                                    _NotClean, _Scratch, _Tables)
 from ardrone_gcs.protocol.uvlc.fast_tables import _SCRATCH, long_pair  # noqa: F401 (tests: fast.X)
 from ardrone_gcs.protocol.uvlc.idct import _K, _KT
-from ardrone_gcs.protocol.uvlc.picture import Picture
+from ardrone_gcs.protocol.uvlc.picture import Picture, _embed
 from ardrone_gcs.protocol.uvlc.tables import END_GOB, effective_quant, layout
 
 _BLOCK_BITS = (1, 2, 4, 8, 16, 32)
@@ -247,7 +247,7 @@ def _decode(data: bytes, header: tuple[int, int, int, int, int], s: _Scratch) ->
         pix = s.get("pix", 64 * nb, np.uint8)
         pix.fill(0)
         return _picture(pix, gobs, mbs, width, height, frame, pquant, gob_quants)
-    st = np.array(starts, dtype=np.intp)
+    st = np.fromiter(starts, dtype=np.intp, count=len(starts))
     dsc = np.frombuffer(bytes(descs), dtype=np.uint8)      # (MBDESCs are bytes)
     every = len(coded) == gobs * mbs            # (a photograph: every macroblock coded ...)
     qblk: np.ndarray | int
@@ -365,8 +365,6 @@ def _plane_order(gobs: int, mbs: int) -> np.ndarray:
 
 def _picture(pix: np.ndarray, gobs: int, mbs: int, width: int, height: int, frame: int,
              pquant: int, gob_quants: list[int]) -> Picture:
-    from ardrone_gcs.protocol.uvlc.decoder import _embed
-
     # a block's row of 8 samples is one uint64: the three planes are one gather of them into a
     # fresh array (not the scratch), in plane order (numpy copies the 6-axis views of bytes the
     # planes are, a few bytes at a time: 45 against 13 us for QCIF)

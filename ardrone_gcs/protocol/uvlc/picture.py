@@ -45,3 +45,10 @@ class Picture:
     def i420(self) -> bytes:
         """The picture as planar I420 bytes (Y, then Cb, then Cr), the layout of ``*.sdk.yuv``."""
         return self.y.tobytes() + self.cb.tobytes() + self.cr.tobytes()
+
+
+def _embed(plane: np.ndarray, width: int, height: int, fill: int) -> np.ndarray:
+    """A width x height plane with ``plane`` at its top left; the uncovered border black."""
+    out = np.full((height, width), fill, dtype=np.uint8)
+    out[:plane.shape[0], :plane.shape[1]] = plane
+    return out
