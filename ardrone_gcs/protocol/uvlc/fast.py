@@ -90,7 +90,7 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
     A macroblock whose walk met a pair longer than 16 bits is walked again by ``_walk_mb_longs``.
     """
     h = t.h.data
-    views = (t.end.data, t.jl.data, h)
+    views = (t.end.data, h)
     nbits = t.nbits
     starts: list[int] = []
     coded: list[int] = []
@@ -117,7 +117,7 @@ def _walk(t: _Tables, p: int, pquant: int, gobs: int, mbs: int
     return starts, coded, descs, quants, gob_quants
 
 
-def _walk_gob(t: _Tables, views: tuple[memoryview, memoryview, memoryview], p: int, mb: int,
+def _walk_gob(t: _Tables, views: tuple[memoryview, memoryview], p: int, mb: int,
               mbs: int, q: int, starts: list[int], coded: list[int], descs: list[int],
               quants: list[int]) -> int:
     """The macroblocks of one GOB from ``p`` (its first macroblock ``mb``); the position after.
@@ -125,8 +125,11 @@ def _walk_gob(t: _Tables, views: tuple[memoryview, memoryview, memoryview], p: i
     ``starts`` gets 6 entries per entry of ``coded`` (which is appended when its macroblock is
     done). A chain that stopped on a longer pair gives a position of _LONG or more (or a table
     read beyond its end: IndexError): the macroblock is then walked again by ``_walk_mb_longs``.
+    A chain has stopped where ``end[e] == e`` (a pair length 0 there: an EOB, a longer pair
+    or past the data, which absorb; anywhere else ``end`` is further on): the test is the next
+    hop's own read, where a test on the pair lengths ``jl`` was a read more each hop.
     """
-    end, jl, h = views                    # memoryviews of t.end, t.jl, t.h
+    end, h = views                        # memoryviews of t.end, t.h
     eob = _EOB16
     nbits = t.nbits
     add_coded, add_desc, add_quant = coded.append, descs.append, quants.append
@@ -149,29 +152,29 @@ def _walk_gob(t: _Tables, views: tuple[memoryview, memoryview, memoryview], p: i
             if ac == 0x3F or ac == 0x0F:  # AC in all six blocks (most of a photograph), or in
                 s0 = p                    # the four Y blocks only (chroma flat: ~40 % more)
                 e = end[p + 10]
-                while jl[e]:              # more hops, to an EOB or a longer pair (pair
-                    e = end[e]            # length 0: it absorbs; positions only grow)
+                while (f := end[e]) != e:  # more hops, to an EOB or a longer pair (pair
+                    e = f                 # length 0: it absorbs, end[e] == e; positions grow)
                 s1 = e + eob[h[e]]
                 e = end[s1 + 10]
-                while jl[e]:
-                    e = end[e]
+                while (f := end[e]) != e:
+                    e = f
                 s2 = e + eob[h[e]]
                 e = end[s2 + 10]
-                while jl[e]:
-                    e = end[e]
+                while (f := end[e]) != e:
+                    e = f
                 s3 = e + eob[h[e]]
                 e = end[s3 + 10]
-                while jl[e]:
-                    e = end[e]
+                while (f := end[e]) != e:
+                    e = f
                 s4 = e + eob[h[e]]
                 if ac == 0x3F:
                     e = end[s4 + 10]
-                    while jl[e]:
-                        e = end[e]
+                    while (f := end[e]) != e:
+                        e = f
                     s5 = e + eob[h[e]]
                     e = end[s5 + 10]
-                    while jl[e]:
-                        e = end[e]
+                    while (f := end[e]) != e:
+                        e = f
                     p = e + eob[h[e]]
                     if p >= _LONG:
                         raise _Long
@@ -187,8 +190,8 @@ def _walk_gob(t: _Tables, views: tuple[memoryview, memoryview, memoryview], p: i
                     p += 10
                     if desc & mask:
                         e = end[p]
-                        while jl[e]:
-                            e = end[e]
+                        while (f := end[e]) != e:
+                            e = f
                         p = e + eob[h[e]]
                 if p >= _LONG:
                     raise _Long
@@ -204,7 +207,7 @@ def _walk_gob(t: _Tables, views: tuple[memoryview, memoryview, memoryview], p: i
 
 def _walk_mb_longs(t: _Tables, p: int, desc: int, starts: list[int]) -> int:
     """The blocks of one macroblock from ``p``, fixing each longer pair its chains stop on."""
-    end, jl, h = t.end.data, t.jl.data, t.h.data
+    end, h = t.end.data, t.h.data
     eob = _EOB16
     for mask in _BLOCK_BITS:
         starts.append(p)
@@ -212,8 +215,8 @@ def _walk_mb_longs(t: _Tables, p: int, desc: int, starts: list[int]) -> int:
         if desc & mask:
             while True:
                 e = end[p]
-                while jl[e]:
-                    e = end[e]
+                while (f := end[e]) != e:
+                    e = f
                 n = eob[h[e]]
                 if n < _LONG:
                     break
