@@ -91,11 +91,15 @@ def _stray_widget_objects() -> tuple[int, int]:
 
 async def test_screen_changes_leave_no_widgets_behind(fake_runtime):
     """Each screen opened (the help page was one) used to keep ~8 footer keys and their
-    rendered lines alive; the help is now an overlay, the event log is a screen."""
+    rendered lines alive; the help is now an overlay, the event log is a screen.
+
+    Five rounds (20 before): with GcsFooter's watcher pruning taken out, 5 rounds leave 42
+    removed keys alive (3 rounds: 21); with its cache clearing taken out, 68 stray caches
+    (3 rounds: 30) against the bound of 4; both fixed: 0 and 0."""
     app = GcsApp(fake_runtime, poll_s=3600.0)
     async with app.run_test(size=(200, 50)) as pilot:
         await pilot.pause()
-        for _ in range(20):
+        for _ in range(5):
             await pilot.press("e")
             await pilot.pause()
             await pilot.press("escape")
