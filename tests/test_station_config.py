@@ -32,13 +32,14 @@ def test_the_default_file_reads_back_as_the_defaults():
 
 def test_every_key_of_the_default_file_has_a_comment():
     """Each ``key: value`` line (live or commented out) ends with a non-empty comment."""
-    keys = [line for line in default_text().splitlines()
+    text = default_text()                        # (~0.25 s each: made once here)
+    keys = [line for line in text.splitlines()
             if re.match(r"^\s+(# )?\w+: ", line)]
     assert len(keys) > 100                       # every section is there, not a stub
     bare = [line for line in keys if not re.search(r":.*  # \S", line)]
     assert bare == []
     for section in ("drone", "link", "estimator", "autopilot", "failsafes", "camera", "ui"):
-        assert f"\n{section}:" in default_text()
+        assert f"\n{section}:" in text
 
 
 def test_the_preset_is_a_key_that_counts_in_the_default_file():
