@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ardrone_gcs.protocol.uvlc import fast
-from ardrone_gcs.protocol.uvlc.bits import windows
+from ardrone_gcs.protocol.uvlc.bits import PAIR16, UNKNOWN, windows
 from ardrone_gcs.protocol.uvlc.walk import start_code
 
 
@@ -49,3 +49,27 @@ def test_start_code_scan_equals_the_careful_walks():
             found += want is not None
             nones += want is None
     assert found > 200 and nones > 200
+
+
+def test_a_chain_stops_exactly_where_the_pair_length_is_zero():
+    """The walk stops a chain where ``end[e] == e``: that is where the pair length is 0 (an EOB,
+    a longer pair not yet fixed, past the data), and nowhere else, before and after
+    ``fix_long`` mends the tables around longer pairs (random bytes, zero-rich ones: long
+    codes)."""
+    rng = np.random.default_rng(41)
+    fixed = 0
+    for trial in range(12):
+        n = int(rng.integers(200, 3000))
+        data = (_zero_rich(rng, n) if trial % 2 else
+                rng.integers(0, 256, n, dtype=np.uint8).tobytes())
+        t = fast._Tables(data, fast._Scratch())
+        m = t.end.size
+        here = np.arange(m)
+        assert np.array_equal(t.end == here, t.jl[:m] == 0), trial
+        longs = [q for q in range(t.nbits) if PAIR16[t.h[q]] == UNKNOWN
+                 and fast.long_pair(t.h.data, q) is not None]
+        for q in longs[:5]:
+            t.fix_long(q)
+            fixed += 1
+        assert np.array_equal(t.end == here, t.jl[:m] == 0), trial
+    assert fixed > 10
