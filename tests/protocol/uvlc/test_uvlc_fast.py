@@ -97,6 +97,32 @@ def test_uncoded_macroblocks_on_the_fast_path():
     _assert_same(pic, decode_careful(data))
 
 
+def test_coded_and_uncoded_macroblocks_mixed_in_a_gob():
+    """GOBs where coded macroblocks alternate with MBC = 1 ones, at GQUANTs of their own (the
+    walk lists the coded ones and their quantisers once a GOB): the fast path takes it and
+    equals the careful path."""
+    qcif = encode_bgr(busy_scene(176, 144), 43)
+    head, segs, end = gob_segments(qcif, 9)
+    p, width, height, pquant, _frame = _header(qcif)
+    t = fast._Tables(qcif, fast._Scratch())
+    starts = fast._walk(t, p, pquant, 9, 11)[0]
+    bits = head + "".join(segs) + end
+    out = head + segs[0]                          # (head: the header and GOB 0; segs[0]: GOB 1)
+    for g in (2, 3):
+        at = len(head) + sum(len(x) for x in segs[:g - 1])
+        mb_at = [starts[6 * (11 * g + i)] - 9 for i in range(11)] + [at + len(segs[g - 1])]
+        gob = segs[g - 1][:22] + f"{4 * g:05b}"   # start code, a GQUANT of its own
+        for i in range(11):
+            gob += "1" if (i + g) % 3 == 0 else bits[mb_at[i]:mb_at[i + 1]]
+        out += gob + "0" * (-len(gob) % 8)
+    data = from_bits(out + "".join(segs[3:]) + end)
+    pic = _fast(data)
+    assert pic is not None
+    _assert_same(pic, decode_careful(data))
+    assert (pic.y[32:48, 16:32] == 0).all() and (pic.y[48:64, 0:16] == 0).all()   # MBC = 1
+    assert not (pic.y[32:48, 0:16] == 0).all() and not (pic.y[48:64, 16:32] == 0).all()
+
+
 def test_damaged_datagrams_are_declined_or_identical():
     """Mutated datagrams: the fast path returns None, or a complete picture equal to the careful
     path's; decode_picture equals the careful path either way."""
