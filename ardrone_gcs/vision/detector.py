@@ -70,7 +70,14 @@ _RING = np.column_stack([np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) *
 #: as the other: the weak one may be the strong one's bleeding (a gray beside a blue at 1.7 m
 #: read blue at 0.26 of its neighbour's chroma); not reported
 BLEED_RATIO = 0.4
-PAPER_RATIO = 0.7              # paper between circles: this far from black to white
+PAPER_RATIO = 0.7              # paper between circles: this far from black to white ...
+#: ... on both sides of one pair of opposite sides; the other pair's may read down to this: a
+#: motion blur along one side's direction smears its two circles over the gap between them (a
+#: 4 px gap at 1.6-2 m under the harsh set's 30 ms exposure, the blur 10-13 px along that side)
+#: and spares the sides across it
+PAPER_RATIO_BLURRED = 0.5
+SMEAR_RADII = 1.3
+SMEAR_MIN = 0.15
 _LUMA = np.array([0.114, 0.587, 0.299])
 _NEXT = np.array([1, 2, 3, 0], dtype=np.intp)   #: each circle's neighbour around the square
 DEEP_RATIOS = (CORE_RATIO, BLACK_RATIO)   # second look, when the first found no tag (decreasing)
@@ -160,6 +167,7 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
 
 #: at most this many circle candidates not in a found tag anchor a search from one circle
 MAX_ANCHORS = 24
+PROPOSALS = 3
 #: two tags' centres are at least MIN_SPACING_MM (400 mm = 13.3 circle radii) apart: a proposal
 #: (or an anchor) within this many radii of a found tag's centre is not a tag of its own
 SPACING_RADII = 8.0
@@ -262,11 +270,12 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
     anchors = [refine(gray, bg, b) for b, k in zip(free, keep) if k]
     if not anchors:
         return []
-    proposals = anchored.propose(ii, [(a.x, a.y, a.r) for a in anchors])
-    for a, proposal in zip(anchors, proposals):
-        if proposal is None or not clear(a.x, a.y):
+    several = anchored.propose_several(ii, [(a.x, a.y, a.r) for a in anchors], PROPOSALS)
+    tries = ((a, q, placed) for a, ps in zip(anchors, several) for p in ps
+             for q, placed in ((anchored.peaks(ii, list(p), a.r), False), (list(p), True)))
+    for a, pts, placed in tries:
+        if not clear(a.x, a.y):
             continue
-        pts = anchored.peaks(ii, list(proposal), a.r)
         quad = [(a.x, a.y)] + pts
         cx, cy = sum(p[0] for p in quad) / 4, sum(p[1] for p in quad) / 4
         if not _paper_in_view(quad, a.r, gray.shape):
@@ -278,7 +287,7 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
         corners = [_point_blob(x, y, r) for x, y in quad]
         if not is_square(corners) or not anchored.ringed(ii, quad, r) or anchored.has_twin(ii, quad, r):
             continue
-        s = _sighting(bgr, bg, corners, strict=True)
+        s = _sighting(bgr, bg, corners, strict=True, placed=placed)
         if s is not None and clear(*s.center):
             out.append(s)
     return out
@@ -415,7 +424,7 @@ def _drop_overlaps(sightings: list[TagSighting]) -> list[TagSighting]:
 
 
 def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = False,
-              ghost: int = -1) -> TagSighting | None:
+              ghost: int = -1, placed: bool = False) -> TagSighting | None:
     """The tag whose circles are ``quad`` (in order around), or None. ``strict`` (a square
     proposed from one circle, ``_anchored``): the black circle is also the darkest colourless
     one in plain lightness, and at most ``ANCHORED_BLACK_MAX`` of its paper. ``ghost``: the
@@ -457,6 +466,8 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     rb = rel[black]
     if ghost >= 0 and (black == ghost or rb > FAINT_BLACK_MAX):
         return None
+    if placed and rb > FAINT_BLACK_MAX:
+        return None
     # the black circle is the tag's only colourless one: no gray can be the one taken for black
     lone = min(spread[i] for i in range(4) if i != black) >= BLACK_SPREAD
     if strict:
@@ -468,15 +479,44 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     # lightness relative to the paper beside it, between neighbours (4) and around each circle
     lum_rest = got[5 * k:] @ _LUMA
     rel_rest = lum_rest / np.maximum(paper_all[5:], 1.0)
-    mid_rel = rel_rest[:4]
-    if float(mid_rel.min()) < rb + PAPER_RATIO * (lw / max(paper[4], 1.0) - rb):
+    span = lw / max(paper[4], 1.0) - rb
+    m0, m1, m2, m3 = ((rel_rest[:4] - rb) / max(span, 1e-6)).tolist()
+    if max(min(m0, m2), min(m1, m3)) < PAPER_RATIO or min(m0, m1, m2, m3) < PAPER_RATIO_BLURRED:
         return None                             # no paper between neighbouring circles
+    if min(m0, m1, m2, m3) < PAPER_RATIO:
+        # a blur along the darkened sides: the black circle is smeared along them too
+        p = [np.array(q) for q in pts]
+        u = (p[1] - p[0] + p[2] - p[3]) if min(m0, m2) < min(m1, m3) else (p[2] - p[1] + p[3] - p[0])
+        u = u / max(float(np.hypot(*u)), 1e-6) * (SMEAR_RADII * radius)
+        bx, by = pts[black]
+        q = np.array([(bx + u[0], by + u[1]), (bx - u[0], by - u[1]), (bx - u[1], by + u[0]), (bx + u[1], by - u[0])])
+        ql = bilinear(bgr, q[:, 0], q[:, 1]) @ _LUMA
+        qi = np.minimum(np.maximum(np.rint(q).astype(np.intp), 0), (wb - 1, hb - 1))
+        qp = bg.ravel().take(qi[:, 1] * wb + qi[:, 0]).astype(np.float32)
+        dark = 1.0 - ql / np.maximum(qp, 1.0)
+        smear = (float(dark[:2].mean()) - float(dark[2:].mean())) / max(1.0 - rb, 1e-6)
+        import os
+        if os.environ.get("DBG"): print("smear", round(smear, 2), [round(x, 2) for x in (m0, m1, m2, m3)], [round(float(x), 2) for x in dark], round(rb, 2))
+        if smear < SMEAR_MIN:
+            return None
     # each circle's white: the centre's colour (the light's tint) at the paper's level there
     white = cols[4]
     tint = [c / max(lw, 1.0) for c in white]
     mid_cols = got[5 * k:5 * k + 4]
     mid_tint = mid_cols / np.maximum(lum_rest[:4], 1.0)[:, None]
-    tint_dev = float(np.abs(mid_tint - np.array(tint, np.float32)).max())
+    dev = np.abs(mid_tint - np.array(tint, np.float32)).max(axis=1)
+    blurred = np.array([m0, m1, m2, m3]) < PAPER_RATIO
+    if blurred.any():
+        # where the blur smeared two circles over the gap between them, the gap is a blend of
+        # the paper and those circles: what is left of its colour beyond that blend is judged
+        white_np = np.array(white, np.float32)
+        pap = white_np[None, :] * (paper_all[5:9] / max(paper[4], 1.0))[:, None]
+        ends = (big[:4] + big.take(_NEXT, axis=0)) / 2 - pap
+        off = mid_cols - pap
+        beta = np.clip((off * ends).sum(axis=1) / np.maximum((ends * ends).sum(axis=1), 1.0), 0.0, 1.0)
+        rest = off - beta[:, None] * ends
+        dev = np.where(blurred, np.abs(rest).max(axis=1) / np.maximum(lum_rest[:4], 1.0), dev)
+    tint_dev = float(dev.max())
     if tint_dev > PAPER_TINT:
         return None                             # "paper" of another colour than the centre's
     if strict:
