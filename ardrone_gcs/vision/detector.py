@@ -76,6 +76,10 @@ PAPER_RATIO = 0.7              # paper between circles: this far from black to w
 #: 4 px gap at 1.6-2 m under the harsh set's 30 ms exposure, the blur 10-13 px along that side)
 #: and spares the sides across it
 PAPER_RATIO_BLURRED = 0.5
+#: such a blur smears the black circle along those sides too: its darkness (1 - level / paper)
+#: SMEAR_RADII radii from its centre along them, less that across them, in units of its own
+#: darkness, is at least SMEAR_MIN (the harsh set's squares with a darkened side: true tags read
+#: 0.21-0.60, a square of two tag circles and two floor points beside them -0.33-0.09)
 SMEAR_RADII = 1.3
 SMEAR_MIN = 0.15
 _LUMA = np.array([0.114, 0.587, 0.299])
@@ -167,6 +171,11 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
 
 #: at most this many circle candidates not in a found tag anchor a search from one circle
 MAX_ANCHORS = 24
+#: each anchor's best few squares are tried, best first (the best-scored one can be the floor's:
+#: a faint coded circle scores below a dark floor beyond the tag), each first with its corners
+#: moved to the darkness peaks near them, then as placed (a faint circle's peak can be its
+#: neighbour's smear). 1 -> 3: the harsh set (lamp) read 92.0 / 95.5 / 88.5 -> 92.5 / 95.5 / 88.5 %,
+#: its tag-glare version 57.0 / 54.5 / 50.0 -> 57.0 / 55.0 / 50.5 %, 0 wrong values
 PROPOSALS = 3
 #: two tags' centres are at least MIN_SPACING_MM (400 mm = 13.3 circle radii) apart: a proposal
 #: (or an anchor) within this many radii of a found tag's centre is not a tag of its own
@@ -291,6 +300,23 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
         if s is not None and clear(*s.center):
             out.append(s)
     return out
+
+
+def _smear(bgr: np.ndarray, bg: np.ndarray, at: tuple[float, float], along: tuple[float, float],
+           radius: float, rel: float) -> float:
+    """How much a circle at ``at`` (lightness ``rel`` of its paper) is smeared in the direction
+    ``along``: its darkness ``SMEAR_RADII`` radii from its centre that way, less across it, in
+    units of its own darkness (0 for a round circle)."""
+    n = max(math.hypot(*along), 1e-6)
+    ux, uy = along[0] / n * SMEAR_RADII * radius, along[1] / n * SMEAR_RADII * radius
+    x, y = at
+    q = np.array([(x + ux, y + uy), (x - ux, y - uy), (x - uy, y + ux), (x + uy, y - ux)])
+    level = bilinear(bgr, q[:, 0], q[:, 1]) @ _LUMA
+    hb, wb = bg.shape
+    qi = np.minimum(np.maximum(np.rint(q).astype(np.intp), 0), (wb - 1, hb - 1))
+    paper = bg.ravel().take(qi[:, 1] * wb + qi[:, 0]).astype(np.float32)
+    dark = 1.0 - level / np.maximum(paper, 1.0)
+    return (float(dark[:2].mean()) - float(dark[2:].mean())) / max(1.0 - rel, 1e-6)
 
 
 def _point_blob(x: float, y: float, r: float) -> Blob:
@@ -430,7 +456,10 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     one in plain lightness, and at most ``ANCHORED_BLACK_MAX`` of its paper. ``ghost``: the
     index of a corner where no circle was found (a square's predicted fourth corner): it can
     only be a faint gray (``colour.FAINT_GRAY_MAX``), never the black circle, and only beside
-    a black circle at most ``FAINT_BLACK_MAX`` of its paper."""
+    a black circle at most ``FAINT_BLACK_MAX`` of its paper. ``placed``: the corners are a
+    proposal's, not moved to the darkness near them; read only beside a black circle at most
+    ``FAINT_BLACK_MAX`` of its paper (under a glare spot such a square read a washed gray as
+    green: the benchmark's tag-glare set's one wrong value)."""
     pts = [(b.x, b.y) for b in quad]
     radius = sum(b.r for b in quad) / 4
     cx, cy = _intersection(pts[0], pts[2], pts[1], pts[3])
@@ -467,7 +496,7 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     if ghost >= 0 and (black == ghost or rb > FAINT_BLACK_MAX):
         return None
     if placed and rb > FAINT_BLACK_MAX:
-        return None
+        return None                             # placed corners only where no glare lifts the black
     # the black circle is the tag's only colourless one: no gray can be the one taken for black
     lone = min(spread[i] for i in range(4) if i != black) >= BLACK_SPREAD
     if strict:
@@ -484,20 +513,11 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     if max(min(m0, m2), min(m1, m3)) < PAPER_RATIO or min(m0, m1, m2, m3) < PAPER_RATIO_BLURRED:
         return None                             # no paper between neighbouring circles
     if min(m0, m1, m2, m3) < PAPER_RATIO:
-        # a blur along the darkened sides: the black circle is smeared along them too
-        p = [np.array(q) for q in pts]
-        u = (p[1] - p[0] + p[2] - p[3]) if min(m0, m2) < min(m1, m3) else (p[2] - p[1] + p[3] - p[0])
-        u = u / max(float(np.hypot(*u)), 1e-6) * (SMEAR_RADII * radius)
-        bx, by = pts[black]
-        q = np.array([(bx + u[0], by + u[1]), (bx - u[0], by - u[1]), (bx - u[1], by + u[0]), (bx + u[1], by - u[0])])
-        ql = bilinear(bgr, q[:, 0], q[:, 1]) @ _LUMA
-        qi = np.minimum(np.maximum(np.rint(q).astype(np.intp), 0), (wb - 1, hb - 1))
-        qp = bg.ravel().take(qi[:, 1] * wb + qi[:, 0]).astype(np.float32)
-        dark = 1.0 - ql / np.maximum(qp, 1.0)
-        smear = (float(dark[:2].mean()) - float(dark[2:].mean())) / max(1.0 - rb, 1e-6)
-        import os
-        if os.environ.get("DBG"): print("smear", round(smear, 2), [round(x, 2) for x in (m0, m1, m2, m3)], [round(float(x), 2) for x in dark], round(rb, 2))
-        if smear < SMEAR_MIN:
+        # darkened sides: only by a blur along them, which smears the black circle along them too
+        (x0, y0), (x1, y1), (x2, y2), (x3, y3) = pts
+        along = (x1 - x0 + x2 - x3, y1 - y0 + y2 - y3) if min(m0, m2) < min(m1, m3) else \
+            (x2 - x1 + x3 - x0, y2 - y1 + y3 - y0)
+        if _smear(bgr, bg, pts[black], along, radius, rb) < SMEAR_MIN:
             return None
     # each circle's white: the centre's colour (the light's tint) at the paper's level there
     white = cols[4]
@@ -509,12 +529,13 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     if blurred.any():
         # where the blur smeared two circles over the gap between them, the gap is a blend of
         # the paper and those circles: what is left of its colour beyond that blend is judged
-        white_np = np.array(white, np.float32)
-        pap = white_np[None, :] * (paper_all[5:9] / max(paper[4], 1.0))[:, None]
+        # (the harsh set (lamp) read 87.5 -> 88.5 % in 1.6-2 m, 0 wrong values, against the
+        # plain tint; with no tint judged there, a wrong value)
+        pap = np.array(white, np.float32)[None, :] * (paper_all[5:9] / max(paper[4], 1.0))[:, None]
         ends = (big[:4] + big.take(_NEXT, axis=0)) / 2 - pap
         off = mid_cols - pap
-        beta = np.clip((off * ends).sum(axis=1) / np.maximum((ends * ends).sum(axis=1), 1.0), 0.0, 1.0)
-        rest = off - beta[:, None] * ends
+        share = np.clip((off * ends).sum(axis=1) / np.maximum((ends * ends).sum(axis=1), 1.0), 0.0, 1.0)
+        rest = off - share[:, None] * ends
         dev = np.where(blurred, np.abs(rest).max(axis=1) / np.maximum(lum_rest[:4], 1.0), dev)
     tint_dev = float(dev.max())
     if tint_dev > PAPER_TINT:
