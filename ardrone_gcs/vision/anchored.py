@@ -95,19 +95,10 @@ _LO = _OFFSETS[:, :3].min(axis=1)           # the corners' bounding box, per pro
 _HI = _OFFSETS[:, :3].max(axis=1)
 
 
-Proposal = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
-
-
-def propose(ii: np.ndarray, anchors: list[tuple[float, float, float]]) -> list[Proposal | None]:
+def propose(ii: np.ndarray, anchors: list[tuple[float, float, float]]
+            ) -> list[tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None]:
     """For each anchor (x, y, radius): the best proposal (B, D, C) of a square with a corner
-    there, or None (``propose_several``'s first)."""
-    return [p[0] if p else None for p in propose_several(ii, anchors, 1)]
-
-
-def propose_several(ii: np.ndarray, anchors: list[tuple[float, float, float]], most: int
-                    ) -> list[list[Proposal]]:
-    """For each anchor (x, y, radius): up to ``most`` proposals (B, D, C) of squares with a
-    corner there, best first, each square once (their centres a radius apart).
+    there, or None.
 
     Corners in order around: A, B, D, C (B and C the neighbours of A, D its opposite); both
     turning senses and every angle and scale are scored together: the darkness of the least
@@ -126,24 +117,19 @@ def propose_several(ii: np.ndarray, anchors: list[tuple[float, float, float]], m
                    np.repeat(half, _KEY_X.size)).reshape(len(a), -1, 4)
     corner = d[:, :, :3].min(axis=2)
     ai, pi = np.nonzero(inside & (corner >= CORNER_DARK) & (d[:, :, 3] <= CENTRE_DARK))
-    out: list[list[Proposal]] = [[] for _ in range(len(a))]
+    out: list[tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None] = [None] * len(a)
     if len(ai) == 0:
         return out
     px = a[ai, 0:1] + a[ai, 2:3] * _OFFSETS[pi, :, 0]
     py = a[ai, 1:2] + a[ai, 2:3] * _OFFSETS[pi, :, 1]
     mids = _box_means(ii, px[:, 4:].ravel(), py[:, 4:].ravel(), np.repeat(half[ai], 4)).reshape(len(ai), 4)
     score = corner[ai, pi] - np.maximum(d[ai, pi, 3], MID_WEIGHT * mids.max(axis=1))
-    centres: list[list[tuple[float, float]]] = [[] for _ in range(len(a))]
+    best: dict[int, int] = {}
     for k in np.argsort(-score, kind="stable").tolist():
-        j = int(ai[k])
-        if len(out[j]) >= most:
-            continue
-        c = (float(px[k, 3]), float(py[k, 3]))
-        if any(math.dist(c, o) < a[j, 2] for o in centres[j]):
-            continue                        # the same square, another corner labelling
-        centres[j].append(c)
-        out[j].append(((float(px[k, 0]), float(py[k, 0])), (float(px[k, 1]), float(py[k, 1])),
-                       (float(px[k, 2]), float(py[k, 2]))))
+        best.setdefault(int(ai[k]), k)
+    for j, k in best.items():
+        out[j] = ((float(px[k, 0]), float(py[k, 0])), (float(px[k, 1]), float(py[k, 1])),
+                  (float(px[k, 2]), float(py[k, 2])))
     return out
 
 

@@ -171,12 +171,6 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
 
 #: at most this many circle candidates not in a found tag anchor a search from one circle
 MAX_ANCHORS = 24
-#: each anchor's best few squares are tried, best first (the best-scored one can be the floor's:
-#: a faint coded circle scores below a dark floor beyond the tag), each first with its corners
-#: moved to the darkness peaks near them, then as placed (a faint circle's peak can be its
-#: neighbour's smear). 1 -> 3: the harsh set (lamp) read 92.0 / 95.5 / 88.5 -> 92.5 / 95.5 / 88.5 %,
-#: its tag-glare version 57.0 / 54.5 / 50.0 -> 57.0 / 55.0 / 50.5 %, 0 wrong values
-PROPOSALS = 3
 #: two tags' centres are at least MIN_SPACING_MM (400 mm = 13.3 circle radii) apart: a proposal
 #: (or an anchor) within this many radii of a found tag's centre is not a tag of its own
 SPACING_RADII = 8.0
@@ -279,8 +273,10 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
     anchors = [refine(gray, bg, b) for b, k in zip(free, keep) if k]
     if not anchors:
         return []
-    several = anchored.propose_several(ii, [(a.x, a.y, a.r) for a in anchors], PROPOSALS)
-    tries = ((a, q, placed) for a, ps in zip(anchors, several) for p in ps
+    proposals = anchored.propose(ii, [(a.x, a.y, a.r) for a in anchors])
+    # each proposal with its corners moved to the darkness peaks near them, then as placed (a
+    # faint circle's peak can be its neighbour's smear; ``_sighting``'s ``placed``)
+    tries = ((a, q, placed) for a, p in zip(anchors, proposals) if p is not None
              for q, placed in ((anchored.peaks(ii, list(p), a.r), False), (list(p), True)))
     for a, pts, placed in tries:
         if not clear(a.x, a.y):
