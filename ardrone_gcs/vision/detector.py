@@ -274,13 +274,10 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
     if not anchors:
         return []
     proposals = anchored.propose(ii, [(a.x, a.y, a.r) for a in anchors])
-    # each proposal with its corners moved to the darkness peaks near them, then as placed (a
-    # faint circle's peak can be its neighbour's smear; ``_sighting``'s ``placed``)
-    tries = ((a, q, placed) for a, p in zip(anchors, proposals) if p is not None
-             for q, placed in ((anchored.peaks(ii, list(p), a.r), False), (list(p), True)))
-    for a, pts, placed in tries:
-        if not clear(a.x, a.y):
+    for a, proposal in zip(anchors, proposals):
+        if proposal is None or not clear(a.x, a.y):
             continue
+        pts = anchored.peaks(ii, list(proposal), a.r)
         quad = [(a.x, a.y)] + pts
         cx, cy = sum(p[0] for p in quad) / 4, sum(p[1] for p in quad) / 4
         if not _paper_in_view(quad, a.r, gray.shape):
@@ -292,7 +289,7 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
         corners = [_point_blob(x, y, r) for x, y in quad]
         if not is_square(corners) or not anchored.ringed(ii, quad, r) or anchored.has_twin(ii, quad, r):
             continue
-        s = _sighting(bgr, bg, corners, strict=True, placed=placed)
+        s = _sighting(bgr, bg, corners, strict=True)
         if s is not None and clear(*s.center):
             out.append(s)
     return out
@@ -446,16 +443,13 @@ def _drop_overlaps(sightings: list[TagSighting]) -> list[TagSighting]:
 
 
 def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = False,
-              ghost: int = -1, placed: bool = False) -> TagSighting | None:
+              ghost: int = -1) -> TagSighting | None:
     """The tag whose circles are ``quad`` (in order around), or None. ``strict`` (a square
     proposed from one circle, ``_anchored``): the black circle is also the darkest colourless
     one in plain lightness, and at most ``ANCHORED_BLACK_MAX`` of its paper. ``ghost``: the
     index of a corner where no circle was found (a square's predicted fourth corner): it can
     only be a faint gray (``colour.FAINT_GRAY_MAX``), never the black circle, and only beside
-    a black circle at most ``FAINT_BLACK_MAX`` of its paper. ``placed``: the corners are a
-    proposal's, not moved to the darkness near them; read only beside a black circle at most
-    ``FAINT_BLACK_MAX`` of its paper (under a glare spot such a square read a washed gray as
-    green: the benchmark's tag-glare set's one wrong value)."""
+    a black circle at most ``FAINT_BLACK_MAX`` of its paper."""
     pts = [(b.x, b.y) for b in quad]
     radius = sum(b.r for b in quad) / 4
     cx, cy = _intersection(pts[0], pts[2], pts[1], pts[3])
@@ -491,8 +485,6 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     rb = rel[black]
     if ghost >= 0 and (black == ghost or rb > FAINT_BLACK_MAX):
         return None
-    if placed and rb > FAINT_BLACK_MAX:
-        return None                             # placed corners only where no glare lifts the black
     # the black circle is the tag's only colourless one: no gray can be the one taken for black
     lone = min(spread[i] for i in range(4) if i != black) >= BLACK_SPREAD
     if strict:

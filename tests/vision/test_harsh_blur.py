@@ -1,9 +1,8 @@
-"""The harsh set's long exposure (session 11): a side smeared by the blur, a proposal as placed.
+"""The harsh set's long exposure (session 11): a side of the square that the blur filled.
 
 Pictures from ``benchmarks/tag_detect.py``'s harsh set (tests/fixtures/harsh/README.md), each
 the case of one rule of ``vision/detector.py``: a side of the square whose gap the blur filled
-(``PAPER_RATIO_BLURRED``, ``SMEAR_MIN``), a proposal's corners as placed, and where those
-rules must not read.
+(``PAPER_RATIO_BLURRED``, ``SMEAR_MIN``), and a square where that rule must not read.
 """
 
 from __future__ import annotations
@@ -44,20 +43,6 @@ def test_a_darkened_side_without_a_smeared_black_circle_is_no_tag():
     points of the brick floor beside them make a square with one darkened side, but the black
     circle is round (smear -0.08): no tag there (without the smear test: 17, a wrong value)."""
     assert _found("darkened_side_unsmeared.png") == []
-
-
-def test_a_proposal_s_corners_are_read_as_placed():
-    """placed_corners.png: tag 17, found from one circle; the darkness peaks near its proposal
-    pull a faint corner onto its neighbour's smear, the proposal's own corners read it."""
-    assert _read_at(_found("placed_corners.png"), 17, (80.1, 77.9))
-
-
-def test_placed_corners_beside_a_glare_lifted_black_are_not_read():
-    """placed_beside_lifted_black.png (the glare at tag 35): its black circle lifted by the spot,
-    placed corners read its grays as green and blue (tag 32, a wrong value); not reported."""
-    found = _found("placed_beside_lifted_black.png")
-    assert not any(math.dist(c, (125.0, 53.5)) < 6.0 for _, c in found)
-    assert {34, 42, 43, 44, 50, 51, 52} <= {v for v, _ in found}
 
 
 def _disc(elongation: float) -> tuple[np.ndarray, np.ndarray]:
