@@ -497,7 +497,8 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     lum_rest = got[5 * k:] @ _LUMA
     rel_rest = lum_rest / np.maximum(paper_all[5:], 1.0)
     span = lw / max(paper[4], 1.0) - rb
-    m0, m1, m2, m3 = ((rel_rest[:4] - rb) / max(span, 1e-6)).tolist()
+    paper_between = (rel_rest[:4] - rb) / max(span, 1e-6)       # 0 black .. 1 white, per side
+    m0, m1, m2, m3 = paper_between.tolist()
     if max(min(m0, m2), min(m1, m3)) < PAPER_RATIO or min(m0, m1, m2, m3) < PAPER_RATIO_BLURRED:
         return None                             # no paper between neighbouring circles
     if min(m0, m1, m2, m3) < PAPER_RATIO:
@@ -513,11 +514,11 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     mid_cols = got[5 * k:5 * k + 4]
     mid_tint = mid_cols / np.maximum(lum_rest[:4], 1.0)[:, None]
     dev = np.abs(mid_tint - np.array(tint, np.float32)).max(axis=1)
-    blurred = np.array([m0, m1, m2, m3]) < PAPER_RATIO
+    blurred = paper_between < PAPER_RATIO
     if blurred.any():
         # where the blur smeared two circles over the gap between them, the gap is a blend of
         # the paper and those circles: what is left of its colour beyond that blend is judged
-        # (the harsh set (lamp) read 87.5 -> 88.5 % in 1.6-2 m, 0 wrong values, against the
+        # (the harsh set (lamp) read 87.0 -> 88.0 % in 1.6-2 m, 0 wrong values, against the
         # plain tint; with no tint judged there, a wrong value)
         pap = np.array(white, np.float32)[None, :] * (paper_all[5:9] / max(paper[4], 1.0))[:, None]
         ends = (big[:4] + big.take(_NEXT, axis=0)) / 2 - pap
