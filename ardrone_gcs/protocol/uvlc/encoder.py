@@ -227,7 +227,7 @@ def _encode_levels(levels: np.ndarray, width: int, height: int, frame_number: in
     """``encode_levels`` once its arguments are checked (``quantise``'s levels are in range).
 
     The picture's nonzero levels, every DC among them, are one stream of tokens in stream
-    order (``np.flatnonzero``: block by block, zig-zag order within each): an AC is its
+    order (the nonzero positions of the levels: block by block, zig-zag order within each): an AC is its
     (run, level) pair, the run being the gap since the token before it (which is in its own
     block: each block starts with its DC token); a DC token carries the bits that come before
     the DC in the stream, the EOB of the block before it (when that block has AC and is in the
