@@ -193,8 +193,23 @@ ANCHORED_LONE_BLACK_MAX = 0.8
 #: paper's corner) it has the centre's tint (``PAPER_TINT``); a square proposed out from a
 #: tag's edge circle has floor there (the grass photograph: green "circles" on green floor)
 OUTER_PAPER = 1.7
-#: a proposed tag's paper square is at least this many circle radii inside the picture
+#: a square with a placed corner (a faint gray's, ``_search``) has its paper square at least
+#: this many circle radii inside the picture ...
 PAPER_IN_VIEW_RADII = 1.0
+#: ... a square proposed from one circle (``_anchored``) need only have its paper square in the
+#: picture, this many radii inside (a tag near the edge is as much a tag: with 0, the proposals
+#: whose paper came within 1 radius of the edge read 270 true tags and 1 wrong value on the 14
+#: cached sets of session 12, seeds 11 / 31 / 41, the wrong one's paper 0.51 radii inside), ...
+ANCHORED_IN_VIEW_RADII = 0.0
+#: ... and, when its paper is within ``PAPER_IN_VIEW_RADII`` of the edge, its value is steady
+#: (``_steady``): the square moved by STEADY_SHIFT radii along the axes and the diagonals (its
+#: corners are placed at darkness peaks, within ~1 px of the true circles) reads the same value
+#: in at least STEADY_MIN of the 8 moves. Of those 270 true tags: 8 of 8 in 140, 4-7 in 115, 0-3
+#: in 15; the wrong value (seed 31's tag 38 in the picture's corner, its green B circle read
+#: gray at chroma 0.07) 2 of 8. Moved by 0.15 radii, no square of the 1,877 true proposed tags
+#: on those sets read another value (one did at 0.25 and 0.3): a move loses a value, not swaps it
+STEADY_SHIFT = 0.15
+STEADY_MIN = 4
 _NO_LABELS = np.zeros((1, 1), np.uint16)
 #: two sightings whose circles are this close share a circle (``_drop_overlaps``)
 SHARED_CIRCLE_PX = 1.5
@@ -248,7 +263,7 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
     Tags are at least ``MIN_SPACING_MM`` apart (the tag table's rule): no anchor near a tag
     already found, no proposal whose centre is near another tag's; and the whole tag (its paper
     square) is in the picture (a tag cut by the picture's edge offers squares that go out onto
-    the floor beside it).
+    the floor beside it), its value steady when the paper nears the edge (``_steady``).
     """
     out: list[TagSighting] = []
 
@@ -280,7 +295,7 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
         pts = anchored.peaks(ii, list(proposal), a.r)
         quad = [(a.x, a.y)] + pts
         cx, cy = sum(p[0] for p in quad) / 4, sum(p[1] for p in quad) / 4
-        if not _paper_in_view(quad, a.r, gray.shape):
+        if not _paper_in_view(quad, a.r, gray.shape, ANCHORED_IN_VIEW_RADII):
             continue                        # the tag's paper square is not all in view
         if not clear(cx, cy):
             continue
@@ -290,9 +305,23 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
         if not is_square(corners) or not anchored.ringed(ii, quad, r) or anchored.has_twin(ii, quad, r):
             continue
         s = _sighting(bgr, bg, corners, strict=True)
-        if s is not None and clear(*s.center):
-            out.append(s)
+        if s is None or not clear(*s.center):
+            continue
+        if not _paper_in_view(quad, a.r, gray.shape, PAPER_IN_VIEW_RADII) and not _steady(bgr, bg, quad, r, s.value):
+            continue                        # at the picture's edge, and the value not steady
+        out.append(s)
     return out
+
+
+def _steady(bgr: np.ndarray, bg: np.ndarray, quad: list[tuple[float, float]], r: float, value: int) -> bool:
+    """Whether the square ``quad`` (radius ``r``) still reads ``value`` with its corners all moved
+    by ``STEADY_SHIFT`` radii, in at least ``STEADY_MIN`` of the 8 directions (axes, diagonals)."""
+    j = STEADY_SHIFT * r
+    same = 0
+    for dx, dy in ((j, 0.0), (-j, 0.0), (0.0, j), (0.0, -j), (j, j), (-j, -j), (j, -j), (-j, j)):
+        s = _sighting(bgr, bg, [_point_blob(x + dx, y + dy, r) for x, y in quad], strict=True)
+        same += s is not None and s.value == value
+    return same >= STEADY_MIN
 
 
 def _smear(bgr: np.ndarray, bg: np.ndarray, at: tuple[float, float], along: tuple[float, float],
@@ -317,13 +346,14 @@ def _point_blob(x: float, y: float, r: float) -> Blob:
     return Blob(x, y, r, 0.0, 0, (int(x), int(y), 1, 1), _NO_LABELS, ring=False)
 
 
-def _paper_in_view(quad: list[tuple[float, float]], r: float, shape: tuple[int, ...]) -> bool:
+def _paper_in_view(quad: list[tuple[float, float]], r: float, shape: tuple[int, ...],
+                   margin_radii: float) -> bool:
     """Whether a square of circles ``quad`` (radius ``r``) has its whole paper square in the
-    picture, ``PAPER_IN_VIEW_RADII`` inside its edges (twice each circle's offset from the
+    picture, ``margin_radii`` radii inside its edges (twice each circle's offset from the
     centre is the paper's corner beyond it)."""
     hgt, wid = shape[:2]
     cx, cy = sum(p[0] for p in quad) / 4, sum(p[1] for p in quad) / 4
-    m = PAPER_IN_VIEW_RADII * r
+    m = margin_radii * r
     return all(m <= 2 * x - cx <= wid - 1 - m and m <= 2 * y - cy <= hgt - 1 - m for x, y in quad)
 
 
@@ -389,7 +419,7 @@ def _search(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob]
         # as a square proposed from one circle (the paper goes on beyond each circle, and the
         # whole paper square is in view)
         quad4 = [corner(a), corner(b), _point_blob(guess[0], guess[1], r), corner(c)]
-        if not _paper_in_view([(q.x, q.y) for q in quad4], r, gray.shape):
+        if not _paper_in_view([(q.x, q.y) for q in quad4], r, gray.shape, PAPER_IN_VIEW_RADII):
             continue
         s = _sighting(bgr, bg, quad4, strict=True, ghost=2) if is_square(quad4) else None
         if s is not None:
