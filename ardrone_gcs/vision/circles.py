@@ -62,6 +62,16 @@ def background(gray: np.ndarray) -> np.ndarray:
     return cv2.morphologyEx(gray, cv2.MORPH_CLOSE, _KERNEL)     # one call: the same bytes
 
 
+def colour_background(bgr: np.ndarray) -> np.ndarray:
+    """The local background of a colour picture: ``background``'s closing, channel by channel.
+
+    Printed circles are darker than the paper in every channel (ink absorbs), so the closing
+    takes them out and leaves the paper's own colour beside each one, with the light's tint
+    there (a glare spot's white, a shadow's): what its circle is to be judged against.
+    """
+    return cv2.morphologyEx(bgr, cv2.MORPH_CLOSE, _KERNEL)
+
+
 @functools.lru_cache(maxsize=8)
 def _limit_table(ratio: float, least: int = DARK_MIN) -> np.ndarray:
     """background level -> the level a pixel must be below to count as dark (a cv2.LUT)."""

@@ -156,27 +156,35 @@ def classify(black: Sequence[float], white: Sequence[float], coded: Sequence[Seq
              lum_sorted: Sequence[float],
              whites: Sequence[Sequence[float]] | None = None,
              lone_black: bool = False,
-             faint_gray: bool = False) -> tuple[tuple[str, str, str], float] | None:
+             faint_gray: bool = False,
+             blacks: Sequence[Sequence[float]] | None = None,
+             min_confidence: float = MIN_CONFIDENCE) -> tuple[tuple[str, str, str], float] | None:
     """Names of the three coded circles (B, C, D) and a confidence, or None if not a tag.
 
-    ``lum_sorted``: the four circles' lightness, sorted (each scaled to the centre's paper
-    level when ``whites`` is given). ``whites``: the paper's colour beside each coded circle (under
+    ``lum_sorted``: the lightness of the circles that could be the black one, sorted (each scaled
+    to the centre's paper level when ``whites`` is given): the black circle is clearly the
+    darkest of them unless ``lone_black``. ``whites``: the paper's colour beside each coded circle (under
     uneven light: a shadow edge, a glare spot); by default ``white`` (the tag's centre) for all.
     ``lone_black``: the black circle is the tag's only colourless one, so it need not be clearly
     the darkest (a glare spot lifts it to a coloured circle's lightness).
     ``faint_gray``: one coded circle lighter than PAPER_LIGHT may be a gray blurred into its
     paper (``FAINT_GRAY_MAX``, ``FAINT_GRAY_TINT``); the caller allows it only where nothing
     lifts the black circle (no glare on the tag: a lifted, clipped colour loses its hue).
+    ``blacks``: the black circle's colour at each coded circle's light (a shadow edge across the
+    tag darkens the black with the paper); by default ``black`` for all.
+    ``min_confidence``: the weakest reading reported (``MIN_CONFIDENCE``; 0 reads any).
     """
     lb = luma(black)
     contrast = luma(white) - lb
     if contrast < MIN_CONTRAST:
         return None
-    if not lone_black and lum_sorted[1] - lum_sorted[0] < 0.05 * contrast:
+    if not lone_black and len(lum_sorted) > 1 and lum_sorted[1] - lum_sorted[0] < 0.05 * contrast:
         return None                                  # no clearly darkest circle
     refs = list(whites) if whites is not None else [white] * len(coded)
+    darks = list(blacks) if blacks is not None else [black] * len(coded)
     faint = -1
     for i, (c, w) in enumerate(zip(coded, refs)):
+        lb = luma(darks[i])
         light = (luma(c) - lb) / max(luma(w) - lb, 1.0)
         if light > PAPER_LIGHT:
             if not faint_gray or faint >= 0 or light > FAINT_GRAY_MAX:
@@ -185,15 +193,17 @@ def classify(black: Sequence[float], white: Sequence[float], coded: Sequence[Seq
     names = []
     conf = 1.0
     for i, (c, w) in enumerate(zip(coded, refs)):
+        k = darks[i]
         if i == faint:
             names.append("gray")
-            conf = min(conf, 0.3 + 0.7 * max(0.0, 1.0 - faint_tint(c, black, w) / FAINT_GRAY_TINT))
+            conf = min(conf, 0.3 + 0.7 * max(0.0, 1.0 - faint_tint(c, k, w) / FAINT_GRAY_TINT))
             continue
-        name, margin = classify_one(c, black, w)
+        name, margin = classify_one(c, k, w)
+        lb = luma(k)
         if name == "gray" and (luma(c) - lb) / max(luma(w) - lb, 1.0) < GRAY_MIN_LIGHTNESS:
             return None                              # darker than a printed gray
         names.append(name)
         conf = min(conf, 0.3 + 0.7 * margin)
-    if not math.isfinite(conf) or conf < MIN_CONFIDENCE:
+    if not math.isfinite(conf) or conf < min_confidence:
         return None
     return (names[0], names[1], names[2]), conf

@@ -27,15 +27,16 @@ Steps (the seed's 4.1.3, Appendices B and C; docs/tags.md):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
 from ardrone_gcs.vision import anchored
-from ardrone_gcs.vision.circles import (BLACK_RATIO, CORE_RATIO, Blob, background, find_circles, find_circles_deeper,
-                                        find_core, refine)
-from ardrone_gcs.vision.colour import PAPER_LIGHT, bilinear, chroma, classify, luma, patch_offsets
+from ardrone_gcs.vision.circles import (BLACK_RATIO, CORE_RATIO, Blob, background, colour_background, find_circles,
+                                        find_circles_deeper, find_core, refine)
+from ardrone_gcs.vision.colour import MIN_CONFIDENCE, PAPER_LIGHT, bilinear, chroma, classify, luma, patch_offsets
 from ardrone_gcs.vision.squares import find_squares, is_square, order_circles
 from ardrone_gcs.vision.tagcode import value_of
 
@@ -104,6 +105,9 @@ class TagSighting:
     radius_px: float
     confidence: float
     colours: tuple[str, str, str] = ("", "", "")
+    #: read only against the paper's own colour beside each circle (``_sighting``'s second
+    #: reading): a weaker reading, which never takes out a sighting read plainly (``_drop_overlaps``)
+    rescued: bool = field(default=False, compare=False, repr=False)
 
 
 def _intersection(p1: tuple[float, float], p2: tuple[float, float], p3: tuple[float, float],
@@ -150,12 +154,32 @@ def _scaled(s: TagSighting, k: float) -> TagSighting:
                        s.radius_px * k, s.confidence, s.colours)
 
 
+class _PaperColour:
+    """The paper's colour beside any point of one picture (``circles.colour_background``),
+    worked out the first time a sighting asks for it (most pictures never do)."""
+
+    __slots__ = ("_bgr", "_closed")
+
+    def __init__(self, bgr: np.ndarray) -> None:
+        self._bgr = bgr
+        self._closed: np.ndarray | None = None
+
+    def at(self, pts: np.ndarray) -> np.ndarray:
+        """The paper's BGR colour (float32, n x 3) at the nearest pixels of ``pts`` (n x 2)."""
+        if self._closed is None:
+            self._closed = colour_background(self._bgr)
+        h, w = self._closed.shape[:2]
+        ij = np.minimum(np.maximum(np.rint(pts).astype(np.intp), 0), (w - 1, h - 1))
+        return self._closed[ij[:, 1], ij[:, 0]].astype(np.float32)
+
+
 def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
     gray = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY)
     bg = background(gray)
     blobs = find_circles(gray, bg)
     memo: dict[object, object] = {}
-    out = _search(bgr, gray, bg, blobs, memo)
+    paper = _PaperColour(bgr)
+    out = _search(bgr, gray, bg, blobs, memo, paper)
     if not out:
         # nothing found: look again for the cores of dark circles that a blur merged with a
         # dark floor (this costs a little more on pictures without tags only)
@@ -165,8 +189,8 @@ def _detect_one_scale(bgr: np.ndarray) -> list[TagSighting]:
             if all(abs(b.x - o.x) + abs(b.y - o.y) > 2.0 for o in blobs + keep):
                 keep.append(b)
         if keep:
-            out = _search(bgr, gray, bg, blobs + keep, memo)
-    return _drop_overlaps(out + _anchored(bgr, gray, bg, blobs, out))
+            out = _search(bgr, gray, bg, blobs + keep, memo, paper)
+    return _drop_overlaps(out + _anchored(bgr, gray, bg, blobs, out, paper))
 
 
 #: at most this many circle candidates not in a found tag anchor a search from one circle
@@ -257,7 +281,7 @@ def _with_partner(free: list[Blob], blobs: list[Blob]) -> list[Blob]:
 
 
 def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob],
-              found: list[TagSighting]) -> list[TagSighting]:
+              found: list[TagSighting], paper: _PaperColour | None = None) -> list[TagSighting]:
     """Tags proposed from one circle each (``vision/anchored.py``), checked as any other.
 
     Tags are at least ``MIN_SPACING_MM`` apart (the tag table's rule): no anchor near a tag
@@ -304,24 +328,62 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
         corners = [_point_blob(x, y, r) for x, y in quad]
         if not is_square(corners) or not anchored.ringed(ii, quad, r) or anchored.has_twin(ii, quad, r):
             continue
-        s = _sighting(bgr, bg, corners, strict=True)
+        s = _sighting(bgr, bg, corners, strict=True, paper_colour=paper)
         if s is None or not clear(*s.center):
             continue
-        if not _paper_in_view(quad, a.r, gray.shape, PAPER_IN_VIEW_RADII) and not _steady(bgr, bg, quad, r, s.value):
+        if not _paper_in_view(quad, a.r, gray.shape, PAPER_IN_VIEW_RADII) and not _steady(bgr, bg, quad, r, s.value, paper):
             continue                        # at the picture's edge, and the value not steady
         out.append(s)
     return out
 
 
-def _steady(bgr: np.ndarray, bg: np.ndarray, quad: list[tuple[float, float]], r: float, value: int) -> bool:
+def _steady(bgr: np.ndarray, bg: np.ndarray, quad: list[tuple[float, float]], r: float, value: int,
+            paper: _PaperColour | None = None) -> bool:
     """Whether the square ``quad`` (radius ``r``) still reads ``value`` with its corners all moved
     by ``STEADY_SHIFT`` radii, in at least ``STEADY_MIN`` of the 8 directions (axes, diagonals)."""
     j = STEADY_SHIFT * r
     same = 0
     for dx, dy in ((j, 0.0), (-j, 0.0), (0.0, j), (0.0, -j), (j, j), (-j, -j), (j, -j), (-j, j)):
-        s = _sighting(bgr, bg, [_point_blob(x + dx, y + dy, r) for x, y in quad], strict=True)
+        s = _sighting(bgr, bg, [_point_blob(x + dx, y + dy, r) for x, y in quad], strict=True,
+                      paper_colour=paper)
         same += s is not None and s.value == value
     return same >= STEADY_MIN
+
+
+def _rescue(read: Callable[[list[list[float]], float], tuple[tuple[str, str, str], float] | None],
+            whites: list[list[float]], ring: np.ndarray, centres: np.ndarray, levels: list[float],
+            paper: _PaperColour) -> tuple[tuple[str, str, str], float] | None:
+    """A tag's colours read too weakly against the centre's paper colour, read again against
+    the paper's own colour beside each circle; or None.
+
+    The centre's tint at each circle's level (``whites``) is the paper's colour there only when
+    one light falls on the whole tag: a glare spot beside a circle whitens its paper, a shadow
+    edge tints it, and the circle then reads off-colour (a gray as green, a washed blue as
+    gray). Two local estimates of that paper, each with its own fault: the 8 ring samples
+    around the circle (``RING_RADII``; a blur smears the circle's own colour into some of them)
+    and the picture's colour closing at the circle (``circles.colour_background``; biased
+    towards a lighter, neutral paper near a glare spot). Reported only when the centre's reading
+    and both local ones name the same three colours, at the lesser confidence of the two local
+    readings, above ``MIN_CONFIDENCE``: either local reading alone gave wrong values (ring: 3,
+    closing: 6 on the cached sets of ``benchmarks/tag_detect.py`` and seeds 31 and 41).
+    """
+    plain = read(whites, 0.0)
+    if plain is None:
+        return None
+
+    def at_level(colours: np.ndarray) -> list[list[float]]:
+        tint = colours / np.maximum(colours @ _LUMA, 1.0)[:, None]
+        return [[min(255.0, float(t) * lv) for t in row] for row, lv in zip(tint.tolist(), levels)]
+
+    around = ring.reshape(4, len(_RING), 3).mean(axis=1)
+    by_ring = read(at_level(around), 0.0)
+    if by_ring is None or by_ring[0] != plain[0]:
+        return None
+    by_closing = read(at_level(paper.at(centres)), 0.0)
+    if by_closing is None or by_closing[0] != plain[0]:
+        return None
+    conf = min(by_ring[1], by_closing[1])
+    return (plain[0], conf) if conf >= MIN_CONFIDENCE else None
 
 
 def _smear(bgr: np.ndarray, bg: np.ndarray, at: tuple[float, float], along: tuple[float, float],
@@ -366,7 +428,7 @@ def _largest(blobs: list[Blob]) -> list[Blob]:
 
 
 def _search(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob],
-            memo: dict[object, object] | None = None) -> list[TagSighting]:
+            memo: dict[object, object] | None = None, paper: _PaperColour | None = None) -> list[TagSighting]:
     """The tags whose circles are among ``blobs`` (or found again where a square lacks one).
 
     ``memo``: what a search of the same picture already worked out (refined circles, circles
@@ -388,7 +450,7 @@ def _search(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob]
     def sighting(corners: list[Blob]) -> TagSighting | None:
         key = tuple((b.x, b.y, b.r) for b in corners)
         if key not in known:
-            known[key] = _sighting(bgr, bg, corners) if is_square(corners) else None
+            known[key] = _sighting(bgr, bg, corners, paper_colour=paper) if is_square(corners) else None
         return known[key]                   # type: ignore[return-value]
 
     out = []
@@ -421,7 +483,7 @@ def _search(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blob]
         quad4 = [corner(a), corner(b), _point_blob(guess[0], guess[1], r), corner(c)]
         if not _paper_in_view([(q.x, q.y) for q in quad4], r, gray.shape, PAPER_IN_VIEW_RADII):
             continue
-        s = _sighting(bgr, bg, quad4, strict=True, ghost=2) if is_square(quad4) else None
+        s = _sighting(bgr, bg, quad4, strict=True, ghost=2, paper_colour=paper) if is_square(quad4) else None
         if s is not None:
             out.append(s)
     out.sort(key=lambda s: -s.confidence)
@@ -458,7 +520,9 @@ def _faint_candidates(gray: np.ndarray, bg: np.ndarray, blobs: list[Blob],
 def _drop_overlaps(sightings: list[TagSighting]) -> list[TagSighting]:
     """The most confident of overlapping sightings (``sightings`` best first); none of them when
     two share a circle but read different values: a circle belongs to one tag (tags are 400 mm
-    apart), so one of the two squares is made of floor, and which one is not known."""
+    apart), so one of the two squares is made of floor, and which one is not known. A sighting
+    ``rescued`` (read only against the paper's own colour) loses to one read plainly: without
+    the rescue the plain one would have been reported alone, so this reports nothing new."""
     kept: list[TagSighting] = []
     doubtful: set[int] = set()
     for s in sightings:
@@ -468,18 +532,22 @@ def _drop_overlaps(sightings: list[TagSighting]) -> list[TagSighting]:
             kept.append(s)
         elif kept[rival].value != s.value and any(math.dist(p, q) < SHARED_CIRCLE_PX
                                                   for p in s.circles for q in kept[rival].circles):
-            doubtful.add(rival)
+            if kept[rival].rescued and not s.rescued:
+                kept[rival] = s                 # a plain reading beats a rescued one ...
+            elif not s.rescued or kept[rival].rescued:
+                doubtful.add(rival)             # ... else neither is known to be the tag
     return [k for i, k in enumerate(kept) if i not in doubtful]
 
 
 def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = False,
-              ghost: int = -1) -> TagSighting | None:
+              ghost: int = -1, paper_colour: _PaperColour | None = None) -> TagSighting | None:
     """The tag whose circles are ``quad`` (in order around), or None. ``strict`` (a square
     proposed from one circle, ``_anchored``): the black circle is also the darkest colourless
     one in plain lightness, and at most ``ANCHORED_BLACK_MAX`` of its paper. ``ghost``: the
     index of a corner where no circle was found (a square's predicted fourth corner): it can
     only be a faint gray (``colour.FAINT_GRAY_MAX``), never the black circle, and only beside
-    a black circle at most ``FAINT_BLACK_MAX`` of its paper."""
+    a black circle at most ``FAINT_BLACK_MAX`` of its paper. ``paper_colour``: the picture's
+    paper colour (``_PaperColour``; made here when not given)."""
     pts = [(b.x, b.y) for b in quad]
     radius = sum(b.r for b in quad) / 4
     cx, cy = _intersection(pts[0], pts[2], pts[1], pts[3])
@@ -571,22 +639,40 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     if ghost >= 0 and (lum_all[ghost] - lb) <= PAPER_LIGHT * (luma(whites[ghost]) - lb):
         return None                             # darker there, yet no circle found: not a faint gray
     a, b, c, d = order_circles(pts, black)
-    result = classify(cols[a], white, [cols[b], cols[c], cols[d]], lum_sorted=sorted(r * paper[4] for r in rel),
-                      whites=[whites[b], whites[c], whites[d]],
-                      # the only colourless circle need not be clearly the darkest (a glare spot
-                      # lifts it to a blue's or a red's lightness: the benchmark's harsh set read
-                      # 50.5 / 50.0 / 45.5 -> 52.5 / 51.0 / 46.0 %, 0 wrong values on every set,
-                      # 0 tags on 5,000 photographic bare floors)
-                      lone_black=lone,
-                      # a gray blurred into its paper: only where nothing lifts the black circle
-                      faint_gray=rb <= FAINT_BLACK_MAX)
+    # the black circle under each coded circle's light: a shadow edge (or the vignetting)
+    # multiplies the light, the black's with the paper's (before: the black circle's own level
+    # for all, so a circle in the shade read darker than black; the harsh sets' reads, all
+    # 0 wrong values: lamp 91.5 / 94.5 / 88.0 -> 92.5 / 94.5 / 88.5 %)
+    kb = big[a]
+    blacks = [(kb * np.float32(paper_all[i] / max(paper_all[a], 1.0))).tolist() for i in (b, c, d)]
+    # the black circle is the darkest of the colourless circles: a coded colour as dark is no
+    # rival (its chroma tells it apart); lamp set with the line above 88.5 -> 89.0 % in 1.6-2 m
+    dark_candidates = sorted(r * paper[4] for i, r in enumerate(rel) if spread[i] < BLACK_SPREAD)
+
+    def read(whites: list[list[float]], least: float) -> tuple[tuple[str, str, str], float] | None:
+        return classify(cols[a], white, [cols[b], cols[c], cols[d]], lum_sorted=dark_candidates,
+                        whites=[whites[b], whites[c], whites[d]], blacks=blacks, min_confidence=least,
+                        # the only colourless circle need not be clearly the darkest (a glare spot
+                        # lifts it to a blue's or a red's lightness: the benchmark's harsh set read
+                        # 50.5 / 50.0 / 45.5 -> 52.5 / 51.0 / 46.0 %, 0 wrong values on every set,
+                        # 0 tags on 5,000 photographic bare floors)
+                        lone_black=lone,
+                        # a gray blurred into its paper: only where nothing lifts the black circle
+                        faint_gray=rb <= FAINT_BLACK_MAX)
+
+    result = read(whites, MIN_CONFIDENCE)
+    rescued = False
+    if result is None:
+        result = _rescue(read, whites, got[5 * k + 4:], centres[:4], paper_all[:4].tolist(),
+                         paper_colour if paper_colour is not None else _PaperColour(bgr))
+        rescued = result is not None
     if result is None:
         return None
     names, colour_conf = result
     # a weak colour beside a strong circle of the same colour may be its bleeding (the 4:2:0
     # chroma and the blur spread a colour over about 2 px): neighbours B-D and C-D
     coded_w = [whites[b], whites[c], whites[d]]
-    mags = [chroma(cols[i], cols[a], w) for i, w in zip((b, c, d), coded_w)]
+    mags = [chroma(cols[i], kbi, w) for i, kbi, w in zip((b, c, d), blacks, coded_w)]
     for i, j in ((0, 2), (1, 2)):
         if names[i] == names[j] != "gray" and min(mags[i], mags[j]) < BLEED_RATIO * max(mags[i], mags[j]):
             return None
@@ -616,4 +702,5 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
         radius_px=radius,
         confidence=conf,
         colours=names,
+        rescued=rescued,
     )
