@@ -340,12 +340,16 @@ def _anchored(bgr: np.ndarray, gray: np.ndarray, bg: np.ndarray, blobs: list[Blo
 def _steady(bgr: np.ndarray, bg: np.ndarray, quad: list[tuple[float, float]], r: float, value: int,
             paper: _PaperColour | None = None) -> bool:
     """Whether the square ``quad`` (radius ``r``) still reads ``value`` with its corners all moved
-    by ``STEADY_SHIFT`` radii, in at least ``STEADY_MIN`` of the 8 directions (axes, diagonals)."""
+    by ``STEADY_SHIFT`` radii, in at least ``STEADY_MIN`` of the 8 directions (axes, diagonals).
+
+    The moved squares are read plainly (``_sighting(rescue=False)``): a value read only by the
+    rescue is not steady at the edge (seed 31's picture 486, tag 38 in the picture's corner,
+    its green read as gray: 54, a wrong value, steady in 5 of 8 moves with the rescue)."""
     j = STEADY_SHIFT * r
     same = 0
     for dx, dy in ((j, 0.0), (-j, 0.0), (0.0, j), (0.0, -j), (j, j), (-j, -j), (j, -j), (-j, j)):
         s = _sighting(bgr, bg, [_point_blob(x + dx, y + dy, r) for x, y in quad], strict=True,
-                      paper_colour=paper)
+                      paper_colour=paper, rescue=False)
         same += s is not None and s.value == value
     return same >= STEADY_MIN
 
@@ -540,14 +544,16 @@ def _drop_overlaps(sightings: list[TagSighting]) -> list[TagSighting]:
 
 
 def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = False,
-              ghost: int = -1, paper_colour: _PaperColour | None = None) -> TagSighting | None:
+              ghost: int = -1, paper_colour: _PaperColour | None = None,
+              rescue: bool = True) -> TagSighting | None:
     """The tag whose circles are ``quad`` (in order around), or None. ``strict`` (a square
     proposed from one circle, ``_anchored``): the black circle is also the darkest colourless
     one in plain lightness, and at most ``ANCHORED_BLACK_MAX`` of its paper. ``ghost``: the
     index of a corner where no circle was found (a square's predicted fourth corner): it can
     only be a faint gray (``colour.FAINT_GRAY_MAX``), never the black circle, and only beside
     a black circle at most ``FAINT_BLACK_MAX`` of its paper. ``paper_colour``: the picture's
-    paper colour (``_PaperColour``; made here when not given)."""
+    paper colour (``_PaperColour``; made here when not given). ``rescue``: a weak reading is read
+    again against the paper's own colour beside each circle (``_rescue``)."""
     pts = [(b.x, b.y) for b in quad]
     radius = sum(b.r for b in quad) / 4
     cx, cy = _intersection(pts[0], pts[2], pts[1], pts[3])
@@ -662,7 +668,7 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
 
     result = read(whites, MIN_CONFIDENCE)
     rescued = False
-    if result is None:
+    if result is None and rescue:
         result = _rescue(read, whites, got[5 * k + 4:], centres[:4], paper_all[:4].tolist(),
                          paper_colour if paper_colour is not None else _PaperColour(bgr))
         rescued = result is not None

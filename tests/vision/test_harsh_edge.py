@@ -46,10 +46,11 @@ def test_an_unsteady_value_at_the_edge_is_not_reported():
 
 def test_steadiness_counts_the_shifted_squares(monkeypatch):
     """``_steady`` reads the square 8 times, moved by ``STEADY_SHIFT`` radii along the axes and
-    the diagonals, and asks ``STEADY_MIN`` of them to read the value."""
+    the diagonals, plainly (without the rescue), and asks ``STEADY_MIN`` of them to read the value."""
     moved: list[tuple[float, float]] = []
 
-    def fake(bgr, bg, quad, strict=False, ghost=-1):
+    def fake(bgr, bg, quad, strict=False, ghost=-1, paper_colour=None, rescue=True):
+        assert not rescue                   # read plainly (test_harsh_local_light.py: the rescue)
         dx, dy = quad[0].x - 10.0, quad[0].y - 20.0
         moved.append((round(dx, 6), round(dy, 6)))
         return detector.TagSighting(5 if dx > 0 else 6, (0.0, 0.0), 0.0, ((0, 0),) * 4, 3.0, 1.0)
