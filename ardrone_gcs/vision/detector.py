@@ -368,8 +368,11 @@ def _rescue(read: Callable[[list[list[float]], float], tuple[tuple[str, str, str
     and the picture's colour closing at the circle (``circles.colour_background``; biased
     towards a lighter, neutral paper near a glare spot). Reported only when the centre's reading
     and both local ones name the same three colours, at the lesser confidence of the two local
-    readings, above ``MIN_CONFIDENCE``: either local reading alone gave wrong values (ring: 3,
-    closing: 6 on the cached sets of ``benchmarks/tag_detect.py`` and seeds 31 and 41).
+    readings, above ``MIN_CONFIDENCE``. Measured on ``benchmarks/tag_detect.py``'s sets (seeds
+    11, 31 and 41; 18,700 pictures): either local paper read in place of the centre's gave 4
+    (ring) and 8 (closing) wrong values; either one agreeing with the centre's names, 1 each
+    (the lamp set's picture 420, a washed green read gray; seed 41's glare-at-tag picture 56);
+    both together, none, and the lamp set's 1.6-2 m band 89.0 -> 91.0 %.
     """
     plain = read(whites, 0.0)
     if plain is None:
@@ -647,8 +650,8 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
     a, b, c, d = order_circles(pts, black)
     # the black circle under each coded circle's light: a shadow edge (or the vignetting)
     # multiplies the light, the black's with the paper's (before: the black circle's own level
-    # for all, so a circle in the shade read darker than black; the harsh sets' reads, all
-    # 0 wrong values: lamp 91.5 / 94.5 / 88.0 -> 92.5 / 94.5 / 88.5 %)
+    # for all, so a circle in the shade read darker than black; the lamp set, 0 wrong values
+    # before and after: 91.5 / 94.5 / 88.0 -> 92.5 / 94.5 / 88.5 %)
     kb = big[a]
     blacks = [(kb * np.float32(paper_all[i] / max(paper_all[a], 1.0))).tolist() for i in (b, c, d)]
     # the black circle is the darkest of the colourless circles: a coded colour as dark is no
