@@ -184,8 +184,8 @@ def classify(black: Sequence[float], white: Sequence[float], coded: Sequence[Seq
     darks = list(blacks) if blacks is not None else [black] * len(coded)
     faint = -1
     for i, (c, w) in enumerate(zip(coded, refs)):
-        lb = luma(darks[i])
-        light = (luma(c) - lb) / max(luma(w) - lb, 1.0)
+        lk = luma(darks[i])
+        light = (luma(c) - lk) / max(luma(w) - lk, 1.0)
         if light > PAPER_LIGHT:
             if not faint_gray or faint >= 0 or light > FAINT_GRAY_MAX:
                 return None                          # a "circle" as light as the paper
@@ -199,8 +199,8 @@ def classify(black: Sequence[float], white: Sequence[float], coded: Sequence[Seq
             conf = min(conf, 0.3 + 0.7 * max(0.0, 1.0 - faint_tint(c, k, w) / FAINT_GRAY_TINT))
             continue
         name, margin = classify_one(c, k, w)
-        lb = luma(k)
-        if name == "gray" and (luma(c) - lb) / max(luma(w) - lb, 1.0) < GRAY_MIN_LIGHTNESS:
+        lk = luma(k)
+        if name == "gray" and (luma(c) - lk) / max(luma(w) - lk, 1.0) < GRAY_MIN_LIGHTNESS:
             return None                              # darker than a printed gray
         names.append(name)
         conf = min(conf, 0.3 + 0.7 * margin)

@@ -355,10 +355,10 @@ def _steady(bgr: np.ndarray, bg: np.ndarray, quad: list[tuple[float, float]], r:
 
 
 def _rescue(read: Callable[[list[list[float]], float], tuple[tuple[str, str, str], float] | None],
-            whites: list[list[float]], ring: np.ndarray, centres: np.ndarray, levels: list[float],
+            names: tuple[str, str, str], ring: np.ndarray, centres: np.ndarray, levels: list[float],
             paper: _PaperColour) -> tuple[tuple[str, str, str], float] | None:
-    """A tag's colours read too weakly against the centre's paper colour, read again against
-    the paper's own colour beside each circle; or None.
+    """A tag's colours, ``names``, read too weakly against the centre's paper colour, read again
+    against the paper's own colour beside each circle; or None.
 
     The centre's tint at each circle's level (``whites``) is the paper's colour there only when
     one light falls on the whole tag: a glare spot beside a circle whitens its paper, a shadow
@@ -374,23 +374,19 @@ def _rescue(read: Callable[[list[list[float]], float], tuple[tuple[str, str, str
     (the lamp set's picture 420, a washed green read gray; seed 41's glare-at-tag picture 56);
     both together, none, and the lamp set's 1.6-2 m band 89.0 -> 91.0 %.
     """
-    plain = read(whites, 0.0)
-    if plain is None:
-        return None
-
     def at_level(colours: np.ndarray) -> list[list[float]]:
         tint = colours / np.maximum(colours @ _LUMA, 1.0)[:, None]
         return [[min(255.0, float(t) * lv) for t in row] for row, lv in zip(tint.tolist(), levels)]
 
     around = ring.reshape(4, len(_RING), 3).mean(axis=1)
     by_ring = read(at_level(around), 0.0)
-    if by_ring is None or by_ring[0] != plain[0]:
+    if by_ring is None or by_ring[0] != names:
         return None
     by_closing = read(at_level(paper.at(centres)), 0.0)
-    if by_closing is None or by_closing[0] != plain[0]:
+    if by_closing is None or by_closing[0] != names:
         return None
     conf = min(by_ring[1], by_closing[1])
-    return (plain[0], conf) if conf >= MIN_CONFIDENCE else None
+    return (names, conf) if conf >= MIN_CONFIDENCE else None
 
 
 def _smear(bgr: np.ndarray, bg: np.ndarray, at: tuple[float, float], along: tuple[float, float],
@@ -669,14 +665,18 @@ def _sighting(bgr: np.ndarray, bg: np.ndarray, quad: list[Blob], strict: bool = 
                         # a gray blurred into its paper: only where nothing lifts the black circle
                         faint_gray=rb <= FAINT_BLACK_MAX)
 
-    result = read(whites, MIN_CONFIDENCE)
-    rescued = False
-    if result is None and rescue:
-        result = _rescue(read, whites, got[5 * k + 4:], centres[:4], paper_all[:4].tolist(),
-                         paper_colour if paper_colour is not None else _PaperColour(bgr))
-        rescued = result is not None
+    result = read(whites, 0.0)
     if result is None:
         return None
+    rescued = False
+    if result[1] < MIN_CONFIDENCE:
+        if not rescue:
+            return None
+        result = _rescue(read, result[0], got[5 * k + 4:], centres[:4], paper_all[:4].tolist(),
+                         paper_colour if paper_colour is not None else _PaperColour(bgr))
+        if result is None:
+            return None
+        rescued = True
     names, colour_conf = result
     # a weak colour beside a strong circle of the same colour may be its bleeding (the 4:2:0
     # chroma and the blur spread a colour over about 2 px): neighbours B-D and C-D
